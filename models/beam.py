@@ -1,0 +1,77 @@
+"""Physical parameters of the rotating cantilever beam (paper, Section 4)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from models._checks import require_int, require_range
+
+
+@dataclass(frozen=True, kw_only=True)
+class BeamParameters:
+    """Uniform Euler-Bernoulli beam clamped to a rigid hub, SI units.
+
+    Defaults are the paper's values (Section 4); the hub mass and inertia are not
+    parameters because the hub motion is prescribed (errata 6).
+
+    Parameters
+    ----------
+    length : float
+        Beam length L, m (> 0).
+    density : float
+        Mass density rho, kg/m^3 (> 0).
+    area : float
+        Cross-section area A, m^2 (> 0).
+    youngs_modulus : float
+        Young's modulus E, N/m^2 (> 0).
+    second_moment : float
+        Second moment of area I_z, m^4 (> 0).
+    hub_radius : float
+        Hub radius r (R in eqs. 2, 5, 7), m (>= 0).
+    tip_mass : float
+        Point mass m_T at the free end B, kg (>= 0).
+    segments : int
+        Number n of elastic segments (eq. 2); the rigid segment model has n + 1 rigid
+        segments, of which segment 0 belongs to the hub (n >= 1).
+    """
+
+    length: float = 8.0
+    density: float = 2.7667e3
+    area: float = 7.2968e-5
+    youngs_modulus: float = 6.8952e10
+    second_moment: float = 8.2189e-9
+    hub_radius: float = 0.5
+    tip_mass: float = 0.0
+    segments: int = 20
+
+    def __post_init__(self) -> None:
+        name = type(self).__name__
+        for field in ("length", "density", "area", "youngs_modulus", "second_moment"):
+            value = require_range(
+                name, field, getattr(self, field), low=0.0, low_inclusive=False, what="> 0"
+            )
+            object.__setattr__(self, field, value)
+        for field in ("hub_radius", "tip_mass"):
+            value = require_range(name, field, getattr(self, field), low=0.0, what=">= 0")
+            object.__setattr__(self, field, value)
+        require_int(name, "segments", self.segments, low=1)
+
+    @property
+    def mass_per_length(self) -> float:
+        """rho A, kg/m."""
+        return self.density * self.area
+
+    @property
+    def bending_stiffness(self) -> float:
+        """E I_z, N m^2."""
+        return self.youngs_modulus * self.second_moment
+
+    @property
+    def axial_stiffness(self) -> float:
+        """E A, N."""
+        return self.youngs_modulus * self.area
+
+    @property
+    def beam_mass(self) -> float:
+        """rho A L, kg (without the tip mass)."""
+        return self.mass_per_length * self.length

@@ -1,0 +1,116 @@
+"""Prescribed hub motions theta(t) with closed-form angle, rate and acceleration."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from models._checks import require_finite, require_range
+
+
+@runtime_checkable
+class HubProfile(Protocol):
+    """Hub angle theta (rad), angular velocity theta_dot (rad/s), angular acceleration
+    theta_ddot (rad/s^2) of a prescribed hub motion starting at t = 0.
+
+    Each method takes a time t in s (scalar or array) and returns the same shape.
+    ``max_rate`` is the largest |theta_dot| over all t >= 0, rad/s.
+    """
+
+    def angle(self, t: ArrayLike) -> np.ndarray: ...
+
+    def angular_velocity(self, t: ArrayLike) -> np.ndarray: ...
+
+    def angular_acceleration(self, t: ArrayLike) -> np.ndarray: ...
+
+    @property
+    def max_rate(self) -> float: ...
+
+
+@dataclass(frozen=True)
+class SpinUp:
+    """The paper's smooth spin-up, eq. (45), and its integral (errata 7).
+
+    theta_dot = w_f t/t_f - w_f/(2 pi) sin(2 pi t/t_f) for t <= t_f, w_f after.
+
+    Parameters
+    ----------
+    final_rate : float
+        w_f, rad/s (finite).
+    ramp_time : float
+        t_f, s (> 0).
+    """
+
+    final_rate: float
+    ramp_time: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(
+            self, "final_rate", require_finite("SpinUp", "final_rate", self.final_rate)
+        )
+        object.__setattr__(
+            self,
+            "ramp_time",
+            require_range(
+                "SpinUp", "ramp_time", self.ramp_time, low=0.0, low_inclusive=False, what="> 0"
+            ),
+        )
+
+    def _phase(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        t = np.asarray(t, dtype=float)
+        return t, 2 * np.pi * np.minimum(t, self.ramp_time) / self.ramp_time
+
+    def angle(self, t: ArrayLike) -> np.ndarray:
+        t, phase = self._phase(t)
+        wf, tf = self.final_rate, self.ramp_time
+        ramp = wf * t**2 / (2 * tf) + wf * tf / (4 * np.pi**2) * (np.cos(phase) - 1)
+        return np.where(t <= tf, ramp, wf * (t - tf / 2))
+
+    def angular_velocity(self, t: ArrayLike) -> np.ndarray:
+        t, phase = self._phase(t)
+        wf, tf = self.final_rate, self.ramp_time
+        return np.where(t <= tf, wf * t / tf - wf / (2 * np.pi) * np.sin(phase), wf)
+
+    def angular_acceleration(self, t: ArrayLike) -> np.ndarray:
+        t, phase = self._phase(t)
+        return np.where(
+            t <= self.ramp_time, self.final_rate / self.ramp_time * (1 - np.cos(phase)), 0.0
+        )
+
+    @property
+    def max_rate(self) -> float:
+        return abs(self.final_rate)
+
+
+@dataclass(frozen=True)
+class ConstantRate:
+    """Constant hub rate from t = 0: theta = rate t.
+
+    The beam starts at rest in the rotating frame, so the centrifugal load acts as a step.
+
+    Parameters
+    ----------
+    rate : float
+        theta_dot, rad/s (finite).
+    """
+
+    rate: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "rate", require_finite("ConstantRate", "rate", self.rate))
+
+    def angle(self, t: ArrayLike) -> np.ndarray:
+        return self.rate * np.asarray(t, dtype=float)
+
+    def angular_velocity(self, t: ArrayLike) -> np.ndarray:
+        return np.full_like(np.asarray(t, dtype=float), self.rate)
+
+    def angular_acceleration(self, t: ArrayLike) -> np.ndarray:
+        return np.zeros_like(np.asarray(t, dtype=float))
+
+    @property
+    def max_rate(self) -> float:
+        return abs(self.rate)

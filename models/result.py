@@ -1,0 +1,62 @@
+"""The result every model returns: tip point B in the rotating frame, status, cost."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+Status = Literal["ok", "diverged", "failed"]
+
+
+@dataclass(frozen=True, eq=False)
+class SimulationResult:
+    """Time series of the free end B in the rotating frame and how the run ended.
+
+    Attributes
+    ----------
+    model : str
+        Model name (``rsm``, ``chain``, ``ancf``).
+    time : ndarray
+        Output times, s; ends at the last output time reached.
+    tip_transverse : ndarray
+        eta_B, transverse deflection of B, m.
+    tip_axial : ndarray
+        xi_B - xi_B(0), axial displacement of B, m.
+    status : {"ok", "diverged", "failed"}
+        ``diverged``: |eta_B| or |xi_B - xi_B(0)| exceeded the divergence threshold;
+        ``failed``: the solver could not continue (see ``message``).
+    diverged_at : float or None
+        Time at which the threshold was crossed, s.
+    wall_time_s : float
+        Wall time of the time integration, s (model build excluded).
+    steps : int
+        Number of time steps taken.
+    build_time_s : float
+        Wall time of building the model, s.
+    message : str
+        Solver message (empty when ``ok``).
+    solver_stats : dict
+        Further solver statistics (function evaluations, Newton iterations, ...).
+    """
+
+    model: str
+    time: np.ndarray
+    tip_transverse: np.ndarray
+    tip_axial: np.ndarray
+    status: Status
+    diverged_at: float | None
+    wall_time_s: float
+    steps: int
+    build_time_s: float = 0.0
+    message: str = ""
+    solver_stats: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        n = len(self.time)
+        if len(self.tip_transverse) != n or len(self.tip_axial) != n:
+            raise ValueError("SimulationResult: time and tip series must have equal length")
+        for name in ("time", "tip_transverse", "tip_axial"):
+            if not np.all(np.isfinite(getattr(self, name))):
+                raise ValueError(f"SimulationResult.{name}: contains NaN or inf")

@@ -1,0 +1,41 @@
+"""Checks and defaults shared by every model's ``simulate``: output grid, divergence bound."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from models._checks import require_range
+from models.beam import BeamParameters
+
+
+def output_times(end_time: float, output_step: float) -> np.ndarray:
+    """Output times 0, dt, 2 dt, ..., end_time in s (end_time > 0, 0 < dt <= end_time).
+
+    The last point is ``end_time`` itself even if it is not a multiple of dt.
+    """
+    end_time = require_range("simulate", "end_time", end_time, low=0.0, low_inclusive=False, what="> 0 s")
+    output_step = require_range(
+        "simulate", "output_step", output_step, low=0.0, low_inclusive=False, what="> 0 s"
+    )
+    if output_step > end_time:
+        raise ValueError(
+            f"simulate.output_step = {output_step!r}: must be <= end_time = {end_time!r} s"
+        )
+    count = int(np.floor(end_time / output_step + 1e-9))
+    times = output_step * np.arange(count + 1)
+    if end_time - times[-1] > 1e-9 * end_time:
+        times = np.append(times, end_time)
+    times[-1] = min(times[-1], end_time)
+    return times
+
+
+def divergence_threshold(beam: BeamParameters, threshold: float | None) -> float:
+    """Bound on |eta_B| and |xi_B - xi_B(0)| in m beyond which a run is ``diverged``.
+
+    Default: the beam length L (issue 2); an explicit value must be > 0.
+    """
+    if threshold is None:
+        return beam.length
+    return require_range(
+        "simulate", "divergence_threshold", threshold, low=0.0, low_inclusive=False, what="> 0 m"
+    )
