@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -70,11 +72,19 @@ class SpinUp:
         return np.where(t <= tf, ramp, wf * (t - tf / 2))
 
     def angular_velocity(self, t: ArrayLike) -> np.ndarray:
+        if isinstance(t, float):  # integrators call this per stage: skip numpy's overhead
+            tf = self.ramp_time
+            if t > tf:
+                return self.final_rate
+            return self.final_rate * (t / tf - math.sin(2 * math.pi * t / tf) / (2 * math.pi))
         t, phase = self._phase(t)
         wf, tf = self.final_rate, self.ramp_time
         return np.where(t <= tf, wf * t / tf - wf / (2 * np.pi) * np.sin(phase), wf)
 
     def angular_acceleration(self, t: ArrayLike) -> np.ndarray:
+        if isinstance(t, float):
+            tf = self.ramp_time
+            return 0.0 if t > tf else self.final_rate / tf * (1 - math.cos(2 * math.pi * t / tf))
         t, phase = self._phase(t)
         return np.where(
             t <= self.ramp_time, self.final_rate / self.ramp_time * (1 - np.cos(phase)), 0.0

@@ -1,0 +1,153 @@
+"""Step loop shared by the hand-assembled model's integrators, and the paper's RK4.
+
+``integrate`` drives any SciPy ``OdeSolver`` step by step, samples the requested output
+times from its dense output and stops at the first crossing of a divergence bound, so a
+diverging run ends with a status and a time, never with an overflow.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+from scipy.integrate import DenseOutput, OdeSolver
+from scipy.optimize import brentq
+
+
+class _CubicHermite(DenseOutput):
+    """Cubic Hermite interpolant of one step from both end values and slopes (O(h^4))."""
+
+    def __init__(self, t_old: float, t: float, y_old, y, f_old, f) -> None:
+        super().__init__(t_old, t)
+        self._y_old, self._y, self._f_old, self._f = y_old, y, f_old, f
+
+    def _call_impl(self, t):
+        h = self.t - self.t_old
+        s = (np.atleast_1d(t) - self.t_old) / h
+        h00 = (1 + 2 * s) * (1 - s) ** 2
+        h10 = s * (1 - s) ** 2
+        h01 = s**2 * (3 - 2 * s)
+        h11 = s**2 * (s - 1)
+        y = (
+            np.outer(self._y_old, h00)
+            + np.outer(self._f_old * h, h10)
+            + np.outer(self._y, h01)
+            + np.outer(self._f * h, h11)
+        )
+        return y[:, 0] if np.ndim(t) == 0 else y
+
+
+class RK4(OdeSolver):
+    """Classical fixed-step fourth-order Runge-Kutta method (the paper's integrator).
+
+    Parameters
+    ----------
+    fun, t0, y0, t_bound : see ``scipy.integrate.OdeSolver``.
+    step : float
+        Fixed step h, s; the last step is shortened to end at ``t_bound``.
+    """
+
+    def __init__(self, fun, t0, y0, t_bound, step: float, vectorized=False, **extraneous):
+        super().__init__(fun, t0, y0, t_bound, vectorized, support_complex=False)
+        self.h = float(step)
+        self.f = self.fun(self.t, self.y)
+        self._previous: tuple | None = None
+
+    def _step_impl(self):
+        t, y, h = self.t, self.y, min(self.h, self.t_bound - self.t)
+        k1 = self.f
+        k2 = self.fun(t + h / 2, y + h / 2 * k1)
+        k3 = self.fun(t + h / 2, y + h / 2 * k2)
+        k4 = self.fun(t + h, y + h * k3)
+        y_new = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        self._previous = (t, y, k1)
+        self.t = t + h
+        self.y = y_new
+        self.f = self.fun(self.t, y_new)
+        return True, None
+
+    def _dense_output_impl(self):
+        t_old, y_old, f_old = self._previous
+        return _CubicHermite(t_old, self.t, y_old, self.y, f_old, self.f)
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Sampled outputs of one run.
+
+    Attributes
+    ----------
+    time : ndarray, (k,)
+        Output times reached, s.
+    outputs : ndarray, (k, m)
+        ``observe`` applied to the state at those times.
+    status : {"ok", "diverged", "failed"}
+    diverged_at : float or None
+        Time of the first crossing of the bound, s.
+    steps : int
+        Steps taken.
+    message : str
+        Solver message on failure.
+    """
+
+    time: np.ndarray
+    outputs: np.ndarray
+    status: str
+    diverged_at: float | None
+    steps: int
+    message: str
+
+
+def integrate(
+    solver: OdeSolver,
+    observe: Callable[[np.ndarray], np.ndarray],
+    times: np.ndarray,
+    bound: float,
+) -> Trajectory:
+    """Step ``solver`` to ``times[-1]``, sampling ``observe(y)`` at ``times``.
+
+    ``observe`` maps a state (or a (size, k) block of states) to the m monitored outputs;
+    the run stops with status ``diverged`` when max |output| first exceeds ``bound``,
+    at a time found by root finding on the step's dense output.
+    """
+    sampled: list[np.ndarray] = [np.atleast_1d(observe(solver.y))]
+    next_index = 1
+    steps = 0
+    while next_index < times.size:
+        message = solver.step()
+        if solver.status == "failed":
+            return _trajectory(times, sampled, "failed", None, steps, str(message))
+        steps += 1
+        if not np.all(np.isfinite(solver.y)):
+            return _trajectory(times, sampled, "failed", None, steps, "state is not finite")
+        stop = np.searchsorted(times, solver.t, side="right")
+        excess = np.max(np.abs(observe(solver.y))) - bound
+        if excess > 0 or stop > next_index:
+            dense = solver.dense_output()
+        if excess > 0:
+            def margin(t: float) -> float:
+                return float(np.max(np.abs(observe(dense(t))))) - bound
+
+            t_cross = brentq(margin, solver.t_old, solver.t, xtol=1e-12)
+            stop = np.searchsorted(times, t_cross, side="right")
+            if stop > next_index:
+                sampled.append(np.atleast_2d(observe(dense(times[next_index:stop]))).T)
+            return _trajectory(times, sampled, "diverged", t_cross, steps, "")
+        if stop > next_index:
+            block = dense(times[next_index:stop])
+            sampled.append(np.atleast_2d(observe(block)).T)
+            next_index = stop
+    return _trajectory(times, sampled, "ok", None, steps, "")
+
+
+def _trajectory(times, sampled, status, diverged_at, steps, message) -> Trajectory:
+    outputs = np.vstack([np.atleast_2d(s) for s in sampled])
+    return Trajectory(
+        time=times[: outputs.shape[0]],
+        outputs=outputs,
+        status=status,
+        diverged_at=diverged_at,
+        steps=steps,
+        message=message,
+    )

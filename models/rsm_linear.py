@@ -1,0 +1,340 @@
+"""The paper's linear rigid segment model (RSM), assembled by hand.
+
+Equations of motion (28), corrected as in the errata (3: gyroscopic Coriolis term,
+4: K from the potential energy (21) joint by joint, 2: mass-centre arms in q_i):
+
+    M v'' + 2 theta' G v' + (K - theta'^2 M_m + theta'' G) v = theta'^2 f_c + theta'' f_a
+
+with v = [xi~_1, eta_1, phi_1, ..., xi~_n, eta_n, phi_n] (eq. 29), M = diag(m_i, m_i, J_i)
+(eqs. 30-31), M_m = diag(m_i, m_i, 0) (eqs. 37-38), the skew gyroscopic blocks
+G_i = [[0, -m_i, 0], [m_i, 0, 0], [0, 0, 0]], f_c = [m_i xi_i(0), 0, 0] (eqs. 43-44) and
+f_a = [0, -m_i xi_i(0), -J_i] (the state-free part of eq. 42); the state-dependent part of
+eq. (42) is the term theta'' G v. Every matrix is sparse with bandwidth 5, so memory and
+cost per step grow linearly with n.
+
+Two integrators:
+
+* ``method="radau"`` (default): SciPy's Radau IIA (order 5, L-stable) with the exact sparse
+  Jacobian. The axial joint springs put eigenfrequencies near 1250 n rad/s, far above the
+  bending response (a few rad/s), so the problem is stiff; an L-stable implicit method steps
+  over those unexcited modes. Error control: SciPy's embedded local error estimate per
+  component, ``|e_k| <= atol_k + rtol |y_k|``, with ``rtol`` (default 1e-7) and ``atol``
+  scaled per coordinate from ``rtol`` and the beam's static centrifugal stretch and
+  length (see ``_absolute_tolerance``). Dense output gives the requested output times.
+* ``method="rk4"``: the paper's fixed-step classical Runge-Kutta method, kept as the
+  reproduction of its method. Its step is ``rk4_safety * 2 sqrt(2) / omega_max``, where
+  2 sqrt(2) is the RK4 stability bound on the imaginary axis and omega_max the highest
+  eigenfrequency sqrt(lambda_max(M^-1 K)) of the model.
+"""
+
+from __future__ import annotations
+
+import time as _time
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Callable
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.integrate import Radau
+from scipy.sparse.linalg import eigsh
+
+from models._checks import require_range
+from models.beam import BeamParameters
+from models.hub import HubProfile
+from models.result import SimulationResult
+from models import run_options
+from models.run_options import output_times
+from models.integrators import RK4, integrate
+from models.segments import SegmentData, segment_data
+
+METHODS = ("radau", "rk4")
+
+
+@dataclass(frozen=True, eq=False)
+class LinearRSM:
+    """Assembled matrices of eq. (28), SI units; dof order of eq. (29).
+
+    Attributes
+    ----------
+    segments : SegmentData
+        The segment data the matrices were built from.
+    mass : ndarray, (3n,)
+        Diagonal of M_v (eqs. 30-31): m_i, m_i, J_i; kg, kg, kg m^2.
+    centrifugal_mass : ndarray, (3n,)
+        Diagonal of M_m (eqs. 37-38): m_i, m_i, 0; kg.
+    stiffness : scipy.sparse.csr_array, (3n, 3n)
+        K, assembled from the potential energy (21); N/m, N/rad, N m/rad.
+    gyroscopic : scipy.sparse.csr_array, (3n, 3n)
+        G with skew blocks [[0, -m_i, 0], [m_i, 0, 0], [0, 0, 0]]; kg.
+    centrifugal_load : ndarray, (3n,)
+        f_c, coefficient of theta'^2 on the right-hand side; kg m.
+    inertial_load : ndarray, (3n,)
+        f_a, coefficient of theta'' on the right-hand side; kg m, kg m^2.
+    tip_axial_row, tip_transverse_row : ndarray, (3n,)
+        Linear maps v -> xi_B - xi_B(0) and v -> eta_B of the free end B (errata 2).
+    """
+
+    segments: SegmentData
+    mass: np.ndarray
+    centrifugal_mass: np.ndarray
+    stiffness: sp.csr_array
+    gyroscopic: sp.csr_array
+    centrifugal_load: np.ndarray
+    inertial_load: np.ndarray
+    tip_axial_row: np.ndarray
+    tip_transverse_row: np.ndarray
+
+    @property
+    def size(self) -> int:
+        """Number of coordinates, 3n."""
+        return self.mass.size
+
+
+def _stiffness(seg: SegmentData) -> sp.csr_array:
+    """K = sum over joints of B_i^T diag(c_p, c_q, c_r) B_i (eqs. 17-21, errata 2 and 4).
+
+    B_i maps [xi~, eta, phi] of segments i-1 and i to the joint displacements
+    (p_i, q_i, r_i) of eqs. (18)-(20) with the mass-centre arms of errata 2.
+    Joint 1's first segment is the hub segment 0, whose coordinates are zero,
+    so its columns are dropped (errata 4).
+    """
+    n = seg.n
+    a, b = seg.arm_left, seg.arm_right
+    # B_i rows p, q, r; columns: 3 dofs of segment i-1, then 3 of segment i.
+    B = np.zeros((n, 3, 6))
+    B[:, 0, 0], B[:, 0, 3] = -1.0, 1.0
+    B[:, 1, 1], B[:, 1, 2], B[:, 1, 4], B[:, 1, 5] = -1.0, -a, 1.0, -b
+    B[:, 2, 2], B[:, 2, 5] = -1.0, 1.0
+    c = np.stack([seg.axial_stiffness, seg.transverse_stiffness, seg.rotational_stiffness], 1)
+    ke = np.einsum("jri,jr,jrk->jik", B, c, B)
+    dofs = 3 * (np.arange(n)[:, None] - 1) + np.arange(6)[None, :]  # segment i-1 first
+    rows = np.broadcast_to(dofs[:, :, None], ke.shape)
+    cols = np.broadcast_to(dofs[:, None, :], ke.shape)
+    keep = (rows >= 0) & (cols >= 0)
+    return sp.csr_array(
+        sp.coo_array((ke[keep], (rows[keep], cols[keep])), shape=(3 * n, 3 * n))
+    )
+
+
+@lru_cache(maxsize=32)
+def assemble(beam: BeamParameters) -> LinearRSM:
+    """Assemble the matrices of eq. (28) for ``beam`` (cached per parameter set)."""
+    seg = segment_data(beam)
+    n = seg.n
+    m, J = seg.mass, seg.inertia
+    mass = np.stack([m, m, J], 1).ravel()
+    centrifugal_mass = np.stack([m, m, np.zeros(n)], 1).ravel()
+    xi = 3 * np.arange(n)
+    gyroscopic = sp.csr_array(
+        sp.coo_array(
+            (np.concatenate([-m, m]), (np.concatenate([xi, xi + 1]), np.concatenate([xi + 1, xi]))),
+            shape=(3 * n, 3 * n),
+        )
+    )
+    centrifugal_load = np.zeros(3 * n)
+    centrifugal_load[xi] = m * seg.com_position
+    inertial_load = np.zeros(3 * n)
+    inertial_load[xi + 1] = -m * seg.com_position
+    inertial_load[xi + 2] = -J
+    tip_axial_row = np.zeros(3 * n)
+    tip_axial_row[3 * n - 3] = 1.0
+    tip_transverse_row = np.zeros(3 * n)
+    tip_transverse_row[3 * n - 2] = 1.0
+    tip_transverse_row[3 * n - 1] = seg.tip_offset
+    return LinearRSM(
+        segments=seg,
+        mass=mass,
+        centrifugal_mass=centrifugal_mass,
+        stiffness=_stiffness(seg),
+        gyroscopic=gyroscopic,
+        centrifugal_load=centrifugal_load,
+        inertial_load=inertial_load,
+        tip_axial_row=tip_axial_row,
+        tip_transverse_row=tip_transverse_row,
+    )
+
+
+def critical_speed(beam: BeamParameters) -> float:
+    """Critical hub rate theta'_cr in rad/s where K - theta'^2 M_m is singular (eq. 33 bis).
+
+    M_m is only semidefinite, so the generalized problem K x = lambda M_m x is solved in
+    shift-invert mode about 0 (factorizing K, which is positive definite), which returns
+    the smallest finite lambda = theta'_cr^2 (errata 5).
+    """
+    rsm = assemble(beam)
+    K = sp.csc_array(rsm.stiffness)
+    Mm = sp.diags_array(rsm.centrifugal_mass, format="csc")
+    if rsm.size <= 12:
+        # ARPACK needs a Krylov space wider than the problem allows for tiny n.
+        mu = np.linalg.eigvals(np.linalg.solve(K.toarray(), Mm.toarray())).real.max()
+        return float(1.0 / np.sqrt(mu))
+    lam = eigsh(K, k=1, M=Mm, sigma=0.0, which="LM", return_eigenvectors=False)
+    return float(np.sqrt(lam[0]))
+
+
+def highest_frequency(beam: BeamParameters) -> float:
+    """omega_max = sqrt(lambda_max(M^-1 K)) of the non-rotating model, rad/s."""
+    rsm = assemble(beam)
+    scale = sp.diags_array(1.0 / np.sqrt(rsm.mass))
+    A = scale @ rsm.stiffness @ scale
+    if rsm.size <= 12:
+        return float(np.sqrt(np.linalg.eigvalsh(A.toarray()).max()))
+    lam = eigsh(A, k=1, which="LA", return_eigenvectors=False, tol=1e-6)
+    return float(np.sqrt(lam[0]))
+
+
+def rk4_step(beam: BeamParameters, safety: float = 0.9) -> float:
+    """Largest stable RK4 step of the model, s: safety * 2 sqrt(2) / omega_max."""
+    return safety * 2.0 * np.sqrt(2.0) / highest_frequency(beam)
+
+
+def _absolute_tolerance(beam: BeamParameters, rsm: LinearRSM, rtol: float, max_rate: float) -> np.ndarray:
+    """Per-coordinate atol for the state [v, v'] (Radau error control).
+
+    Scales: the static centrifugal tip stretch rho w^2 L^2 (R L/2 + L^2/3)/E for the axial
+    coordinates (at least 1e-6 L so a hub at rest still has a scale), L for the transverse
+    ones and 1 rad for the rotations; velocities use the same scales times max(w, 1 rad/s).
+    """
+    L, R = beam.length, beam.hub_radius
+    w = max(max_rate, 1.0)
+    stretch = beam.density * w**2 * L * (R * L / 2 + L**2 / 3) / beam.youngs_modulus
+    per_segment = np.array([max(stretch, 1e-6 * L), L, 1.0])
+    scale = np.tile(per_segment, rsm.segments.n)
+    return rtol * np.concatenate([scale, w * scale])
+
+
+def _acceleration(rsm: LinearRSM, v: np.ndarray, w: np.ndarray, rate: float, accel: float) -> np.ndarray:
+    """v'' from eq. (28) for coordinates v, velocities w, hub rate and acceleration."""
+    force = (
+        rate**2 * (rsm.centrifugal_load + rsm.centrifugal_mass * v)
+        + accel * (rsm.inertial_load - rsm.gyroscopic @ v)
+        - rsm.stiffness @ v
+        - 2.0 * rate * (rsm.gyroscopic @ w)
+    )
+    return force / rsm.mass
+
+
+def _tip(rsm: LinearRSM, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    return v @ rsm.tip_transverse_row, v @ rsm.tip_axial_row
+
+
+def _rhs(rsm: LinearRSM, hub: HubProfile) -> Callable[[float, np.ndarray], np.ndarray]:
+    """First-order form y' = [v', v''] of eq. (28) for y = [v, v']."""
+    N = rsm.size
+
+    def rhs(t: float, y: np.ndarray) -> np.ndarray:
+        rate = float(hub.angular_velocity(t))
+        accel = float(hub.angular_acceleration(t))
+        return np.concatenate([y[N:], _acceleration(rsm, y[:N], y[N:], rate, accel)])
+
+    return rhs
+
+
+def _jacobian(rsm: LinearRSM, hub: HubProfile) -> Callable[[float, np.ndarray], sp.csc_array]:
+    """Exact sparse Jacobian d y'/d y of ``_rhs`` (it depends on t only)."""
+    N = rsm.size
+    Minv = sp.diags_array(1.0 / rsm.mass)
+    Mm = sp.diags_array(rsm.centrifugal_mass)
+    eye = sp.eye_array(N)
+    MinvK, MinvMm, MinvG = Minv @ rsm.stiffness, Minv @ Mm, Minv @ rsm.gyroscopic
+
+    def jac(t: float, y: np.ndarray) -> sp.csc_array:
+        rate = float(hub.angular_velocity(t))
+        accel = float(hub.angular_acceleration(t))
+        lower_left = rate**2 * MinvMm - MinvK - accel * MinvG
+        return sp.csc_array(sp.block_array([[None, eye], [lower_left, -2.0 * rate * MinvG]]))
+
+    return jac
+
+
+def simulate(
+    beam: BeamParameters,
+    hub: HubProfile,
+    end_time: float,
+    output_step: float = 0.01,
+    *,
+    method: str = "radau",
+    rtol: float = 1e-7,
+    rk4_safety: float = 0.9,
+    divergence_threshold: float | None = None,
+) -> SimulationResult:
+    """Integrate eq. (28) from rest in the rotating frame and return the response of B.
+
+    Parameters
+    ----------
+    beam : BeamParameters
+        Beam, hub radius, tip mass and number of segments n.
+    hub : HubProfile
+        Prescribed hub motion theta(t).
+    end_time : float
+        Simulated time, s (> 0).
+    output_step : float
+        Output interval, s (> 0, <= end_time).
+    method : {"radau", "rk4"}
+        ``radau``: adaptive Radau IIA with relative tolerance ``rtol`` (default);
+        ``rk4``: the paper's fixed-step RK4 at ``rk4_safety`` times its stability limit.
+    rtol : float
+        Relative tolerance of ``radau``, 1e-13 < rtol < 1.
+    rk4_safety : float
+        Step of ``rk4`` as a fraction of its stability limit, 0 < rk4_safety <= 1.
+    divergence_threshold : float, optional
+        Bound on |eta_B| and |xi_B - xi_B(0)| in m; default L. Beyond it the run stops
+        with status ``diverged``.
+
+    Returns
+    -------
+    SimulationResult
+        Model ``rsm``; eta_B and xi_B - xi_B(0) at the output times reached.
+    """
+    if method not in METHODS:
+        raise ValueError(f"simulate.method = {method!r}: must be one of {', '.join(METHODS)}")
+    times = output_times(end_time, output_step)
+    bound = run_options.divergence_threshold(beam, divergence_threshold)
+    _check_open_unit("rtol", rtol, low=1e-13, high_inclusive=False)
+    _check_open_unit("rk4_safety", rk4_safety, low=0.0, high_inclusive=True)
+
+    start = _time.perf_counter()
+    rsm = assemble(beam)
+    y0 = np.zeros(2 * rsm.size)
+    if method == "radau":
+        atol = _absolute_tolerance(beam, rsm, rtol, hub.max_rate)
+        solver = Radau(
+            _rhs(rsm, hub), times[0], y0, times[-1], rtol=rtol, atol=atol, jac=_jacobian(rsm, hub)
+        )
+    else:
+        solver = RK4(_rhs(rsm, hub), times[0], y0, times[-1], step=rk4_step(beam, rk4_safety))
+    build_time = _time.perf_counter() - start
+
+    rows = np.stack([rsm.tip_transverse_row, rsm.tip_axial_row])
+
+    def observe(y: np.ndarray) -> np.ndarray:
+        return rows @ y[: rsm.size]
+
+    start = _time.perf_counter()
+    run = integrate(solver, observe, times, bound)
+    wall = _time.perf_counter() - start
+    stats = {"rhs_evaluations": int(solver.nfev)}
+    if method == "radau":
+        stats |= {"jacobian_evaluations": int(solver.njev), "lu_decompositions": int(solver.nlu)}
+    else:
+        stats["step_size"] = solver.h
+    return SimulationResult(
+        model="rsm",
+        time=run.time,
+        tip_transverse=run.outputs[:, 0],
+        tip_axial=run.outputs[:, 1],
+        status=run.status,
+        diverged_at=run.diverged_at,
+        wall_time_s=wall,
+        steps=run.steps,
+        build_time_s=build_time,
+        message=run.message or (f"|tip| exceeded {bound} m" if run.status == "diverged" else ""),
+        solver_stats=stats,
+    )
+
+
+def _check_open_unit(field: str, value: float, *, low: float, high_inclusive: bool) -> None:
+    value = require_range("simulate", field, value, low=low, low_inclusive=False, what=f"in ({low}, 1{']' if high_inclusive else ')'}")
+    if value > 1 or (value == 1 and not high_inclusive):
+        raise ValueError(f"simulate.{field} = {value!r}: must be in ({low}, 1{']' if high_inclusive else ')'}")
