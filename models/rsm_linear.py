@@ -36,7 +36,7 @@ from typing import Callable
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.integrate import Radau
+from scipy.integrate import OdeSolver, Radau
 from scipy.sparse.linalg import eigsh
 
 from models._checks import require_range
@@ -158,19 +158,20 @@ def assemble(beam: BeamParameters) -> LinearRSM:
 def critical_speed(beam: BeamParameters) -> float:
     """Critical hub rate theta'_cr in rad/s where K - theta'^2 M_m is singular (eq. 33 bis).
 
-    M_m is only semidefinite, so the generalized problem K x = lambda M_m x is solved in
-    shift-invert mode about 0 (factorizing K, which is positive definite), which returns
-    the smallest finite lambda = theta'_cr^2 (errata 5).
+    M_m is only semidefinite (zero for the rotations), so the problem is solved in the
+    form M_m x = mu K x with the positive definite K on the right, and
+    theta'_cr = 1/sqrt(mu_max) (errata 5). mu_max is well separated from the next
+    eigenvalue (ratio about (omega_2/omega_1)^2 = 39), so Lanczos converges in a few steps.
     """
     rsm = assemble(beam)
     K = sp.csc_array(rsm.stiffness)
     Mm = sp.diags_array(rsm.centrifugal_mass, format="csc")
     if rsm.size <= 12:
-        # ARPACK needs a Krylov space wider than the problem allows for tiny n.
+        # ARPACK needs a Krylov space wider than tiny problems allow.
         mu = np.linalg.eigvals(np.linalg.solve(K.toarray(), Mm.toarray())).real.max()
-        return float(1.0 / np.sqrt(mu))
-    lam = eigsh(K, k=1, M=Mm, sigma=0.0, which="LM", return_eigenvectors=False)
-    return float(np.sqrt(lam[0]))
+    else:
+        mu = eigsh(Mm, k=1, M=K, which="LA", return_eigenvectors=False, tol=1e-13)[0]
+    return float(1.0 / np.sqrt(mu))
 
 
 def highest_frequency(beam: BeamParameters) -> float:
@@ -204,8 +205,9 @@ def _absolute_tolerance(beam: BeamParameters, rsm: LinearRSM, rtol: float, max_r
     return rtol * np.concatenate([scale, w * scale])
 
 
-def _acceleration(rsm: LinearRSM, v: np.ndarray, w: np.ndarray, rate: float, accel: float) -> np.ndarray:
-    """v'' from eq. (28) for coordinates v, velocities w, hub rate and acceleration."""
+def acceleration(rsm: LinearRSM, v: np.ndarray, w: np.ndarray, rate: float, accel: float) -> np.ndarray:
+    """v'' from eq. (28) for coordinates v, velocities w = v', hub rate theta' (rad/s)
+    and hub acceleration theta'' (rad/s^2)."""
     force = (
         rate**2 * (rsm.centrifugal_load + rsm.centrifugal_mass * v)
         + accel * (rsm.inertial_load - rsm.gyroscopic @ v)
@@ -226,7 +228,7 @@ def _rhs(rsm: LinearRSM, hub: HubProfile) -> Callable[[float, np.ndarray], np.nd
     def rhs(t: float, y: np.ndarray) -> np.ndarray:
         rate = float(hub.angular_velocity(t))
         accel = float(hub.angular_acceleration(t))
-        return np.concatenate([y[N:], _acceleration(rsm, y[:N], y[N:], rate, accel)])
+        return np.concatenate([y[N:], acceleration(rsm, y[:N], y[N:], rate, accel)])
 
     return rhs
 
@@ -246,6 +248,31 @@ def _jacobian(rsm: LinearRSM, hub: HubProfile) -> Callable[[float, np.ndarray], 
         return sp.csc_array(sp.block_array([[None, eye], [lower_left, -2.0 * rate * MinvG]]))
 
     return jac
+
+
+def ode_solver(
+    beam: BeamParameters,
+    hub: HubProfile,
+    end_time: float,
+    *,
+    method: str = "radau",
+    rtol: float = 1e-7,
+    rk4_safety: float = 0.9,
+) -> OdeSolver:
+    """SciPy ``OdeSolver`` for the state y = [v, v'] of eq. (28), starting at rest at t = 0.
+
+    Arguments as in ``simulate``; used by it and by studies that need the full state.
+    """
+    if method not in METHODS:
+        raise ValueError(f"simulate.method = {method!r}: must be one of {', '.join(METHODS)}")
+    _check_fraction("rtol", rtol, low=1e-13, high_inclusive=False)
+    _check_fraction("rk4_safety", rk4_safety, low=0.0, high_inclusive=True)
+    rsm = assemble(beam)
+    y0 = np.zeros(2 * rsm.size)
+    if method == "radau":
+        atol = _absolute_tolerance(beam, rsm, rtol, hub.max_rate)
+        return Radau(_rhs(rsm, hub), 0.0, y0, end_time, rtol=rtol, atol=atol, jac=_jacobian(rsm, hub))
+    return RK4(_rhs(rsm, hub), 0.0, y0, end_time, step=rk4_step(beam, rk4_safety))
 
 
 def simulate(
@@ -287,23 +314,11 @@ def simulate(
     SimulationResult
         Model ``rsm``; eta_B and xi_B - xi_B(0) at the output times reached.
     """
-    if method not in METHODS:
-        raise ValueError(f"simulate.method = {method!r}: must be one of {', '.join(METHODS)}")
     times = output_times(end_time, output_step)
     bound = run_options.divergence_threshold(beam, divergence_threshold)
-    _check_open_unit("rtol", rtol, low=1e-13, high_inclusive=False)
-    _check_open_unit("rk4_safety", rk4_safety, low=0.0, high_inclusive=True)
-
     start = _time.perf_counter()
     rsm = assemble(beam)
-    y0 = np.zeros(2 * rsm.size)
-    if method == "radau":
-        atol = _absolute_tolerance(beam, rsm, rtol, hub.max_rate)
-        solver = Radau(
-            _rhs(rsm, hub), times[0], y0, times[-1], rtol=rtol, atol=atol, jac=_jacobian(rsm, hub)
-        )
-    else:
-        solver = RK4(_rhs(rsm, hub), times[0], y0, times[-1], step=rk4_step(beam, rk4_safety))
+    solver = ode_solver(beam, hub, times[-1], method=method, rtol=rtol, rk4_safety=rk4_safety)
     build_time = _time.perf_counter() - start
 
     rows = np.stack([rsm.tip_transverse_row, rsm.tip_axial_row])
@@ -334,7 +349,8 @@ def simulate(
     )
 
 
-def _check_open_unit(field: str, value: float, *, low: float, high_inclusive: bool) -> None:
-    value = require_range("simulate", field, value, low=low, low_inclusive=False, what=f"in ({low}, 1{']' if high_inclusive else ')'}")
+def _check_fraction(field: str, value: float, *, low: float, high_inclusive: bool) -> None:
+    allowed = f"in ({low:g}, 1{']' if high_inclusive else ')'}"
+    value = require_range("simulate", field, value, low=low, low_inclusive=False, what=allowed)
     if value > 1 or (value == 1 and not high_inclusive):
-        raise ValueError(f"simulate.{field} = {value!r}: must be in ({low}, 1{']' if high_inclusive else ')'}")
+        raise ValueError(f"simulate.{field} = {value!r}: must be {allowed}")

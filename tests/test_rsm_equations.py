@@ -1,0 +1,117 @@
+"""The assembled linear model against the paper's energies (16) and (21), independently."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.integrate import cumulative_simpson
+
+from energies import angular_momentum, kinetic_energy, potential_energy
+from models import BeamParameters, segment_data
+from models import rsm_linear
+from models.hub import SpinUp
+from models.integrators import integrate
+
+CASES = [
+    BeamParameters(segments=1),
+    BeamParameters(segments=2),
+    BeamParameters(segments=5),
+    BeamParameters(segments=5, tip_mass=0.7),
+    BeamParameters(segments=3, tip_mass=0.3, hub_radius=0.0),
+]
+
+
+def _hessian_of_quadratic(f, size: int) -> np.ndarray:
+    """Hessian of a quadratic form f(x) = x^T H x / 2 by polarization (exact)."""
+    eye = np.eye(size)
+    diag = np.array([f(eye[i]) for i in range(size)])
+    H = np.empty((size, size))
+    for i in range(size):
+        for j in range(size):
+            H[i, j] = f(eye[i] + eye[j]) - diag[i] - diag[j]
+    return H
+
+
+@pytest.mark.parametrize("beam", CASES, ids=lambda b: f"n{b.segments}-mT{b.tip_mass}-R{b.hub_radius}")
+def test_stiffness_is_hessian_of_potential_energy(beam):
+    seg = segment_data(beam)
+    rsm = rsm_linear.assemble(beam)
+    H = _hessian_of_quadratic(lambda v: potential_energy(seg, v), rsm.size)
+    K = rsm.stiffness.toarray()
+    assert np.abs(K - H).max() <= 1e-9 * np.abs(H).max()
+    assert np.allclose(K, K.T, rtol=0, atol=1e-9 * np.abs(K).max())
+
+
+def test_interior_blocks_match_printed_eqs_33_34_36():
+    beam = BeamParameters(segments=6)
+    seg = segment_data(beam)
+    K = rsm_linear.assemble(beam).stiffness.toarray()
+    cp, cq, cr = seg.axial_stiffness[0], seg.transverse_stiffness[0], seg.rotational_stiffness[0]
+    l = seg.length[0]  # interior segments: l_{i-1} = l_i, arms l/2
+    K11 = np.array([[cp, 0, 0], [0, cq, l / 2 * cq], [0, l / 2 * cq, cr + l**2 / 4 * cq]])
+    K12 = np.array([[-cp, 0, 0], [0, -cq, l / 2 * cq], [0, -l / 2 * cq, l**2 / 4 * cq - cr]])
+    K22 = np.array([[cp, 0, 0], [0, cq, -l / 2 * cq], [0, -l / 2 * cq, l**2 / 4 * cq + cr]])
+    # segment 2 (dofs 3:6) gets K22 from joint 2 and K11 from joint 3; joint 3 couples 2-3
+    assert np.allclose(K[3:6, 3:6], K22 + K11, rtol=1e-12)
+    assert np.allclose(K[3:6, 6:9], K12, rtol=1e-12)
+
+
+def _lagrange_residual(seg, v, vd, vdd, rate, accel, h=1e-3):
+    """d/dt dT/dv' - dT/dv + dPi/dv by central differences.
+
+    T is a polynomial of degree <= 2 in each perturbation used below and Pi is
+    quadratic, so every central difference is exact up to rounding.
+    """
+    size = v.size
+    eye = np.eye(size)
+
+    def momentum(q, qd, w):
+        return np.array(
+            [(kinetic_energy(seg, q, qd + h * e, w) - kinetic_energy(seg, q, qd - h * e, w)) / (2 * h) for e in eye]
+        )
+
+    d = 1e-3
+    dp_dt = (momentum(v + d * vd, vd + d * vdd, rate + d * accel) - momentum(v - d * vd, vd - d * vdd, rate - d * accel)) / (2 * d)
+    dT_dv = np.array(
+        [(kinetic_energy(seg, v + h * e, vd, rate) - kinetic_energy(seg, v - h * e, vd, rate)) / (2 * h) for e in eye]
+    )
+    dPi_dv = np.array([(potential_energy(seg, v + h * e) - potential_energy(seg, v - h * e)) / (2 * h) for e in eye])
+    return dp_dt - dT_dv + dPi_dv
+
+
+@pytest.mark.parametrize("beam", CASES[1:], ids=lambda b: f"n{b.segments}-mT{b.tip_mass}-R{b.hub_radius}")
+def test_equations_of_motion_are_lagranges_equations(beam):
+    """Eq. (28) as assembled gives v'' for which Lagrange's equations (22)-(24) of T and Pi hold."""
+    seg = segment_data(beam)
+    rsm = rsm_linear.assemble(beam)
+    rng = np.random.default_rng(7)
+    for _ in range(4):
+        v = rng.normal(scale=1e-2, size=rsm.size)
+        vd = rng.normal(scale=1e-1, size=rsm.size)
+        rate, accel = rng.uniform(-3, 3), rng.uniform(-2, 2)
+        vdd = rsm_linear.acceleration(rsm, v, vd, rate, accel)
+        residual = _lagrange_residual(seg, v, vd, vdd, rate, accel)
+        scale = np.abs(rsm.stiffness @ v).max()
+        assert np.abs(residual).max() <= 1e-7 * scale
+
+
+def test_energy_balance_along_trajectory():
+    """T + Pi changes by the work of the driving hub, W = int theta' dH (Fig. 4, w_f = 2)."""
+    beam = BeamParameters()
+    hub = SpinUp(final_rate=2.0, ramp_time=15.0)
+    seg = segment_data(beam)
+    N = rsm_linear.assemble(beam).size
+    times = np.linspace(0.0, 30.0, 3001)
+    solver = rsm_linear.ode_solver(beam, hub, times[-1], rtol=1e-9)
+    run = integrate(solver, lambda y: y, times, bound=np.inf)
+    assert run.status == "ok"
+    rate, accel = hub.angular_velocity(times), hub.angular_acceleration(times)
+    v, vd = run.outputs[:, :N], run.outputs[:, N:]
+    energy = np.array(
+        [kinetic_energy(seg, v[k], vd[k], rate[k]) + potential_energy(seg, v[k]) for k in range(times.size)]
+    )
+    H = np.array([angular_momentum(seg, v[k], vd[k], rate[k]) for k in range(times.size)])
+    # int theta' dH, integrated by parts so that only H is needed
+    work = rate * H - rate[0] * H[0] - cumulative_simpson(accel * H, x=times, initial=0.0)
+    imbalance = np.abs(energy - energy[0] - work).max() / np.abs(work).max()
+    assert imbalance < 1e-6, imbalance

@@ -1,0 +1,1 @@
+"""Validation studies, reports and the command line (``python -m validation``)."""

@@ -1,0 +1,32 @@
+"""Command line: ``python -m validation <subcommand> --help``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from validation import critical
+
+SUBCOMMANDS = {
+    "critical": (critical, "Table 1: critical hub rate of the linear model against tip mass"),
+}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m validation",
+        description="Cross-validation suite for the rotating cantilever beam.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="SUBCOMMAND")
+    for name, (module, help_text) in SUBCOMMANDS.items():
+        module.add_arguments(sub.add_parser(name, help=help_text, description=help_text))
+    args = parser.parse_args(argv)
+    try:
+        return SUBCOMMANDS[args.command][0].run(args)
+    except ValueError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

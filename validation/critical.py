@@ -1,0 +1,93 @@
+"""Table 1 of the paper: critical hub rate against tip mass, beside the continuum value."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from dataclasses import asdict, dataclass, replace
+
+from models import BeamParameters
+from models import continuum, rsm_linear
+from validation.paper import PAPER_SEGMENTS, TABLE_1
+
+
+@dataclass(frozen=True)
+class CriticalRow:
+    """One row of the critical-rate table; rates in rad/s, mass in kg."""
+
+    tip_mass: float
+    n: int
+    critical_speed: float
+    paper: float | None
+    continuum: float
+
+
+def critical_table(
+    tip_masses: list[float] | None = None,
+    n: int = PAPER_SEGMENTS,
+    beam: BeamParameters | None = None,
+) -> list[CriticalRow]:
+    """theta'_cr of the linear RSM with n segments for each tip mass m_T (kg).
+
+    Parameters
+    ----------
+    tip_masses : list of float, optional
+        m_T values in kg; default the seven of Table 1.
+    n : int
+        Number of segments of the linear model.
+    beam : BeamParameters, optional
+        Beam whose other parameters are used; default the paper's.
+    """
+    base = beam if beam is not None else BeamParameters()
+    masses = list(TABLE_1) if tip_masses is None else tip_masses
+    rows = []
+    for m_tip in masses:
+        b = replace(base, tip_mass=m_tip, segments=n)
+        rows.append(
+            CriticalRow(
+                tip_mass=b.tip_mass,
+                n=n,
+                critical_speed=rsm_linear.critical_speed(b),
+                paper=TABLE_1.get(b.tip_mass),
+                continuum=continuum.critical_speed(b),
+            )
+        )
+    return rows
+
+
+def format_table(rows: list[CriticalRow]) -> str:
+    """Plain-text table: paper, this suite, continuum and differences, rad/s."""
+    lines = [
+        "Critical hub rate theta'_cr [rad/s] of the linear rigid segment model (paper Table 1)",
+        f"{'m_T [kg]':>9} {'n':>5} {'paper':>7} {'suite':>9} {'continuum':>10} "
+        f"{'suite-paper':>12} {'suite-cont.':>12}",
+    ]
+    for row in rows:
+        paper = f"{row.paper:7.2f}" if row.paper is not None else f"{'-':>7}"
+        diff = f"{row.critical_speed - row.paper:+12.4f}" if row.paper is not None else f"{'-':>12}"
+        lines.append(
+            f"{row.tip_mass:9.3g} {row.n:5d} {paper} {row.critical_speed:9.4f} "
+            f"{row.continuum:10.4f} {diff} {row.critical_speed - row.continuum:+12.4f}"
+        )
+    return "\n".join(lines)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--n", type=int, default=PAPER_SEGMENTS, help="number of segments n (default 20)")
+    parser.add_argument(
+        "--tip-mass",
+        type=float,
+        action="append",
+        metavar="M",
+        help="tip mass m_T in kg (repeatable; default the seven of Table 1)",
+    )
+    parser.add_argument("--json", action="store_true", help="print a JSON list instead of a table")
+
+
+def run(args: argparse.Namespace) -> int:
+    rows = critical_table(args.tip_mass, args.n)
+    if args.json:
+        print(json.dumps([asdict(row) for row in rows], indent=2))
+    else:
+        print(format_table(rows))
+    return 0
