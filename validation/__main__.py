@@ -5,10 +5,11 @@ from __future__ import annotations
 import argparse
 import sys
 
-from validation import critical
+from validation import critical, integrators
 
 SUBCOMMANDS = {
     "critical": (critical, "Table 1: critical hub rate of the linear model against tip mass"),
+    "integrators": (integrators, "Fig. 4 scenes with the paper's RK4 and the adaptive Radau integrator"),
 }
 
 
