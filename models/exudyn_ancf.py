@@ -1,0 +1,152 @@
+"""The beam as geometrically exact ANCF cable elements in Exudyn (``ObjectANCFCable2D``).
+
+The beam of length L is split into ``elements`` equal ``ObjectANCFCable2D`` elements
+(nodes ``NodePoint2DSlope1``: position and slope) with the beam's rho A, EI and EA and no
+reference strain or curvature. Node 0 is clamped at radius r on the driven hub body
+(exudyn_common) in position and slope direction: an ``ObjectJointGeneric`` constrains the
+two in-plane translations and the rotation about z between a marker at [r, 0, 0] on the
+hub and the node (its rotation is the slope angle; the slope length, i.e. the axial
+strain at the root, stays free). The tip mass m_T is an ``ObjectMassPoint2D`` on the last
+node, the free end B.
+
+Default element count: eta_B peak on Fig. 4, w_f = 2 (SpinUp(2, 15), 30 s), relative to
+32 elements: 2: -4.3 %, 4: -0.17 %, 8: -0.004 %, 16: -7e-5 % (validation/convergence.py);
+8 is the smallest count within the required 0.1 %.
+"""
+
+from __future__ import annotations
+
+from exudyn.itemInterface import (
+    MarkerNodePosition,
+    MarkerNodeRigid,
+    NodePoint2DSlope1,
+    ObjectANCFCable2D,
+    ObjectJointGeneric,
+    ObjectMassPoint2D,
+)
+
+from models._checks import require_int, require_range
+from models.beam import BeamParameters
+from models.exudyn_common import (
+    ExudynModel,
+    SolverOptions,
+    add_driven_hub,
+    axial_marker,
+    finish_model,
+    initial_motion,
+    new_system,
+    simulate_model,
+)
+from models.hub import HubProfile
+from models.result import SimulationResult
+from models.segments import segment_data
+
+DEFAULT_ELEMENTS = 8
+
+
+def build(
+    beam: BeamParameters,
+    hub: HubProfile,
+    *,
+    elements: int = DEFAULT_ELEMENTS,
+    damping: float = 0.0,
+) -> ExudynModel:
+    """Assembled ANCF beam clamped to the driven hub at radius r.
+
+    Parameters
+    ----------
+    beam : BeamParameters
+        Beam, hub radius r and tip mass m_T (``beam.segments`` is not used).
+    hub : HubProfile
+        Prescribed hub motion theta(t); sets the initial state (at rest in the rotating frame).
+    elements : int
+        Number of equal ANCF elements (>= 1).
+    damping : float
+        Stiffness-proportional damping time beta, s (>= 0): bending damping beta EI and
+        axial damping beta EA (a Kelvin-Voigt material, as ``exudyn_chain``).
+    """
+    count = require_int("exudyn_ancf", "elements", elements, low=1)
+    beta = require_range("exudyn_ancf", "damping", damping, low=0.0, what=">= 0 s")
+    system, mbs = new_system()
+    drive = add_driven_hub(mbs, hub)
+    start = initial_motion(hub)
+    element_length = beam.length / count
+
+    nodes = []
+    # The slope r' = e(theta(0)) turns with the hub as well: dr'/dt = theta_dot e_z x r'.
+    for k in range(count + 1):
+        point = (beam.hub_radius + k * element_length) * start.direction
+        nodes.append(
+            mbs.AddNode(
+                NodePoint2DSlope1(
+                    referenceCoordinates=[*point, *start.direction],
+                    initialVelocities=[*start.velocity(point), *start.velocity(start.direction)],
+                )
+            )
+        )
+    for k in range(count):
+        mbs.AddObject(
+            ObjectANCFCable2D(
+                length=element_length,
+                massPerLength=beam.mass_per_length,
+                bendingStiffness=beam.bending_stiffness,
+                axialStiffness=beam.axial_stiffness,
+                bendingDamping=beta * beam.bending_stiffness,
+                axialDamping=beta * beam.axial_stiffness,
+                nodeNumbers=[nodes[k], nodes[k + 1]],
+            )
+        )
+    if beam.tip_mass > 0:
+        mbs.AddObject(ObjectMassPoint2D(mass=beam.tip_mass, nodeNumber=nodes[-1]))
+
+    mbs.AddObject(
+        ObjectJointGeneric(
+            markerNumbers=[
+                axial_marker(mbs, drive.body, beam.hub_radius),
+                mbs.AddMarker(MarkerNodeRigid(nodeNumber=nodes[0])),
+            ],
+            constrainedAxes=[1, 1, 0, 0, 0, 1],
+        )
+    )
+    tip = mbs.AddMarker(MarkerNodePosition(nodeNumber=nodes[-1]))
+    stiffest = beam.axial_stiffness / element_length
+    return finish_model("ancf", system, mbs, drive, tip, segment_data(beam).tip_position, stiffest)
+
+
+def simulate(
+    beam: BeamParameters,
+    hub: HubProfile,
+    end_time: float,
+    output_step: float = 0.01,
+    *,
+    elements: int = DEFAULT_ELEMENTS,
+    damping: float = 0.0,
+    divergence_threshold: float | None = None,
+    solver: SolverOptions = SolverOptions(),
+) -> SimulationResult:
+    """Tip response of the Exudyn ANCF beam (model 'ancf').
+
+    Parameters
+    ----------
+    beam, hub : BeamParameters, HubProfile
+        Beam and the prescribed hub motion theta(t).
+    end_time, output_step : float
+        Simulated time and output interval, s (``output_times``).
+    elements : int
+        Number of ANCF elements.
+    damping : float
+        Stiffness-proportional damping time beta, s (see ``build``).
+    divergence_threshold : float or None
+        Bound on |eta_B| and |xi_B - xi_B(0)|, m; default L.
+    solver : SolverOptions
+        Time integration settings.
+
+    Returns
+    -------
+    SimulationResult
+        eta_B and xi_B - xi_B(0) (m) of the free end B (the last node) in the rotating frame.
+    """
+    return simulate_model(
+        lambda: build(beam, hub, elements=elements, damping=damping),
+        beam, hub, end_time, output_step, divergence_threshold, solver,
+    )

@@ -1,0 +1,424 @@
+"""Exudyn plumbing shared by the rigid segment chain (exudyn_chain.py) and the ANCF beam
+(exudyn_ancf.py): prescribed hub drive, tip sensor, solver settings, run and result.
+
+Both models are geometrically nonlinear and written in inertial coordinates; the hub
+(segment 0 of the paper, or the clamp of the ANCF beam) is a rigid body whose rotation
+is prescribed to theta(t) of the ``HubProfile``. The tip point B is sampled at every
+accepted step and rotated by -theta(t) into the rotating frame O xi eta (eqs. 10, 11).
+
+Solver settings (``SolverOptions``, ``simulation_settings``, ``newton_tolerance``). Wall
+times are medians of 3 on the Fig. 4 scene SpinUp(2, 15), 30 s, chain n = 20 / ANCF 8
+elements, on this 2-core machine; final settings: chain 0.41 s, ANCF 0.21 s, 3000 steps,
+no Newton failure.
+
+* Generalized-alpha, index-3 constraints, spectral radius rho_inf = 0.7. The axial
+  modes (about 1e3 to 2.5e4 rad/s) are far beyond any useful step and must be damped
+  numerically (rho_inf < 1, also required by index-3 constraints). With Exudyn's default
+  0.9 the ANCF beam blows up at w_f = 10 rad/s and 0.8 fails at 20 rad/s (step 0.01 s);
+  0.7 runs both models up to 20 rad/s without a step reduction. The cost in accuracy is
+  small: the error of eta_B against a 1.25 ms step grows from 2.0e-4 (0.9) to 2.3e-4 of
+  its peak.
+* Fixed step h = 0.01 s (shortened to end exactly at ``end_time``): eta_B differs from
+  the 1.25 ms solution by 2.3e-4 of its peak at w_f = 2 and by 0.6 % at w_f = 10;
+  h = 0.02 s gives 8e-4 at w_f = 2.
+* Newton absolute residual tolerance (N) scaled to the problem (``newton_tolerance``):
+  the residual cannot fall below the round-off of the stiffest spring force, about
+  eps (R + L) k_max (measured 3e-8 N for the chain, n = 20). With Exudyn's default
+  1e-10 N Newton keeps failing: with 10 halvings the run fails at t = 1e-4 s, with
+  Exudyn's minimum step of 1e-8 s it took 424 528 steps and 153 s (prototype).
+  The relative tolerance (1e-8 of each step's initial residual) stays at the default.
+* Modified Newton with one Jacobian per step (``modifiedNewtonJacUpdatePerStep``): in
+  inertial coordinates the tangent stiffness turns with the beam, and a Jacobian kept
+  over several steps is off by about c_p * delta theta, more than the transverse
+  stiffness. Jacobian reuse across steps: chain 8.4 iterations per step, 0.84 s (ANCF
+  0.61 s); full Newton: 1.8 Jacobians per step, 0.60 s (0.30 s); one per step: 2.2
+  iterations per step, 0.41 s (0.21 s).
+* Sparse LU (EigenSparse, analysed pattern reused): dense LU takes 0.54 s (0.30 s).
+* Adaptive step on, at most 10 halvings, so that a hopeless run fails soon instead of
+  crawling; each failed Newton solve is counted (``solver_stats``).
+* The hub angle is an index-3 ``ObjectConnectorCoordinate`` whose constant offset is set
+  to theta(t_{n+1}) in the pre-step function (Exudyn passes the step's end time, where
+  generalized-alpha enforces the constraint). That calls ``HubProfile.angle`` once per
+  step instead of in every residual and keeps hub.py the one source of theta(t); the
+  same call does the divergence check. Prototype, chain: offset user function in
+  Python 0.49 s (22 000 calls), symbolic user function 0.36 s, pre-step offset with the
+  divergence check 0.40 s; results equal to 1e-12 m.
+* No solution file, no console output, one sensor (B) stored in memory.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import exudyn as exu
+import numpy as np
+from exudyn.itemInterface import (
+    MarkerBodyRigid,
+    MarkerNodeCoordinate,
+    NodePointGround,
+    NodeRigidBody2D,
+    ObjectConnectorCoordinate,
+    ObjectRigidBody2D,
+    SensorMarker,
+)
+
+from models._checks import require_range
+from models.beam import BeamParameters
+from models.hub import HubProfile
+from models.result import SimulationResult
+from models.run_options import divergence_threshold, output_times
+
+# Fraction of the centrifugal load bound accepted as Newton residual, and margin over
+# the round-off floor of the residual (measured floors: 3e-8 to 2e-7 N, 3 to 7 times
+# below the estimate used in newton_tolerance).
+_LOAD_FRACTION = 1e-7
+_ROUNDOFF_MARGIN = 10.0
+_MAX_HALVINGS = 10
+
+
+@dataclass(frozen=True, kw_only=True)
+class SolverOptions:
+    """Time integration settings of the Exudyn models (see the module docstring).
+
+    Parameters
+    ----------
+    step : float
+        Largest time step h, s (> 0); generalized-alpha with fixed step.
+    spectral_radius : float
+        rho_inf of generalized-alpha, 0 <= rho_inf < 1 (index-3 constraints need < 1).
+    newton_tolerance : float or None
+        Absolute Newton residual tolerance, N; None: ``newton_tolerance`` of the model.
+    adaptive_step : bool
+        Halve the step after a failed Newton solve (at most 10 times) instead of failing.
+    """
+
+    step: float = 0.01
+    spectral_radius: float = 0.7
+    newton_tolerance: float | None = None
+    adaptive_step: bool = True
+
+    def __post_init__(self) -> None:
+        name = type(self).__name__
+        require_range(name, "step", self.step, low=0.0, low_inclusive=False, what="> 0 s")
+        radius = require_range(
+            name, "spectral_radius", self.spectral_radius, low=0.0, what="in [0, 1)"
+        )
+        if radius >= 1.0:
+            raise ValueError(f"{name}.spectral_radius = {radius!r}: must be in [0, 1)")
+        if self.newton_tolerance is not None:
+            require_range(
+                name, "newton_tolerance", self.newton_tolerance,
+                low=0.0, low_inclusive=False, what="> 0 N",
+            )
+
+
+@dataclass(frozen=True)
+class HubDrive:
+    """Items of the driven hub: node (x, y, theta), body, and the angle constraint."""
+
+    node: int
+    body: int
+    angle_constraint: int
+
+
+@dataclass(frozen=True, eq=False)
+class ExudynModel:
+    """An assembled Exudyn model of the beam, ready for ``simulate_model``.
+
+    Attributes
+    ----------
+    name : str
+        Model name written into the result (``chain``, ``ancf``).
+    system : exudyn.SystemContainer
+        Owner of ``mbs`` (kept alive with the model).
+    mbs : exudyn.MainSystem
+        The assembled multibody system.
+    hub : HubDrive
+        The prescribed hub.
+    tip_marker : int
+        Position marker at the free end B.
+    tip_sensor : int
+        Sensor of the inertial position of B, stored at every step.
+    tip_position : float
+        xi_B(0), undeformed axial coordinate of B, m (R + L).
+    stiffest_spring : float
+        Largest spring constant of the discretization, N/m (sets the round-off floor).
+    """
+
+    name: str
+    system: exu.SystemContainer
+    mbs: exu.MainSystem
+    hub: HubDrive
+    tip_marker: int
+    tip_sensor: int
+    tip_position: float
+    stiffest_spring: float
+
+
+def new_system() -> tuple[exu.SystemContainer, exu.MainSystem]:
+    """An empty Exudyn system container and its main system."""
+    system = exu.SystemContainer()
+    return system, system.AddSystem()
+
+
+@dataclass(frozen=True)
+class InitialMotion:
+    """Hub state at t = 0: theta(0) (rad), unit vector of the undeformed beam axis,
+    theta_dot(0) (rad/s). The beam starts undeformed and at rest in the rotating frame."""
+
+    angle: float
+    direction: np.ndarray
+    rate: float
+
+    def velocity(self, point: np.ndarray) -> list[float]:
+        """Velocity theta_dot(0) e_z x p (m/s) of a point p (m) at rest in the rotating frame."""
+        return [-self.rate * float(point[1]), self.rate * float(point[0])]
+
+
+def initial_motion(hub: HubProfile) -> InitialMotion:
+    """The hub state at t = 0 of ``hub``."""
+    angle = float(hub.angle(0.0))
+    return InitialMotion(
+        angle=angle,
+        direction=np.array([math.cos(angle), math.sin(angle)]),
+        rate=float(hub.angular_velocity(0.0)),
+    )
+
+
+def axial_marker(mbs: exu.MainSystem, body: int, x: float) -> int:
+    """Rigid-body marker (position and orientation) at the body-fixed point (x, 0), m."""
+    return mbs.AddMarker(MarkerBodyRigid(bodyNumber=body, localPosition=[x, 0.0, 0.0]))
+
+
+def add_driven_hub(mbs: exu.MainSystem, hub: HubProfile) -> HubDrive:
+    """Add the hub: a rigid body at O with x = y = 0 and angle theta(t) prescribed.
+
+    Its mass and inertia (1 kg, 1 kg m^2) only change the constraint reactions.
+    The angle constraint's offset is set per step by ``simulate_model``.
+    """
+    start = initial_motion(hub)
+    node = mbs.AddNode(
+        NodeRigidBody2D(
+            initialCoordinates=[0.0, 0.0, start.angle], initialVelocities=[0.0, 0.0, start.rate]
+        )
+    )
+    body = mbs.AddObject(ObjectRigidBody2D(mass=1.0, inertia=1.0, nodeNumber=node))
+    ground = mbs.AddMarker(
+        MarkerNodeCoordinate(nodeNumber=mbs.AddNode(NodePointGround()), coordinate=0)
+    )
+    constraints = []
+    for k, offset in enumerate((0.0, 0.0, start.angle)):
+        coordinate = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node, coordinate=k))
+        constraints.append(
+            mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[ground, coordinate], offset=offset))
+        )
+    return HubDrive(node=node, body=body, angle_constraint=constraints[2])
+
+
+def finish_model(
+    name: str,
+    system: exu.SystemContainer,
+    mbs: exu.MainSystem,
+    hub: HubDrive,
+    tip_marker: int,
+    tip_position: float,
+    stiffest_spring: float,
+) -> ExudynModel:
+    """Add the sensor of B (inertial position, every step, in memory) and assemble."""
+    sensor = mbs.AddSensor(
+        SensorMarker(
+            markerNumber=tip_marker,
+            outputVariableType=exu.OutputVariableType.Position,
+            writeToFile=False,
+            storeInternal=True,
+        )
+    )
+    mbs.Assemble()
+    return ExudynModel(
+        name=name, system=system, mbs=mbs, hub=hub, tip_marker=tip_marker,
+        tip_sensor=sensor, tip_position=tip_position, stiffest_spring=stiffest_spring,
+    )
+
+
+def newton_tolerance(model: ExudynModel, beam: BeamParameters, hub: HubProfile) -> float:
+    """Absolute Newton residual tolerance, N.
+
+    max(1e-7 F_c, 10 eps (R + L) k_max sqrt(N)): F_c = (rho A L + m_T) w_max^2 (R + L)
+    bounds the centrifugal load; the second term is a margin over the round-off floor of
+    N residual entries, each the force of a spring k_max between points at distance ~R + L.
+    """
+    reach = beam.hub_radius + beam.length
+    load = (beam.beam_mass + beam.tip_mass) * hub.max_rate**2 * reach
+    size = model.mbs.systemData.ODE2Size() + model.mbs.systemData.AEsize()
+    roundoff = np.finfo(float).eps * reach * model.stiffest_spring * math.sqrt(size)
+    return max(_LOAD_FRACTION * load, _ROUNDOFF_MARGIN * roundoff)
+
+
+def simulation_settings(
+    options: SolverOptions, end_time: float, tolerance: float
+) -> exu.SimulationSettings:
+    """Exudyn settings for a silent generalized-alpha run to ``end_time`` (s)."""
+    settings = exu.SimulationSettings()
+    settings.solution.file.write = False
+    settings.solution.sensors.writePeriod = 0.0  # B at every accepted step
+    settings.show.globalTimers = False
+    settings.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+    settings.linearSolver.reuseAnalyzedPattern = True  # the sparsity pattern never changes
+
+    integration = settings.timeIntegration
+    integration.verboseMode = 0
+    integration.endTime = end_time
+    integration.numberOfSteps = math.ceil(end_time / options.step - 1e-9)
+    integration.automaticStepSize = False
+    integration.adaptiveStep = options.adaptive_step
+    integration.minimumStepSize = end_time / integration.numberOfSteps * 0.5**_MAX_HALVINGS
+    integration.generalizedAlpha.spectralRadius = options.spectral_radius
+
+    newton = integration.newton
+    newton.absoluteTolerance = tolerance
+    newton.useModifiedNewton = True
+    newton.modifiedNewtonJacUpdatePerStep = True
+    return settings
+
+
+def simulate_model(
+    build: Callable[[], ExudynModel],
+    beam: BeamParameters,
+    hub: HubProfile,
+    end_time: float,
+    output_step: float,
+    threshold: float | None,
+    options: SolverOptions,
+) -> SimulationResult:
+    """Build a model with ``build()`` (timed as ``build_time_s``) and integrate it.
+
+    Parameters
+    ----------
+    build : callable
+        Returns the assembled model of ``beam`` driven by ``hub``.
+    beam, hub : BeamParameters, HubProfile
+        The beam and the prescribed hub motion theta(t).
+    end_time, output_step : float
+        Simulated time and output interval, s (``output_times``).
+    threshold : float or None
+        Divergence bound on |eta_B| and |xi_B - xi_B(0)|, m; None: L.
+    options : SolverOptions
+        Time integration settings.
+    """
+    times = output_times(end_time, output_step)
+    bound = divergence_threshold(beam, threshold)
+    start = time.perf_counter()
+    model = build()
+    build_time = time.perf_counter() - start
+    tolerance = options.newton_tolerance or newton_tolerance(model, beam, hub)
+    return _integrate(model, hub, times, bound, tolerance, options, build_time)
+
+
+def _resample(times: np.ndarray, t: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """``values`` at the step times ``t`` (s), linear in between, at ``times`` (s); empty
+    if not even the initial state was stored (Exudyn raised during initialization)."""
+    return np.interp(times, t, values) if len(t) else np.empty(0)
+
+
+def _integrate(
+    model: ExudynModel,
+    hub: HubProfile,
+    times: np.ndarray,
+    threshold: float,
+    tolerance: float,
+    options: SolverOptions,
+    build_time_s: float,
+) -> SimulationResult:
+    """Integrate ``model`` to ``times[-1]`` (s) and return B in the rotating frame.
+
+    A pre-step function sets the hub angle theta(t_{n+1}), counts step attempts (each
+    attempt beyond the accepted steps is a failed Newton solve, ``newton_failures``; all
+    but a final one were retried with a halved step, ``step_reductions``) and stops the
+    run once |eta_B| or |xi_B - xi_B(0)| exceeds ``threshold`` (m). The status is
+    'diverged' if a stored sample exceeds it, 'failed' if Exudyn stopped with an error;
+    the series then end at the last computed output time.
+    """
+    end_time = float(times[-1])
+    mbs, drive = model.mbs, model.hub
+    attempts = 0
+
+    def pre_step(mbs: exu.MainSystem, t: float) -> bool:
+        nonlocal attempts
+        attempts += 1
+        mbs.SetObjectParameter(drive.angle_constraint, "offset", float(hub.angle(t)))
+        # State at the start of the step: B and the hub angle reached so far.
+        x, y = mbs.GetSensorValues(model.tip_sensor)[:2]
+        theta = mbs.GetNodeOutput(drive.node, exu.OutputVariableType.Coordinates)[2]
+        c, s = math.cos(theta), math.sin(theta)
+        eta, axial = c * y - s * x, c * x + s * y - model.tip_position
+        return abs(eta) <= threshold and abs(axial) <= threshold
+
+    mbs.SetPreStepUserFunction(pre_step)
+    settings = simulation_settings(options, end_time, tolerance)
+    solver = exu.MainSolverImplicitSecondOrder()
+    start = time.perf_counter()
+    try:
+        solved = solver.SolveSystem(mbs, settings)
+        message = "" if solved else solver.GetErrorString()
+    except exu.ExudynError as error:
+        solved, message = False, str(error)
+    wall_time = time.perf_counter() - start
+
+    data = np.asarray(mbs.GetSensorStoredData(model.tip_sensor), dtype=float).reshape(-1, 4)
+    finite = np.isfinite(data).all(axis=1)
+    if not finite.all():
+        data = data[: int(np.argmin(finite))]
+        message = message or "the state became non-finite"
+    t = data[:, 0]
+    theta = hub.angle(t)
+    c, s = np.cos(theta), np.sin(theta)
+    eta = c * data[:, 2] - s * data[:, 1]
+    axial = c * data[:, 1] + s * data[:, 2] - model.tip_position
+
+    exceeded = np.flatnonzero((np.abs(eta) > threshold) | (np.abs(axial) > threshold))
+    diverged_at = float(t[exceeded[0]]) if exceeded.size else None
+    if diverged_at is not None:
+        status = "diverged"
+        message = f"|eta_B| or |xi_B - xi_B(0)| > {threshold:g} m at t = {diverged_at:g} s"
+        t, eta, axial = t[: exceeded[0] + 1], eta[: exceeded[0] + 1], axial[: exceeded[0] + 1]
+    elif solved and not solver.output.simulationStoppedByUserFunction:
+        status = "ok"
+    else:
+        status = "failed"
+        stop = solver.it.currentTime
+        message = f"Exudyn solver stopped at t = {stop:g} s: {message or 'no message'}"
+    reached = t[-1] + 1e-9 * end_time if len(t) else -np.inf
+    times = times[times <= reached]
+
+    accepted = max(len(data) - 1, 0)
+    # The pre-step function runs once per attempt; the last failed attempt of a failed
+    # run is not retried with a smaller step.
+    newton_failures = max(attempts - accepted, 0)
+    solver_failed = not solved and not solver.output.simulationStoppedByUserFunction
+    iteration = solver.it
+    return SimulationResult(
+        model=model.name,
+        time=times,
+        tip_transverse=_resample(times, t, eta),
+        tip_axial=_resample(times, t, axial),
+        status=status,
+        diverged_at=diverged_at,
+        wall_time_s=wall_time,
+        steps=accepted,
+        build_time_s=build_time_s,
+        message=message,
+        solver_stats={
+            "newton_iterations": iteration.newtonStepsCount,
+            "jacobian_updates": iteration.newtonJacobiCount,
+            "newton_failures": newton_failures,
+            "step_reductions": max(newton_failures - int(solver_failed), 0),
+            "modified_newton_rejections": iteration.rejectedModifiedNewtonSteps,
+            "discontinuous_iterations": iteration.discontinuousIterationsCount,
+            "step_size": end_time / settings.timeIntegration.numberOfSteps,
+            "newton_tolerance": tolerance,
+            "spectral_radius": options.spectral_radius,
+        },
+    )
