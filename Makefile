@@ -14,7 +14,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 report: $(STAMP)
-	$(PY) -m validation critical
+	$(PY) -m validation report
 
 test: $(STAMP)
 	$(PY) -m pytest -q

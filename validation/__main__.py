@@ -5,11 +5,15 @@ from __future__ import annotations
 import argparse
 import sys
 
-from validation import critical, integrators
+from validation import convergence, critical, integrators, report, run_cli, scenes_cli
 
 SUBCOMMANDS = {
     "critical": (critical, "Table 1: critical hub rate of the linear model against tip mass"),
+    "convergence": (convergence, "convergence of peak eta_B in ANCF elements and chain segments (Fig. 4, w_f = 2)"),
     "integrators": (integrators, "Fig. 4 scenes with the paper's RK4 and the adaptive Radau integrator"),
+    "report": (report, "the validation report: Table 1, Fig. 5, every bundled scene, model differences"),
+    "run": (run_cli, "run scenes through the results store; write DIR/<scene>/timeseries.csv and summary.json"),
+    "scenes": (scenes_cli, "list the bundled scenes"),
 }
 
 

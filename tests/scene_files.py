@@ -1,0 +1,38 @@
+"""Helpers for the runner and store tests: small scene files, and skipping absent models."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+
+import models
+
+
+def write_scene(folder: Path, name: str = "small", *, models_list=("rsm",), **tables: dict) -> Path:
+    """A short scene file (n = 6, spin-up w_f = 2 rad/s over 15 s, first 3 s) with ``tables``
+    merged into its [beam], [hub], [run] tables (a value None drops that key); returns its
+    path."""
+    content = {
+        "beam": {"segments": 6},
+        "hub": {"final_rate": 2.0, "ramp_time": 15.0},
+        "run": {"end_time": 3.0, "output_step": 0.01, "models": list(models_list)},
+    }
+    for table, values in tables.items():
+        content[table] = content[table] | values
+    lines = [f'name = "{name}"', f'description = "test scene {name}"']
+    for table, values in content.items():
+        lines.append(f"[{table}]")
+        lines += [f"{key} = {value!r}".replace("'", '"') for key, value in values.items() if value is not None]
+    path = folder / f"{name}.toml"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def require_model(name: str) -> None:
+    """Skip while model ``name``'s module does not exist yet; once it exists, any error in
+    it is a real failure (it is imported, not guarded)."""
+    module = models.MODEL_MODULES[name]
+    if importlib.util.find_spec(module) is None:
+        pytest.skip(f"{module} does not exist yet")

@@ -1,0 +1,61 @@
+"""Divergence as a regression: on every bundled scene the linear model ends ``diverged``
+exactly when w_f exceeds the scene's theta'_cr, and the nonlinear models end ``ok``.
+
+Every run is a cold one (an empty store per test) over the scene's full end time: no
+shortened runs, so the nonlinear models are shown to stay bounded through the whole
+steady phase above theta'_cr, where the linear model has already diverged.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from models import rsm_linear
+from scene_files import require_model
+from validation import load_scene, run_scene
+from validation.scene import bundled_names
+from validation.summary import crosses_critical_at
+
+#: The paper's divergent cases: Fig. 4 w_f = 4, Fig. 6 w_f = 2.7, Fig. 7 w_f = 2 rad/s.
+DIVERGED = {"fig4-wf4", "fig6-wf2.7", "fig7-wf2"}
+SCENES = bundled_names()
+
+
+def test_the_bundled_scenes_are_the_seven_of_the_paper():
+    assert len(SCENES) == 7 and DIVERGED < set(SCENES)
+
+
+@pytest.mark.parametrize("name", SCENES)
+def test_linear_model_diverges_exactly_above_critical(name, tmp_path):
+    scene = load_scene(name)
+    critical = rsm_linear.critical_speed(scene.beam)
+    above = scene.hub.final_rate > critical
+    assert above == (name in DIVERGED), f"w_f = {scene.hub.final_rate}, theta'_cr = {critical:.4f} rad/s"
+
+    result = run_scene(scene, ["rsm"], store=tmp_path)["rsm"]
+    if above:
+        assert result.status == "diverged", result.message
+        crossing = crosses_critical_at(scene.hub.motion(), critical, scene.run.end_time)
+        # The growth starts once the hub rate passes theta'_cr, and reaches the bound L
+        # within the run.
+        assert crossing < result.diverged_at < scene.run.end_time
+        assert np.abs(result.tip_transverse).max() > 0.5 * scene.beam.length
+    else:
+        assert result.status == "ok", result.message
+        assert result.diverged_at is None
+        assert result.time[-1] == pytest.approx(scene.run.end_time)
+        assert np.abs(result.tip_transverse).max() < 0.1 * scene.beam.length
+
+
+@pytest.mark.parametrize("model", ["chain", "ancf"])
+@pytest.mark.parametrize("name", SCENES)
+def test_nonlinear_models_stay_bounded(name, model, tmp_path):
+    require_model(model)
+    scene = load_scene(name)
+    result = run_scene(scene, [model], store=tmp_path)[model]
+    assert result.status == "ok", result.message
+    assert result.diverged_at is None
+    assert result.time[-1] == pytest.approx(scene.run.end_time)  # the full run, not shortened
+    # Geometric stiffening keeps the tip within a few tenths of a metre (L = 8 m).
+    assert np.abs(result.tip_transverse).max() < 0.1 * scene.beam.length

@@ -1,0 +1,54 @@
+"""The report: every file is written, figures are inline in the HTML, data files match."""
+
+from __future__ import annotations
+
+import re
+from dataclasses import replace
+
+import pandas as pd
+import pytest
+
+import models
+from validation import load_scene
+from validation.report import write_report
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    base = load_scene("fig4-wf4")
+    scene = replace(base, run=replace(base.run, models=("rsm",)))
+    out = tmp_path_factory.mktemp("report")
+    write_report(out, scenes=[scene], store=tmp_path_factory.mktemp("store"))
+    return out
+
+
+def test_report_files(report):
+    for name in ("index.html", "README.md", "table1.csv", "fig5_critical_rate.png", "fig5_critical_rate.csv",
+                 "fig4-wf4_response.png", "fig4-wf4_timeseries.csv", "fig4-wf4_differences.csv", "summary.csv"):
+        assert (report / name).stat().st_size > 0, name
+    assert not list(report.glob(".*.tmp"))
+
+
+def test_html_is_self_contained(report):
+    page = (report / "index.html").read_text()
+    sources = re.findall(r'src="([^"]*)"', page)
+    assert sources and all(s.startswith("data:image/png;base64,") for s in sources)
+    text = re.sub(r'src="data:[^"]*"', "", page)
+    assert not re.search(r"\bnan\b", text.lower())
+
+
+def test_markdown_links_every_png(report):
+    text = (report / "README.md").read_text()
+    for png in report.glob("*.png"):
+        assert f"]({png.name})" in text
+
+
+def test_report_data_are_the_runs(report):
+    table = pd.read_csv(report / "table1.csv")
+    assert (abs(table["critical_speed"] - table["paper"]) < 0.005).all()
+    series = pd.read_csv(report / "fig4-wf4_timeseries.csv")
+    assert list(series.columns) == ["model", "time", "tip_transverse", "tip_axial"]
+    direct = models.simulate("rsm", models.BeamParameters(), models.hub.SpinUp(4.0, 15.0), 30.0)
+    assert series["tip_transverse"].to_numpy() == pytest.approx(direct.tip_transverse, abs=1e-12)
+    summary = pd.read_csv(report / "summary.csv")
+    assert summary.loc[0, "status"] == "diverged"

@@ -1,0 +1,205 @@
+"""Scene files: bundled scenes, defaults, and bad files that fail with a clear message."""
+
+from __future__ import annotations
+
+import dataclasses
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import pytest
+
+import models
+from models import BeamParameters
+from models.hub import ConstantRate, SpinUp
+from validation import load_scene
+from validation.__main__ import main
+from validation.scene import HubSpec, RunSpec, Scene, bundled_names, bundled_scenes, default_elements, parse_scene
+
+BUNDLED = {
+    # name: (m_T kg, w_f rad/s, t_f s, end s)
+    "fig4-wf1": (0.0, 1.0, 15.0, 30.0),
+    "fig4-wf2": (0.0, 2.0, 15.0, 30.0),
+    "fig4-wf4": (0.0, 4.0, 15.0, 30.0),
+    "fig6-wf2": (0.1, 2.0, 30.0, 60.0),
+    "fig6-wf2.7": (0.1, 2.7, 30.0, 60.0),
+    "fig7-wf1.8": (0.5, 1.8, 30.0, 60.0),
+    "fig7-wf2": (0.5, 2.0, 30.0, 60.0),
+}
+
+
+def test_bundled_scenes_are_the_papers():
+    scenes = bundled_scenes()
+    assert list(scenes) == list(BUNDLED)
+    for name, (tip_mass, final_rate, ramp_time, end_time) in BUNDLED.items():
+        scene = scenes[name]
+        assert scene.name == name
+        assert scene.description.startswith("Paper Fig.")
+        assert scene.beam == BeamParameters(tip_mass=tip_mass)
+        assert scene.hub.motion() == SpinUp(final_rate, ramp_time)
+        assert (scene.run.end_time, scene.run.output_step) == (end_time, 0.01)
+        assert scene.run.models == ("rsm", "chain", "ancf")
+        assert scene.elements == default_elements()
+
+
+def test_bundled_scenes_are_package_data():
+    # The scene files travel with the package (pyproject package-data), not the checkout.
+    from importlib import resources
+
+    folder = resources.files("validation").joinpath("scenes")
+    assert sorted(p.name for p in folder.iterdir() if p.name.endswith(".toml")) == sorted(
+        f"{name}.toml" for name in BUNDLED
+    )
+    assert bundled_names() == sorted(BUNDLED)
+
+
+def test_minimal_scene_takes_paper_defaults(tmp_path):
+    path = tmp_path / "minimal.toml"
+    path.write_text('name = "minimal"\n')
+    scene = load_scene(path)
+    assert scene.beam == BeamParameters()  # defaults come from the dataclass itself
+    assert scene.hub == HubSpec("spin-up", 2.0, 15.0)
+    assert scene.run == RunSpec(30.0, 0.01, ("rsm", "chain", "ancf"))
+    assert scene.description == "" and scene.source == str(path)
+
+
+def test_default_elements_come_from_the_ancf_model():
+    try:
+        from models.exudyn_ancf import DEFAULT_ELEMENTS
+    except ModuleNotFoundError as error:
+        if error.name != "models.exudyn_ancf":
+            raise
+        DEFAULT_ELEMENTS = 8  # fallback while the ANCF model does not exist
+    assert default_elements() == DEFAULT_ELEMENTS
+
+
+def test_to_dict_round_trips_and_ints_are_accepted_for_floats(tmp_path):
+    path = tmp_path / "mine.toml"
+    path.write_text(
+        'name = "mine"\n[beam]\nlength = 6\nsegments = 8\nelements = 4\n'
+        '[hub]\nprofile = "constant"\nfinal_rate = 1\n[run]\nend_time = 2\nmodels = ["rsm"]\n'
+    )
+    scene = load_scene(path)
+    assert scene.beam.length == 6.0 and isinstance(scene.beam.length, float)
+    assert scene.hub.motion() == ConstantRate(1.0) and scene.hub.ramp_time is None
+    data = scene.to_dict()
+    assert set(data) == {"name", "description", "beam", "hub", "run"}
+    assert set(data["beam"]) == {f.name for f in dataclasses.fields(BeamParameters)} | {"elements"}
+    assert parse_scene(data, "again") == scene
+
+
+def _write(tmp_path: Path, body: str) -> Path:
+    path = tmp_path / "bad.toml"
+    path.write_text('name = "bad"\n' + body)
+    return path
+
+
+# Each bad file: its text after the name line, then what the message must contain
+# (besides the file name): the dotted key with its value, and what is allowed.
+BAD = {
+    "unknown top-level key": ("colour = 'red'\n", ["colour = 'red'", "unknown key", "name, description, beam, hub, run"]),
+    "unknown beam key": ("[beam]\nlenght = 8.0\n", ["beam.lenght = 8.0", "unknown key", "length"]),
+    "unknown run key": ("[run]\nend = 3.0\n", ["run.end = 3.0", "unknown key", "end_time"]),
+    "wrong type: string for a number": ("[beam]\nlength = '8'\n", ["beam.length = '8'", "must be a number"]),
+    "wrong type: bool is not a number": ("[hub]\nfinal_rate = true\n", ["hub.final_rate = True", "must be a number"]),
+    "wrong type: float segments": ("[beam]\nsegments = 20.0\n", ["beam.segments = 20.0", "must be an integer"]),
+    "wrong type: table": ("beam = 3\n", ["beam = 3", "must be a table"]),
+    "negative length": ("[beam]\nlength = -8.0\n", ["beam.length = -8.0", "must be > 0"]),
+    "zero segments": ("[beam]\nsegments = 0\n", ["beam.segments = 0", "must be an integer >= 1"]),
+    "zero elements": ("[beam]\nelements = 0\n", ["beam.elements = 0", "must be an integer >= 1"]),
+    "negative tip mass": ("[beam]\ntip_mass = -0.1\n", ["beam.tip_mass = -0.1", "must be >= 0"]),
+    "nan density": ("[beam]\ndensity = nan\n", ["beam.density = nan", "finite"]),
+    "end time 0": ("[run]\nend_time = 0\n", ["run.end_time = 0.0", "must be > 0 s"]),
+    "output step beyond end": ("[run]\nend_time = 1.0\noutput_step = 2.0\n", ["run.output_step = 2.0", "must be <= end_time"]),
+    "unknown model": ("[run]\nmodels = ['rsm', 'fem']\n", ["run.models = ['rsm', 'fem']", "unknown model 'fem'", "rsm, chain, ancf"]),
+    "no model": ("[run]\nmodels = []\n", ["run.models = []", "at least one"]),
+    "bad profile": ("[hub]\nprofile = 'linear'\n", ["hub.profile = 'linear'", "'spin-up', 'constant'"]),
+    "zero ramp time": ("[hub]\nramp_time = 0.0\n", ["hub.ramp_time = 0.0", "must be > 0"]),
+    "ramp time with constant": ("[hub]\nprofile = 'constant'\nramp_time = 5.0\n", ["hub.ramp_time = 5.0", "only allowed with profile 'spin-up'"]),
+}
+
+
+@pytest.mark.parametrize("body, expected", BAD.values(), ids=BAD.keys())
+def test_bad_scene_names_file_key_value_and_what_is_allowed(tmp_path, body, expected):
+    path = _write(tmp_path, body)
+    with pytest.raises(ValueError) as error:
+        load_scene(path)
+    text = str(error.value)
+    assert text.startswith(f"{path}: "), text
+    for part in expected:
+        assert part in text, text
+
+
+def test_missing_name_and_bad_name(tmp_path):
+    path = tmp_path / "noname.toml"
+    path.write_text("[beam]\nlength = 8.0\n")
+    with pytest.raises(ValueError, match=r"noname\.toml: name: missing"):
+        load_scene(path)
+    path.write_text('name = "../escape"\n')
+    with pytest.raises(ValueError, match=r"name = '../escape': must be"):
+        load_scene(path)
+
+
+def test_toml_syntax_error_names_the_file(tmp_path):
+    path = tmp_path / "broken.toml"
+    path.write_text('name = "broken"\n[beam\nlength = 8.0\n')
+    with pytest.raises(ValueError, match=r"broken\.toml: not valid TOML"):
+        load_scene(path)
+
+
+def test_unknown_scene_lists_the_bundled_ones():
+    with pytest.raises(ValueError, match=r"scene 'fig9': no such file, and not a bundled scene .*fig4-wf1"):
+        load_scene("fig9")
+
+
+def test_bad_scene_on_the_command_line_runs_nothing_and_writes_nothing(tmp_path, monkeypatch, capsys):
+    def must_not_run(*args, **kwargs):
+        raise AssertionError("a model ran although a scene was bad")
+
+    monkeypatch.setattr(models, "simulate", must_not_run)
+    bad = _write(tmp_path, "[beam]\nsegments = 0\n")
+    store, out = tmp_path / "store", tmp_path / "out"
+    # The good scene comes first: it must not run either, since every scene is checked first.
+    code = main(["run", "fig4-wf1", str(bad), "--store", str(store), "--out", str(out)])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: {bad}: beam.segments = 0: must be an integer >= 1")
+    assert not store.exists() and not out.exists()
+
+
+def test_unknown_model_on_the_command_line(tmp_path, capsys):
+    code = main(["run", "fig4-wf1", "--models", "rsm,fem", "--store", str(tmp_path / "s"), "--out", str(tmp_path / "o")])
+    assert code == 2
+    assert "error: --models = ['rsm', 'fem']: unknown model 'fem'; allowed: rsm, chain, ancf" in capsys.readouterr().err
+    assert not (tmp_path / "s").exists()
+
+
+def test_scenes_command_lists_names_and_descriptions(capsys):
+    assert main(["scenes"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert [line.split()[0] for line in lines] == list(BUNDLED)
+    assert all("Paper Fig." in line for line in lines)
+
+
+def test_scene_files_state_the_physics_they_vary():
+    # Bundled files spell out what makes them that figure, nothing that repeats a default.
+    from importlib import resources
+
+    data = tomllib.loads(resources.files("validation").joinpath("scenes", "fig6-wf2.7.toml").read_text())
+    assert data["beam"] == {"tip_mass": 0.1}
+    assert data["hub"] == {"profile": "spin-up", "final_rate": 2.7, "ramp_time": 30.0}
+    assert data["run"] == {"end_time": 60.0}
+
+
+def test_import_validation_does_not_import_exudyn():
+    code = "import sys, validation; print('exudyn' in sys.modules, 'pandas' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.split() == ["False", "False"]
+
+
+def test_scene_dataclass_checks_itself():
+    with pytest.raises(ValueError, match=r"beam.elements = 0: must be an integer >= 1"):
+        Scene(name="x", elements=0)
+    with pytest.raises(ValueError, match=r"run.end_time = -1.0: must be > 0 s"):
+        RunSpec(end_time=-1.0)

@@ -1,0 +1,121 @@
+"""Matplotlib figures of the report; each function returns a Figure and the data it shows.
+
+Figures never run a model: they draw results handed to them by the report, which gets
+them from the runner.
+"""
+
+from __future__ import annotations
+
+import textwrap
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+from models.hub import HubProfile  # noqa: E402
+from models.result import SimulationResult  # noqa: E402
+
+MODEL_STYLE = {
+    "rsm": {"label": "linear RSM (paper)", "color": "tab:red", "linestyle": "-"},
+    "chain": {"label": "Exudyn rigid segment chain", "color": "tab:blue", "linestyle": "--"},
+    "ancf": {"label": "Exudyn ANCF beam", "color": "tab:green", "linestyle": ":"},
+}
+
+# How far beyond the bounded models' range a diverging curve is drawn before it is clipped.
+_CLIP_MARGIN = 1.6
+
+
+def critical_rate_curve(curve: pd.DataFrame, table: pd.DataFrame) -> Figure:
+    """Paper Fig. 5: theta'_cr against m_T.
+
+    ``curve`` has columns tip_mass (kg), critical_speed and continuum (rad/s); ``table``
+    has tip_mass and paper (rad/s), the Table 1 points.
+    """
+    fig, ax = plt.subplots(figsize=(6.4, 4.2), layout="constrained")
+    ax.plot(curve["tip_mass"], curve["critical_speed"], color="tab:red", label="linear RSM, n = 20")
+    ax.plot(curve["tip_mass"], curve["continuum"], color="black", linestyle="--", linewidth=1,
+            label="continuum (clamped-free beam with tip mass)")
+    ax.plot(table["tip_mass"], table["paper"], "o", color="tab:blue", label="paper, Table 1")
+    ax.set_xlabel("tip mass $m_T$ [kg]")
+    ax.set_ylabel(r"critical hub rate $\dot\theta_{cr}$ [rad/s]")
+    ax.set_title("Critical hub rate of the linear model (paper Fig. 5)")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    return fig
+
+
+def tip_response(
+    title: str,
+    results: dict[str, SimulationResult],
+    hub: HubProfile,
+    critical_speed: float,
+    crosses_critical_at: float | None,
+) -> Figure:
+    """Paper Figs. 4, 6, 7 re-made: eta_B and xi_B - xi_B(0) of every model, hub rate on a
+    second axis, the crossing of theta'_cr and the divergence of the linear model marked.
+
+    A diverging curve is clipped to the range of the bounded ones, so it cannot squash them.
+    """
+    fig, axes = plt.subplots(2, 1, figsize=(7.5, 7.0), sharex=True, layout="constrained")
+    bounded = [r for r in results.values() if r.status == "ok"] or list(results.values())
+    end_time = max(r.time[-1] for r in results.values())
+    for ax, field, label in (
+        (axes[0], "tip_transverse", r"transverse tip deflection $\eta_B$ [m]"),
+        (axes[1], "tip_axial", r"axial tip displacement $\xi_B-\xi_B(0)$ [m]"),
+    ):
+        for name, result in results.items():
+            style = MODEL_STYLE.get(name, {"label": name})
+            ax.plot(result.time, getattr(result, field), **style)
+            if result.status == "diverged":
+                ax.axvline(result.diverged_at, color=style.get("color"), linewidth=0.8)
+                ax.annotate(f"{name} diverged\nt = {result.diverged_at:.2f} s",
+                            xy=(result.diverged_at, 0.0), xycoords=("data", "axes fraction"),
+                            xytext=(4, 4), textcoords="offset points", fontsize=8,
+                            color=style.get("color"))
+        extent = max(float(np.abs(getattr(r, field)).max()) for r in bounded)
+        if extent > 0:
+            ax.set_ylim(-_CLIP_MARGIN * extent, _CLIP_MARGIN * extent)
+        if crosses_critical_at is not None:
+            ax.axvline(crosses_critical_at, color="gray", linestyle="-.", linewidth=0.8)
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+        rate_ax = ax.twinx()
+        t = np.linspace(0.0, end_time, 400)
+        rate_ax.plot(t, hub.angular_velocity(t), color="gray", linewidth=0.8,
+                     label=r"hub rate $\dot\theta$")
+        rate_ax.axhline(critical_speed, color="gray", linestyle="-.", linewidth=0.8,
+                        label=rf"$\dot\theta_{{cr}}$ = {critical_speed:.3f} rad/s")
+        rate_ax.set_ylabel(r"hub rate $\dot\theta$ [rad/s]", color="gray")
+        rate_ax.set_ylim(0.0, 1.15 * max(hub.max_rate, critical_speed))
+    handles, labels = axes[0].get_legend_handles_labels()
+    rate_handles, rate_labels = rate_ax.get_legend_handles_labels()
+    fig.legend(handles + rate_handles, labels + rate_labels, fontsize=8, ncols=3,
+               loc="outside lower center")
+    axes[1].set_xlabel("time t [s]")
+    axes[1].set_xlim(0.0, end_time)
+    fig.suptitle("\n".join(textwrap.wrap(title, 80)), fontsize=10)
+    return fig
+
+
+def model_differences(title: str, differences: pd.DataFrame) -> Figure:
+    """|eta_B| differences between models over time on a log scale, so that a small
+    discretisation difference and an exponential divergence show on one axis.
+
+    ``differences`` has a column ``time`` (s) and one column per model pair, in m.
+    """
+    fig, ax = plt.subplots(figsize=(7.5, 3.6), layout="constrained")
+    for column in differences.columns.drop("time"):
+        ax.semilogy(differences["time"], np.abs(differences[column]), label=column)
+    ax.set_xlabel("time t [s]")
+    ax.set_ylabel(r"$|\Delta\eta_B|$ [m]")
+    # below a nanometre the differences are round-off, not physics
+    ax.set_ylim(bottom=1e-9)
+    ax.set_title("\n".join(textwrap.wrap(title, 80)), fontsize=10)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    return fig

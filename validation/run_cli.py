@@ -1,0 +1,121 @@
+"""``python -m validation run SCENE [SCENE...]``: run scenes, keep results, write outputs.
+
+Per scene: DIR/<scene>/timeseries.csv and DIR/<scene>/summary.json (validation/summary.py);
+results come from the store when present (validation/store.py).
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import os
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+
+#: Default output folder of ``run``, relative to the working directory (git-ignored).
+DEFAULT_OUT = Path("results")
+
+
+def add_store_argument(parser: argparse.ArgumentParser) -> None:
+    """``--store DIR``, shared by every command that uses the results store."""
+    parser.add_argument(
+        "--store", type=Path, default=None, metavar="DIR",
+        help="results store folder (default: $ROTBEAM_STORE, else .store/ in the working "
+        "directory; an empty folder is a cold start)",
+    )
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "scenes", nargs="+", metavar="SCENE",
+        help="bundled scene name (see `python -m validation scenes`) or path to a scene TOML file",
+    )
+    parser.add_argument(
+        "--models", metavar="LIST",
+        help="comma-separated models to run instead of each scene's [run] models (rsm,chain,ancf)",
+    )
+    parser.add_argument(
+        "--out", type=Path, default=DEFAULT_OUT, metavar="DIR",
+        help=f"output folder; writes DIR/<scene>/timeseries.csv and summary.json (default {DEFAULT_OUT}/)",
+    )
+    parser.add_argument("--json", action="store_true", help="print the summary as JSON (a list for several scenes) and nothing else")
+    parser.add_argument("--force", action="store_true", help="recompute and replace stored results")
+    add_store_argument(parser)
+
+
+@contextlib.contextmanager
+def _stdout_to_stderr() -> Iterator[None]:
+    """Send whatever a solver prints (Python or C++ level) to stderr, keeping stdout for JSON."""
+    sys.stdout.flush()
+    try:
+        saved = os.dup(1)
+    except OSError:
+        saved = None
+    try:
+        if saved is not None:
+            os.dup2(2, 1)
+        with contextlib.redirect_stdout(sys.stderr):
+            yield
+    finally:
+        sys.stderr.flush()
+        if saved is not None:
+            os.dup2(saved, 1)
+            os.close(saved)
+
+
+def _format(summary: dict, folder: Path) -> str:
+    """A few lines for people: theta'_cr, the crossing and one row per model."""
+    crossing = summary["crosses_critical_at"]
+    lines = [
+        f"{summary['scene']['name']}: theta'_cr = {summary['critical_speed']:.4f} rad/s, hub rate exceeds it "
+        + (f"at t = {crossing:.3f} s" if crossing is not None else "never")
+        + f"; wrote {folder}/timeseries.csv, summary.json",
+        f"  {'model':<6} {'status':<9} {'t_div [s]':>9} {'max|eta_B| [m]':>14} {'max|xi_B| [m]':>13} "
+        f"{'wall [s]':>9} {'steps':>7}  source",
+    ]
+    for name, m in summary["models"].items():
+        t_div = f"{m['diverged_at']:9.3f}" if m["diverged_at"] is not None else f"{'-':>9}"
+        lines.append(
+            f"  {name:<6} {m['status']:<9} {t_div} {m['max_abs_tip_transverse']:14.6f} "
+            f"{m['max_abs_tip_axial']:13.6f} {m['wall_time_s']:9.3f} {m['steps']:7d}  "
+            + ("store" if m["cached"] else "computed")
+        )
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    from validation.jsonio import to_json
+    from validation.progress import Progress, on_terminal
+    from validation.runner import open_store, run_models
+    from validation.scene import load_scene, parse_models
+    from validation.summary import write_scene_outputs
+
+    models = parse_models([m.strip() for m in args.models.split(",")], "--models") if args.models else None
+    # Every scene is checked before anything runs.
+    scenes = [load_scene(name) for name in args.scenes]
+    seen: dict[str, str] = {}
+    for scene in scenes:
+        if scene.name in seen:
+            raise ValueError(
+                f"scene name {scene.name!r} is used by both {seen[scene.name]} and {scene.source}: "
+                "their outputs would overwrite each other"
+            )
+        seen[scene.name] = scene.source
+    store = open_store(args.store)
+    total = sum(len(models or scene.run.models) for scene in scenes)
+    progress = Progress(total, enabled=not args.json and on_terminal())
+    summaries = []
+    try:
+        with _stdout_to_stderr() if args.json else contextlib.nullcontext():
+            for scene in scenes:
+                runs = run_models(scene, models, store=store, force=args.force, progress=progress)
+                summary = write_scene_outputs(args.out, scene, runs)
+                summaries.append(summary)
+                if not args.json:
+                    progress.write(_format(summary, args.out / scene.name))
+    finally:
+        progress.close()
+    if args.json:
+        print(to_json(summaries[0] if len(summaries) == 1 else summaries))
+    return 0

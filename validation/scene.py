@@ -1,0 +1,364 @@
+"""Scenes: what to simulate, as a TOML file (validation/scenes/*.toml or any path).
+
+A scene names a beam (``[beam]``: the ``BeamParameters`` fields plus ``elements``, the
+ANCF element count), a hub motion (``[hub]``) and a run (``[run]``); SI units. Every key
+but ``name`` is optional and defaults to the paper's values (Section 4, Fig. 4 w_f = 2):
+the beam defaults are those of ``BeamParameters``, the hub is the spin-up of eq. (45)
+with w_f = 2 rad/s and t_f = 15 s, the run lasts 30 s with output every 0.01 s and
+uses all three models.
+
+Loading checks every key before anything runs: an unknown key, a wrong type or an
+out-of-range value raises ValueError naming the file, the dotted key (``beam.length``),
+the value and what is allowed. Range checks are those of the model's own dataclasses
+(``BeamParameters``, ``SpinUp``, ``ConstantRate``, ``output_times``), so a scene allows
+exactly what the models accept.
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib.util
+import os
+import re
+import tomllib
+from collections.abc import Callable, Iterable
+from dataclasses import asdict, dataclass, field, fields
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from models import MODEL_MODULES, BeamParameters
+from models._checks import require_int
+from models.hub import ConstantRate, HubProfile, SpinUp
+from models.run_options import output_times
+
+#: Hub profiles by scene name: ``spin-up`` is eq. (45), ``constant`` a constant rate.
+PROFILES = ("spin-up", "constant")
+
+#: Paper defaults of ``[hub]`` and ``[run]`` (Fig. 4, w_f = 2 rad/s); [beam] defaults
+#: come from ``BeamParameters``.
+DEFAULT_FINAL_RATE = 2.0
+DEFAULT_RAMP_TIME = 15.0
+DEFAULT_END_TIME = 30.0
+DEFAULT_OUTPUT_STEP = 0.01
+
+#: Most output samples a run may ask for (a typo such as output_step = 1e-9 would
+#: otherwise allocate gigabytes before anything is checked).
+MAX_SAMPLES = 10_000_000
+
+# ANCF element count used when a scene does not set beam.elements, if models.exudyn_ancf
+# cannot be imported (it defines the measured default, DEFAULT_ELEMENTS).
+_FALLBACK_ELEMENTS = 8
+
+_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
+
+
+@functools.cache
+def default_elements() -> int:
+    """Default number of ANCF elements: ``models.exudyn_ancf.DEFAULT_ELEMENTS`` (from the
+    convergence study), or 8 while that module does not exist.
+
+    Imported on first use only, so ``import validation`` does not import Exudyn.
+    """
+    if importlib.util.find_spec("models.exudyn_ancf") is None:
+        return _FALLBACK_ELEMENTS
+    from models.exudyn_ancf import DEFAULT_ELEMENTS
+
+    return DEFAULT_ELEMENTS
+
+
+def _reason(error: ValueError) -> str:
+    """The 'must be ...' part of a models._checks message ('Owner.field = v: must be ...')."""
+    text = str(error)
+    _, sep, tail = text.partition(": must")
+    return "must" + tail if sep else text
+
+
+def _checked(key: str, value: Any, check: Callable[[], Any]) -> Any:
+    """Run ``check()``; re-raise its ValueError as '<key> = <value>: must be ...'."""
+    try:
+        return check()
+    except ValueError as error:
+        raise ValueError(f"{key} = {value!r}: {_reason(error)}") from None
+
+
+def parse_models(value: Any, key: str = "run.models") -> tuple[str, ...]:
+    """Check a list of model names (each of ``MODEL_MODULES``, no repeats, at least one)."""
+    allowed = ", ".join(MODEL_MODULES)
+    if isinstance(value, str) or not isinstance(value, Iterable):
+        raise ValueError(f"{key} = {value!r}: must be a list of model names ({allowed})")
+    names = list(value)
+    if not names:
+        raise ValueError(f"{key} = {names!r}: must name at least one model ({allowed})")
+    for name in names:
+        if not isinstance(name, str) or name not in MODEL_MODULES:
+            raise ValueError(f"{key} = {names!r}: unknown model {name!r}; allowed: {allowed}")
+    if len(set(names)) != len(names):
+        raise ValueError(f"{key} = {names!r}: names a model twice")
+    return tuple(names)
+
+
+@dataclass(frozen=True)
+class HubSpec:
+    """Prescribed hub motion of a scene (``[hub]``).
+
+    Parameters
+    ----------
+    profile : {"spin-up", "constant"}
+        ``spin-up``: eq. (45), ``SpinUp(final_rate, ramp_time)``;
+        ``constant``: ``ConstantRate(final_rate)`` from t = 0.
+    final_rate : float
+        w_f, rad/s (finite).
+    ramp_time : float or None
+        t_f, s (> 0); spin-up only, default 15 s; must be None for ``constant``.
+    """
+
+    profile: str = "spin-up"
+    final_rate: float = DEFAULT_FINAL_RATE
+    ramp_time: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.profile not in PROFILES:
+            allowed = ", ".join(repr(p) for p in PROFILES)
+            raise ValueError(f"hub.profile = {self.profile!r}: must be one of {allowed}")
+        if self.profile == "spin-up":
+            ramp = DEFAULT_RAMP_TIME if self.ramp_time is None else self.ramp_time
+            rate = _checked("hub.final_rate", self.final_rate, lambda: SpinUp(self.final_rate, 1.0).final_rate)
+            ramp = _checked("hub.ramp_time", ramp, lambda: SpinUp(0.0, ramp).ramp_time)
+            object.__setattr__(self, "ramp_time", ramp)
+        else:
+            if self.ramp_time is not None:
+                raise ValueError(
+                    f"hub.ramp_time = {self.ramp_time!r}: only allowed with profile 'spin-up', "
+                    "not with 'constant' (remove it)"
+                )
+            rate = _checked("hub.final_rate", self.final_rate, lambda: ConstantRate(self.final_rate).rate)
+        object.__setattr__(self, "final_rate", rate)
+
+    def motion(self) -> HubProfile:
+        """The hub profile object the models take."""
+        if self.profile == "spin-up":
+            return SpinUp(self.final_rate, self.ramp_time)
+        return ConstantRate(self.final_rate)
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """What to run (``[run]``).
+
+    Parameters
+    ----------
+    end_time : float
+        Simulated time, s (> 0).
+    output_step : float
+        Output interval, s (> 0, <= end_time).
+    models : tuple of str
+        Models to run, from ``rsm``, ``chain``, ``ancf``; default all three.
+    """
+
+    end_time: float = DEFAULT_END_TIME
+    output_step: float = DEFAULT_OUTPUT_STEP
+    models: tuple[str, ...] = tuple(MODEL_MODULES)
+
+    def __post_init__(self) -> None:
+        end = self.end_time
+        # output_times is the models' own check of the output grid.
+        _checked("run.end_time", end, lambda: output_times(end, end))
+        step = self.output_step
+        _checked("run.output_step", step, lambda: output_times(step, step))
+        if end / step > MAX_SAMPLES:
+            raise ValueError(
+                f"run.output_step = {step!r}: gives more than {MAX_SAMPLES:.0e} output samples "
+                f"over end_time = {end!r} s; must be >= end_time / {MAX_SAMPLES:.0e}"
+            )
+        _checked("run.output_step", step, lambda: output_times(end, step))
+        object.__setattr__(self, "end_time", float(end))
+        object.__setattr__(self, "output_step", float(step))
+        object.__setattr__(self, "models", parse_models(self.models))
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A validated scene.
+
+    Parameters
+    ----------
+    name : str
+        Scene name, also its output folder name (letters, digits, ``.``, ``_``, ``-``).
+    description : str
+        One line for people; not part of the results' identity.
+    beam : BeamParameters
+        Beam, tip mass m_T and number of segments n (``rsm``, ``chain``).
+    elements : int
+        Number of ANCF elements (``ancf``), >= 1.
+    hub : HubSpec
+        Hub motion.
+    run : RunSpec
+        End time, output step and models.
+    source : str
+        Where the scene came from (bundled name or file path), for messages only.
+    """
+
+    name: str
+    description: str = ""
+    beam: BeamParameters = field(default_factory=BeamParameters)
+    elements: int = field(default_factory=default_elements)
+    hub: HubSpec = field(default_factory=HubSpec)
+    run: RunSpec = field(default_factory=RunSpec)
+    source: str = field(default="", compare=False)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not _NAME.fullmatch(self.name):
+            raise ValueError(
+                f"name = {self.name!r}: must be a non-empty string of letters, digits, '.', '_', '-' "
+                "starting with a letter or digit (it names the output folder)"
+            )
+        _checked("beam.elements", self.elements, lambda: require_int("Scene", "elements", self.elements, low=1))
+
+    def to_dict(self) -> dict[str, Any]:
+        """The scene in the TOML layout with every key filled in (defaults included)."""
+        return {
+            "name": self.name,
+            "description": self.description,
+            "beam": asdict(self.beam) | {"elements": self.elements},
+            "hub": asdict(self.hub),
+            "run": asdict(self.run) | {"models": list(self.run.models)},
+        }
+
+
+# --- TOML layout: allowed keys and their types -------------------------------------------
+
+_FLOAT, _INT, _STR, _LIST = "a number", "an integer", "a string", "a list of model names"
+
+_BEAM_KEYS = {f.name: (_INT if isinstance(f.default, int) else _FLOAT) for f in fields(BeamParameters)}
+_LAYOUT: dict[str, dict[str, str]] = {
+    "beam": _BEAM_KEYS | {"elements": _INT},
+    "hub": {"profile": _STR, "final_rate": _FLOAT, "ramp_time": _FLOAT},
+    "run": {"end_time": _FLOAT, "output_step": _FLOAT, "models": _LIST},
+}
+_TOP_KEYS = {"name": _STR, "description": _STR} | {table: "a table" for table in _LAYOUT}
+
+
+def _typed(key: str, value: Any, kind: str) -> Any:
+    """Check a TOML value's type; ints are accepted (and converted) for floats, bools never."""
+    if kind == _FLOAT and isinstance(value, (int, float)) and not isinstance(value, bool):
+        return float(value)
+    if kind == _INT and isinstance(value, int) and not isinstance(value, bool):
+        return value
+    if kind == _STR and isinstance(value, str):
+        return value
+    if kind == _LIST and isinstance(value, list):
+        return value
+    if kind == "a table" and isinstance(value, dict):
+        return value
+    raise ValueError(f"{key} = {value!r}: must be {kind}, not {type(value).__name__}")
+
+
+def _known(prefix: str, table: dict[str, Any], allowed: dict[str, str]) -> dict[str, Any]:
+    """Type-checked copy of ``table``; an unknown key is an error listing the allowed ones.
+
+    None (which TOML cannot express, but ``Scene.to_dict`` writes for an unused
+    ``hub.ramp_time``) counts as not given, so ``parse_scene(scene.to_dict())`` round-trips.
+    """
+    out = {}
+    for key, value in table.items():
+        dotted = f"{prefix}{key}"
+        if key not in allowed:
+            where = f"[{prefix[:-1]}]" if prefix else "the top level"
+            raise ValueError(f"{dotted} = {value!r}: unknown key; allowed in {where}: {', '.join(allowed)}")
+        if value is not None:
+            out[key] = _typed(dotted, value, allowed[key])
+    return out
+
+
+def parse_scene(data: dict[str, Any], source: str = "<scene>") -> Scene:
+    """Validate a scene given as a dict in the TOML layout (as ``tomllib`` returns it).
+
+    Raises
+    ------
+    ValueError
+        '<source>: <key> = <value>: <what is allowed>' for the first bad key.
+    """
+    try:
+        return _parse(data, source)
+    except ValueError as error:
+        raise ValueError(f"{source}: {error}") from None
+
+
+def _parse(data: dict[str, Any], source: str) -> Scene:
+    top = _known("", data, _TOP_KEYS)
+    if "name" not in top:
+        raise ValueError("name: missing; every scene needs a name (a string)")
+    tables = {t: _known(f"{t}.", top.get(t, {}), keys) for t, keys in _LAYOUT.items()}
+
+    beam_values = dict(tables["beam"])
+    elements = beam_values.pop("elements", None)
+    for key, value in beam_values.items():
+        # One field at a time, so the BeamParameters message is tied to its key.
+        _checked(f"beam.{key}", value, lambda: BeamParameters(**{key: value}))
+    run_values = dict(tables["run"])
+    if "models" in run_values:
+        run_values["models"] = parse_models(run_values["models"])
+    return Scene(
+        name=top["name"],
+        description=top.get("description", ""),
+        beam=BeamParameters(**beam_values),
+        elements=default_elements() if elements is None else elements,
+        hub=HubSpec(**tables["hub"]),
+        run=RunSpec(**run_values),
+        source=source,
+    )
+
+
+# --- Files and bundled scenes -------------------------------------------------------------
+
+def _scene_folder():
+    return resources.files("validation").joinpath("scenes")
+
+
+def bundled_names() -> list[str]:
+    """Names of the scenes shipped in validation/scenes/, sorted."""
+    return sorted(p.name[: -len(".toml")] for p in _scene_folder().iterdir() if p.name.endswith(".toml"))
+
+
+def bundled_scenes() -> dict[str, Scene]:
+    """The scenes shipped in validation/scenes/, by name, in name order."""
+    return {name: load_scene(name) for name in bundled_names()}
+
+
+def load_scene(name_or_path: str | os.PathLike) -> Scene:
+    """Load and validate a scene: a bundled name (``fig4-wf2``) or a path to a TOML file.
+
+    A string that ends in ``.toml`` or contains a path separator is a path; otherwise a
+    bundled name is tried first, then a file of that name.
+
+    Raises
+    ------
+    ValueError
+        If the scene does not exist, is not valid TOML, or has a bad key (message names
+        the file, the key, the value and what is allowed).
+    """
+    text = os.fspath(name_or_path)
+    looks_like_path = isinstance(name_or_path, os.PathLike) or text.endswith(".toml") or os.sep in text or "/" in text
+    if not looks_like_path:
+        bundled = _scene_folder().joinpath(f"{text}.toml")
+        if bundled.is_file():
+            return _load_text(bundled.read_text(encoding="utf-8"), f"scene {text!r} (validation/scenes/{text}.toml)")
+    path = Path(text)
+    if not path.is_file():
+        raise ValueError(
+            f"scene {text!r}: no such file, and not a bundled scene (bundled: {', '.join(bundled_names())})"
+        )
+    try:
+        content = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as error:
+        raise ValueError(f"{path}: cannot read scene file: {error}") from None
+    return _load_text(content, str(path))
+
+
+def _load_text(content: str, source: str) -> Scene:
+    try:
+        data = tomllib.loads(content)
+    except tomllib.TOMLDecodeError as error:
+        raise ValueError(f"{source}: not valid TOML: {error}") from None
+    return parse_scene(data, source)

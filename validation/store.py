@@ -1,0 +1,198 @@
+"""Results store: a SQLite catalogue plus one compressed array file per result.
+
+Layout of a store folder (default ``.store/`` in the working directory, or the folder in
+the environment variable ``ROTBEAM_STORE``; every command takes ``--store DIR``)::
+
+    catalogue.sqlite        one row per result: key, model, status, diverged_at,
+                            wall_time_s, steps, build_time_s, message, solver_stats
+                            (JSON), the hashed content (JSON), the array file's sha256
+    arrays/<key>.npz        time, tip_transverse, tip_axial (np.savez_compressed)
+
+A key is the sha256 of the canonical JSON of everything a result depends on (see
+``validation.runner.result_content``). Writes are atomic and ordered: the array file
+is written to a temporary file, fsynced and renamed into place, and only then is the
+catalogue row inserted in a transaction. A process killed at any moment therefore
+leaves either no row (the result is simply missing and is recomputed) or a row whose
+file is complete. A reader also treats a row whose file is missing, unreadable or does
+not match the recorded sha256 as absent, so no corrupt entry is ever returned.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import functools
+import hashlib
+import io
+import json
+import os
+import sqlite3
+import zipfile
+from dataclasses import dataclass
+from datetime import datetime, timezone
+from importlib import metadata
+from pathlib import Path
+from typing import Any, Iterator
+
+import numpy as np
+
+import models
+from models.result import SimulationResult
+from validation.atomic import atomic_write
+from validation.jsonio import to_json
+
+#: Environment variable naming the default store folder.
+STORE_ENV = "ROTBEAM_STORE"
+#: Default store folder, relative to the working directory (git-ignored).
+DEFAULT_STORE = ".store"
+#: Distribution whose version is part of every key.
+DISTRIBUTION = "rotating-beam-validation"
+
+_ARRAYS = ("time", "tip_transverse", "tip_axial")
+_SCHEMA = """
+CREATE TABLE IF NOT EXISTS results (
+    key TEXT PRIMARY KEY,
+    model TEXT NOT NULL,
+    status TEXT NOT NULL,
+    diverged_at REAL,
+    wall_time_s REAL NOT NULL,
+    steps INTEGER NOT NULL,
+    build_time_s REAL NOT NULL,
+    message TEXT NOT NULL,
+    solver_stats TEXT NOT NULL,
+    content TEXT NOT NULL,
+    file TEXT NOT NULL,
+    file_sha256 TEXT NOT NULL,
+    created_at TEXT NOT NULL
+)
+"""
+
+
+def default_store_folder() -> Path:
+    """``$ROTBEAM_STORE`` if set and not empty, else ``.store`` in the working directory."""
+    return Path(os.environ.get(STORE_ENV) or DEFAULT_STORE)
+
+
+def _version(distribution: str) -> str:
+    try:
+        return metadata.version(distribution)
+    except metadata.PackageNotFoundError:
+        return "not installed"
+
+
+@functools.cache
+def code_versions() -> dict[str, str]:
+    """What the code that computes results is: part of every key.
+
+    ``suite``: version of the distribution; ``models_source``: sha256 over the names and
+    bytes of models/*.py, so any change to a model invalidates stored results without a
+    version bump; ``exudyn``: the installed Exudyn version (read from its metadata,
+    without importing it).
+    """
+    digest = hashlib.sha256()
+    for path in sorted(Path(models.__file__).parent.glob("*.py")):
+        digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+    return {
+        "suite": _version(DISTRIBUTION),
+        "models_source": digest.hexdigest(),
+        "exudyn": _version("exudyn"),
+    }
+
+
+def content_key(content: dict[str, Any]) -> str:
+    """sha256 (hex) of the canonical JSON of ``content``."""
+    return hashlib.sha256(to_json(content, canonical=True).encode("utf-8")).hexdigest()
+
+
+@dataclass(frozen=True)
+class ResultStore:
+    """A results store in ``folder`` (created on first write).
+
+    Parameters
+    ----------
+    folder : Path
+        Store folder; an empty or missing folder is a cold start.
+    """
+
+    folder: Path
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "folder", Path(self.folder))
+
+    @property
+    def catalogue(self) -> Path:
+        return self.folder / "catalogue.sqlite"
+
+    @contextlib.contextmanager
+    def _connect(self) -> Iterator[sqlite3.Connection]:
+        self.folder.mkdir(parents=True, exist_ok=True)
+        # Long timeout: another process may be writing a row at the same time.
+        connection = sqlite3.connect(self.catalogue, timeout=60.0)
+        try:
+            connection.row_factory = sqlite3.Row
+            connection.execute(_SCHEMA)
+            yield connection
+        finally:
+            connection.close()
+
+    def get(self, key: str) -> SimulationResult | None:
+        """The stored result under ``key``, or None if absent, incomplete or corrupt."""
+        if not self.catalogue.exists():
+            return None
+        with self._connect() as connection:
+            row = connection.execute("SELECT * FROM results WHERE key = ?", (key,)).fetchone()
+        if row is None:
+            return None
+        try:
+            data = (self.folder / row["file"]).read_bytes()
+            if hashlib.sha256(data).hexdigest() != row["file_sha256"]:
+                return None
+            with np.load(io.BytesIO(data), allow_pickle=False) as arrays:
+                series = {name: arrays[name] for name in _ARRAYS}
+            return SimulationResult(
+                model=row["model"],
+                status=row["status"],
+                diverged_at=row["diverged_at"],
+                wall_time_s=row["wall_time_s"],
+                steps=row["steps"],
+                build_time_s=row["build_time_s"],
+                message=row["message"],
+                solver_stats=json.loads(row["solver_stats"]),
+                **series,
+            )
+        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
+            return None
+
+    def put(self, key: str, result: SimulationResult, content: dict[str, Any]) -> None:
+        """Store ``result`` under ``key``; ``content`` is what the key hashes (kept for
+        inspection). Replaces an existing entry (``--force``)."""
+        buffer = io.BytesIO()
+        np.savez_compressed(buffer, **{name: np.asarray(getattr(result, name), dtype=float) for name in _ARRAYS})
+        data = buffer.getvalue()
+        relative = f"arrays/{key}.npz"
+        # File first, row second: a row never points at a file that is not complete.
+        atomic_write(self.folder / relative, data)
+        row = (
+            key,
+            result.model,
+            result.status,
+            result.diverged_at,
+            float(result.wall_time_s),
+            int(result.steps),
+            float(result.build_time_s),
+            result.message,
+            to_json(result.solver_stats, canonical=True),
+            to_json(content, canonical=True),
+            relative,
+            hashlib.sha256(data).hexdigest(),
+            datetime.now(timezone.utc).isoformat(timespec="seconds"),
+        )
+        with self._connect() as connection, connection:  # inner: one transaction
+            connection.execute(f"INSERT OR REPLACE INTO results VALUES ({', '.join('?' * len(row))})", row)
+
+    def entries(self) -> list[dict[str, Any]]:
+        """All catalogue rows (without the arrays), oldest first."""
+        if not self.catalogue.exists():
+            return []
+        with self._connect() as connection:
+            rows = connection.execute("SELECT * FROM results ORDER BY created_at, rowid").fetchall()
+        return [dict(row) for row in rows]

@@ -1,0 +1,119 @@
+"""What a scene's run produced, as files: DIR/<scene>/timeseries.csv and summary.json.
+
+``timeseries.csv``: long format, one row per model and output time, columns
+``model, time, tip_transverse, tip_axial`` (time in s, eta_B and xi_B - xi_B(0) in m).
+
+``summary.json``: the scene as loaded (every key, defaults filled in), ``critical_speed``
+theta'_cr of the linear model at the scene's n and tip mass (rad/s),
+``crosses_critical_at`` (first time the hub rate exceeds it, s, or null), and per model
+``status``, ``diverged_at`` (s or null), ``max_abs_tip_transverse`` and
+``max_abs_tip_axial`` (m), ``wall_time_s``, ``build_time_s`` (s, of the run that
+computed the result), ``steps``, ``solver_stats``, ``message``, ``cached`` and ``key``.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy.optimize import brentq
+
+from models import rsm_linear
+from models.hub import ConstantRate, HubProfile, SpinUp
+from validation.atomic import atomic_write
+from validation.jsonio import to_json
+from validation.runner import ModelRun
+from validation.scene import Scene
+from validation.store import code_versions
+
+TIMESERIES_COLUMNS = ("model", "time", "tip_transverse", "tip_axial")
+
+
+def crosses_critical_at(hub: HubProfile, critical_speed: float, end_time: float) -> float | None:
+    """First time t in [0, end_time] (s) at which |theta_dot(t)| exceeds ``critical_speed``
+    (rad/s), or None if it does not within the run.
+
+    ``SpinUp``: |theta_dot| rises monotonically to |w_f| over [0, t_f] (its derivative
+    w_f/t_f (1 - cos 2 pi t/t_f) does not change sign), so the crossing is the single root
+    of |theta_dot(t)| = theta'_cr there, found by Brent's method. ``ConstantRate``: 0 if
+    |rate| exceeds it, else None.
+    """
+    if hub.max_rate <= critical_speed:
+        return None
+    if isinstance(hub, ConstantRate):
+        return 0.0
+    if isinstance(hub, SpinUp):
+        ramp = hub.ramp_time
+        t = brentq(lambda s: abs(float(hub.angular_velocity(float(s)))) - critical_speed, 0.0, ramp, xtol=1e-12)
+        return float(t) if t <= end_time else None
+    raise TypeError(f"crosses_critical_at: no rule for hub profile {type(hub).__name__}")
+
+
+def model_summary(run: ModelRun) -> dict[str, Any]:
+    """Status, peaks (m) and cost of one model's result."""
+    result = run.result
+    return {
+        "status": result.status,
+        "diverged_at": result.diverged_at,
+        "max_abs_tip_transverse": float(np.abs(result.tip_transverse).max(initial=0.0)),
+        "max_abs_tip_axial": float(np.abs(result.tip_axial).max(initial=0.0)),
+        "end_time_reached": float(result.time[-1]) if result.time.size else 0.0,
+        "wall_time_s": result.wall_time_s,
+        "build_time_s": result.build_time_s,
+        "steps": result.steps,
+        "solver_stats": result.solver_stats,
+        "message": result.message,
+        "cached": run.cached,
+        "key": run.key,
+    }
+
+
+def scene_summary(scene: Scene, runs: dict[str, ModelRun]) -> dict[str, Any]:
+    """The summary.json content of a scene's run (see the module docstring)."""
+    critical = rsm_linear.critical_speed(scene.beam)
+    return {
+        "scene": scene.to_dict(),
+        "scene_source": scene.source,
+        "critical_speed": critical,
+        "crosses_critical_at": crosses_critical_at(scene.hub.motion(), critical, scene.run.end_time),
+        "models": {name: model_summary(run) for name, run in runs.items()},
+        "versions": code_versions(),
+    }
+
+
+def timeseries_frame(runs: dict[str, ModelRun]):
+    """Long-format ``pandas.DataFrame`` of all models' tip series (SI units)."""
+    import pandas as pd  # only the writers need pandas
+
+    frames = [
+        pd.DataFrame(
+            {
+                "model": run.model,
+                "time": run.result.time,
+                "tip_transverse": run.result.tip_transverse,
+                "tip_axial": run.result.tip_axial,
+            },
+            columns=list(TIMESERIES_COLUMNS),
+        )
+        for run in runs.values()
+    ]
+    if not frames:
+        return pd.DataFrame(columns=list(TIMESERIES_COLUMNS))
+    return pd.concat(frames, ignore_index=True)
+
+
+def write_scene_outputs(out: str | os.PathLike, scene: Scene, runs: dict[str, ModelRun]) -> dict[str, Any]:
+    """Write ``out/<scene.name>/timeseries.csv`` and ``summary.json`` atomically.
+
+    Returns
+    -------
+    dict
+        The summary written.
+    """
+    folder = Path(out) / scene.name
+    summary = scene_summary(scene, runs)
+    atomic_write(folder / "timeseries.csv", timeseries_frame(runs).to_csv(index=False))
+    atomic_write(folder / "summary.json", to_json(summary) + "\n")
+    return summary
