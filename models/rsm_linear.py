@@ -170,7 +170,9 @@ def critical_speed(beam: BeamParameters) -> float:
         # ARPACK needs a Krylov space wider than tiny problems allow.
         mu = np.linalg.eigvals(np.linalg.solve(K.toarray(), Mm.toarray())).real.max()
     else:
-        mu = eigsh(Mm, k=1, M=K, which="LA", return_eigenvectors=False, tol=1e-13)[0]
+        # a fixed start vector makes the result repeatable to the last digit
+        start = np.ones(rsm.size)
+        mu = eigsh(Mm, k=1, M=K, which="LA", return_eigenvectors=False, tol=1e-13, v0=start)[0]
     return float(1.0 / np.sqrt(mu))
 
 

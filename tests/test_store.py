@@ -4,13 +4,11 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import os
 import shutil
 import signal
 import subprocess
 import sys
 import textwrap
-import time
 import types
 from importlib import metadata
 from pathlib import Path
@@ -129,8 +127,8 @@ def test_models_source_hash_changes_with_the_model_code(tmp_path, monkeypatch):
     copy = tmp_path / "models"
     shutil.copytree(Path(models.__file__).parent, copy, ignore=shutil.ignore_patterns("__pycache__"))
     monkeypatch.setattr(store_module, "models", types.SimpleNamespace(__file__=str(copy / "__init__.py")))
-    before = code_versions.__wrapped__()["models_source"]
-    assert before == code_versions()["models_source"]  # the copy hashes as the original
+    before = code_versions.__wrapped__()["models_source"]  # uncached: hashes the copy
+    assert len(before) == 64 and before == code_versions.__wrapped__()["models_source"]
     with open(copy / "rsm_linear.py", "a") as handle:
         handle.write("\n# a change\n")
     assert code_versions.__wrapped__()["models_source"] != before

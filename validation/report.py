@@ -31,6 +31,7 @@ from validation import figures
 from validation.atomic import atomic_write
 from validation.critical import critical_table
 from validation.progress import Progress, on_terminal
+from validation.run_cli import add_store_argument
 from validation.runner import ModelRun, run_models
 from validation.scene import Scene, bundled_names, load_scene
 from validation.summary import scene_summary
@@ -333,7 +334,7 @@ def write_report(out: str | os.PathLike = DEFAULT_OUT, *, scenes: list[Scene] | 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", default=DEFAULT_OUT, help=f"report folder (default {DEFAULT_OUT}/)")
-    parser.add_argument("--store", default=None, help="results store folder (default $ROTBEAM_STORE or .store/)")
+    add_store_argument(parser)
     parser.add_argument("--force", action="store_true", help="recompute every result")
     parser.add_argument("scene", nargs="*", help="scenes to include (default: all bundled scenes)")
 

@@ -42,12 +42,12 @@ DEFAULT_RAMP_TIME = 15.0
 DEFAULT_END_TIME = 30.0
 DEFAULT_OUTPUT_STEP = 0.01
 
-#: Most output samples a run may ask for (a typo such as output_step = 1e-9 would
-#: otherwise allocate gigabytes before anything is checked).
+#: Most output samples a run may ask for: a typo such as output_step = 1e-9 would
+#: otherwise make the output grid alone take gigabytes.
 MAX_SAMPLES = 10_000_000
 
-# ANCF element count used when a scene does not set beam.elements, if models.exudyn_ancf
-# cannot be imported (it defines the measured default, DEFAULT_ELEMENTS).
+# ANCF element count for scenes without beam.elements while models.exudyn_ancf does not
+# exist (that module defines the measured default, DEFAULT_ELEMENTS).
 _FALLBACK_ELEMENTS = 8
 
 _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
