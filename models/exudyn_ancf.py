@@ -39,9 +39,10 @@ from models.exudyn_common import (
 )
 from models.hub import HubProfile
 from models.result import SimulationResult
+from models.run_options import ANCF_DEFAULT_ELEMENTS
 from models.segments import segment_data
 
-DEFAULT_ELEMENTS = 8
+DEFAULT_ELEMENTS = ANCF_DEFAULT_ELEMENTS
 
 
 def build(

@@ -8,6 +8,12 @@ from models._checks import require_range
 from models.beam import BeamParameters
 
 
+#: Default number of ANCF elements of models/exudyn_ancf.py: the smallest count whose peak
+#: eta_B is within 0.1 % of 32 elements on Fig. 4, w_f = 2 (``python -m validation
+#: convergence``). Kept here, free of Exudyn, so that loading a scene does not import it.
+ANCF_DEFAULT_ELEMENTS = 8
+
+
 def output_times(end_time: float, output_step: float) -> np.ndarray:
     """Output times 0, dt, 2 dt, ..., end_time in s (end_time > 0, 0 < dt <= end_time).
 

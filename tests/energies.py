@@ -8,7 +8,6 @@ v = [xi~_1, eta_1, phi_1, ...] as in eq. (29).
 
 from __future__ import annotations
 
-import numpy as np
 
 from models.segments import SegmentData
 

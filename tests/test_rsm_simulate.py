@@ -9,6 +9,7 @@ from scipy.sparse.linalg import spsolve
 
 from models import BeamParameters, rsm_linear
 from models.hub import ConstantRate, SpinUp
+from validation.summary import crosses_critical_at
 
 
 @pytest.mark.parametrize("final_rate, status", [(1.0, "ok"), (2.0, "ok"), (4.0, "diverged")])
@@ -24,8 +25,8 @@ def test_fig4_bounded_below_critical_and_diverged_above(final_rate, status):
         # well below the bound: the response is a few tenths of a metre
         assert np.abs(result.tip_transverse).max() < 0.1 * beam.length
     else:
-        # the hub rate passes theta'_cr = 2.91 rad/s at t = 9.6 s; growth follows
-        crossing = 9.6
+        # growth starts once the hub rate passes theta'_cr (at t = 9.29 s)
+        crossing = crosses_critical_at(SpinUp(final_rate, 15.0), rsm_linear.critical_speed(beam), 30.0)
         assert crossing < result.diverged_at < 15.0
         assert result.time[-1] <= result.diverged_at < result.time[-1] + 0.01
 

@@ -65,12 +65,8 @@ def test_minimal_scene_takes_paper_defaults(tmp_path):
 
 
 def test_default_elements_come_from_the_ancf_model():
-    try:
-        from models.exudyn_ancf import DEFAULT_ELEMENTS
-    except ModuleNotFoundError as error:
-        if error.name != "models.exudyn_ancf":
-            raise
-        DEFAULT_ELEMENTS = 8  # fallback while the ANCF model does not exist
+    from models.exudyn_ancf import DEFAULT_ELEMENTS
+
     assert default_elements() == DEFAULT_ELEMENTS
 
 

@@ -16,8 +16,6 @@ exactly what the models accept.
 
 from __future__ import annotations
 
-import functools
-import importlib.util
 import os
 import re
 import tomllib
@@ -30,7 +28,7 @@ from typing import Any
 from models import MODEL_MODULES, BeamParameters
 from models._checks import require_int
 from models.hub import ConstantRate, HubProfile, SpinUp
-from models.run_options import output_times
+from models.run_options import ANCF_DEFAULT_ELEMENTS, output_times
 
 #: Hub profiles by scene name: ``spin-up`` is eq. (45), ``constant`` a constant rate.
 PROFILES = ("spin-up", "constant")
@@ -46,25 +44,12 @@ DEFAULT_OUTPUT_STEP = 0.01
 #: otherwise make the output grid alone take gigabytes.
 MAX_SAMPLES = 10_000_000
 
-# ANCF element count for scenes without beam.elements while models.exudyn_ancf does not
-# exist (that module defines the measured default, DEFAULT_ELEMENTS).
-_FALLBACK_ELEMENTS = 8
-
 _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
 
 
-@functools.cache
 def default_elements() -> int:
-    """Default number of ANCF elements: ``models.exudyn_ancf.DEFAULT_ELEMENTS`` (from the
-    convergence study), or 8 while that module does not exist.
-
-    Imported on first use only, so ``import validation`` does not import Exudyn.
-    """
-    if importlib.util.find_spec("models.exudyn_ancf") is None:
-        return _FALLBACK_ELEMENTS
-    from models.exudyn_ancf import DEFAULT_ELEMENTS
-
-    return DEFAULT_ELEMENTS
+    """Default number of ANCF elements (``models.run_options.ANCF_DEFAULT_ELEMENTS``)."""
+    return ANCF_DEFAULT_ELEMENTS
 
 
 def _reason(error: ValueError) -> str:
