@@ -5,7 +5,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: report test bench clean
+.PHONY: report test bench bench-quick clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -18,6 +18,14 @@ report: $(STAMP)
 
 test: $(STAMP)
 	$(PY) -m pytest -q
+
+# Full work-precision benchmark (several minutes, by hand); writes reports/bench/ for the report.
+bench: $(STAMP)
+	$(PY) -m validation bench --out reports/bench
+
+# The quick form CI runs after the tests; its files go to a scratch folder.
+bench-quick: $(STAMP)
+	$(PY) -m validation bench --quick --out $$(mktemp -d)
 
 clean:
 	rm -rf $(VENV)

@@ -80,9 +80,22 @@ def test_to_dict_round_trips_and_ints_are_accepted_for_floats(tmp_path):
     assert scene.beam.length == 6.0 and isinstance(scene.beam.length, float)
     assert scene.hub.motion() == ConstantRate(1.0) and scene.hub.ramp_time is None
     data = scene.to_dict()
-    assert set(data) == {"name", "description", "beam", "hub", "run"}
+    assert set(data) == {"name", "description", "beam", "hub", "run", "outputs"}
     assert set(data["beam"]) == {f.name for f in dataclasses.fields(BeamParameters)} | {"elements"}
     assert parse_scene(data, "again") == scene
+
+
+def test_outputs_and_tolerance_are_read_at_either_place(tmp_path):
+    top = tmp_path / "top.toml"
+    top.write_text('name = "top"\noutputs = ["tip_transverse"]\n[run]\ntolerance = 1e-3\n')
+    inner = tmp_path / "inner.toml"
+    inner.write_text('name = "inner"\n[run]\noutputs = ["tip_transverse"]\ntolerance = 1e-3\n')
+    for path in (top, inner):
+        scene = load_scene(path)
+        assert scene.outputs == ("tip_transverse",) and scene.run.tolerance == 1e-3
+        assert parse_scene(scene.to_dict(), "again") == scene
+    assert load_scene("fig4-wf2").outputs == ("tip_transverse", "tip_axial")
+    assert load_scene("fig4-wf2").run.tolerance is None
 
 
 def _write(tmp_path: Path, body: str) -> Path:
@@ -94,7 +107,7 @@ def _write(tmp_path: Path, body: str) -> Path:
 # Each bad file: its text after the name line, then what the message must contain
 # (besides the file name): the dotted key with its value, and what is allowed.
 BAD = {
-    "unknown top-level key": ("colour = 'red'\n", ["colour = 'red'", "unknown key", "name, description, beam, hub, run"]),
+    "unknown top-level key": ("colour = 'red'\n", ["colour = 'red'", "unknown key", "name, description, outputs, beam, hub, run"]),
     "unknown beam key": ("[beam]\nlenght = 8.0\n", ["beam.lenght = 8.0", "unknown key", "length"]),
     "unknown run key": ("[run]\nend = 3.0\n", ["run.end = 3.0", "unknown key", "end_time"]),
     "wrong type: string for a number": ("[beam]\nlength = '8'\n", ["beam.length = '8'", "must be a number"]),
@@ -113,6 +126,11 @@ BAD = {
     "bad profile": ("[hub]\nprofile = 'linear'\n", ["hub.profile = 'linear'", "'spin-up', 'constant'"]),
     "zero ramp time": ("[hub]\nramp_time = 0.0\n", ["hub.ramp_time = 0.0", "must be > 0"]),
     "ramp time with constant": ("[hub]\nprofile = 'constant'\nramp_time = 5.0\n", ["hub.ramp_time = 5.0", "only allowed with profile 'spin-up'"]),
+    "tolerance 0": ("[run]\ntolerance = 0.0\n", ["run.tolerance = 0.0", "must be in (0, 1)"]),
+    "tolerance 1": ("[run]\ntolerance = 1.0\n", ["run.tolerance = 1.0", "must be in (0, 1)"]),
+    "unknown output": ("outputs = ['tip_speed']\n", ["outputs = ['tip_speed']", "tip_transverse, tip_axial"]),
+    "no output": ("[run]\noutputs = []\n", ["run.outputs = []", "at least one"]),
+    "outputs twice": ("outputs = ['tip_axial']\n[run]\noutputs = ['tip_axial']\n", ["run.outputs", "give it once"]),
 }
 
 

@@ -5,9 +5,10 @@ from __future__ import annotations
 import argparse
 import sys
 
-from validation import convergence, critical, integrators, report, run_cli, scenes_cli
+from validation import bench, convergence, critical, integrators, report, run_cli, scenes_cli
 
 SUBCOMMANDS = {
+    "bench": (bench, "work-precision benchmark: wall time against error per model, targets, scaling in n"),
     "critical": (critical, "Table 1: critical hub rate of the linear model against tip mass"),
     "convergence": (convergence, "convergence of peak eta_B in ANCF elements and chain segments (Fig. 4, w_f = 2)"),
     "integrators": (integrators, "Fig. 4 scenes with the paper's RK4 and the adaptive Radau integrator"),

@@ -119,3 +119,46 @@ def model_differences(title: str, differences: pd.DataFrame) -> Figure:
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     return fig
+
+
+def work_precision(title: str, rows: pd.DataFrame, error: str = "error_transverse") -> Figure:
+    """Log-log solve time against error, one line per model and method (``series``),
+    each model's Pareto front drawn over its points.
+
+    ``rows`` are the bench rows of one scene (columns model, series, solve_time_s in s,
+    ``error`` relative to the peak, pareto).
+    """
+    fig, ax = plt.subplots(figsize=(7.5, 5.0), layout="constrained")
+    ok = rows[rows["status"].eq("ok") & rows[error].notna()]
+    markers = "osD^v<>"
+    for model, group in ok.groupby("model", sort=False):
+        color = MODEL_STYLE.get(model, {}).get("color")
+        for k, (series, line) in enumerate(group.groupby("series", sort=False)):
+            line = line.sort_values("solve_time_s")
+            ax.loglog(line[error], line["solve_time_s"], marker=markers[k % len(markers)],
+                      color=color, alpha=0.45, linewidth=0.8, markersize=4, label=series)
+        front = group[group["pareto"]].sort_values("solve_time_s")
+        ax.loglog(front[error], front["solve_time_s"], color=color, linewidth=2.2,
+                  label=f"{model}: Pareto front")
+    ax.set_xlabel(f"error of {'η_B' if error == 'error_transverse' else 'ξ_B'}: "
+                  "max |y − y_ref| / max |y_ref|")
+    ax.set_ylabel("solve wall time [s] (median)")
+    ax.set_title("\n".join(textwrap.wrap(title, 80)), fontsize=10)
+    ax.grid(True, which="both", alpha=0.3)
+    fig.legend(fontsize=7, ncols=3, loc="outside lower center")
+    return fig
+
+
+def scaling(rows: pd.DataFrame, slopes: dict[str, dict[str, float]]) -> Figure:
+    """Log-log solve time (s) against n (segments, or ANCF elements) per model."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.2), layout="constrained")
+    for model, group in rows.groupby("model", sort=False):
+        style = MODEL_STYLE.get(model, {"label": model})
+        ax.loglog(group["count"], group["solve_time_s"], marker="o", color=style.get("color"),
+                  label=f"{style['label']}: slope {slopes[model]['all']:.2f}")
+    ax.set_xlabel("segments n (ANCF: elements)")
+    ax.set_ylabel("solve wall time [s] (median)")
+    ax.set_title("Cost against discretisation (window of fig4-wf2)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    return fig

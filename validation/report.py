@@ -13,6 +13,7 @@ import base64
 import datetime as _dt
 import html
 import io
+import json
 import os
 import platform
 import subprocess
@@ -28,11 +29,12 @@ import matplotlib
 import scipy
 
 from validation import figures
+from validation.bench import rows_frame
 from validation.atomic import atomic_write
 from validation.critical import critical_table
 from validation.progress import Progress, on_terminal
 from validation.run_cli import add_store_argument
-from validation.runner import ModelRun, run_models
+from validation.runner import ModelRun, run_scenes
 from validation.scene import Scene, bundled_names, load_scene
 from validation.summary import scene_summary
 
@@ -70,16 +72,14 @@ class SceneResults:
     summary: dict
 
 
-def gather(scenes: list[Scene], store=None, force: bool = False, show_progress: bool = False) -> list[SceneResults]:
-    """Ask the runner for every scene's results (cached ones are reused)."""
+def gather(scenes: list[Scene], store=None, force: bool = False, show_progress: bool = False,
+           workers: int | None = None) -> list[SceneResults]:
+    """Ask the runner for every scene's results (cached ones are reused), on every core."""
     total = sum(len(s.run.models) for s in scenes)
     progress = Progress(total, enabled=show_progress)
     try:
-        gathered = []
-        for scene in scenes:
-            runs = run_models(scene, store=store, force=force, progress=progress)
-            gathered.append(SceneResults(scene, runs, scene_summary(scene, runs)))
-        return gathered
+        all_runs = run_scenes(scenes, store=store, force=force, progress=progress, workers=workers)
+        return [SceneResults(scene, runs, scene_summary(scene, runs)) for scene, runs in zip(scenes, all_runs)]
     finally:
         progress.close()
 
@@ -125,8 +125,8 @@ def summary_rows(results: list[SceneResults]) -> pd.DataFrame:
                     "model": name,
                     "status": model["status"],
                     "diverged_at_s": model["diverged_at"],
-                    "max_abs_tip_transverse_m": model["max_abs_tip_transverse"],
-                    "max_abs_tip_axial_m": model["max_abs_tip_axial"],
+                    "max_abs_tip_transverse_m": model.get("max_abs_tip_transverse"),
+                    "max_abs_tip_axial_m": model.get("max_abs_tip_axial"),
                     "largest_difference_m": max(pair_max.values()) if pair_max else None,
                     "wall_time_s": model["wall_time_s"],
                     "steps": model["steps"],
@@ -246,6 +246,63 @@ def _sections(results: list[SceneResults]) -> tuple[list[_Section], dict[str, by
     return sections, pngs, csvs
 
 
+def _significant(frame: pd.DataFrame, digits: int = 3) -> pd.DataFrame:
+    """Floats as text with ``digits`` significant digits (errors span ten decades)."""
+    def text(value):
+        return f"{value:.{digits}g}" if isinstance(value, float) and np.isfinite(value) else value
+
+    return frame.map(text)
+
+
+def _bench_sections(bench: dict | None, number: int) -> tuple[list[_Section], dict[str, bytes]]:
+    """Work-precision diagrams, Pareto fronts, targets and scaling from a bench.json."""
+    title = f"{number}. Speed against error (`python -m validation bench`)"
+    if bench is None:
+        return [_Section(title, "No benchmark data: run `python -m validation bench --out <report>/bench`.")], {}
+    rows = rows_frame(bench)
+    prov = bench["provenance"]
+    text = (
+        f"Measured {prov['date']} on {prov['machine']} (suite models {prov['versions']['models_source'][:12]}, "
+        f"Exudyn {prov['versions']['exudyn']}){'; QUICK form' if bench['quick'] else ''}. "
+        f"Each point: median solve time of {bench['repeats']} runs in one process, model build "
+        "timed apart. Error: max over time of |y − y_ref| / max |y_ref|. References: the full "
+        "linear model at rtol 1e-10 (linear physics) and ANCF refined in step and elements "
+        "until the tip response changes by less than 1e-6 of its peak (nonlinear physics); "
+        "their estimated errors are in the table below. Data: `bench.csv` and `scaling.csv` "
+        "beside the bench.json shown (by default `bench/`)."
+    )
+    sections = [_Section(title, text)]
+    refs = []
+    for scene, ref in bench["references"].items():
+        nonlinear, linear = ref["nonlinear"], ref["linear"]
+        refs.append({"scene": scene, "linear reference": linear["configuration"],
+                     "linear: distance to paper RK4 (η_B)": linear.get("distance_to_rk4", {}).get("transverse"),
+                     "nonlinear reference": nonlinear["configuration"],
+                     "nonlinear: estimated error": nonlinear["estimated_error"],
+                     "chain check": nonlinear["chain_check"],
+                     "chain check − reference (η_B)": nonlinear["chain_check_difference"]["tip_transverse"]})
+    sections.append(_Section("", "References.", _significant(pd.DataFrame(refs))))
+    pngs: dict[str, bytes] = {}
+    for scene in bench["scenes"]:
+        name = f"bench_{scene}_work_precision.png"
+        pngs[name] = _png(figures.work_precision(
+            f"{scene}: solve time against error of η_B (thick: Pareto front per model)",
+            rows[rows["scene"] == scene]))
+        sections.append(_Section("", image=name))
+        fronts = rows[(rows["scene"] == scene) & rows["pareto"]][
+            ["model", "label", "solve_time_s", "build_time_s", "steps", "error_transverse", "error_axial"]]
+        sections.append(_Section("", f"Pareto front per model on `{scene}`.", _significant(fronts)))
+    targets = _significant(pd.DataFrame([{"name": key} | value for key, value in bench["targets"].items()]))
+    sections.append(_Section("", "Targets on `fig4-wf2` (both outputs count).", targets))
+    slopes = bench["scaling"]["slopes"]
+    pngs["bench_scaling.png"] = _png(figures.scaling(pd.DataFrame(bench["scaling"]["rows"]), slopes))
+    sections.append(_Section("", "Scaling: log-log slope of solve time against n, over 10 to 1280 "
+                             "and over the last four points: " + ", ".join(
+                                 f"{m} {v['all']:.2f} / {v['last_four']:.2f}" for m, v in slopes.items()) + ".",
+                             image="bench_scaling.png"))
+    return sections, pngs
+
+
 def _markdown_table(frame: pd.DataFrame) -> str:
     def cell(value) -> str:
         return "-" if value is None or (isinstance(value, float) and np.isnan(value)) else str(value)
@@ -303,7 +360,8 @@ def _html(sections: list[_Section], pngs: dict[str, bytes], prov: dict) -> str:
 
 
 def write_report(out: str | os.PathLike = DEFAULT_OUT, *, scenes: list[Scene] | None = None,
-                 store=None, force: bool = False, show_progress: bool = False) -> Path:
+                 store=None, force: bool = False, show_progress: bool = False,
+                 bench: str | os.PathLike | None = None) -> Path:
     """Make the report in ``out`` from the runner's results; return the folder.
 
     Parameters
@@ -316,11 +374,21 @@ def write_report(out: str | os.PathLike = DEFAULT_OUT, *, scenes: list[Scene] | 
         Results store (None: the default one).
     force : bool
         Recompute every result.
+    bench : path, optional
+        bench.json of ``python -m validation bench``; default ``out/bench/bench.json`` if
+        it exists (the report shows measured benchmarks, it does not time anything).
     """
     start = time.perf_counter()
     scenes = scenes if scenes is not None else [load_scene(name) for name in bundled_names()]
     results = gather(scenes, store=store, force=force, show_progress=show_progress)
     sections, pngs, csvs = _sections(results)
+    bench_path = Path(bench) if bench is not None else Path(out) / "bench" / "bench.json"
+    if bench is not None and not bench_path.is_file():
+        raise ValueError(f"report --bench = {str(bench)!r}: no such file (write it with python -m validation bench)")
+    bench_data = json.loads(bench_path.read_text(encoding="utf-8")) if bench_path.is_file() else None
+    bench_sections, bench_pngs = _bench_sections(bench_data, len(results) + 5)
+    sections += bench_sections
+    pngs |= bench_pngs
     prov = provenance(results, time.perf_counter() - start)
     out = Path(out)
     for name, data in pngs.items():
@@ -336,11 +404,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", default=DEFAULT_OUT, help=f"report folder (default {DEFAULT_OUT}/)")
     add_store_argument(parser)
     parser.add_argument("--force", action="store_true", help="recompute every result")
+    parser.add_argument("--bench", default=None, metavar="FILE",
+                        help="bench.json to show (default: OUT/bench/bench.json if present)")
     parser.add_argument("scene", nargs="*", help="scenes to include (default: all bundled scenes)")
 
 
 def run(args: argparse.Namespace) -> int:
     scenes = [load_scene(name) for name in args.scene] or None
-    out = write_report(args.out, scenes=scenes, store=args.store, force=args.force, show_progress=on_terminal())
+    out = write_report(args.out, scenes=scenes, store=args.store, force=args.force,
+                       show_progress=on_terminal(), bench=args.bench)
     print(f"report written to {out}/index.html and {out}/README.md")
     return 0

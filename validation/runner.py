@@ -6,6 +6,7 @@ models know nothing of scenes; this module turns a scene into their arguments.
 
 from __future__ import annotations
 
+import concurrent.futures
 import os
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass
@@ -13,6 +14,8 @@ from typing import Any
 
 import models
 from models.result import SimulationResult
+from validation import accuracy
+from validation.configuration import Configuration, scene_configuration, simulate_arguments
 from validation.progress import Progress
 from validation.scene import Scene, load_scene, parse_models
 from validation.store import ResultStore, code_versions, content_key, default_store_folder
@@ -32,34 +35,38 @@ class ModelRun:
         True if it was read from the store instead of computed.
     key : str
         Its store key.
+    configuration : Configuration
+        How the model resolved the scene (n, elements, step, tolerance, basis).
+    choice : dict or None
+        With a scene tolerance: what the accuracy search chose and its estimated error
+        (``validation.accuracy.Choice.summary``); None otherwise.
     """
 
     model: str
     result: SimulationResult
     cached: bool
     key: str
+    configuration: Configuration
+    choice: dict[str, Any] | None = None
 
 
-def model_options(scene: Scene, model: str) -> dict[str, Any]:
-    """Keyword options of ``models.simulate`` for ``model``: ``elements`` for ``ancf`` only
-    (``rsm`` and ``chain`` take n from the beam)."""
-    return {"elements": scene.elements} if model == "ancf" else {}
+def result_content(scene: Scene, config: Configuration | str) -> dict[str, Any]:
+    """Everything a result depends on, hashed into its store key.
 
-
-def result_content(scene: Scene, model: str) -> dict[str, Any]:
-    """Everything a model's result depends on, hashed into its store key.
-
-    The scene's physics and run grid, the model and its options, and the code versions
-    (``validation.store.code_versions``). Not the scene's name, description or model list,
-    so scenes that differ only in those share results.
+    The scene's physics and run grid, the model and its configuration (a model name means
+    the scene's own configuration), and the code versions (``validation.store.code_versions``).
+    Not the scene's name, description, model list, outputs or tolerance, so scenes that
+    differ only in those share results.
     """
+    if isinstance(config, str):
+        config = scene_configuration(config, scene.elements)
     return {
         "beam": asdict(scene.beam),
         "hub": asdict(scene.hub),
         "end_time": scene.run.end_time,
         "output_step": scene.run.output_step,
-        "model": model,
-        "options": model_options(scene, model),
+        "model": config.model,
+        "options": config.knobs(),
         "versions": code_versions(),
     }
 
@@ -69,6 +76,59 @@ def open_store(store: ResultStore | str | os.PathLike | None) -> ResultStore:
     if isinstance(store, ResultStore):
         return store
     return ResultStore(default_store_folder() if store is None else store)
+
+
+def run_configuration(
+    scene: Scene, config: Configuration, store: ResultStore, force: bool = False
+) -> tuple[SimulationResult, bool, str]:
+    """The result of ``config`` on ``scene`` from ``store``, computed and stored if absent.
+
+    Returns
+    -------
+    tuple
+        (result, cached, key).
+    """
+    content = result_content(scene, config)
+    key = content_key(content)
+    result = None if force else store.get(key)
+    if result is not None:
+        return result, True, key
+    beam, options = simulate_arguments(scene.beam, config)
+    # models.simulate looked up at call time, so tests can replace it.
+    result = models.simulate(
+        config.model, beam, scene.hub.motion(), scene.run.end_time, scene.run.output_step, **options
+    )
+    store.put(key, result, content)
+    return result, False, key
+
+
+def run_model(scene: Scene, name: str, store: ResultStore, force: bool = False) -> ModelRun:
+    """Run one model on ``scene``: as configured, or to the scene's tolerance.
+
+    With ``scene.run.tolerance`` set, ``validation.accuracy.choose`` searches the model's
+    ladder (each configuration through the store) on the scene's outputs; the linear
+    model keeps the scene's n, since its reference is the linear model of that n.
+    """
+    if scene.run.tolerance is None:
+        config = scene_configuration(name, scene.elements)
+        result, cached, key = run_configuration(scene, config, store, force)
+        return ModelRun(model=name, result=result, cached=cached, key=key, configuration=config)
+    cached_flags: list[bool] = []
+
+    def run(config: Configuration) -> SimulationResult:
+        result, cached, _ = run_configuration(scene, config, store, force)
+        cached_flags.append(cached)
+        return result
+
+    choice = accuracy.choose(name, scene.run.tolerance, scene.outputs, run)
+    return ModelRun(
+        model=name,
+        result=choice.result,
+        cached=all(cached_flags),
+        key=content_key(result_content(scene, choice.configuration)),
+        configuration=choice.configuration,
+        choice=choice.summary(),
+    )
 
 
 def run_models(
@@ -96,25 +156,53 @@ def run_models(
     for name in names:
         if progress is not None:
             progress.start(f"{scene.name} / {name}")
-        content = result_content(scene, name)
-        key = content_key(content)
-        result = None if force else store.get(key)
-        cached = result is not None
-        if result is None:
-            # models.simulate looked up at call time, so tests can replace it.
-            result = models.simulate(
-                name,
-                scene.beam,
-                scene.hub.motion(),
-                scene.run.end_time,
-                scene.run.output_step,
-                **model_options(scene, name),
-            )
-            store.put(key, result, content)
-        runs[name] = ModelRun(model=name, result=result, cached=cached, key=key)
+        runs[name] = run_model(scene, name, store, force)
         if progress is not None:
             progress.advance()
     return runs
+
+
+def _run_task(task: tuple[Scene, str, str, bool]) -> ModelRun:
+    scene, name, folder, force = task
+    return run_model(scene, name, ResultStore(folder), force)
+
+
+def run_scenes(
+    scenes: Sequence[Scene],
+    *,
+    store: ResultStore | str | os.PathLike | None = None,
+    force: bool = False,
+    progress: Progress | None = None,
+    workers: int | None = None,
+) -> list[dict[str, ModelRun]]:
+    """Run every scene's models, in ``workers`` processes (default: one per core, at most
+    the number of runs); the results are those of ``run_models`` per scene, in order.
+
+    Each (scene, model) run is one task, so the slowest runs do not queue behind each
+    other; each worker writes to the same store (SQLite serialises the catalogue writes,
+    array files are written atomically under unique names).
+    """
+    store = open_store(store)
+    tasks = [(scene, name, str(store.folder), force) for scene in scenes for name in scene.run.models]
+    workers = max(1, min(workers or os.cpu_count() or 1, len(tasks)))
+    if progress is not None:
+        progress.start(f"{len(tasks)} model runs on {workers} processes")
+    if workers == 1:
+        done = []
+        for task in tasks:
+            done.append(_run_task(task))
+            if progress is not None:
+                progress.advance()
+    else:
+        with concurrent.futures.ProcessPoolExecutor(max_workers=workers) as pool:
+            futures = [pool.submit(_run_task, task) for task in tasks]
+            for future in concurrent.futures.as_completed(futures):
+                future.result()  # raise a worker's error here, at once
+                if progress is not None:
+                    progress.advance()
+            done = [future.result() for future in futures]
+    runs = iter(done)
+    return [{name: next(runs) for name in scene.run.models} for scene in scenes]
 
 
 def run_scene(

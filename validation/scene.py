@@ -26,9 +26,12 @@ from pathlib import Path
 from typing import Any
 
 from models import MODEL_MODULES, BeamParameters
-from models._checks import require_int
+from models._checks import require_int, require_range
 from models.hub import ConstantRate, HubProfile, SpinUp
 from models.run_options import ANCF_DEFAULT_ELEMENTS, output_times
+
+#: Outputs a scene can ask for: eta_B and xi_B - xi_B(0) of ``SimulationResult``, m.
+OUTPUTS = ("tip_transverse", "tip_axial")
 
 #: Hub profiles by scene name: ``spin-up`` is eq. (45), ``constant`` a constant rate.
 PROFILES = ("spin-up", "constant")
@@ -65,6 +68,17 @@ def _checked(key: str, value: Any, check: Callable[[], Any]) -> Any:
         return check()
     except ValueError as error:
         raise ValueError(f"{key} = {value!r}: {_reason(error)}") from None
+
+
+def parse_outputs(value: Any, key: str = "outputs") -> tuple[str, ...]:
+    """Check a list of output names (each of ``OUTPUTS``, no repeats, at least one)."""
+    allowed = ", ".join(OUTPUTS)
+    if isinstance(value, str) or not isinstance(value, Iterable):
+        raise ValueError(f"{key} = {value!r}: must be a list of output names ({allowed})")
+    names = list(value)
+    if not names or len(set(names)) != len(names) or any(name not in OUTPUTS for name in names):
+        raise ValueError(f"{key} = {names!r}: must name each of {allowed} at most once, at least one")
+    return tuple(names)
 
 
 def parse_models(value: Any, key: str = "run.models") -> tuple[str, ...]:
@@ -139,11 +153,17 @@ class RunSpec:
         Output interval, s (> 0, <= end_time).
     models : tuple of str
         Models to run, from ``rsm``, ``chain``, ``ancf``; default all three.
+    tolerance : float or None
+        Accuracy asked for, relative to the peak of each output (0 < tolerance < 1). None
+        (default): run each model as the scene configures it (n, elements, default step);
+        given: the runner builds per model the cheapest configuration whose estimated
+        error meets it (validation/accuracy.py).
     """
 
     end_time: float = DEFAULT_END_TIME
     output_step: float = DEFAULT_OUTPUT_STEP
     models: tuple[str, ...] = tuple(MODEL_MODULES)
+    tolerance: float | None = None
 
     def __post_init__(self) -> None:
         end = self.end_time
@@ -157,6 +177,12 @@ class RunSpec:
                 f"over end_time = {end!r} s; must be >= end_time / {MAX_SAMPLES:.0e}"
             )
         _checked("run.output_step", step, lambda: output_times(end, step))
+        if self.tolerance is not None:
+            tol = _checked("run.tolerance", self.tolerance, lambda: require_range(
+                "RunSpec", "tolerance", self.tolerance, low=0.0, low_inclusive=False, what="in (0, 1)"))
+            if tol >= 1.0:
+                raise ValueError(f"run.tolerance = {tol!r}: must be in (0, 1) (relative to the peak)")
+            object.__setattr__(self, "tolerance", tol)
         object.__setattr__(self, "end_time", float(end))
         object.__setattr__(self, "output_step", float(step))
         object.__setattr__(self, "models", parse_models(self.models))
@@ -179,7 +205,11 @@ class Scene:
     hub : HubSpec
         Hub motion.
     run : RunSpec
-        End time, output step and models.
+        End time, output step, models and tolerance.
+    outputs : tuple of str
+        Outputs the scene needs, from ``tip_transverse`` (eta_B) and ``tip_axial``
+        (xi_B - xi_B(0)); default both. Only these are written, and a tolerance only
+        counts on these.
     source : str
         Where the scene came from (bundled name or file path), for messages only.
     """
@@ -190,6 +220,7 @@ class Scene:
     elements: int = field(default_factory=default_elements)
     hub: HubSpec = field(default_factory=HubSpec)
     run: RunSpec = field(default_factory=RunSpec)
+    outputs: tuple[str, ...] = OUTPUTS
     source: str = field(default="", compare=False)
 
     def __post_init__(self) -> None:
@@ -199,6 +230,7 @@ class Scene:
                 "starting with a letter or digit (it names the output folder)"
             )
         _checked("beam.elements", self.elements, lambda: require_int("Scene", "elements", self.elements, low=1))
+        object.__setattr__(self, "outputs", parse_outputs(self.outputs))
 
     def to_dict(self) -> dict[str, Any]:
         """The scene in the TOML layout with every key filled in (defaults included)."""
@@ -208,20 +240,25 @@ class Scene:
             "beam": asdict(self.beam) | {"elements": self.elements},
             "hub": asdict(self.hub),
             "run": asdict(self.run) | {"models": list(self.run.models)},
+            "outputs": list(self.outputs),
         }
 
 
 # --- TOML layout: allowed keys and their types -------------------------------------------
 
-_FLOAT, _INT, _STR, _LIST = "a number", "an integer", "a string", "a list of model names"
+_FLOAT, _INT, _STR = "a number", "an integer", "a string"
+_LIST, _OUTPUT_LIST = "a list of model names", "a list of output names"
 
 _BEAM_KEYS = {f.name: (_INT if isinstance(f.default, int) else _FLOAT) for f in fields(BeamParameters)}
 _LAYOUT: dict[str, dict[str, str]] = {
     "beam": _BEAM_KEYS | {"elements": _INT},
     "hub": {"profile": _STR, "final_rate": _FLOAT, "ramp_time": _FLOAT},
-    "run": {"end_time": _FLOAT, "output_step": _FLOAT, "models": _LIST},
+    "run": {"end_time": _FLOAT, "output_step": _FLOAT, "models": _LIST, "tolerance": _FLOAT,
+            "outputs": _OUTPUT_LIST},
 }
-_TOP_KEYS = {"name": _STR, "description": _STR} | {table: "a table" for table in _LAYOUT}
+_TOP_KEYS = {"name": _STR, "description": _STR, "outputs": _OUTPUT_LIST} | {
+    table: "a table" for table in _LAYOUT
+}
 
 
 def _typed(key: str, value: Any, kind: str) -> Any:
@@ -232,7 +269,7 @@ def _typed(key: str, value: Any, kind: str) -> Any:
         return value
     if kind == _STR and isinstance(value, str):
         return value
-    if kind == _LIST and isinstance(value, list):
+    if kind in (_LIST, _OUTPUT_LIST) and isinstance(value, list):
         return value
     if kind == "a table" and isinstance(value, dict):
         return value
@@ -284,6 +321,14 @@ def _parse(data: dict[str, Any], source: str) -> Scene:
     run_values = dict(tables["run"])
     if "models" in run_values:
         run_values["models"] = parse_models(run_values["models"])
+    # ``outputs`` may sit at the top level (the issue's spelling) or in [run]; not both.
+    if "outputs" in top and "outputs" in run_values:
+        raise ValueError(
+            f"run.outputs = {run_values['outputs']!r}: outputs is also given at the top level; give it once"
+        )
+    outputs = parse_outputs(run_values.pop("outputs"), "run.outputs") if "outputs" in run_values else (
+        parse_outputs(top["outputs"]) if "outputs" in top else OUTPUTS
+    )
     return Scene(
         name=top["name"],
         description=top.get("description", ""),
@@ -291,6 +336,7 @@ def _parse(data: dict[str, Any], source: str) -> Scene:
         elements=default_elements() if elements is None else elements,
         hub=HubSpec(**tables["hub"]),
         run=RunSpec(**run_values),
+        outputs=outputs,
         source=source,
     )
 

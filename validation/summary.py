@@ -1,14 +1,20 @@
 """What a scene's run produced, as files: DIR/<scene>/timeseries.csv and summary.json.
 
 ``timeseries.csv``: long format, one row per model and output time, columns
-``model, time, tip_transverse, tip_axial`` (time in s, eta_B and xi_B - xi_B(0) in m).
+``model, time`` and the scene's outputs ``tip_transverse, tip_axial`` (time in s, eta_B and
+xi_B - xi_B(0) in m).
 
 ``summary.json``: the scene as loaded (every key, defaults filled in), ``critical_speed``
 theta'_cr of the linear model at the scene's n and tip mass (rad/s),
 ``crosses_critical_at`` (first time the hub rate exceeds it, s, or null), and per model
 ``status``, ``diverged_at`` (s or null), ``max_abs_tip_transverse`` and
-``max_abs_tip_axial`` (m), ``wall_time_s``, ``build_time_s`` (s, of the run that
-computed the result), ``steps``, ``solver_stats``, ``message``, ``cached`` and ``key``.
+``max_abs_tip_axial`` (m; only the scene's ``outputs``), ``configuration`` (the knobs of
+``validation.configuration.Configuration`` used), ``accuracy`` (with a scene tolerance:
+the search's choice, estimated error per output and what it tried; else null),
+``wall_time_s``, ``build_time_s`` (s, of the run that computed the result), ``steps``,
+``solver_stats``, ``message``, ``cached`` and ``key``.
+
+A scene that lists only some ``outputs`` gets only those columns and peaks.
 """
 
 from __future__ import annotations
@@ -25,10 +31,10 @@ from models.hub import ConstantRate, HubProfile, SpinUp
 from validation.atomic import atomic_write
 from validation.jsonio import to_json
 from validation.runner import ModelRun
-from validation.scene import Scene
+from validation.scene import OUTPUTS, Scene
 from validation.store import code_versions
 
-TIMESERIES_COLUMNS = ("model", "time", "tip_transverse", "tip_axial")
+TIMESERIES_COLUMNS = ("model", "time", *OUTPUTS)
 
 
 def crosses_critical_at(hub: HubProfile, critical_speed: float, end_time: float) -> float | None:
@@ -51,14 +57,16 @@ def crosses_critical_at(hub: HubProfile, critical_speed: float, end_time: float)
     raise TypeError(f"crosses_critical_at: no rule for hub profile {type(hub).__name__}")
 
 
-def model_summary(run: ModelRun) -> dict[str, Any]:
-    """Status, peaks (m) and cost of one model's result."""
+def model_summary(run: ModelRun, outputs: tuple[str, ...] = OUTPUTS) -> dict[str, Any]:
+    """Status, peaks of the scene's ``outputs`` (m), configuration and cost of one result."""
     result = run.result
+    peaks = {f"max_abs_{out}": float(np.abs(getattr(result, out)).max(initial=0.0)) for out in outputs}
     return {
         "status": result.status,
         "diverged_at": result.diverged_at,
-        "max_abs_tip_transverse": float(np.abs(result.tip_transverse).max(initial=0.0)),
-        "max_abs_tip_axial": float(np.abs(result.tip_axial).max(initial=0.0)),
+        **peaks,
+        "configuration": run.configuration.knobs() | {"model": run.configuration.model},
+        "accuracy": run.choice,
         "end_time_reached": float(result.time[-1]) if result.time.size else 0.0,
         "wall_time_s": result.wall_time_s,
         "build_time_s": result.build_time_s,
@@ -78,29 +86,27 @@ def scene_summary(scene: Scene, runs: dict[str, ModelRun]) -> dict[str, Any]:
         "scene_source": scene.source,
         "critical_speed": critical,
         "crosses_critical_at": crosses_critical_at(scene.hub.motion(), critical, scene.run.end_time),
-        "models": {name: model_summary(run) for name, run in runs.items()},
+        "models": {name: model_summary(run, scene.outputs) for name, run in runs.items()},
         "versions": code_versions(),
     }
 
 
-def timeseries_frame(runs: dict[str, ModelRun]):
-    """Long-format ``pandas.DataFrame`` of all models' tip series (SI units)."""
+def timeseries_frame(runs: dict[str, ModelRun], outputs: tuple[str, ...] = OUTPUTS):
+    """Long-format ``pandas.DataFrame`` of all models' tip series (SI units), with the
+    columns ``model``, ``time`` and the requested ``outputs``."""
     import pandas as pd  # only the writers need pandas
 
+    columns = ["model", "time", *outputs]
     frames = [
         pd.DataFrame(
-            {
-                "model": run.model,
-                "time": run.result.time,
-                "tip_transverse": run.result.tip_transverse,
-                "tip_axial": run.result.tip_axial,
-            },
-            columns=list(TIMESERIES_COLUMNS),
+            {"model": run.model, "time": run.result.time}
+            | {out: getattr(run.result, out) for out in outputs},
+            columns=columns,
         )
         for run in runs.values()
     ]
     if not frames:
-        return pd.DataFrame(columns=list(TIMESERIES_COLUMNS))
+        return pd.DataFrame(columns=columns)
     return pd.concat(frames, ignore_index=True)
 
 
@@ -114,6 +120,6 @@ def write_scene_outputs(out: str | os.PathLike, scene: Scene, runs: dict[str, Mo
     """
     folder = Path(out) / scene.name
     summary = scene_summary(scene, runs)
-    atomic_write(folder / "timeseries.csv", timeseries_frame(runs).to_csv(index=False))
+    atomic_write(folder / "timeseries.csv", timeseries_frame(runs, scene.outputs).to_csv(index=False))
     atomic_write(folder / "summary.json", to_json(summary) + "\n")
     return summary

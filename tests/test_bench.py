@@ -1,0 +1,96 @@
+"""The work-precision benchmark on a tiny study: errors, references, front, files."""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import replace
+
+import pandas as pd
+import pytest
+
+from validation import bench
+from validation.configuration import Configuration
+
+TINY = replace(
+    bench.QUICK,
+    scenes=("fig4-wf2",),
+    end_time=2.0,
+    repeats=1,
+    sweep={
+        "rsm": (Configuration("rsm", rtol=1e-4), Configuration("rsm", rtol=1e-7),
+                Configuration("rsm", method="rk4")),
+        "chain": (Configuration("chain", segments=5, step=0.01), Configuration("chain", segments=10, step=0.01)),
+        "ancf": (Configuration("ancf", elements=2, step=0.01), Configuration("ancf", elements=4, step=0.01)),
+    },
+    scaling_counts=(10, 20),
+    scaling_end_time=0.5,
+)
+
+
+@pytest.fixture(scope="module")
+def measured(tmp_path_factory):
+    out = tmp_path_factory.mktemp("bench")
+    data = bench.run_bench(TINY, out / "store")
+    bench.write_bench(out, data)
+    return out, data
+
+
+def _row(data, label):
+    return next(r for r in data["rows"] if r["label"] == label)
+
+
+def test_errors_fall_with_refinement_and_rk4_checks_the_linear_reference(measured):
+    _, data = measured
+    assert _row(data, "rsm rtol=1e-07")["error_transverse"] < _row(data, "rsm rtol=0.0001")["error_transverse"]
+    assert _row(data, "chain n=10 h=0.01")["error_transverse"] < _row(data, "chain n=5 h=0.01")["error_transverse"]
+    assert _row(data, "ancf elements=4 h=0.01")["error_transverse"] < _row(data, "ancf elements=2 h=0.01")["error_transverse"]
+    # Two independent integrators of the linear model agree far below every swept error.
+    rk4 = _row(data, "rsm method=rk4")
+    assert rk4["error_transverse"] < 1e-6 and rk4["error_axial"] < 1e-6
+    assert data["references"]["fig4-wf2"]["linear"]["distance_to_rk4"]["transverse"] == rk4["error_transverse"]
+    nonlinear = data["references"]["fig4-wf2"]["nonlinear"]
+    assert nonlinear["met"] and nonlinear["estimated_error"] < TINY.reference_change * 2
+    # the chain at large n lands near the ANCF reference (both approximate the continuum)
+    assert nonlinear["chain_check_difference"]["tip_transverse"] < 1e-3
+
+
+def test_pareto_front_is_not_dominated(measured):
+    _, data = measured
+    rows = [r for r in data["rows"] if r["model"] == "chain"]
+    front = bench.pareto(rows)
+    for point in front:
+        assert not any(r["solve_time_s"] < point["solve_time_s"] and r["error_transverse"] < point["error_transverse"]
+                       for r in rows)
+
+
+def test_files_are_written_and_hold_no_nan(measured):
+    out, data = measured
+    text = (out / "bench.json").read_text()
+    assert json.loads(text)["rows"] == json.loads(json.dumps(data["rows"]))
+    frame = pd.read_csv(out / "bench.csv")
+    assert len(frame) == len(data["rows"]) and frame["pareto"].any()
+    assert set(pd.read_csv(out / "scaling.csv")["model"]) == {"rsm", "chain", "ancf"}
+    for model, slopes in data["scaling"]["slopes"].items():
+        assert math.isfinite(slopes["all"]), model
+    assert "rsm_speedup_over_rk4" in data["targets"]
+
+
+def test_slope_of_a_power_law():
+    assert bench.slope([10, 20, 40], [1.0, 4.0, 16.0]) == pytest.approx(2.0)
+
+
+def test_report_draws_the_bench(measured, tmp_path):
+    from validation import load_scene
+    from validation.report import write_report
+
+    out, _ = measured
+    base = load_scene("fig4-wf2")
+    scene = replace(base, run=replace(base.run, end_time=1.0, models=("rsm",)))
+    report = write_report(tmp_path / "report", scenes=[scene], store=tmp_path / "store", bench=out / "bench.json")
+    text = (report / "README.md").read_text()
+    assert "Pareto front per model on `fig4-wf2`" in text and "rsm_speedup_over_rk4" in text
+    for png in ("bench_fig4-wf2_work_precision.png", "bench_scaling.png"):
+        assert (report / png).stat().st_size > 0 and f"]({png})" in text
+    with pytest.raises(ValueError, match="no such file"):
+        write_report(tmp_path / "again", scenes=[scene], store=tmp_path / "store", bench=tmp_path / "missing.json")

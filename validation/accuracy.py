@@ -1,0 +1,196 @@
+"""Build to a tolerance: the cheapest configuration whose estimated error meets a scene's.
+
+Error of a run (issue 5): max over time of |y - y_ref| divided by max |y_ref|, for each
+output y (``tip_transverse`` eta_B, ``tip_axial`` xi_B - xi_B(0)), measured separately.
+
+The estimate is a posteriori, from the run itself and its coarser neighbours, one per knob
+(Richardson): for a knob refined by a fixed ratio with convergence order p, the error of
+the finer of two runs is about their difference divided by (ratio^p - 1). The knobs and
+their orders:
+
+* ``chain``: segments n doubling (order 2: theta'_cr of the segment model converges as
+  n^-2, and peak eta_B in ``python -m validation convergence`` falls 4.1 and 4.9 times
+  per doubling) and the generalized-alpha step h halving (order 2).
+* ``ancf``: elements doubling, order 4 taken although 5 to 6 is measured (peak eta_B falls
+  25, 45 and 55 times per doubling), so the estimate errs on the large side; step as chain.
+* ``rsm``: the reference is the full linear model of the scene's n solved exactly, so
+  its knobs are the Radau tolerance (rtol / 10 per level) and the reduced modal basis
+  (modes doubling, then the full basis). Neither has a reliable order (the global error
+  fell 6 to 22 times per decade of rtol), so the estimate is the plain difference to the
+  coarser neighbour, and the full basis has no truncation error.
+
+The search starts coarse and refines the knob whose estimated error is largest until the
+sum of the estimates is within the tolerance on every requested output, or the ladder ends
+(then ``met`` is False and the finest configuration is returned with its estimate). A run
+that ends ``diverged`` stops the search (``met`` False): refining does not remove the
+linear model's divergence past theta'_cr, and its estimate is taken up to the stop.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from models import SimulationResult
+from validation.configuration import Configuration
+
+
+def relative_error(result: SimulationResult, reference: SimulationResult, output: str) -> float:
+    """max_t |y - y_ref| / max_t |y_ref| for ``output``, over the output times both reached.
+
+    A ``failed`` run has no error to speak of (infinite); a ``diverged`` one is compared up
+    to where it stopped. Both must come from the same output grid.
+    """
+    if "failed" in (result.status, reference.status):
+        return float("inf")
+    count = min(result.time.size, reference.time.size)
+    if not np.allclose(result.time[:count], reference.time[:count], rtol=0.0, atol=1e-9):
+        raise ValueError("relative_error: the two results have different output times")
+    y, y_ref = getattr(result, output)[:count], getattr(reference, output)[:count]
+    peak = float(np.abs(y_ref).max())
+    if peak == 0.0:
+        return 0.0 if not np.any(y) else float("inf")
+    return float(np.abs(y - y_ref).max() / peak)
+
+
+@dataclass(frozen=True)
+class Knob:
+    """One refinement knob: its values from coarse to fine, and its Richardson divisor.
+
+    ``divisor`` is ratio^p - 1 (see the module docstring); ``exact_last`` marks a last value
+    without discretisation error of its own (the linear model's full basis, ``None``).
+    """
+
+    name: str
+    values: tuple[Any, ...]
+    start: int
+    divisor: float
+    exact_last: bool = False
+
+
+#: Ladders per model; the first value of each knob only serves as the coarse neighbour.
+LADDERS: dict[str, tuple[Knob, ...]] = {
+    "chain": (
+        Knob("segments", (5, 10, 20, 40, 80, 160, 320), start=1, divisor=3.0),
+        Knob("step", (0.04, 0.02, 0.01, 0.005, 0.0025, 0.00125), start=1, divisor=3.0),
+    ),
+    "ancf": (
+        Knob("elements", (2, 4, 8, 16, 32, 64), start=1, divisor=15.0),
+        Knob("step", (0.04, 0.02, 0.01, 0.005, 0.0025, 0.00125), start=1, divisor=3.0),
+    ),
+    "rsm": (
+        Knob("modes", (2, 4, 8, 16, 32, None), start=1, divisor=1.0, exact_last=True),
+        Knob("rtol", (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9), start=2, divisor=1.0),
+    ),
+}
+
+
+@dataclass(frozen=True)
+class Choice:
+    """What the search chose for one model.
+
+    Attributes
+    ----------
+    configuration : Configuration
+        The chosen configuration (its result is ``result``).
+    result : SimulationResult
+    estimated_error : dict
+        Estimated relative error per requested output (sum over knobs).
+    contributions : dict
+        ``{knob: {output: estimate}}``.
+    tolerance : float
+    met : bool
+        True if every estimate is within ``tolerance``.
+    tried : tuple of str
+        Labels of every configuration run, in order.
+    """
+
+    configuration: Configuration
+    result: SimulationResult
+    estimated_error: dict[str, float]
+    contributions: dict[str, dict[str, float]]
+    tolerance: float
+    met: bool
+    tried: tuple[str, ...]
+
+    def summary(self) -> dict[str, Any]:
+        """JSON-ready record for summary.json."""
+        return {
+            "configuration": self.configuration.knobs() | {"model": self.configuration.model},
+            "label": self.configuration.label(),
+            "estimated_error": self.estimated_error,
+            "estimate_by_knob": self.contributions,
+            "tolerance": self.tolerance,
+            "met": self.met,
+            "tried": list(self.tried),
+        }
+
+
+def _configuration(model: str, knobs: Sequence[Knob], index: Sequence[int], fixed: dict[str, Any]) -> Configuration:
+    values = {knob.name: knob.values[i] for knob, i in zip(knobs, index)}
+    return Configuration(model, **(fixed | values))
+
+
+def choose(
+    model: str,
+    tolerance: float,
+    outputs: Sequence[str],
+    run: Callable[[Configuration], SimulationResult],
+    fixed: dict[str, Any] | None = None,
+) -> Choice:
+    """Search the ladder of ``model`` for the cheapest configuration meeting ``tolerance``.
+
+    Parameters
+    ----------
+    model : {"rsm", "chain", "ancf"}
+    tolerance : float
+        Required relative error (of the peak) on every output in ``outputs``.
+    outputs : sequence of str
+        Outputs that count (``validation.scene.OUTPUTS``).
+    run : callable
+        Runs a configuration (the runner passes one backed by the results store).
+    fixed : dict, optional
+        Knobs held fixed (e.g. the scene's n for ``rsm``).
+    """
+    knobs = LADDERS[model]
+    fixed = fixed or {}
+    cache: dict[Configuration, SimulationResult] = {}
+    tried: list[str] = []
+
+    def result_of(index: Sequence[int]) -> SimulationResult:
+        config = _configuration(model, knobs, index, fixed)
+        if config not in cache:
+            cache[config] = run(config)
+            tried.append(config.label())
+        return cache[config]
+
+    index = [knob.start for knob in knobs]
+    while True:
+        current = result_of(index)
+        contributions: dict[str, dict[str, float]] = {}
+        for k, knob in enumerate(knobs):
+            if knob.exact_last and index[k] == len(knob.values) - 1:
+                contributions[knob.name] = {out: 0.0 for out in outputs}
+                continue
+            coarser = result_of([i - 1 if j == k else i for j, i in enumerate(index)])
+            contributions[knob.name] = {
+                out: relative_error(coarser, current, out) / knob.divisor for out in outputs
+            }
+        estimate = {out: sum(c[out] for c in contributions.values()) for out in outputs}
+        met = current.status == "ok" and all(e <= tolerance for e in estimate.values())
+        refinable = [k for k, knob in enumerate(knobs) if index[k] + 1 < len(knob.values)]
+        if met or not refinable or current.status == "diverged":
+            return Choice(
+                configuration=_configuration(model, knobs, index, fixed),
+                result=current,
+                estimated_error=estimate,
+                contributions=contributions,
+                tolerance=tolerance,
+                met=met,
+                tried=tuple(tried),
+            )
+        worst = max(refinable, key=lambda k: max(contributions[knobs[k].name].values()))
+        index = [i + 1 if j == worst else i for j, i in enumerate(index)]

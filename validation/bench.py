@@ -1,0 +1,405 @@
+"""Work-precision benchmark: ``python -m validation bench [--json] [--quick] [--out DIR]``.
+
+For each model, the knobs that set its cost (integrator and tolerance or step; segments n
+or ANCF elements; the linear model's reduced basis) are swept on ``fig4-wf2`` and on the
+tip-mass scene ``fig6-wf2``. Each point is run ``repeats`` times in this process, one after
+the other (never in parallel, so runs do not compete for the 2 cores); the median solve
+time (``SimulationResult.wall_time_s``) and the median build time (``build_time_s``,
+model caches cleared before every run) are recorded with the steps and the error.
+
+Error of a run: max over time of |y - y_ref| / max |y_ref| for y = eta_B
+(``error_transverse``) and y = xi_B - xi_B(0) (``error_axial``), ``validation.accuracy``.
+
+References (computed through the results store, so a second bench run reuses them):
+
+* linear physics: the full linear model at the scene's n = 20, Radau with rtol 1e-10
+  (every swept point has rtol >= 1e-8). Its own error is estimated by its distance to an
+  independent integrator, the paper's RK4 at its stability step (the ``rsm RK4`` row).
+* nonlinear physics: ANCF, step halved from 2.5 ms and then elements doubled from 16 until
+  the tip response (both outputs) changes by less than ``reference_change`` (1e-6; quick:
+  1e-5) of its peak; its estimated error is the last change of each knob, added. The
+  rigid segment chain at large n (``chain_check``) on the same step is the cross-check.
+
+Scaling: solve time of each model's default integrator against n (segments, or elements)
+from 10 to 1280 on a short window of ``fig4-wf2``, with the log-log slope (least squares)
+over the whole range and over the last four points.
+
+Outputs: ``DIR/bench.json`` (everything), ``DIR/bench.csv`` (one row per point),
+``DIR/scaling.csv``; ``--json`` prints the JSON. The report draws the work-precision
+diagram, the Pareto fronts and the scaling plot from ``bench.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import math
+import platform
+import statistics
+import sys
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from models import rsm_linear, segments
+from models.result import SimulationResult
+from validation.accuracy import relative_error
+from validation.atomic import atomic_write
+from validation.configuration import Configuration, simulate_configuration
+from validation.jsonio import to_json
+from validation.run_cli import add_store_argument
+from validation.runner import open_store, run_configuration
+from validation.scene import OUTPUTS, Scene, load_scene
+from validation.store import ResultStore, code_versions
+
+DEFAULT_OUT = Path("results") / "bench"
+
+#: Targets of issue 5 (relative error of the peak; seconds of solve time).
+RSM_TARGET_ERROR = 1e-4
+RSM_TARGET_SPEEDUP = 100.0
+NONLINEAR_TARGET_ERROR = 1e-3
+NONLINEAR_TARGET_SOLVE_S = 0.5
+
+
+@dataclass(frozen=True)
+class Study:
+    """What one bench run measures.
+
+    Attributes
+    ----------
+    scenes : tuple of str
+        Bundled scenes swept.
+    end_time : float or None
+        Shortened simulated time, s (quick form); None: each scene's own.
+    repeats : int
+        Runs per point; the median is reported.
+    sweep : dict
+        Configurations per model (the scene's n and elements unless set).
+    reference_change : float
+        Stopping change of the nonlinear reference's refinement, relative to the peak.
+    reference_start : Configuration
+        Coarsest nonlinear reference tried (ANCF elements and step).
+    chain_check : Configuration
+        Chain at large n, cross-check of the nonlinear reference.
+    scaling_counts : tuple of int
+        n or elements of the scaling study.
+    scaling_end_time : float
+        Simulated time of the scaling runs, s.
+    """
+
+    scenes: tuple[str, ...]
+    end_time: float | None
+    repeats: int
+    sweep: dict[str, tuple[Configuration, ...]]
+    reference_change: float
+    reference_start: Configuration
+    chain_check: Configuration
+    scaling_counts: tuple[int, ...]
+    scaling_end_time: float
+
+
+def _sweep(rtols, modal, counts, steps) -> dict[str, tuple[Configuration, ...]]:
+    rsm = [Configuration("rsm", rtol=r) for r in rtols]
+    rsm += [Configuration("rsm", modes=m, rtol=r) for m in modal for r in rtols]
+    rsm.append(Configuration("rsm", method="rk4"))
+    return {
+        "rsm": tuple(rsm),
+        "chain": tuple(Configuration("chain", segments=n, step=h) for n in counts["chain"] for h in steps),
+        "ancf": tuple(Configuration("ancf", elements=e, step=h) for e in counts["ancf"] for h in steps),
+    }
+
+
+FULL = Study(
+    scenes=("fig4-wf2", "fig6-wf2"),
+    end_time=None,
+    repeats=3,
+    sweep=_sweep(
+        (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8), (4, 8, 16),
+        {"chain": (5, 10, 20, 40), "ancf": (2, 4, 8, 16)}, (0.02, 0.01, 0.005),
+    ),
+    reference_change=1e-6,
+    reference_start=Configuration("ancf", elements=16, step=0.0025),
+    chain_check=Configuration("chain", segments=160),
+    scaling_counts=(10, 20, 40, 80, 160, 320, 640, 1280),
+    scaling_end_time=5.0,
+)
+
+QUICK = Study(
+    scenes=("fig4-wf2", "fig6-wf2"),
+    end_time=3.0,
+    repeats=3,
+    sweep=_sweep((1e-4, 1e-6), (8,), {"chain": (5, 10), "ancf": (2, 4)}, (0.02, 0.01)),
+    reference_change=1e-5,
+    reference_start=Configuration("ancf", elements=8, step=0.0025),
+    chain_check=Configuration("chain", segments=40),
+    scaling_counts=(10, 20, 40, 80),
+    scaling_end_time=1.0,
+)
+
+
+def _clear_model_caches() -> None:
+    """Forget assembled models so every timed run pays its own build."""
+    rsm_linear.assemble.cache_clear()
+    segments.segment_data.cache_clear()
+
+
+def timed(scene: Scene, config: Configuration, repeats: int) -> tuple[SimulationResult, dict[str, Any]]:
+    """Run ``config`` on ``scene`` ``repeats`` times; the last result and median times (s)."""
+    runs = []
+    for _ in range(repeats):
+        _clear_model_caches()
+        runs.append(simulate_configuration(
+            scene.beam, scene.hub.motion(), scene.run.end_time, scene.run.output_step, config
+        ))
+    timing = {
+        "solve_time_s": statistics.median(r.wall_time_s for r in runs),
+        "build_time_s": statistics.median(r.build_time_s for r in runs),
+        "solve_times_s": [r.wall_time_s for r in runs],
+    }
+    return runs[-1], timing
+
+
+def _finite(value: float) -> float | None:
+    """JSON has no infinity: an error that cannot be measured (a failed run) is null."""
+    return value if math.isfinite(value) else None
+
+
+def _changes(a: SimulationResult, b: SimulationResult) -> float:
+    return max(relative_error(a, b, out) for out in OUTPUTS)
+
+
+def linear_reference(scene: Scene, store: ResultStore) -> tuple[SimulationResult, dict[str, Any]]:
+    """The full linear model at rtol 1e-10, and how it was made."""
+    config = Configuration("rsm", rtol=1e-10)
+    result, _, _ = run_configuration(scene, config, store)
+    return result, {"configuration": config.label(), "status": result.status}
+
+
+def nonlinear_reference(
+    scene: Scene, store: ResultStore, study: Study
+) -> tuple[SimulationResult, dict[str, Any]]:
+    """ANCF refined in step, then elements, until the change is below ``reference_change``."""
+    config = study.reference_start
+    current, _, _ = run_configuration(scene, config, store)
+    history = [config.label()]
+    estimate = {}
+    for knob, refine in (("step", lambda c: replace(c, step=c.step / 2)),
+                         ("elements", lambda c: replace(c, elements=c.elements * 2))):
+        for _ in range(4):
+            finer_config = refine(config)
+            finer, _, _ = run_configuration(scene, finer_config, store)
+            history.append(finer_config.label())
+            change = _changes(current, finer)
+            config, current = finer_config, finer
+            estimate[knob] = change
+            if change < study.reference_change:
+                break
+    check, _, _ = run_configuration(scene, replace(study.chain_check, step=config.step), store)
+    return current, {
+        "configuration": config.label(),
+        "status": current.status,
+        "refinements": history,
+        "last_change_by_knob": {k: _finite(v) for k, v in estimate.items()},
+        "estimated_error": _finite(sum(estimate.values())),
+        "met": all(v < study.reference_change for v in estimate.values()),
+        "chain_check": replace(study.chain_check, step=config.step).label(),
+        "chain_check_difference": {out: _finite(relative_error(check, current, out)) for out in OUTPUTS},
+    }
+
+
+def _series(config: Configuration) -> str:
+    """The line a point belongs to in the work-precision diagram (one per model and method)."""
+    if config.model == "rsm":
+        if config.method == "rk4":
+            return "rsm RK4 (paper)"
+        return f"rsm Radau, {config.modes} modes" if config.modes else "rsm Radau, full"
+    if config.model == "chain":
+        return f"chain n={config.segments}"
+    return f"ancf {config.elements} elements"
+
+
+def measure_scene(scene: Scene, study: Study, store: ResultStore, log) -> tuple[list[dict], dict]:
+    """Every sweep point of ``scene`` against its reference; rows and the references."""
+    refs = {"linear": linear_reference(scene, store), "nonlinear": nonlinear_reference(scene, store, study)}
+    rows = []
+    for model, configs in study.sweep.items():
+        reference = refs["linear" if model == "rsm" else "nonlinear"][0]
+        for config in configs:
+            result, timing = timed(scene, config, study.repeats)
+            errors = {f"error_{out.removeprefix('tip_')}": relative_error(result, reference, out) for out in OUTPUTS}
+            rows.append({
+                "scene": scene.name, "model": model, "series": _series(config), "label": config.label(),
+                **{k: config.knobs().get(k) for k in ("segments", "elements", "step", "method", "rtol", "modes")},
+                "status": result.status, "steps": result.steps, **timing,
+                **{k: _finite(v) for k, v in errors.items()},
+            })
+            log(f"{scene.name:10s} {config.label():32s} {result.status:8s} solve {timing['solve_time_s']:8.3f} s "
+                f"error {errors['error_transverse']:.2e} / {errors['error_axial']:.2e}")
+    if "rsm" in study.sweep:
+        # The paper's RK4 as an independent check of the linear reference.
+        rk4 = next(r for r in rows if r["scene"] == scene.name and r["series"] == "rsm RK4 (paper)")
+        refs["linear"][1]["distance_to_rk4"] = {"transverse": rk4["error_transverse"], "axial": rk4["error_axial"]}
+    return rows, {kind: info for kind, (_, info) in refs.items()}
+
+
+def pareto(rows: list[dict], error: str = "error_transverse") -> list[dict]:
+    """Points of ``rows`` not beaten in both solve time and ``error`` (status ok only)."""
+    points = sorted((r for r in rows if r["status"] == "ok" and r[error] is not None),
+                    key=lambda r: (r["solve_time_s"], r[error]))
+    front, best = [], math.inf
+    for row in points:
+        if row[error] < best:
+            front.append(row)
+            best = row[error]
+    return front
+
+
+def _worst_error(row: dict) -> float:
+    values = [row["error_transverse"], row["error_axial"]]
+    return math.inf if None in values else max(values)
+
+
+def targets(rows: list[dict]) -> dict[str, Any]:
+    """The issue's targets on ``fig4-wf2`` from the measured rows (both outputs count)."""
+    fig4 = [r for r in rows if r["scene"] == "fig4-wf2" and r["status"] == "ok"]
+
+    def fastest(model: str, bound: float, exclude: str | None = None) -> dict | None:
+        hits = [r for r in fig4 if r["model"] == model and r["series"] != exclude and _worst_error(r) <= bound]
+        return min(hits, key=lambda r: r["solve_time_s"]) if hits else None
+
+    out: dict[str, Any] = {}
+    rk4 = next((r for r in fig4 if r["series"] == "rsm RK4 (paper)"), None)
+    best = fastest("rsm", RSM_TARGET_ERROR, exclude="rsm RK4 (paper)")
+    if rk4 is not None and best is not None:
+        ratio = rk4["solve_time_s"] / best["solve_time_s"]
+        out["rsm_speedup_over_rk4"] = {
+            "error_bound": RSM_TARGET_ERROR, "fastest": best["label"], "solve_time_s": best["solve_time_s"],
+            "rk4_solve_time_s": rk4["solve_time_s"], "rk4_error": _worst_error(rk4), "ratio": ratio,
+            "target": RSM_TARGET_SPEEDUP,
+            "met": ratio >= RSM_TARGET_SPEEDUP and _worst_error(rk4) <= RSM_TARGET_ERROR,
+        }
+    for model in ("chain", "ancf"):
+        hit = fastest(model, NONLINEAR_TARGET_ERROR)
+        out[f"{model}_solve_time_at_1e-3"] = {
+            "error_bound": NONLINEAR_TARGET_ERROR, "target_s": NONLINEAR_TARGET_SOLVE_S,
+            "fastest": hit["label"] if hit else None,
+            "solve_time_s": hit["solve_time_s"] if hit else None,
+            "met": bool(hit) and hit["solve_time_s"] < NONLINEAR_TARGET_SOLVE_S,
+        }
+    return out
+
+
+def slope(counts: Sequence[int], times: Sequence[float]) -> float:
+    """Least-squares slope of log(time) against log(count)."""
+    return float(np.polyfit(np.log(counts), np.log(times), 1)[0])
+
+
+def scaling(study: Study, log) -> dict[str, Any]:
+    """Solve time against n (segments or elements) per model on a window of fig4-wf2."""
+    base = load_scene("fig4-wf2")
+    scene = replace(base, run=replace(base.run, end_time=study.scaling_end_time))
+    knob = {"rsm": "segments", "chain": "segments", "ancf": "elements"}
+    rows, slopes = [], {}
+    for model, name in knob.items():
+        times = []
+        for count in study.scaling_counts:
+            result, timing = timed(scene, Configuration(model, **{name: count}), study.repeats)
+            times.append(timing["solve_time_s"])
+            rows.append({"model": model, "count": count, "status": result.status, "steps": result.steps,
+                         "solve_time_s": timing["solve_time_s"], "build_time_s": timing["build_time_s"]})
+            log(f"scaling {model:5s} {name}={count:5d} {result.status:8s} solve {timing['solve_time_s']:8.3f} s")
+        slopes[model] = {"all": slope(study.scaling_counts, times),
+                         "last_four": slope(study.scaling_counts[-4:], times[-4:])}
+    return {"end_time": study.scaling_end_time, "rows": rows, "slopes": slopes}
+
+
+def run_bench(study: Study, store: ResultStore | None = None, log=lambda text: None) -> dict[str, Any]:
+    """Measure ``study``; the JSON-ready record written to bench.json."""
+    store = open_store(store)
+    rows, references, scenes = [], {}, {}
+    for name in study.scenes:
+        scene = load_scene(name)
+        if study.end_time is not None:
+            scene = replace(scene, run=replace(scene.run, end_time=study.end_time))
+        scenes[name] = {"end_time": scene.run.end_time, "tip_mass": scene.beam.tip_mass,
+                        "final_rate": scene.hub.final_rate, "ramp_time": scene.hub.ramp_time}
+        scene_rows, references[name] = measure_scene(scene, study, store, log)
+        rows += scene_rows
+    fronts = {
+        scene: {model: [r["label"] for r in pareto([x for x in rows if x["scene"] == scene and x["model"] == model])]
+                for model in study.sweep}
+        for scene in study.scenes
+    }
+    return {
+        "quick": study is QUICK,
+        "repeats": study.repeats,
+        "scenes": scenes,
+        "references": references,
+        "rows": rows,
+        "pareto_transverse": fronts,
+        "targets": targets(rows),
+        "scaling": scaling(study, log),
+        "provenance": {
+            "date": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+            "machine": f"{platform.node()} {platform.machine()} {platform.processor() or ''}".strip(),
+            "python": platform.python_version(),
+            "versions": code_versions(),
+        },
+    }
+
+
+def rows_frame(bench: dict[str, Any]) -> pd.DataFrame:
+    """The bench rows as a DataFrame with a ``pareto`` column (on its model's front)."""
+    rows = pd.DataFrame(bench["rows"]).drop(columns=["solve_times_s"])
+    front = {(scene, label) for scene, models in bench["pareto_transverse"].items()
+             for labels in models.values() for label in labels}
+    rows["pareto"] = [(scene, label) in front for scene, label in zip(rows["scene"], rows["label"])]
+    return rows
+
+
+def write_bench(out: Path, bench: dict[str, Any]) -> None:
+    """bench.json, bench.csv and scaling.csv in ``out`` (atomically)."""
+    atomic_write(out / "bench.csv", rows_frame(bench).to_csv(index=False))
+    atomic_write(out / "scaling.csv", pd.DataFrame(bench["scaling"]["rows"]).to_csv(index=False))
+    atomic_write(out / "bench.json", to_json(bench) + "\n")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``python -m validation bench``."""
+    parser.add_argument("--quick", action="store_true",
+                        help="small sweep on 3 s windows (CI); the full form takes several minutes")
+    parser.add_argument("--json", action="store_true", help="print bench.json to stdout and nothing else")
+    parser.add_argument("--out", type=Path, default=DEFAULT_OUT, metavar="DIR",
+                        help=f"writes DIR/bench.json, bench.csv, scaling.csv (default {DEFAULT_OUT}/)")
+    add_store_argument(parser)
+
+
+def _print_summary(bench: dict[str, Any]) -> None:
+    for name, refs in bench["references"].items():
+        nl = refs["nonlinear"]
+        print(f"{name}: linear reference {refs['linear']['configuration']} "
+              f"(distance to RK4 {refs['linear'].get('distance_to_rk4')}); nonlinear reference "
+              f"{nl['configuration']}, estimated error {nl['estimated_error']}, "
+              f"{nl['chain_check']} differs by {nl['chain_check_difference']}")
+    for key, target in bench["targets"].items():
+        print(f"target {key}: {target}")
+    for model, s in bench["scaling"]["slopes"].items():
+        print(f"scaling {model}: slope {s['all']:.2f} over all, {s['last_four']:.2f} over the last four")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the bench, write its files; exit 1 if a target is missed."""
+    log = (lambda text: None) if args.json else (lambda text: print(text, file=sys.stderr, flush=True))
+    bench = run_bench(QUICK if args.quick else FULL, args.store, log)
+    write_bench(args.out, bench)
+    if args.json:
+        print(to_json(bench))
+    else:
+        _print_summary(bench)
+        print(f"wrote {args.out}/bench.json, bench.csv, scaling.csv")
+    missed = [k for k, t in bench["targets"].items() if not t["met"]]
+    return 0 if args.quick or not missed else 1
