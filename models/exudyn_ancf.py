@@ -37,6 +37,7 @@ from models.exudyn_common import (
     new_system,
     simulate_model,
 )
+from models.exudyn_energy import AncfEnergy, EnergyRecorder
 from models.hub import HubProfile
 from models.result import SimulationResult
 from models.run_options import ANCF_DEFAULT_ELEMENTS
@@ -111,7 +112,13 @@ def build(
     )
     tip = mbs.AddMarker(MarkerNodePosition(nodeNumber=nodes[-1]))
     stiffest = beam.axial_stiffness / element_length
-    return finish_model("ancf", system, mbs, drive, tip, segment_data(beam).tip_position, stiffest)
+    energy = AncfEnergy(
+        nodes, element_length, beam.mass_per_length, beam.axial_stiffness,
+        beam.bending_stiffness, beam.tip_mass,
+    )
+    return finish_model(
+        "ancf", system, mbs, drive, tip, segment_data(beam).tip_position, stiffest, energy
+    )
 
 
 def simulate(
@@ -124,6 +131,7 @@ def simulate(
     damping: float = 0.0,
     divergence_threshold: float | None = None,
     solver: SolverOptions = SolverOptions(),
+    energy_recorder: EnergyRecorder | None = None,
 ) -> SimulationResult:
     """Tip response of the Exudyn ANCF beam (model 'ancf').
 
@@ -141,6 +149,9 @@ def simulate(
         Bound on |eta_B| and |xi_B - xi_B(0)|, m; default L.
     solver : SolverOptions
         Time integration settings.
+    energy_recorder : EnergyRecorder or None
+        Records the energy diagnostics (``exudyn_energy.simulate_with_energy``); the
+        result is the same with or without it.
 
     Returns
     -------
@@ -149,5 +160,5 @@ def simulate(
     """
     return simulate_model(
         lambda: build(beam, hub, elements=elements, damping=damping),
-        beam, hub, end_time, output_step, divergence_threshold, solver,
+        beam, hub, end_time, output_step, divergence_threshold, solver, energy_recorder,
     )

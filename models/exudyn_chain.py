@@ -35,6 +35,7 @@ from models.exudyn_common import (
     new_system,
     simulate_model,
 )
+from models.exudyn_energy import ChainEnergy, EnergyRecorder
 from models.hub import HubProfile
 from models.result import SimulationResult
 from models.segments import segment_data
@@ -60,6 +61,7 @@ def build(beam: BeamParameters, hub: HubProfile, *, damping: float = 0.0) -> Exu
     start = initial_motion(hub)
 
     left_body, left_arm = drive.body, data.joint_position[0]
+    nodes, connectors = [], []
     for i in range(data.n):
         centre = data.com_position[i] * start.direction
         node = mbs.AddNode(
@@ -71,11 +73,12 @@ def build(beam: BeamParameters, hub: HubProfile, *, damping: float = 0.0) -> Exu
         body = mbs.AddObject(
             ObjectRigidBody2D(mass=data.mass[i], inertia=data.inertia[i], nodeNumber=node)
         )
+        nodes.append(node)
         springs = np.diag(
             [data.axial_stiffness[i], data.transverse_stiffness[i], 0.0, 0.0, 0.0,
              data.rotational_stiffness[i]]
         )
-        mbs.AddObject(
+        connectors.append(mbs.AddObject(
             ObjectConnectorRigidBodySpringDamper(
                 markerNumbers=[
                     axial_marker(mbs, left_body, left_arm),
@@ -84,7 +87,7 @@ def build(beam: BeamParameters, hub: HubProfile, *, damping: float = 0.0) -> Exu
                 stiffness=springs,
                 damping=beta * springs,
             )
-        )
+        ))
         if i + 1 < data.n:
             left_body, left_arm = body, data.arm_left[i + 1]
 
@@ -92,7 +95,11 @@ def build(beam: BeamParameters, hub: HubProfile, *, damping: float = 0.0) -> Exu
         MarkerBodyPosition(bodyNumber=body, localPosition=[data.tip_offset, 0.0, 0.0])
     )
     stiffest = float(max(data.axial_stiffness.max(), data.transverse_stiffness.max()))
-    return finish_model("chain", system, mbs, drive, tip, data.tip_position, stiffest)
+    energy = ChainEnergy(
+        nodes, data.mass, data.inertia, connectors,
+        np.stack([data.axial_stiffness, data.transverse_stiffness, data.rotational_stiffness], axis=1),
+    )
+    return finish_model("chain", system, mbs, drive, tip, data.tip_position, stiffest, energy)
 
 
 def simulate(
@@ -104,6 +111,7 @@ def simulate(
     damping: float = 0.0,
     divergence_threshold: float | None = None,
     solver: SolverOptions = SolverOptions(),
+    energy_recorder: EnergyRecorder | None = None,
 ) -> SimulationResult:
     """Tip response of the Exudyn rigid segment chain (model 'chain').
 
@@ -119,6 +127,9 @@ def simulate(
         Bound on |eta_B| and |xi_B - xi_B(0)|, m; default L.
     solver : SolverOptions
         Time integration settings.
+    energy_recorder : EnergyRecorder or None
+        Records the energy diagnostics (``exudyn_energy.simulate_with_energy``); the
+        result is the same with or without it.
 
     Returns
     -------
@@ -128,5 +139,5 @@ def simulate(
     """
     return simulate_model(
         lambda: build(beam, hub, damping=damping),
-        beam, hub, end_time, output_step, divergence_threshold, solver,
+        beam, hub, end_time, output_step, divergence_threshold, solver, energy_recorder,
     )

@@ -43,7 +43,9 @@ no Newton failure.
   same call does the divergence check. Prototype, chain: offset user function in
   Python 0.49 s (22 000 calls), symbolic user function 0.36 s, pre-step offset with the
   divergence check 0.40 s; results equal to 1e-12 m.
-* No solution file, no console output, one sensor (B) stored in memory.
+* No solution file, no console output, one sensor (B) stored in memory. Energy
+  diagnostics (``exudyn_energy.simulate_with_energy``) add a post-step user function
+  to that run only; a normal run has none.
 """
 
 from __future__ import annotations
@@ -146,6 +148,9 @@ class ExudynModel:
         xi_B(0), undeformed axial coordinate of B, m (R + L).
     stiffest_spring : float
         Largest spring constant of the discretization, N/m (sets the round-off floor).
+    energy_terms : callable or None
+        ``terms(mbs) -> exudyn_energy.EnergyTerms`` of the current state (item numbers and
+        data only; evaluated only when an ``EnergyRecorder`` is attached to the run).
     """
 
     name: str
@@ -156,6 +161,7 @@ class ExudynModel:
     tip_sensor: int
     tip_position: float
     stiffest_spring: float
+    energy_terms: Callable | None = None
 
 
 def new_system() -> tuple[exu.SystemContainer, exu.MainSystem]:
@@ -226,8 +232,11 @@ def finish_model(
     tip_marker: int,
     tip_position: float,
     stiffest_spring: float,
+    energy_terms: Callable | None = None,
 ) -> ExudynModel:
-    """Add the sensor of B (inertial position, every step, in memory) and assemble."""
+    """Add the sensor of B (inertial position, every step, in memory) and assemble.
+
+    ``energy_terms`` (see ``ExudynModel``) is only kept, not evaluated."""
     sensor = mbs.AddSensor(
         SensorMarker(
             markerNumber=tip_marker,
@@ -240,6 +249,7 @@ def finish_model(
     return ExudynModel(
         name=name, system=system, mbs=mbs, hub=hub, tip_marker=tip_marker,
         tip_sensor=sensor, tip_position=tip_position, stiffest_spring=stiffest_spring,
+        energy_terms=energy_terms,
     )
 
 
@@ -292,6 +302,7 @@ def simulate_model(
     output_step: float,
     threshold: float | None,
     options: SolverOptions,
+    energy_recorder=None,
 ) -> SimulationResult:
     """Build a model with ``build()`` (timed as ``build_time_s``) and integrate it.
 
@@ -307,6 +318,9 @@ def simulate_model(
         Divergence bound on |eta_B| and |xi_B - xi_B(0)|, m; None: L.
     options : SolverOptions
         Time integration settings.
+    energy_recorder : exudyn_energy.EnergyRecorder or None
+        If given, records the model's energy terms at the output times (a post-step user
+        function; see ``exudyn_energy``). None (default): nothing is added to the run.
     """
     times = output_times(end_time, output_step)
     bound = divergence_threshold(beam, threshold)
@@ -314,6 +328,8 @@ def simulate_model(
     model = build()
     build_time = time.perf_counter() - start
     tolerance = options.newton_tolerance or newton_tolerance(model, beam, hub)
+    if energy_recorder is not None:
+        energy_recorder.attach(model.mbs, model.energy_terms, hub, times, options.step)
     return _integrate(model, hub, times, bound, tolerance, options, build_time)
 
 
