@@ -25,6 +25,50 @@ Two integrators:
   reproduction of its method. Its step is ``rk4_safety * 2 sqrt(2) / omega_max``, where
   2 sqrt(2) is the RK4 stability bound on the imaginary axis and omega_max the highest
   eigenfrequency sqrt(lambda_max(M^-1 K)) of the model.
+
+Reduced basis (``simulate(..., modes=m)``, ``models/rsm_reduced.py``): the m lowest clamped
+modes of (K, M) plus quasi-static correction vectors K^-1 [f_c, f_a, G Phi, M_m Phi], every
+coefficient of eq. (28) projected exactly. Why: the full model's axial joint springs ring
+undamped after any spin-up (physical: RK4 at its stability step carries the same ringing,
+modal energies agree to 4 digits). Measured on SpinUp(0.5, 0.5), n = 20, rtol 1e-7: the
+axial modes keep velocity amplitudes ~1e-11 m/s up to 24 900 rad/s, above the axial
+velocity atol (8e-13 m/s), so Radau follows them with steps of 2.6e-4 s = 1/omega_max for
+ever (13 800 steps for 4 s; 3 960 steps a second after the ramp; 2.3e6 steps for 600 s).
+Loosening the atol of the axial velocities by 1e3 cuts the steps 4.5-fold, loosening the
+transverse or rotation atol changes nothing. At rtol 1e-10 30 s take 656 654 steps (308 s).
+The reduced model has no frequency above omega_m.
+
+Measured (2-core machine, n = 20, 30 s, output every 0.01 s). Error: max_t |x - x_ref| /
+max_t |x_ref| for x = eta_B and xi_B - xi_B(0); reference on Fig. 4 (SpinUp(2, 15)): full
+Radau rtol 1e-10 (8 297 steps, 16.6 s; differs from full RK4 by 1.2e-9 / 1.3e-10); on
+SpinUp(0.5, 0.5): full RK4 (293 942 steps, 57 s).
+
+=========  ====  ==========  ========================  ========================
+modes m    size  omega_m     Fig. 4: eta / xi / wall   SpinUp(0.5, 0.5): eta / xi / wall
+=========  ====  ==========  ========================  ========================
+full       60    24 942      2.6e-6 / 2.5e-7 / 0.14 s  (hours at 600 s: see above)
+1          5     2.9         2.8e-6 / 4.9e-6 / 0.12 s  6.1e-3 / 4.4e-3 / 0.25 s
+2          8     18.2        2.6e-6 / 2.7e-7 / 0.13 s  2.2e-5 / 3.3e-5 / 0.91 s
+3          11    50.8        2.8e-6 / 2.8e-7 / 0.12 s  8.6e-7 / 3.1e-5 / 0.83 s
+4          14    99.1        3.1e-6 / 3.2e-7 / 0.13 s  3.0e-7 / 3.1e-5 / 0.86 s
+6          20    240.5       3.1e-6 / 3.0e-7 / 0.13 s  1.6e-7 / 3.1e-5 / 0.87 s
+8          26    436.5       4.0e-6 / 3.6e-7 / 0.14 s  3.7e-7 / 3.1e-5 / 0.94 s
+12         38    957.2       4.2e-6 / 4.0e-7 / 0.15 s  2.0e-7 / 3.1e-5 / 0.83 s
+=========  ====  ==========  ========================  ========================
+
+(Radau, rtol 1e-7; size = m + corrections; omega_m in rad/s.) On Fig. 4 the reduced models
+sit at the integrator's error, like the full one; at rtol 1e-10 they are within
+2.3e-6 / 4.9e-6 (m = 1), 9.7e-8 / 1.5e-7 (m = 2) and 8.5e-8 / 5.5e-8 (m = 4, 8) of it, the
+floor of the quasi-static corrections. On the abrupt spin-up the xi_B floor 3.1e-5 is the
+axial free ringing the reduced model leaves out; once the first axial mode (980 rad/s,
+m >= 13) is retained the error drops to 1e-6 but the ringing is back (m = 16: 1.0e5 steps,
+73 s). Dropping the Coriolis force of the quasi-static axial velocity (R5) would leave a
+1.0e-5 floor on eta_B (4 theta'^2 / mu_1 ~ 1.7e-5 at 2 rad/s); it is kept.
+RK4 on the reduced basis (step 0.9 * 2 sqrt(2) / omega_m): Fig. 4 m = 4: 4.6e-7 / 6.6e-8,
+0.72 s, 1 168 steps; m = 8: 8.5e-8 / 5.4e-8, 1.9 s; abrupt m = 8: 4.2e-6 / 3.2e-5, 0.36 s,
+m = 12: 2.9e-7 / 3.1e-5, 0.74 s (m = 4: 1.3e-3, too coarse a step). 600 s after
+SpinUp(0.5, 0.5) with m = 4, Radau: 74 923 steps, 13-15 s, smallest step after the ramp
+4.96e-3 s, free-vibration energy drift 3.8e-7 (``tests/test_hard_cases_rsm.py``).
 """
 
 from __future__ import annotations
@@ -260,16 +304,21 @@ def ode_solver(
     method: str = "radau",
     rtol: float = 1e-7,
     rk4_safety: float = 0.9,
+    modes: int | None = None,
 ) -> OdeSolver:
     """SciPy ``OdeSolver`` for the state y = [v, v'] of eq. (28), starting at rest at t = 0.
 
     Arguments as in ``simulate``; used by it and by studies that need the full state.
+    With ``modes`` the solver of the reduced model, state y = [q, q', t]
+    (``models.rsm_reduced.ode_solver``; ``rsm_reduced.full_state`` maps it back to v, v').
     """
-    if method not in METHODS:
-        raise ValueError(f"simulate.method = {method!r}: must be one of {', '.join(METHODS)}")
-    _check_fraction("rtol", rtol, low=1e-13, high_inclusive=False)
-    _check_fraction("rk4_safety", rk4_safety, low=0.0, high_inclusive=True)
+    _check_method_and_tolerances(method, rtol, rk4_safety)
     rsm = assemble(beam)
+    if modes is not None:
+        from models import rsm_reduced  # it imports this module: resolve at call time
+
+        modes = rsm_reduced.check_modes(modes, rsm.size)
+        return rsm_reduced.ode_solver(beam, hub, end_time, modes, method=method, rtol=rtol, rk4_safety=rk4_safety)
     y0 = np.zeros(2 * rsm.size)
     if method == "radau":
         atol = _absolute_tolerance(beam, rsm, rtol, hub.max_rate)
@@ -287,6 +336,7 @@ def simulate(
     rtol: float = 1e-7,
     rk4_safety: float = 0.9,
     divergence_threshold: float | None = None,
+    modes: int | None = None,
 ) -> SimulationResult:
     """Integrate eq. (28) from rest in the rotating frame and return the response of B.
 
@@ -310,6 +360,12 @@ def simulate(
     divergence_threshold : float, optional
         Bound on |eta_B| and |xi_B - xi_B(0)| in m; default L. Beyond it the run stops
         with status ``diverged``.
+    modes : int, optional
+        None (default): the full model, 3n coordinates. An integer m in 1..3n: the reduced
+        basis of ``models/rsm_reduced.py``, the m lowest clamped modes of (K, M) plus
+        quasi-static correction vectors (K^-1 f_c, K^-1 f_a, K^-1 G Phi, K^-1 M_m Phi).
+        Same integrators, status and divergence handling; ``solver_stats`` records
+        ``modes``, ``basis_size`` (m + corrections) and ``highest_frequency`` (omega_m, rad/s).
 
     Returns
     -------
@@ -320,18 +376,29 @@ def simulate(
     bound = run_options.divergence_threshold(beam, divergence_threshold)
     start = _time.perf_counter()
     rsm = assemble(beam)
-    solver = ode_solver(beam, hub, times[-1], method=method, rtol=rtol, rk4_safety=rk4_safety)
+    if modes is None:
+        solver = ode_solver(beam, hub, times[-1], method=method, rtol=rtol, rk4_safety=rk4_safety)
+        rows = np.stack([rsm.tip_transverse_row, rsm.tip_axial_row])
+
+        def observe(y: np.ndarray) -> np.ndarray:
+            return rows @ y[: rsm.size]
+
+    else:
+        solver = ode_solver(beam, hub, times[-1], method=method, rtol=rtol, rk4_safety=rk4_safety, modes=modes)
+        observe = solver.reduced_equations.outputs
     build_time = _time.perf_counter() - start
-
-    rows = np.stack([rsm.tip_transverse_row, rsm.tip_axial_row])
-
-    def observe(y: np.ndarray) -> np.ndarray:
-        return rows @ y[: rsm.size]
 
     start = _time.perf_counter()
     run = integrate(solver, observe, times, bound)
     wall = _time.perf_counter() - start
     stats = {"rhs_evaluations": int(solver.nfev)}
+    if modes is not None:
+        red = solver.reduced_equations.red
+        stats |= {
+            "modes": red.modes,
+            "basis_size": red.basis_size,
+            "highest_frequency": float(red.frequencies.max()),
+        }
     if method == "radau":
         stats |= {"jacobian_evaluations": int(solver.njev), "lu_decompositions": int(solver.nlu)}
     else:
@@ -349,6 +416,13 @@ def simulate(
         message=run.message or (f"|tip| exceeded {bound} m" if run.status == "diverged" else ""),
         solver_stats=stats,
     )
+
+
+def _check_method_and_tolerances(method: str, rtol: float, rk4_safety: float) -> None:
+    if method not in METHODS:
+        raise ValueError(f"simulate.method = {method!r}: must be one of {', '.join(METHODS)}")
+    _check_fraction("rtol", rtol, low=1e-13, high_inclusive=False)
+    _check_fraction("rk4_safety", rk4_safety, low=0.0, high_inclusive=True)
 
 
 def _check_fraction(field: str, value: float, *, low: float, high_inclusive: bool) -> None:

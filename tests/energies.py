@@ -58,3 +58,20 @@ def potential_energy(seg: SegmentData, v) -> float:
             + seg.rotational_stiffness[k] * r**2
         )
     return total
+
+
+def jacobi_integral(seg: SegmentData, v, vdot, rate: float) -> float:
+    """Jacobi integral h = T2 - T0 + Pi in J at a constant hub rate theta' (rad/s).
+
+    T of eq. (16) is T2 + T1 + T0 (quadratic, linear and free of the velocities vdot); for a
+    constant rate the rotating-frame Lagrangian T - Pi has no explicit time dependence, so
+    h is conserved by the exact solution. T2 = T(v, vdot, 0) and T0 = T(v, 0, theta'), so h
+    is written here from ``kinetic_energy`` and ``potential_energy`` alone. Linearised it is
+    1/2 v'^T M v' + 1/2 v^T (K - theta'^2 M_m) v - theta'^2 f_c^T v + const.
+    """
+    zero = [0.0] * len(vdot)
+    return (
+        kinetic_energy(seg, v, vdot, 0.0)
+        - kinetic_energy(seg, v, zero, rate)
+        + potential_energy(seg, v)
+    )

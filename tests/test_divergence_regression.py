@@ -22,8 +22,9 @@ DIVERGED = {"fig4-wf4", "fig6-wf2.7", "fig7-wf2"}
 SCENES = bundled_names()
 
 
-def test_the_bundled_scenes_are_the_seven_of_the_paper():
-    assert len(SCENES) == 7 and DIVERGED < set(SCENES)
+def test_the_bundled_scenes_include_the_seven_of_the_paper():
+    paper = [name for name in SCENES if load_scene(name).description.startswith("Paper Fig.")]
+    assert len(paper) == 7 and DIVERGED < set(paper)
 
 
 @pytest.mark.parametrize("name", SCENES)

@@ -27,11 +27,13 @@ BUNDLED = {
     "fig7-wf1.8": (0.5, 1.8, 30.0, 60.0),
     "fig7-wf2": (0.5, 2.0, 30.0, 60.0),
 }
+#: Bundled scenes that are a paper scene built to a tolerance: name -> the paper scene.
+TOLERANCE = {"fig4-wf2-tolerance": "fig4-wf2"}
 
 
 def test_bundled_scenes_are_the_papers():
     scenes = bundled_scenes()
-    assert list(scenes) == list(BUNDLED)
+    assert list(scenes) == sorted([*BUNDLED, *TOLERANCE])
     for name, (tip_mass, final_rate, ramp_time, end_time) in BUNDLED.items():
         scene = scenes[name]
         assert scene.name == name
@@ -41,6 +43,11 @@ def test_bundled_scenes_are_the_papers():
         assert (scene.run.end_time, scene.run.output_step) == (end_time, 0.01)
         assert scene.run.models == ("rsm", "chain", "ancf")
         assert scene.elements == default_elements()
+        assert scene.run.tolerance is None and scene.outputs == ("tip_transverse", "tip_axial")
+    for name, paper in TOLERANCE.items():
+        scene, original = scenes[name], scenes[paper]
+        assert (scene.beam, scene.hub, scene.run.end_time) == (original.beam, original.hub, original.run.end_time)
+        assert scene.run.tolerance == 1e-3 and scene.outputs == ("tip_transverse",)
 
 
 def test_bundled_scenes_are_package_data():
@@ -49,9 +56,9 @@ def test_bundled_scenes_are_package_data():
 
     folder = resources.files("validation").joinpath("scenes")
     assert sorted(p.name for p in folder.iterdir() if p.name.endswith(".toml")) == sorted(
-        f"{name}.toml" for name in BUNDLED
+        f"{name}.toml" for name in [*BUNDLED, *TOLERANCE]
     )
-    assert bundled_names() == sorted(BUNDLED)
+    assert bundled_names() == sorted([*BUNDLED, *TOLERANCE])
 
 
 def test_minimal_scene_takes_paper_defaults(tmp_path):
@@ -192,8 +199,8 @@ def test_unknown_model_on_the_command_line(tmp_path, capsys):
 def test_scenes_command_lists_names_and_descriptions(capsys):
     assert main(["scenes"]) == 0
     lines = capsys.readouterr().out.splitlines()
-    assert [line.split()[0] for line in lines] == list(BUNDLED)
-    assert all("Paper Fig." in line for line in lines)
+    assert [line.split()[0] for line in lines] == sorted([*BUNDLED, *TOLERANCE])
+    assert all("Fig. " in line for line in lines)
 
 
 def test_scene_files_state_the_physics_they_vary():

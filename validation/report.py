@@ -130,6 +130,10 @@ def summary_rows(results: list[SceneResults]) -> pd.DataFrame:
                     "largest_difference_m": max(pair_max.values()) if pair_max else None,
                     "wall_time_s": model["wall_time_s"],
                     "steps": model["steps"],
+                    "configuration": run.configuration.label(),
+                    "estimated_error": (
+                        max(run.choice["estimated_error"].values()) if run.choice else None
+                    ),
                 }
             )
     return pd.DataFrame(rows)
@@ -239,7 +243,9 @@ def _sections(results: list[SceneResults]) -> tuple[list[_Section], dict[str, by
     sections.append(_Section(
         f"{len(results) + 3}. Summary of all runs",
         "Peak |η_B| and |ξ_B − ξ_B(0)| (m), the largest |η_B| difference to another model (m), "
-        "status and solve wall time of the run that computed the result (s). Data: `summary.csv`.",
+        "status and solve wall time of the run that computed the result (s), the configuration "
+        "run and, for a scene with a tolerance, the estimated error of the configuration the "
+        "runner chose (relative to the peak, largest over the scene's outputs). Data: `summary.csv`.",
         rows.round(6),
     ))
     sections.append(_Section(f"{len(results) + 4}. Geometric stiffening, for a student", EXPLANATION))

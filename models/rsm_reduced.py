@@ -1,0 +1,397 @@
+"""Reduced basis for the linear rigid segment model, eq. (28): modes plus static correction.
+
+The full model (``models/rsm_linear.py``, 3n coordinates) is stiff: its axial joint
+springs put eigenfrequencies between 980 rad/s (first axial mode at n = 20) and
+omega_max = 24 942 rad/s, while the bending response lives at 2.9, 18.2, 50.8, 99 ... rad/s.
+An undamped axial free vibration, excited by any spin-up, keeps ringing there for ever, and
+an adaptive integrator with the full model's tolerances has to follow it (see
+``rsm_linear.simulate``). This module replaces the 3n coordinates by
+
+    v = Phi q + Psi s,                                                          (R1)
+
+* Phi, (3n, m): the m lowest eigenvectors of K x = omega^2 M x (the non-rotating clamped
+  modes), M-orthonormal, so Phi^T M Phi = I and Phi^T K Phi = Lambda = diag(omega_j^2);
+* Psi, (3n, c): static correction vectors, the static responses K^-1 f of every load the
+  retained motion can feel: the two load vectors, K^-1 f_c and K^-1 f_a, and the
+  state-dependent forces of the retained modes, K^-1 G Phi and K^-1 M_m Phi (a first-order
+  Krylov block of each time-varying term of eq. 28), M-orthonormalised against Phi and among
+  themselves, nearly dependent vectors dropped, then diagonalised by Rayleigh-Ritz
+  (Psi^T K Psi = diag(mu_k), Psi^T M Psi = I).
+
+Projecting eq. (28) on B = [Phi, Psi] projects every coefficient matrix exactly
+(B^T M_m B, B^T G B, B^T f_c, B^T f_a), and gives for the two blocks
+
+    q'' + 2 theta' (G_qq q' + G_qs s') + (Lambda - theta'^2 M_m,qq + theta'' G_qq) q
+        - (theta'^2 M_m,qs - theta'' G_qs) s = theta'^2 f_c,q + theta'' f_a,q        (R2)
+    s'' + 2 theta' (G_sq q' + G_ss s') + (diag mu - theta'^2 M_m,ss + theta'' G_ss) s
+        - (theta'^2 M_m,sq - theta'' G_sq) q = theta'^2 f_c,s + theta'' f_a,s         (R3)
+
+with X_ab = a^T X b for a, b in {Phi, Psi}. The correction coordinates s are taken
+**quasi-static** (the mode-acceleration idea): their inertia s'' and their own velocity
+term G_ss s' are dropped, so (R3) becomes the small linear system
+
+    (diag mu - theta'^2 M_m,ss + theta'' G_ss) s
+        = theta'^2 f_c,s + theta'' f_a,s + (theta'^2 M_m,sq - theta'' G_sq) q - 2 theta' G_sq q'  (R4)
+
+i.e. s = S0 + Sq q + Sv q' at the current hub state, and its rate
+
+    s' = Sq q' + Sv q'' + 2 theta' theta'' A^-1 f_c,s                                          (R5)
+
+(A the matrix of R4; the d theta''/dt and dA/dt terms are left out) goes into the Coriolis
+term G_qs s' of (R2), which then reads (I + 2 theta' G_qs Sv) q'' = ...: the axial
+motion that follows the bending adds a gyroscopic mass of relative size ~ 4 theta'^2 / mu_1.
+Only (q, q') are integrated.
+
+Why quasi-static rather than carrying s as dynamic coordinates (plain Galerkin on B):
+measured on SpinUp(0.5, 0.5), m = 4, 30 s, Radau rtol 1e-7, a dynamic correction block
+brings the first axial frequency (980 rad/s for K^-1 f_c, up to 8 900 rad/s with
+K^-1 G Phi) back into the model together with its undamped ringing, and Radau then takes
+1.0e5-1.2e5 steps of 2.5e-4 s (25-33 s), no better than the full model; with the
+quasi-static block omega_m is the highest frequency (3 900 steps, 0.86 s). What it drops
+is of relative order (omega_forcing / omega_axial)^2 ~ 1e-5 of the correction itself,
+measured: eta_B within 8.5e-8 and xi_B within 5.5e-8 of the full model on Fig. 4 (both at
+rtol 1e-10, m >= 4). Without the s' term of (R5) that floor is 1.0e-5 on eta_B. The axial
+free ringing left out has, after the abrupt spin-up, an amplitude ~3e-9 m against a
+1.9e-6 m tip stretch, the 3.1e-5 floor of xi_B there (the ringing is physical, the full
+RK4 solution has it too, but the suite does not study it). Tables: ``models/rsm_linear.py``.
+
+Why the Krylov block K^-1 G Phi: in the linear model the axial tip displacement is the
+centrifugal stretch (K^-1 f_c) plus the axial response to the Coriolis and theta'' G forces
+of the bending motion, m_i eta_i' and m_i eta_i on the axial rows (a fifth of the stretch on
+Fig. 4); those are exactly the columns of G Phi. K^-1 M_m Phi is the static part of the
+centrifugal softening theta'^2 M_m of the transverse rows that the retained modes miss.
+
+At m = 3n the modes span everything, Psi is empty and the model is eq. (28) in modal
+coordinates, a linear change of variables: with RK4 at the same step it reproduces the full
+model to round-off.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+import scipy.linalg as sl
+from scipy.integrate import OdeSolver, Radau
+
+from models.beam import BeamParameters
+from models.hub import HubProfile
+from models.integrators import RK4
+
+#: A correction vector is dropped when less than this fraction of its M-norm is left after
+#: orthogonalisation: it is then in the span already (always the case at m = 3n), and
+#: keeping it would make the correction system (R4) singular to round-off.
+DEPENDENCE_TOLERANCE = 1e-8
+
+
+@dataclass(frozen=True, eq=False)
+class ReducedRSM:
+    """Reduced basis of eq. (28) and the projected matrices of (R2)-(R4), SI units.
+
+    Coordinates: q (m modal coordinates, integrated) and s (c correction coordinates,
+    quasi-static); both in sqrt(kg) m (M-orthonormal basis vectors carry 1/sqrt(kg)).
+
+    Attributes
+    ----------
+    modes : int
+        m, retained eigenvectors.
+    modal_basis : ndarray, (3n, m)
+        Phi, M-orthonormal eigenvectors of (K, M), lowest first.
+    correction_basis : ndarray, (3n, c)
+        Psi, M-orthonormal static correction vectors, K- and M-orthogonal to Phi.
+    frequencies : ndarray, (m,)
+        omega_j of the retained modes, rad/s.
+    correction_stiffness : ndarray, (c,)
+        mu_k = Psi_k^T K Psi_k, (rad/s)^2.
+    centrifugal_mass, gyroscopic : ndarray, (m + c, m + c)
+        B^T M_m B and B^T G B, B = [Phi, Psi] (dimensionless: M-orthonormal basis).
+    centrifugal_load, inertial_load : ndarray, (m + c,)
+        B^T f_c and B^T f_a, sqrt(kg) m.
+    tip_rows : ndarray, (2, m + c)
+        eta_B and xi_B - xi_B(0) as linear maps of [q, s].
+    """
+
+    modes: int
+    modal_basis: np.ndarray
+    correction_basis: np.ndarray
+    frequencies: np.ndarray
+    correction_stiffness: np.ndarray
+    centrifugal_mass: np.ndarray
+    gyroscopic: np.ndarray
+    centrifugal_load: np.ndarray
+    inertial_load: np.ndarray
+    tip_rows: np.ndarray
+
+    @property
+    def corrections(self) -> int:
+        """c, number of quasi-static correction vectors kept."""
+        return self.correction_basis.shape[1]
+
+    @property
+    def basis_size(self) -> int:
+        """m + c."""
+        return self.modes + self.corrections
+
+    @property
+    def basis(self) -> np.ndarray:
+        """B = [Phi, Psi], (3n, m + c)."""
+        return np.column_stack([self.modal_basis, self.correction_basis])
+
+
+def check_modes(modes: int, size: int) -> int:
+    """``modes`` as an int in 1..3n, or ValueError in the project's wording."""
+    if isinstance(modes, bool) or not isinstance(modes, (int, np.integer)) or not 1 <= modes <= size:
+        raise ValueError(
+            f"simulate.modes = {modes!r}: must be None (full model) or an integer in 1..{size} (3n)"
+        )
+    return int(modes)
+
+
+def _m_orthonormal_complement(vectors: np.ndarray, basis: np.ndarray, mass: np.ndarray) -> np.ndarray:
+    """Columns of ``vectors`` M-orthonormalised against ``basis`` and each other.
+
+    Modified Gram-Schmidt, two passes (one pass loses orthogonality when a vector is
+    nearly in the span); M is diagonal (``mass``).
+    """
+    current = [basis[:, j] for j in range(basis.shape[1])]
+    kept = []
+    for x in vectors.T:
+        norm0 = np.sqrt(x @ (mass * x))
+        if norm0 == 0.0:
+            continue
+        y = x.copy()
+        for _ in range(2):
+            for b in current:
+                y -= (b @ (mass * y)) * b
+        norm = np.sqrt(y @ (mass * y))
+        if norm <= DEPENDENCE_TOLERANCE * norm0:
+            continue
+        y /= norm
+        current.append(y)
+        kept.append(y)
+    return np.array(kept).T if kept else np.zeros((basis.shape[0], 0))
+
+
+@lru_cache(maxsize=32)
+def reduce(beam: BeamParameters, modes: int) -> ReducedRSM:
+    """Reduced basis (R1) with ``modes`` eigenvectors for ``beam``, from ``assemble(beam)``.
+
+    Dense eigen-decomposition of the 3n x 3n pencil (K, M): 0.01 s at n = 20; the
+    projection is built from the full model's matrices only, no segment data re-derived.
+    """
+    from models.rsm_linear import assemble  # rsm_linear imports this module lazily
+
+    rsm = assemble(beam)
+    modes = check_modes(modes, rsm.size)
+    K = rsm.stiffness.toarray()
+    lam, phi = sl.eigh(K, np.diag(rsm.mass), subset_by_index=[0, modes - 1])
+    # M-normalise exactly (eigh's normalisation is to round-off already; this is cheap)
+    phi /= np.sqrt(np.einsum("ij,i,ij->j", phi, rsm.mass, phi))
+    loads = np.column_stack(
+        [rsm.centrifugal_load, rsm.inertial_load, rsm.gyroscopic @ phi, rsm.centrifugal_mass[:, None] * phi]
+    )
+    psi = _m_orthonormal_complement(sl.solve(K, loads, assume_a="pos"), phi, rsm.mass)
+    mu = np.zeros(0)
+    if psi.shape[1]:
+        # Rayleigh-Ritz inside the correction block: (R4) then has a diagonal leading term
+        mu, rotation = sl.eigh(psi.T @ K @ psi)
+        psi = psi @ rotation
+    basis = np.column_stack([phi, psi])
+    return ReducedRSM(
+        modes=modes,
+        modal_basis=phi,
+        correction_basis=psi,
+        frequencies=np.sqrt(lam),
+        correction_stiffness=mu,
+        centrifugal_mass=basis.T @ (rsm.centrifugal_mass[:, None] * basis),
+        gyroscopic=basis.T @ (rsm.gyroscopic @ basis),
+        centrifugal_load=basis.T @ rsm.centrifugal_load,
+        inertial_load=basis.T @ rsm.inertial_load,
+        tip_rows=np.stack([rsm.tip_transverse_row, rsm.tip_axial_row]) @ basis,
+    )
+
+
+class _Equations:
+    """(R2) with s from (R4) and s' from (R5), for the state y = [q, q', t] (see ``ode_solver``)."""
+
+    def __init__(self, red: ReducedRSM, hub: HubProfile) -> None:
+        m = red.modes
+        self.red, self.hub, self.m = red, hub, m
+        q_, s_ = slice(0, m), slice(m, None)
+        Mm, G = red.centrifugal_mass, red.gyroscopic
+        self.lam = red.frequencies**2
+        self.Mm_qq, self.Mm_qs, self.Mm_sq, self.Mm_ss = Mm[q_, q_], Mm[q_, s_], Mm[s_, q_], Mm[s_, s_]
+        self.G_qq, self.G_qs, self.G_sq, self.G_ss = G[q_, q_], G[q_, s_], G[s_, q_], G[s_, s_]
+        self.fc_q, self.fc_s = red.centrifugal_load[q_], red.centrifugal_load[s_]
+        self.fa_q, self.fa_s = red.inertial_load[q_], red.inertial_load[s_]
+        self.mu = np.diag(red.correction_stiffness)
+        self._last_correction: tuple = (None, None)
+        self._last_system: tuple = (None, None)
+
+    def hub_state(self, t: float) -> tuple[float, float]:
+        return float(self.hub.angular_velocity(t)), float(self.hub.angular_acceleration(t))
+
+    def correction(self, rate: float, accel: float, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """s of (R4); q, qd may be (m,) or (m, k) at one hub state."""
+        S0, Sq, Sv = self._correction_map(rate, accel)
+        out = Sq @ q + Sv @ qd
+        return out + (S0 if q.ndim == 1 else S0[:, None])
+
+    def _correction_map(self, rate: float, accel: float):
+        """(S0, Sq, Sv) with s = S0 + Sq q + Sv q' from (R4); cached for the last hub state
+        (a constant-rate phase solves (R4) once)."""
+        key = (rate, accel)
+        if self._last_correction[0] != key:
+            m, c = self.m, self.red.corrections
+            if c == 0:
+                maps = (np.zeros(0), np.zeros((0, m)), np.zeros((0, m)))
+            else:
+                A = self.mu - rate**2 * self.Mm_ss + accel * self.G_ss
+                rhs = np.column_stack(
+                    [rate**2 * self.fc_s + accel * self.fa_s,
+                     rate**2 * self.Mm_sq - accel * self.G_sq,
+                     -2.0 * rate * self.G_sq]
+                )
+                sol = np.linalg.solve(A, rhs)
+                maps = (sol[:, 0], sol[:, 1 : m + 1], sol[:, m + 1 :])
+            self._last_correction = (key, maps)
+        return self._last_correction[1]
+
+    def correction_rate(self, rate: float, accel: float, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
+        """s' of (R5): (R4) differentiated along the motion, d theta''/dt terms left out."""
+        _, Sq, Sv = self._correction_map(rate, accel)
+        return Sq @ qd + Sv @ qdd + self._stretch_rate(rate, accel)
+
+    def _stretch_rate(self, rate: float, accel: float) -> np.ndarray:
+        """2 theta' theta'' A^-1 f_c,s: rate of the centrifugal stretch of (R4) in a ramp."""
+        if self.red.corrections == 0 or accel == 0.0:
+            return np.zeros(self.red.corrections)
+        A = self.mu - rate**2 * self.Mm_ss + accel * self.G_ss
+        return np.linalg.solve(A, 2.0 * rate * accel * self.fc_s)
+
+    def _system(self, rate: float, accel: float):
+        """(J, b) of the linear first-order system y' = J y + b for y = [q, q', t] at one hub
+        state: (R2) with s of (R4) and s' of (R5) substituted; cached for the last hub state."""
+        key = (rate, accel)
+        if self._last_system[0] != key:
+            m = self.m
+            S0, Sq, Sv = self._correction_map(rate, accel)
+            C = rate**2 * self.Mm_qs - accel * self.G_qs  # force of s on the modes
+            D = 2.0 * rate * self.G_qs  # Coriolis force of s' on the modes
+            # (I + D Sv) q'' = (... - D Sq) q' + ...: the quasi-static axial motion adds a
+            # (tiny, 4 theta'^2 / mu relative) gyroscopic mass to the modes
+            E = np.linalg.inv(np.eye(m) + D @ Sv)
+            J = np.zeros((2 * m + 1, 2 * m + 1))
+            J[:m, m : 2 * m] = np.eye(m)
+            J[m : 2 * m, :m] = E @ (rate**2 * self.Mm_qq - accel * self.G_qq - np.diag(self.lam) + C @ Sq)
+            J[m : 2 * m, m : 2 * m] = E @ (-2.0 * rate * self.G_qq + C @ Sv - D @ Sq)
+            b = np.zeros(2 * m + 1)
+            b[m : 2 * m] = E @ (
+                rate**2 * self.fc_q + accel * self.fa_q + C @ S0 - D @ self._stretch_rate(rate, accel)
+            )
+            b[-1] = 1.0  # the clock
+            self._last_system = (key, (J, b))
+        return self._last_system[1]
+
+    def acceleration(self, t: float, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """q'' of (R2) with s of (R4) and s' of (R5)."""
+        m = self.m
+        J, b = self._system(*self.hub_state(t))
+        return J[m : 2 * m, :m] @ q + J[m : 2 * m, m : 2 * m] @ qd + b[m : 2 * m]
+
+    def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
+        J, b = self._system(*self.hub_state(t))
+        return J @ y + b
+
+    def jacobian(self, t: float, y: np.ndarray) -> np.ndarray:
+        """Exact d rhs / d y; the clock column is left zero (the dependence on t through
+        theta'(t) and theta''(t) only slows Newton's convergence a little in a ramp, it
+        does not change the solution)."""
+        return self._system(*self.hub_state(t))[0]
+
+    def outputs(self, y: np.ndarray) -> np.ndarray:
+        """[eta_B, xi_B - xi_B(0)] of a state (2m + 1,) or a block (2m + 1, k)."""
+        m = self.m
+        if y.ndim == 1:
+            return self.red.tip_rows @ self.coordinates(y)
+        rates = np.asarray(self.hub.angular_velocity(y[-1]), dtype=float)
+        accels = np.asarray(self.hub.angular_acceleration(y[-1]), dtype=float)
+        if np.all(rates == rates[0]) and np.all(accels == accels[0]):
+            # one hub state for the whole block (a constant-rate phase): one product
+            q, qd = y[:m], y[m : 2 * m]
+            s = self.correction(float(rates[0]), float(accels[0]), q, qd)
+            return self.red.tip_rows @ np.vstack([q, s])
+        return np.column_stack([self.red.tip_rows @ self.coordinates(y[:, k]) for k in range(y.shape[1])])
+
+    def coordinates(self, y: np.ndarray) -> np.ndarray:
+        """[q, s] of a state (2m + 1,)."""
+        m = self.m
+        rate, accel = self.hub_state(float(y[-1]))
+        q, qd = y[:m], y[m : 2 * m]
+        return np.concatenate([q, self.correction(rate, accel, q, qd)])
+
+
+def ode_solver(
+    beam: BeamParameters,
+    hub: HubProfile,
+    end_time: float,
+    modes: int,
+    *,
+    method: str = "radau",
+    rtol: float = 1e-7,
+    rk4_safety: float = 0.9,
+) -> OdeSolver:
+    """SciPy ``OdeSolver`` for the reduced state y = [q, q', t], at rest at t = 0.
+
+    The clock t is carried as the last state component (t' = 1, integrated exactly by
+    both methods) because the outputs depend on the hub state through s of (R4), and
+    ``models.integrators.integrate`` samples outputs from states alone. Arguments as in
+    ``rsm_linear.simulate`` (checked there). ``full_state`` maps y back to eq. (28).
+
+    Radau's absolute tolerance on q_j is the full model's (``rsm_linear._absolute_tolerance``)
+    mapped through the mode: the largest q_j error that moves no coordinate k by more
+    than atol_k, min_k atol_k / |Phi_kj|; the same for velocities. RK4's step is
+    ``rk4_safety`` 2 sqrt(2) / omega_m, omega_m the highest retained frequency (the
+    quasi-static block adds none).
+    """
+    from models.rsm_linear import _absolute_tolerance, assemble
+
+    red = reduce(beam, modes)
+    eq = _Equations(red, hub)
+    y0 = np.zeros(2 * red.modes + 1)
+    if method == "radau":
+        N = red.modal_basis.shape[0]
+        full = _absolute_tolerance(beam, assemble(beam), rtol, hub.max_rate)
+        magnitude = np.abs(red.modal_basis)
+        with np.errstate(divide="ignore"):
+            pos = np.min(full[:N, None] / magnitude, axis=0)
+            vel = np.min(full[N:, None] / magnitude, axis=0)
+        atol = np.concatenate([pos, vel, [rtol * max(end_time, 1.0)]])
+        solver = Radau(eq.rhs, 0.0, y0, end_time, rtol=rtol, atol=atol, jac=eq.jacobian)
+    else:
+        step = rk4_safety * 2.0 * np.sqrt(2.0) / red.frequencies.max()
+        solver = RK4(eq.rhs, 0.0, y0, end_time, step=step)
+    solver.reduced_equations = eq  # for full_state and the outputs of simulate
+    return solver
+
+
+def full_state(solver: OdeSolver, y: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Coordinates v and velocities v' of eq. (28) for a reduced state (default: the solver's).
+
+    v = Phi q + Psi s (R1) with s from (R4); v' = Phi q' + Psi s' with s' from (R5) (exact
+    for the quasi-static s in a constant-rate phase; in a ramp it misses the d theta''/dt
+    term of the transverse correction, which the Coriolis term of (R2) never sees: f_a
+    has no axial rows).
+    """
+    eq: _Equations = solver.reduced_equations
+    y = solver.y if y is None else y
+    m, red = eq.m, eq.red
+    t = float(y[-1])
+    rate, accel = eq.hub_state(t)
+    q, qd = y[:m], y[m : 2 * m]
+    s = eq.correction(rate, accel, q, qd)
+    sd = eq.correction_rate(rate, accel, qd, eq.acceleration(t, q, qd))
+    v = red.modal_basis @ q + red.correction_basis @ s
+    vd = red.modal_basis @ qd + red.correction_basis @ sd
+    return v, vd

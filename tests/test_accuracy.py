@@ -1,0 +1,78 @@
+"""Build to a tolerance: the runner's estimated error holds against independent references.
+
+Two scenes (windows of fig4-wf2, m_T = 0, and of the tip-mass scene fig6-wf2, m_T = 0.1 kg)
+with ``[run] tolerance = 1e-3``. References: ANCF with 16 elements and h = 1.25 ms for the
+nonlinear models (its own error is below 5e-6 of the peak, ``python -m validation bench``),
+the full linear model at rtol 1e-8 for ``rsm`` (its error against rtol 1e-10 is 1.2e-7 of the
+peak on the whole Fig. 4 scene, four decades below the tolerance checked).
+Measured (estimate / actual error of eta_B): rsm (chose rtol 1e-6, 4 modes) 1.9e-4 / 1.4e-5
+and 7.8e-4 / 5.0e-5; chain (n = 20, h = 0.01 s) 6.9e-4 / 2.6e-4 and 6.4e-4 / 2.5e-4; ancf
+(8 elements, h = 0.01 s) 3.5e-4 / 2.0e-4 and 2.6e-4 / 2.1e-4; the axial output alike.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import replace
+
+import pandas as pd
+import pytest
+
+from validation.accuracy import relative_error
+from validation.configuration import Configuration
+from validation.runner import open_store, run_configuration, run_models
+from validation.scene import OUTPUTS, load_scene
+from validation.summary import write_scene_outputs
+
+TOLERANCE = 1e-3
+WINDOWS = {"fig4-wf2": 10.0, "fig6-wf2": 20.0}
+REFERENCES = {
+    "rsm": Configuration("rsm", rtol=1e-8),
+    "chain": Configuration("ancf", elements=16, step=0.00125),
+    "ancf": Configuration("ancf", elements=16, step=0.00125),
+}
+
+
+def _scene(name: str, **run):
+    base = load_scene(name)
+    return replace(base, run=replace(base.run, end_time=WINDOWS[name], tolerance=TOLERANCE, **run))
+
+
+@pytest.fixture(scope="module")
+def store(tmp_path_factory):
+    return open_store(tmp_path_factory.mktemp("store"))
+
+
+@pytest.mark.parametrize("name", WINDOWS)
+def test_estimated_error_holds_against_the_reference(name, store):
+    scene = _scene(name)
+    runs = run_models(scene, store=store)
+    for model, run in runs.items():
+        reference, _, _ = run_configuration(scene, REFERENCES[model], store)
+        choice = run.choice
+        assert choice["met"], (model, choice)
+        for out in OUTPUTS:
+            actual = relative_error(run.result, reference, out)
+            estimate = choice["estimated_error"][out]
+            assert actual <= estimate <= TOLERANCE, (model, out, actual, estimate, choice["label"])
+        # the chosen configuration is what ran, and it is recorded
+        assert run.configuration.label() == choice["label"]
+
+
+def test_summary_records_the_choice_and_only_the_requested_outputs(tmp_path, store, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    scene = replace(_scene("fig4-wf2", models=("rsm", "ancf")), outputs=("tip_transverse",))
+    runs = run_models(scene, store=store)
+    summary = write_scene_outputs(tmp_path / "out", scene, runs)
+    written = json.loads((tmp_path / "out" / scene.name / "summary.json").read_text())
+    assert written == json.loads(json.dumps(summary))
+    for model in ("rsm", "ancf"):
+        entry = written["models"][model]
+        assert entry["accuracy"]["estimated_error"].keys() == {"tip_transverse"}
+        assert entry["accuracy"]["label"].startswith(model)
+        assert "max_abs_tip_transverse" in entry and "max_abs_tip_axial" not in entry
+    frame = pd.read_csv(tmp_path / "out" / scene.name / "timeseries.csv")
+    assert list(frame.columns) == ["model", "time", "tip_transverse"]
+    # nothing else was written: no Exudyn solution or sensor files beside our outputs
+    assert sorted(os.listdir(tmp_path)) == ["out"]
