@@ -73,7 +73,9 @@ from functools import lru_cache
 
 import numpy as np
 import scipy.linalg as sl
+import scipy.sparse as sp
 from scipy.integrate import OdeSolver, Radau
+from scipy.sparse.linalg import eigsh, splu
 
 from models.beam import BeamParameters
 from models.hub import HubProfile
@@ -83,6 +85,9 @@ from models.integrators import RK4
 #: orthogonalisation: it is then in the span already (always the case at m = 3n), and
 #: keeping it would make the correction system (R4) singular to round-off.
 DEPENDENCE_TOLERANCE = 1e-8
+
+#: Largest model (3n coordinates) reduced with dense eigensolvers; beyond it, sparse ones.
+DENSE_SIZE = 300
 
 
 @dataclass(frozen=True, eq=False)
@@ -177,25 +182,41 @@ def _m_orthonormal_complement(vectors: np.ndarray, basis: np.ndarray, mass: np.n
 def reduce(beam: BeamParameters, modes: int) -> ReducedRSM:
     """Reduced basis (R1) with ``modes`` eigenvectors for ``beam``, from ``assemble(beam)``.
 
-    Dense eigen-decomposition of the 3n x 3n pencil (K, M): 0.01 s at n = 20; the
-    projection is built from the full model's matrices only, no segment data re-derived.
+    Dense eigen-decomposition of the 3n x 3n pencil (K, M) up to ``DENSE_SIZE`` coordinates
+    (0.01 s at n = 20), sparse shift-invert Lanczos beyond (dense is O(n^3), 17 s at
+    n = 1280); the projection is built from the full model's matrices only, no segment
+    data re-derived.
     """
     from models.rsm_linear import assemble  # rsm_linear imports this module lazily
 
     rsm = assemble(beam)
     modes = check_modes(modes, rsm.size)
-    K = rsm.stiffness.toarray()
-    lam, phi = sl.eigh(K, np.diag(rsm.mass), subset_by_index=[0, modes - 1])
+    if rsm.size <= DENSE_SIZE or modes > rsm.size // 4:
+        K = rsm.stiffness.toarray()
+        lam, phi = sl.eigh(K, np.diag(rsm.mass), subset_by_index=[0, modes - 1])
+
+        def static(loads: np.ndarray) -> np.ndarray:
+            return sl.solve(K, loads, assume_a="pos")
+    else:
+        # Sparse for large n, so the build grows linearly: shift-invert Lanczos about 0 for
+        # the lowest modes, one sparse factorisation of K for the static responses.
+        K = sp.csc_array(rsm.stiffness)
+        factor = splu(K)
+        lam, phi = eigsh(K, k=modes, M=sp.diags_array(rsm.mass), sigma=0.0, which="LM",
+                         v0=np.ones(rsm.size), tol=0.0)
+        order = np.argsort(lam)
+        lam, phi = lam[order], phi[:, order]
+        static = factor.solve
     # M-normalise exactly (eigh's normalisation is to round-off already; this is cheap)
     phi /= np.sqrt(np.einsum("ij,i,ij->j", phi, rsm.mass, phi))
     loads = np.column_stack(
         [rsm.centrifugal_load, rsm.inertial_load, rsm.gyroscopic @ phi, rsm.centrifugal_mass[:, None] * phi]
     )
-    psi = _m_orthonormal_complement(sl.solve(K, loads, assume_a="pos"), phi, rsm.mass)
+    psi = _m_orthonormal_complement(static(loads), phi, rsm.mass)
     mu = np.zeros(0)
     if psi.shape[1]:
         # Rayleigh-Ritz inside the correction block: (R4) then has a diagonal leading term
-        mu, rotation = sl.eigh(psi.T @ K @ psi)
+        mu, rotation = sl.eigh(psi.T @ (K @ psi))
         psi = psi @ rotation
     basis = np.column_stack([phi, psi])
     return ReducedRSM(

@@ -70,7 +70,8 @@ def test_files_are_written_and_hold_no_nan(measured):
     assert json.loads(text)["rows"] == json.loads(json.dumps(data["rows"]))
     frame = pd.read_csv(out / "bench.csv")
     assert len(frame) == len(data["rows"]) and frame["pareto"].any()
-    assert set(pd.read_csv(out / "scaling.csv")["model"]) == {"rsm", "chain", "ancf"}
+    scaling = pd.read_csv(out / "scaling.csv")
+    assert set(scaling["series"]) == {"rsm", "rsm 4 modes", "chain", "ancf"}
     for model, slopes in data["scaling"]["slopes"].items():
         assert math.isfinite(slopes["all"]), model
     assert "rsm_speedup_over_rk4" in data["targets"]

@@ -125,3 +125,31 @@ def test_reduced_model_diverges_like_the_full_one():
     assert full.status == red.status == "diverged"
     assert red.diverged_at == pytest.approx(full.diverged_at, abs=1e-4)
     assert np.all(np.isfinite(red.tip_transverse)) and np.abs(red.tip_transverse).max() <= beam.length
+
+
+def test_sparse_and_dense_reductions_agree(monkeypatch):
+    """Large n reduces with shift-invert Lanczos and a sparse factorisation (linear cost).
+
+    Its modes satisfy K^-1 M phi = phi / omega^2 to 1e-10 (the shift-inverted form, well
+    conditioned for the lowest modes). Dense eigh on the full pencil is accurate only to
+    eps |K| / |M| in omega^2, about 2e-6 relative for omega_1 at n = 240 (measured 2.0e-6):
+    the two agree to that, and the sparse modes are the accurate ones.
+    """
+    from scipy.sparse.linalg import splu
+
+    from models import rsm_reduced
+
+    beam = BeamParameters(segments=240)  # 720 coordinates: above DENSE_SIZE (300)
+    rsm_reduced.reduce.cache_clear()
+    sparse = rsm_reduced.reduce(beam, 4)
+    monkeypatch.setattr(rsm_reduced, "DENSE_SIZE", 10**6)
+    rsm_reduced.reduce.cache_clear()
+    dense = rsm_reduced.reduce(beam, 4)
+    rsm_reduced.reduce.cache_clear()
+    rsm = rsm_linear.assemble(beam)
+    inverse = splu(rsm.stiffness.tocsc()).solve(rsm.mass[:, None] * sparse.modal_basis)
+    expected = sparse.modal_basis / sparse.frequencies**2
+    assert np.abs(inverse - expected).max() < 1e-10 * np.abs(expected).max()
+    np.testing.assert_allclose(sparse.frequencies, dense.frequencies, rtol=1e-5)
+    overlap = np.abs(np.einsum("ij,i,ij->j", sparse.modal_basis, rsm.mass, dense.modal_basis))
+    np.testing.assert_allclose(overlap, 1.0, atol=1e-6)

@@ -129,9 +129,8 @@ class Choice:
         }
 
 
-def _configuration(model: str, knobs: Sequence[Knob], index: Sequence[int], fixed: dict[str, Any]) -> Configuration:
-    values = {knob.name: knob.values[i] for knob, i in zip(knobs, index)}
-    return Configuration(model, **(fixed | values))
+def _configuration(model: str, knobs: Sequence[Knob], index: Sequence[int]) -> Configuration:
+    return Configuration(model, **{knob.name: knob.values[i] for knob, i in zip(knobs, index)})
 
 
 def choose(
@@ -139,7 +138,6 @@ def choose(
     tolerance: float,
     outputs: Sequence[str],
     run: Callable[[Configuration], SimulationResult],
-    fixed: dict[str, Any] | None = None,
 ) -> Choice:
     """Search the ladder of ``model`` for the cheapest configuration meeting ``tolerance``.
 
@@ -151,17 +149,15 @@ def choose(
     outputs : sequence of str
         Outputs that count (``validation.scene.OUTPUTS``).
     run : callable
-        Runs a configuration (the runner passes one backed by the results store).
-    fixed : dict, optional
-        Knobs held fixed (e.g. the scene's n for ``rsm``).
+        Runs a configuration on the scene (the runner passes one backed by the results
+        store); knobs not in the ladder keep the scene's values (``rsm`` its n).
     """
     knobs = LADDERS[model]
-    fixed = fixed or {}
     cache: dict[Configuration, SimulationResult] = {}
     tried: list[str] = []
 
     def result_of(index: Sequence[int]) -> SimulationResult:
-        config = _configuration(model, knobs, index, fixed)
+        config = _configuration(model, knobs, index)
         if config not in cache:
             cache[config] = run(config)
             tried.append(config.label())
@@ -184,7 +180,7 @@ def choose(
         refinable = [k for k, knob in enumerate(knobs) if index[k] + 1 < len(knob.values)]
         if met or not refinable or current.status == "diverged":
             return Choice(
-                configuration=_configuration(model, knobs, index, fixed),
+                configuration=_configuration(model, knobs, index),
                 result=current,
                 estimated_error=estimate,
                 contributions=contributions,

@@ -20,9 +20,11 @@ References (computed through the results store, so a second bench run reuses the
   1e-5) of its peak; its estimated error is the last change of each knob, added. The
   rigid segment chain at large n (``chain_check``) on the same step is the cross-check.
 
-Scaling: solve time of each model's default integrator against n (segments, or elements)
-from 10 to 1280 on a short window of ``fig4-wf2``, with the log-log slope (least squares)
-over the whole range and over the last four points.
+Scaling: solve time of each model's default integrator (and the linear model's 4-mode
+reduced basis) against n (segments, or elements) from 10 to 1280 on a short window of
+``fig4-wf2``, with the log-log slope (least squares) over the whole range, over the last
+four points, and of build plus solve time; a series whose next point would exceed
+``SCALING_BUDGET_S`` stops there (recorded as ``over budget``).
 
 Outputs: ``DIR/bench.json`` (everything), ``DIR/bench.csv`` (one row per point),
 ``DIR/scaling.csv``; ``--json`` prints the JSON. The report draws the work-precision
@@ -45,7 +47,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from models import rsm_linear, segments
+from models import rsm_linear, rsm_reduced, segments
 from models.result import SimulationResult
 from validation.accuracy import relative_error
 from validation.atomic import atomic_write
@@ -144,6 +146,7 @@ QUICK = Study(
 def _clear_model_caches() -> None:
     """Forget assembled models so every timed run pays its own build."""
     rsm_linear.assemble.cache_clear()
+    rsm_reduced.reduce.cache_clear()
     segments.segment_data.cache_clear()
 
 
@@ -298,22 +301,45 @@ def slope(counts: Sequence[int], times: Sequence[float]) -> float:
     return float(np.polyfit(np.log(counts), np.log(times), 1)[0])
 
 
+#: Scaling series: (name, model, the knob that takes the count, other knobs).
+SCALING_SERIES = (
+    ("rsm", "rsm", "segments", {}),
+    ("rsm 4 modes", "rsm", "segments", {"modes": 4}),
+    ("chain", "chain", "segments", {}),
+    ("ancf", "ancf", "elements", {}),
+)
+
+#: A series stops once its next point would likely exceed this solve time (s): the last
+#: time times 4 (quadratic growth) beyond it.
+SCALING_BUDGET_S = 20.0
+
+
 def scaling(study: Study, log) -> dict[str, Any]:
-    """Solve time against n (segments or elements) per model on a window of fig4-wf2."""
+    """Solve (and build) time against n (segments or elements) per series on a window of
+    fig4-wf2, with log-log slopes; points beyond ``SCALING_BUDGET_S`` are not run."""
     base = load_scene("fig4-wf2")
     scene = replace(base, run=replace(base.run, end_time=study.scaling_end_time))
-    knob = {"rsm": "segments", "chain": "segments", "ancf": "elements"}
     rows, slopes = [], {}
-    for model, name in knob.items():
-        times = []
+    for series, model, knob, knobs in SCALING_SERIES:
+        counts, solve, total = [], [], []
         for count in study.scaling_counts:
-            result, timing = timed(scene, Configuration(model, **{name: count}), study.repeats)
-            times.append(timing["solve_time_s"])
-            rows.append({"model": model, "count": count, "status": result.status, "steps": result.steps,
-                         "solve_time_s": timing["solve_time_s"], "build_time_s": timing["build_time_s"]})
-            log(f"scaling {model:5s} {name}={count:5d} {result.status:8s} solve {timing['solve_time_s']:8.3f} s")
-        slopes[model] = {"all": slope(study.scaling_counts, times),
-                         "last_four": slope(study.scaling_counts[-4:], times[-4:])}
+            if solve and solve[-1] * 4 > SCALING_BUDGET_S:
+                rows.append({"series": series, "model": model, "count": count, "status": "over budget"})
+                log(f"scaling {series:12s} {knob}={count:5d} skipped (over the {SCALING_BUDGET_S:g} s budget)")
+                continue
+            result, timing = timed(scene, Configuration(model, **{knob: count}, **knobs), study.repeats)
+            counts.append(count)
+            solve.append(timing["solve_time_s"])
+            total.append(timing["solve_time_s"] + timing["build_time_s"])
+            rows.append({"series": series, "model": model, "count": count, "status": result.status,
+                         "steps": result.steps, "solve_time_s": timing["solve_time_s"],
+                         "build_time_s": timing["build_time_s"]})
+            log(f"scaling {series:12s} {knob}={count:5d} {result.status:8s} solve {timing['solve_time_s']:8.3f} s "
+                f"build {timing['build_time_s']:.3f} s")
+        slopes[series] = {
+            "all": slope(counts, solve), "last_four": slope(counts[-4:], solve[-4:]),
+            "build_and_solve": slope(counts, total), "largest_count": counts[-1],
+        }
     return {"end_time": study.scaling_end_time, "rows": rows, "slopes": slopes}
 
 
@@ -387,8 +413,9 @@ def _print_summary(bench: dict[str, Any]) -> None:
               f"{nl['chain_check']} differs by {nl['chain_check_difference']}")
     for key, target in bench["targets"].items():
         print(f"target {key}: {target}")
-    for model, s in bench["scaling"]["slopes"].items():
-        print(f"scaling {model}: slope {s['all']:.2f} over all, {s['last_four']:.2f} over the last four")
+    for series, s in bench["scaling"]["slopes"].items():
+        print(f"scaling {series}: slope of solve time {s['all']:.2f} up to n = {s['largest_count']} "
+              f"({s['last_four']:.2f} over the last four), of build + solve {s['build_and_solve']:.2f}")
 
 
 def run(args: argparse.Namespace) -> int:

@@ -150,12 +150,15 @@ def work_precision(title: str, rows: pd.DataFrame, error: str = "error_transvers
 
 
 def scaling(rows: pd.DataFrame, slopes: dict[str, dict[str, float]]) -> Figure:
-    """Log-log solve time (s) against n (segments, or ANCF elements) per model."""
+    """Log-log solve time (s) against n (segments, or ANCF elements), one line per series."""
     fig, ax = plt.subplots(figsize=(6.4, 4.2), layout="constrained")
-    for model, group in rows.groupby("model", sort=False):
-        style = MODEL_STYLE.get(model, {"label": model})
-        ax.loglog(group["count"], group["solve_time_s"], marker="o", color=style.get("color"),
-                  label=f"{style['label']}: slope {slopes[model]['all']:.2f}")
+    ran = rows[rows["status"].eq("ok")]
+    for k, (series, group) in enumerate(ran.groupby("series", sort=False)):
+        model = group["model"].iloc[0]
+        color = MODEL_STYLE.get(model, {}).get("color")
+        ax.loglog(group["count"], group["solve_time_s"], marker="os^D"[k % 4], color=color,
+                  linestyle="-" if series == model else "--",  # a variant of the model
+                  label=f"{series}: slope {slopes[series]['all']:.2f}")
     ax.set_xlabel("segments n (ANCF: elements)")
     ax.set_ylabel("solve wall time [s] (median)")
     ax.set_title("Cost against discretisation (window of fig4-wf2)")

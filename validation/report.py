@@ -302,9 +302,10 @@ def _bench_sections(bench: dict | None, number: int) -> tuple[list[_Section], di
     sections.append(_Section("", "Targets on `fig4-wf2` (both outputs count).", targets))
     slopes = bench["scaling"]["slopes"]
     pngs["bench_scaling.png"] = _png(figures.scaling(pd.DataFrame(bench["scaling"]["rows"]), slopes))
-    sections.append(_Section("", "Scaling: log-log slope of solve time against n, over 10 to 1280 "
-                             "and over the last four points: " + ", ".join(
-                                 f"{m} {v['all']:.2f} / {v['last_four']:.2f}" for m, v in slopes.items()) + ".",
+    sections.append(_Section("", "Scaling: log-log slope of solve time against n (all points run / "
+                             "last four / build plus solve, largest n run): " + "; ".join(
+                                 f"{m} {v['all']:.2f} / {v['last_four']:.2f} / {v['build_and_solve']:.2f}, "
+                                 f"n ≤ {v['largest_count']}" for m, v in slopes.items()) + ".",
                              image="bench_scaling.png"))
     return sections, pngs
 
