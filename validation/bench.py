@@ -301,12 +301,16 @@ def slope(counts: Sequence[int], times: Sequence[float]) -> float:
     return float(np.polyfit(np.log(counts), np.log(times), 1)[0])
 
 
-#: Scaling series: (name, model, the knob that takes the count, other knobs).
+#: Scaling series: (name, model, the knob that takes the count, other knobs, largest count).
+#: The full-basis Radau stops at n = 320: beyond, its error control on the axial coordinates
+#: sits at the round-off floor of the Newton iteration (n = 320: 108 steps and 372 LU
+#: factorisations on the 5 s window against 43 and 48 at n = 160, and 41 / 54 with the axial
+#: atol 16 times larger), and n = 640 did not finish one run in 8 minutes.
 SCALING_SERIES = (
-    ("rsm", "rsm", "segments", {}),
-    ("rsm 4 modes", "rsm", "segments", {"modes": 4}),
-    ("chain", "chain", "segments", {}),
-    ("ancf", "ancf", "elements", {}),
+    ("rsm", "rsm", "segments", {}, 320),
+    ("rsm 4 modes", "rsm", "segments", {"modes": 4}, None),
+    ("chain", "chain", "segments", {}, None),
+    ("ancf", "ancf", "elements", {}, None),
 )
 
 #: A series stops once its next point would likely exceed this solve time (s): the last
@@ -320,9 +324,13 @@ def scaling(study: Study, log) -> dict[str, Any]:
     base = load_scene("fig4-wf2")
     scene = replace(base, run=replace(base.run, end_time=study.scaling_end_time))
     rows, slopes = [], {}
-    for series, model, knob, knobs in SCALING_SERIES:
+    for series, model, knob, knobs, largest in SCALING_SERIES:
         counts, solve, total = [], [], []
         for count in study.scaling_counts:
+            if largest is not None and count > largest:
+                rows.append({"series": series, "model": model, "count": count, "status": "not run"})
+                log(f"scaling {series:12s} {knob}={count:5d} not run (beyond n = {largest}, see SCALING_SERIES)")
+                continue
             if solve and solve[-1] * 4 > SCALING_BUDGET_S:
                 rows.append({"series": series, "model": model, "count": count, "status": "over budget"})
                 log(f"scaling {series:12s} {knob}={count:5d} skipped (over the {SCALING_BUDGET_S:g} s budget)")
