@@ -305,7 +305,7 @@ def slope(counts: Sequence[int], times: Sequence[float]) -> float:
 #: The full-basis Radau stops at n = 320: beyond, its error control on the axial coordinates
 #: sits at the round-off floor of the Newton iteration (n = 320: 108 steps and 372 LU
 #: factorisations on the 5 s window against 43 and 48 at n = 160, and 41 / 54 with the axial
-#: atol 16 times larger), and n = 640 did not finish one run in 8 minutes.
+#: atol 16 times larger), and n = 640 did not finish within 5 minutes.
 SCALING_SERIES = (
     ("rsm", "rsm", "segments", {}, 320),
     ("rsm 4 modes", "rsm", "segments", {"modes": 4}, None),

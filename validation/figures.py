@@ -19,6 +19,7 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from models.hub import HubProfile  # noqa: E402
 from models.result import SimulationResult  # noqa: E402
+from validation.scene import OUTPUTS  # noqa: E402
 
 MODEL_STYLE = {
     "rsm": {"label": "linear RSM (paper)", "color": "tab:red", "linestyle": "-"},
@@ -55,19 +56,25 @@ def tip_response(
     hub: HubProfile,
     critical_speed: float,
     crosses_critical_at: float | None,
+    outputs: tuple[str, ...] = OUTPUTS,
 ) -> Figure:
-    """Paper Figs. 4, 6, 7 re-made: eta_B and xi_B - xi_B(0) of every model, hub rate on a
-    second axis, the crossing of theta'_cr and the divergence of the linear model marked.
+    """Paper Figs. 4, 6, 7 re-made: eta_B and xi_B - xi_B(0) (the scene's ``outputs``) of
+    every model, hub rate on a second axis, the crossing of theta'_cr and the divergence of
+    the linear model marked.
 
     A diverging curve is clipped to the range of the bounded ones, so it cannot squash them.
     """
-    fig, axes = plt.subplots(2, 1, figsize=(7.5, 7.0), sharex=True, layout="constrained")
+    axis_labels = {
+        "tip_transverse": r"transverse tip deflection $\eta_B$ [m]",
+        "tip_axial": r"axial tip displacement $\xi_B-\xi_B(0)$ [m]",
+    }
+    fig, axes = plt.subplots(len(outputs), 1, figsize=(7.5, 1.0 + 3.0 * len(outputs)), sharex=True,
+                             layout="constrained", squeeze=False)
+    axes = axes[:, 0]
     bounded = [r for r in results.values() if r.status == "ok"] or list(results.values())
     end_time = max(r.time[-1] for r in results.values())
-    for ax, field, label in (
-        (axes[0], "tip_transverse", r"transverse tip deflection $\eta_B$ [m]"),
-        (axes[1], "tip_axial", r"axial tip displacement $\xi_B-\xi_B(0)$ [m]"),
-    ):
+    for ax, field in zip(axes, outputs):
+        label = axis_labels[field]
         for name, result in results.items():
             style = MODEL_STYLE.get(name, {"label": name})
             ax.plot(result.time, getattr(result, field), **style)
@@ -96,8 +103,8 @@ def tip_response(
     rate_handles, rate_labels = rate_ax.get_legend_handles_labels()
     fig.legend(handles + rate_handles, labels + rate_labels, fontsize=8, ncols=3,
                loc="outside lower center")
-    axes[1].set_xlabel("time t [s]")
-    axes[1].set_xlim(0.0, end_time)
+    axes[-1].set_xlabel("time t [s]")
+    axes[-1].set_xlim(0.0, end_time)
     fig.suptitle("\n".join(textwrap.wrap(title, 80)), fontsize=10)
     return fig
 

@@ -36,7 +36,7 @@ from validation.progress import Progress, on_terminal
 from validation.run_cli import add_store_argument
 from validation.runner import ModelRun, run_scenes
 from validation.scene import Scene, bundled_names, load_scene
-from validation.summary import scene_summary
+from validation.summary import scene_summary, timeseries_frame
 
 DEFAULT_OUT = "reports"
 _PAIRS = (("rsm", "chain"), ("chain", "ancf"))
@@ -210,14 +210,9 @@ def _sections(results: list[SceneResults]) -> tuple[list[_Section], dict[str, by
         series = {m: run.result for m, run in item.runs.items()}
         pngs[f"{name}_response.png"] = _png(figures.tip_response(
             f"{name}: {scene.description}", series, scene.hub.motion(),
-            summary["critical_speed"], summary["crosses_critical_at"],
+            summary["critical_speed"], summary["crosses_critical_at"], scene.outputs,
         ))
-        frame = pd.concat(
-            [pd.DataFrame({"model": m, "time": r.time, "tip_transverse": r.tip_transverse,
-                           "tip_axial": r.tip_axial}) for m, r in series.items()],
-            ignore_index=True,
-        )
-        csvs[f"{name}_timeseries.csv"] = frame.to_csv(index=False)
+        csvs[f"{name}_timeseries.csv"] = timeseries_frame(item.runs, scene.outputs).to_csv(index=False)
         diffs = differences_frame(item.runs)
         csvs[f"{name}_differences.csv"] = diffs.to_csv(index=False)
         crossing = summary["crosses_critical_at"]
