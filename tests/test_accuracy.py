@@ -76,3 +76,13 @@ def test_summary_records_the_choice_and_only_the_requested_outputs(tmp_path, sto
     assert list(frame.columns) == ["model", "time", "tip_transverse"]
     # nothing else was written: no Exudyn solution or sensor files beside our outputs
     assert sorted(os.listdir(tmp_path)) == ["out"]
+
+
+def test_a_diverging_run_stops_the_search(store):
+    """Past theta'_cr the linear model diverges at every configuration: the search stops at
+    the first, says the tolerance is not met, and keeps the divergence."""
+    base = load_scene("fig4-wf4")
+    scene = replace(base, run=replace(base.run, end_time=12.0, tolerance=TOLERANCE, models=("rsm",)))
+    run = run_models(scene, store=store)["rsm"]
+    assert run.result.status == "diverged" and not run.choice["met"]
+    assert len(run.choice["tried"]) == 3  # the start and its two coarser neighbours
