@@ -302,10 +302,10 @@ def slope(counts: Sequence[int], times: Sequence[float]) -> float:
 
 
 #: Scaling series: (name, model, the knob that takes the count, other knobs, largest count).
-#: The full-basis Radau stops at n = 320: beyond, its error control on the axial coordinates
-#: sits at the round-off floor of the Newton iteration (n = 320: 108 steps and 372 LU
-#: factorisations on the 5 s window against 43 and 48 at n = 160, and 41 / 54 with the axial
-#: atol 16 times larger), and n = 640 did not finish within 5 minutes.
+#: The full-basis Radau stops at n = 320: beyond, its absolute tolerances sit below the
+#: round-off floor of the Newton iteration (n = 320: 108 steps and 372 LU factorisations on
+#: the 5 s window against 43 and 48 at n = 160; n = 640: 3 085 steps for 3.5 s, 11 with every
+#: atol 1000 times larger), and n = 640 did not finish within 5 minutes (README, scaling).
 SCALING_SERIES = (
     ("rsm", "rsm", "segments", {}, 320),
     ("rsm 4 modes", "rsm", "segments", {"modes": 4}, None),
