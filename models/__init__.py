@@ -1,11 +1,8 @@
 """Models of the rotating cantilever beam, all built from one segment data source.
 
-``BeamParameters`` (beam.py) -> ``segment_data`` (segments.py) -> models;
-hub motions in hub.py; every model returns ``SimulationResult`` (result.py).
-
-Models, by name: ``rsm`` (rsm_linear.py, the paper's linear rigid segment model),
-``chain`` (exudyn_chain.py, the same chain as Exudyn rigid bodies, nonlinear),
-``ancf`` (exudyn_ancf.py, Exudyn ANCF cable elements, nonlinear).
+``BeamParameters`` (beam.py) -> ``segment_data`` (segments.py) -> models; hub motions in
+hub.py; every model returns ``SimulationResult`` (result.py). ``simulate`` is the one entry
+point and the one place its options are documented.
 """
 
 from __future__ import annotations
@@ -13,15 +10,22 @@ from __future__ import annotations
 import importlib
 
 from models.beam import BeamParameters
-from models.hub import HubProfile
+from models.hub import ConstantRate, HubProfile, SpinUp
 from models.result import SimulationResult
 from models.segments import SegmentData, segment_data
 
+#: Model name -> module with ``simulate`` and ``OPTIONS``.
 MODEL_MODULES = {
     "rsm": "models.rsm_linear",
     "chain": "models.exudyn_chain",
     "ancf": "models.exudyn_ancf",
 }
+
+
+def model_options(name: str) -> tuple[str, ...]:
+    """The option names ``simulate`` takes for model ``name``."""
+    _check_name(name)
+    return importlib.import_module(MODEL_MODULES[name]).OPTIONS
 
 
 def simulate(
@@ -32,23 +36,79 @@ def simulate(
     output_step: float = 0.01,
     **options,
 ) -> SimulationResult:
-    """Run model ``name`` (``rsm``, ``chain`` or ``ancf``) on ``hub`` for ``end_time`` s.
+    """Run model ``name`` on ``hub`` from rest in the rotating frame for ``end_time`` s.
 
-    ``options`` go to that model's ``simulate`` (for example ``method`` for ``rsm``,
-    ``elements`` for ``ancf``). Exudyn is imported only when an Exudyn model is asked for.
+    Parameters
+    ----------
+    name : {"rsm", "chain", "ancf"}
+        ``rsm``: the paper's linear rigid segment model, eq. (28) (rsm_linear.py);
+        ``chain``: the same segment chain as Exudyn rigid bodies and spring-dampers;
+        ``ancf``: Exudyn ANCF cable elements. Exudyn is imported only for the last two.
+    beam : BeamParameters
+        Beam, hub radius r, tip mass m_T and segments n (``rsm``, ``chain``).
+    hub : HubProfile
+        Prescribed hub motion theta(t) (``SpinUp``, eq. 45, or ``ConstantRate``).
+    end_time, output_step : float
+        Simulated time and output interval, s (0 < output_step <= end_time).
+    **options
+        Flat keywords, as ``scipy.integrate.solve_ivp`` takes them; an unknown one is a
+        ValueError, one the chosen method does not use is warned about.
+
+        Every model:
+
+        * ``divergence_threshold`` (m, default L): bound on |eta_B| and |xi_B - xi_B(0)|;
+          beyond it the run stops with status ``diverged``.
+
+        ``rsm``:
+
+        * ``method``: ``"radau"`` (default; adaptive Radau IIA, exact sparse Jacobian) or
+          ``"rk4"`` (the paper's fixed-step RK4);
+        * ``rtol``: Radau's relative tolerance, 1e-13 < rtol < 1, default 1e-7;
+        * ``rk4_safety``: RK4 step as a fraction of its stability limit, default 0.9;
+        * ``modes``: None (full model, 3n coordinates) or m in 1..3n, the reduced basis of
+          rsm_reduced.py (m clamped modes plus quasi-static corrections).
+
+        ``chain`` and ``ancf`` (generalized-alpha, see exudyn_common.py):
+
+        * ``step``: time step h, s (default 0.01);
+        * ``spectral_radius``: rho_inf in [0, 1), default 0.7;
+        * ``newton_tolerance``: absolute Newton residual tolerance, N (default: scaled
+          from the centrifugal load and the round-off of the stiffest spring);
+        * ``adaptive_step``: halve the step after a failed Newton solve (default True);
+        * ``damping``: stiffness-proportional damping time beta, s (default 0);
+        * ``energy_recorder``: an ``exudyn_energy.EnergyRecorder`` to fill (diagnostics);
+        * ``elements`` (``ancf`` only): number of ANCF elements (default 8).
+
+    Returns
+    -------
+    SimulationResult
+        eta_B and xi_B - xi_B(0) (m) of the free end B in the rotating frame, status
+        (``ok``, ``diverged``, ``failed``), cost and solver statistics.
     """
-    if name not in MODEL_MODULES:
-        raise ValueError(f"simulate.name = {name!r}: must be one of {', '.join(MODEL_MODULES)}")
+    allowed = model_options(name)
+    unknown = sorted(set(options) - set(allowed))
+    if unknown:
+        raise ValueError(
+            f"simulate({name!r}): unknown option {unknown[0]!r}; {name} takes: {', '.join(allowed)}"
+        )
     module = importlib.import_module(MODEL_MODULES[name])
     return module.simulate(beam, hub, end_time, output_step, **options)
 
 
+def _check_name(name: str) -> None:
+    if name not in MODEL_MODULES:
+        raise ValueError(f"simulate.name = {name!r}: must be one of {', '.join(MODEL_MODULES)}")
+
+
 __all__ = [
     "BeamParameters",
+    "ConstantRate",
     "HubProfile",
     "MODEL_MODULES",
     "SegmentData",
     "SimulationResult",
+    "SpinUp",
+    "model_options",
     "segment_data",
     "simulate",
 ]

@@ -9,9 +9,9 @@ hub and the node (its rotation is the slope angle; the slope length, i.e. the ax
 strain at the root, stays free). The tip mass m_T is an ``ObjectMassPoint2D`` on the last
 node, the free end B.
 
-Default element count: eta_B peak on Fig. 4, w_f = 2 (SpinUp(2, 15), 30 s), relative to
-32 elements: 2: -4.3 %, 4: -0.17 %, 8: -0.004 %, 16: -7e-5 % (validation/convergence.py);
-8 is the smallest count within the required 0.1 %.
+Default element count (``run_options.ANCF_DEFAULT_ELEMENTS``): the smallest power of two
+whose peak eta_B on Fig. 4, w_f = 2, is within 0.1 % of 32 elements
+(``python -m validation convergence``; asserted in tests/test_exudyn_ancf.py).
 """
 
 from __future__ import annotations
@@ -29,6 +29,7 @@ from models._checks import require_int, require_range
 from models.beam import BeamParameters
 from models.exudyn_common import (
     ExudynModel,
+    SOLVER_OPTIONS,
     SolverOptions,
     add_driven_hub,
     axial_marker,
@@ -43,14 +44,11 @@ from models.result import SimulationResult
 from models.run_options import ANCF_DEFAULT_ELEMENTS
 from models.segments import segment_data
 
-DEFAULT_ELEMENTS = ANCF_DEFAULT_ELEMENTS
-
-
 def build(
     beam: BeamParameters,
     hub: HubProfile,
     *,
-    elements: int = DEFAULT_ELEMENTS,
+    elements: int = ANCF_DEFAULT_ELEMENTS,
     damping: float = 0.0,
 ) -> ExudynModel:
     """Assembled ANCF beam clamped to the driven hub at radius r.
@@ -121,44 +119,27 @@ def build(
     )
 
 
+#: Options of ``simulate`` (documented on ``models.simulate``).
+OPTIONS = ("elements", "damping", "divergence_threshold", "energy_recorder", *SOLVER_OPTIONS)
+
+
 def simulate(
     beam: BeamParameters,
     hub: HubProfile,
     end_time: float,
     output_step: float = 0.01,
     *,
-    elements: int = DEFAULT_ELEMENTS,
+    elements: int = ANCF_DEFAULT_ELEMENTS,
     damping: float = 0.0,
     divergence_threshold: float | None = None,
-    solver: SolverOptions = SolverOptions(),
     energy_recorder: EnergyRecorder | None = None,
+    **solver,
 ) -> SimulationResult:
-    """Tip response of the Exudyn ANCF beam (model 'ancf').
+    """Tip response of the Exudyn ANCF beam (model ``ancf``); ``beam.segments`` is not used.
 
-    Parameters
-    ----------
-    beam, hub : BeamParameters, HubProfile
-        Beam and the prescribed hub motion theta(t).
-    end_time, output_step : float
-        Simulated time and output interval, s (``output_times``).
-    elements : int
-        Number of ANCF elements.
-    damping : float
-        Stiffness-proportional damping time beta, s (see ``build``).
-    divergence_threshold : float or None
-        Bound on |eta_B| and |xi_B - xi_B(0)|, m; default L.
-    solver : SolverOptions
-        Time integration settings.
-    energy_recorder : EnergyRecorder or None
-        Records the energy diagnostics (``exudyn_energy.simulate_with_energy``); the
-        result is the same with or without it.
-
-    Returns
-    -------
-    SimulationResult
-        eta_B and xi_B - xi_B(0) (m) of the free end B (the last node) in the rotating frame.
+    Options as documented on ``models.simulate``; ``solver`` takes the ``SolverOptions`` fields.
     """
     return simulate_model(
         lambda: build(beam, hub, elements=elements, damping=damping),
-        beam, hub, end_time, output_step, divergence_threshold, solver, energy_recorder,
+        beam, hub, end_time, output_step, divergence_threshold, SolverOptions(**solver), energy_recorder,
     )

@@ -9,8 +9,8 @@ joint, on segment i - 1 (arm ``arm_left``) and on segment i (arm ``arm_right``, 
 and rotation are measured in the frame of the marker on segment i - 1, so the axial and
 transverse springs turn with the beam, and for small deformation they are p_i, q_i, r_i
 of eqs. (18)-(20). The 2D bodies cannot move in z or rotate about x, y, so those entries
-are zero. The intrinsic (mid-frame) formulation of the connector changes eta_B on Fig. 4
-by 2e-4 of its peak (second order in the joint deformation) at 2.3 times the cost.
+are zero. The connector's intrinsic (mid-frame) formulation differs only at second order
+in the joint deformation and costs more (docs/design.md).
 """
 
 from __future__ import annotations
@@ -27,6 +27,7 @@ from models._checks import require_range
 from models.beam import BeamParameters
 from models.exudyn_common import (
     ExudynModel,
+    SOLVER_OPTIONS,
     SolverOptions,
     add_driven_hub,
     axial_marker,
@@ -102,6 +103,10 @@ def build(beam: BeamParameters, hub: HubProfile, *, damping: float = 0.0) -> Exu
     return finish_model("chain", system, mbs, drive, tip, data.tip_position, stiffest, energy)
 
 
+#: Options of ``simulate`` (documented on ``models.simulate``).
+OPTIONS = ("damping", "divergence_threshold", "energy_recorder", *SOLVER_OPTIONS)
+
+
 def simulate(
     beam: BeamParameters,
     hub: HubProfile,
@@ -110,34 +115,14 @@ def simulate(
     *,
     damping: float = 0.0,
     divergence_threshold: float | None = None,
-    solver: SolverOptions = SolverOptions(),
     energy_recorder: EnergyRecorder | None = None,
+    **solver,
 ) -> SimulationResult:
-    """Tip response of the Exudyn rigid segment chain (model 'chain').
+    """Tip response of the Exudyn rigid segment chain (model ``chain``), n = ``beam.segments``.
 
-    Parameters
-    ----------
-    beam, hub : BeamParameters, HubProfile
-        Beam with n = ``beam.segments`` and the prescribed hub motion theta(t).
-    end_time, output_step : float
-        Simulated time and output interval, s (``output_times``).
-    damping : float
-        Stiffness-proportional damping time beta, s (see ``build``).
-    divergence_threshold : float or None
-        Bound on |eta_B| and |xi_B - xi_B(0)|, m; default L.
-    solver : SolverOptions
-        Time integration settings.
-    energy_recorder : EnergyRecorder or None
-        Records the energy diagnostics (``exudyn_energy.simulate_with_energy``); the
-        result is the same with or without it.
-
-    Returns
-    -------
-    SimulationResult
-        eta_B and xi_B - xi_B(0) (m) of the free end B, at distance ``tip_offset`` from
-        the mass centre of segment n, in the rotating frame.
+    Options as documented on ``models.simulate``; ``solver`` takes the ``SolverOptions`` fields.
     """
     return simulate_model(
         lambda: build(beam, hub, damping=damping),
-        beam, hub, end_time, output_step, divergence_threshold, solver, energy_recorder,
+        beam, hub, end_time, output_step, divergence_threshold, SolverOptions(**solver), energy_recorder,
     )

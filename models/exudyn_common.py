@@ -6,46 +6,29 @@ Both models are geometrically nonlinear and written in inertial coordinates; the
 is prescribed to theta(t) of the ``HubProfile``. The tip point B is sampled at every
 accepted step and rotated by -theta(t) into the rotating frame O xi eta (eqs. 10, 11).
 
-Solver settings (``SolverOptions``, ``simulation_settings``, ``newton_tolerance``). Wall
-times are medians of 3 on the Fig. 4 scene SpinUp(2, 15), 30 s, chain n = 20 / ANCF 8
-elements, on this 2-core machine; final settings: chain 0.41 s, ANCF 0.21 s, 3000 steps,
-no Newton failure.
+Solver settings (``SolverOptions``, ``simulation_settings``, ``newton_tolerance``), each
+with its reason; the measurements behind them are in docs/design.md:
 
-* Generalized-alpha, index-3 constraints, spectral radius rho_inf = 0.7. The axial
-  modes (about 1e3 to 2.5e4 rad/s) are far beyond any useful step and must be damped
-  numerically (rho_inf < 1, also required by index-3 constraints). With Exudyn's default
-  0.9 the ANCF beam blows up at w_f = 10 rad/s and 0.8 fails at 20 rad/s (step 0.01 s);
-  0.7 runs both models up to 20 rad/s without a step reduction. The cost in accuracy is
-  small: the error of eta_B against a 1.25 ms step grows from 2.0e-4 (0.9) to 2.3e-4 of
-  its peak.
-* Fixed step h = 0.01 s (shortened to end exactly at ``end_time``): eta_B differs from
-  the 1.25 ms solution by 2.3e-4 of its peak at w_f = 2 and by 0.6 % at w_f = 10;
-  h = 0.02 s gives 8e-4 at w_f = 2.
-* Newton absolute residual tolerance (N) scaled to the problem (``newton_tolerance``):
-  the residual cannot fall below the round-off of the stiffest spring force, about
-  eps (R + L) k_max (measured 3e-8 N for the chain, n = 20). With Exudyn's default
-  1e-10 N Newton keeps failing: with 10 halvings the run fails at t = 1e-4 s, with
-  Exudyn's minimum step of 1e-8 s it took 424 528 steps and 153 s (prototype).
-  The relative tolerance (1e-8 of each step's initial residual) stays at the default.
-* Modified Newton with one Jacobian per step (``modifiedNewtonJacUpdatePerStep``): in
-  inertial coordinates the tangent stiffness turns with the beam, and a Jacobian kept
-  over several steps is off by about c_p * delta theta, more than the transverse
-  stiffness. Jacobian reuse across steps: chain 8.4 iterations per step, 0.84 s (ANCF
-  0.61 s); full Newton: 1.8 Jacobians per step, 0.60 s (0.30 s); one per step: 2.2
-  iterations per step, 0.41 s (0.21 s).
-* Sparse LU (EigenSparse, analysed pattern reused): dense LU takes 0.54 s (0.30 s).
-* Adaptive step on, at most 10 halvings, so that a hopeless run fails soon instead of
-  crawling; each failed Newton solve is counted (``solver_stats``).
-* The hub angle is an index-3 ``ObjectConnectorCoordinate`` whose constant offset is set
-  to theta(t_{n+1}) in the pre-step function (Exudyn passes the step's end time, where
-  generalized-alpha enforces the constraint). That calls ``HubProfile.angle`` once per
-  step instead of in every residual and keeps hub.py the one source of theta(t); the
-  same call does the divergence check. Prototype, chain: offset user function in
-  Python 0.49 s (22 000 calls), symbolic user function 0.36 s, pre-step offset with the
-  divergence check 0.40 s; results equal to 1e-12 m.
-* No solution file, no console output, one sensor (B) stored in memory. Energy
-  diagnostics (``exudyn_energy.simulate_with_energy``) add a post-step user function
-  to that run only; a normal run has none.
+* generalized-alpha with index-3 constraints and spectral radius rho_inf = 0.7: the axial
+  modes lie far beyond any useful step and must be damped numerically (index-3
+  constraints need rho_inf < 1 as well), and 0.7 keeps both models stable at high spin;
+* a fixed step, shortened to end exactly at ``end_time``;
+* a Newton absolute residual tolerance scaled to the problem: the residual cannot fall
+  below the round-off of the stiffest spring force, about eps (R + L) k_max, and
+  Exudyn's default 1e-10 N is below it;
+* modified Newton with one Jacobian per step: in inertial coordinates the tangent
+  stiffness turns with the beam, so a Jacobian kept over several steps is off by about
+  c_p * delta theta, more than the transverse stiffness;
+* sparse LU with the analysed pattern reused (the pattern never changes);
+* adaptive step on, at most 10 halvings, so that a hopeless run fails soon instead of
+  crawling; each failed Newton solve is counted (``solver_stats``);
+* the hub angle is an index-3 ``ObjectConnectorCoordinate`` whose offset is set to
+  theta(t_{n+1}) in the pre-step function (Exudyn passes the step's end time), so
+  ``HubProfile.angle`` is called once per step, hub.py stays the one source of theta(t),
+  and the same call does the divergence check;
+* no solution file, no console output, one sensor (B) stored in memory; energy
+  diagnostics (``exudyn_energy.simulate_with_energy``) add a post-step user function to
+  that run only.
 """
 
 from __future__ import annotations
@@ -53,7 +36,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import exudyn as exu
 import numpy as np
@@ -115,6 +98,10 @@ class SolverOptions:
                 name, "newton_tolerance", self.newton_tolerance,
                 low=0.0, low_inclusive=False, what="> 0 N",
             )
+
+
+#: Fields of ``SolverOptions``: the solver keywords of the Exudyn models' ``simulate``.
+SOLVER_OPTIONS = tuple(f.name for f in fields(SolverOptions))
 
 
 @dataclass(frozen=True)

@@ -1,4 +1,4 @@
-"""Step loop shared by the hand-assembled model's integrators, and the paper's RK4.
+"""Step loop of the hand-assembled linear models, and the paper's RK4 as a SciPy ``OdeSolver``.
 
 ``integrate`` drives any SciPy ``OdeSolver`` step by step, samples the requested output
 times from its dense output and stops at the first crossing of a divergence bound, so a
@@ -7,8 +7,9 @@ diverging run ends with a status and a time, never with an overflow.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Callable
+import warnings
+from dataclasses import dataclass, field
+from typing import Any, Callable
 
 import numpy as np
 from scipy.integrate import DenseOutput, OdeSolver
@@ -49,6 +50,9 @@ class RK4(OdeSolver):
     """
 
     def __init__(self, fun, t0, y0, t_bound, step: float, vectorized=False, **extraneous):
+        if extraneous:  # as SciPy's own solvers do
+            warnings.warn("The following arguments have no effect for RK4: "
+                          + ", ".join(f"`{name}`" for name in extraneous), stacklevel=2)
         super().__init__(fun, t0, y0, t_bound, vectorized, support_complex=False)
         self.h = float(step)
         self.f = self.fun(self.t, self.y)
@@ -70,6 +74,28 @@ class RK4(OdeSolver):
     def _dense_output_impl(self):
         t_old, y_old, f_old = self._previous
         return _CubicHermite(t_old, self.t, y_old, self.y, f_old, self.f)
+
+
+@dataclass(frozen=True, eq=False)
+class OdeProblem:
+    """A prepared integration: the solver, what to observe, and how to read its state.
+
+    Attributes
+    ----------
+    solver : scipy.integrate.OdeSolver
+        Positioned at t = 0.
+    outputs : callable
+        State y (or a (size, k) block of states) -> [eta_B, xi_B - xi_B(0)], m.
+    state : callable
+        State y -> (v, v') of eq. (28) (identity split for the full model).
+    info : dict
+        Facts of the discretisation for ``solver_stats`` (reduced basis: modes, size, omega_m).
+    """
+
+    solver: OdeSolver
+    outputs: Callable[[np.ndarray], np.ndarray]
+    state: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
+    info: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)

@@ -1,11 +1,8 @@
-"""Reduced basis for the linear rigid segment model, eq. (28): modes plus static correction.
+"""Reduced basis of the linear rigid segment model, eq. (28): clamped modes plus static correction.
 
-The full model (``models/rsm_linear.py``, 3n coordinates) is stiff: its axial joint
-springs put eigenfrequencies between 980 rad/s (first axial mode at n = 20) and
-omega_max = 24 942 rad/s, while the bending response lives at 2.9, 18.2, 50.8, 99 ... rad/s.
-An undamped axial free vibration, excited by any spin-up, keeps ringing there for ever, and
-an adaptive integrator with the full model's tolerances has to follow it (see
-``rsm_linear.simulate``). This module replaces the 3n coordinates by
+Why: the full model's axial joint springs ring undamped after any spin-up at up to
+omega_max ~ 1250 n rad/s, which an adaptive integrator must follow; the reduced model has
+no frequency above the highest retained bending mode. It replaces the 3n coordinates by
 
     v = Phi q + Psi s,                                                          (R1)
 
@@ -42,24 +39,11 @@ term G_qs s' of (R2), which then reads (I + 2 theta' G_qs Sv) q'' = ...: the axi
 motion that follows the bending adds a gyroscopic mass of relative size ~ 4 theta'^2 / mu_1.
 Only (q, q') are integrated.
 
-Why quasi-static rather than carrying s as dynamic coordinates (plain Galerkin on B):
-measured on SpinUp(0.5, 0.5), m = 4, 30 s, Radau rtol 1e-7, a dynamic correction block
-brings the first axial frequency (980 rad/s for K^-1 f_c, up to 8 900 rad/s with
-K^-1 G Phi) back into the model together with its undamped ringing, and Radau then takes
-1.0e5-1.2e5 steps of 2.5e-4 s (25-33 s), no better than the full model; with the
-quasi-static block omega_m is the highest frequency (3 900 steps, 0.86 s). What it drops
-is of relative order (omega_forcing / omega_axial)^2 ~ 1e-5 of the correction itself,
-measured: eta_B within 8.5e-8 and xi_B within 5.5e-8 of the full model on Fig. 4 (both at
-rtol 1e-10, m >= 4). Without the s' term of (R5) that floor is 1.0e-5 on eta_B. The axial
-free ringing left out has, after the abrupt spin-up, an amplitude ~3e-9 m against a
-1.9e-6 m tip stretch, the 3.1e-5 floor of xi_B there (the ringing is physical, the full
-RK4 solution has it too, but the suite does not study it). Tables: ``models/rsm_linear.py``.
-
-Why the Krylov block K^-1 G Phi: in the linear model the axial tip displacement is the
-centrifugal stretch (K^-1 f_c) plus the axial response to the Coriolis and theta'' G forces
-of the bending motion, m_i eta_i' and m_i eta_i on the axial rows (a fifth of the stretch on
-Fig. 4); those are exactly the columns of G Phi. K^-1 M_m Phi is the static part of the
-centrifugal softening theta'^2 M_m of the transverse rows that the retained modes miss.
+Why quasi-static: carried as dynamic coordinates, the corrections bring the axial
+frequencies and their ringing back. Why K^-1 G Phi: the axial tip motion of the linear
+model is the stretch K^-1 f_c plus the axial response to the Coriolis and theta'' G forces
+of the bending motion, the columns of G Phi; K^-1 M_m Phi is the static part of the
+softening theta'^2 M_m that the retained modes miss. Measurements: docs/design.md.
 
 At m = 3n the modes span everything, Psi is empty and the model is eq. (28) in modal
 coordinates, a linear change of variables: with RK4 at the same step it reproduces the full
@@ -74,12 +58,13 @@ from functools import lru_cache
 import numpy as np
 import scipy.linalg as sl
 import scipy.sparse as sp
-from scipy.integrate import OdeSolver, Radau
+from scipy.integrate import Radau
 from scipy.sparse.linalg import eigsh, splu
 
 from models.beam import BeamParameters
 from models.hub import HubProfile
-from models.integrators import RK4
+from models.integrators import RK4, OdeProblem
+from models.rsm_matrices import absolute_tolerance, assemble
 
 #: A correction vector is dropped when less than this fraction of its M-norm is left after
 #: orthogonalisation: it is then in the span already (always the case at m = 3n), and
@@ -182,13 +167,10 @@ def _m_orthonormal_complement(vectors: np.ndarray, basis: np.ndarray, mass: np.n
 def reduce(beam: BeamParameters, modes: int) -> ReducedRSM:
     """Reduced basis (R1) with ``modes`` eigenvectors for ``beam``, from ``assemble(beam)``.
 
-    Dense eigen-decomposition of the 3n x 3n pencil (K, M) up to ``DENSE_SIZE`` coordinates
-    (0.01 s at n = 20), sparse shift-invert Lanczos beyond (dense is O(n^3), 17 s at
-    n = 1280); the projection is built from the full model's matrices only, no segment
-    data re-derived.
+    Dense eigen-decomposition of the 3n x 3n pencil (K, M) up to ``DENSE_SIZE`` coordinates,
+    sparse shift-invert Lanczos beyond (dense is O(n^3)); the projection is built from the
+    full model's matrices only, no segment data re-derived.
     """
-    from models.rsm_linear import assemble  # rsm_linear imports this module lazily
-
     rsm = assemble(beam)
     modes = check_modes(modes, rsm.size)
     if rsm.size <= DENSE_SIZE or modes > rsm.size // 4:
@@ -234,7 +216,7 @@ def reduce(beam: BeamParameters, modes: int) -> ReducedRSM:
 
 
 class _Equations:
-    """(R2) with s from (R4) and s' from (R5), for the state y = [q, q', t] (see ``ode_solver``)."""
+    """(R2) with s from (R4) and s' from (R5), for the state y = [q, q', t] (see ``ode_problem``)."""
 
     def __init__(self, red: ReducedRSM, hub: HubProfile) -> None:
         m = red.modes
@@ -345,6 +327,22 @@ class _Equations:
             return self.red.tip_rows @ np.vstack([q, s])
         return np.column_stack([self.red.tip_rows @ self.coordinates(y[:, k]) for k in range(y.shape[1])])
 
+    def full_state(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Coordinates v and velocities v' of eq. (28) for a reduced state y.
+
+        v = Phi q + Psi s (R1) with s from (R4); v' = Phi q' + Psi s' with s' from (R5) (exact
+        for the quasi-static s in a constant-rate phase; in a ramp it misses the d theta''/dt
+        term of the transverse correction, which the Coriolis term of (R2) never sees: f_a
+        has no axial rows).
+        """
+        m, red = self.m, self.red
+        t = float(y[-1])
+        rate, accel = self.hub_state(t)
+        q, qd = y[:m], y[m : 2 * m]
+        s = self.correction(rate, accel, q, qd)
+        sd = self.correction_rate(rate, accel, qd, self.acceleration(t, q, qd))
+        return red.modal_basis @ q + red.correction_basis @ s, red.modal_basis @ qd + red.correction_basis @ sd
+
     def coordinates(self, y: np.ndarray) -> np.ndarray:
         """[q, s] of a state (2m + 1,)."""
         m = self.m
@@ -353,7 +351,7 @@ class _Equations:
         return np.concatenate([q, self.correction(rate, accel, q, qd)])
 
 
-def ode_solver(
+def ode_problem(
     beam: BeamParameters,
     hub: HubProfile,
     end_time: float,
@@ -362,28 +360,26 @@ def ode_solver(
     method: str = "radau",
     rtol: float = 1e-7,
     rk4_safety: float = 0.9,
-) -> OdeSolver:
-    """SciPy ``OdeSolver`` for the reduced state y = [q, q', t], at rest at t = 0.
+) -> OdeProblem:
+    """The reduced integration for the state y = [q, q', t], at rest at t = 0.
 
     The clock t is carried as the last state component (t' = 1, integrated exactly by
     both methods) because the outputs depend on the hub state through s of (R4), and
     ``models.integrators.integrate`` samples outputs from states alone. Arguments as in
-    ``rsm_linear.simulate`` (checked there). ``full_state`` maps y back to eq. (28).
+    ``rsm_linear.simulate`` (checked there); ``OdeProblem.state`` maps y back to eq. (28).
 
-    Radau's absolute tolerance on q_j is the full model's (``rsm_linear._absolute_tolerance``)
+    Radau's absolute tolerance on q_j is the full model's (``rsm_matrices.absolute_tolerance``)
     mapped through the mode: the largest q_j error that moves no coordinate k by more
     than atol_k, min_k atol_k / |Phi_kj|; the same for velocities. RK4's step is
     ``rk4_safety`` 2 sqrt(2) / omega_m, omega_m the highest retained frequency (the
     quasi-static block adds none).
     """
-    from models.rsm_linear import _absolute_tolerance, assemble
-
     red = reduce(beam, modes)
     eq = _Equations(red, hub)
     y0 = np.zeros(2 * red.modes + 1)
     if method == "radau":
         N = red.modal_basis.shape[0]
-        full = _absolute_tolerance(beam, assemble(beam), rtol, hub.max_rate)
+        full = absolute_tolerance(beam, assemble(beam), rtol, hub.max_rate)
         magnitude = np.abs(red.modal_basis)
         with np.errstate(divide="ignore"):
             pos = np.min(full[:N, None] / magnitude, axis=0)
@@ -393,26 +389,10 @@ def ode_solver(
     else:
         step = rk4_safety * 2.0 * np.sqrt(2.0) / red.frequencies.max()
         solver = RK4(eq.rhs, 0.0, y0, end_time, step=step)
-    solver.reduced_equations = eq  # for full_state and the outputs of simulate
-    return solver
-
-
-def full_state(solver: OdeSolver, y: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Coordinates v and velocities v' of eq. (28) for a reduced state (default: the solver's).
-
-    v = Phi q + Psi s (R1) with s from (R4); v' = Phi q' + Psi s' with s' from (R5) (exact
-    for the quasi-static s in a constant-rate phase; in a ramp it misses the d theta''/dt
-    term of the transverse correction, which the Coriolis term of (R2) never sees: f_a
-    has no axial rows).
-    """
-    eq: _Equations = solver.reduced_equations
-    y = solver.y if y is None else y
-    m, red = eq.m, eq.red
-    t = float(y[-1])
-    rate, accel = eq.hub_state(t)
-    q, qd = y[:m], y[m : 2 * m]
-    s = eq.correction(rate, accel, q, qd)
-    sd = eq.correction_rate(rate, accel, qd, eq.acceleration(t, q, qd))
-    v = red.modal_basis @ q + red.correction_basis @ s
-    vd = red.modal_basis @ qd + red.correction_basis @ sd
-    return v, vd
+    return OdeProblem(
+        solver=solver,
+        outputs=eq.outputs,
+        state=eq.full_state,
+        info={"modes": red.modes, "basis_size": red.basis_size,
+              "highest_frequency": float(red.frequencies.max())},
+    )

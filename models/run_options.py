@@ -9,8 +9,8 @@ from models.beam import BeamParameters
 
 
 #: Default number of ANCF elements of models/exudyn_ancf.py: the smallest count whose peak
-#: eta_B is within 0.1 % of 32 elements on Fig. 4, w_f = 2 (``python -m validation
-#: convergence``). Kept here, free of Exudyn, so that loading a scene does not import it.
+#: eta_B is within 0.1 % of 32 elements on Fig. 4, w_f = 2 (tests/test_exudyn_ancf.py).
+#: Kept here, free of Exudyn, so that loading a scene does not import it.
 ANCF_DEFAULT_ELEMENTS = 8
 
 

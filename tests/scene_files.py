@@ -1,13 +1,8 @@
-"""Helpers for the runner and store tests: small scene files, and skipping absent models."""
+"""Helper for the runner and store tests: small scene files."""
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
-
-import pytest
-
-import models
 
 
 def write_scene(folder: Path, name: str = "small", *, models_list=("rsm",), **tables: dict) -> Path:
@@ -28,11 +23,3 @@ def write_scene(folder: Path, name: str = "small", *, models_list=("rsm",), **ta
     path = folder / f"{name}.toml"
     path.write_text("\n".join(lines) + "\n")
     return path
-
-
-def require_model(name: str) -> None:
-    """Skip while model ``name``'s module does not exist yet; once it exists, any error in
-    it is a real failure (it is imported, not guarded)."""
-    module = models.MODEL_MODULES[name]
-    if importlib.util.find_spec(module) is None:
-        pytest.skip(f"{module} does not exist yet")

@@ -19,11 +19,11 @@ from dataclasses import replace
 import pandas as pd
 import pytest
 
-from validation.accuracy import relative_error
-from validation.configuration import Configuration
-from validation.runner import open_store, run_configuration, run_models
-from validation.scene import OUTPUTS, load_scene
-from validation.summary import write_scene_outputs
+from validation.pipeline.accuracy import relative_error
+from validation.pipeline.configuration import Configuration
+from validation.pipeline.runner import open_store, run_configuration, run_models
+from validation.pipeline.scene import OUTPUTS, load_scene
+from validation.pipeline.summary import write_scene_outputs
 
 TOLERANCE = 1e-3
 WINDOWS = {"fig4-wf2": 10.0, "fig6-wf2": 20.0}
@@ -32,6 +32,9 @@ REFERENCES = {
     "chain": Configuration("ancf", elements=16, step=0.00125),
     "ancf": Configuration("ancf", elements=16, step=0.00125),
 }
+
+#: Each accuracy search runs several configurations (seconds): `make test-fast` leaves them out.
+pytestmark = pytest.mark.slow
 
 
 def _scene(name: str, **run):

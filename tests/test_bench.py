@@ -9,8 +9,8 @@ from dataclasses import replace
 import pandas as pd
 import pytest
 
-from validation import bench
-from validation.configuration import Configuration
+from validation.studies import bench
+from validation.pipeline.configuration import Configuration
 
 TINY = replace(
     bench.QUICK,
@@ -26,6 +26,9 @@ TINY = replace(
     scaling_counts=(10, 20),
     scaling_end_time=0.5,
 )
+
+#: The bench computes references and a sweep (seconds): `make test-fast` leaves them out.
+pytestmark = pytest.mark.slow
 
 
 @pytest.fixture(scope="module")
@@ -83,14 +86,17 @@ def test_slope_of_a_power_law():
 
 def test_report_draws_the_bench(measured, tmp_path):
     from validation import load_scene
-    from validation.report import write_report
+    from validation.reporting.report import write_report
 
     out, _ = measured
     base = load_scene("fig4-wf2")
     scene = replace(base, run=replace(base.run, end_time=1.0, models=("rsm",)))
-    report = write_report(tmp_path / "report", scenes=[scene], store=tmp_path / "store", bench=out / "bench.json")
+    window = replace(scene, name="window", run=replace(scene.run, end_time=0.5))
+    report = write_report(tmp_path / "report", scenes=[scene], store=tmp_path / "store", bench=out / "bench.json",
+                          convergence_scene=window)
     text = (report / "README.md").read_text()
     assert "Pareto front per model on `fig4-wf2`" in text and "rsm_speedup_over_rk4" in text
+    assert "The paper's RK4 against the adaptive Radau integrator" in text and "rsm method=rk4" in text
     for png in ("bench_fig4-wf2_work_precision.png", "bench_scaling.png"):
         assert (report / png).stat().st_size > 0 and f"]({png})" in text
     with pytest.raises(ValueError, match="no such file"):

@@ -7,10 +7,11 @@ import json
 import numpy as np
 import pytest
 
+from models import rsm_matrices
 from models import BeamParameters, continuum, rsm_linear
-from validation.__main__ import main
-from validation.critical import critical_table
-from validation.paper import TABLE_1
+from validation.cli import main
+from validation.studies.table1 import critical_table
+from validation.studies.paper import TABLE_1
 
 
 def test_table_1_reproduced_at_n20_to_printed_decimals():
@@ -66,8 +67,8 @@ def test_critical_rate_independent_of_hub_radius():
 
 def test_large_n_is_practical():
     """n = 1000: K stays banded (nonzeros linear in n) and the eigenproblem solves."""
-    small = rsm_linear.assemble(BeamParameters(segments=100)).stiffness.nnz
-    large = rsm_linear.assemble(BeamParameters(segments=1000)).stiffness.nnz
+    small = rsm_matrices.assemble(BeamParameters(segments=100)).stiffness.nnz
+    large = rsm_matrices.assemble(BeamParameters(segments=1000)).stiffness.nnz
     assert large < 10.1 * small
     assert rsm_linear.critical_speed(BeamParameters(segments=1000)) == pytest.approx(
         continuum.critical_speed(BeamParameters()), rel=1e-6

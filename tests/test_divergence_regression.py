@@ -12,10 +12,9 @@ import numpy as np
 import pytest
 
 from models import rsm_linear
-from scene_files import require_model
 from validation import load_scene, run_scene
-from validation.scene import bundled_names
-from validation.summary import crosses_critical_at
+from validation.pipeline.scene import bundled_names
+from validation.pipeline.summary import crosses_critical_at
 
 #: The paper's divergent cases: Fig. 4 w_f = 4, Fig. 6 w_f = 2.7, Fig. 7 w_f = 2 rad/s.
 DIVERGED = {"fig4-wf4", "fig6-wf2.7", "fig7-wf2"}
@@ -52,7 +51,6 @@ def test_linear_model_diverges_exactly_above_critical(name, tmp_path):
 @pytest.mark.parametrize("model", ["chain", "ancf"])
 @pytest.mark.parametrize("name", SCENES)
 def test_nonlinear_models_stay_bounded(name, model, tmp_path):
-    require_model(model)
     scene = load_scene(name)
     result = run_scene(scene, [model], store=tmp_path)[model]
     assert result.status == "ok", result.message

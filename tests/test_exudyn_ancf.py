@@ -10,6 +10,7 @@ from exudyn.itemInterface import LoadForceVector
 from models import exudyn_ancf
 from models.beam import BeamParameters
 from models.hub import ConstantRate, SpinUp
+from models.run_options import ANCF_DEFAULT_ELEMENTS
 
 FIG4 = SpinUp(final_rate=2.0, ramp_time=15.0)
 
@@ -22,9 +23,9 @@ def eta_peak(elements: int) -> float:
 
 def test_default_elements_within_0p1_percent_of_32_elements():
     finest = eta_peak(32)
-    assert abs(eta_peak(exudyn_ancf.DEFAULT_ELEMENTS) / finest - 1) < 1e-3
+    assert abs(eta_peak(ANCF_DEFAULT_ELEMENTS) / finest - 1) < 1e-3
     # Half as many miss it (4 elements: -0.17 %), so the default is the smallest power of 2.
-    assert abs(eta_peak(exudyn_ancf.DEFAULT_ELEMENTS // 2) / finest - 1) > 1e-3
+    assert abs(eta_peak(ANCF_DEFAULT_ELEMENTS // 2) / finest - 1) > 1e-3
 
 
 def test_static_tip_load_gives_cantilever_deflection():

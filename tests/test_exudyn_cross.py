@@ -12,7 +12,6 @@ import pytest
 
 from models import exudyn_ancf, exudyn_chain
 from models.beam import BeamParameters
-from models.exudyn_common import SolverOptions
 from models.hub import ConstantRate, HubProfile, SpinUp
 
 MODELS = {"chain": exudyn_chain, "ancf": exudyn_ancf}
@@ -99,7 +98,7 @@ def test_constant_rate_gives_the_static_centrifugal_stretch(model, tip_mass):
 def test_absurd_step_fails_with_message(model):
     result = MODELS[model].simulate(
         BeamParameters(), ConstantRate(5.0), 30.0,
-        solver=SolverOptions(step=5.0, adaptive_step=False),
+        step=5.0, adaptive_step=False,
     )
     assert result.status == "failed"
     assert "minimum step size" in result.message

@@ -24,7 +24,6 @@ import pytest
 import energies
 from models import exudyn_ancf, exudyn_chain, rsm_linear, simulate
 from models.beam import BeamParameters
-from models.exudyn_common import SolverOptions
 from models.exudyn_energy import EnergyRecorder, rest_jacobi_integral, simulate_with_energy
 from models.hub import ConstantRate, SpinUp
 from models.segments import segment_data
@@ -203,7 +202,7 @@ def test_recorder_samples_both_neighbours_of_output_times_off_the_step_grid(name
     step = 0.007
     module = {"chain": exudyn_chain, "ancf": exudyn_ancf}[name]
     result = module.simulate(BeamParameters(segments=4), SpinUp(1.0, 1.0), 1.0, 0.05,
-                             solver=SolverOptions(step=step), energy_recorder=recorder)
+                             step=step, energy_recorder=recorder)
     assert result.status == "ok"
     samples = recorder.sample_times
     assert len(samples) <= 2 * len(result.time)
@@ -225,6 +224,7 @@ ABRUPT = SpinUp(final_rate=0.5, ramp_time=0.5)
 LONG_END = 600.5
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", MODELS)
 def test_abrupt_spin_up_and_long_undamped_run_conserve_the_jacobi_integral(name):
     """t_f = 0.5 s, then 600 s at 0.5 rad/s undamped (eta_B swings ~1.6 m of L = 8 m,
@@ -334,33 +334,32 @@ def test_fine_discretisation_runs_and_converges():
 
 
 EXTREME = {
+    # case: (hub, end time s, options, the status both models must end with)
     # The tangential load of the 2 s ramp to 200 rad/s folds the beam back: |eta_B| > L.
-    "wf200-ramp2": (SpinUp(200.0, 2.0), 3.0, {}),
+    "wf200-ramp2": (SpinUp(200.0, 2.0), 3.0, {}, "diverged"),
     # The same with the divergence check out of the way: Newton fails, 10 halvings, failed.
-    "wf200-ramp2-no-threshold": (SpinUp(200.0, 2.0), 3.0, {"divergence_threshold": 1e6}),
+    "wf200-ramp2-no-threshold": (SpinUp(200.0, 2.0), 3.0, {"divergence_threshold": 1e6}, "failed"),
     # A 200 rad/s step load without step reduction: the first step fails.
-    "step-200-fixed-step": (ConstantRate(200.0), 1.0, {"solver": SolverOptions(adaptive_step=False)}),
+    "step-200-fixed-step": (ConstantRate(200.0), 1.0, {"adaptive_step": False}, "failed"),
     # A 10 s step (the whole spin-up in 1.5 steps).
-    "huge-step": (SpinUp(200.0, 15.0), 30.0,
-                  {"solver": SolverOptions(step=10.0), "divergence_threshold": 1e6}),
+    "huge-step": (SpinUp(200.0, 15.0), 30.0, {"step": 10.0, "divergence_threshold": 1e6}, "failed"),
 }
 
 
 @pytest.mark.parametrize("name", MODELS)
 @pytest.mark.parametrize("case", list(EXTREME))
 def test_extreme_runs_end_with_a_status_finite_series_and_a_reason(name, case):
-    hub, end_time, options = EXTREME[case]
+    hub, end_time, options, status = EXTREME[case]
     start = time.perf_counter()
     result, energy = simulate_with_energy(name, BeamParameters(), hub, end_time, **options)
     assert time.perf_counter() - start < 30.0
-    assert result.status in {"ok", "diverged", "failed"}
-    assert result.status != "ok"  # all of these are beyond what the models can do
+    assert result.status == status, result.message
     assert result.message
     assert len(result.time) >= 1 and result.time[-1] < end_time
     for series in (result.tip_transverse, result.tip_axial, energy.jacobi_integral,
                    energy.relative_kinetic_energy):
         assert np.all(np.isfinite(series))
-    if result.status == "diverged":
+    if status == "diverged":
         assert result.diverged_at is not None and math.isfinite(result.diverged_at)
     else:
         assert "Exudyn solver stopped at t =" in result.message

@@ -9,9 +9,9 @@ import scipy.sparse as sp
 from scipy.sparse.linalg import spsolve
 
 from energies import jacobi_integral
+from models import rsm_matrices
 from models import BeamParameters, continuum, rsm_linear
 from models.hub import SpinUp
-from models.rsm_reduced import full_state
 
 # ---------------------------------------------------------------- near the critical rate
 
@@ -52,7 +52,7 @@ def _long_run():
     and the free-vibration energy E_vib of the full coordinates every 50 steps."""
     beam = BeamParameters()
     rate = ABRUPT.final_rate
-    rsm = rsm_linear.assemble(beam)
+    rsm = rsm_matrices.assemble(beam)
     seg = rsm.segments
     # relative equilibrium (K - W^2 M_m) v_eq = W^2 f_c; K, M_m, f_c are checked against Pi and T
     # by tests/test_rsm_equations.py, and E_vib itself is written from energies.py alone
@@ -61,13 +61,14 @@ def _long_run():
         rate**2 * rsm.centrifugal_load,
     )
     h_eq = jacobi_integral(seg, v_eq, np.zeros(rsm.size), rate)
-    solver = rsm_linear.ode_solver(beam, ABRUPT, LONG_END, modes=LONG_MODES)
+    problem = rsm_linear.ode_problem(beam, ABRUPT, LONG_END, modes=LONG_MODES)
+    solver = problem.solver
     steps, energies = [0.0], []
     while solver.status == "running":
         solver.step()
         steps.append(solver.t)
         if solver.t >= ABRUPT.ramp_time and (not energies or len(steps) % 50 == 0 or solver.status != "running"):
-            v, vd = full_state(solver)
+            v, vd = problem.state(solver.y)
             energies.append((solver.t, jacobi_integral(seg, v, vd, rate) - h_eq))
     assert solver.status == "finished"
     return np.array(steps), np.array(energies)
@@ -78,6 +79,7 @@ def long_run():
     return _long_run()
 
 
+@pytest.mark.slow
 def test_abrupt_spin_up_long_run_conserves_free_vibration_energy(long_run):
     """SpinUp(0.5, 0.5) and 600 s at 0.5 rad/s, reduced basis m = 4, Radau rtol 1e-7.
 
@@ -91,15 +93,15 @@ def test_abrupt_spin_up_long_run_conserves_free_vibration_energy(long_run):
     print(f"E_vib(t_f) = {e0:.4f} J, relative drift over {energies[-1, 0] - energies[0, 0]:.1f} s: {drift:.2e}")
     assert energies[-1, 0] == pytest.approx(LONG_END)
     assert e0 > 1.0  # the abrupt start leaves a real free vibration (4.6 J)
-    assert drift < 1e-2
     assert drift < 1e-5  # measured 3.8e-7: a gross loss would show far before 1 %
 
 
+@pytest.mark.slow
 def test_abrupt_spin_up_long_run_has_no_step_size_collapse(long_run):
     """Smallest accepted step over the constant-rate phase against the periods the reduced
     model contains. The fastest retained motion is mode m = 4, T_4 = 2 pi / 99.07 = 0.063 s;
     an order-5 method following it at rtol 1e-7 needs about a dozen steps a period
-    (measured: min 4.96e-3 s = T_4/12.7, median 7.7e-3 s, max 1.3e-2 s; 74 923 steps in all).
+    (the test prints the smallest, median and largest step).
     A step below T_4/50 would mean the integrator follows something faster than anything
     the model retains: the full model here steps at 2.6e-4 s = T_4/240, tracking the
     undamped axial ringing at up to 24 900 rad/s. Relative to the first bending period

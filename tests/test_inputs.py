@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
+
+import models
 
 from models import BeamParameters, rsm_linear
 from models.hub import ConstantRate, SpinUp
@@ -64,10 +67,30 @@ def test_hub_parameter_errors(make, field, allowed):
         ({"end_time": 1.0, "output_step": 2.0}, "output_step"),
         ({"end_time": 1.0, "method": "euler"}, "method"),
         ({"end_time": 1.0, "rtol": 0.0}, "rtol"),
-        ({"end_time": 1.0, "rk4_safety": 1.5}, "rk4_safety"),
+        ({"end_time": 1.0, "method": "rk4", "rk4_safety": 1.5}, "rk4_safety"),
         ({"end_time": 1.0, "divergence_threshold": -1.0}, "divergence_threshold"),
     ],
 )
 def test_simulate_argument_errors(kwargs, field):
     with pytest.raises(ValueError, match=f"simulate.{field}"):
         rsm_linear.simulate(BeamParameters(segments=2), SpinUp(1.0, 15.0), **kwargs)
+
+
+def test_unknown_option_is_an_error_naming_the_allowed_ones():
+    with pytest.raises(ValueError, match=r"simulate\('rsm'\): unknown option 'stepp'; rsm takes: method, rtol"):
+        models.simulate("rsm", BeamParameters(segments=2), SpinUp(1.0, 15.0), 1.0, stepp=0.1)
+    with pytest.raises(ValueError, match=r"unknown option 'modes'; chain takes: .*step, spectral_radius"):
+        models.simulate("chain", BeamParameters(segments=2), SpinUp(1.0, 15.0), 1.0, modes=4)
+
+
+@pytest.mark.parametrize("method, option", [("rk4", {"rtol": 1e-6}), ("radau", {"rk4_safety": 0.5})])
+def test_an_option_the_method_does_not_use_is_warned_about(method, option):
+    with pytest.warns(UserWarning, match=f"{next(iter(option))} has no effect with method='{method}'"):
+        rsm_linear.simulate(BeamParameters(segments=2), SpinUp(1.0, 15.0), 0.1, method=method, **option)
+
+
+def test_rk4_warns_about_extraneous_arguments_as_scipy_solvers_do():
+    from models.integrators import RK4
+
+    with pytest.warns(UserWarning, match="no effect for RK4: `rtol`"):
+        RK4(lambda t, y: -y, 0.0, np.ones(1), 1.0, step=0.1, rtol=1e-3)

@@ -8,7 +8,6 @@ import pytest
 
 import models
 from models import BeamParameters, rsm_linear
-from models.exudyn_common import SolverOptions
 from models.hub import SpinUp
 
 
@@ -33,7 +32,7 @@ def test_linear_model_is_the_small_rate_limit_of_the_chain():
     for w in (0.6, 0.3):
         hub = SpinUp(final_rate=w, ramp_time=15.0)
         linear = models.simulate("rsm", beam, hub, 20.0)
-        chain = models.simulate("chain", beam, hub, 20.0, solver=SolverOptions(step=0.0025))
+        chain = models.simulate("chain", beam, hub, 20.0, step=0.0025)
         gaps.append(np.abs(linear.tip_transverse - chain.tip_transverse).max() / np.abs(linear.tip_transverse).max())
     print(f"linear-chain gap at w_f = 0.6, 0.3 rad/s: {gaps}")
     assert gaps[1] < 0.4 * gaps[0], gaps

@@ -10,15 +10,17 @@ import pytest
 
 import models
 from validation import load_scene
-from validation.report import write_report
+from validation.reporting.report import write_report
 
 
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
     base = load_scene("fig4-wf4")
     scene = replace(base, run=replace(base.run, models=("rsm",)))
+    window = load_scene("fig4-wf2")
+    window = replace(window, name="fig4-wf2-window", run=replace(window.run, end_time=1.0))
     out = tmp_path_factory.mktemp("report")
-    write_report(out, scenes=[scene], store=tmp_path_factory.mktemp("store"))
+    write_report(out, scenes=[scene], store=tmp_path_factory.mktemp("store"), convergence_scene=window)
     return out
 
 
@@ -35,6 +37,18 @@ def test_html_is_self_contained(report):
     assert sources and all(s.startswith("data:image/png;base64,") for s in sources)
     text = re.sub(r'src="data:[^"]*"', "", page)
     assert not re.search(r"\bnan\b", text.lower())
+    assert not re.search(r"<td>(None|nan|NaN)</td>", text)
+
+
+def test_html_renders_emphasis_links_and_boxes_its_tables(report):
+    page = (report / "index.html").read_text()
+    assert "<i>geometric stiffness</i>" in page and "<b>Why the linear model diverges" in page
+    assert "*geometric" not in page and "**" not in page
+    for name in ("table1.csv", "summary.csv", "fig4-wf4_timeseries.csv", "convergence_ancf.csv"):
+        assert f'<a href="{name}"><code>{name}</code></a>' in page, name
+        assert (report / name).is_file()
+    assert page.count('<div class="table"><table>') == page.count("<table>")
+    assert "<th>max |η_B| [m]</th>" in page and "<th>solve wall time [s]</th>" in page
 
 
 def test_markdown_links_every_png(report):

@@ -7,6 +7,7 @@ import pytest
 from scipy.integrate import cumulative_simpson
 
 from energies import angular_momentum, kinetic_energy, potential_energy
+from models import rsm_matrices
 from models import BeamParameters, segment_data
 from models import rsm_linear
 from models.hub import SpinUp
@@ -35,7 +36,7 @@ def _hessian_of_quadratic(f, size: int) -> np.ndarray:
 @pytest.mark.parametrize("beam", CASES, ids=lambda b: f"n{b.segments}-mT{b.tip_mass}-R{b.hub_radius}")
 def test_stiffness_is_hessian_of_potential_energy(beam):
     seg = segment_data(beam)
-    rsm = rsm_linear.assemble(beam)
+    rsm = rsm_matrices.assemble(beam)
     H = _hessian_of_quadratic(lambda v: potential_energy(seg, v), rsm.size)
     K = rsm.stiffness.toarray()
     assert np.abs(K - H).max() <= 1e-9 * np.abs(H).max()
@@ -45,7 +46,7 @@ def test_stiffness_is_hessian_of_potential_energy(beam):
 def test_interior_blocks_match_printed_eqs_33_34_36():
     beam = BeamParameters(segments=6)
     seg = segment_data(beam)
-    K = rsm_linear.assemble(beam).stiffness.toarray()
+    K = rsm_matrices.assemble(beam).stiffness.toarray()
     cp, cq, cr = seg.axial_stiffness[0], seg.transverse_stiffness[0], seg.rotational_stiffness[0]
     l = seg.length[0]  # interior segments: l_{i-1} = l_i, arms l/2
     K11 = np.array([[cp, 0, 0], [0, cq, l / 2 * cq], [0, l / 2 * cq, cr + l**2 / 4 * cq]])
@@ -83,7 +84,7 @@ def _lagrange_residual(seg, v, vd, vdd, rate, accel, h=1e-3):
 def test_equations_of_motion_are_lagranges_equations(beam):
     """Eq. (28) as assembled gives v'' for which Lagrange's equations (22)-(24) of T and Pi hold."""
     seg = segment_data(beam)
-    rsm = rsm_linear.assemble(beam)
+    rsm = rsm_matrices.assemble(beam)
     rng = np.random.default_rng(7)
     for _ in range(4):
         v = rng.normal(scale=1e-2, size=rsm.size)
@@ -100,9 +101,9 @@ def test_energy_balance_along_trajectory():
     beam = BeamParameters()
     hub = SpinUp(final_rate=2.0, ramp_time=15.0)
     seg = segment_data(beam)
-    N = rsm_linear.assemble(beam).size
+    N = rsm_matrices.assemble(beam).size
     times = np.linspace(0.0, 30.0, 3001)
-    solver = rsm_linear.ode_solver(beam, hub, times[-1], rtol=1e-9)
+    solver = rsm_linear.ode_problem(beam, hub, times[-1], rtol=1e-9).solver
     run = integrate(solver, lambda y: y, times, bound=np.inf)
     assert run.status == "ok"
     rate, accel = hub.angular_velocity(times), hub.angular_acceleration(times)

@@ -11,9 +11,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from models import rsm_matrices
 from models import BeamParameters, rsm_linear, simulate
 from models.hub import SpinUp
-from models.rsm_reduced import full_state, reduce
+from models.rsm_reduced import reduce
 
 FIG4 = SpinUp(2.0, 15.0)
 END = 8.0  # s: the first half of the ramp, past 3 periods of the first bending mode
@@ -73,7 +74,7 @@ def test_full_basis_reproduces_full_model_to_round_off():
 
 def test_basis_is_built_from_the_assembled_model():
     beam = BeamParameters(segments=8)
-    rsm = rsm_linear.assemble(beam)
+    rsm = rsm_matrices.assemble(beam)
     red = reduce(beam, 3)
     B = red.basis
     M, K = np.diag(rsm.mass), rsm.stiffness.toarray()
@@ -89,15 +90,16 @@ def test_basis_is_built_from_the_assembled_model():
 
 
 def test_full_state_maps_back_to_eq_28():
-    """full_state gives v, v' that satisfy eq. (28)'s kinematics: the tip rows of v equal the
-    sampled outputs."""
+    """The reduced problem's state map gives v, v' that satisfy eq. (28)'s kinematics: the tip
+    rows of v equal the sampled outputs."""
     beam = BeamParameters()
-    solver = rsm_linear.ode_solver(beam, FIG4, 2.0, modes=4)
+    problem = rsm_linear.ode_problem(beam, FIG4, 2.0, modes=4)
+    solver = problem.solver
     while solver.status == "running":
         solver.step()
-    v, vd = full_state(solver)
-    rsm = rsm_linear.assemble(beam)
-    eta, xi = solver.reduced_equations.outputs(solver.y)
+    v, vd = problem.state(solver.y)
+    rsm = rsm_matrices.assemble(beam)
+    eta, xi = problem.outputs(solver.y)
     assert rsm.tip_transverse_row @ v == pytest.approx(eta, rel=1e-12)
     assert rsm.tip_axial_row @ v == pytest.approx(xi, rel=1e-12)
     assert vd.shape == v.shape == (rsm.size,)
@@ -146,7 +148,7 @@ def test_sparse_and_dense_reductions_agree(monkeypatch):
     rsm_reduced.reduce.cache_clear()
     dense = rsm_reduced.reduce(beam, 4)
     rsm_reduced.reduce.cache_clear()
-    rsm = rsm_linear.assemble(beam)
+    rsm = rsm_matrices.assemble(beam)
     inverse = splu(rsm.stiffness.tocsc()).solve(rsm.mass[:, None] * sparse.modal_basis)
     expected = sparse.modal_basis / sparse.frequencies**2
     assert np.abs(inverse - expected).max() < 1e-10 * np.abs(expected).max()

@@ -7,9 +7,10 @@ import pytest
 import scipy.sparse as sp
 from scipy.sparse.linalg import spsolve
 
+from models import rsm_matrices
 from models import BeamParameters, rsm_linear
 from models.hub import ConstantRate, SpinUp
-from validation.summary import crosses_critical_at
+from validation.pipeline.summary import crosses_critical_at
 
 
 @pytest.mark.parametrize("final_rate, status", [(1.0, "ok"), (2.0, "ok"), (4.0, "diverged")])
@@ -39,6 +40,7 @@ def test_response_grows_with_final_rate():
     assert peaks[1] > 2 * peaks[0]
 
 
+@pytest.mark.slow
 def test_rk4_agrees_with_radau():
     beam = BeamParameters()
     hub = SpinUp(2.0, 15.0)
@@ -51,6 +53,7 @@ def test_rk4_agrees_with_radau():
     assert np.abs(rk4.tip_axial - fast.tip_axial).max() < 1e-6 * np.abs(fast.tip_axial).max()
 
 
+@pytest.mark.slow
 def test_rk4_and_radau_diverge_at_the_same_time():
     beam = BeamParameters()
     hub = SpinUp(4.0, 4.0)
@@ -65,8 +68,8 @@ def test_rk4_step_is_its_stability_limit():
     the highest mode blows up."""
     beam = BeamParameters(segments=4)
     limit = rsm_linear.rk4_step(beam, safety=1.0)
-    rsm = rsm_linear.assemble(beam)
-    fun = rsm_linear.ode_solver(beam, ConstantRate(0.0), 1.0, method="rk4").fun
+    rsm = rsm_matrices.assemble(beam)
+    fun = rsm_linear.ode_problem(beam, ConstantRate(0.0), 1.0, method="rk4").solver.fun
     N = rsm.size
 
     def energy(y):  # T + Pi of the free vibration, J
@@ -94,7 +97,7 @@ def test_static_centrifugal_stretch_matches_rotating_bar():
     rho w^2 L^2/E ~ 1e-5)."""
     beam = BeamParameters(segments=40)
     w = 2.0
-    rsm = rsm_linear.assemble(beam)
+    rsm = rsm_matrices.assemble(beam)
     A = (rsm.stiffness - w**2 * sp.diags_array(rsm.centrifugal_mass)).tocsc()
     v = spsolve(A, w**2 * rsm.centrifugal_load)
     exact = beam.density * w**2 * beam.length**2 * (beam.hub_radius / 2 + beam.length / 3) / beam.youngs_modulus

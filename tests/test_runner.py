@@ -17,11 +17,11 @@ from models import rsm_linear
 from models.hub import ConstantRate, SpinUp
 from scene_files import write_scene
 from validation import load_scene, run_scene
-from validation import progress as progress_module
-from validation.__main__ import main
-from validation.progress import Progress, on_terminal
-from validation.runner import run_models
-from validation.summary import TIMESERIES_COLUMNS, crosses_critical_at
+from validation.support import progress as progress_module
+from validation.cli import main
+from validation.support.progress import Progress, on_terminal
+from validation.pipeline.runner import run_models
+from validation.pipeline.summary import TIMESERIES_COLUMNS, crosses_critical_at
 
 
 @pytest.fixture(autouse=True)
@@ -221,7 +221,7 @@ def test_progress_bar_draws_steps_and_disabled_draws_nothing():
 
 def test_run_command_progress_on_a_terminal_but_not_with_json(tmp_path, monkeypatch, capsys):
     path = write_scene(tmp_path)
-    monkeypatch.setattr("validation.progress.on_terminal", lambda: True)
+    monkeypatch.setattr("validation.support.progress.on_terminal", lambda: True)
     assert main(["run", str(path), "--out", str(tmp_path / "o")]) == 0
     err = capsys.readouterr().err
     assert "] 1/1  small / rsm" in err

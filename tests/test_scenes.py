@@ -13,9 +13,10 @@ import pytest
 import models
 from models import BeamParameters
 from models.hub import ConstantRate, SpinUp
+from models.run_options import ANCF_DEFAULT_ELEMENTS
 from validation import load_scene
-from validation.__main__ import main
-from validation.scene import HubSpec, RunSpec, Scene, bundled_names, bundled_scenes, default_elements, parse_scene
+from validation.cli import main
+from validation.pipeline.scene import HubSpec, RunSpec, Scene, bundled_names, bundled_scenes, parse_scene
 
 BUNDLED = {
     # name: (m_T kg, w_f rad/s, t_f s, end s)
@@ -42,7 +43,7 @@ def test_bundled_scenes_are_the_papers():
         assert scene.hub.motion() == SpinUp(final_rate, ramp_time)
         assert (scene.run.end_time, scene.run.output_step) == (end_time, 0.01)
         assert scene.run.models == ("rsm", "chain", "ancf")
-        assert scene.elements == default_elements()
+        assert scene.elements == ANCF_DEFAULT_ELEMENTS
         assert scene.run.tolerance is None and scene.outputs == ("tip_transverse", "tip_axial")
     for name, paper in TOLERANCE.items():
         scene, original = scenes[name], scenes[paper]
@@ -69,12 +70,6 @@ def test_minimal_scene_takes_paper_defaults(tmp_path):
     assert scene.hub == HubSpec("spin-up", 2.0, 15.0)
     assert scene.run == RunSpec(30.0, 0.01, ("rsm", "chain", "ancf"))
     assert scene.description == "" and scene.source == str(path)
-
-
-def test_default_elements_come_from_the_ancf_model():
-    from models.exudyn_ancf import DEFAULT_ELEMENTS
-
-    assert default_elements() == DEFAULT_ELEMENTS
 
 
 def test_to_dict_round_trips_and_ints_are_accepted_for_floats(tmp_path):

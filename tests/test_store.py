@@ -17,11 +17,12 @@ import numpy as np
 import pytest
 
 import models
-from scene_files import require_model, write_scene
+from scene_files import write_scene
 from validation import load_scene
-from validation import atomic, store as store_module
-from validation.runner import result_content, run_models
-from validation.store import ResultStore, code_versions, content_key, default_store_folder
+from validation.support import atomic
+from validation.pipeline import store as store_module
+from validation.pipeline.runner import result_content, run_models
+from validation.pipeline.store import ResultStore, code_versions, content_key, default_store_folder
 
 
 @pytest.fixture
@@ -118,19 +119,25 @@ def test_key_is_the_physics_and_code_not_the_label(tmp_path):
     assert len({key, *(content_key(result_content(s, "rsm")) for s in changed)}) == 4
     assert content_key(result_content(scene, "chain")) != key
     versions = result_content(scene, "rsm")["versions"]
-    assert set(versions) == {"suite", "models_source", "exudyn"}
+    assert set(versions) == {"suite", "models_source", "exudyn", "numpy", "scipy"}
     assert versions["suite"] == metadata.version("rotating-beam-validation")
     assert versions["exudyn"] == metadata.version("exudyn")
 
 
-def test_models_source_hash_changes_with_the_model_code(tmp_path, monkeypatch):
+def test_models_source_hash_follows_the_code_not_its_docs(tmp_path, monkeypatch):
+    """A docstring or comment edit keeps every stored result; a change to the code does not."""
     copy = tmp_path / "models"
     shutil.copytree(Path(models.__file__).parent, copy, ignore=shutil.ignore_patterns("__pycache__"))
     monkeypatch.setattr(store_module, "models", types.SimpleNamespace(__file__=str(copy / "__init__.py")))
     before = code_versions.__wrapped__()["models_source"]  # uncached: hashes the copy
     assert len(before) == 64 and before == code_versions.__wrapped__()["models_source"]
-    with open(copy / "rsm_linear.py", "a") as handle:
-        handle.write("\n# a change\n")
+    source = copy / "rsm_linear.py"
+    text = source.read_text()
+    mended = text.replace('"""The paper\'s linear', '"""The paper\'s (mended) linear', 1) + "\n# a comment\n"
+    assert mended != text
+    source.write_text(mended)
+    assert code_versions.__wrapped__()["models_source"] == before
+    source.write_text(text.replace("DEFAULT_RTOL = 1e-7", "DEFAULT_RTOL = 1e-8", 1))
     assert code_versions.__wrapped__()["models_source"] != before
 
 
@@ -147,7 +154,7 @@ _CHILD = textwrap.dedent(
     """
     import sys, time
     import models
-    from validation.__main__ import main
+    from validation.cli import main
 
     real = models.simulate
 
@@ -164,8 +171,6 @@ _CHILD = textwrap.dedent(
 
 
 def test_killed_run_keeps_what_was_stored_and_the_next_run_computes_only_the_rest(tmp_path, monkeypatch):
-    require_model("chain")
-    require_model("ancf")
     path = write_scene(tmp_path, "killed", models_list=("rsm", "chain", "ancf"), run={"end_time": 1.0})
     folder, out = tmp_path / "store", tmp_path / "out"
     child = subprocess.Popen(

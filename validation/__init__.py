@@ -5,7 +5,7 @@ name such as ``fig4-wf2`` or a TOML file), ``run_scene(scene, models=None)`` run
 models through the results store and returns ``{model_name: SimulationResult}``.
 """
 
-from validation.runner import run_scene
-from validation.scene import load_scene
+from validation.pipeline.runner import run_scene
+from validation.pipeline.scene import load_scene
 
 __all__ = ["load_scene", "run_scene"]

@@ -50,11 +50,6 @@ MAX_SAMPLES = 10_000_000
 _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
 
 
-def default_elements() -> int:
-    """Default number of ANCF elements (``models.run_options.ANCF_DEFAULT_ELEMENTS``)."""
-    return ANCF_DEFAULT_ELEMENTS
-
-
 def _reason(error: ValueError) -> str:
     """The 'must be ...' part of a models._checks message ('Owner.field = v: must be ...')."""
     text = str(error)
@@ -217,7 +212,7 @@ class Scene:
     name: str
     description: str = ""
     beam: BeamParameters = field(default_factory=BeamParameters)
-    elements: int = field(default_factory=default_elements)
+    elements: int = ANCF_DEFAULT_ELEMENTS
     hub: HubSpec = field(default_factory=HubSpec)
     run: RunSpec = field(default_factory=RunSpec)
     outputs: tuple[str, ...] = OUTPUTS
@@ -333,7 +328,7 @@ def _parse(data: dict[str, Any], source: str) -> Scene:
         name=top["name"],
         description=top.get("description", ""),
         beam=BeamParameters(**beam_values),
-        elements=default_elements() if elements is None else elements,
+        elements=ANCF_DEFAULT_ELEMENTS if elements is None else elements,
         hub=HubSpec(**tables["hub"]),
         run=RunSpec(**run_values),
         outputs=outputs,

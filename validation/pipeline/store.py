@@ -9,7 +9,7 @@ the environment variable ``ROTBEAM_STORE``; every command takes ``--store DIR``)
     arrays/<key>.npz        time, tip_transverse, tip_axial (np.savez_compressed)
 
 A key is the sha256 of the canonical JSON of everything a result depends on (see
-``validation.runner.result_content``). Writes are atomic and ordered: the array file
+``validation.pipeline.runner.result_content``). Writes are atomic and ordered: the array file
 is written to a temporary file, fsynced and renamed into place, and only then is the
 catalogue row inserted in a transaction. A process killed at any moment therefore
 leaves either no row (the result is simply missing and is recomputed) or a row whose
@@ -19,6 +19,7 @@ not match the recorded sha256 as absent, so no corrupt entry is ever returned.
 
 from __future__ import annotations
 
+import ast
 import contextlib
 import functools
 import hashlib
@@ -37,8 +38,8 @@ import numpy as np
 
 import models
 from models.result import SimulationResult
-from validation.atomic import atomic_write
-from validation.jsonio import to_json
+from validation.support.atomic import atomic_write
+from validation.support.jsonio import to_json
 
 #: Environment variable naming the default store folder.
 STORE_ENV = "ROTBEAM_STORE"
@@ -79,22 +80,45 @@ def _version(distribution: str) -> str:
         return "not installed"
 
 
+def _without_docstrings(tree: ast.AST) -> ast.AST:
+    """``tree`` with the docstring of every module, class and function removed."""
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)):
+            body = node.body
+            if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant) \
+                    and isinstance(body[0].value.value, str):
+                node.body = body[1:] or [ast.Pass()]
+    return tree
+
+
+def _code_digest(paths: list[Path]) -> str:
+    """sha256 over the syntax trees of ``paths`` without docstrings: comments, docstrings and
+    layout do not change it, any change to what the code does does."""
+    digest = hashlib.sha256()
+    for path in paths:
+        tree = _without_docstrings(ast.parse(path.read_text(encoding="utf-8"), filename=str(path)))
+        digest.update(path.name.encode() + b"\0" + ast.dump(tree).encode() + b"\0")
+    return digest.hexdigest()
+
+
 @functools.cache
 def code_versions() -> dict[str, str]:
     """What the code that computes results is: part of every key.
 
-    ``suite``: version of the distribution; ``models_source``: sha256 over the names and
-    bytes of models/*.py, so any change to a model invalidates stored results without a
-    version bump; ``exudyn``: the installed Exudyn version (read from its metadata,
-    without importing it).
+    ``suite``: version of the distribution; ``models_source``: a digest of the code of
+    models/ and of the configuration mapping (``_code_digest``), so a change to what a model
+    computes invalidates stored results without a version bump and a docstring edit does
+    not; ``exudyn``, ``numpy``, ``scipy``: the installed versions (read from their
+    metadata, without importing them).
     """
-    digest = hashlib.sha256()
-    for path in sorted(Path(models.__file__).parent.glob("*.py")):
-        digest.update(path.name.encode() + b"\0" + path.read_bytes() + b"\0")
+    root = Path(models.__file__).parent
+    paths = sorted(root.rglob("*.py")) + [Path(__file__).with_name("configuration.py")]
     return {
         "suite": _version(DISTRIBUTION),
-        "models_source": digest.hexdigest(),
+        "models_source": _code_digest(paths),
         "exudyn": _version("exudyn"),
+        "numpy": _version("numpy"),
+        "scipy": _version("scipy"),
     }
 
 

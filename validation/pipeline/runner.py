@@ -8,17 +8,17 @@ from __future__ import annotations
 
 import concurrent.futures
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
 import models
 from models.result import SimulationResult
-from validation import accuracy
-from validation.configuration import Configuration, scene_configuration, simulate_arguments
-from validation.progress import Progress
-from validation.scene import Scene, load_scene, parse_models
-from validation.store import ResultStore, code_versions, content_key, default_store_folder
+from validation.pipeline import accuracy
+from validation.pipeline.configuration import Configuration, scene_configuration, simulate_arguments
+from validation.support.progress import Progress
+from validation.pipeline.scene import Scene, load_scene, parse_models
+from validation.pipeline.store import ResultStore, code_versions, content_key, default_store_folder
 
 
 @dataclass(frozen=True)
@@ -39,7 +39,7 @@ class ModelRun:
         How the model resolved the scene (n, elements, step, tolerance, basis).
     choice : dict or None
         With a scene tolerance: what the accuracy search chose and its estimated error
-        (``validation.accuracy.Choice.summary``); None otherwise.
+        (``validation.pipeline.accuracy.Choice.summary``); None otherwise.
     """
 
     model: str
@@ -54,7 +54,7 @@ def result_content(scene: Scene, config: Configuration | str) -> dict[str, Any]:
     """Everything a result depends on, hashed into its store key.
 
     The scene's physics and run grid, the model and its configuration (a model name means
-    the scene's own configuration), and the code versions (``validation.store.code_versions``).
+    the scene's own configuration), and the code versions (``validation.pipeline.store.code_versions``).
     Not the scene's name, description, model list, outputs or tolerance, so scenes that
     differ only in those share results.
     """
@@ -105,7 +105,7 @@ def run_configuration(
 def run_model(scene: Scene, name: str, store: ResultStore, force: bool = False) -> ModelRun:
     """Run one model on ``scene``: as configured, or to the scene's tolerance.
 
-    With ``scene.run.tolerance`` set, ``validation.accuracy.choose`` searches the model's
+    With ``scene.run.tolerance`` set, ``validation.pipeline.accuracy.choose`` searches the model's
     ladder (each configuration through the store) on the scene's outputs; the linear
     model keeps the scene's n, since its reference is the linear model of that n.
     """
@@ -162,9 +162,40 @@ def run_models(
     return runs
 
 
-def _run_task(task: tuple[Scene, str, str, bool]) -> ModelRun:
+def _run_model_task(task: tuple[Scene, str, str, bool]) -> ModelRun:
     scene, name, folder, force = task
     return run_model(scene, name, ResultStore(folder), force)
+
+
+def _run_configuration_task(task: tuple[Scene, Configuration, str, bool]) -> SimulationResult:
+    scene, config, folder, force = task
+    return run_configuration(scene, config, ResultStore(folder), force)[0]
+
+
+def _map(function: Callable[[Any], Any], tasks: list, workers: int | None, progress: Progress | None) -> list:
+    """``[function(task) for task in tasks]`` in ``workers`` processes (default: one per core,
+    at most one per task); the results in task order.
+
+    Every worker writes to the same store (SQLite serialises the catalogue writes, array
+    files are written atomically under unique names).
+    """
+    workers = max(1, min(workers or os.cpu_count() or 1, len(tasks)))
+    if progress is not None:
+        progress.start(f"{len(tasks)} model runs on {workers} processes")
+    if workers == 1:
+        done = []
+        for task in tasks:
+            done.append(function(task))
+            if progress is not None:
+                progress.advance()
+        return done
+    with concurrent.futures.ProcessPoolExecutor(max_workers=workers) as pool:
+        futures = [pool.submit(function, task) for task in tasks]
+        for future in concurrent.futures.as_completed(futures):
+            future.result()  # raise a worker's error here, at once
+            if progress is not None:
+                progress.advance()
+        return [future.result() for future in futures]
 
 
 def run_scenes(
@@ -175,34 +206,28 @@ def run_scenes(
     progress: Progress | None = None,
     workers: int | None = None,
 ) -> list[dict[str, ModelRun]]:
-    """Run every scene's models, in ``workers`` processes (default: one per core, at most
-    the number of runs); the results are those of ``run_models`` per scene, in order.
-
-    Each (scene, model) run is one task, so the slowest runs do not queue behind each
-    other; each worker writes to the same store (SQLite serialises the catalogue writes,
-    array files are written atomically under unique names).
-    """
+    """Run every scene's models in parallel processes (``_map``); the results are those of
+    ``run_models`` per scene, in order. Each (scene, model) run is one task, so the slowest
+    runs do not queue behind each other."""
     store = open_store(store)
     tasks = [(scene, name, str(store.folder), force) for scene in scenes for name in scene.run.models]
-    workers = max(1, min(workers or os.cpu_count() or 1, len(tasks)))
-    if progress is not None:
-        progress.start(f"{len(tasks)} model runs on {workers} processes")
-    if workers == 1:
-        done = []
-        for task in tasks:
-            done.append(_run_task(task))
-            if progress is not None:
-                progress.advance()
-    else:
-        with concurrent.futures.ProcessPoolExecutor(max_workers=workers) as pool:
-            futures = [pool.submit(_run_task, task) for task in tasks]
-            for future in concurrent.futures.as_completed(futures):
-                future.result()  # raise a worker's error here, at once
-                if progress is not None:
-                    progress.advance()
-            done = [future.result() for future in futures]
-    runs = iter(done)
+    runs = iter(_map(_run_model_task, tasks, workers, progress))
     return [{name: next(runs) for name in scene.run.models} for scene in scenes]
+
+
+def run_configurations(
+    pairs: Sequence[tuple[Scene, Configuration]],
+    store: ResultStore | str | os.PathLike | None = None,
+    *,
+    force: bool = False,
+    progress: Progress | None = None,
+    workers: int | None = None,
+) -> list[SimulationResult]:
+    """The results of every (scene, configuration) pair (``run_configuration``), computed in
+    parallel processes where the store lacks them; in order."""
+    store = open_store(store)
+    tasks = [(scene, config, str(store.folder), force) for scene, config in pairs]
+    return _map(_run_configuration_task, tasks, workers, progress)
 
 
 def run_scene(

@@ -9,14 +9,14 @@ the finer of two runs is about their difference divided by (ratio^p - 1). The kn
 their orders:
 
 * ``chain``: segments n doubling (order 2: theta'_cr of the segment model converges as
-  n^-2, and peak eta_B in ``python -m validation convergence`` falls 4.1 and 4.9 times
-  per doubling) and the generalized-alpha step h halving (order 2).
-* ``ancf``: elements doubling, order 4 taken although 5 to 6 is measured (peak eta_B falls
-  25, 45 and 55 times per doubling), so the estimate errs on the large side; step as chain.
+  n^-2, and so does peak eta_B in ``python -m validation convergence``) and the
+  generalized-alpha step h halving (order 2).
+* ``ancf``: elements doubling, order 4 taken although a higher one shows in
+  ``python -m validation convergence``, so the estimate errs on the large side; step as chain.
 * ``rsm``: the reference is the full linear model of the scene's n solved exactly, so
   its knobs are the Radau tolerance (rtol / 10 per level) and the reduced modal basis
-  (modes doubling, then the full basis). Neither has a reliable order (the global error
-  fell 6 to 22 times per decade of rtol), so the estimate is the plain difference to the
+  (modes doubling, then the full basis). Neither has a reliable order, so the estimate is
+  the plain difference to the
   coarser neighbour, and the full basis has no truncation error.
 
 The search starts coarse and refines the knob whose estimated error is largest until the
@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 
 from models import SimulationResult
-from validation.configuration import Configuration
+from validation.pipeline.configuration import Configuration
 
 
 def relative_error(result: SimulationResult, reference: SimulationResult, output: str) -> float:
@@ -147,7 +147,7 @@ def choose(
     tolerance : float
         Required relative error (of the peak) on every output in ``outputs``.
     outputs : sequence of str
-        Outputs that count (``validation.scene.OUTPUTS``).
+        Outputs that count (``validation.pipeline.scene.OUTPUTS``).
     run : callable
         Runs a configuration on the scene (the runner passes one backed by the results
         store); knobs not in the ladder keep the scene's values (``rsm`` its n).

@@ -1,29 +1,15 @@
-"""``python -m validation run SCENE [SCENE...]``: run scenes, keep results, write outputs.
-
-Per scene: DIR/<scene>/timeseries.csv and DIR/<scene>/summary.json (validation/summary.py);
-results come from the store when present (validation/store.py).
-"""
+"""``run SCENE [SCENE ...]``: run scenes through the results store and write their outputs."""
 
 from __future__ import annotations
 
 import argparse
 import contextlib
-import os
-import sys
-from collections.abc import Iterator
 from pathlib import Path
+
+from validation.cli.common import add_store_argument, stdout_to_stderr
 
 #: Default output folder of ``run``, relative to the working directory (git-ignored).
 DEFAULT_OUT = Path("results")
-
-
-def add_store_argument(parser: argparse.ArgumentParser) -> None:
-    """``--store DIR``, shared by every command that uses the results store."""
-    parser.add_argument(
-        "--store", type=Path, default=None, metavar="DIR",
-        help="results store folder (default: $ROTBEAM_STORE, else .store/ in the working "
-        "directory; an empty folder is a cold start)",
-    )
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -42,26 +28,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print the summary as JSON (a list for several scenes) and nothing else")
     parser.add_argument("--force", action="store_true", help="recompute and replace stored results")
     add_store_argument(parser)
-
-
-@contextlib.contextmanager
-def _stdout_to_stderr() -> Iterator[None]:
-    """Send whatever a solver prints (Python or C++ level) to stderr, keeping stdout for JSON."""
-    sys.stdout.flush()
-    try:
-        saved = os.dup(1)
-    except OSError:
-        saved = None
-    try:
-        if saved is not None:
-            os.dup2(2, 1)
-        with contextlib.redirect_stdout(sys.stderr):
-            yield
-    finally:
-        sys.stderr.flush()
-        if saved is not None:
-            os.dup2(saved, 1)
-            os.close(saved)
 
 
 def _format(summary: dict, folder: Path) -> str:
@@ -85,11 +51,11 @@ def _format(summary: dict, folder: Path) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from validation.jsonio import to_json
-    from validation.progress import Progress, on_terminal
-    from validation.runner import open_store, run_models
-    from validation.scene import load_scene, parse_models
-    from validation.summary import write_scene_outputs
+    from validation.support.jsonio import to_json
+    from validation.support.progress import Progress, on_terminal
+    from validation.pipeline.runner import open_store, run_models
+    from validation.pipeline.scene import load_scene, parse_models
+    from validation.pipeline.summary import write_scene_outputs
 
     models = parse_models([m.strip() for m in args.models.split(",")], "--models") if args.models else None
     # Every scene is checked before anything runs.
@@ -107,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
     progress = Progress(total, enabled=not args.json and on_terminal())
     summaries = []
     try:
-        with _stdout_to_stderr() if args.json else contextlib.nullcontext():
+        with stdout_to_stderr() if args.json else contextlib.nullcontext():
             for scene in scenes:
                 runs = run_models(scene, models, store=store, force=args.force, progress=progress)
                 summary = write_scene_outputs(args.out, scene, runs)

@@ -1,17 +1,15 @@
-"""The validation report: ``python -m validation report [--out reports/]``.
+"""The validation report: ``python -m validation report``.
 
-It asks the runner for every scene's results (the results store reuses what exists), draws
-the figures, and writes ``index.html`` (self-contained, figures inline), ``README.md``
-(figures as PNG files beside it) and the data behind every figure as CSV. Every file is
-written atomically; the report never runs a solver itself.
+It asks the runner for every scene's results and the studies' runs (the results store
+reuses what exists), draws the figures, and writes ``index.html`` (self-contained, figures
+inline), ``README.md`` (figures as PNG files beside it) and the data behind every figure as
+CSV. Every file is written atomically; the report never runs a solver itself, and the
+benchmark section shows a bench.json measured by ``python -m validation bench``.
 """
 
 from __future__ import annotations
 
-import argparse
-import base64
 import datetime as _dt
-import html
 import io
 import json
 import os
@@ -28,18 +26,20 @@ import exudyn
 import matplotlib
 import scipy
 
-from validation import figures
-from validation.bench import rows_frame
-from validation.atomic import atomic_write
-from validation.critical import critical_table
-from validation.progress import Progress, on_terminal
-from validation.run_cli import add_store_argument
-from validation.runner import ModelRun, run_scenes
-from validation.scene import Scene, bundled_names, load_scene
-from validation.summary import scene_summary, timeseries_frame
+from validation.pipeline.runner import ModelRun, run_scenes
+from validation.pipeline.scene import Scene, bundled_names, load_scene
+from validation.pipeline.summary import scene_summary, timeseries_frame
+from validation.reporting import figures
+from validation.reporting.render import Section, file_link, html_page, markdown, significant
+from validation.studies.bench import rows_frame
+from validation.studies.convergence import SCENE as CONVERGENCE_SCENE, convergence_tables
+from validation.studies.table1 import critical_table
+from validation.support.atomic import atomic_write
+from validation.support.progress import Progress
 
-DEFAULT_OUT = "reports"
 _PAIRS = (("rsm", "chain"), ("chain", "ancf"))
+#: Paths whose changes make a report's commit "with uncommitted changes" (not reports/).
+_CODE_PATHS = ("models", "validation", "pyproject.toml")
 
 EXPLANATION = """\
 **Why the linear model diverges and the nonlinear ones do not.** In the frame that turns with
@@ -140,16 +140,19 @@ def summary_rows(results: list[SceneResults]) -> pd.DataFrame:
 
 
 def provenance(results: list[SceneResults], report_time_s: float) -> dict:
-    """Suite commit, versions, machine, date, and the report's own wall time."""
+    """Suite commit, versions, machine, date, and the report's own wall time.
+
+    The commit counts as changed only where the code is (``_CODE_PATHS``): the generated
+    reports/ files are not a change to the code.
+    """
+    here = Path(__file__).resolve().parent
     try:
-        commit = subprocess.run(
-            ["git", "rev-parse", "HEAD"], capture_output=True, text=True, check=True,
-            cwd=Path(__file__).resolve().parent,
-        ).stdout.strip()
-        dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no"], capture_output=True,
-            text=True, check=True, cwd=Path(__file__).resolve().parent,
-        ).stdout.strip()
+        commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
+                                check=True, cwd=here).stdout.strip()
+        top = subprocess.run(["git", "rev-parse", "--show-toplevel"], capture_output=True, text=True,
+                             check=True, cwd=here).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", *_CODE_PATHS],
+                               capture_output=True, text=True, check=True, cwd=top).stdout.strip()
         commit += " (with uncommitted changes)" if dirty else ""
     except (OSError, subprocess.CalledProcessError):
         commit = "unknown (not a git checkout)"
@@ -164,47 +167,67 @@ def provenance(results: list[SceneResults], report_time_s: float) -> dict:
         "pandas": pd.__version__,
         "matplotlib": matplotlib.__version__,
         "machine": f"{platform.platform()}, {os.cpu_count()} cores",
-        "model runs computed / taken from the store": f"{computed} / "
+        "scene model runs computed / taken from the store": f"{computed} / "
         f"{sum(len(item.runs) for item in results) - computed}",
         "report wall time [s]": f"{report_time_s:.1f}",
     }
 
 
-@dataclass(frozen=True)
-class _Section:
-    title: str
-    text: str = ""
-    table: pd.DataFrame | None = None
-    image: str | None = None  # PNG file name
+#: Column headers of the report's tables, in words with units (the CSV files keep the names).
+_HEADERS = {
+    "tip_mass": "tip mass m_T [kg]", "n": "segments n", "critical_speed": "θ̇_cr, suite [rad/s]",
+    "paper": "θ̇_cr, paper [rad/s]", "continuum": "θ̇_cr, continuum [rad/s]",
+    "suite_minus_paper": "suite − paper [rad/s]", "suite_minus_continuum": "suite − continuum [rad/s]",
+    "scene": "scene", "model": "model", "status": "status", "diverged_at_s": "diverged at [s]",
+    "max_abs_tip_transverse_m": "max |η_B| [m]", "max_abs_tip_axial_m": "max |ξ_B − ξ_B(0)| [m]",
+    "largest_difference_m": "largest |Δη_B| to another model [m]", "wall_time_s": "solve wall time [s]",
+    "steps": "steps", "configuration": "configuration", "estimated_error": "estimated error (of the peak)",
+    "elements": "ANCF elements", "segments": "chain segments n", "eta_peak_m": "max |η_B| [m]",
+    "rel_diff_to_finest": "relative difference to the finest", "label": "configuration",
+    "solve_time_s": "solve time [s] (median)", "build_time_s": "build time [s] (median)",
+    "error_transverse": "error of η_B (of the peak)", "error_axial": "error of ξ_B (of the peak)",
+}
 
 
-def _sections(results: list[SceneResults]) -> tuple[list[_Section], dict[str, bytes], dict[str, str]]:
+def _words(frame: pd.DataFrame) -> pd.DataFrame:
+    return frame.rename(columns=lambda c: _HEADERS.get(c, c))
+
+
+def _png(fig) -> bytes:
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=110)
+    figures.plt.close(fig)
+    return buffer.getvalue()
+
+
+def _sections(results: list[SceneResults], convergence: dict[str, pd.DataFrame], scene_name: str
+              ) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
     """Build every figure and table; return sections, PNG files and CSV files."""
     pngs: dict[str, bytes] = {}
     csvs: dict[str, str] = {}
-    sections: list[_Section] = []
+    sections: list[Section] = []
 
     table = pd.DataFrame([asdict(row) for row in critical_table()])
     table["suite_minus_paper"] = table["critical_speed"] - table["paper"]
     table["suite_minus_continuum"] = table["critical_speed"] - table["continuum"]
     csvs["table1.csv"] = table.to_csv(index=False)
-    sections.append(_Section(
-        "1. Table 1: critical hub rate [rad/s]",
+    sections.append(Section(
+        "Table 1: critical hub rate",
         "The linear model's θ̇_cr at n = 20 beside the paper's Table 1 and the closed-form "
         "continuum value (clamped-free Euler-Bernoulli beam with a tip mass, `models/continuum.py`). "
-        "Data: `table1.csv`.",
-        table.round(4),
+        f"Data: {file_link('table1.csv')}.",
+        _words(table.round(4)),
     ))
 
     curve = pd.DataFrame([asdict(row) for row in critical_table(list(np.linspace(0.0, 1.0, 41)))])
     csvs["fig5_critical_rate.csv"] = curve.to_csv(index=False)
     pngs["fig5_critical_rate.png"] = _png(figures.critical_rate_curve(curve, table))
-    sections.append(_Section(
-        "2. Critical rate against tip mass (paper Fig. 5)",
-        "Data: `fig5_critical_rate.csv`.", image="fig5_critical_rate.png",
+    sections.append(Section(
+        "Critical rate against tip mass (paper Fig. 5)",
+        f"Data: {file_link('fig5_critical_rate.csv')}.", image="fig5_critical_rate.png",
     ))
 
-    for k, item in enumerate(results, start=3):
+    for item in results:
         scene, summary = item.scene, item.summary
         name = scene.name
         series = {m: run.result for m, run in item.runs.items()}
@@ -221,47 +244,69 @@ def _sections(results: list[SceneResults]) -> tuple[list[_Section], dict[str, by
             if crossing is not None else
             f"the hub rate stays below θ̇_cr = {summary['critical_speed']:.3f} rad/s"
         )
-        sections.append(_Section(
-            f"{k}. Scene `{name}`",
+        sections.append(Section(
+            f"Scene `{name}`",
             f"{scene.description}; m_T = {scene.beam.tip_mass:g} kg, n = {scene.beam.segments}, "
             f"{scene.elements} ANCF elements; {crossing_text}. "
-            f"Data: `{name}_timeseries.csv`, `{name}_differences.csv`.",
+            f"Data: {file_link(f'{name}_timeseries.csv')}, {file_link(f'{name}_differences.csv')}.",
             image=f"{name}_response.png",
         ))
         if diffs.shape[1] > 1:  # at least one pair of models ran
             pngs[f"{name}_differences.png"] = _png(figures.model_differences(
                 f"{name}: differences of the tip deflection between models", diffs))
-            sections.append(_Section("", image=f"{name}_differences.png"))
+            sections.append(Section("", image=f"{name}_differences.png"))
 
     rows = summary_rows(results)
     csvs["summary.csv"] = rows.to_csv(index=False)
-    sections.append(_Section(
-        f"{len(results) + 3}. Summary of all runs",
-        "Peak |η_B| and |ξ_B − ξ_B(0)| (m), the largest |η_B| difference to another model (m), "
-        "status and solve wall time of the run that computed the result (s), the configuration "
-        "run and, for a scene with a tolerance, the estimated error of the configuration the "
-        "runner chose (relative to the peak, largest over the scene's outputs). Data: `summary.csv`.",
-        rows.round(6),
+    sections.append(Section(
+        "Summary of all runs",
+        "Peak |η_B| and |ξ_B − ξ_B(0)|, the largest |η_B| difference to another model, status "
+        "and solve wall time of the run that computed the result, the configuration run and, "
+        "for a scene with a tolerance, the estimated error of the configuration the runner "
+        "chose (relative to the peak, largest over the scene's outputs). "
+        f"Data: {file_link('summary.csv')}.",
+        _words(significant(rows, 6)),
     ))
-    sections.append(_Section(f"{len(results) + 4}. Geometric stiffening, for a student", EXPLANATION))
+
+    for model, frame in convergence.items():
+        csvs[f"convergence_{model}.csv"] = frame.to_csv(index=False)
+    sections.append(Section(
+        "Convergence of the nonlinear models in their discretisation",
+        f"Scene `{scene_name}`, default time step: peak |η_B| "
+        "per ANCF element count and per chain segment count, and its relative difference to the "
+        "finest (`python -m validation convergence`). Data: "
+        + ", ".join(file_link(f"convergence_{m}.csv") for m in convergence) + ".",
+    ))
+    for model, frame in convergence.items():
+        sections.append(Section("", f"{'ANCF' if model == 'ancf' else 'Chain'}:", _words(significant(frame, 7))))
+    sections.append(Section("Geometric stiffening, for a student", EXPLANATION))
     return sections, pngs, csvs
 
 
-def _significant(frame: pd.DataFrame, digits: int = 3) -> pd.DataFrame:
-    """Floats as text with ``digits`` significant digits (errors span ten decades)."""
-    def text(value):
-        return f"{value:.{digits}g}" if isinstance(value, float) and np.isfinite(value) else value
+def _integrator_section(bench: dict) -> Section:
+    """The paper's RK4 against the adaptive Radau on the bench scenes (from bench.json)."""
+    rows = rows_frame(bench)
+    linear = rows[(rows["model"] == "rsm") & rows["series"].isin(["rsm RK4 (paper)", "rsm Radau, full"])]
+    table = linear[["scene", "label", "status", "steps", "solve_time_s", "error_transverse", "error_axial"]]
+    return Section(
+        "The paper's RK4 against the adaptive Radau integrator",
+        "The linear model (full basis, n = 20) with the paper's fixed-step RK4 at 0.9 of its "
+        "stability limit and with Radau IIA at each relative tolerance, on the bench scenes: "
+        "steps, median solve time and error against the linear reference (Radau, rtol 1e-10), "
+        "from the bench below. The RK4 row is also the independent check of that reference.",
+        _words(significant(table.reset_index(drop=True))),
+    )
 
-    return frame.map(text)
 
-
-def _bench_sections(bench: dict | None, number: int) -> tuple[list[_Section], dict[str, bytes]]:
-    """Work-precision diagrams, Pareto fronts, targets and scaling from a bench.json."""
-    title = f"{number}. Speed against error (`python -m validation bench`)"
+def _bench_sections(bench: dict | None, link_folder: str) -> tuple[list[Section], dict[str, bytes]]:
+    """Integrators, work-precision diagrams, Pareto fronts, targets and scaling from a bench.json."""
+    title = "Speed against error (`python -m validation bench`)"
     if bench is None:
-        return [_Section(title, "No benchmark data: run `python -m validation bench --out <report>/bench`.")], {}
+        return [Section(title, "No benchmark data: run `python -m validation bench --out reports/bench` "
+                               "and pass the bench.json with `--bench`.")], {}
     rows = rows_frame(bench)
     prov = bench["provenance"]
+    files = ", ".join(file_link(f"{link_folder}/{name}") for name in ("bench.json", "bench.csv", "scaling.csv"))
     text = (
         f"Measured {prov['date']} on {prov['machine']} (suite models {prov['versions']['models_source'][:12]}, "
         f"Exudyn {prov['versions']['exudyn']}){'; QUICK form' if bench['quick'] else ''}. "
@@ -269,101 +314,44 @@ def _bench_sections(bench: dict | None, number: int) -> tuple[list[_Section], di
         "timed apart. Error: max over time of |y − y_ref| / max |y_ref|. References: the full "
         "linear model at rtol 1e-10 (linear physics) and ANCF refined in step and elements "
         "until the tip response changes by less than 1e-6 of its peak (nonlinear physics); "
-        "their estimated errors are in the table below. Data: `bench.csv` and `scaling.csv` "
-        "beside the bench.json shown (by default `bench/`)."
+        f"their estimated errors are in the table below. Data: {files}."
     )
-    sections = [_Section(title, text)]
+    sections = [_integrator_section(bench), Section(title, text)]
     refs = []
     for scene, ref in bench["references"].items():
         nonlinear, linear = ref["nonlinear"], ref["linear"]
         refs.append({"scene": scene, "linear reference": linear["configuration"],
-                     "linear: distance to paper RK4 (η_B)": linear.get("distance_to_rk4", {}).get("transverse"),
+                     "linear: distance to the paper's RK4 (η_B)": linear.get("distance_to_rk4", {}).get("transverse"),
                      "nonlinear reference": nonlinear["configuration"],
                      "nonlinear: estimated error": nonlinear["estimated_error"],
                      "chain check": nonlinear["chain_check"],
                      "chain check − reference (η_B)": nonlinear["chain_check_difference"]["tip_transverse"]})
-    sections.append(_Section("", "References.", _significant(pd.DataFrame(refs))))
+    sections.append(Section("", "References.", significant(pd.DataFrame(refs))))
     pngs: dict[str, bytes] = {}
     for scene in bench["scenes"]:
         name = f"bench_{scene}_work_precision.png"
         pngs[name] = _png(figures.work_precision(
             f"{scene}: solve time against error of η_B (thick: Pareto front per model)",
             rows[rows["scene"] == scene]))
-        sections.append(_Section("", image=name))
+        sections.append(Section("", image=name))
         fronts = rows[(rows["scene"] == scene) & rows["pareto"]][
             ["model", "label", "solve_time_s", "build_time_s", "steps", "error_transverse", "error_axial"]]
-        sections.append(_Section("", f"Pareto front per model on `{scene}`.", _significant(fronts)))
-    targets = _significant(pd.DataFrame([{"name": key} | value for key, value in bench["targets"].items()]))
-    sections.append(_Section("", "Targets on `fig4-wf2` (both outputs count).", targets))
+        sections.append(Section("", f"Pareto front per model on `{scene}`.", _words(significant(fronts))))
+    targets = significant(pd.DataFrame([{"name": key} | value for key, value in bench["targets"].items()]))
+    sections.append(Section("", "Targets on `fig4-wf2` (both outputs count).", targets))
     slopes = bench["scaling"]["slopes"]
     pngs["bench_scaling.png"] = _png(figures.scaling(pd.DataFrame(bench["scaling"]["rows"]), slopes))
-    sections.append(_Section("", "Scaling: log-log slope of solve time against n (all points run / "
-                             "last four / build plus solve, largest n run): " + "; ".join(
-                                 f"{m} {v['all']:.2f} / {v['last_four']:.2f} / {v['build_and_solve']:.2f}, "
-                                 f"n ≤ {v['largest_count']}" for m, v in slopes.items()) + ".",
-                             image="bench_scaling.png"))
+    sections.append(Section("", "Scaling: log-log slope of solve time against n (all points run / "
+                            "last four / build plus solve, largest n run): " + "; ".join(
+                                f"{m} {v['all']:.2f} / {v['last_four']:.2f} / {v['build_and_solve']:.2f}, "
+                                f"n ≤ {v['largest_count']}" for m, v in slopes.items()) + ".",
+                            image="bench_scaling.png"))
     return sections, pngs
 
 
-def _markdown_table(frame: pd.DataFrame) -> str:
-    def cell(value) -> str:
-        return "-" if value is None or (isinstance(value, float) and np.isnan(value)) else str(value)
-
-    lines = ["| " + " | ".join(frame.columns) + " |", "|" + "---|" * len(frame.columns)]
-    lines += ["| " + " | ".join(cell(v) for v in row) + " |" for row in frame.itertuples(index=False)]
-    return "\n".join(lines)
-
-
-def _markdown(sections: list[_Section], prov: dict) -> str:
-    parts = ["# Validation report: rotating cantilever beam", "",
-             "Generated by `python -m validation report`; do not edit by hand.", ""]
-    for section in sections:
-        if section.title:
-            parts += [f"## {section.title}", ""]
-        if section.text:
-            parts += [section.text, ""]
-        if section.table is not None:
-            parts += [_markdown_table(section.table), ""]
-        if section.image:
-            parts += [f"![{section.image}]({section.image})", ""]
-    parts += ["## Provenance", "", _markdown_table(pd.DataFrame({"item": list(prov), "value": list(prov.values())})), ""]
-    return "\n".join(parts)
-
-
-def _html(sections: list[_Section], pngs: dict[str, bytes], prov: dict) -> str:
-    def text_to_html(text: str) -> str:
-        escaped = html.escape(text)
-        # the explanations use **bold** and `code` only
-        parts = escaped.split("**")
-        escaped = "".join(f"<b>{p}</b>" if i % 2 else p for i, p in enumerate(parts))
-        parts = escaped.split("`")
-        return "".join(f"<code>{p}</code>" if i % 2 else p for i, p in enumerate(parts))
-
-    body = ["<h1>Validation report: rotating cantilever beam</h1>",
-            "<p>Generated by <code>python -m validation report</code>.</p>"]
-    for section in sections:
-        if section.title:
-            body.append(f"<h2>{text_to_html(section.title)}</h2>")
-        if section.text:
-            body += [f"<p>{text_to_html(p)}</p>" for p in section.text.split("\n\n")]
-        if section.table is not None:
-            body.append(section.table.to_html(index=False, na_rep="-", border=0))
-        if section.image:
-            data = base64.b64encode(pngs[section.image]).decode("ascii")
-            body.append(f'<img alt="{section.image}" src="data:image/png;base64,{data}">')
-    body.append("<h2>Provenance</h2>")
-    body.append(pd.DataFrame({"item": list(prov), "value": list(prov.values())}).to_html(index=False, border=0))
-    style = ("body{font-family:sans-serif;max-width:60em;margin:auto;padding:1em}"
-             "table{border-collapse:collapse;font-size:90%}td,th{padding:2px 8px;border-bottom:1px solid #ddd}"
-             "img{max-width:100%}")
-    return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
-            f"<title>Validation report: rotating cantilever beam</title><style>{style}</style></head>"
-            f"<body>{''.join(body)}</body></html>\n")
-
-
-def write_report(out: str | os.PathLike = DEFAULT_OUT, *, scenes: list[Scene] | None = None,
+def write_report(out: str | os.PathLike, *, scenes: list[Scene] | None = None,
                  store=None, force: bool = False, show_progress: bool = False,
-                 bench: str | os.PathLike | None = None) -> Path:
+                 bench: str | os.PathLike | None = None, convergence_scene: Scene | None = None) -> Path:
     """Make the report in ``out`` from the runner's results; return the folder.
 
     Parameters
@@ -377,43 +365,29 @@ def write_report(out: str | os.PathLike = DEFAULT_OUT, *, scenes: list[Scene] | 
     force : bool
         Recompute every result.
     bench : path, optional
-        bench.json of ``python -m validation bench``; default ``out/bench/bench.json`` if
-        it exists (the report shows measured benchmarks, it does not time anything).
+        bench.json of ``python -m validation bench`` to show; None: the report says there is none.
+    convergence_scene : Scene, optional
+        Scene of the convergence section; default the study's own (``studies.convergence``).
     """
     start = time.perf_counter()
+    out = Path(out)
+    bench_path = None if bench is None else Path(bench)
+    if bench_path is not None and not bench_path.is_file():
+        raise ValueError(f"report --bench = {str(bench)!r}: no such file (write it with python -m validation bench)")
     scenes = scenes if scenes is not None else [load_scene(name) for name in bundled_names()]
     results = gather(scenes, store=store, force=force, show_progress=show_progress)
-    sections, pngs, csvs = _sections(results)
-    bench_path = Path(bench) if bench is not None else Path(out) / "bench" / "bench.json"
-    if bench is not None and not bench_path.is_file():
-        raise ValueError(f"report --bench = {str(bench)!r}: no such file (write it with python -m validation bench)")
-    bench_data = json.loads(bench_path.read_text(encoding="utf-8")) if bench_path.is_file() else None
-    bench_sections, bench_pngs = _bench_sections(bench_data, len(results) + 5)
+    convergence = convergence_tables(store, scene=convergence_scene)
+    sections, pngs, csvs = _sections(results, convergence, (convergence_scene.name if convergence_scene else CONVERGENCE_SCENE))
+    bench_data = json.loads(bench_path.read_text(encoding="utf-8")) if bench_path is not None else None
+    link_folder = os.path.relpath(bench_path.parent, out) if bench_path is not None else ""
+    bench_sections, bench_pngs = _bench_sections(bench_data, Path(link_folder).as_posix())
     sections += bench_sections
     pngs |= bench_pngs
     prov = provenance(results, time.perf_counter() - start)
-    out = Path(out)
     for name, data in pngs.items():
         atomic_write(out / name, data)
     for name, text in csvs.items():
         atomic_write(out / name, text)
-    atomic_write(out / "README.md", _markdown(sections, prov))
-    atomic_write(out / "index.html", _html(sections, pngs, prov))
+    atomic_write(out / "README.md", markdown(sections, prov))
+    atomic_write(out / "index.html", html_page(sections, pngs, prov))
     return out
-
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--out", default=DEFAULT_OUT, help=f"report folder (default {DEFAULT_OUT}/)")
-    add_store_argument(parser)
-    parser.add_argument("--force", action="store_true", help="recompute every result")
-    parser.add_argument("--bench", default=None, metavar="FILE",
-                        help="bench.json to show (default: OUT/bench/bench.json if present)")
-    parser.add_argument("scene", nargs="*", help="scenes to include (default: all bundled scenes)")
-
-
-def run(args: argparse.Namespace) -> int:
-    scenes = [load_scene(name) for name in args.scene] or None
-    out = write_report(args.out, scenes=scenes, store=args.store, force=args.force,
-                       show_progress=on_terminal(), bench=args.bench)
-    print(f"report written to {out}/index.html and {out}/README.md")
-    return 0

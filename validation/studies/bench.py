@@ -8,7 +8,7 @@ time (``SimulationResult.wall_time_s``) and the median build time (``build_time_
 model caches cleared before every run) are recorded with the steps and the error.
 
 Error of a run: max over time of |y - y_ref| / max |y_ref| for y = eta_B
-(``error_transverse``) and y = xi_B - xi_B(0) (``error_axial``), ``validation.accuracy``.
+(``error_transverse``) and y = xi_B - xi_B(0) (``error_axial``), ``validation.pipeline.accuracy``.
 
 References (computed through the results store, so a second bench run reuses them):
 
@@ -33,12 +33,10 @@ diagram, the Pareto fronts and the scaling plot from ``bench.json``.
 
 from __future__ import annotations
 
-import argparse
 import datetime as _dt
 import math
 import platform
 import statistics
-import sys
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -47,18 +45,15 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from models import rsm_linear, rsm_reduced, segments
+from models import rsm_matrices, rsm_reduced, segments
 from models.result import SimulationResult
-from validation.accuracy import relative_error
-from validation.atomic import atomic_write
-from validation.configuration import Configuration, simulate_configuration
-from validation.jsonio import to_json
-from validation.run_cli import add_store_argument
-from validation.runner import open_store, run_configuration
-from validation.scene import OUTPUTS, Scene, load_scene
-from validation.store import ResultStore, code_versions
-
-DEFAULT_OUT = Path("results") / "bench"
+from validation.pipeline.accuracy import relative_error
+from validation.support.atomic import atomic_write
+from validation.pipeline.configuration import Configuration, simulate_configuration
+from validation.support.jsonio import to_json
+from validation.pipeline.runner import open_store, run_configuration
+from validation.pipeline.scene import OUTPUTS, Scene, load_scene
+from validation.pipeline.store import ResultStore, code_versions
 
 #: Targets of issue 5 (relative error of the peak; seconds of solve time).
 RSM_TARGET_ERROR = 1e-4
@@ -145,7 +140,7 @@ QUICK = Study(
 
 def _clear_model_caches() -> None:
     """Forget assembled models so every timed run pays its own build."""
-    rsm_linear.assemble.cache_clear()
+    rsm_matrices.assemble.cache_clear()
     rsm_reduced.reduce.cache_clear()
     segments.segment_data.cache_clear()
 
@@ -303,9 +298,7 @@ def slope(counts: Sequence[int], times: Sequence[float]) -> float:
 
 #: Scaling series: (name, model, the knob that takes the count, other knobs, largest count).
 #: The full-basis Radau stops at n = 320: beyond, its absolute tolerances sit below the
-#: round-off floor of the Newton iteration (n = 320: 108 steps and 372 LU factorisations on
-#: the 5 s window against 43 and 48 at n = 160; n = 640: 3 085 steps for 3.5 s, 11 with every
-#: atol 1000 times larger), and n = 640 did not finish within 5 minutes (README, scaling).
+#: round-off floor of the Newton iteration and the steps collapse (docs/design.md).
 SCALING_SERIES = (
     ("rsm", "rsm", "segments", {}, 320),
     ("rsm 4 modes", "rsm", "segments", {"modes": 4}, None),
@@ -400,41 +393,3 @@ def write_bench(out: Path, bench: dict[str, Any]) -> None:
     atomic_write(out / "bench.csv", rows_frame(bench).to_csv(index=False))
     atomic_write(out / "scaling.csv", pd.DataFrame(bench["scaling"]["rows"]).to_csv(index=False))
     atomic_write(out / "bench.json", to_json(bench) + "\n")
-
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """Options of ``python -m validation bench``."""
-    parser.add_argument("--quick", action="store_true",
-                        help="small sweep on 3 s windows (CI); the full form takes several minutes")
-    parser.add_argument("--json", action="store_true", help="print bench.json to stdout and nothing else")
-    parser.add_argument("--out", type=Path, default=DEFAULT_OUT, metavar="DIR",
-                        help=f"writes DIR/bench.json, bench.csv, scaling.csv (default {DEFAULT_OUT}/)")
-    add_store_argument(parser)
-
-
-def _print_summary(bench: dict[str, Any]) -> None:
-    for name, refs in bench["references"].items():
-        nl = refs["nonlinear"]
-        print(f"{name}: linear reference {refs['linear']['configuration']} "
-              f"(distance to RK4 {refs['linear'].get('distance_to_rk4')}); nonlinear reference "
-              f"{nl['configuration']}, estimated error {nl['estimated_error']}, "
-              f"{nl['chain_check']} differs by {nl['chain_check_difference']}")
-    for key, target in bench["targets"].items():
-        print(f"target {key}: {target}")
-    for series, s in bench["scaling"]["slopes"].items():
-        print(f"scaling {series}: slope of solve time {s['all']:.2f} up to n = {s['largest_count']} "
-              f"({s['last_four']:.2f} over the last four), of build + solve {s['build_and_solve']:.2f}")
-
-
-def run(args: argparse.Namespace) -> int:
-    """Run the bench, write its files; exit 1 if a target is missed."""
-    log = (lambda text: None) if args.json else (lambda text: print(text, file=sys.stderr, flush=True))
-    bench = run_bench(QUICK if args.quick else FULL, args.store, log)
-    write_bench(args.out, bench)
-    if args.json:
-        print(to_json(bench))
-    else:
-        _print_summary(bench)
-        print(f"wrote {args.out}/bench.json, bench.csv, scaling.csv")
-    missed = [k for k, t in bench["targets"].items() if not t["met"]]
-    return 0 if args.quick or not missed else 1

@@ -19,7 +19,7 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from models.hub import HubProfile  # noqa: E402
 from models.result import SimulationResult  # noqa: E402
-from validation.scene import OUTPUTS  # noqa: E402
+from validation.pipeline.scene import OUTPUTS  # noqa: E402
 
 MODEL_STYLE = {
     "rsm": {"label": "linear RSM (paper)", "color": "tab:red", "linestyle": "-"},

@@ -10,8 +10,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from validation.jsonio import to_json
-    from validation.scene import bundled_scenes
+    from validation.support.jsonio import to_json
+    from validation.pipeline.scene import bundled_scenes
 
     scenes = bundled_scenes()
     if args.json:

@@ -37,7 +37,7 @@ class Configuration:
     elements : int, optional
         ANCF elements; None: the scene's ``beam.elements``.
     step : float, optional
-        Generalized-alpha step h of the Exudyn models, s; None: ``SolverOptions().step``.
+        Generalized-alpha step h of the Exudyn models, s; None: the model's default.
     method : {"radau", "rk4"}, optional
         Integrator of the linear model; None: Radau.
     rtol : float, optional
@@ -95,10 +95,6 @@ def simulate_arguments(beam: BeamParameters, config: Configuration) -> tuple[Bea
     knobs = config.knobs()
     if "segments" in knobs:
         beam = replace(beam, segments=knobs.pop("segments"))
-    if "step" in knobs:
-        from models.exudyn_common import SolverOptions  # Exudyn only for its models
-
-        knobs["solver"] = SolverOptions(step=knobs.pop("step"))
     return beam, knobs
 
 

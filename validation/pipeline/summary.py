@@ -9,7 +9,7 @@ theta'_cr of the linear model at the scene's n and tip mass (rad/s),
 ``crosses_critical_at`` (first time the hub rate exceeds it, s, or null), and per model
 ``status``, ``diverged_at`` (s or null), ``max_abs_tip_transverse`` and
 ``max_abs_tip_axial`` (m; only the scene's ``outputs``), ``configuration`` (the knobs of
-``validation.configuration.Configuration`` used), ``accuracy`` (with a scene tolerance:
+``validation.pipeline.configuration.Configuration`` used), ``accuracy`` (with a scene tolerance:
 the search's choice, estimated error per output and what it tried; else null),
 ``wall_time_s``, ``build_time_s`` (s, of the run that computed the result), ``steps``,
 ``solver_stats``, ``message``, ``cached`` and ``key``.
@@ -28,11 +28,11 @@ from scipy.optimize import brentq
 
 from models import rsm_linear
 from models.hub import ConstantRate, HubProfile, SpinUp
-from validation.atomic import atomic_write
-from validation.jsonio import to_json
-from validation.runner import ModelRun
-from validation.scene import OUTPUTS, Scene
-from validation.store import code_versions
+from validation.support.atomic import atomic_write
+from validation.support.jsonio import to_json
+from validation.pipeline.runner import ModelRun
+from validation.pipeline.scene import OUTPUTS, Scene
+from validation.pipeline.store import code_versions
 
 TIMESERIES_COLUMNS = ("model", "time", *OUTPUTS)
 

@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-import argparse
-import json
 from dataclasses import asdict, dataclass, replace
 
 from models import BeamParameters
 from models import continuum, rsm_linear
-from validation.paper import PAPER_SEGMENTS, TABLE_1
+from validation.studies.paper import PAPER_SEGMENTS, TABLE_1
 
 
 @dataclass(frozen=True)
@@ -70,24 +68,3 @@ def format_table(rows: list[CriticalRow]) -> str:
             f"{row.continuum:10.4f} {diff} {row.critical_speed - row.continuum:+12.4f}"
         )
     return "\n".join(lines)
-
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--n", type=int, default=PAPER_SEGMENTS, help="number of segments n (default 20)")
-    parser.add_argument(
-        "--tip-mass",
-        type=float,
-        action="append",
-        metavar="M",
-        help="tip mass m_T in kg (repeatable; default the seven of Table 1)",
-    )
-    parser.add_argument("--json", action="store_true", help="print a JSON list instead of a table")
-
-
-def run(args: argparse.Namespace) -> int:
-    rows = critical_table(args.tip_mass, args.n)
-    if args.json:
-        print(json.dumps([asdict(row) for row in rows], indent=2))
-    else:
-        print(format_table(rows))
-    return 0

@@ -1,0 +1,75 @@
+"""``bench``: work-precision benchmark (wall time against error per model, targets, scaling)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+from validation.cli.common import add_store_argument
+
+#: Default output folder, relative to the working directory (git-ignored).
+DEFAULT_OUT = Path("results") / "bench"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--quick", action="store_true",
+                        help="small sweep on 3 s windows (CI); measures the targets but does not judge them")
+    parser.add_argument("--json", action="store_true", help="print bench.json to stdout and nothing else")
+    parser.add_argument("--out", type=Path, default=DEFAULT_OUT, metavar="DIR",
+                        help=f"writes DIR/bench.json, bench.csv, scaling.csv (default {DEFAULT_OUT}/)")
+    add_store_argument(parser)
+
+
+def _number(value: Any, spec: str = ".3g") -> str:
+    return "-" if value is None else format(value, spec)
+
+
+def summary_text(bench: dict[str, Any]) -> str:
+    """The references, targets and scaling slopes of a bench record as short tables."""
+    lines = ["references (estimated error of eta_B / xi_B where known)"]
+    for name, refs in bench["references"].items():
+        linear, nl = refs["linear"], refs["nonlinear"]
+        rk4 = linear.get("distance_to_rk4") or {}
+        check = nl["chain_check_difference"]
+        lines.append(f"  {name:10s} linear    {linear['configuration']:28s} distance to the paper's RK4 "
+                     f"{_number(rk4.get('transverse'))} / {_number(rk4.get('axial'))}")
+        lines.append(f"  {name:10s} nonlinear {nl['configuration']:28s} estimated error "
+                     f"{_number(nl['estimated_error'])}; {nl['chain_check']} differs by "
+                     f"{_number(check['tip_transverse'])} / {_number(check['tip_axial'])}")
+    judged = "measured on short windows, not judged" if bench["quick"] else "judged"
+    lines += ["", f"targets on fig4-wf2 ({judged})", f"  {'target':28s} {'fastest meeting the error bound':32s} "
+              f"{'solve [s]':>9} {'met':>5}"]
+    for key, target in bench["targets"].items():
+        met = "-" if bench["quick"] else ("yes" if target["met"] else "NO")
+        detail = _number(target.get("solve_time_s"))
+        if "ratio" in target:
+            detail += f" ({target['ratio']:.0f}x RK4)"
+        lines.append(f"  {key:28s} {target['fastest'] or 'none':32s} {detail:>9} {met:>5}")
+    if bench["quick"]:
+        lines.append("  not judged in quick mode: " + ", ".join(bench["targets"])
+                     + ", and the full report from an empty store (make bench, README)")
+    lines += ["", "scaling: log-log slope of solve time against n",
+              f"  {'series':12s} {'all':>6} {'last 4':>7} {'build+solve':>12} {'largest n':>10}"]
+    for series, s in bench["scaling"]["slopes"].items():
+        lines.append(f"  {series:12s} {s['all']:6.2f} {s['last_four']:7.2f} {s['build_and_solve']:12.2f} "
+                     f"{s['largest_count']:10d}")
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the bench, write its files; exit 1 if a target is missed (full form only)."""
+    from validation.studies.bench import FULL, QUICK, run_bench, write_bench
+    from validation.support.jsonio import to_json
+
+    log = (lambda text: None) if args.json else (lambda text: print(text, file=sys.stderr, flush=True))
+    bench = run_bench(QUICK if args.quick else FULL, args.store, log)
+    write_bench(args.out, bench)
+    if args.json:
+        print(to_json(bench))
+    else:
+        print(summary_text(bench))
+        print(f"wrote {args.out}/bench.json, bench.csv, scaling.csv")
+    missed = [k for k, t in bench["targets"].items() if not t["met"]]
+    return 0 if args.quick or not missed else 1
