@@ -33,7 +33,7 @@ def simulate(
     beam: BeamParameters,
     hub: HubProfile,
     end_time: float,
-    output_step: float = 0.01,
+    output_step: float | None = None,
     **options,
 ) -> SimulationResult:
     """Run model ``name`` on ``hub`` from rest in the rotating frame for ``end_time`` s.
@@ -49,7 +49,8 @@ def simulate(
     hub : HubProfile
         Prescribed hub motion theta(t) (``SpinUp``, eq. 45, or ``ConstantRate``).
     end_time, output_step : float
-        Simulated time and output interval, s (0 < output_step <= end_time).
+        Simulated time and output interval, s (0 < output_step <= end_time); output_step
+        None: from the physics of the run (``models.scales``).
     **options
         Flat keywords, as ``scipy.integrate.solve_ivp`` takes them; an unknown one is a
         ValueError, one the chosen method does not use is warned about.
@@ -70,7 +71,7 @@ def simulate(
 
         ``chain`` and ``ancf`` (generalized-alpha, see exudyn_common.py):
 
-        * ``step``: time step h, s (default 0.01);
+        * ``step``: time step h, s (default from the physics: ``models.scales.exudyn_step``);
         * ``spectral_radius``: rho_inf in [0, 1), default 0.7;
         * ``newton_tolerance``: absolute Newton residual tolerance, N (default: scaled
           from the centrifugal load and the round-off of the stiffest spring);

@@ -127,7 +127,7 @@ def simulate(
     beam: BeamParameters,
     hub: HubProfile,
     end_time: float,
-    output_step: float = 0.01,
+    output_step: float | None = None,
     *,
     elements: int = ANCF_DEFAULT_ELEMENTS,
     damping: float = 0.0,

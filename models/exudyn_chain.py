@@ -111,7 +111,7 @@ def simulate(
     beam: BeamParameters,
     hub: HubProfile,
     end_time: float,
-    output_step: float = 0.01,
+    output_step: float | None = None,
     *,
     damping: float = 0.0,
     divergence_threshold: float | None = None,

@@ -36,7 +36,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 
 import exudyn as exu
 import numpy as np
@@ -50,11 +50,12 @@ from exudyn.itemInterface import (
     SensorMarker,
 )
 
+from models import scales
 from models._checks import require_range
 from models.beam import BeamParameters
 from models.hub import HubProfile
 from models.result import SimulationResult
-from models.run_options import divergence_threshold, output_times
+from models.run_options import divergence_threshold, sample_times
 
 # Fraction of the centrifugal load bound accepted as Newton residual, and margin over
 # the round-off floor of the residual (measured floors: 3e-8 to 2e-7 N, 3 to 7 times
@@ -70,8 +71,9 @@ class SolverOptions:
 
     Parameters
     ----------
-    step : float
-        Largest time step h, s (> 0); generalized-alpha with fixed step.
+    step : float or None
+        Time step h, s (> 0); generalized-alpha with fixed step. None: from the physics of
+        the run (``models.scales.exudyn_step``).
     spectral_radius : float
         rho_inf of generalized-alpha, 0 <= rho_inf < 1 (index-3 constraints need < 1).
     newton_tolerance : float or None
@@ -80,14 +82,15 @@ class SolverOptions:
         Halve the step after a failed Newton solve (at most 10 times) instead of failing.
     """
 
-    step: float = 0.01
+    step: float | None = None
     spectral_radius: float = 0.7
     newton_tolerance: float | None = None
     adaptive_step: bool = True
 
     def __post_init__(self) -> None:
         name = type(self).__name__
-        require_range(name, "step", self.step, low=0.0, low_inclusive=False, what="> 0 s")
+        if self.step is not None:
+            require_range(name, "step", self.step, low=0.0, low_inclusive=False, what="> 0 s")
         radius = require_range(
             name, "spectral_radius", self.spectral_radius, low=0.0, what="in [0, 1)"
         )
@@ -243,12 +246,13 @@ def finish_model(
 def newton_tolerance(model: ExudynModel, beam: BeamParameters, hub: HubProfile) -> float:
     """Absolute Newton residual tolerance, N.
 
-    max(1e-7 F_c, 10 eps (R + L) k_max sqrt(N)): F_c = (rho A L + m_T) w_max^2 (R + L)
-    bounds the centrifugal load; the second term is a margin over the round-off floor of
-    N residual entries, each the force of a spring k_max between points at distance ~R + L.
+    max(1e-7 F, 10 eps (R + L) k_max sqrt(N)): F is the run's force scale
+    (``models.scales``: the centrifugal load or the bending force EI / L^2); the second term
+    is a margin over the round-off floor of N residual entries, each the force of a spring
+    k_max between points at distance ~R + L.
     """
     reach = beam.hub_radius + beam.length
-    load = (beam.beam_mass + beam.tip_mass) * hub.max_rate**2 * reach
+    load = scales.scales(beam, hub).force
     size = model.mbs.systemData.ODE2Size() + model.mbs.systemData.AEsize()
     roundoff = np.finfo(float).eps * reach * model.stiffest_spring * math.sqrt(size)
     return max(_LOAD_FRACTION * load, _ROUNDOFF_MARGIN * roundoff)
@@ -286,7 +290,7 @@ def simulate_model(
     beam: BeamParameters,
     hub: HubProfile,
     end_time: float,
-    output_step: float,
+    output_step: float | None,
     threshold: float | None,
     options: SolverOptions,
     energy_recorder=None,
@@ -300,7 +304,7 @@ def simulate_model(
     beam, hub : BeamParameters, HubProfile
         The beam and the prescribed hub motion theta(t).
     end_time, output_step : float
-        Simulated time and output interval, s (``output_times``).
+        Simulated time and output interval, s (``run_options.sample_times``).
     threshold : float or None
         Divergence bound on |eta_B| and |xi_B - xi_B(0)|, m; None: L.
     options : SolverOptions
@@ -309,8 +313,10 @@ def simulate_model(
         If given, records the model's energy terms at the output times (a post-step user
         function; see ``exudyn_energy``). None (default): nothing is added to the run.
     """
-    times = output_times(end_time, output_step)
+    times = sample_times(beam, hub, end_time, output_step)
     bound = divergence_threshold(beam, threshold)
+    if options.step is None:
+        options = replace(options, step=scales.exudyn_step(beam, hub))
     start = time.perf_counter()
     model = build()
     build_time = time.perf_counter() - start

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass, field
+from collections.abc import Iterator
 from typing import Any, Callable
 
 import numpy as np
@@ -78,12 +79,20 @@ class RK4(OdeSolver):
 
 @dataclass(frozen=True, eq=False)
 class OdeProblem:
-    """A prepared integration: the solver, what to observe, and how to read its state.
+    """A prepared integration: how to make its solvers, what to observe, how to read its state.
+
+    The time span is cut into phases, each integrated by a solver of its own that starts
+    from where the previous one ended: a spin-up's ramp is one phase with a largest step
+    small enough to resolve it (``models.scales.RAMP_STEPS``), whatever its length.
 
     Attributes
     ----------
-    solver : scipy.integrate.OdeSolver
-        Positioned at t = 0.
+    start : ndarray
+        State at t = 0.
+    new_solver : callable
+        ``(t0, y0, t_bound, max_step) -> scipy.integrate.OdeSolver``.
+    phases : tuple of (float, float)
+        (end time s, largest step s) of each phase, in order; the last ends at the end time.
     outputs : callable
         State y (or a (size, k) block of states) -> [eta_B, xi_B - xi_B(0)], m.
     state : callable
@@ -92,10 +101,33 @@ class OdeProblem:
         Facts of the discretisation for ``solver_stats`` (reduced basis: modes, size, omega_m).
     """
 
-    solver: OdeSolver
+    start: np.ndarray
+    new_solver: Callable[[float, np.ndarray, float, float], OdeSolver]
+    phases: tuple[tuple[float, float], ...]
     outputs: Callable[[np.ndarray], np.ndarray]
     state: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
     info: dict[str, Any] = field(default_factory=dict)
+
+
+def phases(ramp_time: float | None, end_time: float, ramp_steps: int) -> tuple[tuple[float, float], ...]:
+    """Phases of a run to ``end_time`` (s): the ramp [0, t_f] with steps of at most
+    t_f / ``ramp_steps``, then the rest with no bound; one phase without a ramp."""
+    if ramp_time is None:
+        return ((end_time, np.inf),)
+    bound = ramp_time / ramp_steps
+    if ramp_time >= end_time:
+        return ((end_time, bound),)
+    return ((ramp_time, bound), (end_time, np.inf))
+
+
+def solvers(problem: OdeProblem) -> Iterator[OdeSolver]:
+    """The solvers of ``problem``'s phases, each made when the previous has finished
+    (step each one until its ``status`` is no longer "running")."""
+    t, y = 0.0, problem.start
+    for end, max_step in problem.phases:
+        solver = problem.new_solver(t, y, end, max_step)
+        yield solver
+        t, y = solver.t, solver.y
 
 
 @dataclass(frozen=True)
@@ -115,6 +147,8 @@ class Trajectory:
         Steps taken.
     message : str
         Solver message on failure.
+    evaluations : dict
+        Right-hand side and Jacobian evaluations and LU decompositions, summed over phases.
     """
 
     time: np.ndarray
@@ -123,57 +157,60 @@ class Trajectory:
     diverged_at: float | None
     steps: int
     message: str
+    evaluations: dict[str, int]
 
 
-def integrate(
-    solver: OdeSolver,
-    observe: Callable[[np.ndarray], np.ndarray],
-    times: np.ndarray,
-    bound: float,
-) -> Trajectory:
-    """Step ``solver`` to ``times[-1]``, sampling ``observe(y)`` at ``times``.
+def integrate(problem: OdeProblem, times: np.ndarray, bound: float) -> Trajectory:
+    """Step ``problem``'s solvers to ``times[-1]``, sampling its outputs at ``times``.
 
-    ``observe`` maps a state (or a (size, k) block of states) to the m monitored outputs;
-    the run stops with status ``diverged`` when max |output| first exceeds ``bound``,
-    at a time found by root finding on the step's dense output.
+    The run stops with status ``diverged`` when max |output| first exceeds ``bound``, at a
+    time found by root finding on the step's dense output.
     """
-    sampled: list[np.ndarray] = [np.atleast_1d(observe(solver.y))]
+    observe = problem.outputs
+    sampled: list[np.ndarray] = [np.atleast_1d(observe(problem.start))]
     next_index = 1
     steps = 0
-    while next_index < times.size:
-        message = solver.step()
-        if solver.status == "failed":
-            return _trajectory(times, sampled, "failed", None, steps, str(message))
-        steps += 1
-        if not np.all(np.isfinite(solver.y)):
-            return _trajectory(times, sampled, "failed", None, steps, "state is not finite")
-        stop = np.searchsorted(times, solver.t, side="right")
-        excess = np.max(np.abs(observe(solver.y))) - bound
-        if excess > 0 or stop > next_index:
-            dense = solver.dense_output()
-        if excess > 0:
-            def margin(t: float) -> float:
-                return float(np.max(np.abs(observe(dense(t))))) - bound
+    counts = {"rhs_evaluations": 0, "jacobian_evaluations": 0, "lu_decompositions": 0}
 
-            t_cross = brentq(margin, solver.t_old, solver.t, xtol=1e-12)
-            stop = np.searchsorted(times, t_cross, side="right")
+    def finish(status: str, diverged_at: float | None, message: str) -> Trajectory:
+        outputs = np.vstack([np.atleast_2d(s) for s in sampled])
+        return Trajectory(time=times[: outputs.shape[0]], outputs=outputs, status=status,
+                          diverged_at=diverged_at, steps=steps, message=message, evaluations=counts)
+
+    for solver in solvers(problem):
+        while solver.status == "running" and next_index < times.size:
+            message = solver.step()
+            if solver.status == "failed":
+                _count(counts, solver)
+                return finish("failed", None, str(message))
+            steps += 1
+            if not np.all(np.isfinite(solver.y)):
+                _count(counts, solver)
+                return finish("failed", None, "state is not finite")
+            stop = np.searchsorted(times, solver.t, side="right")
+            excess = np.max(np.abs(observe(solver.y))) - bound
+            if excess > 0 or stop > next_index:
+                dense = solver.dense_output()
+            if excess > 0:
+                def margin(t: float) -> float:
+                    return float(np.max(np.abs(observe(dense(t))))) - bound
+
+                t_cross = brentq(margin, solver.t_old, solver.t, xtol=1e-12)
+                stop = np.searchsorted(times, t_cross, side="right")
+                if stop > next_index:
+                    sampled.append(np.atleast_2d(observe(dense(times[next_index:stop]))).T)
+                _count(counts, solver)
+                return finish("diverged", t_cross, "")
             if stop > next_index:
                 sampled.append(np.atleast_2d(observe(dense(times[next_index:stop]))).T)
-            return _trajectory(times, sampled, "diverged", t_cross, steps, "")
-        if stop > next_index:
-            block = dense(times[next_index:stop])
-            sampled.append(np.atleast_2d(observe(block)).T)
-            next_index = stop
-    return _trajectory(times, sampled, "ok", None, steps, "")
+                next_index = stop
+        _count(counts, solver)
+        if next_index >= times.size:
+            break
+    return finish("ok", None, "")
 
 
-def _trajectory(times, sampled, status, diverged_at, steps, message) -> Trajectory:
-    outputs = np.vstack([np.atleast_2d(s) for s in sampled])
-    return Trajectory(
-        time=times[: outputs.shape[0]],
-        outputs=outputs,
-        status=status,
-        diverged_at=diverged_at,
-        steps=steps,
-        message=message,
-    )
+def _count(counts: dict[str, int], solver: OdeSolver) -> None:
+    counts["rhs_evaluations"] += int(solver.nfev)
+    counts["jacobian_evaluations"] += int(getattr(solver, "njev", 0))
+    counts["lu_decompositions"] += int(getattr(solver, "nlu", 0))

@@ -27,14 +27,14 @@ import scipy.sparse as sp
 from scipy.integrate import Radau
 from scipy.sparse.linalg import eigsh
 
-from models import rsm_reduced
+from models import rsm_reduced, scales
 from models._checks import require_range
 from models.beam import BeamParameters
 from models.hub import HubProfile
-from models.integrators import RK4, OdeProblem, integrate
+from models.integrators import RK4, OdeProblem, integrate, phases
 from models.result import SimulationResult
 from models.rsm_matrices import LinearRSM, absolute_tolerance, assemble
-from models.run_options import divergence_threshold as threshold_of, output_times
+from models.run_options import divergence_threshold as threshold_of, sample_times
 
 METHODS = ("radau", "rk4")
 DEFAULT_RTOL = 1e-7
@@ -131,29 +131,38 @@ def ode_problem(
     rk4_safety: float = DEFAULT_RK4_SAFETY,
     modes: int | None = None,
 ) -> OdeProblem:
-    """The integration of eq. (28) from rest at t = 0, ready to step (arguments as in ``simulate``).
+    """The integration of eq. (28) from rest at t = 0 (arguments as in ``simulate``); step it
+    with ``models.integrators.solvers`` or run it with ``integrate``.
 
     Full model: state y = [v, v']; with ``modes``, the reduced state of
     ``models.rsm_reduced.ode_problem``. ``OdeProblem.state`` maps either back to (v, v').
+    A spin-up's ramp is a phase of its own with steps of at most t_f / ``scales.RAMP_STEPS``.
     """
     _check_method_and_tolerances(method, rtol, rk4_safety)
     rsm = assemble(beam)
     if modes is not None:
         modes = rsm_reduced.check_modes(modes, rsm.size)
         return rsm_reduced.ode_problem(beam, hub, end_time, modes, method=method, rtol=rtol, rk4_safety=rk4_safety)
-    y0 = np.zeros(2 * rsm.size)
+    rhs = _rhs(rsm, hub)
     if method == "radau":
-        atol = absolute_tolerance(beam, rsm, rtol, hub.max_rate)
-        solver = Radau(_rhs(rsm, hub), 0.0, y0, end_time, rtol=rtol, atol=atol, jac=_jacobian(rsm, hub))
+        atol = absolute_tolerance(beam, rsm, rtol, scales.linear_velocity_scale(beam, hub))
+        jac = _jacobian(rsm, hub)
+
+        def new_solver(t0, y0, t_bound, max_step):
+            return Radau(rhs, t0, y0, t_bound, max_step=max_step, rtol=rtol, atol=atol, jac=jac)
     else:
-        solver = RK4(_rhs(rsm, hub), 0.0, y0, end_time, step=rk4_step(beam, rk4_safety))
+        step = rk4_step(beam, rk4_safety)
+
+        def new_solver(t0, y0, t_bound, max_step):
+            return RK4(rhs, t0, y0, t_bound, step=min(step, max_step))
     rows = np.stack([rsm.tip_transverse_row, rsm.tip_axial_row])
     N = rsm.size
     return OdeProblem(
-        solver=solver,
+        start=np.zeros(2 * N),
+        new_solver=new_solver,
+        phases=phases(scales.ramp_time(hub), end_time, scales.RAMP_STEPS),
         outputs=lambda y: rows @ y[:N],
         state=lambda y: (y[:N], y[N:]),
-        info={},
     )
 
 
@@ -161,7 +170,7 @@ def simulate(
     beam: BeamParameters,
     hub: HubProfile,
     end_time: float,
-    output_step: float = 0.01,
+    output_step: float | None = None,
     *,
     method: str = "radau",
     rtol: float | None = None,
@@ -181,21 +190,20 @@ def simulate(
         warnings.warn("simulate: rk4_safety has no effect with method='radau'", stacklevel=2)
     rtol = DEFAULT_RTOL if rtol is None else rtol
     rk4_safety = DEFAULT_RK4_SAFETY if rk4_safety is None else rk4_safety
-    times = output_times(end_time, output_step)
+    times = sample_times(beam, hub, end_time, output_step)
     bound = threshold_of(beam, divergence_threshold)
     start = _time.perf_counter()
     problem = ode_problem(beam, hub, times[-1], method=method, rtol=rtol, rk4_safety=rk4_safety, modes=modes)
     build_time = _time.perf_counter() - start
 
     start = _time.perf_counter()
-    solver = problem.solver
-    run = integrate(solver, problem.outputs, times, bound)
+    run = integrate(problem, times, bound)
     wall = _time.perf_counter() - start
-    stats = {"rhs_evaluations": int(solver.nfev)} | problem.info
+    stats = {"rhs_evaluations": run.evaluations["rhs_evaluations"]} | problem.info
     if method == "radau":
-        stats |= {"jacobian_evaluations": int(solver.njev), "lu_decompositions": int(solver.nlu)}
+        stats |= {k: run.evaluations[k] for k in ("jacobian_evaluations", "lu_decompositions")}
     else:
-        stats["step_size"] = solver.h
+        stats["step_size"] = rk4_step(beam, rk4_safety)
     return SimulationResult(
         model="rsm",
         time=run.time,

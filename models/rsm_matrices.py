@@ -130,16 +130,16 @@ def assemble(beam: BeamParameters) -> LinearRSM:
     )
 
 
-def absolute_tolerance(beam: BeamParameters, rsm: LinearRSM, rtol: float, max_rate: float) -> np.ndarray:
+def absolute_tolerance(beam: BeamParameters, rsm: LinearRSM, rtol: float, rate: float) -> np.ndarray:
     """Per-coordinate atol for the state [v, v'] (Radau error control).
 
-    Scales: the static centrifugal tip stretch rho w^2 L^2 (R L/2 + L^2/3)/E for the axial
-    coordinates (at least 1e-6 L so a hub at rest still has a scale), L for the transverse
-    ones and 1 rad for the rotations; velocities use the same scales times max(w, 1 rad/s).
+    Scales: the static centrifugal tip stretch rho w^2 L^2 (R L/2 + L^2/3)/E at the rate
+    w = ``rate`` (rad/s, ``models.scales.linear_velocity_scale``) for the axial coordinates
+    (at least 1e-6 L so a hub at rest still has a scale), L for the transverse ones and
+    1 rad for the rotations; velocities use the same scales times w.
     """
     L, R = beam.length, beam.hub_radius
-    w = max(max_rate, 1.0)
-    stretch = beam.density * w**2 * L * (R * L / 2 + L**2 / 3) / beam.youngs_modulus
+    stretch = beam.density * rate**2 * L * (R * L / 2 + L**2 / 3) / beam.youngs_modulus
     per_segment = np.array([max(stretch, 1e-6 * L), L, 1.0])
     scale = np.tile(per_segment, rsm.segments.n)
-    return rtol * np.concatenate([scale, w * scale])
+    return rtol * np.concatenate([scale, rate * scale])

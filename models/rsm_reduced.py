@@ -63,7 +63,8 @@ from scipy.sparse.linalg import eigsh, splu
 
 from models.beam import BeamParameters
 from models.hub import HubProfile
-from models.integrators import RK4, OdeProblem
+from models import scales
+from models.integrators import RK4, OdeProblem, phases
 from models.rsm_matrices import absolute_tolerance, assemble
 
 #: A correction vector is dropped when less than this fraction of its M-norm is left after
@@ -376,21 +377,26 @@ def ode_problem(
     """
     red = reduce(beam, modes)
     eq = _Equations(red, hub)
-    y0 = np.zeros(2 * red.modes + 1)
     if method == "radau":
         N = red.modal_basis.shape[0]
-        full = absolute_tolerance(beam, assemble(beam), rtol, hub.max_rate)
+        full = absolute_tolerance(beam, assemble(beam), rtol, scales.linear_velocity_scale(beam, hub))
         magnitude = np.abs(red.modal_basis)
         with np.errstate(divide="ignore"):
             pos = np.min(full[:N, None] / magnitude, axis=0)
             vel = np.min(full[N:, None] / magnitude, axis=0)
-        atol = np.concatenate([pos, vel, [rtol * max(end_time, 1.0)]])
-        solver = Radau(eq.rhs, 0.0, y0, end_time, rtol=rtol, atol=atol, jac=eq.jacobian)
+        atol = np.concatenate([pos, vel, [rtol * end_time]])
+
+        def new_solver(t0, y0, t_bound, max_step):
+            return Radau(eq.rhs, t0, y0, t_bound, max_step=max_step, rtol=rtol, atol=atol, jac=eq.jacobian)
     else:
         step = rk4_safety * 2.0 * np.sqrt(2.0) / red.frequencies.max()
-        solver = RK4(eq.rhs, 0.0, y0, end_time, step=step)
+
+        def new_solver(t0, y0, t_bound, max_step):
+            return RK4(eq.rhs, t0, y0, t_bound, step=min(step, max_step))
     return OdeProblem(
-        solver=solver,
+        start=np.zeros(2 * red.modes + 1),
+        new_solver=new_solver,
+        phases=phases(scales.ramp_time(hub), end_time, scales.RAMP_STEPS),
         outputs=eq.outputs,
         state=eq.full_state,
         info={"modes": red.modes, "basis_size": red.basis_size,

@@ -5,7 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 from models._checks import require_range
+from models import scales
 from models.beam import BeamParameters
+from models.hub import HubProfile
 
 
 #: Default number of ANCF elements of models/exudyn_ancf.py: the smallest count whose peak
@@ -13,9 +15,14 @@ from models.beam import BeamParameters
 #: Kept here, free of Exudyn, so that loading a scene does not import it.
 ANCF_DEFAULT_ELEMENTS = 8
 
+#: Most output samples a run may ask for: a typo such as output_step = 1e-9 would
+#: otherwise make the output grid alone take gigabytes.
+MAX_SAMPLES = 10_000_000
+
 
 def output_times(end_time: float, output_step: float) -> np.ndarray:
-    """Output times 0, dt, 2 dt, ..., end_time in s (end_time > 0, 0 < dt <= end_time).
+    """Output times 0, dt, 2 dt, ..., end_time in s (end_time > 0, 0 < dt <= end_time,
+    at most ``MAX_SAMPLES`` samples).
 
     The last point is ``end_time`` itself even if it is not a multiple of dt.
     """
@@ -23,6 +30,11 @@ def output_times(end_time: float, output_step: float) -> np.ndarray:
     output_step = require_range(
         "simulate", "output_step", output_step, low=0.0, low_inclusive=False, what="> 0 s"
     )
+    if end_time / output_step > MAX_SAMPLES:
+        raise ValueError(
+            f"simulate.output_step = {output_step!r}: gives more than {MAX_SAMPLES:.0e} output samples "
+            f"over end_time = {end_time!r} s; must be >= end_time / {MAX_SAMPLES:.0e}"
+        )
     if output_step > end_time:
         raise ValueError(
             f"simulate.output_step = {output_step!r}: must be <= end_time = {end_time!r} s"
@@ -45,3 +57,12 @@ def divergence_threshold(beam: BeamParameters, threshold: float | None) -> float
     return require_range(
         "simulate", "divergence_threshold", threshold, low=0.0, low_inclusive=False, what="> 0 m"
     )
+
+
+def sample_times(beam: BeamParameters, hub: HubProfile, end_time: float, output_step: float | None) -> np.ndarray:
+    """``output_times`` with the output step of the call, or from the physics of the run
+    (``models.scales.output_step``) when it is None."""
+    if output_step is None:
+        end_time = require_range("simulate", "end_time", end_time, low=0.0, low_inclusive=False, what="> 0 s")
+        output_step = scales.output_step(beam, hub, end_time)
+    return output_times(end_time, output_step)

@@ -5,9 +5,6 @@ with ``[run] tolerance = 1e-3``. References: ANCF with 16 elements and h = 1.25 
 nonlinear models (its own error is below 5e-6 of the peak, ``python -m validation bench``),
 the full linear model at rtol 1e-8 for ``rsm`` (its error against rtol 1e-10 is 1.2e-7 of the
 peak on the whole Fig. 4 scene, four decades below the tolerance checked).
-Measured (estimate / actual error of eta_B): rsm (chose rtol 1e-6, 4 modes) 1.9e-4 / 1.4e-5
-and 7.8e-4 / 5.0e-5; chain (n = 20, h = 0.01 s) 6.9e-4 / 2.6e-4 and 6.4e-4 / 2.5e-4; ancf
-(8 elements, h = 0.01 s) 3.5e-4 / 2.0e-4 and 2.6e-4 / 2.1e-4; the axial output alike.
 """
 
 from __future__ import annotations
@@ -20,7 +17,7 @@ import pandas as pd
 import pytest
 
 from validation.pipeline.accuracy import relative_error
-from validation.pipeline.configuration import Configuration
+from validation.pipeline.configuration import Configuration, resolved
 from validation.pipeline.runner import open_store, run_configuration, run_models
 from validation.pipeline.scene import OUTPUTS, load_scene
 from validation.pipeline.summary import write_scene_outputs
@@ -59,8 +56,8 @@ def test_estimated_error_holds_against_the_reference(name, store):
             actual = relative_error(run.result, reference, out)
             estimate = choice["estimated_error"][out]
             assert actual <= estimate <= TOLERANCE, (model, out, actual, estimate, choice["label"])
-        # the chosen configuration is what ran, and it is recorded
-        assert run.configuration.label() == choice["label"]
+        # the chosen configuration is what ran (every knob resolved), and it is recorded
+        assert run.configuration == resolved(Configuration(**choice["configuration"]), scene)
 
 
 def test_summary_records_the_choice_and_only_the_requested_outputs(tmp_path, store, monkeypatch):

@@ -16,14 +16,18 @@ from validation import load_scene, run_scene
 from validation.pipeline.scene import bundled_names
 from validation.pipeline.summary import crosses_critical_at
 
-#: The paper's divergent cases: Fig. 4 w_f = 4, Fig. 6 w_f = 2.7, Fig. 7 w_f = 2 rad/s.
-DIVERGED = {"fig4-wf4", "fig6-wf2.7", "fig7-wf2"}
+#: The paper's divergent cases: Fig. 4 w_f = 4, Fig. 6 w_f = 2.7, Fig. 7 w_f = 2 rad/s, and the
+#: two non-paper beams, both spun past their theta'_cr.
+DIVERGED = {"fig4-wf4", "fig6-wf2.7", "fig7-wf2", "aluminium-strip-fast", "steel-strip"}
+#: Largest |eta_B| / L of the nonlinear models: a few tenths of a metre on the paper's 8 m beam;
+#: the non-paper beams are spun up harder.
+BOUNDED = {"aluminium-strip-fast": 0.2, "steel-strip": 0.2}
 SCENES = bundled_names()
 
 
 def test_the_bundled_scenes_include_the_seven_of_the_paper():
     paper = [name for name in SCENES if load_scene(name).description.startswith("Paper Fig.")]
-    assert len(paper) == 7 and DIVERGED < set(paper)
+    assert len(paper) == 7 and DIVERGED & set(paper) == {"fig4-wf4", "fig6-wf2.7", "fig7-wf2"}
 
 
 @pytest.mark.parametrize("name", SCENES)
@@ -57,4 +61,4 @@ def test_nonlinear_models_stay_bounded(name, model, tmp_path):
     assert result.diverged_at is None
     assert result.time[-1] == pytest.approx(scene.run.end_time)  # the full run, not shortened
     # Geometric stiffening keeps the tip within a few tenths of a metre (L = 8 m).
-    assert np.abs(result.tip_transverse).max() < 0.1 * scene.beam.length
+    assert np.abs(result.tip_transverse).max() < BOUNDED.get(name, 0.1) * scene.beam.length

@@ -10,7 +10,7 @@ from functools import lru_cache
 import numpy as np
 import pytest
 
-from models import exudyn_ancf, exudyn_chain
+from models import exudyn_ancf, exudyn_chain, scales
 from models.beam import BeamParameters
 from models.hub import ConstantRate, HubProfile, SpinUp
 
@@ -65,7 +65,9 @@ def test_subcritical_scenes_run_without_newton_failures(model, scene):
     result = run(model, scene)
     stats = result.solver_stats
     assert result.status == "ok"
-    assert result.steps == round(SCENES[scene].end_time / 0.01)
+    setup = SCENES[scene]
+    step = scales.exudyn_step(BeamParameters(tip_mass=setup.tip_mass), setup.hub)  # the physics default
+    assert result.steps == round(setup.end_time / step) and result.solver_stats["step_size"] == pytest.approx(step)
     assert stats["newton_failures"] == 0
     assert stats["step_reductions"] == 0
     assert stats["modified_newton_rejections"] == 0

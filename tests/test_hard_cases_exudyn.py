@@ -22,7 +22,7 @@ import numpy as np
 import pytest
 
 import energies
-from models import exudyn_ancf, exudyn_chain, rsm_linear, simulate
+from models import exudyn_ancf, exudyn_chain, rsm_linear, scales, simulate
 from models.beam import BeamParameters
 from models.exudyn_energy import EnergyRecorder, rest_jacobi_integral, simulate_with_energy
 from models.hub import ConstantRate, SpinUp
@@ -236,8 +236,8 @@ def test_abrupt_spin_up_and_long_undamped_run_conserve_the_jacobi_integral(name)
     Generalized-alpha rho_inf = 0.7, h = 0.01 s: measured drift 9.5e-4 (chain n = 20) and
     8.8e-4 (ANCF 8 elements), nearly all of it a slow loss (H(end) - H(t_f) = -9.4e-4 and
     -8.8e-4): the integrator's numerical damping at h omega_1 = 0.03. Output every 0.1 s
-    (the energy is sampled there; every step is still taken at 0.01 s)."""
-    result, energy = simulate_with_energy(name, BeamParameters(), ABRUPT, LONG_END, 0.1)
+    (the energy is sampled there; every step is taken at 0.01 s, the step this drift is quoted for)."""
+    result, energy = simulate_with_energy(name, BeamParameters(), ABRUPT, LONG_END, 0.1, step=0.01)
     assert result.status == "ok"
     # 600.5 / 0.01 rounds up to 60051 steps of 0.0099998 s (exudyn_common's step count).
     assert abs(result.steps - round(LONG_END / 0.01)) <= 1
@@ -333,14 +333,19 @@ def test_fine_discretisation_runs_and_converges():
 # Runs that cannot proceed
 
 
+#: The runs below use the step 0.01 s of the paper's beam at 2 rad/s, far too coarse for
+#: 200 rad/s, so that they exercise the failure paths (the physics default step would
+#: resolve them: ``test_physics_step_resolves_a_fast_spin_up``).
+COARSE = 0.01
+
 EXTREME = {
     # case: (hub, end time s, options, the status both models must end with)
     # The tangential load of the 2 s ramp to 200 rad/s folds the beam back: |eta_B| > L.
-    "wf200-ramp2": (SpinUp(200.0, 2.0), 3.0, {}, "diverged"),
+    "wf200-ramp2": (SpinUp(200.0, 2.0), 3.0, {"step": COARSE}, "diverged"),
     # The same with the divergence check out of the way: Newton fails, 10 halvings, failed.
-    "wf200-ramp2-no-threshold": (SpinUp(200.0, 2.0), 3.0, {"divergence_threshold": 1e6}, "failed"),
+    "wf200-ramp2-no-threshold": (SpinUp(200.0, 2.0), 3.0, {"step": COARSE, "divergence_threshold": 1e6}, "failed"),
     # A 200 rad/s step load without step reduction: the first step fails.
-    "step-200-fixed-step": (ConstantRate(200.0), 1.0, {"adaptive_step": False}, "failed"),
+    "step-200-fixed-step": (ConstantRate(200.0), 1.0, {"step": COARSE, "adaptive_step": False}, "failed"),
     # A 10 s step (the whole spin-up in 1.5 steps).
     "huge-step": (SpinUp(200.0, 15.0), 30.0, {"step": 10.0, "divergence_threshold": 1e6}, "failed"),
 }
@@ -363,3 +368,17 @@ def test_extreme_runs_end_with_a_status_finite_series_and_a_reason(name, case):
         assert result.diverged_at is not None and math.isfinite(result.diverged_at)
     else:
         assert "Exudyn solver stopped at t =" in result.message
+
+
+def test_physics_step_resolves_a_fast_spin_up():
+    """The ``wf200-ramp2-no-threshold`` case at the physics default step
+    (``models.scales.exudyn_step``: 200 steps of the stiffened first period at 200 rad/s)
+    instead of 0.01 s: ANCF runs to the end without a Newton failure. (The chain, whose
+    joints then turn by tens of degrees, still fails at this step; at default settings the
+    runner refines its step on such a failure.)"""
+    hub = SpinUp(200.0, 2.0)
+    result = simulate("ancf", BeamParameters(), hub, 3.0, divergence_threshold=1e6)
+    assert result.status == "ok", result.message
+    assert result.solver_stats["step_size"] == pytest.approx(scales.exudyn_step(BeamParameters(), hub))
+    assert result.solver_stats["step_size"] < COARSE / 10
+    assert result.solver_stats["newton_failures"] == 0

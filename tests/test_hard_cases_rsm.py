@@ -9,6 +9,7 @@ import scipy.sparse as sp
 from scipy.sparse.linalg import spsolve
 
 from energies import jacobi_integral
+from models.integrators import solvers
 from models import rsm_matrices
 from models import BeamParameters, continuum, rsm_linear
 from models.hub import SpinUp
@@ -62,15 +63,15 @@ def _long_run():
     )
     h_eq = jacobi_integral(seg, v_eq, np.zeros(rsm.size), rate)
     problem = rsm_linear.ode_problem(beam, ABRUPT, LONG_END, modes=LONG_MODES)
-    solver = problem.solver
     steps, energies = [0.0], []
-    while solver.status == "running":
-        solver.step()
-        steps.append(solver.t)
-        if solver.t >= ABRUPT.ramp_time and (not energies or len(steps) % 50 == 0 or solver.status != "running"):
-            v, vd = problem.state(solver.y)
-            energies.append((solver.t, jacobi_integral(seg, v, vd, rate) - h_eq))
-    assert solver.status == "finished"
+    for solver in solvers(problem):  # the ramp, then the constant rate
+        while solver.status == "running":
+            solver.step()
+            steps.append(solver.t)
+            if solver.t >= ABRUPT.ramp_time and (not energies or len(steps) % 50 == 0 or solver.status != "running"):
+                v, vd = problem.state(solver.y)
+                energies.append((solver.t, jacobi_integral(seg, v, vd, rate) - h_eq))
+        assert solver.status == "finished"
     return np.array(steps), np.array(energies)
 
 

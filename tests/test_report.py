@@ -62,7 +62,7 @@ def test_report_data_are_the_runs(report):
     assert (abs(table["critical_speed"] - table["paper"]) < 0.005).all()
     series = pd.read_csv(report / "fig4-wf4_timeseries.csv")
     assert list(series.columns) == ["model", "time", "tip_transverse", "tip_axial"]
-    direct = models.simulate("rsm", models.BeamParameters(), models.hub.SpinUp(4.0, 15.0), 30.0)
+    direct = models.simulate("rsm", models.BeamParameters(), models.hub.SpinUp(4.0, 15.0), 30.0, 0.01)
     assert series["tip_transverse"].to_numpy() == pytest.approx(direct.tip_transverse, abs=1e-12)
     summary = pd.read_csv(report / "summary.csv")
     assert summary.loc[0, "status"] == "diverged"

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from scipy.integrate import cumulative_simpson
@@ -103,8 +105,8 @@ def test_energy_balance_along_trajectory():
     seg = segment_data(beam)
     N = rsm_matrices.assemble(beam).size
     times = np.linspace(0.0, 30.0, 3001)
-    solver = rsm_linear.ode_problem(beam, hub, times[-1], rtol=1e-9).solver
-    run = integrate(solver, lambda y: y, times, bound=np.inf)
+    problem = rsm_linear.ode_problem(beam, hub, times[-1], rtol=1e-9)
+    run = integrate(dataclasses.replace(problem, outputs=lambda y: y), times, bound=np.inf)
     assert run.status == "ok"
     rate, accel = hub.angular_velocity(times), hub.angular_acceleration(times)
     v, vd = run.outputs[:, :N], run.outputs[:, N:]

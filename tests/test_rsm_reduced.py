@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from models.integrators import solvers
 from models import rsm_matrices
 from models import BeamParameters, rsm_linear, simulate
 from models.hub import SpinUp
@@ -94,9 +95,9 @@ def test_full_state_maps_back_to_eq_28():
     rows of v equal the sampled outputs."""
     beam = BeamParameters()
     problem = rsm_linear.ode_problem(beam, FIG4, 2.0, modes=4)
-    solver = problem.solver
-    while solver.status == "running":
-        solver.step()
+    for solver in solvers(problem):
+        while solver.status == "running":
+            solver.step()
     v, vd = problem.state(solver.y)
     rsm = rsm_matrices.assemble(beam)
     eta, xi = problem.outputs(solver.y)

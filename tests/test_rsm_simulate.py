@@ -7,6 +7,7 @@ import pytest
 import scipy.sparse as sp
 from scipy.sparse.linalg import spsolve
 
+from models.integrators import solvers
 from models import rsm_matrices
 from models import BeamParameters, rsm_linear
 from models.hub import ConstantRate, SpinUp
@@ -69,7 +70,7 @@ def test_rk4_step_is_its_stability_limit():
     beam = BeamParameters(segments=4)
     limit = rsm_linear.rk4_step(beam, safety=1.0)
     rsm = rsm_matrices.assemble(beam)
-    fun = rsm_linear.ode_problem(beam, ConstantRate(0.0), 1.0, method="rk4").solver.fun
+    fun = next(solvers(rsm_linear.ode_problem(beam, ConstantRate(0.0), 1.0, method="rk4"))).fun
     N = rsm.size
 
     def energy(y):  # T + Pi of the free vibration, J
@@ -103,3 +104,24 @@ def test_static_centrifugal_stretch_matches_rotating_bar():
     exact = beam.density * w**2 * beam.length**2 * (beam.hub_radius / 2 + beam.length / 3) / beam.youngs_modulus
     assert rsm.tip_axial_row @ v == pytest.approx(exact, rel=1e-3)
     assert abs(rsm.tip_transverse_row @ v) < 1e-12
+
+
+def test_a_ramp_of_any_length_is_integrated():
+    """SpinUp(2, 1e-14): the ramp is a phase of its own (steps of at most t_f / 50), so the
+    rate jump is not stepped over. The response equals that of a 1e-9 s ramp (the impulsive
+    limit; a step there took the hub's whole spin-up as a point, peak 4.7e-5 m instead of
+    5.7 m), with both integrators."""
+    beam = BeamParameters(segments=10)
+    peaks = {}
+    for method, end in (("rk4", 0.3), ("radau", 0.02)):
+        runs = [rsm_linear.simulate(beam, SpinUp(2.0, ramp), end, end / 30, method=method, divergence_threshold=100.0)
+                for ramp in (1e-14, 1e-9)]
+        for run in runs:
+            assert run.status == "ok"
+        np.testing.assert_allclose(runs[0].tip_transverse, runs[1].tip_transverse, rtol=0, atol=1e-6 * np.abs(runs[1].tip_transverse).max())
+        peaks[method] = runs[0]
+    # the rigid-body rate jump: B starts moving at -w_f (r + L) in the rotating frame
+    early = peaks["radau"]
+    slope = (early.tip_transverse[1] - early.tip_transverse[0]) / (early.time[1] - early.time[0])
+    assert slope == pytest.approx(-2.0 * (beam.hub_radius + beam.length), rel=2e-2)
+    assert np.abs(peaks["rk4"].tip_transverse).max() > 5.0

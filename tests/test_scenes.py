@@ -13,6 +13,7 @@ import pytest
 import models
 from models import BeamParameters
 from models.hub import ConstantRate, SpinUp
+from models import continuum, scales
 from models.run_options import ANCF_DEFAULT_ELEMENTS
 from validation import load_scene
 from validation.cli import main
@@ -30,11 +31,15 @@ BUNDLED = {
 }
 #: Bundled scenes that are a paper scene built to a tolerance: name -> the paper scene.
 TOLERANCE = {"fig4-wf2-tolerance": "fig4-wf2"}
+#: Bundled beams far from the paper's: name -> (L m, w_f rad/s, t_f s); every time and force
+#: default comes from their own scales.
+NON_PAPER = {"aluminium-strip-fast": (0.2, 200.0, 0.4), "steel-strip": (2.0, 10.0, 4.0)}
+ALL = sorted([*BUNDLED, *TOLERANCE, *NON_PAPER])
 
 
 def test_bundled_scenes_are_the_papers():
     scenes = bundled_scenes()
-    assert list(scenes) == sorted([*BUNDLED, *TOLERANCE])
+    assert list(scenes) == ALL
     for name, (tip_mass, final_rate, ramp_time, end_time) in BUNDLED.items():
         scene = scenes[name]
         assert scene.name == name
@@ -49,6 +54,12 @@ def test_bundled_scenes_are_the_papers():
         scene, original = scenes[name], scenes[paper]
         assert (scene.beam, scene.hub, scene.run.end_time) == (original.beam, original.hub, original.run.end_time)
         assert scene.run.tolerance == 1e-3 and scene.outputs == ("tip_transverse",)
+    for name, (length, final_rate, ramp_time) in NON_PAPER.items():
+        scene = scenes[name]
+        assert scene.description.startswith("Non-paper beam:")
+        assert scene.beam.length == length and scene.hub.motion() == SpinUp(final_rate, ramp_time)
+        assert scene.run.output_step == scales.output_step(scene.beam, scene.hub.motion(), scene.run.end_time)
+        assert scene.hub.final_rate > continuum.critical_speed(scene.beam)  # past theta'_cr
 
 
 def test_bundled_scenes_are_package_data():
@@ -57,9 +68,9 @@ def test_bundled_scenes_are_package_data():
 
     folder = resources.files("validation").joinpath("scenes")
     assert sorted(p.name for p in folder.iterdir() if p.name.endswith(".toml")) == sorted(
-        f"{name}.toml" for name in [*BUNDLED, *TOLERANCE]
+        f"{name}.toml" for name in ALL
     )
-    assert bundled_names() == sorted([*BUNDLED, *TOLERANCE])
+    assert bundled_names() == ALL
 
 
 def test_minimal_scene_takes_paper_defaults(tmp_path):
@@ -194,8 +205,8 @@ def test_unknown_model_on_the_command_line(tmp_path, capsys):
 def test_scenes_command_lists_names_and_descriptions(capsys):
     assert main(["scenes"]) == 0
     lines = capsys.readouterr().out.splitlines()
-    assert [line.split()[0] for line in lines] == sorted([*BUNDLED, *TOLERANCE])
-    assert all("Fig. " in line for line in lines)
+    assert [line.split()[0] for line in lines] == ALL
+    assert all("Fig. " in line or "Non-paper beam" in line for line in lines)
 
 
 def test_scene_files_state_the_physics_they_vary():
@@ -205,7 +216,8 @@ def test_scene_files_state_the_physics_they_vary():
     data = tomllib.loads(resources.files("validation").joinpath("scenes", "fig6-wf2.7.toml").read_text())
     assert data["beam"] == {"tip_mass": 0.1}
     assert data["hub"] == {"profile": "spin-up", "final_rate": 2.7, "ramp_time": 30.0}
-    assert data["run"] == {"end_time": 60.0}
+    # the paper's figures are sampled at 0.01 s, coarser than the physics default at 2.7 rad/s
+    assert data["run"] == {"end_time": 60.0, "output_step": 0.01}
 
 
 def test_import_validation_does_not_import_exudyn():

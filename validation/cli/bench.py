@@ -50,6 +50,11 @@ def summary_text(bench: dict[str, Any]) -> str:
     if bench["quick"]:
         lines.append("  not judged in quick mode: " + ", ".join(bench["targets"])
                      + ", and the full report from an empty store (make bench, README)")
+    lines += ["", "verification on fig4-wf2: solve time of the default run and of its companions",
+              f"  {'model':6s} {'configuration':28s} {'run [s]':>8} {'companions [s]':>15} {'ratio':>6}"]
+    for model, v in bench["verification"].items():
+        lines.append(f"  {model:6s} {v['configuration']:28s} {v['solve_time_s']:8.3f} "
+                     f"{v['companion_solve_time_s']:15.3f} {v['ratio']:6.2f}")
     lines += ["", "scaling: log-log slope of solve time against n",
               f"  {'series':12s} {'all':>6} {'last 4':>7} {'build+solve':>12} {'largest n':>10}"]
     for series, s in bench["scaling"]["slopes"].items():

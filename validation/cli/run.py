@@ -30,6 +30,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_store_argument(parser)
 
 
+def _number(value, spec: str) -> str:
+    return "-" if value is None else format(value, spec)
+
+
 def _format(summary: dict, folder: Path) -> str:
     """A few lines for people: theta'_cr, the crossing and one row per model."""
     crossing = summary["crosses_critical_at"]
@@ -37,23 +41,35 @@ def _format(summary: dict, folder: Path) -> str:
         f"{summary['scene']['name']}: theta'_cr = {summary['critical_speed']:.4f} rad/s, hub rate exceeds it "
         + (f"at t = {crossing:.3f} s" if crossing is not None else "never")
         + f"; wrote {folder}/timeseries.csv, summary.json",
-        f"  {'model':<6} {'status':<9} {'t_div [s]':>9} {'max|eta_B| [m]':>14} {'max|xi_B| [m]':>13} "
-        f"{'wall [s]':>9} {'steps':>7}  source",
+        f"  {'model':<6} {'status':<9} {'t_div [s]':>9} {'divergence':>10} {'max|eta_B| [m]':>14} "
+        f"{'max|xi_B| [m]':>13} {'est. error':>10} {'verified':>8} {'wall [s]':>9} {'steps':>7} "
+        f"{'Newton fail/red.':>16}  source",
     ]
+    bad = []
     for name, m in summary["models"].items():
-        t_div = f"{m['diverged_at']:9.3f}" if m["diverged_at"] is not None else f"{'-':>9}"
+        errors = m["estimated_error"]
+        worst = None if not errors else max((v if v is not None else float("inf")) for v in errors.values())
+        verified = {True: "yes", False: "NO", None: "-"}[m["verified"]]
+        if m["verified"] is False:
+            bad.append(name)
+        newton = ("-" if m["newton_failures"] is None
+                  else f"{m['newton_failures']} / {m['step_reductions']}")
         lines.append(
-            f"  {name:<6} {m['status']:<9} {t_div} {m['max_abs_tip_transverse']:14.6f} "
-            f"{m['max_abs_tip_axial']:13.6f} {m['wall_time_s']:9.3f} {m['steps']:7d}  "
+            f"  {name:<6} {m['status']:<9} {_number(m['diverged_at'], '9.3f'):>9} {m['divergence'] or '-':>10} "
+            f"{_number(m.get('max_abs_tip_transverse'), '14.6f'):>14} {_number(m.get('max_abs_tip_axial'), '13.6f'):>13} "
+            f"{_number(worst, '10.2g'):>10} {verified:>8} {m['wall_time_s']:9.3f} {m['steps']:7d} {newton:>16}  "
             + ("store" if m["cached"] else "computed")
         )
+    if bad:
+        lines.append(f"  NOT VERIFIED: {', '.join(bad)}: the estimated error exceeds run.verify_bound = "
+                     f"{summary['scene']['run']['verify_bound']:g} of the peak; do not trust these results")
     return "\n".join(lines)
 
 
 def run(args: argparse.Namespace) -> int:
     from validation.support.jsonio import to_json
     from validation.support.progress import Progress, on_terminal
-    from validation.pipeline.runner import open_store, run_models
+    from validation.pipeline.runner import check_cost, open_store, run_models
     from validation.pipeline.scene import load_scene, parse_models
     from validation.pipeline.summary import write_scene_outputs
 
@@ -68,6 +84,8 @@ def run(args: argparse.Namespace) -> int:
                 "their outputs would overwrite each other"
             )
         seen[scene.name] = scene.source
+    for scene in scenes:
+        check_cost(scene, models or scene.run.models)
     store = open_store(args.store)
     total = sum(len(models or scene.run.models) for scene in scenes)
     progress = Progress(total, enabled=not args.json and on_terminal())

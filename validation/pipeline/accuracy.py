@@ -19,11 +19,14 @@ their orders:
   the plain difference to the
   coarser neighbour, and the full basis has no truncation error.
 
-The search starts coarse and refines the knob whose estimated error is largest until the
-sum of the estimates is within the tolerance on every requested output, or the ladder ends
-(then ``met`` is False and the finest configuration is returned with its estimate). A run
-that ends ``diverged`` stops the search (``met`` False): refining does not remove the
-linear model's divergence past theta'_cr, and its estimate is taken up to the stop.
+The Exudyn models' step ladder is in units of the run's physics step (``STEP_FACTORS``),
+so it suits any beam. The search starts coarse and refines the knob whose estimated error
+is largest until the sum of the estimates is within the tolerance on every requested
+output, or the ladder or the cost budget ends (then ``met`` is False and the last
+configuration is returned with its estimate). A failed run or a numerical divergence means
+refine the step, not stop; a physical divergence (the linear model past theta'_cr) stops
+the search (``met`` False): refining does not remove it, and its estimate is taken up to
+the stop.
 """
 
 from __future__ import annotations
@@ -71,21 +74,23 @@ class Knob:
     exact_last: bool = False
 
 
-#: Ladders per model; the first value of each knob only serves as the coarse neighbour.
-LADDERS: dict[str, tuple[Knob, ...]] = {
-    "chain": (
-        Knob("segments", (5, 10, 20, 40, 80, 160, 320), start=1, divisor=3.0),
-        Knob("step", (0.04, 0.02, 0.01, 0.005, 0.0025, 0.00125), start=1, divisor=3.0),
-    ),
-    "ancf": (
-        Knob("elements", (2, 4, 8, 16, 32, 64), start=1, divisor=15.0),
-        Knob("step", (0.04, 0.02, 0.01, 0.005, 0.0025, 0.00125), start=1, divisor=3.0),
-    ),
-    "rsm": (
-        Knob("modes", (2, 4, 8, 16, 32, None), start=1, divisor=1.0, exact_last=True),
-        Knob("rtol", (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9), start=2, divisor=1.0),
-    ),
-}
+#: Step ladder of the Exudyn models in units of the run's physics step h0
+#: (``models.scales.exudyn_step``): 4 h0 is only the coarse neighbour of 2 h0, the start.
+STEP_FACTORS = (4.0, 2.0, 1.0, 0.5, 0.25, 0.125)
+
+
+def ladder(model: str, step: float | None = None) -> tuple[Knob, ...]:
+    """The knobs of ``model`` from coarse to fine; ``step`` is h0 of the Exudyn models, s.
+    The first value of each knob only serves as the coarse neighbour."""
+    if model == "rsm":
+        return (
+            Knob("modes", (2, 4, 8, 16, 32, None), start=1, divisor=1.0, exact_last=True),
+            Knob("rtol", (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9), start=2, divisor=1.0),
+        )
+    steps = Knob("step", tuple(f * step for f in STEP_FACTORS), start=1, divisor=3.0)
+    if model == "chain":
+        return (Knob("segments", (5, 10, 20, 40, 80, 160, 320), start=1, divisor=3.0), steps)
+    return (Knob("elements", (2, 4, 8, 16, 32, 64), start=1, divisor=15.0), steps)
 
 
 @dataclass(frozen=True)
@@ -138,8 +143,11 @@ def choose(
     tolerance: float,
     outputs: Sequence[str],
     run: Callable[[Configuration], SimulationResult],
+    knobs: Sequence[Knob],
+    trouble: Callable[[SimulationResult], bool] = lambda result: result.status == "failed",
+    affordable: Callable[[Configuration], bool] = lambda config: True,
 ) -> Choice:
-    """Search the ladder of ``model`` for the cheapest configuration meeting ``tolerance``.
+    """Search ``knobs`` (``ladder``) of ``model`` for the cheapest configuration meeting ``tolerance``.
 
     Parameters
     ----------
@@ -151,8 +159,14 @@ def choose(
     run : callable
         Runs a configuration on the scene (the runner passes one backed by the results
         store); knobs not in the ladder keep the scene's values (``rsm`` its n).
+    knobs : sequence of Knob
+        The model's ladder.
+    trouble : callable
+        True for a result whose failure or divergence is numerical: the search then
+        refines the step (or the last knob) instead of stopping.
+    affordable : callable
+        False for a configuration over the cost budget: the search stops before it.
     """
-    knobs = LADDERS[model]
     cache: dict[Configuration, SimulationResult] = {}
     tried: list[str] = []
 
@@ -163,9 +177,24 @@ def choose(
             tried.append(config.label())
         return cache[config]
 
+    def done(index, current, estimate, contributions, met) -> Choice:
+        return Choice(configuration=_configuration(model, knobs, index), result=current,
+                      estimated_error=estimate, contributions=contributions, tolerance=tolerance,
+                      met=met, tried=tuple(tried))
+
     index = [knob.start for knob in knobs]
     while True:
         current = result_of(index)
+        refinable = [k for k, knob in enumerate(knobs) if index[k] + 1 < len(knob.values)
+                     and affordable(_configuration(model, knobs, _refined(index, k)))]
+        if trouble(current):
+            # numerical trouble: refine the time discretisation, never stop on it
+            estimate = {out: float("inf") for out in outputs}
+            steps = [k for k in refinable if knobs[k].name in ("step", "rtol")]
+            if not steps:
+                return done(index, current, estimate, {}, False)
+            index = _refined(index, steps[0])
+            continue
         contributions: dict[str, dict[str, float]] = {}
         for k, knob in enumerate(knobs):
             if knob.exact_last and index[k] == len(knob.values) - 1:
@@ -177,16 +206,11 @@ def choose(
             }
         estimate = {out: sum(c[out] for c in contributions.values()) for out in outputs}
         met = current.status == "ok" and all(e <= tolerance for e in estimate.values())
-        refinable = [k for k, knob in enumerate(knobs) if index[k] + 1 < len(knob.values)]
         if met or not refinable or current.status == "diverged":
-            return Choice(
-                configuration=_configuration(model, knobs, index),
-                result=current,
-                estimated_error=estimate,
-                contributions=contributions,
-                tolerance=tolerance,
-                met=met,
-                tried=tuple(tried),
-            )
+            return done(index, current, estimate, contributions, met)
         worst = max(refinable, key=lambda k: max(contributions[knobs[k].name].values()))
-        index = [i + 1 if j == worst else i for j, i in enumerate(index)]
+        index = _refined(index, worst)
+
+
+def _refined(index: Sequence[int], knob: int) -> list[int]:
+    return [i + 1 if j == knob else i for j, i in enumerate(index)]

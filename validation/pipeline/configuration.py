@@ -14,7 +14,7 @@ from dataclasses import asdict, dataclass, replace
 from typing import Any
 
 import models
-from models import BeamParameters, SimulationResult
+from models import BeamParameters, SimulationResult, rsm_linear, scales
 from models._checks import require_int, require_range
 
 #: Knobs each model takes (None in a Configuration means "the model's or scene's default").
@@ -85,23 +85,47 @@ class Configuration:
         return " ".join([self.model, *parts])
 
 
-def scene_configuration(model: str, elements: int) -> Configuration:
-    """The configuration a scene asks for by default: its own n, and ``elements`` for ANCF."""
-    return Configuration(model, elements=elements) if model == "ancf" else Configuration(model)
+def scene_configuration(model: str, scene) -> Configuration:
+    """The configuration a scene asks for by default: its own n, its ANCF elements and its
+    Exudyn step (``run.step``; None: from the physics)."""
+    if model == "ancf":
+        return Configuration(model, elements=scene.elements, step=scene.run.step)
+    if model == "chain":
+        return Configuration(model, step=scene.run.step)
+    return Configuration(model)
 
 
-def simulate_arguments(beam: BeamParameters, config: Configuration) -> tuple[BeamParameters, dict[str, Any]]:
-    """The beam and keyword options of ``models.simulate`` for ``config`` on ``beam``."""
+def resolved(config: Configuration, scene) -> Configuration:
+    """``config`` with every knob of its model set to the value the run uses: the scene's n
+    and elements, the physics step of the Exudyn models (``models.scales.exudyn_step``), the
+    linear model's Radau tolerance. Results are keyed and refined by resolved configurations."""
+    values = {knob: getattr(config, knob) for knob in KNOBS[config.model]}
+    if "segments" in values and values["segments"] is None:
+        values["segments"] = scene.beam.segments
+    if "elements" in values and values["elements"] is None:
+        values["elements"] = scene.elements
+    if "step" in values and values["step"] is None:
+        values["step"] = scales.exudyn_step(scene.beam, scene.hub.motion())
+    if config.model == "rsm":
+        values["method"] = values["method"] or "radau"
+        if values["method"] == "radau" and values["rtol"] is None:
+            values["rtol"] = rsm_linear.DEFAULT_RTOL
+    return Configuration(config.model, **values)
+
+
+def simulate_arguments(scene, config: Configuration) -> tuple[BeamParameters, dict[str, Any]]:
+    """The beam and keyword options of ``models.simulate`` for ``config`` on ``scene``."""
     knobs = config.knobs()
+    beam = scene.beam
     if "segments" in knobs:
         beam = replace(beam, segments=knobs.pop("segments"))
+    if config.model in ("chain", "ancf") and scene.run.newton_tolerance is not None:
+        knobs["newton_tolerance"] = scene.run.newton_tolerance
     return beam, knobs
 
 
-def simulate_configuration(
-    beam: BeamParameters, hub: models.HubProfile, end_time: float, output_step: float,
-    config: Configuration,
-) -> SimulationResult:
-    """Run ``config`` through ``models.simulate`` (no store; the benchmark times this)."""
-    beam, options = simulate_arguments(beam, config)
-    return models.simulate(config.model, beam, hub, end_time, output_step, **options)
+def simulate_configuration(scene, config: Configuration) -> SimulationResult:
+    """Run ``config`` on ``scene`` through ``models.simulate`` (no store; the benchmark times this)."""
+    beam, options = simulate_arguments(scene, config)
+    return models.simulate(config.model, beam, scene.hub.motion(), scene.run.end_time, scene.run.output_step,
+                           **options)

@@ -9,21 +9,29 @@ from __future__ import annotations
 import concurrent.futures
 import os
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from typing import Any
 
 import models
+from models import rsm_linear
 from models.result import SimulationResult
-from validation.pipeline import accuracy
-from validation.pipeline.configuration import Configuration, scene_configuration, simulate_arguments
+from validation.pipeline import accuracy, cost, verification
+from validation.pipeline.configuration import Configuration, resolved, scene_configuration, simulate_arguments
 from validation.support.progress import Progress
 from validation.pipeline.scene import Scene, load_scene, parse_models
 from validation.pipeline.store import ResultStore, code_versions, content_key, default_store_folder
 
 
+#: Models whose divergence is never physical: their runs at default settings are refined on trouble.
+NONLINEAR_MODELS = ("chain", "ancf")
+#: Refinements a nonlinear run at default settings gets when it is in numerical trouble or
+#: not verified.
+MAX_REFINEMENTS = 3
+
+
 @dataclass(frozen=True)
 class ModelRun:
-    """One model's result for a scene and where it came from.
+    """One model's result for a scene, where it came from and how far to trust it.
 
     Attributes
     ----------
@@ -36,10 +44,22 @@ class ModelRun:
     key : str
         Its store key.
     configuration : Configuration
-        How the model resolved the scene (n, elements, step, tolerance, basis).
+        How the model resolved the scene (n, elements, step, tolerance, basis), resolved.
     choice : dict or None
         With a scene tolerance: what the accuracy search chose and its estimated error
         (``validation.pipeline.accuracy.Choice.summary``); None otherwise.
+    estimated_error : dict or None
+        Estimated relative error per output (from the search, or from the verification
+        companion); None with ``run.verify = false`` and no tolerance.
+    verified : bool or None
+        Every estimate within ``run.verify_bound``; None when not estimated.
+    divergence : {"physical", "numerical"} or None
+        Why a ``diverged`` run diverged (``validation.pipeline.verification.divergence``).
+    verification : dict or None
+        The companion run (``Verification.summary``), when one was run.
+    refinements : tuple of str
+        Configurations run before this one and given up for numerical trouble (default
+        settings of a nonlinear model: step halved up to ``MAX_REFINEMENTS`` times).
     """
 
     model: str
@@ -48,25 +68,33 @@ class ModelRun:
     key: str
     configuration: Configuration
     choice: dict[str, Any] | None = None
+    estimated_error: dict[str, float] | None = None
+    verified: bool | None = None
+    divergence: str | None = None
+    verification: dict[str, Any] | None = None
+    refinements: tuple[str, ...] = ()
 
 
 def result_content(scene: Scene, config: Configuration | str) -> dict[str, Any]:
     """Everything a result depends on, hashed into its store key.
 
-    The scene's physics and run grid, the model and its configuration (a model name means
-    the scene's own configuration), and the code versions (``validation.pipeline.store.code_versions``).
-    Not the scene's name, description, model list, outputs or tolerance, so scenes that
-    differ only in those share results.
+    The scene's physics and run grid, the model and its resolved configuration (a model name
+    means the scene's own configuration), the scene's Newton tolerance for the Exudyn
+    models, and the code versions (``validation.pipeline.store.code_versions``). Not the
+    scene's name, description, model list, outputs, tolerance or verification settings, so
+    scenes that differ only in those share results.
     """
     if isinstance(config, str):
-        config = scene_configuration(config, scene.elements)
+        config = scene_configuration(config, scene)
+    config = resolved(config, scene)
+    beam, options = simulate_arguments(scene, config)
     return {
-        "beam": asdict(scene.beam),
+        "beam": asdict(beam),
         "hub": asdict(scene.hub),
         "end_time": scene.run.end_time,
         "output_step": scene.run.output_step,
         "model": config.model,
-        "options": config.knobs(),
+        "options": options,
         "versions": code_versions(),
     }
 
@@ -79,21 +107,23 @@ def open_store(store: ResultStore | str | os.PathLike | None) -> ResultStore:
 
 
 def run_configuration(
-    scene: Scene, config: Configuration, store: ResultStore, force: bool = False
+    scene: Scene, config: Configuration, store: ResultStore | str | os.PathLike | None, force: bool = False
 ) -> tuple[SimulationResult, bool, str]:
-    """The result of ``config`` on ``scene`` from ``store``, computed and stored if absent.
+    """The result of ``config`` on ``scene`` from ``store`` (``open_store``), computed and
+    stored if absent.
 
     Returns
     -------
     tuple
         (result, cached, key).
     """
+    store = open_store(store)
     content = result_content(scene, config)
     key = content_key(content)
     result = None if force else store.get(key)
     if result is not None:
         return result, True, key
-    beam, options = simulate_arguments(scene.beam, config)
+    beam, options = simulate_arguments(scene, resolved(config, scene))
     # models.simulate looked up at call time, so tests can replace it.
     result = models.simulate(
         config.model, beam, scene.hub.motion(), scene.run.end_time, scene.run.output_step, **options
@@ -102,32 +132,83 @@ def run_configuration(
     return result, False, key
 
 
-def run_model(scene: Scene, name: str, store: ResultStore, force: bool = False) -> ModelRun:
-    """Run one model on ``scene``: as configured, or to the scene's tolerance.
+def check_cost(scene: Scene, names: Sequence[str]) -> None:
+    """Refuse, before anything runs, a scene whose default run of a model in ``names`` is
+    over ``run.max_cost`` (ValueError naming the key; ``validation.pipeline.cost``)."""
+    for name in names:
+        cost.check(scene, scene_configuration(name, scene))
 
-    With ``scene.run.tolerance`` set, ``validation.pipeline.accuracy.choose`` searches the model's
-    ladder (each configuration through the store) on the scene's outputs; the linear
-    model keeps the scene's n, since its reference is the linear model of that n.
+
+def run_model(scene: Scene, name: str, store: ResultStore | str | os.PathLike | None, force: bool = False) -> ModelRun:
+    """Run one model on ``scene``: as configured, or to the scene's tolerance; with its error.
+
+    With ``scene.run.tolerance`` set, ``validation.pipeline.accuracy.choose`` searches the
+    model's ladder (each configuration through the store) on the scene's outputs; the
+    linear model keeps the scene's n, since its reference is the linear model of that n.
+    Without, the scene's configuration runs and is verified against its companions
+    (``validation.pipeline.verification``) unless ``run.verify`` is false. A nonlinear model
+    (whose reference is the continuum beam) is refined while it fails or diverges
+    numerically (step halved) or is not verified (its knob with the largest estimate
+    refined), at most ``MAX_REFINEMENTS`` times and within the cost budget; the linear model
+    keeps the scene's n, its definition.
     """
-    if scene.run.tolerance is None:
-        config = scene_configuration(name, scene.elements)
-        result, cached, key = run_configuration(scene, config, store, force)
-        return ModelRun(model=name, result=result, cached=cached, key=key, configuration=config)
-    cached_flags: list[bool] = []
+    store = open_store(store)
+    hub = scene.hub.motion()
+    critical = rsm_linear.critical_speed(scene.beam)
+    flags: list[bool] = []
 
     def run(config: Configuration) -> SimulationResult:
         result, cached, _ = run_configuration(scene, config, store, force)
-        cached_flags.append(cached)
+        flags.append(cached)
         return result
 
-    choice = accuracy.choose(name, scene.run.tolerance, scene.outputs, run)
+    def trouble(result: SimulationResult) -> bool:
+        return verification.numerical_trouble(result, name, critical, hub)
+
+    def affordable(config: Configuration) -> bool:
+        return cost.estimate(scene, config).seconds <= scene.run.max_cost
+
+    if scene.run.tolerance is not None:
+        config = resolved(scene_configuration(name, scene), scene)
+        choice = accuracy.choose(name, scene.run.tolerance, scene.outputs, run, accuracy.ladder(name, config.step),
+                                 trouble, affordable)
+        estimate = choice.estimated_error
+        return ModelRun(
+            model=name, result=choice.result, cached=all(flags),
+            key=content_key(result_content(scene, choice.configuration)),
+            configuration=resolved(choice.configuration, scene), choice=choice.summary(),
+            estimated_error=estimate,
+            verified=all(e <= scene.run.verify_bound for e in estimate.values()),
+            divergence=verification.divergence(choice.result, name, critical, hub),
+        )
+
+    config = resolved(scene_configuration(name, scene), scene)
+    refinements: list[str] = []
+    while True:
+        result = run(config)
+        checked = None
+        if name in NONLINEAR_MODELS and trouble(result):
+            finer = verification.refine(config, "step")
+        else:
+            if scene.run.verify:
+                parts = verification.companions(config)
+                checked = verification.verify(result, parts, [run(p.configuration) for p in parts], scene.outputs,
+                                              scene.run.verify_bound)
+            if name not in NONLINEAR_MODELS or checked is None or checked.verified:
+                break
+            finer = verification.refine(config, checked.worst_knob)
+        if len(refinements) >= MAX_REFINEMENTS or not affordable(finer):
+            break
+        refinements.append(config.label())
+        config = finer
     return ModelRun(
-        model=name,
-        result=choice.result,
-        cached=all(cached_flags),
-        key=content_key(result_content(scene, choice.configuration)),
-        configuration=choice.configuration,
-        choice=choice.summary(),
+        model=name, result=result, cached=flags[-1 - (len(checked.companions) if checked else 0)],
+        key=content_key(result_content(scene, config)), configuration=config,
+        estimated_error=checked.estimated_error if checked else None,
+        verified=checked.verified if checked else None,
+        divergence=verification.divergence(result, name, critical, hub),
+        verification=checked.summary() if checked else None,
+        refinements=tuple(refinements),
     )
 
 
@@ -151,6 +232,7 @@ def run_models(
         ``{model: ModelRun}`` in the order asked for.
     """
     names = scene.run.models if models_to_run is None else parse_models(models_to_run, "models")
+    check_cost(scene, names)
     store = open_store(store)
     runs = {}
     for name in names:
@@ -209,6 +291,8 @@ def run_scenes(
     """Run every scene's models in parallel processes (``_map``); the results are those of
     ``run_models`` per scene, in order. Each (scene, model) run is one task, so the slowest
     runs do not queue behind each other."""
+    for scene in scenes:
+        check_cost(scene, scene.run.models)
     store = open_store(store)
     tasks = [(scene, name, str(store.folder), force) for scene in scenes for name in scene.run.models]
     runs = iter(_map(_run_model_task, tasks, workers, progress))

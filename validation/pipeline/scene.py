@@ -4,8 +4,9 @@ A scene names a beam (``[beam]``: the ``BeamParameters`` fields plus ``elements`
 ANCF element count), a hub motion (``[hub]``) and a run (``[run]``); SI units. Every key
 but ``name`` is optional and defaults to the paper's values (Section 4, Fig. 4 w_f = 2):
 the beam defaults are those of ``BeamParameters``, the hub is the spin-up of eq. (45)
-with w_f = 2 rad/s and t_f = 15 s, the run lasts 30 s with output every 0.01 s and
-uses all three models.
+with w_f = 2 rad/s and t_f = 15 s, the run lasts 30 s and uses all three models. Time and
+force defaults (output step, the Exudyn step, Newton tolerance) come from the physics of
+the scene (``models.scales``); a scene may set any of them.
 
 Loading checks every key before anything runs: an unknown key, a wrong type or an
 out-of-range value raises ValueError naming the file, the dotted key (``beam.length``),
@@ -20,12 +21,12 @@ import os
 import re
 import tomllib
 from collections.abc import Callable, Iterable
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, dataclass, field, fields, replace
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from models import MODEL_MODULES, BeamParameters
+from models import MODEL_MODULES, BeamParameters, scales
 from models._checks import require_int, require_range
 from models.hub import ConstantRate, HubProfile, SpinUp
 from models.run_options import ANCF_DEFAULT_ELEMENTS, output_times
@@ -41,11 +42,10 @@ PROFILES = ("spin-up", "constant")
 DEFAULT_FINAL_RATE = 2.0
 DEFAULT_RAMP_TIME = 15.0
 DEFAULT_END_TIME = 30.0
-DEFAULT_OUTPUT_STEP = 0.01
-
-#: Most output samples a run may ask for: a typo such as output_step = 1e-9 would
-#: otherwise make the output grid alone take gigabytes.
-MAX_SAMPLES = 10_000_000
+#: A run counts as verified when its estimated error is within 1 % of the peak.
+DEFAULT_VERIFY_BOUND = 1e-2
+#: Budget of one model run: about ten minutes on this machine (validation/pipeline/cost.py).
+DEFAULT_MAX_COST = 600.0
 
 _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
 
@@ -144,34 +144,60 @@ class RunSpec:
     ----------
     end_time : float
         Simulated time, s (> 0).
-    output_step : float
-        Output interval, s (> 0, <= end_time).
+    output_step : float or None
+        Output interval, s (> 0, <= end_time); None: from the physics of the scene
+        (``models.scales.output_step``), filled in by ``Scene``.
     models : tuple of str
         Models to run, from ``rsm``, ``chain``, ``ancf``; default all three.
     tolerance : float or None
         Accuracy asked for, relative to the peak of each output (0 < tolerance < 1). None
         (default): run each model as the scene configures it (n, elements, default step);
         given: the runner builds per model the cheapest configuration whose estimated
-        error meets it (validation/accuracy.py).
+        error meets it (validation/pipeline/accuracy.py).
+    step : float or None
+        Time step of the Exudyn models, s (> 0); None: from the physics (``models.scales``).
+    newton_tolerance : float or None
+        Absolute Newton tolerance of the Exudyn models, N (> 0); None: from the force scale.
+    verify : bool
+        Estimate every run's error from a cheaper companion run (validation/pipeline/verification.py).
+    verify_bound : float
+        A run is ``verified`` when its estimated error is within this, relative to the peak.
+    max_cost : float
+        Budget of one model run, estimated seconds on this machine
+        (validation/pipeline/cost.py); a scene over it is refused before anything runs.
     """
 
     end_time: float = DEFAULT_END_TIME
-    output_step: float = DEFAULT_OUTPUT_STEP
+    output_step: float | None = None
     models: tuple[str, ...] = tuple(MODEL_MODULES)
     tolerance: float | None = None
+    step: float | None = None
+    newton_tolerance: float | None = None
+    verify: bool = True
+    verify_bound: float = DEFAULT_VERIFY_BOUND
+    max_cost: float = DEFAULT_MAX_COST
 
     def __post_init__(self) -> None:
         end = self.end_time
         # output_times is the models' own check of the output grid.
         _checked("run.end_time", end, lambda: output_times(end, end))
         step = self.output_step
-        _checked("run.output_step", step, lambda: output_times(step, step))
-        if end / step > MAX_SAMPLES:
-            raise ValueError(
-                f"run.output_step = {step!r}: gives more than {MAX_SAMPLES:.0e} output samples "
-                f"over end_time = {end!r} s; must be >= end_time / {MAX_SAMPLES:.0e}"
-            )
-        _checked("run.output_step", step, lambda: output_times(end, step))
+        if step is not None:
+            _checked("run.output_step", step, lambda: output_times(step, step))
+            _checked("run.output_step", step, lambda: output_times(end, step))
+            object.__setattr__(self, "output_step", float(step))
+        for key, unit in (("step", "s"), ("newton_tolerance", "N"), ("max_cost", "s")):
+            value = getattr(self, key)
+            if value is not None:
+                object.__setattr__(self, key, _checked(f"run.{key}", value, lambda: require_range(
+                    "RunSpec", key, value, low=0.0, low_inclusive=False, what=f"> 0 {unit}")))
+        bound = _checked("run.verify_bound", self.verify_bound, lambda: require_range(
+            "RunSpec", "verify_bound", self.verify_bound, low=0.0, low_inclusive=False, what="in (0, 1]"))
+        if bound > 1.0:
+            raise ValueError(f"run.verify_bound = {bound!r}: must be in (0, 1] (relative to the peak)")
+        object.__setattr__(self, "verify_bound", bound)
+        if not isinstance(self.verify, bool):
+            raise ValueError(f"run.verify = {self.verify!r}: must be true or false")
         if self.tolerance is not None:
             tol = _checked("run.tolerance", self.tolerance, lambda: require_range(
                 "RunSpec", "tolerance", self.tolerance, low=0.0, low_inclusive=False, what="in (0, 1)"))
@@ -179,7 +205,6 @@ class RunSpec:
                 raise ValueError(f"run.tolerance = {tol!r}: must be in (0, 1) (relative to the peak)")
             object.__setattr__(self, "tolerance", tol)
         object.__setattr__(self, "end_time", float(end))
-        object.__setattr__(self, "output_step", float(step))
         object.__setattr__(self, "models", parse_models(self.models))
 
 
@@ -226,6 +251,9 @@ class Scene:
             )
         _checked("beam.elements", self.elements, lambda: require_int("Scene", "elements", self.elements, low=1))
         object.__setattr__(self, "outputs", parse_outputs(self.outputs))
+        if self.run.output_step is None:
+            step = scales.output_step(self.beam, self.hub.motion(), self.run.end_time)
+            object.__setattr__(self, "run", replace(self.run, output_step=step))
 
     def to_dict(self) -> dict[str, Any]:
         """The scene in the TOML layout with every key filled in (defaults included)."""
@@ -241,7 +269,7 @@ class Scene:
 
 # --- TOML layout: allowed keys and their types -------------------------------------------
 
-_FLOAT, _INT, _STR = "a number", "an integer", "a string"
+_FLOAT, _INT, _STR, _BOOL = "a number", "an integer", "a string", "true or false"
 _LIST, _OUTPUT_LIST = "a list of model names", "a list of output names"
 
 _BEAM_KEYS = {f.name: (_INT if isinstance(f.default, int) else _FLOAT) for f in fields(BeamParameters)}
@@ -249,7 +277,8 @@ _LAYOUT: dict[str, dict[str, str]] = {
     "beam": _BEAM_KEYS | {"elements": _INT},
     "hub": {"profile": _STR, "final_rate": _FLOAT, "ramp_time": _FLOAT},
     "run": {"end_time": _FLOAT, "output_step": _FLOAT, "models": _LIST, "tolerance": _FLOAT,
-            "outputs": _OUTPUT_LIST},
+            "outputs": _OUTPUT_LIST, "step": _FLOAT, "newton_tolerance": _FLOAT, "verify": _BOOL,
+            "verify_bound": _FLOAT, "max_cost": _FLOAT},
 }
 _TOP_KEYS = {"name": _STR, "description": _STR, "outputs": _OUTPUT_LIST} | {
     table: "a table" for table in _LAYOUT
@@ -263,6 +292,8 @@ def _typed(key: str, value: Any, kind: str) -> Any:
     if kind == _INT and isinstance(value, int) and not isinstance(value, bool):
         return value
     if kind == _STR and isinstance(value, str):
+        return value
+    if kind == _BOOL and isinstance(value, bool):
         return value
     if kind in (_LIST, _OUTPUT_LIST) and isinstance(value, list):
         return value

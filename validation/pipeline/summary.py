@@ -7,12 +7,18 @@ xi_B - xi_B(0) in m).
 ``summary.json``: the scene as loaded (every key, defaults filled in), ``critical_speed``
 theta'_cr of the linear model at the scene's n and tip mass (rad/s),
 ``crosses_critical_at`` (first time the hub rate exceeds it, s, or null), and per model
-``status``, ``diverged_at`` (s or null), ``max_abs_tip_transverse`` and
-``max_abs_tip_axial`` (m; only the scene's ``outputs``), ``configuration`` (the knobs of
-``validation.pipeline.configuration.Configuration`` used), ``accuracy`` (with a scene tolerance:
-the search's choice, estimated error per output and what it tried; else null),
-``wall_time_s``, ``build_time_s`` (s, of the run that computed the result), ``steps``,
-``solver_stats``, ``message``, ``cached`` and ``key``.
+``status``, ``diverged_at`` (s or null), ``divergence`` (``physical``: the linear model past
+its theta'_cr; ``numerical``; or null), ``max_abs_tip_transverse`` and
+``max_abs_tip_axial`` (m; only the scene's ``outputs``; for a diverged run the peaks before
+the bound was passed), ``estimated_error`` (per output, relative to the peak; null where it
+could not be estimated, or with ``run.verify = false``), ``verified`` (every estimate within
+``run.verify_bound``), ``verification`` (the companion run), ``configuration`` (the resolved
+knobs of ``validation.pipeline.configuration.Configuration``), ``refinements``
+(configurations given up for numerical trouble), ``accuracy`` (with a scene tolerance: the
+search's choice, estimated error per output and what it tried; else null),
+``newton_failures`` and ``step_reductions`` (Exudyn models), ``wall_time_s``,
+``build_time_s`` (s, of the run that computed the result), ``steps``, ``solver_stats``,
+``message``, ``cached`` and ``key``.
 
 A scene that lists only some ``outputs`` gets only those columns and peaks.
 """
@@ -61,12 +67,20 @@ def model_summary(run: ModelRun, outputs: tuple[str, ...] = OUTPUTS) -> dict[str
     """Status, peaks of the scene's ``outputs`` (m), configuration and cost of one result."""
     result = run.result
     peaks = {f"max_abs_{out}": float(np.abs(getattr(result, out)).max(initial=0.0)) for out in outputs}
+    stats = result.solver_stats
     return {
         "status": result.status,
         "diverged_at": result.diverged_at,
+        "divergence": run.divergence,
         **peaks,
+        "estimated_error": _finite_or_none(run.estimated_error),
+        "verified": run.verified,
+        "verification": run.verification,
         "configuration": run.configuration.knobs() | {"model": run.configuration.model},
+        "refinements": list(run.refinements),
         "accuracy": run.choice,
+        "newton_failures": stats.get("newton_failures"),
+        "step_reductions": stats.get("step_reductions"),
         "end_time_reached": float(result.time[-1]) if result.time.size else 0.0,
         "wall_time_s": result.wall_time_s,
         "build_time_s": result.build_time_s,
@@ -76,6 +90,13 @@ def model_summary(run: ModelRun, outputs: tuple[str, ...] = OUTPUTS) -> dict[str
         "cached": run.cached,
         "key": run.key,
     }
+
+
+def _finite_or_none(errors: dict[str, float] | None) -> dict[str, float | None] | None:
+    """JSON has no infinity: an estimate that could not be made (a failed companion) is null."""
+    if errors is None:
+        return None
+    return {k: (float(v) if np.isfinite(v) else None) for k, v in errors.items()}
 
 
 def scene_summary(scene: Scene, runs: dict[str, ModelRun]) -> dict[str, Any]:

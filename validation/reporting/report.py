@@ -130,13 +130,31 @@ def summary_rows(results: list[SceneResults]) -> pd.DataFrame:
                     "largest_difference_m": max(pair_max.values()) if pair_max else None,
                     "wall_time_s": model["wall_time_s"],
                     "steps": model["steps"],
+                    "newton_failures": model["newton_failures"],
+                    "step_reductions": model["step_reductions"],
                     "configuration": run.configuration.label(),
-                    "estimated_error": (
-                        max(run.choice["estimated_error"].values()) if run.choice else None
-                    ),
+                    "estimated_error": worst_estimate(run),
+                    "verified": verified_text(run),
+                    "divergence": run.divergence,
                 }
             )
     return pd.DataFrame(rows)
+
+
+def worst_estimate(run: ModelRun) -> float | None:
+    """The largest estimated error over the scene's outputs (inf if one could not be made)."""
+    return max(run.estimated_error.values()) if run.estimated_error else None
+
+
+def verified_text(run: ModelRun) -> str:
+    """'yes', 'NO' or 'not checked' for tables people read."""
+    return {True: "yes", False: "NO", None: "not checked"}[run.verified]
+
+
+def not_verified(runs: dict[str, ModelRun]) -> str:
+    """A sentence naming the runs whose estimated error is over the bound, or ''."""
+    bad = [f"{name} (estimated error {worst_estimate(run):.2g})" for name, run in runs.items() if run.verified is False]
+    return f" **Not verified:** {', '.join(bad)}: their own companion runs differ by more than the bound." if bad else ""
 
 
 def provenance(results: list[SceneResults], report_time_s: float) -> dict:
@@ -182,6 +200,8 @@ _HEADERS = {
     "max_abs_tip_transverse_m": "max |η_B| [m]", "max_abs_tip_axial_m": "max |ξ_B − ξ_B(0)| [m]",
     "largest_difference_m": "largest |Δη_B| to another model [m]", "wall_time_s": "solve wall time [s]",
     "steps": "steps", "configuration": "configuration", "estimated_error": "estimated error (of the peak)",
+    "verified": "verified", "divergence": "divergence", "newton_failures": "Newton failures",
+    "step_reductions": "step reductions",
     "elements": "ANCF elements", "segments": "chain segments n", "eta_peak_m": "max |η_B| [m]",
     "rel_diff_to_finest": "relative difference to the finest", "label": "configuration",
     "solve_time_s": "solve time [s] (median)", "build_time_s": "build time [s] (median)",
@@ -247,7 +267,7 @@ def _sections(results: list[SceneResults], convergence: dict[str, pd.DataFrame],
         sections.append(Section(
             f"Scene `{name}`",
             f"{scene.description}; m_T = {scene.beam.tip_mass:g} kg, n = {scene.beam.segments}, "
-            f"{scene.elements} ANCF elements; {crossing_text}. "
+            f"{scene.elements} ANCF elements; {crossing_text}.{not_verified(item.runs)} "
             f"Data: {file_link(f'{name}_timeseries.csv')}, {file_link(f'{name}_differences.csv')}.",
             image=f"{name}_response.png",
         ))
@@ -261,9 +281,12 @@ def _sections(results: list[SceneResults], convergence: dict[str, pd.DataFrame],
     sections.append(Section(
         "Summary of all runs",
         "Peak |η_B| and |ξ_B − ξ_B(0)|, the largest |η_B| difference to another model, status "
-        "and solve wall time of the run that computed the result, the configuration run and, "
-        "for a scene with a tolerance, the estimated error of the configuration the runner "
-        "chose (relative to the peak, largest over the scene's outputs). "
+        "(and for a divergence whether it is the linear model's physical instability or "
+        "numerical), solve wall time of the run that computed the result, Newton failures and "
+        "step reductions of the Exudyn models, the configuration run, and its estimated error "
+        "(relative to the peak, largest over the scene's outputs: from the run's own coarser "
+        "companion, or from the accuracy search for a scene with a tolerance). *Verified* means "
+        "the estimate is within the scene's `run.verify_bound`. "
         f"Data: {file_link('summary.csv')}.",
         _words(significant(rows, 6)),
     ))
@@ -339,6 +362,14 @@ def _bench_sections(bench: dict | None, link_folder: str) -> tuple[list[Section]
         sections.append(Section("", f"Pareto front per model on `{scene}`.", _words(significant(fronts))))
     targets = significant(pd.DataFrame([{"name": key} | value for key, value in bench["targets"].items()]))
     sections.append(Section("", "Targets on `fig4-wf2` (both outputs count).", targets))
+    if "verification" in bench:
+        cost = pd.DataFrame([{"model": m} | {k: v for k, v in row.items() if k != "companions"}
+                             for m, row in bench["verification"].items()])
+        cost = cost.rename(columns={"companion_solve_time_s": "companions' solve time [s]",
+                                    "ratio": "companions / run"})
+        sections.append(Section("", "Cost of verification on `fig4-wf2`: each model's default run and its "
+                                "verification companions (validation/pipeline/verification.py), medians, "
+                                "side by side.", _words(significant(cost))))
     slopes = bench["scaling"]["slopes"]
     pngs["bench_scaling.png"] = _png(figures.scaling(pd.DataFrame(bench["scaling"]["rows"]), slopes))
     sections.append(Section("", "Scaling: log-log slope of solve time against n (all points run / "

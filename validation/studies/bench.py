@@ -20,6 +20,9 @@ References (computed through the results store, so a second bench run reuses the
   1e-5) of its peak; its estimated error is the last change of each knob, added. The
   rigid segment chain at large n (``chain_check``) on the same step is the cross-check.
 
+Verification cost: on ``fig4-wf2`` (the window in quick form), the solve time of each model's
+default run and of its verification companions, side by side (``verification``).
+
 Scaling: solve time of each model's default integrator (and the linear model's 4-mode
 reduced basis) against n (segments, or elements) from 10 to 1280 on a short window of
 ``fig4-wf2``, with the log-log slope (least squares) over the whole range, over the last
@@ -49,7 +52,8 @@ from models import rsm_matrices, rsm_reduced, segments
 from models.result import SimulationResult
 from validation.pipeline.accuracy import relative_error
 from validation.support.atomic import atomic_write
-from validation.pipeline.configuration import Configuration, simulate_configuration
+from validation.pipeline import verification
+from validation.pipeline.configuration import Configuration, resolved, scene_configuration, simulate_configuration
 from validation.support.jsonio import to_json
 from validation.pipeline.runner import open_store, run_configuration
 from validation.pipeline.scene import OUTPUTS, Scene, load_scene
@@ -150,9 +154,7 @@ def timed(scene: Scene, config: Configuration, repeats: int) -> tuple[Simulation
     runs = []
     for _ in range(repeats):
         _clear_model_caches()
-        runs.append(simulate_configuration(
-            scene.beam, scene.hub.motion(), scene.run.end_time, scene.run.output_step, config
-        ))
+        runs.append(simulate_configuration(scene, config))
     timing = {
         "solve_time_s": statistics.median(r.wall_time_s for r in runs),
         "build_time_s": statistics.median(r.build_time_s for r in runs),
@@ -344,14 +346,36 @@ def scaling(study: Study, log) -> dict[str, Any]:
     return {"end_time": study.scaling_end_time, "rows": rows, "slopes": slopes}
 
 
+def _study_scene(name: str, study: Study) -> Scene:
+    """Bundled scene ``name``, shortened to the study's window if it has one."""
+    scene = load_scene(name)
+    return scene if study.end_time is None else replace(scene, run=replace(scene.run, end_time=study.end_time))
+
+
+def verification_cost(scene: Scene, study: Study, log) -> dict[str, Any]:
+    """Solve time of each model's default run on ``scene`` and of its verification companions
+    (``validation.pipeline.verification``), medians of ``study.repeats`` runs, side by side."""
+    out = {}
+    for model in ("rsm", "chain", "ancf"):
+        config = resolved(scene_configuration(model, scene), scene)
+        _, run_timing = timed(scene, config, study.repeats)
+        companion_times = [timed(scene, part.configuration, study.repeats)[1]["solve_time_s"]
+                           for part in verification.companions(config)]
+        total = float(sum(companion_times))
+        out[model] = {"configuration": config.label(), "solve_time_s": run_timing["solve_time_s"],
+                      "companions": [p.configuration.label() for p in verification.companions(config)],
+                      "companion_solve_time_s": total, "ratio": total / run_timing["solve_time_s"]}
+        log(f"verification {scene.name:10s} {config.label():28s} run {run_timing['solve_time_s']:.3f} s, "
+            f"companions {total:.3f} s ({total / run_timing['solve_time_s']:.2f} of the run)")
+    return out
+
+
 def run_bench(study: Study, store: ResultStore | None = None, log=lambda text: None) -> dict[str, Any]:
     """Measure ``study``; the JSON-ready record written to bench.json."""
     store = open_store(store)
     rows, references, scenes = [], {}, {}
     for name in study.scenes:
-        scene = load_scene(name)
-        if study.end_time is not None:
-            scene = replace(scene, run=replace(scene.run, end_time=study.end_time))
+        scene = _study_scene(name, study)
         scenes[name] = {"end_time": scene.run.end_time, "tip_mass": scene.beam.tip_mass,
                         "final_rate": scene.hub.final_rate, "ramp_time": scene.hub.ramp_time}
         scene_rows, references[name] = measure_scene(scene, study, store, log)
@@ -369,6 +393,7 @@ def run_bench(study: Study, store: ResultStore | None = None, log=lambda text: N
         "rows": rows,
         "pareto_transverse": fronts,
         "targets": targets(rows),
+        "verification": verification_cost(_study_scene("fig4-wf2", study), study, log),
         "scaling": scaling(study, log),
         "provenance": {
             "date": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),

@@ -1,0 +1,465 @@
+"""Reproduces the measured figures quoted in docs/design.md, one subcommand per table.
+
+Run from the repository root with the project's environment, for example
+
+    .venv/bin/python docs/measurements.py exudyn-settings
+    .venv/bin/python docs/measurements.py references
+    .venv/bin/python docs/measurements.py reduced-basis
+    .venv/bin/python docs/measurements.py axial-ringing
+    .venv/bin/python docs/measurements.py all
+
+Every table is plain text on stdout, headed by the date, the command, the machine's load
+and the code version (commit and a hash of models/*.py). Only the public API is used (``models.simulate``, ``models.BeamParameters``, the hub
+profiles and ``validation.pipeline.accuracy.relative_error``), and every solver setting
+is passed explicitly, so that a change of a default does not change a figure silently.
+
+Error of a run: max_t |y - y_ref| / max_t |y_ref| on the common 0.01 s output grid, for
+y = eta_B ("eta") and y = xi_B - xi_B(0) ("xi"). Wall times are solve times
+(``SimulationResult.wall_time_s``, build excluded), the median of ``--repeat`` runs
+(default 3) unless a table says "single run"; they are illustrative (a 2-core machine).
+
+Figures printed by the project's own commands are not repeated here:
+``.venv/bin/python -m validation integrators`` (Radau against RK4 on Fig. 4),
+``... convergence`` (ANCF elements, chain segments) and ``... bench`` (work-precision).
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import hashlib
+import math
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import time
+from importlib import metadata
+from pathlib import Path
+
+from models import BeamParameters, SpinUp, simulate
+from validation.pipeline.accuracy import relative_error
+
+#: The paper's Fig. 4 scene: w_f = 2 rad/s reached after t_f = 15 s, 30 s simulated.
+FIG4_RAMP, FIG4_END = 15.0, 30.0
+#: The abrupt spin-up: w_f = 0.5 rad/s reached after 0.5 s.
+ABRUPT = (0.5, 0.5)
+OUTPUT_STEP = 0.01
+SEGMENTS = 20
+ELEMENTS = 8
+#: Fine generalized-alpha step of the Exudyn reference runs, s.
+FINE_STEP = 0.00125
+
+
+# --------------------------------------------------------------------------- runs
+
+
+def beam(tip_mass: float = 0.0, segments: int = SEGMENTS) -> BeamParameters:
+    """The paper's beam (Section 4) with ``segments`` and ``tip_mass`` set explicitly."""
+    return BeamParameters(segments=segments, tip_mass=tip_mass)
+
+
+def exudyn_options(
+    name: str,
+    b: BeamParameters,
+    *,
+    step: float,
+    spectral_radius: float,
+    newton_tolerance: float | None = None,
+    adaptive_step: bool = True,
+) -> dict:
+    """Every option of ``chain`` / ``ancf`` given explicitly (``None``: the scaled tolerance)."""
+    options = dict(
+        step=step,
+        spectral_radius=spectral_radius,
+        newton_tolerance=newton_tolerance,
+        adaptive_step=adaptive_step,
+        damping=0.0,
+        divergence_threshold=b.length,
+    )
+    if name == "ancf":
+        options["elements"] = ELEMENTS
+    return options
+
+
+def rsm_options(b: BeamParameters, *, method: str, modes: int | None, rtol: float = 1e-7,
+                rk4_safety: float = 0.9) -> dict:
+    """Every option of ``rsm`` the chosen method uses, given explicitly."""
+    options = dict(method=method, modes=modes, divergence_threshold=b.length)
+    if method == "radau":
+        options["rtol"] = rtol
+    else:
+        options["rk4_safety"] = rk4_safety
+    return options
+
+
+class Run:
+    """A configuration run ``repeat`` times: the first result and the median wall time."""
+
+    def __init__(self, name, b, hub, end_time, repeat, **options):
+        self.results = [simulate(name, b, hub, end_time, OUTPUT_STEP, **options)
+                        for _ in range(max(repeat, 1))]
+        self.result = self.results[0]
+        self.wall = statistics.median(r.wall_time_s for r in self.results)
+        self.repeat = len(self.results)
+
+    def errors(self, reference) -> tuple[float, float]:
+        return (relative_error(self.result, reference, "tip_transverse"),
+                relative_error(self.result, reference, "tip_axial"))
+
+    @property
+    def stats(self) -> dict:
+        return self.result.solver_stats
+
+
+# --------------------------------------------------------------------------- printing
+
+
+def fmt_error(value: float, status: str = "ok") -> str:
+    if status != "ok":
+        return "-"
+    return "inf" if value == float("inf") else f"{value:.1e}"
+
+
+def table(headers: list[str], rows: list[list], note: str = "") -> None:
+    """Print a plain-text table, columns right-aligned."""
+    cells = [[str(c) for c in row] for row in rows]
+    widths = [max(len(h), *(len(r[k]) for r in cells)) if cells else len(h)
+              for k, h in enumerate(headers)]
+    line = "  ".join(h.rjust(w) for h, w in zip(headers, widths))
+    print(line)
+    print("-" * len(line))
+    for r in cells:
+        print("  ".join(c.rjust(w) for c, w in zip(r, widths)))
+    if note:
+        print(note)
+    print()
+
+
+def heading(title: str) -> None:
+    print(title)
+    print("=" * len(title))
+
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def code_version() -> str:
+    """The commit, whether models/ differs from it, and a hash of models/*.py (read-only git)."""
+    def git(*args: str) -> str:
+        try:
+            # GIT_OPTIONAL_LOCKS=0: git status must not refresh (write) the index.
+            return subprocess.run(["git", "-C", str(ROOT), *args], capture_output=True, text=True,
+                                  check=True, env=os.environ | {"GIT_OPTIONAL_LOCKS": "0"}
+                                  ).stdout.strip()
+        except (OSError, subprocess.CalledProcessError):
+            return ""
+    digest = hashlib.sha256()
+    for path in sorted((ROOT / "models").glob("*.py")):
+        digest.update(path.name.encode() + b"\0" + path.read_bytes())
+    commit = git("rev-parse", "--short", "HEAD") or "unknown"
+    dirty = " (models/ modified)" if git("status", "--porcelain", "--", "models") else ""
+    return f"commit {commit}{dirty}, models/*.py sha256 {digest.hexdigest()[:12]}"
+
+
+def header(command: str) -> None:
+    versions = []
+    for package in ("numpy", "scipy", "exudyn"):
+        try:
+            versions.append(f"{package} {metadata.version(package)}")
+        except metadata.PackageNotFoundError:
+            pass
+    now = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+    print(f"# docs/measurements.py {command}   date {now}")
+    print(f"# {platform.machine()}, {os.cpu_count()} cores, load average "
+          f"{' '.join(f'{x:.2f}' for x in os.getloadavg())}; python {platform.python_version()}, "
+          + ", ".join(versions))
+    print(f"# {code_version()}")
+    print()
+
+
+# --------------------------------------------------------------------------- exudyn-settings
+
+
+def exudyn_fig4(repeat: int) -> None:
+    heading("Exudyn settings on Fig. 4: SpinUp(2, 15), 30 s, m_T = 0, chain n = 20, ANCF 8 elements")
+    b = beam()
+    hub = SpinUp(2.0, FIG4_RAMP)
+    rows, tolerances = [], []
+    for name in ("chain", "ancf"):
+        ref = Run(name, b, hub, FIG4_END, 1,
+                  **exudyn_options(name, b, step=FINE_STEP, spectral_radius=0.7))
+        tolerances.append(f"{name} {ref.stats['newton_tolerance']:.2e} N")
+        configs = [(0.9, 0.01), (0.8, 0.01), (0.7, 0.01), (0.7, 0.02), (0.7, 0.005)]
+        for rho, h in configs:
+            run = Run(name, b, hub, FIG4_END, repeat,
+                      **exudyn_options(name, b, step=h, spectral_radius=rho))
+            s, steps = run.stats, max(run.result.steps, 1)
+            eta, xi = run.errors(ref.result)
+            rows.append([name, rho, h, run.result.status, run.result.steps,
+                         f"{s['newton_iterations'] / steps:.2f}", f"{s['jacobian_updates'] / steps:.2f}",
+                         s["newton_failures"], f"{run.wall:.2f}",
+                         fmt_error(eta, run.result.status), fmt_error(xi, run.result.status)])
+        rows.append([name, "0.7", FINE_STEP, ref.result.status, ref.result.steps, "", "", "",
+                     f"{ref.wall:.2f}*", "(ref)", "(ref)"])
+    table(["model", "rho_inf", "step [s]", "status", "steps", "Newton it/step", "Jac/step",
+           "Newton fail", "wall [s]", "err eta", "err xi"], rows,
+          f"Reference: the same model at step {FINE_STEP} s, rho_inf 0.7 (*: single run). "
+          "Newton tolerance: the scaled default (newton_tolerance=None),\n"
+          f"{', '.join(tolerances)}; adaptive step on; wall: median of {repeat}.")
+
+
+def exudyn_high_spin(repeat: int) -> None:
+    heading("Exudyn settings at high spin: SpinUp(w_f, 15), 30 s, step 0.01 s, m_T = 0")
+    b = beam()
+    rows = []
+    for wf in (10.0, 20.0):
+        hub = SpinUp(wf, FIG4_RAMP)
+        for name in ("chain", "ancf"):
+            ref = Run(name, b, hub, FIG4_END, 1,
+                      **exudyn_options(name, b, step=FINE_STEP, spectral_radius=0.7))
+            for rho in (0.9, 0.8, 0.7):
+                run = Run(name, b, hub, FIG4_END, repeat,
+                          **exudyn_options(name, b, step=0.01, spectral_radius=rho))
+                r, s = run.result, run.stats
+                stop = ("-" if r.status == "ok" else
+                        f"{r.diverged_at:.2f}" if r.diverged_at is not None else f"{r.time[-1]:.2f}")
+                eta, xi = run.errors(ref.result)
+                rows.append([wf, name, rho, r.status, stop, r.steps, s["newton_failures"],
+                             s["step_reductions"], f"{run.wall:.2f}",
+                             fmt_error(eta, r.status), fmt_error(xi, r.status)])
+            rows.append([wf, name, "0.7", ref.result.status, "-", ref.result.steps,
+                         ref.stats["newton_failures"], ref.stats["step_reductions"],
+                         f"{ref.wall:.2f}*", f"(ref h={FINE_STEP})", ""])
+    table(["w_f", "model", "rho_inf", "status", "stopped at [s]", "steps", "Newton fail",
+           "step halvings", "wall [s]", "err eta", "err xi"], rows,
+          f"diverged: |eta_B| or |xi_B - xi_B(0)| > L; failed: Newton failed at the smallest "
+          f"step (10 halvings).\nErrors against the reference row (*: single run); wall: median "
+          f"of {repeat}.")
+
+
+def exudyn_newton(repeat: int) -> None:
+    end = 0.5
+    heading(f"Newton tolerance: first {end} s of Fig. 4, step 0.01 s, rho_inf 0.7")
+    b = beam()
+    hub = SpinUp(2.0, FIG4_RAMP)
+    rows = []
+    for name in ("chain", "ancf"):
+        for tolerance in (1e-10, 1e-9, 1e-8, 3e-8, 1e-7, 1e-6, None):
+            for adaptive in (True, False):
+                if tolerance is not None and tolerance > 1e-10 and not adaptive:
+                    continue
+                run = Run(name, b, hub, end, 1, **exudyn_options(
+                    name, b, step=0.01, spectral_radius=0.7, newton_tolerance=tolerance,
+                    adaptive_step=adaptive))
+                r, s = run.result, run.stats
+                stop = "-" if r.status == "ok" else r.message.split(":")[0].replace(
+                    "Exudyn solver stopped at ", "")
+                label = f"{tolerance:g}" if tolerance is not None else f"None = {s['newton_tolerance']:.1e}"
+                rows.append([name, label, "on" if adaptive else "off", r.status, stop, r.steps,
+                             s["newton_iterations"], s["newton_failures"], s["step_reductions"]])
+    table(["model", "newton_tolerance [N]", "adaptive", "status", "stopped at", "steps",
+           "Newton it", "Newton fail", "step halvings"], rows,
+          "1e-10 N is Exudyn's own default absolute tolerance; None is the project's scaled one.\n"
+          "Single runs (status and counts do not vary).")
+
+
+SECTIONS = {"fig4": exudyn_fig4, "high-spin": exudyn_high_spin, "newton": exudyn_newton}
+
+
+def cmd_exudyn_settings(args) -> None:
+    for section in args.section or list(SECTIONS):
+        SECTIONS[section](args.repeat)
+
+
+# --------------------------------------------------------------------------- reduced-basis
+
+
+MODES = (None, 1, 2, 3, 4, 6, 8, 12)
+
+
+def full_highest_frequency(b: BeamParameters) -> float:
+    """omega_max of the full model: the reduced basis with all 3n modes is eq. (28) itself."""
+    r = simulate("rsm", b, SpinUp(*ABRUPT), OUTPUT_STEP, OUTPUT_STEP,
+                 **rsm_options(b, method="radau", modes=3 * b.segments))
+    return r.solver_stats["highest_frequency"]
+
+
+def cmd_reduced_basis(args) -> None:
+    repeat, window = args.repeat, args.full_window
+    b = beam()
+    omega_max = full_highest_frequency(b)
+
+    heading("Reduced basis on Fig. 4: SpinUp(2, 15), 30 s, n = 20, m_T = 0, Radau rtol 1e-7")
+    hub = SpinUp(2.0, FIG4_RAMP)
+    ref = Run("rsm", b, hub, FIG4_END, 1, **rsm_options(b, method="radau", modes=None, rtol=1e-10))
+    rows = []
+    for m in MODES:
+        run = Run("rsm", b, hub, FIG4_END, repeat, **rsm_options(b, method="radau", modes=m))
+        floor = Run("rsm", b, hub, FIG4_END, 1,
+                    **rsm_options(b, method="radau", modes=m, rtol=1e-10)) if m else None
+        eta, xi = run.errors(ref.result)
+        feta, fxi = floor.errors(ref.result) if floor else (0.0, 0.0)
+        rows.append(["full" if m is None else m, run.stats.get("basis_size", 3 * b.segments),
+                     f"{run.stats.get('highest_frequency', omega_max):.1f}",
+                     fmt_error(eta), fmt_error(xi), run.result.steps, f"{run.wall:.3f}",
+                     fmt_error(feta) if floor else "(ref)", fmt_error(fxi) if floor else "(ref)"])
+    table(["modes m", "size", "omega_m [rad/s]", "err eta", "err xi", "steps", "wall [s]",
+           "floor eta", "floor xi"], rows,
+          f"Reference: full model, Radau rtol 1e-10 ({ref.result.steps} steps, {ref.wall:.1f} s, "
+          "single run). floor: the same basis at rtol 1e-10 against it\n(the error of the basis "
+          f"itself). size: m + quasi-static corrections. Wall: median of {repeat}.")
+
+    heading("Reduced basis on the abrupt spin-up: SpinUp(0.5, 0.5), 30 s, n = 20, m_T = 0, "
+            "Radau rtol 1e-7")
+    hub = SpinUp(*ABRUPT)
+    ref = Run("rsm", b, hub, FIG4_END, 1, **rsm_options(b, method="rk4", modes=None))
+    rows = []
+    for m in MODES:
+        end = window if m is None else FIG4_END
+        run = Run("rsm", b, hub, end, 1 if m is None else repeat,
+                  **rsm_options(b, method="radau", modes=m))
+        eta, xi = run.errors(ref.result)
+        rows.append(["full" if m is None else m, f"{end:g}",
+                     run.stats.get("basis_size", 3 * b.segments),
+                     f"{run.stats.get('highest_frequency', omega_max):.1f}",
+                     fmt_error(eta, run.result.status), fmt_error(xi, run.result.status),
+                     run.result.steps, f"{run.result.steps / end:.0f}",
+                     f"{run.wall:.2f}" + ("*" if m is None else "")])
+    table(["modes m", "window [s]", "size", "omega_m [rad/s]", "err eta", "err xi", "steps",
+           "steps/s", "wall [s]"], rows,
+          f"Reference: full model, the paper's RK4 at 0.9 of its stability limit (step "
+          f"{ref.stats['step_size']:.3e} s, {ref.result.steps} steps, {ref.wall:.1f} s, single "
+          f"run).\nThe full model with Radau "
+          f"runs on the first {window:g} s only (*: single run; errors over that window); "
+          f"wall: median of {repeat}.")
+
+
+# --------------------------------------------------------------------------- references
+
+
+def cmd_references(args) -> None:
+    b = beam()
+    heading("The linear model's references: full Radau at rtol 1e-10 against the paper's RK4 "
+            "(n = 20, m_T = 0)")
+    rows = []
+    for label, hub, end in (("Fig. 4, SpinUp(2, 15)", SpinUp(2.0, FIG4_RAMP), FIG4_END),
+                            ("abrupt, SpinUp(0.5, 0.5)", SpinUp(*ABRUPT), args.abrupt_window)):
+        radau = Run("rsm", b, hub, end, 1, **rsm_options(b, method="radau", modes=None, rtol=1e-10))
+        rk4 = Run("rsm", b, hub, end, 1, **rsm_options(b, method="rk4", modes=None))
+        eta, xi = radau.errors(rk4.result)
+        rows.append([label, f"{end:g}", radau.result.steps, f"{radau.wall:.1f}", rk4.result.steps,
+                     f"{rk4.stats['step_size']:.3e}", f"{rk4.wall:.1f}", fmt_error(eta), fmt_error(xi)])
+    table(["scene", "window [s]", "Radau steps", "Radau wall [s]", "RK4 steps", "RK4 step [s]",
+           "RK4 wall [s]", "diff eta", "diff xi"], rows,
+          "diff: max_t |y_Radau - y_RK4| / max_t |y_RK4|. The abrupt case runs on a short window "
+          "(Radau at 1e-10 follows the axial ringing).\nSingle runs.")
+
+
+# --------------------------------------------------------------------------- axial-ringing
+
+
+def cmd_axial_ringing(args) -> None:
+    b = beam()
+    t1, t2 = args.window
+    omega_max = full_highest_frequency(b)
+    heading(f"Axial ringing after SpinUp(0.5, 0.5), n = 20, m_T = 0: Radau steps between "
+            f"t = {t1:g} s and {t2:g} s (hub at constant rate)")
+    rows = []
+    cases = [("full", None, 1e-6), ("full", None, 1e-7), ("full", None, 1e-8), ("4 modes", 4, 1e-7),
+             ("12 modes", 12, 1e-7), ("13 modes", 13, 1e-7)]
+    for label, m, rtol in cases:
+        hub = SpinUp(*ABRUPT)
+        short = simulate("rsm", b, hub, t1, OUTPUT_STEP, **rsm_options(b, method="radau", modes=m, rtol=rtol))
+        long = simulate("rsm", b, hub, t2, OUTPUT_STEP, **rsm_options(b, method="radau", modes=m, rtol=rtol))
+        steps = long.steps - short.steps
+        per_second = steps / (t2 - t1)
+        omega = long.solver_stats.get("highest_frequency", omega_max)
+        rows.append([label, f"{rtol:g}", f"{omega:.1f}", long.steps, f"{per_second:.0f}",
+                     f"{1 / per_second:.2e}", f"{2 * math.pi / omega:.2e}",
+                     f"{long.wall_time_s / long.steps * 1e3:.2f}"])
+    axial = math.pi / (2 * b.length) * (b.youngs_modulus / b.density) ** 0.5
+    hub = SpinUp(2.0, FIG4_RAMP)
+    smooth = simulate("rsm", b, hub, FIG4_END, OUTPUT_STEP,
+                      **rsm_options(b, method="radau", modes=None, rtol=1e-7))
+    table(["model", "rtol", "omega_max [rad/s]", f"steps to {t2:g} s", "steps/s",
+           "mean step [s]", "2 pi/omega_max [s]", "ms/step"], rows,
+          f"For comparison, the full model on Fig. 4 (SpinUp(2, 15), 30 s, rtol 1e-7): "
+          f"{smooth.steps} steps ({smooth.steps / FIG4_END:.0f} per second).\n"
+          f"Modes 1-12 are bending modes; mode 13 is the first axial one (the clamped-free bar: "
+          f"pi/(2L) sqrt(E/rho) = {axial:.1f} rad/s).\nSingle runs; ms/step is illustrative.")
+
+    if args.long_run:
+        end = 600.5
+        heading(f"Long free vibration with the reduced basis: SpinUp(0.5, 0.5), {end:g} s, 4 modes, "
+                "Radau rtol 1e-7")
+        run = Run("rsm", b, SpinUp(*ABRUPT), end, 1, **rsm_options(b, method="radau", modes=4, rtol=1e-7))
+        table(["status", "steps", "wall [s]"],
+              [[run.result.status, run.result.steps, f"{run.wall:.1f}"]], "Single run.")
+
+
+# --------------------------------------------------------------------------- main
+
+
+COMMANDS = {
+    "exudyn-settings": cmd_exudyn_settings,
+    "references": cmd_references,
+    "reduced-basis": cmd_reduced_basis,
+    "axial-ringing": cmd_axial_ringing,
+}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog=".venv/bin/python docs/measurements.py",
+        description=__doc__.splitlines()[0],
+    )
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--repeat", type=int, default=3,
+                        help="runs per timed configuration, the median is printed (default 3)")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="SUBCOMMAND")
+    p = sub.add_parser("exudyn-settings", parents=[common],
+                       help="generalized-alpha spectral radius, step and Newton tolerance of "
+                       "the chain and ANCF models (about 2 min)")
+    p.add_argument("--section", action="append", choices=list(SECTIONS),
+                   help="only this table (repeatable; default: all three)")
+    p = sub.add_parser("references", parents=[common],
+                       help="the linear model's references: Radau at rtol 1e-10 against RK4 "
+                       "(about 1.5 min)")
+    p.add_argument("--abrupt-window", type=float, default=1.5, metavar="T",
+                   help="simulated time of the abrupt spin-up comparison, s (default 1.5)")
+    p = sub.add_parser("reduced-basis", parents=[common],
+                       help="modes m of the reduced linear model on Fig. 4 and on the abrupt "
+                       "spin-up (about 2.5 min)")
+    p.add_argument("--full-window", type=float, default=3.0, metavar="T",
+                   help="simulated time of the full Radau run on the abrupt spin-up, s (default 3)")
+    p = sub.add_parser("axial-ringing", parents=[common],
+                       help="Radau steps per second of the full linear model after an abrupt "
+                       "start, against 4 modes (about 1 min)")
+    p.add_argument("--window", type=float, nargs=2, default=(1.0, 3.0), metavar=("T1", "T2"),
+                   help="count the steps between T1 and T2, s (default 1 3)")
+    p.add_argument("--no-long-run", dest="long_run", action="store_false",
+                   help="skip the 600.5 s run with 4 modes")
+    p = sub.add_parser("all", parents=[common], help="every subcommand above, in order (about 7 min)")
+    p.set_defaults(section=None, full_window=3.0, window=(1.0, 3.0), long_run=True,
+                   abrupt_window=1.5)
+    args = parser.parse_args(argv)
+    if args.repeat < 1:
+        parser.error("--repeat must be >= 1")
+    if args.command in ("axial-ringing", "all") and not 0 < args.window[0] < args.window[1]:
+        parser.error("--window: need 0 < T1 < T2")
+
+    commands = list(COMMANDS) if args.command == "all" else [args.command]
+    for command in commands:
+        start = time.perf_counter()
+        header(command)
+        COMMANDS[command](args)
+        print(f"# {command}: {time.perf_counter() - start:.0f} s")
+        print()
+        sys.stdout.flush()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

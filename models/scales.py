@@ -1,0 +1,145 @@
+"""Physical scales of a run, and every time and force default the models derive from them.
+
+No default is an absolute number tuned on one beam: each comes from the beam and the hub
+profile of the run (SI units).
+
+* Frequencies: the first ``MODES`` in-plane bending frequencies omega_k of the real
+  (stiffened) beam at the profile's largest rate W_max (``rotating_continuum``); the
+  largest rate gives the highest frequencies, so the rules below hold over the whole run.
+* Excitation: a spin-up of ramp time t_f excites frequencies up to about 4 / t_f Hz
+  (the spectrum of its (1 - cos) acceleration pulse falls off as omega^-3 beyond);
+  a constant rate from t = 0 is a step load and excites every mode.
+* Resolved modes: mode 1 always, and modes 2..``MODES`` whose omega_k lies below the
+  excitation (the others respond quasi-statically).
+
+Rules:
+
+* Exudyn step h (generalized-alpha, second order, error ~ (omega h)^2): ``PERIOD_STEPS``
+  steps per period of mode 1 and ``HIGHER_MODE_STEPS`` per period of each higher resolved
+  mode, rounded down to the R10 series (1, 1.25, 1.6, 2, 2.5, 3.15, 4, 5, 6.3, 8 x 10^k)
+  so the steps are readable and a beam scaled by a power of ten gets the same steps in
+  units of its own periods.
+* Output step: the same rule rounded down to 1, 2, 5 x 10^k, at most end_time / 200 and at
+  least end_time / ``MAX_DEFAULT_SAMPLES``.
+* Linear model: its largest step during a ramp is t_f / ``RAMP_STEPS`` (the ramp is
+  integrated on its own, so a ramp of any length is resolved); its velocity scale is
+  max(W_max, omega_1(0)).
+* Force scale (Newton tolerance): the larger of the centrifugal load (rho A L + m_T)
+  W_max^2 (r + L) and the bending force EI / L^2.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from models import rotating_continuum
+from models.beam import BeamParameters
+from models.hub import ConstantRate, HubProfile, SpinUp
+
+MODES = 3
+PERIOD_STEPS = 200
+HIGHER_MODE_STEPS = 40
+RAMP_STEPS = 8
+EXCITATION_HZ_PER_INVERSE_RAMP = 4.0
+MAX_DEFAULT_SAMPLES = 100_000
+
+_R10 = (1.0, 1.25, 1.6, 2.0, 2.5, 3.15, 4.0, 5.0, 6.3, 8.0)
+_R3 = (1.0, 2.0, 5.0)
+
+
+def round_down(value: float, series: tuple[float, ...] = _R10) -> float:
+    """The largest number of ``series`` x 10^k that is <= ``value`` (> 0)."""
+    exponent = math.floor(math.log10(value))
+    for mantissa in reversed(series):
+        candidate = mantissa * 10.0**exponent
+        if candidate <= value * (1 + 1e-12):
+            return candidate
+    return series[-1] * 10.0 ** (exponent - 1)
+
+
+def ramp_time(hub: HubProfile) -> float | None:
+    """t_f of a spin-up (s); None for a profile without a ramp."""
+    return hub.ramp_time if isinstance(hub, SpinUp) else None
+
+
+def excitation_frequency(hub: HubProfile) -> float:
+    """Highest frequency the profile excites, rad/s (inf for a step such as ``ConstantRate``)."""
+    if isinstance(hub, SpinUp):
+        return 2 * math.pi * EXCITATION_HZ_PER_INVERSE_RAMP / hub.ramp_time
+    if isinstance(hub, ConstantRate):
+        return math.inf
+    raise TypeError(f"scales: no excitation rule for hub profile {type(hub).__name__}")
+
+
+@dataclass(frozen=True)
+class Scales:
+    """The scales of a run.
+
+    Attributes
+    ----------
+    omega_s : float
+        sqrt(EI / (rho A L^4)), rad/s.
+    max_rate : float
+        W_max, rad/s.
+    frequencies : ndarray, (MODES,)
+        omega_k of the stiffened beam at W_max, rad/s.
+    excitation : float
+        Highest frequency the hub profile excites, rad/s.
+    resolved : ndarray
+        The frequencies the time step must resolve (mode 1 and the excited higher modes), rad/s.
+    force : float
+        Force scale, N.
+    """
+
+    omega_s: float
+    max_rate: float
+    frequencies: np.ndarray
+    excitation: float
+    resolved: np.ndarray
+    force: float
+
+    @property
+    def step_bound(self) -> float:
+        """The unrounded step of the rule in the module docstring, s."""
+        counts = np.r_[PERIOD_STEPS, np.full(self.resolved.size - 1, HIGHER_MODE_STEPS)]
+        return float(np.min(2 * np.pi / (counts * self.resolved)))
+
+
+@lru_cache(maxsize=256)
+def scales(beam: BeamParameters, hub: HubProfile) -> Scales:
+    """The physical scales of ``beam`` driven by ``hub``."""
+    rate = hub.max_rate
+    omega = rotating_continuum.frequencies(beam, rate, MODES, stiffening=True)
+    excitation = excitation_frequency(hub)
+    resolved = np.r_[omega[0], omega[1:][omega[1:] <= excitation]]
+    reach = beam.hub_radius + beam.length
+    centrifugal = (beam.beam_mass + beam.tip_mass) * rate**2 * reach
+    return Scales(
+        omega_s=math.sqrt(beam.bending_stiffness / (beam.mass_per_length * beam.length**4)),
+        max_rate=rate,
+        frequencies=omega,
+        excitation=excitation,
+        resolved=resolved,
+        force=max(centrifugal, beam.bending_stiffness / beam.length**2),
+    )
+
+
+def exudyn_step(beam: BeamParameters, hub: HubProfile) -> float:
+    """Default generalized-alpha step of the Exudyn models, s."""
+    return round_down(scales(beam, hub).step_bound)
+
+
+def output_step(beam: BeamParameters, hub: HubProfile, end_time: float) -> float:
+    """Default output interval, s, for a run of ``end_time`` s."""
+    step = round_down(min(scales(beam, hub).step_bound, end_time / 200.0), _R3)
+    return max(step, end_time / MAX_DEFAULT_SAMPLES)
+
+
+def linear_velocity_scale(beam: BeamParameters, hub: HubProfile) -> float:
+    """max(W_max, omega_1(0)) in rad/s: the rate that turns the linear model's length and
+    angle scales into velocity scales."""
+    return max(hub.max_rate, float(rotating_continuum.frequencies(beam, 0.0, 1)[0]))
