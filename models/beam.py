@@ -4,7 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from models._checks import require_int, require_range
+from models._checks import require_int, require_magnitude
+
+_UNITS = {"length": "m", "density": "kg/m^3", "area": "m^2", "youngs_modulus": "N/m^2",
+          "second_moment": "m^4", "hub_radius": "m", "tip_mass": "kg"}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -12,7 +15,9 @@ class BeamParameters:
     """Uniform Euler-Bernoulli beam clamped to a rigid hub, SI units.
 
     Defaults are the paper's values (Section 4); the hub mass and inertia are not
-    parameters because the hub motion is prescribed (errata 6).
+    parameters because the hub motion is prescribed (errata 6). Every value lies in
+    [1e-30, 1e30] in SI units (``hub_radius`` and ``tip_mass`` may also be 0): beyond, the
+    models' scales (EI / (rho A L^4), rate^2 ...) leave double precision.
 
     Parameters
     ----------
@@ -46,15 +51,11 @@ class BeamParameters:
 
     def __post_init__(self) -> None:
         name = type(self).__name__
-        for field in ("length", "density", "area", "youngs_modulus", "second_moment"):
-            value = require_range(
-                name, field, getattr(self, field), low=0.0, low_inclusive=False, what="> 0"
-            )
+        for field in ("length", "density", "area", "youngs_modulus", "second_moment", "hub_radius", "tip_mass"):
+            zero = field in ("hub_radius", "tip_mass")
+            value = require_magnitude(name, field, getattr(self, field), _UNITS[field], zero=zero)
             object.__setattr__(self, field, value)
-        for field in ("hub_radius", "tip_mass"):
-            value = require_range(name, field, getattr(self, field), low=0.0, what=">= 0")
-            object.__setattr__(self, field, value)
-        require_int(name, "segments", self.segments, low=1)
+        object.__setattr__(self, "segments", require_int(name, "segments", self.segments, low=1))
 
     @property
     def mass_per_length(self) -> float:

@@ -321,9 +321,27 @@ def simulate_model(
     model = build()
     build_time = time.perf_counter() - start
     tolerance = options.newton_tolerance or newton_tolerance(model, beam, hub)
+    caught: list[BaseException] = []
     if energy_recorder is not None:
-        energy_recorder.attach(model.mbs, model.energy_terms, hub, times, options.step)
-    return _integrate(model, hub, times, bound, tolerance, options, build_time)
+        energy_recorder.attach(model.mbs, model.energy_terms, hub, times, options.step,
+                               guard=lambda function: _guarded(function, caught))
+    return _integrate(model, hub, times, bound, tolerance, options, build_time, caught)
+
+
+def _guarded(function: Callable[[exu.MainSystem, float], bool], caught: list[BaseException]):
+    """``function`` as an Exudyn user function that stops the run on any exception and keeps
+    it in ``caught``, so that the caller raises it again once Exudyn has returned: Exudyn
+    itself would swallow it (a Ctrl-C would end the run as 'failed' and be stored)."""
+    def user_function(mbs: exu.MainSystem, t: float) -> bool:
+        if caught:
+            return False
+        try:
+            return function(mbs, t)
+        except BaseException as error:  # KeyboardInterrupt and termination included
+            caught.append(error)
+            return False
+
+    return user_function
 
 
 def _resample(times: np.ndarray, t: np.ndarray, values: np.ndarray) -> np.ndarray:
@@ -340,6 +358,7 @@ def _integrate(
     tolerance: float,
     options: SolverOptions,
     build_time_s: float,
+    caught: list[BaseException],
 ) -> SimulationResult:
     """Integrate ``model`` to ``times[-1]`` (s) and return B in the rotating frame.
 
@@ -348,7 +367,8 @@ def _integrate(
     but a final one were retried with a halved step, ``step_reductions``) and stops the
     run once |eta_B| or |xi_B - xi_B(0)| exceeds ``threshold`` (m). The status is
     'diverged' if a stored sample exceeds it, 'failed' if Exudyn stopped with an error;
-    the series then end at the last computed output time.
+    the series then end at the last computed output time. An exception raised in a user
+    function (``caught``, e.g. an interrupt) is raised again: an interrupted run is no result.
     """
     end_time = float(times[-1])
     mbs, drive = model.mbs, model.hub
@@ -365,7 +385,7 @@ def _integrate(
         eta, axial = c * y - s * x, c * x + s * y - model.tip_position
         return abs(eta) <= threshold and abs(axial) <= threshold
 
-    mbs.SetPreStepUserFunction(pre_step)
+    mbs.SetPreStepUserFunction(_guarded(pre_step, caught))
     settings = simulation_settings(options, end_time, tolerance)
     solver = exu.MainSolverImplicitSecondOrder()
     start = time.perf_counter()
@@ -374,6 +394,8 @@ def _integrate(
         message = "" if solved else solver.GetErrorString()
     except exu.ExudynError as error:
         solved, message = False, str(error)
+    if caught:
+        raise caught[0]
     wall_time = time.perf_counter() - start
 
     data = np.asarray(mbs.GetSensorStoredData(model.tip_sensor), dtype=float).reshape(-1, 4)

@@ -285,11 +285,12 @@ class EnergyRecorder:
         self._hub: HubProfile | None = None
 
     def attach(self, mbs: exu.MainSystem, terms, hub: HubProfile, times: np.ndarray,
-               step: float) -> None:
+               step: float, guard=lambda function: function) -> None:
         """Install the post-step user function on ``mbs`` (called by ``simulate_model``).
 
         ``terms(mbs) -> EnergyTerms`` evaluates the current state; ``times`` are the
-        output times (s), ``step`` the largest time step (s).
+        output times (s), ``step`` the largest time step (s); ``guard`` wraps the user
+        function (``exudyn_common`` passes one that stops the run on an exception).
         """
         if terms is None:
             raise ValueError("EnergyRecorder: this model has no energy terms")
@@ -311,7 +312,7 @@ class EnergyRecorder:
                 position += 1
             return True
 
-        mbs.SetPostStepUserFunction(post_step)
+        mbs.SetPostStepUserFunction(guard(post_step))
 
     @property
     def sample_times(self) -> np.ndarray:

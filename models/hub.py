@@ -10,7 +10,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
-from models._checks import require_finite, require_range
+from models._checks import require_magnitude
 
 
 @runtime_checkable
@@ -51,15 +51,10 @@ class SpinUp:
 
     def __post_init__(self) -> None:
         object.__setattr__(
-            self, "final_rate", require_finite("SpinUp", "final_rate", self.final_rate)
+            self, "final_rate", require_magnitude("SpinUp", "final_rate", self.final_rate, "rad/s",
+                                                  zero=True, signed=True)
         )
-        object.__setattr__(
-            self,
-            "ramp_time",
-            require_range(
-                "SpinUp", "ramp_time", self.ramp_time, low=0.0, low_inclusive=False, what="> 0"
-            ),
-        )
+        object.__setattr__(self, "ramp_time", require_magnitude("SpinUp", "ramp_time", self.ramp_time, "s"))
 
     def _phase(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         t = np.asarray(t, dtype=float)
@@ -110,7 +105,8 @@ class ConstantRate:
     rate: float
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "rate", require_finite("ConstantRate", "rate", self.rate))
+        object.__setattr__(self, "rate", require_magnitude("ConstantRate", "rate", self.rate, "rad/s",
+                                                           zero=True, signed=True))
 
     def angle(self, t: ArrayLike) -> np.ndarray:
         return self.rate * np.asarray(t, dtype=float)

@@ -21,6 +21,7 @@ from validation.pipeline.configuration import Configuration, resolved
 from validation.pipeline.runner import open_store, run_configuration, run_models
 from validation.pipeline.scene import OUTPUTS, load_scene
 from validation.pipeline.summary import write_scene_outputs
+from validation.support.outputs import OutputFolder
 
 TOLERANCE = 1e-3
 WINDOWS = {"fig4-wf2": 10.0, "fig6-wf2": 20.0}
@@ -64,7 +65,7 @@ def test_summary_records_the_choice_and_only_the_requested_outputs(tmp_path, sto
     monkeypatch.chdir(tmp_path)
     scene = replace(_scene("fig4-wf2", models=("rsm", "ancf")), outputs=("tip_transverse",))
     runs = run_models(scene, store=store)
-    summary = write_scene_outputs(tmp_path / "out", scene, runs)
+    summary = write_scene_outputs(OutputFolder(tmp_path / "out"), scene, runs)
     written = json.loads((tmp_path / "out" / scene.name / "summary.json").read_text())
     assert written == json.loads(json.dumps(summary))
     for model in ("rsm", "ancf"):

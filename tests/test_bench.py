@@ -11,6 +11,7 @@ import pytest
 
 from validation.studies import bench
 from validation.pipeline.configuration import Configuration
+from validation.support.outputs import OutputFolder
 
 TINY = replace(
     bench.QUICK,
@@ -35,7 +36,7 @@ pytestmark = pytest.mark.slow
 def measured(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench")
     data = bench.run_bench(TINY, out / "store")
-    bench.write_bench(out, data)
+    bench.write_bench(OutputFolder(out), data)
     return out, data
 
 

@@ -26,7 +26,7 @@ def test_expensive_scene_is_refused_within_a_second_naming_its_key(tmp_path, cap
     assert main(["run", str(path), "--store", str(tmp_path / "store"), "--out", str(tmp_path / "out")]) == 2
     assert time.perf_counter() - start < 1.0
     message = capsys.readouterr().err
-    assert message.startswith(f"error: {key} = ") and "run.max_cost" in message and message.count("\n") == 1
+    assert message.startswith(f"error: {path}: {key} = ") and "run.max_cost" in message and message.count("\n") == 1
     assert not (tmp_path / "out").exists() and not (tmp_path / "store").exists()
 
 

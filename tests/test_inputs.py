@@ -16,14 +16,15 @@ from models.hub import ConstantRate, SpinUp
 @pytest.mark.parametrize(
     "field, value, allowed",
     [
-        ("length", 0.0, "> 0"),
-        ("length", -8.0, "> 0"),
+        ("length", 0.0, "in [1e-30, 1e+30] m"),
+        ("length", -8.0, "in [1e-30, 1e+30] m"),
+        ("length", 1e300, "in [1e-30, 1e+30] m"),
         ("density", math.nan, "finite"),
         ("area", math.inf, "finite"),
-        ("youngs_modulus", -1.0, "> 0"),
-        ("second_moment", 0.0, "> 0"),
-        ("hub_radius", -0.1, ">= 0"),
-        ("tip_mass", -0.5, ">= 0"),
+        ("youngs_modulus", -1.0, "in [1e-30, 1e+30] N/m^2"),
+        ("second_moment", 0.0, "in [1e-30, 1e+30] m^4"),
+        ("hub_radius", -0.1, "0 or in [1e-30, 1e+30] m"),
+        ("tip_mass", -0.5, "0 or in [1e-30, 1e+30] kg"),
         ("tip_mass", math.nan, "finite"),
         ("segments", 0, "integer >= 1"),
         ("segments", 2.5, "integer >= 1"),
@@ -47,7 +48,7 @@ def test_hub_radius_zero_is_allowed():
 @pytest.mark.parametrize(
     "make, field, allowed",
     [
-        (lambda: SpinUp(final_rate=2.0, ramp_time=0.0), "SpinUp.ramp_time", "> 0"),
+        (lambda: SpinUp(final_rate=2.0, ramp_time=0.0), "SpinUp.ramp_time", "in [1e-30, 1e+30] s"),
         (lambda: SpinUp(final_rate=math.nan, ramp_time=15.0), "SpinUp.final_rate", "finite"),
         (lambda: ConstantRate(rate=math.inf), "ConstantRate.rate", "finite"),
     ],

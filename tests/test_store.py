@@ -22,7 +22,7 @@ from validation import load_scene
 from validation.support import atomic
 from validation.pipeline import store as store_module
 from validation.pipeline.runner import result_content, run_models
-from validation.pipeline.store import ResultStore, code_versions, content_key, default_store_folder
+from validation.pipeline.store import ResultStore, StoreWarning, code_versions, content_key, default_store_folder
 
 
 @pytest.fixture
@@ -73,7 +73,8 @@ def test_a_row_whose_file_is_missing_or_corrupt_is_absent(tmp_path, result, dama
     store = ResultStore(tmp_path / "store")
     store.put("k", result, {})
     damage(tmp_path / "store" / "arrays" / "k.npz")
-    assert store.get("k") is None
+    with pytest.warns(StoreWarning, match="results store entry k is unusable"):
+        assert store.get("k") is None
     store.put("k", result, {})  # and it can be stored again
     assert_same(store.get("k"), result)
 

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from validation.cli.common import add_store_argument
+from validation.cli.common import add_out_argument, add_store_argument
 
 #: Default output folder, relative to the working directory (git-ignored).
 DEFAULT_OUT = Path("results") / "bench"
@@ -17,8 +17,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quick", action="store_true",
                         help="small sweep on 3 s windows (CI); measures the targets but does not judge them")
     parser.add_argument("--json", action="store_true", help="print bench.json to stdout and nothing else")
-    parser.add_argument("--out", type=Path, default=DEFAULT_OUT, metavar="DIR",
-                        help=f"writes DIR/bench.json, bench.csv, scaling.csv (default {DEFAULT_OUT}/)")
+    add_out_argument(parser, DEFAULT_OUT, "writes DIR/bench.json, bench.csv, scaling.csv")
     add_store_argument(parser)
 
 
@@ -65,12 +64,16 @@ def summary_text(bench: dict[str, Any]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Run the bench, write its files; exit 1 if a target is missed (full form only)."""
-    from validation.studies.bench import FULL, QUICK, run_bench, write_bench
+    from validation.pipeline.runner import prepared_store
+    from validation.studies.bench import BENCH_FILES, FULL, QUICK, run_bench, write_bench
     from validation.support.jsonio import to_json
+    from validation.support.outputs import OutputFolder
 
     log = (lambda text: None) if args.json else (lambda text: print(text, file=sys.stderr, flush=True))
-    bench = run_bench(QUICK if args.quick else FULL, args.store, log)
-    write_bench(args.out, bench)
+    out = OutputFolder(args.out)
+    out.claim(BENCH_FILES)
+    bench = run_bench(QUICK if args.quick else FULL, prepared_store(args.store), log)
+    write_bench(out, bench)
     if args.json:
         print(to_json(bench))
     else:

@@ -10,12 +10,31 @@ from collections.abc import Iterator
 from pathlib import Path
 
 
+def folder_argument(option: str):
+    """An argparse ``type`` for a folder option: a path, refused when empty (``--store ""``
+    would otherwise mean the working directory)."""
+    def parse(text: str) -> Path:
+        if not text.strip():
+            raise argparse.ArgumentTypeError(f"{option} = {text!r}: must name a folder")
+        return Path(text)
+
+    return parse
+
+
 def add_store_argument(parser: argparse.ArgumentParser) -> None:
     """``--store DIR``, shared by every command that uses the results store."""
     parser.add_argument(
-        "--store", type=Path, default=None, metavar="DIR",
+        "--store", type=folder_argument("--store"), default=None, metavar="DIR",
         help="results store folder (default: $ROTBEAM_STORE, else .store/ in the working "
         "directory; an empty folder is a cold start)",
+    )
+
+
+def add_out_argument(parser: argparse.ArgumentParser, default: Path | str, what: str) -> None:
+    """``--out DIR``: an output folder this suite owns (validation/support/outputs.py)."""
+    parser.add_argument(
+        "--out", type=folder_argument("--out"), default=Path(default), metavar="DIR",
+        help=f"{what} (default {default}/); files in it that this suite did not write are never overwritten",
     )
 
 

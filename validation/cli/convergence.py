@@ -19,10 +19,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Print the tables (text or JSON); exit code 1 if a run did not end 'ok'."""
+    from validation.pipeline.runner import prepared_store
     from validation.studies.convergence import SCENE, convergence_tables
     from validation.support.jsonio import to_json
 
-    tables = convergence_tables(args.store)
+    tables = convergence_tables(prepared_store(args.store))
     if args.json:
         print(to_json({name: table.to_dict(orient="records") for name, table in tables.items()}))
     else:

@@ -3,18 +3,48 @@
 from __future__ import annotations
 
 import argparse
+import math
+import sys
 from dataclasses import asdict
 
 from validation.studies.paper import PAPER_SEGMENTS
 
+#: Largest n of ``--n``: the sparse eigenproblem of 3n coordinates stays within seconds and
+#: memory of a workstation.
+MAX_SEGMENTS = 1_000_000
+#: ``--check`` tolerance: half a unit of the paper's last printed digit (two decimals).
+CHECK_TOLERANCE = 0.005
+
+
+def _segments(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = None
+    if value is None or not 1 <= value <= MAX_SEGMENTS:
+        raise argparse.ArgumentTypeError(f"--n = {text!r}: must be an integer in 1..{MAX_SEGMENTS}")
+    return value
+
+
+def _tip_mass(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not math.isfinite(value) or value < 0:
+        raise argparse.ArgumentTypeError(f"--tip-mass = {text!r}: must be a finite mass >= 0 kg")
+    return value
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--n", type=int, default=PAPER_SEGMENTS, help="number of segments n (default 20)")
+    parser.add_argument("--n", type=_segments, default=PAPER_SEGMENTS, help="number of segments n (default 20)")
     parser.add_argument(
-        "--tip-mass", type=float, action="append", metavar="M",
+        "--tip-mass", type=_tip_mass, action="append", metavar="M",
         help="tip mass m_T in kg (repeatable; default the seven of Table 1)",
     )
     parser.add_argument("--json", action="store_true", help="print a JSON list instead of a table")
+    parser.add_argument("--check", action="store_true",
+                        help="exit 1 if a row differs from the paper's Table 1 beyond its printed two decimals")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -23,4 +53,10 @@ def run(args: argparse.Namespace) -> int:
 
     rows = critical_table(args.tip_mass, args.n)
     print(to_json([asdict(row) for row in rows]) if args.json else format_table(rows))
+    if args.check:
+        off = [row for row in rows if row.paper is not None and abs(row.critical_speed - row.paper) > CHECK_TOLERANCE]
+        for row in off:
+            print(f"check: m_T = {row.tip_mass:g} kg: suite {row.critical_speed:.4f} rad/s, paper {row.paper:.2f} rad/s",
+                  file=sys.stderr)
+        return 1 if off else 0
     return 0

@@ -6,7 +6,7 @@ import argparse
 import contextlib
 from pathlib import Path
 
-from validation.cli.common import add_store_argument, stdout_to_stderr
+from validation.cli.common import add_out_argument, add_store_argument, stdout_to_stderr
 
 #: Default output folder of ``run``, relative to the working directory (git-ignored).
 DEFAULT_OUT = Path("results")
@@ -21,10 +21,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--models", metavar="LIST",
         help="comma-separated models to run instead of each scene's [run] models (rsm,chain,ancf)",
     )
-    parser.add_argument(
-        "--out", type=Path, default=DEFAULT_OUT, metavar="DIR",
-        help=f"output folder; writes DIR/<scene>/timeseries.csv and summary.json (default {DEFAULT_OUT}/)",
-    )
+    add_out_argument(parser, DEFAULT_OUT, "output folder; writes DIR/<scene>/timeseries.csv and summary.json")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON (a list for several scenes) and nothing else")
     parser.add_argument("--force", action="store_true", help="recompute and replace stored results")
     add_store_argument(parser)
@@ -67,26 +64,22 @@ def _format(summary: dict, folder: Path) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    from validation.pipeline.runner import check_cost, prepared_store, run_models
+    from validation.pipeline.scene import check_unique_names, load_scene, parse_models
+    from validation.pipeline.summary import scene_files, write_scene_outputs
     from validation.support.jsonio import to_json
+    from validation.support.outputs import OutputFolder
     from validation.support.progress import Progress, on_terminal
-    from validation.pipeline.runner import check_cost, open_store, run_models
-    from validation.pipeline.scene import load_scene, parse_models
-    from validation.pipeline.summary import write_scene_outputs
 
-    models = parse_models([m.strip() for m in args.models.split(",")], "--models") if args.models else None
-    # Every scene is checked before anything runs.
+    models = None if args.models is None else parse_models([m.strip() for m in args.models.split(",")], "--models")
+    # Every scene, its cost, the output folder and the store are checked before anything runs.
     scenes = [load_scene(name) for name in args.scenes]
-    seen: dict[str, str] = {}
-    for scene in scenes:
-        if scene.name in seen:
-            raise ValueError(
-                f"scene name {scene.name!r} is used by both {seen[scene.name]} and {scene.source}: "
-                "their outputs would overwrite each other"
-            )
-        seen[scene.name] = scene.source
+    check_unique_names(scenes)
     for scene in scenes:
         check_cost(scene, models or scene.run.models)
-    store = open_store(args.store)
+    out = OutputFolder(args.out)
+    out.claim([name for scene in scenes for name in scene_files(scene)])
+    store = prepared_store(args.store)
     total = sum(len(models or scene.run.models) for scene in scenes)
     progress = Progress(total, enabled=not args.json and on_terminal())
     summaries = []
@@ -94,7 +87,8 @@ def run(args: argparse.Namespace) -> int:
         with stdout_to_stderr() if args.json else contextlib.nullcontext():
             for scene in scenes:
                 runs = run_models(scene, models, store=store, force=args.force, progress=progress)
-                summary = write_scene_outputs(args.out, scene, runs)
+                summary = write_scene_outputs(out, scene, runs)
+                out.finish()
                 summaries.append(summary)
                 if not args.json:
                     progress.write(_format(summary, args.out / scene.name))

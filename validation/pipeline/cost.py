@@ -7,16 +7,17 @@ ramp. Seconds per step and unknown were measured on this 2-core machine (``pytho
 validation bench`` scales the same way); the estimate is a guide, not a promise.
 
 A run over the scene's budget ``run.max_cost`` (s) is refused before anything runs, with
-the key that makes it expensive: the key whose benign value (``_BENIGN``) cuts the estimate
-the most.
+the key that makes it expensive: the key whose benign value (``_benign``: ten first periods,
+n = 20, 8 elements, a rate at theta'_cr, the paper's value of a beam parameter ...) cuts the
+estimate the most.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 
-from models import rotating_continuum, scales
+from models import BeamParameters, rotating_continuum, scales
 from validation.pipeline.configuration import Configuration, resolved, scene_configuration
 
 #: Seconds per step (fixed part) and per step and unknown, by model (measured, see above).
@@ -89,10 +90,14 @@ def _benign(scene, key: str):
         return replace(scene, hub=replace(scene.hub, ramp_time=max(scene.hub.ramp_time, 10 * period)))
     if key == "run.step" and scene.run.step is not None:
         return replace(scene, run=replace(scene.run, step=None))
+    if key.startswith("beam."):  # a physical parameter: the paper's value
+        field = key.removeprefix("beam.")
+        return replace(scene, beam=replace(scene.beam, **{field: getattr(BeamParameters(), field)}))
     return scene
 
 
-_KEYS = ("run.end_time", "beam.segments", "beam.elements", "hub.final_rate", "hub.ramp_time", "run.step")
+_KEYS = ("run.end_time", "beam.segments", "beam.elements", "hub.final_rate", "hub.ramp_time", "run.step",
+         *(f"beam.{f.name}" for f in fields(BeamParameters) if f.name != "segments"))
 
 
 def check(scene, config: Configuration) -> Cost:
@@ -112,8 +117,9 @@ def check(scene, config: Configuration) -> Cost:
     saving = {key: cost.seconds / benign_cost(key) for key in _KEYS}
     key = max(saving, key=saving.get)
     value = _value(scene, key)
+    where = f"{scene.source}: " if scene.source else ""
     raise ValueError(
-        f"{key} = {value!r}: the {config.model} run would take about {cost.seconds:.3g} s on this machine "
+        f"{where}{key} = {value!r}: the {config.model} run would take about {cost.seconds:.3g} s on this machine "
         f"({cost.steps:.3g} steps x {cost.unknowns} unknowns), more than run.max_cost = {budget:g} s; "
         "change the key or raise run.max_cost"
     )

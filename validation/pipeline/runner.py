@@ -106,6 +106,15 @@ def open_store(store: ResultStore | str | os.PathLike | None) -> ResultStore:
     return ResultStore(default_store_folder() if store is None else store)
 
 
+def prepared_store(store: ResultStore | str | os.PathLike | None) -> ResultStore:
+    """``open_store``, checked to be readable and writable and cleaned of what killed
+    writers left (``ResultStore.check``, ``clean``): for commands, before they compute."""
+    store = open_store(store)
+    store.check()
+    store.clean()
+    return store
+
+
 def run_configuration(
     scene: Scene, config: Configuration, store: ResultStore | str | os.PathLike | None, force: bool = False
 ) -> tuple[SimulationResult, bool, str]:

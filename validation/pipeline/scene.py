@@ -20,6 +20,8 @@ from __future__ import annotations
 import os
 import re
 import tomllib
+
+import numpy as np
 from collections.abc import Callable, Iterable
 from dataclasses import asdict, dataclass, field, fields, replace
 from importlib import resources
@@ -48,6 +50,12 @@ DEFAULT_VERIFY_BOUND = 1e-2
 DEFAULT_MAX_COST = 600.0
 
 _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
+#: Longest scene name: file systems allow 255 bytes a name, and the report adds suffixes.
+MAX_NAME = 200
+#: Deepest nesting (tables, arrays, dotted keys) a scene file may have; scenes need 2.
+MAX_NESTING = 16
+#: Largest scene file, bytes.
+MAX_FILE_SIZE = 1_000_000
 
 
 def _reason(error: ValueError) -> str:
@@ -71,6 +79,8 @@ def parse_outputs(value: Any, key: str = "outputs") -> tuple[str, ...]:
     if isinstance(value, str) or not isinstance(value, Iterable):
         raise ValueError(f"{key} = {value!r}: must be a list of output names ({allowed})")
     names = list(value)
+    if any(not isinstance(name, str) for name in names):
+        raise ValueError(f"{key} = {names!r}: must be a list of output names (strings: {allowed})")
     if not names or len(set(names)) != len(names) or any(name not in OUTPUTS for name in names):
         raise ValueError(f"{key} = {names!r}: must name each of {allowed} at most once, at least one")
     return tuple(names)
@@ -244,15 +254,15 @@ class Scene:
     source: str = field(default="", compare=False)
 
     def __post_init__(self) -> None:
-        if not isinstance(self.name, str) or not _NAME.fullmatch(self.name):
+        if not isinstance(self.name, str) or not _NAME.fullmatch(self.name) or len(self.name) > MAX_NAME:
             raise ValueError(
-                f"name = {self.name!r}: must be a non-empty string of letters, digits, '.', '_', '-' "
-                "starting with a letter or digit (it names the output folder)"
+                f"name = {self.name!r}: must be a non-empty string of at most {MAX_NAME} letters, digits, "
+                "'.', '_', '-' starting with a letter or digit (it names the output folder and files)"
             )
         _checked("beam.elements", self.elements, lambda: require_int("Scene", "elements", self.elements, low=1))
         object.__setattr__(self, "outputs", parse_outputs(self.outputs))
+        step = _derived_scales(self)
         if self.run.output_step is None:
-            step = scales.output_step(self.beam, self.hub.motion(), self.run.end_time)
             object.__setattr__(self, "run", replace(self.run, output_step=step))
 
     def to_dict(self) -> dict[str, Any]:
@@ -367,6 +377,56 @@ def _parse(data: dict[str, Any], source: str) -> Scene:
     )
 
 
+def check_unique_names(scenes: Iterable[Scene]) -> None:
+    """ValueError if two scenes share a name: their outputs would overwrite each other."""
+    seen: dict[str, str] = {}
+    for scene in scenes:
+        if scene.name in seen:
+            raise ValueError(
+                f"scene name {scene.name!r} is used by both {seen[scene.name]} and {scene.source}: "
+                "their outputs would overwrite each other"
+            )
+        seen[scene.name] = scene.source
+
+
+def _derived_scales(scene: Scene) -> float:
+    """The scene's physical scales (``models.scales``) computed once, so a scene whose
+    parameters overflow or underflow them in combination is refused here, naming the key
+    farthest from the paper's value; returns the physics output step, s."""
+    try:
+        with np.errstate(all="raise"):
+            found = scales.scales(scene.beam, scene.hub.motion())
+            values = [found.omega_s, found.force, *found.frequencies]
+            step = scales.output_step(scene.beam, scene.hub.motion(), scene.run.end_time)
+        if not all(np.isfinite(values)) or not np.isfinite(step) or step <= 0.0:
+            raise FloatingPointError("a scale is not finite")
+    except (ArithmeticError, ValueError, np.linalg.LinAlgError) as error:
+        key, value = _farthest_from_default(scene)
+        raise ValueError(
+            f"{key} = {value!r}: with the other keys it gives no finite physical scale "
+            f"(bending frequencies, centrifugal load: {type(error).__name__}); bring it nearer the "
+            "paper's value or check the units (SI)"
+        ) from None
+    return step
+
+
+def _farthest_from_default(scene: Scene) -> tuple[str, float]:
+    """The beam or hub key whose value is farthest, in decades, from the paper's default."""
+    defaults = BeamParameters()
+    candidates = {f"beam.{f.name}": (getattr(scene.beam, f.name), getattr(defaults, f.name))
+                  for f in fields(BeamParameters) if f.name != "segments"}
+    candidates["hub.final_rate"] = (scene.hub.final_rate, DEFAULT_FINAL_RATE)
+    if scene.hub.ramp_time is not None:
+        candidates["hub.ramp_time"] = (scene.hub.ramp_time, DEFAULT_RAMP_TIME)
+
+    def decades(pair: tuple[float, float]) -> float:
+        value, default = abs(pair[0]), abs(pair[1]) or 1.0
+        return abs(np.log10(value / default)) if value > 0 else 0.0
+
+    key = max(candidates, key=lambda k: decades(candidates[k]))
+    return key, candidates[key][0]
+
+
 # --- Files and bundled scenes -------------------------------------------------------------
 
 def _scene_folder():
@@ -414,8 +474,54 @@ def load_scene(name_or_path: str | os.PathLike) -> Scene:
 
 
 def _load_text(content: str, source: str) -> Scene:
+    if len(content) > MAX_FILE_SIZE:
+        raise ValueError(f"{source}: {len(content)} characters: a scene file must have at most {MAX_FILE_SIZE}")
+    depth = _nesting(content)
+    if depth > MAX_NESTING:
+        raise ValueError(f"{source}: nested {depth} levels deep (tables, arrays or dotted keys): "
+                         f"a scene needs 2, at most {MAX_NESTING} are read")
     try:
         data = tomllib.loads(content)
     except tomllib.TOMLDecodeError as error:
         raise ValueError(f"{source}: not valid TOML: {error}") from None
+    except RecursionError:
+        raise ValueError(f"{source}: not valid TOML: nested too deeply") from None
     return parse_scene(data, source)
+
+
+def _nesting(text: str) -> int:
+    """Deepest nesting of brackets, braces and dotted keys outside strings and comments: a
+    cheap scan, so that a hostile file is refused before the TOML parser recurses over it."""
+    deepest = depth = dots = 0
+    quote, in_comment, in_key, i = "", False, True, 0
+    while i < len(text):
+        c = text[i]
+        if in_comment:
+            if c == "\n":
+                in_comment, in_key, dots = False, True, 0
+        elif quote:
+            if c == "\\" and quote == '"':
+                i += 1
+            elif text.startswith(quote, i):
+                i += len(quote) - 1
+                quote = ""
+        elif text.startswith(('"""', "'''"), i):
+            quote = text[i : i + 3]
+            i += 2
+        elif c in "\"'":
+            quote = c
+        elif c == "#":
+            in_comment = True
+        elif c in "[{":
+            depth += 1
+        elif c in "]}":
+            depth = max(depth - 1, 0)
+        elif c == "=":
+            in_key = False
+        elif c == "\n":
+            in_key, dots = depth == 0 or in_key, 0
+        elif c == "." and (in_key or depth and text[i - 1 : i].isalpha()):
+            dots += 1
+        deepest = max(deepest, depth + dots)
+        i += 1
+    return deepest

@@ -14,7 +14,12 @@ is written to a temporary file, fsynced and renamed into place, and only then is
 catalogue row inserted in a transaction. A process killed at any moment therefore
 leaves either no row (the result is simply missing and is recomputed) or a row whose
 file is complete. A reader also treats a row whose file is missing, unreadable or does
-not match the recorded sha256 as absent, so no corrupt entry is ever returned.
+not match the recorded sha256 as absent, with a one-line ``StoreWarning``, so no corrupt
+entry is ever returned; ``clean`` removes array files no row points to (left by a killed
+writer) and temporary files of writers that are gone. Only results a run concluded are
+stored (the runner stores what ``models.simulate`` returned; an interrupt or an error
+raises instead). What the file system or a malformed catalogue refuses is an
+``EnvironmentFault`` naming the path.
 """
 
 from __future__ import annotations
@@ -27,6 +32,8 @@ import io
 import json
 import os
 import sqlite3
+import time
+import warnings
 import zipfile
 from dataclasses import dataclass
 from datetime import datetime, timezone
@@ -39,6 +46,7 @@ import numpy as np
 import models
 from models.result import SimulationResult
 from validation.support.atomic import atomic_write
+from validation.support.faults import EnvironmentFault, environment_fault
 from validation.support.jsonio import to_json
 
 #: Environment variable naming the default store folder.
@@ -66,6 +74,15 @@ CREATE TABLE IF NOT EXISTS results (
     created_at TEXT NOT NULL
 )
 """
+
+
+#: An array file no row points to is removed by ``clean`` once it is this old (s): a writer
+#: inserts its row a moment after the file is in place.
+ORPHAN_AGE_S = 300.0
+
+
+class StoreWarning(UserWarning):
+    """A store entry that could not be used (corrupt, incomplete) and will be recomputed."""
 
 
 def default_store_folder() -> Path:
@@ -148,15 +165,60 @@ class ResultStore:
 
     @contextlib.contextmanager
     def _connect(self) -> Iterator[sqlite3.Connection]:
-        self.folder.mkdir(parents=True, exist_ok=True)
-        # Long timeout: another process may be writing a row at the same time.
-        connection = sqlite3.connect(self.catalogue, timeout=60.0)
+        try:
+            self.folder.mkdir(parents=True, exist_ok=True)
+        except OSError as error:
+            raise environment_fault(self.folder, error, "results store") from None
+        try:
+            # Long timeout: another process may be writing a row at the same time.
+            connection = sqlite3.connect(self.catalogue, timeout=60.0)
+        except sqlite3.Error as error:
+            raise EnvironmentFault(f"results store {self.catalogue}: cannot open the catalogue ({error})") from None
         try:
             connection.row_factory = sqlite3.Row
             connection.execute(_SCHEMA)
             yield connection
+        except sqlite3.DatabaseError as error:
+            text = str(error)
+            hint = "; it is not a results catalogue: move it away or use another --store" if (
+                "not a database" in text or "malformed" in text) else ""
+            raise EnvironmentFault(f"results store {self.catalogue}: {text}{hint}") from None
         finally:
             connection.close()
+
+    def check(self) -> None:
+        """Check, before any computation, that the store can be read and written (the folder,
+        the catalogue, an array file): an ``EnvironmentFault`` naming the path otherwise."""
+        with self._connect() as connection, connection:
+            connection.execute("SELECT COUNT(*) FROM results").fetchone()
+        probe = self.folder / "arrays" / f".probe-{os.getpid()}"
+        try:
+            probe.parent.mkdir(parents=True, exist_ok=True)
+            probe.write_bytes(b"")
+            probe.unlink()
+        except OSError as error:
+            raise environment_fault(self.folder, error, "results store") from None
+
+    def clean(self) -> list[Path]:
+        """Remove array files no catalogue row points to (older than ``ORPHAN_AGE_S``) and
+        temporary files whose writing process is gone; return what was removed."""
+        arrays = self.folder / "arrays"
+        if not arrays.is_dir() or not self.catalogue.exists():
+            return []
+        with self._connect() as connection:
+            referenced = {row["file"] for row in connection.execute("SELECT file FROM results")}
+        removed = []
+        now = time.time()
+        for path in arrays.iterdir():
+            relative = f"arrays/{path.name}"
+            if path.name.endswith(".tmp"):
+                stale = not _process_alive(path.name)
+            else:
+                stale = relative not in referenced and now - path.stat().st_mtime > ORPHAN_AGE_S
+            if stale:
+                path.unlink(missing_ok=True)
+                removed.append(path)
+        return removed
 
     def get(self, key: str) -> SimulationResult | None:
         """The stored result under ``key``, or None if absent, incomplete or corrupt."""
@@ -169,6 +231,7 @@ class ResultStore:
         try:
             data = (self.folder / row["file"]).read_bytes()
             if hashlib.sha256(data).hexdigest() != row["file_sha256"]:
+                _warn_corrupt(key, "its array file does not match the catalogue")
                 return None
             with np.load(io.BytesIO(data), allow_pickle=False) as arrays:
                 series = {name: arrays[name] for name in _ARRAYS}
@@ -183,7 +246,8 @@ class ResultStore:
                 solver_stats=json.loads(row["solver_stats"]),
                 **series,
             )
-        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
+        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as error:
+            _warn_corrupt(key, f"its array file cannot be read ({type(error).__name__})")
             return None
 
     def put(self, key: str, result: SimulationResult, content: dict[str, Any]) -> None:
@@ -194,7 +258,10 @@ class ResultStore:
         data = buffer.getvalue()
         relative = f"arrays/{key}.npz"
         # File first, row second: a row never points at a file that is not complete.
-        atomic_write(self.folder / relative, data)
+        try:
+            atomic_write(self.folder / relative, data)
+        except OSError as error:
+            raise environment_fault(self.folder, error, "results store") from None
         row = (
             key,
             result.model,
@@ -220,3 +287,22 @@ class ResultStore:
         with self._connect() as connection:
             rows = connection.execute("SELECT * FROM results ORDER BY created_at, rowid").fetchall()
         return [dict(row) for row in rows]
+
+
+def _warn_corrupt(key: str, why: str) -> None:
+    warnings.warn(f"results store entry {key[:12]} is unusable ({why}); recomputing it", StoreWarning, stacklevel=3)
+
+
+def _process_alive(temporary_name: str) -> bool:
+    """Whether the writer of a temporary file (``.<name>.<pid>.<hex>.tmp``) still runs."""
+    try:
+        pid = int(temporary_name.split(".")[-3])
+    except (IndexError, ValueError):
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True

@@ -25,8 +25,6 @@ A scene that lists only some ``outputs`` gets only those columns and peaks.
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -34,7 +32,7 @@ from scipy.optimize import brentq
 
 from models import rsm_linear
 from models.hub import ConstantRate, HubProfile, SpinUp
-from validation.support.atomic import atomic_write
+from validation.support.outputs import OutputFolder
 from validation.support.jsonio import to_json
 from validation.pipeline.runner import ModelRun
 from validation.pipeline.scene import OUTPUTS, Scene
@@ -131,16 +129,21 @@ def timeseries_frame(runs: dict[str, ModelRun], outputs: tuple[str, ...] = OUTPU
     return pd.concat(frames, ignore_index=True)
 
 
-def write_scene_outputs(out: str | os.PathLike, scene: Scene, runs: dict[str, ModelRun]) -> dict[str, Any]:
-    """Write ``out/<scene.name>/timeseries.csv`` and ``summary.json`` atomically.
+def scene_files(scene: Scene) -> tuple[str, ...]:
+    """The files ``write_scene_outputs`` writes for ``scene``, relative to the output folder."""
+    return (f"{scene.name}/timeseries.csv", f"{scene.name}/summary.json")
+
+
+def write_scene_outputs(out: OutputFolder, scene: Scene, runs: dict[str, ModelRun]) -> dict[str, Any]:
+    """Write ``<scene.name>/timeseries.csv`` and ``summary.json`` into ``out``, atomically.
 
     Returns
     -------
     dict
         The summary written.
     """
-    folder = Path(out) / scene.name
     summary = scene_summary(scene, runs)
-    atomic_write(folder / "timeseries.csv", timeseries_frame(runs, scene.outputs).to_csv(index=False))
-    atomic_write(folder / "summary.json", to_json(summary) + "\n")
+    timeseries, summary_file = scene_files(scene)
+    out.write(timeseries, timeseries_frame(runs, scene.outputs).to_csv(index=False))
+    out.write(summary_file, to_json(summary) + "\n")
     return summary

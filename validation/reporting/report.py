@@ -27,14 +27,14 @@ import matplotlib
 import scipy
 
 from validation.pipeline.runner import ModelRun, run_scenes
-from validation.pipeline.scene import Scene, bundled_names, load_scene
+from validation.pipeline.scene import Scene, bundled_names, check_unique_names, load_scene
 from validation.pipeline.summary import scene_summary, timeseries_frame
 from validation.reporting import figures
 from validation.reporting.render import Section, file_link, html_page, markdown, significant
 from validation.studies.bench import rows_frame
 from validation.studies.convergence import SCENE as CONVERGENCE_SCENE, convergence_tables
 from validation.studies.table1 import critical_table
-from validation.support.atomic import atomic_write
+from validation.support.outputs import OutputFolder
 from validation.support.progress import Progress
 
 _PAIRS = (("rsm", "chain"), ("chain", "ancf"))
@@ -251,13 +251,14 @@ def _sections(results: list[SceneResults], convergence: dict[str, pd.DataFrame],
         scene, summary = item.scene, item.summary
         name = scene.name
         series = {m: run.result for m, run in item.runs.items()}
-        pngs[f"{name}_response.png"] = _png(figures.tip_response(
+        files = _scene_files(name)
+        pngs[files["response"]] = _png(figures.tip_response(
             f"{name}: {scene.description}", series, scene.hub.motion(),
             summary["critical_speed"], summary["crosses_critical_at"], scene.outputs,
         ))
-        csvs[f"{name}_timeseries.csv"] = timeseries_frame(item.runs, scene.outputs).to_csv(index=False)
+        csvs[files["timeseries"]] = timeseries_frame(item.runs, scene.outputs).to_csv(index=False)
         diffs = differences_frame(item.runs)
-        csvs[f"{name}_differences.csv"] = diffs.to_csv(index=False)
+        csvs[files["differences"]] = diffs.to_csv(index=False)
         crossing = summary["crosses_critical_at"]
         crossing_text = (
             f"the hub rate passes θ̇_cr = {summary['critical_speed']:.3f} rad/s at t = {crossing:.2f} s"
@@ -268,13 +269,13 @@ def _sections(results: list[SceneResults], convergence: dict[str, pd.DataFrame],
             f"Scene `{name}`",
             f"{scene.description}; m_T = {scene.beam.tip_mass:g} kg, n = {scene.beam.segments}, "
             f"{scene.elements} ANCF elements; {crossing_text}.{not_verified(item.runs)} "
-            f"Data: {file_link(f'{name}_timeseries.csv')}, {file_link(f'{name}_differences.csv')}.",
-            image=f"{name}_response.png",
+            f"Data: {file_link(files['timeseries'])}, {file_link(files['differences'])}.",
+            image=files["response"],
         ))
         if diffs.shape[1] > 1:  # at least one pair of models ran
-            pngs[f"{name}_differences.png"] = _png(figures.model_differences(
+            pngs[files["differences_figure"]] = _png(figures.model_differences(
                 f"{name}: differences of the tip deflection between models", diffs))
-            sections.append(Section("", image=f"{name}_differences.png"))
+            sections.append(Section("", image=files["differences_figure"]))
 
     rows = summary_rows(results)
     csvs["summary.csv"] = rows.to_csv(index=False)
@@ -352,7 +353,7 @@ def _bench_sections(bench: dict | None, link_folder: str) -> tuple[list[Section]
     sections.append(Section("", "References.", significant(pd.DataFrame(refs))))
     pngs: dict[str, bytes] = {}
     for scene in bench["scenes"]:
-        name = f"bench_{scene}_work_precision.png"
+        name = _bench_figure(scene)
         pngs[name] = _png(figures.work_precision(
             f"{scene}: solve time against error of η_B (thick: Pareto front per model)",
             rows[rows["scene"] == scene]))
@@ -403,22 +404,66 @@ def write_report(out: str | os.PathLike, *, scenes: list[Scene] | None = None,
     start = time.perf_counter()
     out = Path(out)
     bench_path = None if bench is None else Path(bench)
-    if bench_path is not None and not bench_path.is_file():
-        raise ValueError(f"report --bench = {str(bench)!r}: no such file (write it with python -m validation bench)")
+    bench_data = None if bench_path is None else read_bench(bench_path)
     scenes = scenes if scenes is not None else [load_scene(name) for name in bundled_names()]
+    check_unique_names(scenes)
+    folder = OutputFolder(out)
+    folder.claim(report_files(scenes, bench_data))
     results = gather(scenes, store=store, force=force, show_progress=show_progress)
     convergence = convergence_tables(store, scene=convergence_scene)
     sections, pngs, csvs = _sections(results, convergence, (convergence_scene.name if convergence_scene else CONVERGENCE_SCENE))
-    bench_data = json.loads(bench_path.read_text(encoding="utf-8")) if bench_path is not None else None
     link_folder = os.path.relpath(bench_path.parent, out) if bench_path is not None else ""
     bench_sections, bench_pngs = _bench_sections(bench_data, Path(link_folder).as_posix())
     sections += bench_sections
     pngs |= bench_pngs
     prov = provenance(results, time.perf_counter() - start)
-    for name, data in pngs.items():
-        atomic_write(out / name, data)
-    for name, text in csvs.items():
-        atomic_write(out / name, text)
-    atomic_write(out / "README.md", markdown(sections, prov))
-    atomic_write(out / "index.html", html_page(sections, pngs, prov))
+    for name, data in (pngs | csvs).items():
+        folder.write(name, data)
+    folder.write("README.md", markdown(sections, prov))
+    folder.write("index.html", html_page(sections, pngs, prov))
+    folder.finish(remove_stale=True)
     return out
+
+
+#: Files every report writes, besides those of its scenes (``_scene_files``) and its bench.
+_FIXED_FILES = ("README.md", "index.html", "table1.csv", "fig5_critical_rate.csv", "fig5_critical_rate.png",
+                "summary.csv", *(f"convergence_{model}.csv" for model in ("ancf", "chain")))
+
+
+def _scene_files(name: str) -> dict[str, str]:
+    """The files of scene ``name``: response figure, series, differences and their figure."""
+    return {"response": f"{name}_response.png", "timeseries": f"{name}_timeseries.csv",
+            "differences": f"{name}_differences.csv", "differences_figure": f"{name}_differences.png"}
+
+
+def _bench_figure(scene: str) -> str:
+    return f"bench_{scene}_work_precision.png"
+
+
+def report_files(scenes: list[Scene], bench: dict | None) -> list[str]:
+    """Every file ``write_report`` may write for ``scenes`` and ``bench``."""
+    names = list(_FIXED_FILES)
+    for scene in scenes:
+        names += _scene_files(scene.name).values()
+    if bench is not None:
+        names += [_bench_figure(scene) for scene in bench["scenes"]] + ["bench_scaling.png"]
+    return names
+
+
+#: Keys a bench.json of ``python -m validation bench`` has.
+_BENCH_KEYS = ("quick", "repeats", "scenes", "references", "rows", "pareto_transverse", "targets", "scaling",
+               "provenance")
+
+
+def read_bench(path: Path) -> dict:
+    """The bench.json at ``path``; ValueError naming ``--bench`` if it is not one."""
+    if not path.is_file():
+        raise ValueError(f"report --bench = {str(path)!r}: no such file (write it with python -m validation bench)")
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise ValueError(f"report --bench = {str(path)!r}: not readable JSON ({error})") from None
+    missing = [key for key in _BENCH_KEYS if not isinstance(data, dict) or key not in data]
+    if missing:
+        raise ValueError(f"report --bench = {str(path)!r}: not a bench.json of this suite (no {missing[0]!r})")
+    return data

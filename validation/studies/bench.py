@@ -42,7 +42,6 @@ import platform
 import statistics
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -51,7 +50,7 @@ import pandas as pd
 from models import rsm_matrices, rsm_reduced, segments
 from models.result import SimulationResult
 from validation.pipeline.accuracy import relative_error
-from validation.support.atomic import atomic_write
+from validation.support.outputs import OutputFolder
 from validation.pipeline import verification
 from validation.pipeline.configuration import Configuration, resolved, scene_configuration, simulate_configuration
 from validation.support.jsonio import to_json
@@ -413,8 +412,13 @@ def rows_frame(bench: dict[str, Any]) -> pd.DataFrame:
     return rows
 
 
-def write_bench(out: Path, bench: dict[str, Any]) -> None:
-    """bench.json, bench.csv and scaling.csv in ``out`` (atomically)."""
-    atomic_write(out / "bench.csv", rows_frame(bench).to_csv(index=False))
-    atomic_write(out / "scaling.csv", pd.DataFrame(bench["scaling"]["rows"]).to_csv(index=False))
-    atomic_write(out / "bench.json", to_json(bench) + "\n")
+#: The files ``write_bench`` writes.
+BENCH_FILES = ("bench.json", "bench.csv", "scaling.csv")
+
+
+def write_bench(out: OutputFolder, bench: dict[str, Any]) -> None:
+    """bench.json, bench.csv and scaling.csv into ``out`` (atomically)."""
+    out.write("bench.csv", rows_frame(bench).to_csv(index=False))
+    out.write("scaling.csv", pd.DataFrame(bench["scaling"]["rows"]).to_csv(index=False))
+    out.write("bench.json", to_json(bench) + "\n")
+    out.finish()

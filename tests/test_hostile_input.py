@@ -1,0 +1,176 @@
+"""Hostile and mistaken scenes (issue 10): each gives, within a second, a one-line error naming
+the file, the dotted key, the value and what is allowed (exit 2), or runs correctly; and any
+TOML document or value loads as a scene or raises that one-line error, never another exception."""
+
+from __future__ import annotations
+
+import math
+import time
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from validation import load_scene
+from validation.cli import EXIT_USAGE, main
+from validation.pipeline.runner import check_cost
+from validation.pipeline.scene import parse_scene
+
+NAME = 'name = "hostile"\n'
+
+#: (case id, TOML text after the name line, the key the message must name)
+CASES = [
+    ("nested-inline-tables", "a = " + "{b = " * 2000 + "1" + "}" * 2000 + "\n", "nested"),
+    ("deep-dotted-key", ".".join(["k"] * 100_000) + " = 1\n", "nested"),
+    ("nested-arrays", "a = " + "[" * 3000 + "]" * 3000 + "\n", "nested"),
+    ("deep-table-header", "[" + ".".join(["t"] * 50) + "]\n", "nested"),
+    ("outputs-nested-list", 'outputs = [["tip_axial"]]\n', "outputs"),
+    ("outputs-number", "outputs = 3\n", "outputs"),
+    ("outputs-unknown", 'outputs = ["tip_speed"]\n', "outputs"),
+    ("outputs-empty", "outputs = []\n", "outputs"),
+    ("outputs-twice", 'outputs = ["tip_axial"]\n[run]\noutputs = ["tip_axial"]\n', "run.outputs"),
+    ("final-rate-huge", "[hub]\nfinal_rate = 1e300\n", "hub.final_rate"),
+    ("final-rate-nan", "[hub]\nfinal_rate = nan\n", "hub.final_rate"),
+    ("final-rate-inf", "[hub]\nfinal_rate = inf\n", "hub.final_rate"),
+    ("final-rate-string", '[hub]\nfinal_rate = "fast"\n', "hub.final_rate"),
+    ("final-rate-bool", "[hub]\nfinal_rate = true\n", "hub.final_rate"),
+    ("final-rate-date", "[hub]\nfinal_rate = 1979-05-27\n", "hub.final_rate"),
+    ("ramp-negative", "[hub]\nramp_time = -1.0\n", "hub.ramp_time"),
+    ("ramp-zero", "[hub]\nramp_time = 0.0\n", "hub.ramp_time"),
+    ("ramp-with-constant", '[hub]\nprofile = "constant"\nramp_time = 1.0\n', "hub.ramp_time"),
+    ("profile-unknown", '[hub]\nprofile = "sawtooth"\n', "hub.profile"),
+    ("length-huge", "[beam]\nlength = 1e300\n", "beam.length"),
+    ("length-tiny", "[beam]\nlength = 1e-300\n", "beam.length"),
+    ("length-zero", "[beam]\nlength = 0.0\n", "beam.length"),
+    ("length-negative", "[beam]\nlength = -8.0\n", "beam.length"),
+    ("density-huge", "[beam]\ndensity = 1e300\n", "beam.density"),
+    ("tip-mass-huge", "[beam]\ntip_mass = 1e300\n", "beam.tip_mass"),
+    ("tip-mass-negative", "[beam]\ntip_mass = -0.1\n", "beam.tip_mass"),
+    ("modulus-tiny", "[beam]\nyoungs_modulus = 1e-40\n", "beam.youngs_modulus"),
+    ("second-moment-array", "[beam]\nsecond_moment = [1.0]\n", "beam.second_moment"),
+    ("hub-radius-negative", "[beam]\nhub_radius = -0.5\n", "beam.hub_radius"),
+    ("segments-int64-max", "[beam]\nsegments = 9223372036854775807\n", "beam.segments"),
+    ("segments-100000", "[beam]\nsegments = 100000\n", "beam.segments"),
+    ("segments-zero", "[beam]\nsegments = 0\n", "beam.segments"),
+    ("segments-float", "[beam]\nsegments = 20.0\n", "beam.segments"),
+    ("elements-1e9", "[beam]\nelements = 1000000000\n", "beam.elements"),
+    ("elements-float", "[beam]\nelements = 1e9\n", "beam.elements"),
+    ("end-time-1e9", "[run]\nend_time = 1e9\noutput_step = 1e3\n", "run.end_time"),
+    ("end-time-negative", "[run]\nend_time = -30.0\n", "run.end_time"),
+    ("output-step-tiny", "[run]\noutput_step = 1e-12\n", "run.output_step"),
+    ("output-step-longer-than-run", "[run]\nend_time = 1.0\noutput_step = 2.0\n", "run.output_step"),
+    ("step-tiny", "[run]\nstep = 1e-12\n", "run.step"),
+    ("step-negative", "[run]\nstep = -0.01\n", "run.step"),
+    ("tolerance-one", "[run]\ntolerance = 1.0\n", "run.tolerance"),
+    ("verify-string", '[run]\nverify = "yes"\n', "run.verify"),
+    ("verify-bound-zero", "[run]\nverify_bound = 0.0\n", "run.verify_bound"),
+    ("max-cost-negative", "[run]\nmax_cost = -1.0\n", "run.max_cost"),
+    ("models-empty", "[run]\nmodels = []\n", "run.models"),
+    ("models-unknown", '[run]\nmodels = ["fem"]\n', "run.models"),
+    ("models-twice", '[run]\nmodels = ["rsm", "rsm"]\n', "run.models"),
+    ("models-nested", '[run]\nmodels = [["rsm"]]\n', "run.models"),
+    ("unknown-table", "[solver]\nstep = 0.01\n", "solver"),
+    ("unknown-key", "[beam]\nlenght = 8.0\n", "beam.lenght"),
+    ("table-as-value", "beam = 3\n", "beam"),
+    ("not-toml", "[beam\nlength = \n", "not valid TOML"),
+]
+
+
+@pytest.mark.parametrize("case, text, key", CASES, ids=[c[0] for c in CASES])
+def test_hostile_scene_is_refused_in_one_line_naming_its_key(tmp_path, capsys, case, text, key):
+    path = tmp_path / "hostile.toml"
+    path.write_text(NAME + text)
+    start = time.perf_counter()
+    code = main(["run", str(path), "--store", str(tmp_path / "store"), "--out", str(tmp_path / "out")])
+    elapsed = time.perf_counter() - start
+    message = capsys.readouterr().err
+    assert code == EXIT_USAGE, message
+    assert elapsed < 1.0
+    assert message.count("\n") == 1 and message.startswith("error: ") and "Traceback" not in message
+    assert key in message and str(path) in message, message
+    assert not (tmp_path / "out").exists() and not (tmp_path / "store").exists()
+
+
+def test_a_scene_of_numpy_integers_and_sane_extremes_runs(tmp_path):
+    """Values at the ends of what is allowed that make sense run: a 1e-6 kg tip mass, a hub at
+    rest, a beam 1000 times the paper's stiffness."""
+    path = tmp_path / "fine.toml"
+    path.write_text(NAME + "[beam]\ntip_mass = 1e-6\nsegments = 4\nyoungs_modulus = 6.9e13\n"
+                    "[hub]\nprofile = \"constant\"\nfinal_rate = 0.0\n[run]\nend_time = 1.0\nmodels = [\"rsm\"]\n")
+    assert main(["run", str(path), "--store", str(tmp_path / "store"), "--out", str(tmp_path / "out")]) == 0
+
+
+# --- any TOML document, any value: a scene or the one-line error ---------------------------
+
+_KEYS = {
+    "": ["name", "description", "outputs", "beam", "hub", "run", "other"],
+    "beam": ["length", "density", "area", "youngs_modulus", "second_moment", "hub_radius", "tip_mass",
+             "segments", "elements", "other"],
+    "hub": ["profile", "final_rate", "ramp_time", "other"],
+    "run": ["end_time", "output_step", "models", "tolerance", "outputs", "step", "newton_tolerance", "verify",
+            "verify_bound", "max_cost", "other"],
+}
+_SCALARS = (st.integers(min_value=-(2**70), max_value=2**70) | st.floats(allow_nan=True, allow_infinity=True)
+            | st.booleans() | st.text(max_size=12) | st.sampled_from(["rsm", "chain", "ancf", "tip_axial",
+                                                                         "spin-up", "constant", "fig4"])
+            | st.dates() | st.datetimes())
+_VALUES = st.recursive(_SCALARS, lambda inner: st.lists(inner, max_size=3) | st.dictionaries(
+    st.text(max_size=6), inner, max_size=3), max_leaves=6)
+
+
+def _table(name: str):
+    return st.dictionaries(st.sampled_from(_KEYS[name]), _VALUES, max_size=5)
+
+
+_DOCUMENTS = st.fixed_dictionaries({}, optional={
+    "name": st.text(max_size=30) | st.just("ok-name") | _VALUES,
+    "description": _VALUES, "outputs": _VALUES,
+    "beam": _table("beam") | _VALUES, "hub": _table("hub") | _VALUES, "run": _table("run") | _VALUES,
+})
+
+
+def _loads_or_refuses(load) -> None:
+    try:
+        scene = load()
+    except ValueError as error:
+        assert "\n" not in str(error) and str(error)
+        return
+    # a scene that loads has finite physics and a cost the guard can judge
+    assert math.isfinite(scene.run.output_step) and scene.run.output_step > 0
+    try:
+        check_cost(scene, scene.run.models)
+    except ValueError as error:
+        assert "\n" not in str(error) and "run.max_cost" in str(error)
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(_DOCUMENTS)
+def test_any_document_of_values_is_a_scene_or_a_one_line_error(document):
+    _loads_or_refuses(lambda: parse_scene(document, "hypothesis.toml"))
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow,
+                                                                  HealthCheck.function_scoped_fixture])
+@given(st.text(max_size=300))
+def test_any_text_is_a_scene_or_a_one_line_error(tmp_path, text):
+    path = tmp_path / "text.toml"
+    path.write_text(text, encoding="utf-8", errors="surrogatepass")
+    _loads_or_refuses(lambda: load_scene(path))
+
+
+_FRAGMENTS = st.lists(st.sampled_from([
+    'name = "frag"\n', "[beam]\n", "[hub]\n", "[run]\n", "[sweep]\n", "length = ", "segments = ", "elements = ",
+    "final_rate = ", "ramp_time = ", "end_time = ", "output_step = ", "tip_mass = ", "models = ", "outputs = ",
+    "profile = ", "verify = ", "1e300\n", "-1\n", "0\n", "3\n", "1e-300\n", "nan\n", "inf\n", "2.5\n", '"rsm"\n',
+    '["rsm", "chain"]\n', '[["x"]]\n', "{ a = 1 }\n", "true\n", '"constant"\n', "1979-05-27T07:32:00Z\n",
+    "a.b.c.d = 1\n", "[[run]]\n", "=\n", '"""\n', "# comment\n",
+]), max_size=25).map("".join)
+
+
+@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow,
+                                                                  HealthCheck.function_scoped_fixture])
+@given(_FRAGMENTS)
+def test_any_toml_like_document_is_a_scene_or_a_one_line_error(tmp_path, text):
+    path = tmp_path / "fragments.toml"
+    path.write_text(text)
+    _loads_or_refuses(lambda: load_scene(path))
