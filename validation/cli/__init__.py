@@ -66,7 +66,14 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     previous = signal.signal(signal.SIGTERM, _terminate)
     format_warning, warnings.formatwarning = warnings.formatwarning, _one_line_warning
     try:
-        return modules[args.command].run(args)
+        try:
+            return modules[args.command].run(args)
+        except SystemError as error:
+            # An interrupt that lands inside a C function (NumPy's, on Python 3.13) surfaces
+            # as a SystemError caused by it: it is still the interrupt.
+            if isinstance(error.__cause__, (KeyboardInterrupt, Terminated)):
+                raise error.__cause__ from None
+            raise
     except ValueError as error:
         print(f"error: {error}", file=sys.stderr)
         return EXIT_USAGE
