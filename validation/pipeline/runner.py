@@ -6,20 +6,23 @@ models know nothing of scenes; this module turns a scene into their arguments.
 
 from __future__ import annotations
 
-import concurrent.futures
+import functools
 import os
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass, field
 from typing import Any
+
+import numpy as np
 
 import models
 from models import rsm_linear
 from models.result import SimulationResult
 from validation.pipeline import accuracy, cost, verification
 from validation.pipeline.configuration import Configuration, resolved, scene_configuration, simulate_arguments
-from validation.support.progress import Progress
+from validation.pipeline.execution import Execution, Lost, run_tasks
 from validation.pipeline.scene import Scene, load_scene, parse_models
-from validation.pipeline.store import ResultStore, code_versions, content_key, default_store_folder
+from validation.pipeline.store import MemoryStore, ResultStore, Store, code_versions, content_key, default_store_folder
+from validation.support.progress import Progress
 
 
 #: Models whose divergence is never physical: their runs at default settings are refined on trouble.
@@ -99,15 +102,15 @@ def result_content(scene: Scene, config: Configuration | str) -> dict[str, Any]:
     }
 
 
-def open_store(store: ResultStore | str | os.PathLike | None) -> ResultStore:
-    """A ``ResultStore`` from a store, a folder, or None (the default folder)."""
-    if isinstance(store, ResultStore):
-        return store
-    return ResultStore(default_store_folder() if store is None else store)
+def open_store(store: Store | str | os.PathLike | None) -> Store:
+    """The store itself, a ``ResultStore`` of a folder, or of the default folder (None)."""
+    if store is None or isinstance(store, (str, os.PathLike)):
+        return ResultStore(default_store_folder() if store is None else store)
+    return store
 
 
 def run_configuration(
-    scene: Scene, config: Configuration, store: ResultStore | str | os.PathLike | None, force: bool = False
+    scene: Scene, config: Configuration, store: Store | str | os.PathLike | None, force: bool = False
 ) -> tuple[SimulationResult, bool, str]:
     """The result of ``config`` on ``scene`` from ``store`` (``open_store``), computed and
     stored if absent.
@@ -139,7 +142,7 @@ def check_cost(scene: Scene, names: Sequence[str]) -> None:
         cost.check(scene, scene_configuration(name, scene))
 
 
-def run_model(scene: Scene, name: str, store: ResultStore | str | os.PathLike | None, force: bool = False) -> ModelRun:
+def run_model(scene: Scene, name: str, store: Store | str | os.PathLike | None, force: bool = False) -> ModelRun:
     """Run one model on ``scene``: as configured, or to the scene's tolerance; with its error.
 
     With ``scene.run.tolerance`` set, ``validation.pipeline.accuracy.choose`` searches the
@@ -216,7 +219,7 @@ def run_models(
     scene: Scene,
     models_to_run: Sequence[str] | None = None,
     *,
-    store: ResultStore | str | os.PathLike | None = None,
+    store: Store | str | os.PathLike | None = None,
     force: bool = False,
     progress: Progress | None = None,
 ) -> dict[str, ModelRun]:
@@ -244,81 +247,173 @@ def run_models(
     return runs
 
 
-def _run_model_task(task: tuple[Scene, str, str, bool]) -> ModelRun:
-    scene, name, folder, force = task
-    return run_model(scene, name, ResultStore(folder), force)
+class _Missing(Exception):
+    """A result the client's store does not have: the call goes to a worker."""
 
 
-def _run_configuration_task(task: tuple[Scene, Configuration, str, bool]) -> SimulationResult:
-    scene, config, folder, force = task
-    return run_configuration(scene, config, ResultStore(folder), force)[0]
+@dataclass
+class _Probe:
+    """The client's store, read-only: what a call finds, or ``_Missing`` at its first miss."""
+
+    store: Store
+    found: dict[str, SimulationResult] = field(default_factory=dict)
+
+    def get(self, key: str) -> SimulationResult:
+        result = self.store.get(key)
+        if result is None:
+            raise _Missing(key)
+        self.found[key] = result
+        return result
+
+    def put(self, key: str, result: SimulationResult, content: dict[str, Any]) -> None:
+        raise _Missing(key)
 
 
-def _map(function: Callable[[Any], Any], tasks: list, workers: int | None, progress: Progress | None) -> list:
-    """``[function(task) for task in tasks]`` in ``workers`` processes (default: one per core,
-    at most one per task); the results in task order.
+@dataclass(frozen=True)
+class _StoredCall:
+    call: Callable[[Any], Any]
+    found: dict[str, SimulationResult]
 
-    Every worker writes to the same store (SQLite serialises the catalogue writes, array
-    files are written atomically under unique names).
+
+def _on_worker(task: _StoredCall) -> tuple[Any, list, dict[str, str]]:
+    """A call against an in-memory store seeded with what the client found; its value, the
+    results it added (for the client to store) and the code versions that computed them."""
+    memory = MemoryStore(dict(task.found))
+    value = task.call(memory)
+    return value, memory.added, code_versions()
+
+
+def run_through_store(
+    calls: Sequence[Callable[[Store], Any]],
+    store: Store | str | os.PathLike | None = None,
+    *,
+    force: bool = False,
+    execution: Execution | None = None,
+    progress: Progress | None = None,
+) -> list[Any]:
+    """``[call(store) for call in calls]``, computed where ``execution`` says; the client
+    alone writes ``store`` (``open_store``).
+
+    Each call (picklable, such as ``functools.partial(run_model, scene, name, force=force)``)
+    takes a store and reads and writes its results through it. Unless ``force``, a call is
+    first made on the client against the store, read-only: if everything it asks for is
+    stored it is answered there and sent nowhere. Otherwise it runs on a worker
+    (``validation.pipeline.execution.run_tasks``) against a ``MemoryStore`` seeded with
+    what the client found; the worker sends back its value and the results it computed,
+    and the client stores them as each task finishes, so an interrupt loses only the runs
+    in flight.
+
+    Returns
+    -------
+    list
+        The values in order; a ``validation.pipeline.execution.Lost`` where a task was lost
+        with its worker after its retry (nothing of it is stored).
+
+    Raises
+    ------
+    ValueError
+        If a worker runs different code than the client (``code_versions``): its results
+        would be stored under the client's keys.
     """
-    workers = max(1, min(workers or os.cpu_count() or 1, len(tasks)))
-    if progress is not None:
-        progress.start(f"{len(tasks)} model runs on {workers} processes")
-    if workers == 1:
-        done = []
-        for task in tasks:
-            done.append(function(task))
-            if progress is not None:
-                progress.advance()
-        return done
-    with concurrent.futures.ProcessPoolExecutor(max_workers=workers) as pool:
-        futures = [pool.submit(function, task) for task in tasks]
-        for future in concurrent.futures.as_completed(futures):
-            future.result()  # raise a worker's error here, at once
-            if progress is not None:
-                progress.advance()
-        return [future.result() for future in futures]
+    store = open_store(store)
+    values: list[Any] = [None] * len(calls)
+    sent: list[tuple[int, _StoredCall]] = []
+    for index, call in enumerate(calls):
+        found: dict[str, SimulationResult] = {}
+        if not force:
+            probe = _Probe(store)
+            try:
+                values[index] = call(probe)
+            except _Missing:
+                found = probe.found
+            else:
+                if progress is not None:
+                    progress.advance()
+                continue
+        sent.append((index, _StoredCall(call, found)))
+
+    def keep(position: int, outcome: tuple[Any, list, dict[str, str]]) -> None:
+        value, added, versions = outcome
+        if versions != code_versions():
+            changed = sorted(k for k in versions if versions[k] != code_versions().get(k))
+            raise ValueError(f"a worker runs other code than this client ({', '.join(changed)}: "
+                             f"{versions[changed[0]]!r} against {code_versions()[changed[0]]!r}); install the "
+                             "same version of the project on every worker")
+        for key, result, content in added:
+            store.put(key, result, content)
+        values[sent[position][0]] = value
+
+    outcomes = run_tasks(_on_worker, [task for _, task in sent], execution, on_done=keep, progress=progress)
+    for (index, _), outcome in zip(sent, outcomes):
+        if isinstance(outcome, Lost):
+            values[index] = outcome
+    return values
+
+
+def failed_result(model: str, reason: str) -> SimulationResult:
+    """A ``failed`` result with no samples for a run that concluded nothing (never stored)."""
+    empty = np.zeros(0)
+    return SimulationResult(model=model, time=empty, tip_transverse=empty, tip_axial=empty, status="failed",
+                            diverged_at=None, wall_time_s=0.0, steps=0, message=reason)
 
 
 def run_scenes(
     scenes: Sequence[Scene],
     *,
-    store: ResultStore | str | os.PathLike | None = None,
+    store: Store | str | os.PathLike | None = None,
     force: bool = False,
     progress: Progress | None = None,
-    workers: int | None = None,
+    execution: Execution | None = None,
 ) -> list[dict[str, ModelRun]]:
-    """Run every scene's models in parallel processes (``_map``); the results are those of
-    ``run_models`` per scene, in order. Each (scene, model) run is one task, so the slowest
-    runs do not queue behind each other."""
+    """Run every scene's models where ``execution`` says (``run_through_store``); the results
+    are those of ``run_models`` per scene, in order. Each (scene, model) run is one task, so
+    the slowest runs do not queue behind each other. A run lost with its worker is a
+    ``failed`` ModelRun with the reason as its message (not stored)."""
     for scene in scenes:
         check_cost(scene, scene.run.models)
-    store = open_store(store)
-    tasks = [(scene, name, str(store.folder), force) for scene in scenes for name in scene.run.models]
-    runs = iter(_map(_run_model_task, tasks, workers, progress))
-    return [{name: next(runs) for name in scene.run.models} for scene in scenes]
+    pairs = [(scene, name) for scene in scenes for name in scene.run.models]
+    calls = [functools.partial(run_model, scene, name, force=force) for scene, name in pairs]
+    runs = iter(run_through_store(calls, store, force=force, execution=execution, progress=progress))
+    out = []
+    for scene in scenes:
+        scene_runs = {}
+        for name in scene.run.models:
+            run = next(runs)
+            if isinstance(run, Lost):
+                config = resolved(scene_configuration(name, scene), scene)
+                run = ModelRun(model=name, result=failed_result(name, run.reason), cached=False,
+                               key=content_key(result_content(scene, config)), configuration=config)
+            scene_runs[name] = run
+        out.append(scene_runs)
+    return out
+
+
+def _result(scene: Scene, config: Configuration, store: Store, force: bool) -> SimulationResult:
+    return run_configuration(scene, config, store, force)[0]
 
 
 def run_configurations(
     pairs: Sequence[tuple[Scene, Configuration]],
-    store: ResultStore | str | os.PathLike | None = None,
+    store: Store | str | os.PathLike | None = None,
     *,
     force: bool = False,
     progress: Progress | None = None,
-    workers: int | None = None,
+    execution: Execution | None = None,
 ) -> list[SimulationResult]:
-    """The results of every (scene, configuration) pair (``run_configuration``), computed in
-    parallel processes where the store lacks them; in order."""
-    store = open_store(store)
-    tasks = [(scene, config, str(store.folder), force) for scene, config in pairs]
-    return _map(_run_configuration_task, tasks, workers, progress)
+    """The results of every (scene, configuration) pair (``run_configuration``), computed
+    where ``execution`` says where the store lacks them; in order. A run lost with its
+    worker is a ``failed`` result (not stored)."""
+    calls = [functools.partial(_result, scene, config, force=force) for scene, config in pairs]
+    results = run_through_store(calls, store, force=force, execution=execution, progress=progress)
+    return [failed_result(config.model, r.reason) if isinstance(r, Lost) else r
+            for (_, config), r in zip(pairs, results)]
 
 
 def run_scene(
     scene: Scene | str | os.PathLike,
     models: Sequence[str] | None = None,
     *,
-    store: ResultStore | str | os.PathLike | None = None,
+    store: Store | str | os.PathLike | None = None,
     force: bool = False,
 ) -> dict[str, SimulationResult]:
     """Run a scene (a ``Scene``, a bundled name or a TOML path) with the results store.

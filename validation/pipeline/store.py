@@ -28,11 +28,11 @@ import json
 import os
 import sqlite3
 import zipfile
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from importlib import metadata
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any, Iterator, Protocol
 
 import numpy as np
 
@@ -125,6 +125,14 @@ def code_versions() -> dict[str, str]:
 def content_key(content: dict[str, Any]) -> str:
     """sha256 (hex) of the canonical JSON of ``content``."""
     return hashlib.sha256(to_json(content, canonical=True).encode("utf-8")).hexdigest()
+
+
+class Store(Protocol):
+    """What the runner reads and writes results through: ``ResultStore`` or ``MemoryStore``."""
+
+    def get(self, key: str) -> SimulationResult | None: ...
+
+    def put(self, key: str, result: SimulationResult, content: dict[str, Any]) -> None: ...
 
 
 @dataclass(frozen=True)
@@ -220,3 +228,27 @@ class ResultStore:
         with self._connect() as connection:
             rows = connection.execute("SELECT * FROM results ORDER BY created_at, rowid").fetchall()
         return [dict(row) for row in rows]
+
+
+@dataclass
+class MemoryStore:
+    """A store in memory: what a worker computes, handed back to the client, which alone
+    writes the ``ResultStore`` (``validation.pipeline.runner.run_through_store``).
+
+    Parameters
+    ----------
+    known : dict
+        ``{key: result}`` the client found in its store before it sent the task.
+    """
+
+    known: dict[str, SimulationResult] = field(default_factory=dict)
+    added: list[tuple[str, SimulationResult, dict[str, Any]]] = field(default_factory=list)
+
+    def get(self, key: str) -> SimulationResult | None:
+        """The result under ``key`` (known or added here), or None."""
+        return self.known.get(key)
+
+    def put(self, key: str, result: SimulationResult, content: dict[str, Any]) -> None:
+        """Keep ``result``; the client stores ``added`` in this order."""
+        self.known[key] = result
+        self.added.append((key, result, content))

@@ -63,7 +63,9 @@ def tip_response(
     the linear model marked.
 
     A diverging curve is clipped to the range of the bounded ones, so it cannot squash them.
+    A run without samples (lost with its worker) is not drawn.
     """
+    results = {name: r for name, r in results.items() if r.time.size}
     axis_labels = {
         "tip_transverse": r"transverse tip deflection $\eta_B$ [m]",
         "tip_axial": r"axial tip displacement $\xi_B-\xi_B(0)$ [m]",

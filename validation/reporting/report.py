@@ -26,6 +26,7 @@ import exudyn
 import matplotlib
 import scipy
 
+from validation.pipeline.execution import Execution
 from validation.pipeline.runner import ModelRun, run_scenes
 from validation.pipeline.scene import Scene, bundled_names, load_scene
 from validation.pipeline.summary import scene_summary, timeseries_frame
@@ -73,12 +74,13 @@ class SceneResults:
 
 
 def gather(scenes: list[Scene], store=None, force: bool = False, show_progress: bool = False,
-           workers: int | None = None) -> list[SceneResults]:
-    """Ask the runner for every scene's results (cached ones are reused), on every core."""
+           execution: Execution | None = None) -> list[SceneResults]:
+    """Ask the runner for every scene's results (cached ones are reused), where ``execution``
+    says (default: local processes on every core)."""
     total = sum(len(s.run.models) for s in scenes)
     progress = Progress(total, enabled=show_progress)
     try:
-        all_runs = run_scenes(scenes, store=store, force=force, progress=progress, workers=workers)
+        all_runs = run_scenes(scenes, store=store, force=force, progress=progress, execution=execution)
         return [SceneResults(scene, runs, scene_summary(scene, runs)) for scene, runs in zip(scenes, all_runs)]
     finally:
         progress.close()

@@ -6,6 +6,7 @@ import numpy as np
 import pandas as pd
 
 from validation.pipeline.configuration import Configuration
+from validation.pipeline.execution import Execution
 from validation.pipeline.runner import open_store, run_configurations
 from validation.pipeline.scene import Scene, load_scene
 
@@ -19,17 +20,18 @@ STUDY = {
 }
 
 
-def convergence_tables(store=None, workers: int | None = None, scene: Scene | None = None
+def convergence_tables(store=None, execution: Execution | None = None, scene: Scene | None = None
                        ) -> dict[str, pd.DataFrame]:
     """Peak |eta_B| (m) per discretisation, its relative difference to the finest, status,
     steps and solve wall time (s): 'ancf' over elements, 'chain' over segments n, on
     ``scene`` (default the bundled ``SCENE``).
 
-    Every run goes through the runner and the results store (``store``; None: the default).
+    Every run goes through the runner and the results store (``store``; None: the default),
+    where ``execution`` says (default: local processes).
     """
     scene = load_scene(SCENE) if scene is None else scene
     configs = [Configuration(model, **{knob: count}) for model, (knob, counts) in STUDY.items() for count in counts]
-    results = iter(run_configurations([(scene, c) for c in configs], open_store(store), workers=workers))
+    results = iter(run_configurations([(scene, c) for c in configs], open_store(store), execution=execution))
     tables = {}
     for model, (knob, counts) in STUDY.items():
         runs = [next(results) for _ in counts]

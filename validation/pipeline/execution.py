@@ -1,0 +1,263 @@
+"""Running many tasks: in local worker processes or on a Dask distributed cluster, one calling convention.
+
+``run_tasks(function, tasks, execution)`` returns ``[function(task) for task in tasks]``,
+computed where ``execution`` says:
+
+* local (default): ``workers`` processes (default one per core, at most one per task), each a
+  one-process ``concurrent.futures.ProcessPoolExecutor`` (spawned, so no thread state is
+  forked), so a process that dies loses exactly the task it was running. One worker runs
+  the tasks in this process. A worker process dies with its parent, also on ``kill -9``
+  (Linux: ``prctl(PR_SET_PDEATHSIG)``; elsewhere a watchdog thread that exits when the
+  parent changes), and ignores SIGINT: the client ends its workers itself.
+* ``scheduler``: every task goes to the Dask distributed scheduler at that address
+  (``distributed.Client(address)``); its workers need only the project installed.
+
+A task lost with its worker is retried once, then returned as ``Lost`` with the reason.
+Locally this module does the retry; on a Dask cluster the scheduler does, as many times as
+its ``distributed.scheduler.allowed-failures`` says (1 for the retry-once rule; Dask's default
+is 3; docs/cluster.md), and a task it gives up on (``KilledWorker``) is ``Lost``. Any other
+error of a task is raised on the client at once. Results come back to the client, which
+``on_done`` hands them to in the order they finish; whatever ends ``run_tasks`` early
+(Ctrl-C, an error) ends the runs in flight: local workers are killed, Dask futures cancelled.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import contextlib
+import ctypes
+import multiprocessing
+import os
+import signal
+import sys
+import threading
+import time
+from collections import deque
+from collections.abc import Callable, Sequence
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass
+from typing import Any, TypeVar
+
+from models._checks import require_int
+from validation.support.progress import Progress
+
+T = TypeVar("T")
+R = TypeVar("R")
+
+#: Retries of a task whose local worker process died while running it.
+RETRIES = 1
+#: Seconds to wait for a Dask scheduler to answer, and for a Dask client to close.
+CONNECT_TIMEOUT_S = 10.0
+CLOSE_TIMEOUT_S = 1.0
+#: How long the client waits for a starting worker process to report its pid before it kills it.
+START_TIMEOUT_S = 1.0
+_PR_SET_PDEATHSIG = 1
+
+
+@dataclass(frozen=True)
+class Execution:
+    """Where tasks run.
+
+    Parameters
+    ----------
+    workers : int, optional
+        Local worker processes (>= 1); None: one per core. At most one per task is started.
+    scheduler : str, optional
+        Address of a Dask distributed scheduler (``tcp://HOST:PORT``); every task goes
+        there. Not with ``workers``: the cluster's workers are its own.
+    """
+
+    workers: int | None = None
+    scheduler: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.workers is not None:
+            require_int("Execution", "workers", self.workers, low=1)
+        if self.scheduler is not None:
+            if not isinstance(self.scheduler, str) or not self.scheduler.strip():
+                raise ValueError(f"scheduler = {self.scheduler!r}: must be a scheduler address such as "
+                                 "tcp://HOST:8786")
+            if self.workers is not None:
+                raise ValueError(f"workers = {self.workers!r}: give local workers or a scheduler "
+                                 f"({self.scheduler!r}), not both")
+
+    def local_processes(self, tasks: int) -> int:
+        """Local worker processes for ``tasks`` tasks: ``workers`` (default one per core), at most ``tasks``."""
+        return max(1, min(self.workers or os.cpu_count() or 1, tasks))
+
+
+@dataclass(frozen=True)
+class Lost:
+    """A task lost with its worker after its retry: why, for the ``failed`` status it is reported as."""
+
+    reason: str
+
+
+def run_tasks(
+    function: Callable[[T], R],
+    tasks: Sequence[T],
+    execution: Execution | None = None,
+    *,
+    on_done: Callable[[int, R], None] | None = None,
+    progress: Progress | None = None,
+) -> list[R | Lost]:
+    """``[function(task) for task in tasks]`` where ``execution`` says (see the module docstring).
+
+    Parameters
+    ----------
+    function : callable
+        A module-level function (workers import it by name) of one task.
+    tasks : sequence
+        Its arguments; picklable.
+    execution : Execution, optional
+        Default: local processes, one per core.
+    on_done : callable, optional
+        ``on_done(index, value)``, called on the client as each task finishes (not for a
+        ``Lost`` one), before the next result is taken.
+    progress : Progress, optional
+        Started with a label, advanced once per task.
+
+    Returns
+    -------
+    list
+        The values in task order, ``Lost`` where a task was lost with its worker twice.
+    """
+    execution = execution or Execution()
+    tasks = list(tasks)
+    values: list[Any] = [None] * len(tasks)
+    if not tasks:
+        return values
+
+    def finish(index: int, value: Any) -> None:
+        values[index] = value
+        if on_done is not None and not isinstance(value, Lost):
+            on_done(index, value)
+        if progress is not None:
+            progress.advance()
+
+    if execution.scheduler is not None:
+        _on_dask(function, tasks, execution.scheduler, finish, progress)
+        return values
+    processes = execution.local_processes(len(tasks))
+    if progress is not None:
+        progress.start(f"{len(tasks)} runs on {processes} process{'es' if processes > 1 else ''}")
+    if processes == 1:
+        for index, task in enumerate(tasks):
+            finish(index, function(task))
+    else:
+        _on_processes(function, tasks, processes, finish)
+    return values
+
+
+# --- local worker processes -----------------------------------------------------------------
+
+def _die_with_parent(parent: int) -> None:
+    """Worker initializer: leave SIGINT to the client, and die when the client dies."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if sys.platform.startswith("linux"):
+        ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL)
+    else:
+        threading.Thread(target=_exit_when_orphaned, args=(parent,), daemon=True).start()
+    if os.getppid() != parent:  # the parent died before the signal was armed
+        os._exit(1)
+
+
+def _exit_when_orphaned(parent: int) -> None:
+    while os.getppid() == parent:
+        time.sleep(0.2)
+    os._exit(1)
+
+
+@dataclass(frozen=True)
+class _Worker:
+    """One worker process: a one-process pool, and a future of its pid (for killing it)."""
+
+    pool: concurrent.futures.ProcessPoolExecutor
+    pid: concurrent.futures.Future
+
+    @classmethod
+    def start(cls, context) -> _Worker:
+        pool = concurrent.futures.ProcessPoolExecutor(1, mp_context=context, initializer=_die_with_parent,
+                                                      initargs=(os.getpid(),))
+        return cls(pool, pool.submit(os.getpid))
+
+    def process_id(self) -> int | None:
+        """The pid, once the process has started (None if it died first)."""
+        try:
+            return self.pid.result(timeout=START_TIMEOUT_S)
+        except (concurrent.futures.TimeoutError, BrokenProcessPool):
+            return None  # not started in time (it dies with this process), or it died first
+
+    def kill(self) -> None:
+        """End the live process at once, whatever it is running."""
+        pid = self.process_id()
+        if pid is not None:
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGKILL)
+        self.pool.shutdown(wait=False, cancel_futures=True)
+
+
+def _on_processes(function: Callable, tasks: list, processes: int, finish: Callable[[int, Any], None]) -> None:
+    context = multiprocessing.get_context("spawn")
+    queue = deque(range(len(tasks)))
+    losses = [0] * len(tasks)
+    idle = [_Worker.start(context) for _ in range(processes)]
+    running: dict[concurrent.futures.Future, tuple[int, _Worker]] = {}
+    try:
+        while queue or running:
+            while queue and idle:
+                index, worker = queue.popleft(), idle.pop()
+                running[worker.pool.submit(function, tasks[index])] = (index, worker)
+            done, _ = concurrent.futures.wait(running, return_when=concurrent.futures.FIRST_COMPLETED)
+            for future in done:
+                index, worker = running.pop(future)
+                try:
+                    value = future.result()
+                except BrokenProcessPool:
+                    # the process is gone (its pid may be reused): close the pool, do not kill
+                    worker.pool.shutdown(wait=False, cancel_futures=True)
+                    idle.append(_Worker.start(context))
+                    losses[index] += 1
+                    if losses[index] <= RETRIES:
+                        queue.appendleft(index)
+                    else:
+                        finish(index, Lost(f"its worker process (last pid {worker.process_id()}) died while "
+                                           f"running it, {losses[index]} times (retried {RETRIES})"))
+                    continue
+                idle.append(worker)
+                finish(index, value)
+    except BaseException:
+        for worker in idle + [worker for _, worker in running.values()]:
+            worker.kill()
+        raise
+    for worker in idle:
+        worker.pool.shutdown(wait=True)
+
+
+# --- Dask distributed ------------------------------------------------------------------------
+
+def _on_dask(function: Callable, tasks: list, address: str, finish: Callable[[int, Any], None],
+             progress: Progress | None) -> None:
+    from distributed import Client, KilledWorker, as_completed  # only a cluster run needs Dask
+
+    try:
+        client = Client(address, timeout=CONNECT_TIMEOUT_S)
+    except (OSError, TimeoutError) as error:
+        raise ValueError(f"scheduler = {address!r}: no Dask scheduler answers there ({error})") from None
+    futures: dict = {}
+    try:
+        if progress is not None:
+            workers = len(client.scheduler_info().get("workers", {}))
+            progress.start(f"{len(tasks)} runs on the Dask cluster at {address} ({workers} workers now)")
+        futures = {client.submit(function, task, pure=False): index for index, task in enumerate(tasks)}
+        for future in as_completed(futures):
+            index = futures.pop(future)
+            if future.status == "error" and isinstance(future.exception(), KilledWorker):
+                finish(index, Lost(str(future.exception())))
+            else:
+                finish(index, future.result())  # raises the task's own error here
+            future.release()
+    finally:
+        if futures:
+            client.cancel(list(futures), force=True)
+        client.close(timeout=CLOSE_TIMEOUT_S)
