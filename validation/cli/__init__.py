@@ -15,6 +15,7 @@ SUBCOMMANDS = {
     "report": ("report", "the validation report: Table 1, Fig. 5, every bundled scene, studies, bench"),
     "run": ("run", "run scenes through the results store; write DIR/<scene>/timeseries.csv and summary.json"),
     "scenes": ("scenes", "list the bundled scenes"),
+    "sweep": ("sweep", "parameter sweep of a scene (local processes or a Dask cluster): sweep.csv, sweep.json, maps"),
 }
 
 

@@ -38,7 +38,6 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import Any, TypeVar
 
-from models._checks import require_int
 from validation.support.progress import Progress
 
 T = TypeVar("T")
@@ -71,8 +70,9 @@ class Execution:
     scheduler: str | None = None
 
     def __post_init__(self) -> None:
-        if self.workers is not None:
-            require_int("Execution", "workers", self.workers, low=1)
+        workers = self.workers
+        if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+            raise ValueError(f"workers = {workers!r}: must be an integer >= 1 (local worker processes)")
         if self.scheduler is not None:
             if not isinstance(self.scheduler, str) or not self.scheduler.strip():
                 raise ValueError(f"scheduler = {self.scheduler!r}: must be a scheduler address such as "

@@ -63,6 +63,9 @@ class ModelRun:
     refinements : tuple of str
         Configurations run before this one and given up for numerical trouble (default
         settings of a nonlinear model: step halved up to ``MAX_REFINEMENTS`` times).
+    lost : bool
+        The run was lost with its worker after its retry (``run_scenes``): ``result`` is a
+        ``failed`` stand-in with the reason as its message, and nothing was stored.
     """
 
     model: str
@@ -76,6 +79,7 @@ class ModelRun:
     divergence: str | None = None
     verification: dict[str, Any] | None = None
     refinements: tuple[str, ...] = ()
+    lost: bool = False
 
 
 def result_content(scene: Scene, config: Configuration | str) -> dict[str, Any]:
@@ -382,7 +386,7 @@ def run_scenes(
             if isinstance(run, Lost):
                 config = resolved(scene_configuration(name, scene), scene)
                 run = ModelRun(model=name, result=failed_result(name, run.reason), cached=False,
-                               key=content_key(result_content(scene, config)), configuration=config)
+                               key=content_key(result_content(scene, config)), configuration=config, lost=True)
             scene_runs[name] = run
         out.append(scene_runs)
     return out

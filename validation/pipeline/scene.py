@@ -283,6 +283,10 @@ _LAYOUT: dict[str, dict[str, str]] = {
 _TOP_KEYS = {"name": _STR, "description": _STR, "outputs": _OUTPUT_LIST} | {
     table: "a table" for table in _LAYOUT
 }
+#: Every key of ``[beam]``, ``[hub]`` and ``[run]``, dotted (``hub.final_rate``), and what it must be.
+TABLE_KEYS = {f"{table}.{key}": kind for table, keys in _LAYOUT.items() for key, kind in keys.items()}
+#: The kind of an integer key in ``TABLE_KEYS``.
+INTEGER = _INT
 
 
 def _typed(key: str, value: Any, kind: str) -> Any:
@@ -406,16 +410,24 @@ def load_scene(name_or_path: str | os.PathLike) -> Scene:
         raise ValueError(
             f"scene {text!r}: no such file, and not a bundled scene (bundled: {', '.join(bundled_names())})"
         )
+    return parse_scene(read_toml(path), str(path))
+
+
+def read_toml(path: Path, what: str = "scene") -> dict[str, Any]:
+    """The table of TOML file ``path``; ValueError naming it if it cannot be read or parsed."""
     try:
         content = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as error:
-        raise ValueError(f"{path}: cannot read scene file: {error}") from None
-    return _load_text(content, str(path))
+        raise ValueError(f"{path}: cannot read {what} file: {error}") from None
+    return _toml(content, str(path))
+
+
+def _toml(content: str, source: str) -> dict[str, Any]:
+    try:
+        return tomllib.loads(content)
+    except tomllib.TOMLDecodeError as error:
+        raise ValueError(f"{source}: not valid TOML: {error}") from None
 
 
 def _load_text(content: str, source: str) -> Scene:
-    try:
-        data = tomllib.loads(content)
-    except tomllib.TOMLDecodeError as error:
-        raise ValueError(f"{source}: not valid TOML: {error}") from None
-    return parse_scene(data, source)
+    return parse_scene(_toml(content, source), source)

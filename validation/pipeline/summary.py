@@ -92,6 +92,12 @@ def model_summary(run: ModelRun, outputs: tuple[str, ...] = OUTPUTS) -> dict[str
     }
 
 
+def largest_estimate(run: ModelRun) -> float | None:
+    """The largest estimated error over the scene's outputs (inf if one could not be made),
+    or None where the run carries none."""
+    return max(run.estimated_error.values()) if run.estimated_error else None
+
+
 def _finite_or_none(errors: dict[str, float] | None) -> dict[str, float | None] | None:
     """JSON has no infinity: an estimate that could not be made (a failed companion) is null."""
     if errors is None:

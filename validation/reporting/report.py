@@ -10,7 +10,6 @@ benchmark section shows a bench.json measured by ``python -m validation bench``.
 from __future__ import annotations
 
 import datetime as _dt
-import io
 import json
 import os
 import platform
@@ -29,7 +28,7 @@ import scipy
 from validation.pipeline.execution import Execution
 from validation.pipeline.runner import ModelRun, run_scenes
 from validation.pipeline.scene import Scene, bundled_names, load_scene
-from validation.pipeline.summary import scene_summary, timeseries_frame
+from validation.pipeline.summary import largest_estimate, scene_summary, timeseries_frame
 from validation.reporting import figures
 from validation.reporting.render import Section, file_link, html_page, markdown, significant
 from validation.studies.bench import rows_frame
@@ -86,13 +85,6 @@ def gather(scenes: list[Scene], store=None, force: bool = False, show_progress: 
         progress.close()
 
 
-def _png(fig) -> bytes:
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=110)
-    figures.plt.close(fig)
-    return buffer.getvalue()
-
-
 def differences_frame(runs: dict[str, ModelRun]) -> pd.DataFrame:
     """eta_B differences (m) of the model pairs linear-chain and chain-ANCF over their
     common output times (s); a diverged linear model ends its column early (NaN after)."""
@@ -135,17 +127,12 @@ def summary_rows(results: list[SceneResults]) -> pd.DataFrame:
                     "newton_failures": model["newton_failures"],
                     "step_reductions": model["step_reductions"],
                     "configuration": run.configuration.label(),
-                    "estimated_error": worst_estimate(run),
+                    "estimated_error": largest_estimate(run),
                     "verified": verified_text(run),
                     "divergence": run.divergence,
                 }
             )
     return pd.DataFrame(rows)
-
-
-def worst_estimate(run: ModelRun) -> float | None:
-    """The largest estimated error over the scene's outputs (inf if one could not be made)."""
-    return max(run.estimated_error.values()) if run.estimated_error else None
 
 
 def verified_text(run: ModelRun) -> str:
@@ -155,7 +142,7 @@ def verified_text(run: ModelRun) -> str:
 
 def not_verified(runs: dict[str, ModelRun]) -> str:
     """A sentence naming the runs whose estimated error is over the bound, or ''."""
-    bad = [f"{name} (estimated error {worst_estimate(run):.2g})" for name, run in runs.items() if run.verified is False]
+    bad = [f"{name} (estimated error {largest_estimate(run):.2g})" for name, run in runs.items() if run.verified is False]
     return f" **Not verified:** {', '.join(bad)}: their own companion runs differ by more than the bound." if bad else ""
 
 
@@ -215,13 +202,6 @@ def _words(frame: pd.DataFrame) -> pd.DataFrame:
     return frame.rename(columns=lambda c: _HEADERS.get(c, c))
 
 
-def _png(fig) -> bytes:
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=110)
-    figures.plt.close(fig)
-    return buffer.getvalue()
-
-
 def _sections(results: list[SceneResults], convergence: dict[str, pd.DataFrame], scene_name: str
               ) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
     """Build every figure and table; return sections, PNG files and CSV files."""
@@ -243,7 +223,7 @@ def _sections(results: list[SceneResults], convergence: dict[str, pd.DataFrame],
 
     curve = pd.DataFrame([asdict(row) for row in critical_table(list(np.linspace(0.0, 1.0, 41)))])
     csvs["fig5_critical_rate.csv"] = curve.to_csv(index=False)
-    pngs["fig5_critical_rate.png"] = _png(figures.critical_rate_curve(curve, table))
+    pngs["fig5_critical_rate.png"] = figures.png(figures.critical_rate_curve(curve, table))
     sections.append(Section(
         "Critical rate against tip mass (paper Fig. 5)",
         f"Data: {file_link('fig5_critical_rate.csv')}.", image="fig5_critical_rate.png",
@@ -253,7 +233,7 @@ def _sections(results: list[SceneResults], convergence: dict[str, pd.DataFrame],
         scene, summary = item.scene, item.summary
         name = scene.name
         series = {m: run.result for m, run in item.runs.items()}
-        pngs[f"{name}_response.png"] = _png(figures.tip_response(
+        pngs[f"{name}_response.png"] = figures.png(figures.tip_response(
             f"{name}: {scene.description}", series, scene.hub.motion(),
             summary["critical_speed"], summary["crosses_critical_at"], scene.outputs,
         ))
@@ -274,7 +254,7 @@ def _sections(results: list[SceneResults], convergence: dict[str, pd.DataFrame],
             image=f"{name}_response.png",
         ))
         if diffs.shape[1] > 1:  # at least one pair of models ran
-            pngs[f"{name}_differences.png"] = _png(figures.model_differences(
+            pngs[f"{name}_differences.png"] = figures.png(figures.model_differences(
                 f"{name}: differences of the tip deflection between models", diffs))
             sections.append(Section("", image=f"{name}_differences.png"))
 
@@ -355,7 +335,7 @@ def _bench_sections(bench: dict | None, link_folder: str) -> tuple[list[Section]
     pngs: dict[str, bytes] = {}
     for scene in bench["scenes"]:
         name = f"bench_{scene}_work_precision.png"
-        pngs[name] = _png(figures.work_precision(
+        pngs[name] = figures.png(figures.work_precision(
             f"{scene}: solve time against error of η_B (thick: Pareto front per model)",
             rows[rows["scene"] == scene]))
         sections.append(Section("", image=name))
@@ -373,7 +353,7 @@ def _bench_sections(bench: dict | None, link_folder: str) -> tuple[list[Section]
                                 "verification companions (validation/pipeline/verification.py), medians, "
                                 "side by side.", _words(significant(cost))))
     slopes = bench["scaling"]["slopes"]
-    pngs["bench_scaling.png"] = _png(figures.scaling(pd.DataFrame(bench["scaling"]["rows"]), slopes))
+    pngs["bench_scaling.png"] = figures.png(figures.scaling(pd.DataFrame(bench["scaling"]["rows"]), slopes))
     sections.append(Section("", "Scaling: log-log slope of solve time against n (all points run / "
                             "last four / build plus solve, largest n run): " + "; ".join(
                                 f"{m} {v['all']:.2f} / {v['last_four']:.2f} / {v['build_and_solve']:.2f}, "
