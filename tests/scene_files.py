@@ -1,4 +1,4 @@
-"""Helper for the runner and store tests: small scene files."""
+"""Helper for the runner, store and sweep tests: small scene files and sweep specs."""
 
 from __future__ import annotations
 
@@ -27,7 +27,17 @@ def write_scene(folder: Path, name: str = "small", *, models_list=("rsm",), **ta
     return path
 
 
+def write_sweep_spec(folder: Path, name: str, sweep: dict, **tables: dict) -> Path:
+    """``write_scene`` plus a ``[sweep]`` table (quoted dotted keys; a dict value is a range)."""
+    path = write_scene(folder, name, **tables)
+    lines = ["[sweep]"] + [f'"{key}" = {_toml(value)}' for key, value in sweep.items()]
+    path.write_text(path.read_text() + "\n".join(lines) + "\n")
+    return path
+
+
 def _toml(value) -> str:
     if isinstance(value, bool):
         return "true" if value else "false"
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{key} = {_toml(item)}" for key, item in value.items()) + "}"
     return repr(value).replace("'", '"')

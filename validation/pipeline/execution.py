@@ -201,12 +201,14 @@ def _on_processes(function: Callable, tasks: list, processes: int, finish: Calla
     context = multiprocessing.get_context("spawn")
     queue = deque(range(len(tasks)))
     losses = [0] * len(tasks)
-    idle = [_Worker.start(context) for _ in range(processes)]
+    idle: list[_Worker] = []
     running: dict[concurrent.futures.Future, tuple[int, _Worker]] = {}
     try:
         while queue or running:
-            while queue and idle:
-                index, worker = queue.popleft(), idle.pop()
+            while queue and len(running) < processes:
+                # started when needed (not blocking), so a lost process is replaced only if work is left
+                worker = idle.pop() if idle else _Worker.start(context)
+                index = queue.popleft()
                 running[worker.pool.submit(function, tasks[index])] = (index, worker)
             done, _ = concurrent.futures.wait(running, return_when=concurrent.futures.FIRST_COMPLETED)
             for future in done:
@@ -216,7 +218,6 @@ def _on_processes(function: Callable, tasks: list, processes: int, finish: Calla
                 except BrokenProcessPool:
                     # the process is gone (its pid may be reused): close the pool, do not kill
                     worker.pool.shutdown(wait=False, cancel_futures=True)
-                    idle.append(_Worker.start(context))
                     losses[index] += 1
                     if losses[index] <= RETRIES:
                         queue.appendleft(index)

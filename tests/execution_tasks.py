@@ -1,0 +1,23 @@
+"""Tasks for the execution tests: module-level (worker processes import them by name) and light."""
+
+from __future__ import annotations
+
+import os
+import signal
+
+
+def square(x: int) -> int:
+    return x * x
+
+
+def die_every_time(log: str) -> None:
+    """Note the attempt in ``log``, then kill this worker process (as the OOM killer would)."""
+    with open(log, "a") as handle:
+        handle.write(f"{os.getpid()}\n")
+    os.kill(os.getpid(), signal.SIGKILL)
+
+
+def call(job: tuple) -> object:
+    """``function(argument)`` for a (function, argument) pair: several kinds of task in one call."""
+    function, argument = job
+    return function(argument)

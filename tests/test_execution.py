@@ -1,0 +1,172 @@
+"""The execution layer: lost local workers, a real Dask cluster on 127.0.0.1, interrupts."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import dask
+import pandas as pd
+import pytest
+from distributed import Client, LocalCluster
+
+import execution_tasks as tasks
+from scene_files import write_sweep_spec
+from validation.cli import main
+from validation.pipeline.execution import Execution, Lost, run_tasks
+from validation.pipeline.store import ResultStore
+
+#: The small sweep of the cluster tests: 6 points x (rsm, chain), some tenths of a second each.
+SWEEP = {"hub.final_rate": [0.5, 1.0, 1.5, 2.0, 2.5, 3.0]}
+TABLES = {"beam": {"segments": 4}, "run": {"end_time": 8.0, "models": ["rsm", "chain"]}}
+#: What may differ between two computations of the same rows: the measured time and where they came from.
+MEASURED = ["wall_time_s", "source"]
+
+
+def _physics(frame: pd.DataFrame) -> pd.DataFrame:
+    return frame.drop(columns=MEASURED)
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    """A scheduler and two single-threaded worker processes on 127.0.0.1, ephemeral ports; a run
+    lost with its worker is retried once (allowed-failures 1), one task per worker at a time."""
+    settings = {"distributed.scheduler.allowed-failures": 1, "distributed.scheduler.worker-saturation": 1.0}
+    with dask.config.set(settings):
+        local = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                             scheduler_port=0, dashboard_address=None)
+    try:
+        yield local
+    finally:
+        local.close()
+
+
+@pytest.fixture(scope="module")
+def local_rows(tmp_path_factory):
+    """The small sweep on two local processes."""
+    folder = tmp_path_factory.mktemp("local")
+    spec = write_sweep_spec(folder, "small", SWEEP, **TABLES)
+    assert main(["sweep", str(spec), "--workers", "2", "--store", str(folder / "store"), "--out", str(folder)]) == 0
+    return spec, pd.read_csv(folder / "small" / "sweep.csv")
+
+
+def test_a_local_run_lost_with_its_worker_is_retried_once_then_failed(tmp_path):
+    log = tmp_path / "attempts"
+    values = run_tasks(tasks.call, [(tasks.die_every_time, str(log)), (tasks.square, 7)], Execution(workers=2))
+    assert values[1] == 49  # the other worker's run is not disturbed
+    assert isinstance(values[0], Lost) and "died while running it, 2 times (retried 1)" in values[0].reason
+    attempts = log.read_text().split()
+    assert len(attempts) == 2 and attempts[0] != attempts[1]  # two attempts, in two processes
+
+
+def test_a_dask_cluster_gives_the_rows_of_local_processes(tmp_path, cluster, local_rows):
+    spec, local = local_rows
+    assert main(["sweep", str(spec), "--scheduler", cluster.scheduler_address, "--store", str(tmp_path / "store"),
+                 "--out", str(tmp_path)]) == 0
+    remote = pd.read_csv(tmp_path / "small" / "sweep.csv")
+    assert set(remote["source"]) == set(local["source"]) == {"computed"}
+    pd.testing.assert_frame_equal(_physics(remote), _physics(local))
+    assert (local["status"] == "ok").all() and (local["max_abs_tip_transverse"] > 1e-3).all()
+    assert len(ResultStore(tmp_path / "store").entries()) == len(local)  # stored by the client, one per run
+
+
+def test_a_worker_killed_mid_sweep_loses_no_point(tmp_path, cluster, local_rows):
+    spec, local = local_rows
+    store = ResultStore(tmp_path / "store")
+    with Client(cluster.scheduler_address) as client:
+        pids = client.run(os.getpid)  # {worker address: pid}
+        done = {}
+        sweep = threading.Thread(target=lambda: done.update(code=main([
+            "sweep", str(spec), "--scheduler", cluster.scheduler_address, "--store", str(store.folder),
+            "--out", str(tmp_path)])))
+        sweep.start()
+        deadline, victim = time.monotonic() + 120, None
+        while victim is None and time.monotonic() < deadline and sweep.is_alive():
+            busy = [address for address, keys in client.processing().items() if keys]
+            if busy and store.entries():  # mid-sweep: something stored, something running
+                victim = busy[0]
+            time.sleep(0.02)
+        assert victim is not None, "the sweep ended before a worker could be killed"
+        os.kill(pids[victim], signal.SIGKILL)
+        sweep.join(timeout=300)
+    assert done == {"code": 0}
+    remote = pd.read_csv(tmp_path / "small" / "sweep.csv")
+    assert set(remote["source"]) == {"computed"} and "failed" not in set(remote["status"])
+    pd.testing.assert_frame_equal(_physics(remote), _physics(local))
+
+
+def test_a_run_lost_with_its_dask_worker_twice_is_failed_with_the_reason(tmp_path, cluster):
+    log = tmp_path / "attempts"
+    values = run_tasks(tasks.call, [(tasks.die_every_time, str(log)), (tasks.square, 3)],
+                       Execution(scheduler=cluster.scheduler_address))
+    assert values[1] == 9
+    assert isinstance(values[0], Lost) and "on 2 different workers" in values[0].reason
+    assert len(log.read_text().split()) == 2
+
+
+def _children() -> dict[int, list[int]]:
+    tree: dict[int, list[int]] = {}
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                parent = int((entry / "stat").read_text().rpartition(")")[2].split()[1])
+            except (OSError, IndexError, ValueError):
+                continue
+            tree.setdefault(parent, []).append(int(entry.name))
+    return tree
+
+
+def _descendants(pid: int) -> set[int]:
+    tree, out, todo = _children(), set(), [pid]
+    while todo:
+        for child in tree.get(todo.pop(), []):
+            out.add(child)
+            todo.append(child)
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        return (Path("/proc") / str(pid) / "stat").read_text().rpartition(")")[2].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL], ids=["ctrl-c", "kill-9"])
+def test_an_interrupted_sweep_ends_at_once_keeps_what_finished_and_leaves_no_worker(tmp_path, sig):
+    # Two quick spin-ups, then two constant-rate runs whose abrupt start rings the linear
+    # model's axial springs (tens of thousands of Radau steps): they are in flight when the
+    # signal comes.
+    spec = write_sweep_spec(tmp_path, "stop", {"hub.profile": ["spin-up", "constant"], "hub.final_rate": [1.0, 2.0]},
+                            hub={"ramp_time": None, "final_rate": None}, run={"end_time": 10.0})
+    store = ResultStore(tmp_path / "store")
+    command = [sys.executable, "-m", "validation", "sweep", str(spec), "--workers", "2", "--store",
+               str(store.folder), "--out", str(tmp_path / "out")]
+    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                               env=os.environ | {"CI": ""})
+    try:
+        deadline = time.monotonic() + 120
+        while len(store.entries()) < 2 and time.monotonic() < deadline and process.poll() is None:
+            time.sleep(0.05)
+        workers = _descendants(process.pid)
+        assert len(store.entries()) == 2 and process.poll() is None and len(workers) >= 2
+        process.send_signal(sig)
+        start = time.monotonic()
+        process.wait(timeout=10)
+        assert time.monotonic() - start < 2.0
+        while any(_alive(pid) for pid in workers) and time.monotonic() - start < 2.0:
+            time.sleep(0.05)
+        assert not [pid for pid in workers if _alive(pid)]
+    finally:
+        if process.poll() is None:
+            process.kill()
+    entries = store.entries()
+    assert [e["status"] for e in entries] == ["ok", "ok"]
+    assert all('"profile":"spin-up"' in e["content"] and store.get(e["key"]) is not None for e in entries)
+    assert not (tmp_path / "out").exists()  # the sweep's files are written only when it ends

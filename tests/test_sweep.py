@@ -1,0 +1,155 @@
+"""Sweep specs, the sweep's rows and files, resuming, and the linear model's stability map."""
+
+from __future__ import annotations
+
+import json
+
+import pandas as pd
+import pytest
+
+import models
+from models import BeamParameters, rsm_linear
+from scene_files import write_scene, write_sweep_spec
+from validation import load_scene
+from validation.cli import main
+from validation.pipeline import runner
+from validation.pipeline.execution import Execution, Lost
+from validation.pipeline.store import ResultStore
+from validation.pipeline.sweep import load_sweep
+from validation.studies.sweep import run_sweep, sweep_rows, write_sweep
+
+ISSUE_COLUMNS = ["model", "status", "diverged_at", "max_abs_tip_transverse", "max_abs_tip_axial", "critical_speed",
+                 "estimated_error", "wall_time_s", "source"]
+#: A point counts as near theta'_cr, and is left out of the exact check, within 3 % of it: on
+#: the short run below a rate 1 % above it already diverges, but that margin is not the claim.
+NEAR = 0.03
+
+
+def test_points_are_the_product_of_the_values_in_the_order_given(tmp_path):
+    path = write_sweep_spec(tmp_path, "grid", {"hub.final_rate": {"start": 1.0, "stop": 2.0, "num": 3},
+                                               "beam.segments": [4, 6]})
+    spec = load_sweep(path)
+    assert spec.keys == ("hub.final_rate", "beam.segments")
+    assert [tuple(p.values.values()) for p in spec.points] == [
+        (1.0, 4), (1.0, 6), (1.5, 4), (1.5, 6), (2.0, 4), (2.0, 6)]
+    assert [p.scene.name for p in spec.points] == [f"grid-{k}" for k in range(6)]
+    last = spec.points[-1].scene
+    assert (last.hub.final_rate, last.beam.segments, last.run.end_time, last.run.verify) == (2.0, 6, 3.0, False)
+    assert spec.to_dict()["sweep"] == {"hub.final_rate": [1.0, 1.5, 2.0], "beam.segments": [4, 6]}
+
+
+def test_dotted_toml_keys_integer_ranges_and_padded_names(tmp_path):
+    path = write_scene(tmp_path, "dotted")
+    path.write_text(path.read_text() + "[sweep]\nbeam.segments = {start = 4, stop = 8, num = 3}\n"
+                    "beam.tip_mass = [0.0, 0.1, 0.2, 0.3]\n")
+    spec = load_sweep(path)
+    assert spec.axes == (("beam.segments", (4, 6, 8)), ("beam.tip_mass", (0.0, 0.1, 0.2, 0.3)))
+    assert all(isinstance(p.scene.beam.segments, int) for p in spec.points)
+    assert spec.points[0].scene.name == "dotted-00" and spec.points[-1].scene.name == "dotted-11"
+
+
+@pytest.mark.parametrize("lines, expected", [
+    ('hub.final_rte = [1.0]', ["sweep.hub.final_rte = [1.0]: unknown key", "hub.final_rate"]),
+    ('"name" = ["a", "b"]', ["sweep.name = ['a', 'b']: not a scene key", "beam., hub. or run."]),
+    ('"hub.final_rate" = 2.0', ["sweep.hub.final_rate = 2.0: must be a list of values or a range {start, stop, num}"]),
+    ('"hub.final_rate" = []', ["sweep.hub.final_rate = []: must list at least one value"]),
+    ('"hub.final_rate" = {start = 1.0, stop = 2.0, num = 0}', ["sweep.hub.final_rate.num = 0: must be an integer >= 1"]),
+    ('"hub.final_rate" = {start = 1.0, stop = 2.0}', ["sweep.hub.final_rate = ", "(missing: num)"]),
+    ('"hub.final_rate" = [1.0, 1.0]', ["sweep.hub.final_rate = [1.0, 1.0]: lists 1.0 twice"]),
+    ('"beam.segments" = [4, 0]', ["sweep point 1 (beam.segments = 0): beam.segments = 0: must be an integer >= 1"]),
+    ('"beam.tip_mass" = [0.0, -0.5]', ["sweep point 1 (beam.tip_mass = -0.5): beam.tip_mass = -0.5: must be"]),
+    ("", ["[sweep]: missing"]),
+])
+def test_a_bad_spec_is_one_line_naming_file_key_and_value(tmp_path, capsys, lines, expected):
+    path = write_scene(tmp_path, "bad")
+    if lines:
+        path.write_text(path.read_text() + "[sweep]\n" + lines + "\n")
+    with pytest.raises(ValueError) as caught:
+        load_sweep(path)
+    message = str(caught.value)
+    assert "\n" not in message and message.startswith(f"{path}: ")
+    for part in expected:
+        assert part in message
+    assert main(["sweep", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert err == f"error: {message}\n"
+    assert not (tmp_path / "out").exists()
+
+
+def test_resumed_sweep_computes_only_what_is_missing(tmp_path, monkeypatch, capsys):
+    store, out = tmp_path / "store", tmp_path / "out"
+    part = write_sweep_spec(tmp_path, "part", {"hub.final_rate": [1.0, 2.0]})
+    whole = write_sweep_spec(tmp_path, "whole", {"hub.final_rate": [0.5, 1.0, 1.5, 2.0]})
+    common = ["--workers", "1", "--store", str(store), "--out", str(out)]
+    assert main(["sweep", str(part), *common]) == 0
+    assert "2 computed" in capsys.readouterr().out
+    rates = []
+    real = models.simulate
+    monkeypatch.setattr(models, "simulate", lambda name, beam, hub, *a, **k: rates.append(hub.final_rate)
+                        or real(name, beam, hub, *a, **k))
+    assert main(["sweep", str(whole), *common, "--json"]) == 0
+    assert sorted(rates) == [0.5, 1.5]  # the two points the first sweep left out, nothing else
+    printed = json.loads(capsys.readouterr().out)
+    assert printed == json.loads((out / "whole" / "sweep.json").read_text())
+    frame = pd.read_csv(out / "whole" / "sweep.csv")
+    assert list(frame.columns) == ["hub.final_rate", *ISSUE_COLUMNS, "point", "scene", "divergence", "verified",
+                                   "message"]
+    assert list(frame["source"]) == ["computed", "store", "computed", "store"]
+    assert list(frame["scene"]) == ["whole-0", "whole-1", "whole-2", "whole-3"]
+    before = pd.read_csv(out / "part" / "sweep.csv")
+    assert list(frame["max_abs_tip_transverse"][[1, 3]]) == list(before["max_abs_tip_transverse"])
+    # a slower spin-up bends the beam less: real, growing peaks
+    assert frame["max_abs_tip_transverse"].is_monotonic_increasing and frame["max_abs_tip_transverse"].min() > 1e-3
+    assert frame["estimated_error"].isna().all()  # run.verify = false
+    assert (out / "whole" / "peaks.png").stat().st_size > 0
+    assert printed["rows"][0]["estimated_error"] is None and printed["spec"]["sweep"]["hub.final_rate"][0] == 0.5
+
+
+def test_linear_model_diverges_exactly_where_the_rate_exceeds_its_critical_rate(tmp_path):
+    # A short, stiff beam (L = 2 m: theta'_cr about 16 times the paper beam's) spun up in 1 s,
+    # so a rate past theta'_cr diverges within the 1.5 s run.
+    path = write_sweep_spec(
+        tmp_path, "map", {"hub.final_rate": {"start": 28.0, "stop": 52.0, "num": 4}, "beam.tip_mass": [0.0, 0.02, 0.08]},
+        beam={"length": 2.0, "segments": 5}, hub={"ramp_time": 1.0}, run={"end_time": 1.5},
+    )
+    spec = load_sweep(path)
+    rows = sweep_rows(spec, run_sweep(spec, tmp_path / "store", execution=Execution(workers=1)))
+    checked, near = 0, 0
+    for row in rows:
+        critical = rsm_linear.critical_speed(BeamParameters(length=2.0, segments=5, tip_mass=row["beam.tip_mass"]))
+        assert row["critical_speed"] == pytest.approx(critical, rel=1e-12)
+        margin = row["hub.final_rate"] / critical - 1.0
+        if abs(margin) < NEAR:
+            near += 1
+            continue
+        assert row["status"] == ("diverged" if margin > 0 else "ok"), row
+        assert row["divergence"] == ("physical" if margin > 0 else None)
+        checked += 1
+    assert (checked, near) == (11, 1)  # 44 rad/s is 2.7 % above theta'_cr = 42.84 rad/s at 0.02 kg
+    assert {row["status"] for row in rows} == {"ok", "diverged"}
+    files = {p.name for p in write_sweep(tmp_path / "out", spec, rows)}
+    assert files == {"sweep.csv", "sweep.json", "rsm_status.png"}  # no nonlinear model: no ratio maps
+
+
+def test_a_run_lost_with_its_worker_is_failed_with_the_reason_and_not_stored(tmp_path, monkeypatch):
+    spec = load_sweep(write_sweep_spec(tmp_path, "lost", {"hub.final_rate": [1.0, 2.0]}))
+    monkeypatch.setattr(runner, "run_tasks", lambda function, tasks, *args, **kwargs:
+                        [Lost("its worker process died while running it, 2 times")] * len(tasks))
+    rows = sweep_rows(spec, run_sweep(spec, tmp_path / "store"))
+    assert [(r["status"], r["source"]) for r in rows] == [("failed", "lost")] * 2
+    assert rows[0]["message"] == "its worker process died while running it, 2 times"
+    assert not ResultStore(tmp_path / "store").entries()
+
+
+def test_a_worker_running_other_code_is_refused_and_nothing_stored(tmp_path, monkeypatch):
+    real = runner._on_worker
+
+    def other_code(task):
+        value, added, versions = real(task)
+        return value, added, versions | {"models_source": "0" * 64}
+
+    monkeypatch.setattr(runner, "_on_worker", other_code)
+    with pytest.raises(ValueError, match=r"a worker runs other code than this client \(models_source"):
+        runner.run_scenes([load_scene(write_scene(tmp_path))], store=tmp_path / "store",
+                          execution=Execution(workers=1))
+    assert not ResultStore(tmp_path / "store").entries()
