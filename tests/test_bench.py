@@ -25,6 +25,9 @@ TINY = replace(
     },
     scaling_counts=(10, 20),
     scaling_end_time=0.5,
+    throughput_rates=(1.0, 2.0),
+    throughput_tip_masses=(0.0,),
+    throughput_end_time=0.5,
 )
 
 #: The bench computes references and a sweep (seconds): `make test-fast` leaves them out.
@@ -80,6 +83,20 @@ def test_files_are_written_and_hold_no_nan(measured):
     assert "rsm_speedup_over_rk4" in data["targets"]
 
 
+def test_throughput_on_local_processes_and_a_dask_cluster(measured):
+    out, data = measured
+    throughput = data["throughput"]
+    assert throughput["points"] == 2 and throughput["sweep"] == {"hub.final_rate": [1.0, 2.0], "beam.tip_mass": [0.0]}
+    configurations = throughput["configurations"]
+    assert list(configurations) == ["local, 1 process", "local, 2 processes", "Dask, 2 workers"]
+    for row in configurations.values():
+        assert row["wall_time_s"] > 0 and row["points_per_s"] == pytest.approx(2 / row["wall_time_s"])
+    one, two, dask = (configurations[k]["wall_time_s"] for k in configurations)
+    assert throughput["scaling_efficiency"] == pytest.approx(one / two / 2)
+    assert throughput["dask_overhead_per_point_s"] == pytest.approx((dask - two) / 2)
+    assert json.loads((out / "bench.json").read_text())["throughput"] == json.loads(json.dumps(throughput))
+
+
 def test_slope_of_a_power_law():
     assert bench.slope([10, 20, 40], [1.0, 4.0, 16.0]) == pytest.approx(2.0)
 
@@ -97,6 +114,7 @@ def test_report_draws_the_bench(measured, tmp_path):
     text = (report / "README.md").read_text()
     assert "Pareto front per model on `fig4-wf2`" in text and "rsm_speedup_over_rk4" in text
     assert "The paper's RK4 against the adaptive Radau integrator" in text and "rsm method=rk4" in text
+    assert "Throughput of a sweep" in text and "Dask, 2 workers" in text
     for png in ("bench_fig4-wf2_work_precision.png", "bench_scaling.png"):
         assert (report / png).stat().st_size > 0 and f"]({png})" in text
     with pytest.raises(ValueError, match="no such file"):

@@ -10,15 +10,14 @@ import threading
 import time
 from pathlib import Path
 
-import dask
 import pandas as pd
 import pytest
-from distributed import Client, LocalCluster
+from distributed import Client
 
 import execution_tasks as tasks
 from scene_files import write_sweep_spec
 from validation.cli import main
-from validation.pipeline.execution import Execution, Lost, run_tasks
+from validation.pipeline.execution import Execution, Lost, local_cluster, run_tasks
 from validation.pipeline.store import ResultStore
 
 #: The small sweep of the cluster tests: 6 points x (rsm, chain), some tenths of a second each.
@@ -34,12 +33,9 @@ def _physics(frame: pd.DataFrame) -> pd.DataFrame:
 
 @pytest.fixture(scope="module")
 def cluster():
-    """A scheduler and two single-threaded worker processes on 127.0.0.1, ephemeral ports; a run
-    lost with its worker is retried once (allowed-failures 1), one task per worker at a time."""
-    settings = {"distributed.scheduler.allowed-failures": 1, "distributed.scheduler.worker-saturation": 1.0}
-    with dask.config.set(settings):
-        local = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                             scheduler_port=0, dashboard_address=None)
+    """A scheduler and two single-threaded worker processes on 127.0.0.1 (ephemeral ports), closed
+    whatever the tests do; a run lost with its worker is retried once."""
+    local = local_cluster(2)
     try:
         yield local
     finally:

@@ -60,6 +60,13 @@ def summary_text(bench: dict[str, Any]) -> str:
     for series, s in bench["scaling"]["slopes"].items():
         lines.append(f"  {series:12s} {s['all']:6.2f} {s['last_four']:7.2f} {s['build_and_solve']:12.2f} "
                      f"{s['largest_count']:10d}")
+    throughput = bench["throughput"]
+    lines += ["", f"throughput: {throughput['points']}-point rsm + chain sweep, median of {throughput['repeats']}",
+              f"  {'execution':20s} {'wall [s]':>9} {'points/s':>9}"]
+    for name, row in throughput["configurations"].items():
+        lines.append(f"  {name:20s} {row['wall_time_s']:9.2f} {row['points_per_s']:9.2f}")
+    lines.append(f"  scaling efficiency (2 processes against 1) {throughput['scaling_efficiency']:.2f}; "
+                 f"Dask overhead against 2 local processes {throughput['dask_overhead_per_point_s'] * 1e3:.0f} ms per point")
     return "\n".join(lines)
 
 

@@ -262,3 +262,23 @@ def _on_dask(function: Callable, tasks: list, address: str, finish: Callable[[in
         if futures:
             client.cancel(list(futures), force=True)
         client.close(timeout=CLOSE_TIMEOUT_S)
+
+
+def local_cluster(workers: int):
+    """A Dask cluster on this machine (the bench's and the tests'): a scheduler and ``workers``
+    single-threaded worker processes on 127.0.0.1, ephemeral ports, no dashboard, and the
+    local rule for lost runs (``distributed.scheduler.allowed-failures`` 1; ``worker-saturation``
+    1.0, so a worker holds only the task it runs and a lost worker loses only that one).
+
+    Returns
+    -------
+    distributed.LocalCluster
+        Started; the caller closes it (``with local_cluster(2) as cluster: ...``).
+    """
+    import dask
+    from distributed import LocalCluster
+
+    settings = {"distributed.scheduler.allowed-failures": RETRIES, "distributed.scheduler.worker-saturation": 1.0}
+    with dask.config.set(settings):
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                            scheduler_port=0, dashboard_address=None)

@@ -359,7 +359,29 @@ def _bench_sections(bench: dict | None, link_folder: str) -> tuple[list[Section]
                                 f"{m} {v['all']:.2f} / {v['last_four']:.2f} / {v['build_and_solve']:.2f}, "
                                 f"n ≤ {v['largest_count']}" for m, v in slopes.items()) + ".",
                             image="bench_scaling.png"))
+    if "throughput" in bench:
+        sections.append(_throughput_section(bench["throughput"]))
     return sections, pngs
+
+
+def _throughput_section(data: dict) -> Section:
+    """Points per second of the bench's sweep on local processes and a local Dask cluster."""
+    table = pd.DataFrame([{"execution": name, "wall time [s] (median)": row["wall_time_s"],
+                           "points per second": row["points_per_s"]}
+                          for name, row in data["configurations"].items()])
+    rates, masses = (data["sweep"][k] for k in ("hub.final_rate", "beam.tip_mass"))
+    return Section(
+        "Throughput of a sweep (local processes and a Dask cluster)",
+        f"A {data['points']}-point sweep ({len(rates)} hub rates w_f from {min(rates):g} to {max(rates):g} rad/s x "
+        f"{len(masses)} tip masses from {min(masses):g} to {max(masses):g} kg) of `fig4-wf2` shortened to "
+        f"{data['end_time']:g} s, rsm and chain per point, no verification, from an empty store "
+        f"(`python -m validation bench`, median of {data['repeats']} sweeps; the machine is shared, so the "
+        "times are noisy). The local times include starting the worker processes (as each `sweep` "
+        "command does); the 2-worker Dask cluster on this machine was started and warmed up before. "
+        f"Scaling efficiency of 2 local processes against 1: {data['scaling_efficiency']:.2f}; Dask's "
+        f"overhead against 2 local processes: {data['dask_overhead_per_point_s'] * 1e3:.0f} ms per point.",
+        significant(table),
+    )
 
 
 def write_report(out: str | os.PathLike, *, scenes: list[Scene] | None = None,

@@ -10,7 +10,8 @@ model caches cleared before every run) are recorded with the steps and the error
 Error of a run: max over time of |y - y_ref| / max |y_ref| for y = eta_B
 (``error_transverse``) and y = xi_B - xi_B(0) (``error_axial``), ``validation.pipeline.accuracy``.
 
-References (computed through the results store, so a second bench run reuses them):
+References (not timed: computed through the results store, so a second bench run reuses
+them, one scene per local process, ``validation.pipeline.execution``):
 
 * linear physics: the full linear model at the scene's n = 20, Radau with rtol 1e-10
   (every swept point has rtol >= 1e-8). Its own error is estimated by its distance to an
@@ -29,6 +30,14 @@ reduced basis) against n (segments, or elements) from 10 to 1280 on a short wind
 four points, and of build plus solve time; a series whose next point would exceed
 ``SCALING_BUDGET_S`` stops there (recorded as ``over budget``).
 
+Throughput (``throughput``): a hub rate x tip mass sweep of rsm and chain runs on a window of
+``fig4-wf2`` (40 points; quick: 8), each point a scene run through the sweep's execution
+layer from an empty store, on 1 and 2 local processes and on a 2-worker local Dask cluster:
+points per second (median of ``repeats`` whole sweeps), the scaling efficiency (2 processes
+against 1, per process) and Dask's overhead per point against 2 local processes. The local
+times include starting the worker processes, as each ``sweep`` command does; the Dask
+cluster is started and warmed up before.
+
 Outputs: ``DIR/bench.json`` (everything), ``DIR/bench.csv`` (one row per point),
 ``DIR/scaling.csv``; ``--json`` prints the JSON. The report draws the work-precision
 diagram, the Pareto fronts and the scaling plot from ``bench.json``.
@@ -37,9 +46,13 @@ diagram, the Pareto fronts and the scaling plot from ``bench.json``.
 from __future__ import annotations
 
 import datetime as _dt
+import functools
 import math
+import os
 import platform
 import statistics
+import tempfile
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -55,9 +68,12 @@ from validation.support.atomic import atomic_write
 from validation.pipeline import verification
 from validation.pipeline.configuration import Configuration, resolved, scene_configuration, simulate_configuration
 from validation.support.jsonio import to_json
-from validation.pipeline.runner import open_store, run_configuration
+from validation.pipeline.execution import Execution, Lost, local_cluster
+from validation.pipeline.runner import open_store, run_configuration, run_through_store
 from validation.pipeline.scene import OUTPUTS, Scene, load_scene
-from validation.pipeline.store import ResultStore, code_versions
+from validation.pipeline.store import Store, code_versions
+from validation.pipeline.sweep import SweepSpec, parse_sweep
+from validation.studies.sweep import run_sweep
 
 #: Targets of issue 5 (relative error of the peak; seconds of solve time).
 RSM_TARGET_ERROR = 1e-4
@@ -90,6 +106,10 @@ class Study:
         n or elements of the scaling study.
     scaling_end_time : float
         Simulated time of the scaling runs, s.
+    throughput_rates, throughput_tip_masses : tuple of float
+        The throughput sweep's hub rates w_f (rad/s) and tip masses (kg) on ``fig4-wf2``.
+    throughput_end_time : float
+        Simulated time of its runs, s.
     """
 
     scenes: tuple[str, ...]
@@ -101,6 +121,9 @@ class Study:
     chain_check: Configuration
     scaling_counts: tuple[int, ...]
     scaling_end_time: float
+    throughput_rates: tuple[float, ...]
+    throughput_tip_masses: tuple[float, ...]
+    throughput_end_time: float
 
 
 def _sweep(rtols, modal, counts, steps) -> dict[str, tuple[Configuration, ...]]:
@@ -127,6 +150,9 @@ FULL = Study(
     chain_check=Configuration("chain", segments=160),
     scaling_counts=(10, 20, 40, 80, 160, 320, 640, 1280),
     scaling_end_time=5.0,
+    throughput_rates=(0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0, 2.25),
+    throughput_tip_masses=(0.0, 0.05, 0.1, 0.15, 0.2),
+    throughput_end_time=10.0,
 )
 
 QUICK = Study(
@@ -139,6 +165,9 @@ QUICK = Study(
     chain_check=Configuration("chain", segments=40),
     scaling_counts=(10, 20, 40, 80),
     scaling_end_time=1.0,
+    throughput_rates=(1.0, 1.5, 2.0, 2.5),
+    throughput_tip_masses=(0.0, 0.1),
+    throughput_end_time=2.0,
 )
 
 
@@ -172,7 +201,7 @@ def _changes(a: SimulationResult, b: SimulationResult) -> float:
     return max(relative_error(a, b, out) for out in OUTPUTS)
 
 
-def linear_reference(scene: Scene, store: ResultStore) -> tuple[SimulationResult, dict[str, Any]]:
+def linear_reference(scene: Scene, store: Store) -> tuple[SimulationResult, dict[str, Any]]:
     """The full linear model at rtol 1e-10, and how it was made."""
     config = Configuration("rsm", rtol=1e-10)
     result, _, _ = run_configuration(scene, config, store)
@@ -180,7 +209,7 @@ def linear_reference(scene: Scene, store: ResultStore) -> tuple[SimulationResult
 
 
 def nonlinear_reference(
-    scene: Scene, store: ResultStore, study: Study
+    scene: Scene, store: Store, study: Study
 ) -> tuple[SimulationResult, dict[str, Any]]:
     """ANCF refined in step, then elements, until the change is below ``reference_change``."""
     config = study.reference_start
@@ -222,9 +251,15 @@ def _series(config: Configuration) -> str:
     return f"ancf {config.elements} elements"
 
 
-def measure_scene(scene: Scene, study: Study, store: ResultStore, log) -> tuple[list[dict], dict]:
-    """Every sweep point of ``scene`` against its reference; rows and the references."""
-    refs = {"linear": linear_reference(scene, store), "nonlinear": nonlinear_reference(scene, store, study)}
+def references(scene: Scene, store: Store, study: Study) -> dict[str, tuple[SimulationResult, dict[str, Any]]]:
+    """The linear and the nonlinear reference of ``scene`` (each result and how it was made)."""
+    return {"linear": linear_reference(scene, store), "nonlinear": nonlinear_reference(scene, store, study)}
+
+
+def measure_scene(scene: Scene, study: Study, refs: dict[str, tuple[SimulationResult, dict[str, Any]]], log
+                  ) -> tuple[list[dict], dict]:
+    """Every sweep point of ``scene`` against its references (``references``); rows and the
+    references' records."""
     rows = []
     for model, configs in study.sweep.items():
         reference = refs["linear" if model == "rsm" else "nonlinear"][0]
@@ -370,15 +405,22 @@ def verification_cost(scene: Scene, study: Study, log) -> dict[str, Any]:
     return out
 
 
-def run_bench(study: Study, store: ResultStore | None = None, log=lambda text: None) -> dict[str, Any]:
-    """Measure ``study``; the JSON-ready record written to bench.json."""
+def run_bench(study: Study, store: Store | str | os.PathLike | None = None, log=lambda text: None,
+              execution: Execution | None = None) -> dict[str, Any]:
+    """Measure ``study``; the JSON-ready record written to bench.json. The references (not
+    timed) are computed where ``execution`` says (default: local processes), through the store."""
     store = open_store(store)
-    rows, references, scenes = [], {}, {}
-    for name in study.scenes:
-        scene = _study_scene(name, study)
-        scenes[name] = {"end_time": scene.run.end_time, "tip_mass": scene.beam.tip_mass,
-                        "final_rate": scene.hub.final_rate, "ramp_time": scene.hub.ramp_time}
-        scene_rows, references[name] = measure_scene(scene, study, store, log)
+    studied = [_study_scene(name, study) for name in study.scenes]
+    log(f"references of {', '.join(study.scenes)} (through the store)")
+    refs = run_through_store([functools.partial(references, scene, study=study) for scene in studied], store,
+                             execution=execution)
+    rows, records, scenes = [], {}, {}
+    for scene, scene_refs in zip(studied, refs):
+        if isinstance(scene_refs, Lost):
+            raise RuntimeError(f"bench: the references of {scene.name} were lost with their worker: {scene_refs.reason}")
+        scenes[scene.name] = {"end_time": scene.run.end_time, "tip_mass": scene.beam.tip_mass,
+                              "final_rate": scene.hub.final_rate, "ramp_time": scene.hub.ramp_time}
+        scene_rows, records[scene.name] = measure_scene(scene, study, scene_refs, log)
         rows += scene_rows
     fronts = {
         scene: {model: [r["label"] for r in pareto([x for x in rows if x["scene"] == scene and x["model"] == model])]
@@ -389,18 +431,85 @@ def run_bench(study: Study, store: ResultStore | None = None, log=lambda text: N
         "quick": study is QUICK,
         "repeats": study.repeats,
         "scenes": scenes,
-        "references": references,
+        "references": records,
         "rows": rows,
         "pareto_transverse": fronts,
         "targets": targets(rows),
         "verification": verification_cost(_study_scene("fig4-wf2", study), study, log),
         "scaling": scaling(study, log),
+        "throughput": throughput(study, log),
         "provenance": {
             "date": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
             "machine": f"{platform.node()} {platform.machine()} {platform.processor() or ''}".strip(),
             "python": platform.python_version(),
             "versions": code_versions(),
         },
+    }
+
+
+def throughput_spec(study: Study) -> SweepSpec:
+    """The throughput sweep: hub rate x tip mass on a window of ``fig4-wf2``, rsm and chain, no
+    verification (the runs themselves are measured)."""
+    data = load_scene("fig4-wf2").to_dict() | {"name": "throughput"}
+    data["run"] = data["run"] | {"end_time": study.throughput_end_time, "output_step": None,
+                                 "models": ["rsm", "chain"], "verify": False}
+    data["sweep"] = {"hub.final_rate": list(study.throughput_rates), "beam.tip_mass": list(study.throughput_tip_masses)}
+    return parse_sweep(data, "bench throughput sweep")
+
+
+#: How the throughput sweep is run: local processes (1 is this process) and a local 2-worker Dask cluster.
+THROUGHPUT_LOCAL = (("local, 1 process", 1), ("local, 2 processes", 2))
+THROUGHPUT_DASK = ("Dask, 2 workers", 2)
+
+
+def throughput(study: Study, log) -> dict[str, Any]:
+    """Points per second of ``throughput_spec`` on 1 and 2 local processes and on a local
+    2-worker Dask cluster: median wall time of ``study.repeats`` whole sweeps, each from an
+    empty store (client checks, runs, results sent back and stored). A local run starts its
+    worker processes (spawn, imports) inside the time, as the ``sweep`` command does; the Dask
+    cluster is started and its workers warmed up (one untimed sweep) before.
+
+    Returns
+    -------
+    dict
+        Per configuration the wall times (s), their median and points per second; the scaling
+        efficiency (2 processes against 1, per process) and the Dask overhead per point (s).
+    """
+    spec = throughput_spec(study)
+    points = len(spec.points)
+
+    def measure(name: str, execution: Execution) -> dict[str, Any]:
+        times = []
+        for _ in range(study.repeats):
+            _clear_model_caches()  # the in-process runs pay their builds like fresh workers do
+            with tempfile.TemporaryDirectory() as folder:
+                start = time.perf_counter()
+                runs = run_sweep(spec, folder, execution=execution)
+                times.append(time.perf_counter() - start)
+            failed = [run.result.message for point in runs for run in point.values() if run.result.status == "failed"]
+            if failed:
+                raise RuntimeError(f"bench throughput: {name}: {len(failed)} runs failed ({failed[0]})")
+        wall = statistics.median(times)
+        log(f"throughput {name:20s} {points} points in {wall:7.2f} s: {points / wall:6.2f} points/s")
+        return {"wall_times_s": times, "wall_time_s": wall, "points_per_s": points / wall}
+
+    out = {name: measure(name, Execution(workers=workers)) for name, workers in THROUGHPUT_LOCAL}
+    name, workers = THROUGHPUT_DASK
+    with local_cluster(workers) as cluster:
+        dask = Execution(scheduler=cluster.scheduler_address)
+        with tempfile.TemporaryDirectory() as folder:
+            run_sweep(spec, folder, execution=dask)  # warm-up: the workers import the project
+        out[name] = measure(name, dask)
+    one, two, remote = (out[n]["wall_time_s"] for n in ("local, 1 process", "local, 2 processes", name))
+    return {
+        "points": points,
+        "runs_per_point": 2,
+        "end_time": study.throughput_end_time,
+        "sweep": spec.to_dict()["sweep"],
+        "repeats": study.repeats,
+        "configurations": out,
+        "scaling_efficiency": (one / two) / 2,
+        "dask_overhead_per_point_s": (remote - two) / points,
     }
 
 
