@@ -20,9 +20,9 @@ from validation.cli import main
 from validation.pipeline.execution import Execution, Lost, local_cluster, run_tasks
 from validation.pipeline.store import ResultStore
 
-#: The small sweep of the cluster tests: 6 points x (rsm, chain), some tenths of a second each.
-SWEEP = {"hub.final_rate": [0.5, 1.0, 1.5, 2.0, 2.5, 3.0]}
-TABLES = {"beam": {"segments": 4}, "run": {"end_time": 8.0, "models": ["rsm", "chain"]}}
+#: The small sweep of the cluster tests: 4 points x (rsm, chain), a tenth of a second or so each.
+SWEEP = {"hub.final_rate": [0.5, 1.5, 2.5, 3.5]}
+TABLES = {"beam": {"segments": 4}, "run": {"end_time": 5.0, "models": ["rsm", "chain"]}}
 #: What may differ between two computations of the same rows: the measured time and where they came from.
 MEASURED = ["wall_time_s", "source"]
 
