@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pandas as pd
 import pytest
@@ -36,6 +37,11 @@ def test_points_are_the_product_of_the_values_in_the_order_given(tmp_path):
     last = spec.points[-1].scene
     assert (last.hub.final_rate, last.beam.segments, last.run.end_time, last.run.verify) == (2.0, 6, 3.0, False)
     assert spec.to_dict()["sweep"] == {"hub.final_rate": [1.0, 1.5, 2.0], "beam.segments": [4, 6]}
+
+
+def test_the_documented_example_spec_loads():
+    spec = load_sweep(Path(__file__).parents[1] / "docs" / "rate-tipmass.toml")
+    assert len(spec.points) == 15 and spec.points[0].scene.run.models == ("rsm", "chain", "ancf")
 
 
 def test_dotted_toml_keys_integer_ranges_and_padded_names(tmp_path):
