@@ -3,9 +3,18 @@
 Python entry points: ``load_scene(name_or_path)`` reads and checks a scene (a bundled
 name such as ``fig4-wf2`` or a TOML file), ``run_scene(scene, models=None)`` runs its
 models through the results store and returns ``{model_name: SimulationResult}``.
+They are imported on first use, so a worker process that only needs
+``validation.pipeline.execution`` does not import SciPy for nothing.
 """
 
-from validation.pipeline.runner import run_scene
-from validation.pipeline.scene import load_scene
+import importlib
+
+_ENTRY_POINTS = {"load_scene": "validation.pipeline.scene", "run_scene": "validation.pipeline.runner"}
 
 __all__ = ["load_scene", "run_scene"]
+
+
+def __getattr__(name: str):
+    if name in _ENTRY_POINTS:
+        return getattr(importlib.import_module(_ENTRY_POINTS[name]), name)
+    raise AttributeError(f"module 'validation' has no attribute {name!r}")
