@@ -3,7 +3,8 @@
 Python entry points: ``load_scene(name_or_path)`` reads and checks a scene (a bundled
 name such as ``fig4-wf2`` or a TOML file), ``run_scene(scene, models=None)`` runs its
 models through the results store and returns ``{model_name: SimulationResult}``. They are
-imported on first use, so that the command line starts (and takes a Ctrl-C) at once.
+imported on first use, so that the command line starts (and takes a Ctrl-C) at once and a
+worker process that only needs ``validation.pipeline.execution`` does not import SciPy.
 """
 
 from __future__ import annotations

@@ -15,6 +15,7 @@ import importlib
 import os
 import signal
 import sys
+import threading
 import warnings
 
 EXIT_OK, EXIT_CHECK, EXIT_USAGE, EXIT_ENVIRONMENT = 0, 1, 2, 3
@@ -29,6 +30,7 @@ SUBCOMMANDS = {
     "report": ("report", "the validation report: Table 1, Fig. 5, every bundled scene, studies, bench"),
     "run": ("run", "run scenes through the results store; write DIR/<scene>/timeseries.csv and summary.json"),
     "scenes": ("scenes", "list the bundled scenes"),
+    "sweep": ("sweep", "parameter sweep of a scene (local processes or a Dask cluster): sweep.csv, sweep.json, maps"),
 }
 
 
@@ -63,7 +65,8 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as stop:  # --help, or a bad option (one line, above)
         return int(stop.code or 0)
-    previous = signal.signal(signal.SIGTERM, _terminate)
+    main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _terminate) if main_thread else None  # handlers: main thread only
     format_warning, warnings.formatwarning = warnings.formatwarning, _one_line_warning
     try:
         try:
@@ -93,7 +96,8 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
         print("terminated: the runs in flight were not stored", file=sys.stderr)
         return EXIT_TERMINATED
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        if main_thread:
+            signal.signal(signal.SIGTERM, previous)
         warnings.formatwarning = format_warning
 
 

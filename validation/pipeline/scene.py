@@ -293,6 +293,10 @@ _LAYOUT: dict[str, dict[str, str]] = {
 _TOP_KEYS = {"name": _STR, "description": _STR, "outputs": _OUTPUT_LIST} | {
     table: "a table" for table in _LAYOUT
 }
+#: Every key of ``[beam]``, ``[hub]`` and ``[run]``, dotted (``hub.final_rate``), and what it must be.
+TABLE_KEYS = {f"{table}.{key}": kind for table, keys in _LAYOUT.items() for key, kind in keys.items()}
+#: The kind of an integer key in ``TABLE_KEYS``.
+INTEGER = _INT
 
 
 def _typed(key: str, value: Any, kind: str) -> Any:
@@ -466,14 +470,21 @@ def load_scene(name_or_path: str | os.PathLike) -> Scene:
         raise ValueError(
             f"scene {text!r}: no such file, and not a bundled scene (bundled: {', '.join(bundled_names())})"
         )
+    return parse_scene(read_toml(path), str(path))
+
+
+def read_toml(path: Path, what: str = "scene") -> dict[str, Any]:
+    """The table of TOML file ``path``; ValueError naming it if it cannot be read or parsed."""
     try:
         content = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as error:
-        raise ValueError(f"{path}: cannot read scene file: {error}") from None
-    return _load_text(content, str(path))
+        raise ValueError(f"{path}: cannot read {what} file: {error}") from None
+    return _toml(content, str(path))
 
 
-def _load_text(content: str, source: str) -> Scene:
+def _toml(content: str, source: str) -> dict[str, Any]:
+    """The table of TOML text ``content``; ValueError naming ``source`` if it is too large, too
+    deeply nested (checked before the parser recurses over it) or not TOML."""
     if len(content) > MAX_FILE_SIZE:
         raise ValueError(f"{source}: {len(content)} characters: a scene file must have at most {MAX_FILE_SIZE}")
     depth = _nesting(content)
@@ -481,12 +492,15 @@ def _load_text(content: str, source: str) -> Scene:
         raise ValueError(f"{source}: nested {depth} levels deep (tables, arrays or dotted keys): "
                          f"a scene needs 2, at most {MAX_NESTING} are read")
     try:
-        data = tomllib.loads(content)
+        return tomllib.loads(content)
     except tomllib.TOMLDecodeError as error:
         raise ValueError(f"{source}: not valid TOML: {error}") from None
     except RecursionError:
         raise ValueError(f"{source}: not valid TOML: nested too deeply") from None
-    return parse_scene(data, source)
+
+
+def _load_text(content: str, source: str) -> Scene:
+    return parse_scene(_toml(content, source), source)
 
 
 def _nesting(text: str) -> int:

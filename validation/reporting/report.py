@@ -10,7 +10,6 @@ benchmark section shows a bench.json measured by ``python -m validation bench``.
 from __future__ import annotations
 
 import datetime as _dt
-import io
 import json
 import os
 import platform
@@ -26,9 +25,10 @@ import exudyn
 import matplotlib
 import scipy
 
+from validation.pipeline.execution import Execution
 from validation.pipeline.runner import ModelRun, run_scenes
 from validation.pipeline.scene import Scene, bundled_names, check_unique_names, load_scene
-from validation.pipeline.summary import scene_summary, timeseries_frame
+from validation.pipeline.summary import largest_estimate, scene_summary, timeseries_frame
 from validation.reporting import figures
 from validation.reporting.render import Section, file_link, html_page, markdown, significant
 from validation.studies.bench import rows_frame
@@ -73,22 +73,16 @@ class SceneResults:
 
 
 def gather(scenes: list[Scene], store=None, force: bool = False, show_progress: bool = False,
-           workers: int | None = None) -> list[SceneResults]:
-    """Ask the runner for every scene's results (cached ones are reused), on every core."""
+           execution: Execution | None = None) -> list[SceneResults]:
+    """Ask the runner for every scene's results (cached ones are reused), where ``execution``
+    says (default: local processes on every core)."""
     total = sum(len(s.run.models) for s in scenes)
     progress = Progress(total, enabled=show_progress)
     try:
-        all_runs = run_scenes(scenes, store=store, force=force, progress=progress, workers=workers)
+        all_runs = run_scenes(scenes, store=store, force=force, progress=progress, execution=execution)
         return [SceneResults(scene, runs, scene_summary(scene, runs)) for scene, runs in zip(scenes, all_runs)]
     finally:
         progress.close()
-
-
-def _png(fig) -> bytes:
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=110)
-    figures.plt.close(fig)
-    return buffer.getvalue()
 
 
 def differences_frame(runs: dict[str, ModelRun]) -> pd.DataFrame:
@@ -133,17 +127,12 @@ def summary_rows(results: list[SceneResults]) -> pd.DataFrame:
                     "newton_failures": model["newton_failures"],
                     "step_reductions": model["step_reductions"],
                     "configuration": run.configuration.label(),
-                    "estimated_error": worst_estimate(run),
+                    "estimated_error": largest_estimate(run),
                     "verified": verified_text(run),
                     "divergence": run.divergence,
                 }
             )
     return pd.DataFrame(rows)
-
-
-def worst_estimate(run: ModelRun) -> float | None:
-    """The largest estimated error over the scene's outputs (inf if one could not be made)."""
-    return max(run.estimated_error.values()) if run.estimated_error else None
 
 
 def verified_text(run: ModelRun) -> str:
@@ -153,7 +142,7 @@ def verified_text(run: ModelRun) -> str:
 
 def not_verified(runs: dict[str, ModelRun]) -> str:
     """A sentence naming the runs whose estimated error is over the bound, or ''."""
-    bad = [f"{name} (estimated error {worst_estimate(run):.2g})" for name, run in runs.items() if run.verified is False]
+    bad = [f"{name} (estimated error {largest_estimate(run):.2g})" for name, run in runs.items() if run.verified is False]
     return f" **Not verified:** {', '.join(bad)}: their own companion runs differ by more than the bound." if bad else ""
 
 
@@ -213,13 +202,6 @@ def _words(frame: pd.DataFrame) -> pd.DataFrame:
     return frame.rename(columns=lambda c: _HEADERS.get(c, c))
 
 
-def _png(fig) -> bytes:
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=110)
-    figures.plt.close(fig)
-    return buffer.getvalue()
-
-
 def _sections(results: list[SceneResults], convergence: dict[str, pd.DataFrame], scene_name: str
               ) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
     """Build every figure and table; return sections, PNG files and CSV files."""
@@ -241,7 +223,7 @@ def _sections(results: list[SceneResults], convergence: dict[str, pd.DataFrame],
 
     curve = pd.DataFrame([asdict(row) for row in critical_table(list(np.linspace(0.0, 1.0, 41)))])
     csvs["fig5_critical_rate.csv"] = curve.to_csv(index=False)
-    pngs["fig5_critical_rate.png"] = _png(figures.critical_rate_curve(curve, table))
+    pngs["fig5_critical_rate.png"] = figures.png(figures.critical_rate_curve(curve, table))
     sections.append(Section(
         "Critical rate against tip mass (paper Fig. 5)",
         f"Data: {file_link('fig5_critical_rate.csv')}.", image="fig5_critical_rate.png",
@@ -252,7 +234,7 @@ def _sections(results: list[SceneResults], convergence: dict[str, pd.DataFrame],
         name = scene.name
         series = {m: run.result for m, run in item.runs.items()}
         files = _scene_files(name)
-        pngs[files["response"]] = _png(figures.tip_response(
+        pngs[files["response"]] = figures.png(figures.tip_response(
             f"{name}: {scene.description}", series, scene.hub.motion(),
             summary["critical_speed"], summary["crosses_critical_at"], scene.outputs,
         ))
@@ -273,7 +255,7 @@ def _sections(results: list[SceneResults], convergence: dict[str, pd.DataFrame],
             image=files["response"],
         ))
         if diffs.shape[1] > 1:  # at least one pair of models ran
-            pngs[files["differences_figure"]] = _png(figures.model_differences(
+            pngs[files["differences_figure"]] = figures.png(figures.model_differences(
                 f"{name}: differences of the tip deflection between models", diffs))
             sections.append(Section("", image=files["differences_figure"]))
 
@@ -354,7 +336,7 @@ def _bench_sections(bench: dict | None, link_folder: str) -> tuple[list[Section]
     pngs: dict[str, bytes] = {}
     for scene in bench["scenes"]:
         name = _bench_figure(scene)
-        pngs[name] = _png(figures.work_precision(
+        pngs[name] = figures.png(figures.work_precision(
             f"{scene}: solve time against error of η_B (thick: Pareto front per model)",
             rows[rows["scene"] == scene]))
         sections.append(Section("", image=name))
@@ -372,13 +354,35 @@ def _bench_sections(bench: dict | None, link_folder: str) -> tuple[list[Section]
                                 "verification companions (validation/pipeline/verification.py), medians, "
                                 "side by side.", _words(significant(cost))))
     slopes = bench["scaling"]["slopes"]
-    pngs["bench_scaling.png"] = _png(figures.scaling(pd.DataFrame(bench["scaling"]["rows"]), slopes))
+    pngs["bench_scaling.png"] = figures.png(figures.scaling(pd.DataFrame(bench["scaling"]["rows"]), slopes))
     sections.append(Section("", "Scaling: log-log slope of solve time against n (all points run / "
                             "last four / build plus solve, largest n run): " + "; ".join(
                                 f"{m} {v['all']:.2f} / {v['last_four']:.2f} / {v['build_and_solve']:.2f}, "
                                 f"n ≤ {v['largest_count']}" for m, v in slopes.items()) + ".",
                             image="bench_scaling.png"))
+    if "throughput" in bench:
+        sections.append(_throughput_section(bench["throughput"]))
     return sections, pngs
+
+
+def _throughput_section(data: dict) -> Section:
+    """Points per second of the bench's sweep on local processes and a local Dask cluster."""
+    table = pd.DataFrame([{"execution": name, "wall time [s] (median)": row["wall_time_s"],
+                           "points per second": row["points_per_s"]}
+                          for name, row in data["configurations"].items()])
+    rates, masses = (data["sweep"][k] for k in ("hub.final_rate", "beam.tip_mass"))
+    return Section(
+        "Throughput of a sweep (local processes and a Dask cluster)",
+        f"A {data['points']}-point sweep ({len(rates)} hub rates w_f from {min(rates):g} to {max(rates):g} rad/s x "
+        f"{len(masses)} tip masses from {min(masses):g} to {max(masses):g} kg) of `fig4-wf2` shortened to "
+        f"{data['end_time']:g} s, rsm and chain per point, no verification, from an empty store "
+        f"(`python -m validation bench`, median of {data['repeats']} sweeps; the machine is shared, so the "
+        "times are noisy). The local times include starting the worker processes (as each `sweep` "
+        "command does); the 2-worker Dask cluster on this machine was started and warmed up before. "
+        f"Scaling efficiency of 2 local processes against 1: {data['scaling_efficiency']:.2f}; Dask's "
+        f"overhead against 2 local processes: {data['dask_overhead_per_point_s'] * 1e3:.0f} ms per point.",
+        significant(table),
+    )
 
 
 def write_report(out: str | os.PathLike, *, scenes: list[Scene] | None = None,
