@@ -17,9 +17,13 @@ from models.segments import SegmentData, segment_data
 #: Model name -> module with ``simulate`` and ``OPTIONS``.
 MODEL_MODULES = {
     "rsm": "models.rsm_linear",
+    "rsm-stiffened": "models.rsm_stiffened",
     "chain": "models.exudyn_chain",
     "ancf": "models.exudyn_ancf",
 }
+#: The models written by hand in the rotating frame (rsm_linear.py): eq. (28) with the terms
+#: each keeps, its integrators and reduced basis; the others are Exudyn's, nonlinear.
+LINEAR_MODELS = ("rsm", "rsm-stiffened")
 
 
 def model_options(name: str) -> tuple[str, ...]:
@@ -40,14 +44,17 @@ def simulate(
 
     Parameters
     ----------
-    name : {"rsm", "chain", "ancf"}
+    name : {"rsm", "rsm-stiffened", "chain", "ancf"}
         ``rsm``: the paper's linear rigid segment model, eq. (28) (rsm_linear.py);
+        ``rsm-stiffened``: the same plus the geometric stiffness of the centrifugal force, the
+        first-order model (rsm_stiffened.py, docs/stiffened-model.md);
         ``chain``: the same segment chain as Exudyn rigid bodies and spring-dampers;
         ``ancf``: Exudyn ANCF cable elements. Exudyn is imported only for the last two.
     beam : BeamParameters
-        Beam, hub radius r, tip mass m_T and segments n (``rsm``, ``chain``).
+        Beam, hub radius r, tip mass m_T and segments n (``rsm``, ``rsm-stiffened``, ``chain``).
     hub : HubProfile
-        Prescribed hub motion theta(t) (``SpinUp``, eq. 45, or ``ConstantRate``).
+        Prescribed hub motion theta(t) (``SpinUp``, eq. 45, from an initial rate w_0, or
+        ``ConstantRate``).
     end_time, output_step : float
         Simulated time and output interval, s (0 < output_step <= end_time); output_step
         None: from the physics of the run (``models.scales``).
@@ -58,16 +65,26 @@ def simulate(
         Every model:
 
         * ``divergence_threshold`` (m, default L): bound on |eta_B| and |xi_B - xi_B(0)|;
-          beyond it the run stops with status ``diverged``.
+          beyond it the run stops with status ``diverged``;
+        * ``initial_state``: ``"rest"`` (default; the undeformed beam at rest in the rotating
+          frame) or ``"steady"`` (the relative equilibrium at theta'(0): the straight beam
+          stretched by its centrifugal load, at rest in the rotating frame; with a ``SpinUp``
+          from w_0 close to w_f, a small free vibration at constant rate follows the ramp);
+        * ``shape_points``: None (default) or K >= 2: also return the centre line
+          ``SimulationResult.shape`` at K equally spaced material points from A to B.
 
-        ``rsm``:
+        ``rsm`` and ``rsm-stiffened``:
 
         * ``method``: ``"radau"`` (default; adaptive Radau IIA, exact sparse Jacobian) or
           ``"rk4"`` (the paper's fixed-step RK4);
         * ``rtol``: Radau's relative tolerance, 1e-13 < rtol < 1, default 1e-7;
         * ``rk4_safety``: RK4 step as a fraction of its stability limit, default 0.9;
         * ``modes``: None (full model, 3n coordinates) or m in 1..3n, the reduced basis of
-          rsm_reduced.py (m clamped modes plus quasi-static corrections).
+          rsm_reduced.py (m clamped modes plus quasi-static corrections);
+        * ``terms``: the terms of eq. (28) kept, a list out of ``"softening"`` (-theta'^2 M_m v),
+          ``"coriolis"`` (2 theta' G v'), ``"stiffening"`` (theta'^2 K_G v) and
+          ``"hub_acceleration"`` (theta'' (f_a - G v)); default the model's own set: ``rsm``
+          all but the stiffening, ``rsm-stiffened`` all four (rsm_matrices.TERMS).
 
         ``chain`` and ``ancf`` (generalized-alpha, see exudyn_common.py):
 
@@ -105,6 +122,7 @@ __all__ = [
     "BeamParameters",
     "ConstantRate",
     "HubProfile",
+    "LINEAR_MODELS",
     "MODEL_MODULES",
     "SegmentData",
     "SimulationResult",

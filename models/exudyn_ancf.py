@@ -9,6 +9,11 @@ hub and the node (its rotation is the slope angle; the slope length, i.e. the ax
 strain at the root, stays free). The tip mass m_T is an ``ObjectMassPoint2D`` on the last
 node, the free end B.
 
+``initial_state="steady"`` places the nodes (positions and slopes) on the steady stretch of
+the rotating rod at theta'(0) (``rotating_continuum.axial_stretch``), which the cubic
+elements reproduce to their discretisation error; the centre line of ``shape_points`` is
+sampled at the elements' local axial positions.
+
 Default element count (``run_options.ANCF_DEFAULT_ELEMENTS``): the smallest power of two
 whose peak eta_B on Fig. 4, w_f = 2, is within 0.1 % of 32 elements
 (``python -m validation convergence``; asserted in tests/test_exudyn_ancf.py).
@@ -16,7 +21,9 @@ whose peak eta_B on Fig. 4, w_f = 2, is within 0.1 % of 32 elements
 
 from __future__ import annotations
 
+import numpy as np
 from exudyn.itemInterface import (
+    MarkerBodyPosition,
     MarkerNodePosition,
     MarkerNodeRigid,
     NodePoint2DSlope1,
@@ -41,8 +48,10 @@ from models.exudyn_common import (
 from models.exudyn_energy import AncfEnergy, EnergyRecorder
 from models.hub import HubProfile
 from models.result import SimulationResult
-from models.run_options import ANCF_DEFAULT_ELEMENTS
+from models.rotating_continuum import axial_stretch
+from models.run_options import ANCF_DEFAULT_ELEMENTS, check_initial_state, shape_coordinates
 from models.segments import segment_data
+
 
 def build(
     beam: BeamParameters,
@@ -50,6 +59,8 @@ def build(
     *,
     elements: int = ANCF_DEFAULT_ELEMENTS,
     damping: float = 0.0,
+    initial_state: str = "rest",
+    points: np.ndarray | None = None,
 ) -> ExudynModel:
     """Assembled ANCF beam clamped to the driven hub at radius r.
 
@@ -64,6 +75,10 @@ def build(
     damping : float
         Stiffness-proportional damping time beta, s (>= 0): bending damping beta EI and
         axial damping beta EA (a Kelvin-Voigt material, as ``exudyn_chain``).
+    initial_state : {"rest", "steady"}
+        Undeformed, or stretched to the steady stretch at theta'(0).
+    points : ndarray or None
+        Material coordinates (m from the clamp) of the centre line's sensors.
     """
     count = require_int("exudyn_ancf", "elements", elements, low=1)
     beta = require_range("exudyn_ancf", "damping", damping, low=0.0, what=">= 0 s")
@@ -71,21 +86,28 @@ def build(
     drive = add_driven_hub(mbs, hub)
     start = initial_motion(hub)
     element_length = beam.length / count
+    x = element_length * np.arange(count + 1)
+    stretch, strain = np.zeros_like(x), np.zeros_like(x)
+    if check_initial_state(initial_state) == "steady":
+        stretch, strain = axial_stretch(beam, start.rate, x)
 
     nodes = []
     # The slope r' = e(theta(0)) turns with the hub as well: dr'/dt = theta_dot e_z x r'.
     for k in range(count + 1):
-        point = (beam.hub_radius + k * element_length) * start.direction
+        point = (beam.hub_radius + x[k]) * start.direction
+        moved, slope = point + stretch[k] * start.direction, (1.0 + strain[k]) * start.direction
         nodes.append(
             mbs.AddNode(
                 NodePoint2DSlope1(
                     referenceCoordinates=[*point, *start.direction],
-                    initialVelocities=[*start.velocity(point), *start.velocity(start.direction)],
+                    initialCoordinates=[*(moved - point), *(slope - start.direction)],
+                    initialVelocities=[*start.velocity(moved), *start.velocity(slope)],
                 )
             )
         )
+    cables = []
     for k in range(count):
-        mbs.AddObject(
+        cables.append(mbs.AddObject(
             ObjectANCFCable2D(
                 length=element_length,
                 massPerLength=beam.mass_per_length,
@@ -95,7 +117,7 @@ def build(
                 axialDamping=beta * beam.axial_stiffness,
                 nodeNumbers=[nodes[k], nodes[k + 1]],
             )
-        )
+        ))
     if beam.tip_mass > 0:
         mbs.AddObject(ObjectMassPoint2D(mass=beam.tip_mass, nodeNumber=nodes[-1]))
 
@@ -109,18 +131,27 @@ def build(
         )
     )
     tip = mbs.AddMarker(MarkerNodePosition(nodeNumber=nodes[-1]))
+    shape_markers = []
+    if points is not None:
+        # the free end B belongs to the last element
+        element = np.minimum((points / element_length).astype(int), count - 1)
+        shape_markers = [
+            mbs.AddMarker(MarkerBodyPosition(bodyNumber=cables[e], localPosition=[float(p - e * element_length), 0.0, 0.0]))
+            for e, p in zip(element, points)
+        ]
     stiffest = beam.axial_stiffness / element_length
     energy = AncfEnergy(
         nodes, element_length, beam.mass_per_length, beam.axial_stiffness,
         beam.bending_stiffness, beam.tip_mass,
     )
     return finish_model(
-        "ancf", system, mbs, drive, tip, segment_data(beam).tip_position, stiffest, energy
+        "ancf", system, mbs, drive, tip, segment_data(beam).tip_position, stiffest, energy, shape_markers
     )
 
 
 #: Options of ``simulate`` (documented on ``models.simulate``).
-OPTIONS = ("elements", "damping", "divergence_threshold", "energy_recorder", *SOLVER_OPTIONS)
+OPTIONS = ("elements", "damping", "initial_state", "shape_points", "divergence_threshold", "energy_recorder",
+           *SOLVER_OPTIONS)
 
 
 def simulate(
@@ -131,6 +162,8 @@ def simulate(
     *,
     elements: int = ANCF_DEFAULT_ELEMENTS,
     damping: float = 0.0,
+    initial_state: str = "rest",
+    shape_points: int | None = None,
     divergence_threshold: float | None = None,
     energy_recorder: EnergyRecorder | None = None,
     **solver,
@@ -139,7 +172,9 @@ def simulate(
 
     Options as documented on ``models.simulate``; ``solver`` takes the ``SolverOptions`` fields.
     """
+    check_initial_state(initial_state)
+    points = shape_coordinates(beam, shape_points)
     return simulate_model(
-        lambda: build(beam, hub, elements=elements, damping=damping),
+        lambda: build(beam, hub, elements=elements, damping=damping, initial_state=initial_state, points=points),
         beam, hub, end_time, output_step, divergence_threshold, SolverOptions(**solver), energy_recorder,
     )

@@ -11,6 +11,12 @@ transverse springs turn with the beam, and for small deformation they are p_i, q
 of eqs. (18)-(20). The 2D bodies cannot move in z or rotate about x, y, so those entries
 are zero. The connector's intrinsic (mid-frame) formulation differs only at second order
 in the joint deformation and costs more (docs/design.md).
+
+``initial_state="steady"`` starts the segments at the chain's exact straight equilibrium at
+theta'(0): the axial joint springs stretched by (K - theta'^2 M_m) xi~ = theta'^2 f_c,
+the axial rows of eq. (28), which hold exactly for a straight chain
+(``rsm_matrices.Equations.steady_state``). The centre line of ``shape_points`` is sampled
+at body-fixed points of the segments (``segments.material_points``).
 """
 
 from __future__ import annotations
@@ -39,10 +45,13 @@ from models.exudyn_common import (
 from models.exudyn_energy import ChainEnergy, EnergyRecorder
 from models.hub import HubProfile
 from models.result import SimulationResult
-from models.segments import segment_data
+from models.rsm_matrices import TERMS, equations
+from models.run_options import check_initial_state, shape_coordinates
+from models.segments import material_points, segment_data
 
 
-def build(beam: BeamParameters, hub: HubProfile, *, damping: float = 0.0) -> ExudynModel:
+def build(beam: BeamParameters, hub: HubProfile, *, damping: float = 0.0, initial_state: str = "rest",
+          points: np.ndarray | None = None) -> ExudynModel:
     """Assembled chain of ``beam.segments`` rigid segments on the driven hub.
 
     Parameters
@@ -54,27 +63,37 @@ def build(beam: BeamParameters, hub: HubProfile, *, damping: float = 0.0) -> Exu
     damping : float
         Stiffness-proportional damping time beta, s (>= 0): joint dampers beta c_p,
         beta c_q, beta c_r (a Kelvin-Voigt material, as ``exudyn_ancf``).
+    initial_state : {"rest", "steady"}
+        Undeformed, or stretched to the straight equilibrium at theta'(0).
+    points : ndarray or None
+        Material coordinates (m from the clamp) of the centre line's sensors.
     """
     beta = require_range("exudyn_chain", "damping", damping, low=0.0, what=">= 0 s")
     data = segment_data(beam)
     system, mbs = new_system()
     drive = add_driven_hub(mbs, hub)
     start = initial_motion(hub)
+    stretch = np.zeros(data.n)
+    if check_initial_state(initial_state) == "steady":
+        stretch = equations(beam, frozenset(TERMS)).steady_state(start.rate)[0::3]
 
     left_body, left_arm = drive.body, data.joint_position[0]
-    nodes, connectors = [], []
+    nodes, bodies, connectors = [], [], []
     for i in range(data.n):
         centre = data.com_position[i] * start.direction
+        moved = (data.com_position[i] + stretch[i]) * start.direction
         node = mbs.AddNode(
             NodeRigidBody2D(
                 referenceCoordinates=[*centre, start.angle],
-                initialVelocities=[*start.velocity(centre), start.rate],
+                initialCoordinates=[*(moved - centre), 0.0],
+                initialVelocities=[*start.velocity(moved), start.rate],
             )
         )
         body = mbs.AddObject(
             ObjectRigidBody2D(mass=data.mass[i], inertia=data.inertia[i], nodeNumber=node)
         )
         nodes.append(node)
+        bodies.append(body)
         springs = np.diag(
             [data.axial_stiffness[i], data.transverse_stiffness[i], 0.0, 0.0, 0.0,
              data.rotational_stiffness[i]]
@@ -95,16 +114,24 @@ def build(beam: BeamParameters, hub: HubProfile, *, damping: float = 0.0) -> Exu
     tip = mbs.AddMarker(
         MarkerBodyPosition(bodyNumber=body, localPosition=[data.tip_offset, 0.0, 0.0])
     )
+    shape_markers = []
+    if points is not None:
+        index, offset = material_points(data, points)
+        shape_markers = [
+            mbs.AddMarker(MarkerBodyPosition(bodyNumber=bodies[i] if i >= 0 else drive.body,
+                                             localPosition=[float(d), 0.0, 0.0]))
+            for i, d in zip(index, offset)
+        ]
     stiffest = float(max(data.axial_stiffness.max(), data.transverse_stiffness.max()))
     energy = ChainEnergy(
         nodes, data.mass, data.inertia, connectors,
         np.stack([data.axial_stiffness, data.transverse_stiffness, data.rotational_stiffness], axis=1),
     )
-    return finish_model("chain", system, mbs, drive, tip, data.tip_position, stiffest, energy)
+    return finish_model("chain", system, mbs, drive, tip, data.tip_position, stiffest, energy, shape_markers)
 
 
 #: Options of ``simulate`` (documented on ``models.simulate``).
-OPTIONS = ("damping", "divergence_threshold", "energy_recorder", *SOLVER_OPTIONS)
+OPTIONS = ("damping", "initial_state", "shape_points", "divergence_threshold", "energy_recorder", *SOLVER_OPTIONS)
 
 
 def simulate(
@@ -114,6 +141,8 @@ def simulate(
     output_step: float | None = None,
     *,
     damping: float = 0.0,
+    initial_state: str = "rest",
+    shape_points: int | None = None,
     divergence_threshold: float | None = None,
     energy_recorder: EnergyRecorder | None = None,
     **solver,
@@ -122,7 +151,9 @@ def simulate(
 
     Options as documented on ``models.simulate``; ``solver`` takes the ``SolverOptions`` fields.
     """
+    check_initial_state(initial_state)
+    points = shape_coordinates(beam, shape_points)
     return simulate_model(
-        lambda: build(beam, hub, damping=damping),
+        lambda: build(beam, hub, damping=damping, initial_state=initial_state, points=points),
         beam, hub, end_time, output_step, divergence_threshold, SolverOptions(**solver), energy_recorder,
     )

@@ -26,16 +26,19 @@ with its reason; the measurements behind them are in docs/design.md:
   theta(t_{n+1}) in the pre-step function (Exudyn passes the step's end time), so
   ``HubProfile.angle`` is called once per step, hub.py stays the one source of theta(t),
   and the same call does the divergence check;
-* no solution file, no console output, one sensor (B) stored in memory; energy
-  diagnostics (``exudyn_energy.simulate_with_energy``) add a post-step user function to
-  that run only.
+* no solution file, no console output, one sensor (B) stored in memory, and one per
+  material point of the centre line when ``shape_points`` asks for it; energy diagnostics
+  (``exudyn_energy.simulate_with_energy``) add a post-step user function to that run only.
+
+With ``initial_state="steady"`` each builder places the beam at its relative equilibrium at
+theta'(0) (straight and stretched, moving with the hub) instead of undeformed.
 """
 
 from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, fields, replace
 
 import exudyn as exu
@@ -134,6 +137,8 @@ class ExudynModel:
         Position marker at the free end B.
     tip_sensor : int
         Sensor of the inertial position of B, stored at every step.
+    shape_sensors : tuple of int
+        Sensors of the inertial positions of the centre line's material points (may be empty).
     tip_position : float
         xi_B(0), undeformed axial coordinate of B, m (R + L).
     stiffest_spring : float
@@ -149,6 +154,7 @@ class ExudynModel:
     hub: HubDrive
     tip_marker: int
     tip_sensor: int
+    shape_sensors: tuple[int, ...]
     tip_position: float
     stiffest_spring: float
     energy_terms: Callable | None = None
@@ -223,23 +229,23 @@ def finish_model(
     tip_position: float,
     stiffest_spring: float,
     energy_terms: Callable | None = None,
+    shape_markers: Sequence[int] = (),
 ) -> ExudynModel:
-    """Add the sensor of B (inertial position, every step, in memory) and assemble.
+    """Add the sensors of B and of ``shape_markers`` (inertial positions, every step, in
+    memory) and assemble.
 
     ``energy_terms`` (see ``ExudynModel``) is only kept, not evaluated."""
-    sensor = mbs.AddSensor(
-        SensorMarker(
-            markerNumber=tip_marker,
-            outputVariableType=exu.OutputVariableType.Position,
-            writeToFile=False,
-            storeInternal=True,
-        )
-    )
+    def sensor(marker: int) -> int:
+        return mbs.AddSensor(SensorMarker(markerNumber=marker, outputVariableType=exu.OutputVariableType.Position,
+                                          writeToFile=False, storeInternal=True))
+
+    tip_sensor = sensor(tip_marker)
+    shape_sensors = tuple(sensor(marker) for marker in shape_markers)
     mbs.Assemble()
     return ExudynModel(
         name=name, system=system, mbs=mbs, hub=hub, tip_marker=tip_marker,
-        tip_sensor=sensor, tip_position=tip_position, stiffest_spring=stiffest_spring,
-        energy_terms=energy_terms,
+        tip_sensor=tip_sensor, shape_sensors=shape_sensors, tip_position=tip_position,
+        stiffest_spring=stiffest_spring, energy_terms=energy_terms,
     )
 
 
@@ -332,6 +338,12 @@ def _resample(times: np.ndarray, t: np.ndarray, values: np.ndarray) -> np.ndarra
     return np.interp(times, t, values) if len(t) else np.empty(0)
 
 
+def _rotating_frame(theta: np.ndarray, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(xi, eta) of inertial points (x, y) (m) in the frame turned by theta (rad), eqs. (10), (11)."""
+    c, s = np.cos(theta), np.sin(theta)
+    return c * x + s * y, c * y - s * x
+
+
 def _integrate(
     model: ExudynModel,
     hub: HubProfile,
@@ -377,15 +389,19 @@ def _integrate(
     wall_time = time.perf_counter() - start
 
     data = np.asarray(mbs.GetSensorStoredData(model.tip_sensor), dtype=float).reshape(-1, 4)
+    # (steps, points, [x, y]); the sensors store at the same steps as the tip's
+    points = np.stack([np.asarray(mbs.GetSensorStoredData(k), dtype=float).reshape(-1, 4)[:, 1:3]
+                       for k in model.shape_sensors], axis=1) if model.shape_sensors else None
     finite = np.isfinite(data).all(axis=1)
+    if points is not None:
+        finite &= np.isfinite(points).all(axis=(1, 2))
     if not finite.all():
         data = data[: int(np.argmin(finite))]
         message = message or "the state became non-finite"
     t = data[:, 0]
     theta = hub.angle(t)
-    c, s = np.cos(theta), np.sin(theta)
-    eta = c * data[:, 2] - s * data[:, 1]
-    axial = c * data[:, 1] + s * data[:, 2] - model.tip_position
+    axial, eta = _rotating_frame(theta, data[:, 1], data[:, 2])
+    axial -= model.tip_position
 
     exceeded = np.flatnonzero((np.abs(eta) > threshold) | (np.abs(axial) > threshold))
     diverged_at = float(t[exceeded[0]]) if exceeded.size else None
@@ -401,6 +417,11 @@ def _integrate(
         message = f"Exudyn solver stopped at t = {stop:g} s: {message or 'no message'}"
     reached = t[-1] + 1e-9 * end_time if len(t) else -np.inf
     times = times[times <= reached]
+    shape = None
+    if points is not None:
+        xi_k, eta_k = _rotating_frame(theta[: t.size, None], points[: t.size, :, 0], points[: t.size, :, 1])
+        shape = np.stack([np.stack([_resample(times, t, xi_k[:, k]), _resample(times, t, eta_k[:, k])], axis=1)
+                          for k in range(xi_k.shape[1])], axis=1)
 
     accepted = max(len(data) - 1, 0)
     # The pre-step function runs once per attempt; the last failed attempt of a failed
@@ -430,4 +451,5 @@ def _integrate(
             "newton_tolerance": tolerance,
             "spectral_radius": options.spectral_radius,
         },
+        shape=shape,
     )

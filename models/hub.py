@@ -34,9 +34,11 @@ class HubProfile(Protocol):
 
 @dataclass(frozen=True)
 class SpinUp:
-    """The paper's smooth spin-up, eq. (45), and its integral (errata 7).
+    """The paper's smooth spin-up, eq. (45), and its integral (errata 7), from an initial rate.
 
-    theta_dot = w_f t/t_f - w_f/(2 pi) sin(2 pi t/t_f) for t <= t_f, w_f after.
+    theta_dot = w_0 + (w_f - w_0) (t/t_f - sin(2 pi t/t_f)/(2 pi)) for t <= t_f, w_f after;
+    w_0 = 0 is eq. (45). A nonzero w_0 (with the beam started at its steady state) gives a
+    small smooth change of rate, the tap a free vibration at constant rate starts from.
 
     Parameters
     ----------
@@ -44,15 +46,17 @@ class SpinUp:
         w_f, rad/s (finite).
     ramp_time : float
         t_f, s (> 0).
+    initial_rate : float
+        w_0, rad/s (finite), default 0.
     """
 
     final_rate: float
     ramp_time: float
+    initial_rate: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(
-            self, "final_rate", require_finite("SpinUp", "final_rate", self.final_rate)
-        )
+        for field in ("final_rate", "initial_rate"):
+            object.__setattr__(self, field, require_finite("SpinUp", field, getattr(self, field)))
         object.__setattr__(
             self,
             "ramp_time",
@@ -67,32 +71,30 @@ class SpinUp:
 
     def angle(self, t: ArrayLike) -> np.ndarray:
         t, phase = self._phase(t)
-        wf, tf = self.final_rate, self.ramp_time
-        ramp = wf * t**2 / (2 * tf) + wf * tf / (4 * np.pi**2) * (np.cos(phase) - 1)
-        return np.where(t <= tf, ramp, wf * (t - tf / 2))
+        w0, change, tf = self.initial_rate, self.final_rate - self.initial_rate, self.ramp_time
+        ramp = w0 * t + change * t**2 / (2 * tf) + change * tf / (4 * np.pi**2) * (np.cos(phase) - 1)
+        return np.where(t <= tf, ramp, self.final_rate * (t - tf / 2) + w0 * tf / 2)
 
     def angular_velocity(self, t: ArrayLike) -> np.ndarray:
+        w0, change, tf = self.initial_rate, self.final_rate - self.initial_rate, self.ramp_time
         if isinstance(t, float):  # integrators call this per stage: skip numpy's overhead
-            tf = self.ramp_time
             if t > tf:
                 return self.final_rate
-            return self.final_rate * (t / tf - math.sin(2 * math.pi * t / tf) / (2 * math.pi))
+            return w0 + change * (t / tf - math.sin(2 * math.pi * t / tf) / (2 * math.pi))
         t, phase = self._phase(t)
-        wf, tf = self.final_rate, self.ramp_time
-        return np.where(t <= tf, wf * t / tf - wf / (2 * np.pi) * np.sin(phase), wf)
+        return np.where(t <= tf, w0 + change * t / tf - change / (2 * np.pi) * np.sin(phase), self.final_rate)
 
     def angular_acceleration(self, t: ArrayLike) -> np.ndarray:
+        change, tf = self.final_rate - self.initial_rate, self.ramp_time
         if isinstance(t, float):
-            tf = self.ramp_time
-            return 0.0 if t > tf else self.final_rate / tf * (1 - math.cos(2 * math.pi * t / tf))
+            return 0.0 if t > tf else change / tf * (1 - math.cos(2 * math.pi * t / tf))
         t, phase = self._phase(t)
-        return np.where(
-            t <= self.ramp_time, self.final_rate / self.ramp_time * (1 - np.cos(phase)), 0.0
-        )
+        return np.where(t <= tf, change / tf * (1 - np.cos(phase)), 0.0)
 
     @property
     def max_rate(self) -> float:
-        return abs(self.final_rate)
+        # theta_dot runs monotonically from w_0 to w_f
+        return max(abs(self.initial_rate), abs(self.final_rate))
 
 
 @dataclass(frozen=True)

@@ -16,6 +16,9 @@ import numpy as np
 from scipy.integrate import DenseOutput, OdeSolver
 from scipy.optimize import brentq
 
+#: The first outputs of every ``OdeProblem``: eta_B and xi_B - xi_B(0).
+TIP_OUTPUTS = 2
+
 
 class _CubicHermite(DenseOutput):
     """Cubic Hermite interpolant of one step from both end values and slopes (O(h^4))."""
@@ -94,7 +97,8 @@ class OdeProblem:
     phases : tuple of (float, float)
         (end time s, largest step s) of each phase, in order; the last ends at the end time.
     outputs : callable
-        State y (or a (size, k) block of states) -> [eta_B, xi_B - xi_B(0)], m.
+        State y (or a (size, k) block of states) -> [eta_B, xi_B - xi_B(0), ...], m: the
+        tip's two outputs first (the divergence bound applies to them), then any others.
     state : callable
         State y -> (v, v') of eq. (28) (identity split for the full model).
     info : dict
@@ -163,10 +167,14 @@ class Trajectory:
 def integrate(problem: OdeProblem, times: np.ndarray, bound: float) -> Trajectory:
     """Step ``problem``'s solvers to ``times[-1]``, sampling its outputs at ``times``.
 
-    The run stops with status ``diverged`` when max |output| first exceeds ``bound``, at a
-    time found by root finding on the step's dense output.
+    The run stops with status ``diverged`` when max |output| of the tip's two outputs first
+    exceeds ``bound``, at a time found by root finding on the step's dense output.
     """
     observe = problem.outputs
+
+    def tip(y: np.ndarray) -> np.ndarray:
+        return observe(y)[:TIP_OUTPUTS]
+
     sampled: list[np.ndarray] = [np.atleast_1d(observe(problem.start))]
     next_index = 1
     steps = 0
@@ -188,12 +196,12 @@ def integrate(problem: OdeProblem, times: np.ndarray, bound: float) -> Trajector
                 _count(counts, solver)
                 return finish("failed", None, "state is not finite")
             stop = np.searchsorted(times, solver.t, side="right")
-            excess = np.max(np.abs(observe(solver.y))) - bound
+            excess = np.max(np.abs(tip(solver.y))) - bound
             if excess > 0 or stop > next_index:
                 dense = solver.dense_output()
             if excess > 0:
                 def margin(t: float) -> float:
-                    return float(np.max(np.abs(observe(dense(t))))) - bound
+                    return float(np.max(np.abs(tip(dense(t))))) - bound
 
                 t_cross = brentq(margin, solver.t_old, solver.t, xtol=1e-12)
                 stop = np.searchsorted(times, t_cross, side="right")

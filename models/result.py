@@ -1,4 +1,4 @@
-"""The result every model returns: tip point B in the rotating frame, status, cost."""
+"""The result every model returns: tip point B (and on request the centre line) in the rotating frame, status, cost."""
 
 from __future__ import annotations
 
@@ -39,6 +39,10 @@ class SimulationResult:
         Solver message (empty when ``ok``).
     solver_stats : dict
         Further solver statistics (function evaluations, Newton iterations, ...).
+    shape : ndarray or None
+        Centre line at the output times, (len(time), K, 2): xi and eta (m) in the rotating
+        frame of K material points from the clamp A to the free end B (option
+        ``shape_points``); None when not asked for.
     """
 
     model: str
@@ -52,11 +56,15 @@ class SimulationResult:
     build_time_s: float = 0.0
     message: str = ""
     solver_stats: dict = field(default_factory=dict)
+    shape: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         n = len(self.time)
         if len(self.tip_transverse) != n or len(self.tip_axial) != n:
             raise ValueError("SimulationResult: time and tip series must have equal length")
-        for name in ("time", "tip_transverse", "tip_axial"):
-            if not np.all(np.isfinite(getattr(self, name))):
+        if self.shape is not None and (self.shape.ndim != 3 or self.shape.shape[0] != n or self.shape.shape[2] != 2):
+            raise ValueError(f"SimulationResult.shape: must be (len(time), points, 2), not {self.shape.shape}")
+        for name in ("time", "tip_transverse", "tip_axial", "shape"):
+            value = getattr(self, name)
+            if value is not None and not np.all(np.isfinite(value)):
                 raise ValueError(f"SimulationResult.{name}: contains NaN or inf")

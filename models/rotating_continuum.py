@@ -12,6 +12,10 @@ The axial motion and its Coriolis coupling are left out (order W^2 / omega_axial
 ``stiffening=False`` the tension is dropped: the zero-order (linear) model of the paper,
 whose squared frequencies are omega_k(0)^2 - W^2 (singular at W = omega_1(0), eq. 33 bis).
 
+``axial_stretch`` gives the steady axial displacement of the same beam (the rotating rod
+EA u'' + rho A W^2 (r + x + u) = 0 with the tip mass), the straight relative equilibrium the
+Exudyn ANCF beam starts from with ``initial_state="steady"``.
+
 Discretisation: cubic Hermite elements (w, w' per node), consistent mass, the tension
 integrated by 4-point Gauss quadrature (exact for its quadratic P). Eigenvalues converge
 from above at order h^4 in the element length for fixed W.
@@ -124,3 +128,23 @@ def frequencies(
     squared = sl.eigh(stiffness, M, eigvals_only=True, subset_by_index=[0, modes - 1])
     with np.errstate(invalid="ignore"):
         return np.where(squared > 0.0, np.sqrt(np.abs(squared)), np.nan)
+
+
+def axial_stretch(beam: BeamParameters, rate: float, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """u(x) (m) and u'(x) of the rotating rod at the constant rate W = ``rate`` (rad/s).
+
+    EA u'' + rho A W^2 (r + x + u) = 0, u(0) = 0, EA u'(L) = m_T W^2 (r + L + u(L)); with
+    k^2 = rho W^2 / E the solution is u = r (cos kx - 1) + x (D sin(kx)/(kx) - 1), D fixed by
+    the tip condition: D = (1 + r k sin kL + mu r cos kL) / (cos kL - mu sin(kL)/k),
+    mu = m_T W^2 / EA. It is singular where the denominator vanishes, the rod's own critical
+    rate at its first axial frequency.
+    """
+    x = np.asarray(x, dtype=float)
+    r, L = beam.hub_radius, beam.length
+    k = abs(rate) * np.sqrt(beam.density / beam.youngs_modulus)
+    mu = beam.tip_mass * rate**2 / beam.axial_stiffness
+    sinc_l = np.sinc(k * L / np.pi)  # sin(kL)/(kL), 1 at k = 0
+    D = (1 + r * k * np.sin(k * L) + mu * r * np.cos(k * L)) / (np.cos(k * L) - mu * L * sinc_l)
+    u = r * (np.cos(k * x) - 1) + x * (D * np.sinc(k * x / np.pi) - 1)
+    slope = -r * k * np.sin(k * x) + D * np.cos(k * x) - 1
+    return u, slope

@@ -1,6 +1,9 @@
-"""The paper's linear rigid segment model (RSM), eq. (28), integrated in time.
+"""The linear rigid segment models (RSM), eq. (28), integrated in time: the paper's and the stiffened one.
 
-The matrices come from ``models.rsm_matrices`` (errata 2-4). Two integrators:
+The matrices come from ``models.rsm_matrices`` (errata 2-4); the terms a model keeps
+(``terms``, ``rsm_matrices.TERMS``) set its equations: the paper's model (``rsm``) keeps the
+softening, Coriolis and hub-acceleration terms, the first-order model (``rsm-stiffened``,
+rsm_stiffened.py) adds the geometric stiffness. Two integrators:
 
 * ``method="radau"`` (default): SciPy's Radau IIA (order 5, L-stable) with the exact sparse
   Jacobian, because the axial joint springs make eq. (28) stiff (eigenfrequencies near
@@ -13,7 +16,8 @@ The matrices come from ``models.rsm_matrices`` (errata 2-4). Two integrators:
 ``modes=m`` integrates the reduced basis of ``models.rsm_reduced`` instead of the 3n
 coordinates (the m lowest clamped modes plus quasi-static corrections), because the full
 model's undamped axial ringing after an abrupt start costs Radau steps of 1/omega_max.
-Design notes and measurements: docs/design.md.
+``frequencies`` solves the eigenproblem about the steady state at a constant rate (the
+Campbell diagram). Design notes and measurements: docs/design.md.
 """
 
 from __future__ import annotations
@@ -25,7 +29,7 @@ from typing import Callable
 import numpy as np
 import scipy.sparse as sp
 from scipy.integrate import Radau
-from scipy.sparse.linalg import eigsh
+from scipy.sparse.linalg import eigs, eigsh
 
 from models import rsm_reduced, scales
 from models._checks import require_range
@@ -33,24 +37,36 @@ from models.beam import BeamParameters
 from models.hub import HubProfile
 from models.integrators import RK4, OdeProblem, integrate, phases
 from models.result import SimulationResult
-from models.rsm_matrices import LinearRSM, absolute_tolerance, assemble
-from models.run_options import divergence_threshold as threshold_of, sample_times
+from models.rsm_matrices import TERMS, Equations, absolute_tolerance, assemble, check_terms, equations, shape_rows
+from models.run_options import (
+    check_initial_state, divergence_threshold as threshold_of, sample_times, shape_coordinates, undeformed_shape,
+)
 
 METHODS = ("radau", "rk4")
 DEFAULT_RTOL = 1e-7
 DEFAULT_RK4_SAFETY = 0.9
+#: Terms the paper's model keeps: it has no geometric stiffness.
+DEFAULT_TERMS = frozenset({"softening", "coriolis", "hub_acceleration"})
 #: Options of ``simulate`` (documented on ``models.simulate``).
-OPTIONS = ("method", "rtol", "rk4_safety", "modes", "divergence_threshold")
+OPTIONS = ("method", "rtol", "rk4_safety", "modes", "terms", "initial_state", "shape_points",
+           "divergence_threshold")
 
 
-def critical_speed(beam: BeamParameters) -> float:
+def critical_speed(beam: BeamParameters, terms=None) -> float | None:
     """Critical hub rate theta'_cr in rad/s where K - theta'^2 M_m is singular (eq. 33 bis).
 
     M_m is only semidefinite (zero for the rotations), so the problem is solved in the
     form M_m x = mu K x with the positive definite K on the right, and
     theta'_cr = 1/sqrt(mu_max) (errata 5). mu_max is well separated from the next
     eigenvalue (ratio about (omega_2/omega_1)^2 = 39), so Lanczos converges in a few steps.
+
+    ``terms`` (default: the paper's model's): None is returned where the kept terms have no
+    such rate, without the softening (K alone) and with the stiffening, whose bending
+    stiffness K + theta'^2 (K_G - M_m) stays positive definite (docs/stiffened-model.md, S10).
     """
+    kept = DEFAULT_TERMS if terms is None else check_terms(terms)
+    if "softening" not in kept or "stiffening" in kept:
+        return None
     rsm = assemble(beam)
     K = sp.csc_array(rsm.stiffness)
     Mm = sp.diags_array(rsm.centrifugal_mass, format="csc")
@@ -62,6 +78,38 @@ def critical_speed(beam: BeamParameters) -> float:
         start = np.ones(rsm.size)
         mu = eigsh(Mm, k=1, M=K, which="LA", return_eigenvectors=False, tol=1e-13, v0=start)[0]
     return float(1.0 / np.sqrt(mu))
+
+
+def frequencies(beam: BeamParameters, rate: float, count: int = 3, *, terms=None) -> np.ndarray:
+    """omega_1 .. omega_count of in-plane bending about the steady state at the constant hub
+    rate W = ``rate``, rad/s; NaN for a mode that has gone unstable.
+
+    The quadratic eigenvalue problem (M s^2 + 2 c W G s + K - W^2 M_c) x = 0 of
+    ``rsm_matrices.Equations`` (terms ``terms``, default the paper's model's), as the
+    first-order problem s z = [[0, I], [-M^-1 (K - W^2 M_c), -2 c W M^-1 G]] z; the
+    frequencies are Im s > 0. Unstable modes (eigenvalues with Re s > 0: a real pair once
+    K - W^2 M_c has lost its definiteness past theta'_cr) come first, as NaN, so mode 1 of
+    the paper's model is NaN past theta'_cr. Dense up to ``rsm_reduced.DENSE_SIZE``
+    coordinates, else sparse shift-invert Arnoldi about s = 0 (the lowest |s|).
+    """
+    eq = equations(beam, DEFAULT_TERMS if terms is None else check_terms(terms))
+    N = eq.rsm.size
+    Minv = sp.diags_array(1.0 / eq.rsm.mass)
+    system = sp.block_array([
+        [None, sp.eye_array(N)],
+        [-(Minv @ eq.effective_stiffness(rate)), -2.0 * eq.coriolis * rate * (Minv @ eq.rsm.gyroscopic)],
+    ], format="csc")
+    if N <= rsm_reduced.DENSE_SIZE:
+        s = np.linalg.eigvals(system.toarray())
+    else:
+        s = eigs(system, k=min(2 * count + 6, 2 * N - 2), sigma=0.0, which="LM", return_eigenvectors=False,
+                 v0=np.ones(2 * N))
+    # a real system's eigenvalues are exact to about eps |A|; far below every bending frequency
+    noise = 1e-9 * np.abs(s).max()
+    unstable = int(np.count_nonzero(s.real > noise))
+    stable = np.sort(s.imag[(s.imag > noise) & (np.abs(s.real) <= noise)])
+    out = np.concatenate([np.full(unstable, np.nan), stable])[:count]
+    return np.pad(out, (0, count - out.size), constant_values=np.nan)
 
 
 def highest_frequency(beam: BeamParameters) -> float:
@@ -80,43 +128,31 @@ def rk4_step(beam: BeamParameters, safety: float = 0.9) -> float:
     return safety * 2.0 * np.sqrt(2.0) / highest_frequency(beam)
 
 
-def acceleration(rsm: LinearRSM, v: np.ndarray, w: np.ndarray, rate: float, accel: float) -> np.ndarray:
-    """v'' from eq. (28) for coordinates v, velocities w = v', hub rate theta' (rad/s)
-    and hub acceleration theta'' (rad/s^2)."""
-    force = (
-        rate**2 * (rsm.centrifugal_load + rsm.centrifugal_mass * v)
-        + accel * (rsm.inertial_load - rsm.gyroscopic @ v)
-        - rsm.stiffness @ v
-        - 2.0 * rate * (rsm.gyroscopic @ w)
-    )
-    return force / rsm.mass
-
-
-def _rhs(rsm: LinearRSM, hub: HubProfile) -> Callable[[float, np.ndarray], np.ndarray]:
+def _rhs(eq: Equations, hub: HubProfile) -> Callable[[float, np.ndarray], np.ndarray]:
     """First-order form y' = [v', v''] of eq. (28) for y = [v, v']."""
-    N = rsm.size
+    N = eq.rsm.size
 
     def rhs(t: float, y: np.ndarray) -> np.ndarray:
         rate = float(hub.angular_velocity(t))
         accel = float(hub.angular_acceleration(t))
-        return np.concatenate([y[N:], acceleration(rsm, y[:N], y[N:], rate, accel)])
+        return np.concatenate([y[N:], eq.acceleration(y[:N], y[N:], rate, accel)])
 
     return rhs
 
 
-def _jacobian(rsm: LinearRSM, hub: HubProfile) -> Callable[[float, np.ndarray], sp.csc_array]:
+def _jacobian(eq: Equations, hub: HubProfile) -> Callable[[float, np.ndarray], sp.csc_array]:
     """Exact sparse Jacobian d y'/d y of ``_rhs`` (it depends on t only)."""
+    rsm = eq.rsm
     N = rsm.size
     Minv = sp.diags_array(1.0 / rsm.mass)
-    Mm = sp.diags_array(rsm.centrifugal_mass)
     eye = sp.eye_array(N)
-    MinvK, MinvMm, MinvG = Minv @ rsm.stiffness, Minv @ Mm, Minv @ rsm.gyroscopic
+    MinvK, MinvMc, MinvG = Minv @ rsm.stiffness, Minv @ eq.centrifugal, Minv @ rsm.gyroscopic
 
     def jac(t: float, y: np.ndarray) -> sp.csc_array:
         rate = float(hub.angular_velocity(t))
-        accel = float(hub.angular_acceleration(t))
-        lower_left = rate**2 * MinvMm - MinvK - accel * MinvG
-        return sp.csc_array(sp.block_array([[None, eye], [lower_left, -2.0 * rate * MinvG]]))
+        accel = eq.hub_acceleration * float(hub.angular_acceleration(t))
+        lower_left = rate**2 * MinvMc - MinvK - accel * MinvG
+        return sp.csc_array(sp.block_array([[None, eye], [lower_left, -2.0 * eq.coriolis * rate * MinvG]]))
 
     return jac
 
@@ -130,23 +166,35 @@ def ode_problem(
     rtol: float = DEFAULT_RTOL,
     rk4_safety: float = DEFAULT_RK4_SAFETY,
     modes: int | None = None,
+    terms: frozenset[str] = DEFAULT_TERMS,
+    initial_state: str = "rest",
+    points: np.ndarray | None = None,
 ) -> OdeProblem:
-    """The integration of eq. (28) from rest at t = 0 (arguments as in ``simulate``); step it
-    with ``models.integrators.solvers`` or run it with ``integrate``.
+    """The integration of eq. (28) from t = 0 (arguments as in ``simulate``); step it with
+    ``models.integrators.solvers`` or run it with ``integrate``.
 
     Full model: state y = [v, v']; with ``modes``, the reduced state of
     ``models.rsm_reduced.ode_problem``. ``OdeProblem.state`` maps either back to (v, v').
+    ``initial_state``: ``rest`` (v = 0) or ``steady`` (``Equations.steady_state`` at
+    theta'(0)). The outputs are eta_B, xi_B - xi_B(0) and, at the material points ``points``
+    (m), the displacements of ``rsm_matrices.shape_rows``.
     A spin-up's ramp is a phase of its own with steps of at most t_f / ``scales.RAMP_STEPS``.
     """
     _check_method_and_tolerances(method, rtol, rk4_safety)
+    check_initial_state(initial_state)
     rsm = assemble(beam)
+    rows = np.stack([rsm.tip_transverse_row, rsm.tip_axial_row])
+    if points is not None:
+        rows = np.vstack([rows, shape_rows(rsm, points)])
     if modes is not None:
         modes = rsm_reduced.check_modes(modes, rsm.size)
-        return rsm_reduced.ode_problem(beam, hub, end_time, modes, method=method, rtol=rtol, rk4_safety=rk4_safety)
-    rhs = _rhs(rsm, hub)
+        return rsm_reduced.ode_problem(beam, hub, end_time, modes, method=method, rtol=rtol, rk4_safety=rk4_safety,
+                                       terms=terms, initial_state=initial_state, rows=rows)
+    eq = equations(beam, terms)
+    rhs = _rhs(eq, hub)
     if method == "radau":
         atol = absolute_tolerance(beam, rsm, rtol, scales.linear_velocity_scale(beam, hub))
-        jac = _jacobian(rsm, hub)
+        jac = _jacobian(eq, hub)
 
         def new_solver(t0, y0, t_bound, max_step):
             return Radau(rhs, t0, y0, t_bound, max_step=max_step, rtol=rtol, atol=atol, jac=jac)
@@ -155,10 +203,12 @@ def ode_problem(
 
         def new_solver(t0, y0, t_bound, max_step):
             return RK4(rhs, t0, y0, t_bound, step=min(step, max_step))
-    rows = np.stack([rsm.tip_transverse_row, rsm.tip_axial_row])
     N = rsm.size
+    start = np.zeros(2 * N)
+    if initial_state == "steady":
+        start[:N] = eq.steady_state(float(hub.angular_velocity(0.0)))
     return OdeProblem(
-        start=np.zeros(2 * N),
+        start=start,
         new_solver=new_solver,
         phases=phases(scales.ramp_time(hub), end_time, scales.RAMP_STEPS),
         outputs=lambda y: rows @ y[:N],
@@ -166,7 +216,16 @@ def ode_problem(
     )
 
 
-def simulate(
+def simulate(beam: BeamParameters, hub: HubProfile, end_time: float, output_step: float | None = None,
+             **options) -> SimulationResult:
+    """Integrate eq. (28) of the paper's model from t = 0 in the rotating frame; the response of
+    B (model ``rsm``). Options as documented on ``models.simulate`` (``simulate_linear``)."""
+    return simulate_linear("rsm", DEFAULT_TERMS, beam, hub, end_time, output_step, **options)
+
+
+def simulate_linear(
+    model: str,
+    default_terms: frozenset[str],
     beam: BeamParameters,
     hub: HubProfile,
     end_time: float,
@@ -176,36 +235,46 @@ def simulate(
     rtol: float | None = None,
     rk4_safety: float | None = None,
     modes: int | None = None,
+    terms=None,
+    initial_state: str = "rest",
+    shape_points: int | None = None,
     divergence_threshold: float | None = None,
 ) -> SimulationResult:
-    """Integrate eq. (28) from rest in the rotating frame; the response of B (model ``rsm``).
+    """Integrate eq. (28) keeping ``terms`` (default ``default_terms``); the result of ``model``.
 
     Options as documented on ``models.simulate``: ``method`` ("radau" or "rk4"), ``rtol``
-    (Radau, default 1e-7), ``rk4_safety`` (RK4, default 0.9), ``modes`` (reduced basis) and
-    ``divergence_threshold``. An option the chosen method does not use is warned about.
+    (Radau, default 1e-7), ``rk4_safety`` (RK4, default 0.9), ``modes`` (reduced basis),
+    ``terms``, ``initial_state``, ``shape_points`` and ``divergence_threshold``. An option the
+    chosen method does not use is warned about.
     """
     if method == "rk4" and rtol is not None:
-        warnings.warn("simulate: rtol has no effect with method='rk4'", stacklevel=2)
+        warnings.warn("simulate: rtol has no effect with method='rk4'", stacklevel=3)
     if method == "radau" and rk4_safety is not None:
-        warnings.warn("simulate: rk4_safety has no effect with method='radau'", stacklevel=2)
+        warnings.warn("simulate: rk4_safety has no effect with method='radau'", stacklevel=3)
     rtol = DEFAULT_RTOL if rtol is None else rtol
     rk4_safety = DEFAULT_RK4_SAFETY if rk4_safety is None else rk4_safety
+    kept = default_terms if terms is None else check_terms(terms)
     times = sample_times(beam, hub, end_time, output_step)
     bound = threshold_of(beam, divergence_threshold)
+    points = shape_coordinates(beam, shape_points)
     start = _time.perf_counter()
-    problem = ode_problem(beam, hub, times[-1], method=method, rtol=rtol, rk4_safety=rk4_safety, modes=modes)
+    problem = ode_problem(beam, hub, times[-1], method=method, rtol=rtol, rk4_safety=rk4_safety, modes=modes,
+                          terms=kept, initial_state=initial_state, points=points)
     build_time = _time.perf_counter() - start
 
     start = _time.perf_counter()
     run = integrate(problem, times, bound)
     wall = _time.perf_counter() - start
-    stats = {"rhs_evaluations": run.evaluations["rhs_evaluations"]} | problem.info
+    stats = {"rhs_evaluations": run.evaluations["rhs_evaluations"], "terms": sorted(kept)} | problem.info
     if method == "radau":
         stats |= {k: run.evaluations[k] for k in ("jacobian_evaluations", "lu_decompositions")}
     else:
         stats["step_size"] = rk4_step(beam, rk4_safety)
+    shape = None
+    if points is not None:
+        shape = undeformed_shape(beam, points) + run.outputs[:, 2:].reshape(-1, points.size, 2)
     return SimulationResult(
-        model="rsm",
+        model=model,
         time=run.time,
         tip_transverse=run.outputs[:, 0],
         tip_axial=run.outputs[:, 1],
@@ -216,6 +285,7 @@ def simulate(
         build_time_s=build_time,
         message=run.message or (f"|tip| exceeded {bound} m" if run.status == "diverged" else ""),
         solver_stats=stats,
+        shape=shape,
     )
 
 

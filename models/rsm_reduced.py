@@ -1,4 +1,4 @@
-"""Reduced basis of the linear rigid segment model, eq. (28): clamped modes plus static correction.
+"""Reduced basis of the linear rigid segment models, eq. (28): clamped modes plus static correction.
 
 Why: the full model's axial joint springs ring undamped after any spin-up at up to
 omega_max ~ 1250 n rad/s, which an adaptive integrator must follow; the reduced model has
@@ -10,13 +10,15 @@ no frequency above the highest retained bending mode. It replaces the 3n coordin
   modes), M-orthonormal, so Phi^T M Phi = I and Phi^T K Phi = Lambda = diag(omega_j^2);
 * Psi, (3n, c): static correction vectors, the static responses K^-1 f of every load the
   retained motion can feel: the two load vectors, K^-1 f_c and K^-1 f_a, and the
-  state-dependent forces of the retained modes, K^-1 G Phi and K^-1 M_m Phi (a first-order
+  state-dependent forces of the retained modes, K^-1 G Phi and K^-1 M_c Phi (a first-order
   Krylov block of each time-varying term of eq. 28), M-orthonormalised against Phi and among
   themselves, nearly dependent vectors dropped, then diagonalised by Rayleigh-Ritz
   (Psi^T K Psi = diag(mu_k), Psi^T M Psi = I).
 
+M_c = s M_m - g K_G is the centrifugal matrix of the kept terms (``rsm_matrices.Equations``);
+below it is written M_m, and theta'' and 2 theta' stand for h theta'' and 2 c theta'.
 Projecting eq. (28) on B = [Phi, Psi] projects every coefficient matrix exactly
-(B^T M_m B, B^T G B, B^T f_c, B^T f_a), and gives for the two blocks
+(B^T M_c B, B^T G B, B^T f_c, B^T f_a), and gives for the two blocks
 
     q'' + 2 theta' (G_qq q' + G_qs s') + (Lambda - theta'^2 M_m,qq + theta'' G_qq) q
         - (theta'^2 M_m,qs - theta'' G_qs) s = theta'^2 f_c,q + theta'' f_a,q        (R2)
@@ -65,7 +67,7 @@ from models.beam import BeamParameters
 from models.hub import HubProfile
 from models import scales
 from models.integrators import RK4, OdeProblem, phases
-from models.rsm_matrices import absolute_tolerance, assemble
+from models.rsm_matrices import Equations, absolute_tolerance, assemble, equations
 
 #: A correction vector is dropped when less than this fraction of its M-norm is left after
 #: orthogonalisation: it is then in the span already (always the case at m = 3n), and
@@ -95,12 +97,12 @@ class ReducedRSM:
         omega_j of the retained modes, rad/s.
     correction_stiffness : ndarray, (c,)
         mu_k = Psi_k^T K Psi_k, (rad/s)^2.
+    equations : rsm_matrices.Equations
+        The full model's equations with the kept terms.
     centrifugal_mass, gyroscopic : ndarray, (m + c, m + c)
-        B^T M_m B and B^T G B, B = [Phi, Psi] (dimensionless: M-orthonormal basis).
+        B^T M_c B and B^T G B, B = [Phi, Psi] (dimensionless: M-orthonormal basis).
     centrifugal_load, inertial_load : ndarray, (m + c,)
         B^T f_c and B^T f_a, sqrt(kg) m.
-    tip_rows : ndarray, (2, m + c)
-        eta_B and xi_B - xi_B(0) as linear maps of [q, s].
     """
 
     modes: int
@@ -108,11 +110,11 @@ class ReducedRSM:
     correction_basis: np.ndarray
     frequencies: np.ndarray
     correction_stiffness: np.ndarray
+    equations: Equations
     centrifugal_mass: np.ndarray
     gyroscopic: np.ndarray
     centrifugal_load: np.ndarray
     inertial_load: np.ndarray
-    tip_rows: np.ndarray
 
     @property
     def corrections(self) -> int:
@@ -165,14 +167,16 @@ def _m_orthonormal_complement(vectors: np.ndarray, basis: np.ndarray, mass: np.n
 
 
 @lru_cache(maxsize=32)
-def reduce(beam: BeamParameters, modes: int) -> ReducedRSM:
-    """Reduced basis (R1) with ``modes`` eigenvectors for ``beam``, from ``assemble(beam)``.
+def reduce(beam: BeamParameters, modes: int, terms: frozenset[str]) -> ReducedRSM:
+    """Reduced basis (R1) with ``modes`` eigenvectors for ``beam`` keeping ``terms``, from
+    ``rsm_matrices.equations(beam, terms)``.
 
     Dense eigen-decomposition of the 3n x 3n pencil (K, M) up to ``DENSE_SIZE`` coordinates,
     sparse shift-invert Lanczos beyond (dense is O(n^3)); the projection is built from the
     full model's matrices only, no segment data re-derived.
     """
-    rsm = assemble(beam)
+    eq = equations(beam, terms)
+    rsm = eq.rsm
     modes = check_modes(modes, rsm.size)
     if rsm.size <= DENSE_SIZE or modes > rsm.size // 4:
         K = rsm.stiffness.toarray()
@@ -192,9 +196,7 @@ def reduce(beam: BeamParameters, modes: int) -> ReducedRSM:
         static = factor.solve
     # M-normalise exactly (eigh's normalisation is to round-off already; this is cheap)
     phi /= np.sqrt(np.einsum("ij,i,ij->j", phi, rsm.mass, phi))
-    loads = np.column_stack(
-        [rsm.centrifugal_load, rsm.inertial_load, rsm.gyroscopic @ phi, rsm.centrifugal_mass[:, None] * phi]
-    )
+    loads = np.column_stack([rsm.centrifugal_load, rsm.inertial_load, rsm.gyroscopic @ phi, eq.centrifugal @ phi])
     psi = _m_orthonormal_complement(static(loads), phi, rsm.mass)
     mu = np.zeros(0)
     if psi.shape[1]:
@@ -208,20 +210,21 @@ def reduce(beam: BeamParameters, modes: int) -> ReducedRSM:
         correction_basis=psi,
         frequencies=np.sqrt(lam),
         correction_stiffness=mu,
-        centrifugal_mass=basis.T @ (rsm.centrifugal_mass[:, None] * basis),
+        equations=eq,
+        centrifugal_mass=basis.T @ (eq.centrifugal @ basis),
         gyroscopic=basis.T @ (rsm.gyroscopic @ basis),
         centrifugal_load=basis.T @ rsm.centrifugal_load,
         inertial_load=basis.T @ rsm.inertial_load,
-        tip_rows=np.stack([rsm.tip_transverse_row, rsm.tip_axial_row]) @ basis,
     )
 
 
 class _Equations:
     """(R2) with s from (R4) and s' from (R5), for the state y = [q, q', t] (see ``ode_problem``)."""
 
-    def __init__(self, red: ReducedRSM, hub: HubProfile) -> None:
+    def __init__(self, red: ReducedRSM, hub: HubProfile, rows: np.ndarray) -> None:
         m = red.modes
         self.red, self.hub, self.m = red, hub, m
+        self.rows = rows @ red.basis  # the outputs as linear maps of [q, s]
         q_, s_ = slice(0, m), slice(m, None)
         Mm, G = red.centrifugal_mass, red.gyroscopic
         self.lam = red.frequencies**2
@@ -230,6 +233,7 @@ class _Equations:
         self.fc_q, self.fc_s = red.centrifugal_load[q_], red.centrifugal_load[s_]
         self.fa_q, self.fa_s = red.inertial_load[q_], red.inertial_load[s_]
         self.mu = np.diag(red.correction_stiffness)
+        self.coriolis, self.euler = red.equations.coriolis, red.equations.hub_acceleration
         self._last_correction: tuple = (None, None)
         self._last_system: tuple = (None, None)
 
@@ -251,12 +255,13 @@ class _Equations:
             if c == 0:
                 maps = (np.zeros(0), np.zeros((0, m)), np.zeros((0, m)))
             else:
-                A = self.mu - rate**2 * self.Mm_ss + accel * self.G_ss
+                euler = self.euler * accel
                 rhs = np.column_stack(
-                    [rate**2 * self.fc_s + accel * self.fa_s,
-                     rate**2 * self.Mm_sq - accel * self.G_sq,
-                     -2.0 * rate * self.G_sq]
+                    [rate**2 * self.fc_s + euler * self.fa_s,
+                     rate**2 * self.Mm_sq - euler * self.G_sq,
+                     -2.0 * self.coriolis * rate * self.G_sq]
                 )
+                A = self.mu - rate**2 * self.Mm_ss + euler * self.G_ss
                 sol = np.linalg.solve(A, rhs)
                 maps = (sol[:, 0], sol[:, 1 : m + 1], sol[:, m + 1 :])
             self._last_correction = (key, maps)
@@ -271,7 +276,7 @@ class _Equations:
         """2 theta' theta'' A^-1 f_c,s: rate of the centrifugal stretch of (R4) in a ramp."""
         if self.red.corrections == 0 or accel == 0.0:
             return np.zeros(self.red.corrections)
-        A = self.mu - rate**2 * self.Mm_ss + accel * self.G_ss
+        A = self.mu - rate**2 * self.Mm_ss + self.euler * accel * self.G_ss
         return np.linalg.solve(A, 2.0 * rate * accel * self.fc_s)
 
     def _system(self, rate: float, accel: float):
@@ -281,18 +286,19 @@ class _Equations:
         if self._last_system[0] != key:
             m = self.m
             S0, Sq, Sv = self._correction_map(rate, accel)
-            C = rate**2 * self.Mm_qs - accel * self.G_qs  # force of s on the modes
-            D = 2.0 * rate * self.G_qs  # Coriolis force of s' on the modes
+            euler, coriolis = self.euler * accel, 2.0 * self.coriolis * rate
+            C = rate**2 * self.Mm_qs - euler * self.G_qs  # force of s on the modes
+            D = coriolis * self.G_qs  # Coriolis force of s' on the modes
             # (I + D Sv) q'' = (... - D Sq) q' + ...: the quasi-static axial motion adds a
             # (tiny, 4 theta'^2 / mu relative) gyroscopic mass to the modes
             E = np.linalg.inv(np.eye(m) + D @ Sv)
             J = np.zeros((2 * m + 1, 2 * m + 1))
             J[:m, m : 2 * m] = np.eye(m)
-            J[m : 2 * m, :m] = E @ (rate**2 * self.Mm_qq - accel * self.G_qq - np.diag(self.lam) + C @ Sq)
-            J[m : 2 * m, m : 2 * m] = E @ (-2.0 * rate * self.G_qq + C @ Sv - D @ Sq)
+            J[m : 2 * m, :m] = E @ (rate**2 * self.Mm_qq - euler * self.G_qq - np.diag(self.lam) + C @ Sq)
+            J[m : 2 * m, m : 2 * m] = E @ (-coriolis * self.G_qq + C @ Sv - D @ Sq)
             b = np.zeros(2 * m + 1)
             b[m : 2 * m] = E @ (
-                rate**2 * self.fc_q + accel * self.fa_q + C @ S0 - D @ self._stretch_rate(rate, accel)
+                rate**2 * self.fc_q + euler * self.fa_q + C @ S0 - D @ self._stretch_rate(rate, accel)
             )
             b[-1] = 1.0  # the clock
             self._last_system = (key, (J, b))
@@ -315,18 +321,18 @@ class _Equations:
         return self._system(*self.hub_state(t))[0]
 
     def outputs(self, y: np.ndarray) -> np.ndarray:
-        """[eta_B, xi_B - xi_B(0)] of a state (2m + 1,) or a block (2m + 1, k)."""
+        """The outputs (``rows`` of v) of a state (2m + 1,) or a block (2m + 1, k)."""
         m = self.m
         if y.ndim == 1:
-            return self.red.tip_rows @ self.coordinates(y)
+            return self.rows @ self.coordinates(y)
         rates = np.asarray(self.hub.angular_velocity(y[-1]), dtype=float)
         accels = np.asarray(self.hub.angular_acceleration(y[-1]), dtype=float)
         if np.all(rates == rates[0]) and np.all(accels == accels[0]):
             # one hub state for the whole block (a constant-rate phase): one product
             q, qd = y[:m], y[m : 2 * m]
             s = self.correction(float(rates[0]), float(accels[0]), q, qd)
-            return self.red.tip_rows @ np.vstack([q, s])
-        return np.column_stack([self.red.tip_rows @ self.coordinates(y[:, k]) for k in range(y.shape[1])])
+            return self.rows @ np.vstack([q, s])
+        return np.column_stack([self.rows @ self.coordinates(y[:, k]) for k in range(y.shape[1])])
 
     def full_state(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Coordinates v and velocities v' of eq. (28) for a reduced state y.
@@ -361,13 +367,18 @@ def ode_problem(
     method: str = "radau",
     rtol: float = 1e-7,
     rk4_safety: float = 0.9,
+    terms: frozenset[str],
+    initial_state: str = "rest",
+    rows: np.ndarray,
 ) -> OdeProblem:
-    """The reduced integration for the state y = [q, q', t], at rest at t = 0.
+    """The reduced integration for the state y = [q, q', t] from t = 0, at rest (q = 0) or at
+    the steady state of the reduced equations at theta'(0) (``initial_state="steady"``).
 
     The clock t is carried as the last state component (t' = 1, integrated exactly by
     both methods) because the outputs depend on the hub state through s of (R4), and
     ``models.integrators.integrate`` samples outputs from states alone. Arguments as in
-    ``rsm_linear.simulate`` (checked there); ``OdeProblem.state`` maps y back to eq. (28).
+    ``rsm_linear.ode_problem`` (checked there); the outputs are ``rows`` (k, 3n) of v;
+    ``OdeProblem.state`` maps y back to eq. (28).
 
     Radau's absolute tolerance on q_j is the full model's (``rsm_matrices.absolute_tolerance``)
     mapped through the mode: the largest q_j error that moves no coordinate k by more
@@ -375,8 +386,8 @@ def ode_problem(
     ``rk4_safety`` 2 sqrt(2) / omega_m, omega_m the highest retained frequency (the
     quasi-static block adds none).
     """
-    red = reduce(beam, modes)
-    eq = _Equations(red, hub)
+    red = reduce(beam, modes, terms)
+    eq = _Equations(red, hub, rows)
     if method == "radau":
         N = red.modal_basis.shape[0]
         full = absolute_tolerance(beam, assemble(beam), rtol, scales.linear_velocity_scale(beam, hub))
@@ -393,8 +404,14 @@ def ode_problem(
 
         def new_solver(t0, y0, t_bound, max_step):
             return RK4(eq.rhs, t0, y0, t_bound, step=min(step, max_step))
+    start = np.zeros(2 * red.modes + 1)
+    if initial_state == "steady":
+        # q' = 0 and q'' = 0 in (R2) at the constant initial rate: J_qq q = -b_q
+        m = red.modes
+        J, b = eq._system(float(hub.angular_velocity(0.0)), 0.0)
+        start[:m] = np.linalg.solve(J[m : 2 * m, :m], -b[m : 2 * m])
     return OdeProblem(
-        start=np.zeros(2 * red.modes + 1),
+        start=start,
         new_solver=new_solver,
         phases=phases(scales.ramp_time(hub), end_time, scales.RAMP_STEPS),
         outputs=eq.outputs,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from models._checks import require_range
+from models._checks import require_int, require_range
 from models import scales
 from models.beam import BeamParameters
 from models.hub import HubProfile
@@ -14,6 +14,11 @@ from models.hub import HubProfile
 #: eta_B is within 0.1 % of 32 elements on Fig. 4, w_f = 2 (tests/test_exudyn_ancf.py).
 #: Kept here, free of Exudyn, so that loading a scene does not import it.
 ANCF_DEFAULT_ELEMENTS = 8
+
+#: Initial states of every model (option ``initial_state``): ``rest``, the undeformed beam at rest
+#: in the rotating frame; ``steady``, the relative equilibrium at the hub's initial rate
+#: theta'(0): the straight beam stretched by its centrifugal load, at rest in the rotating frame.
+INITIAL_STATES = ("rest", "steady")
 
 #: Most output samples a run may ask for: a typo such as output_step = 1e-9 would
 #: otherwise make the output grid alone take gigabytes.
@@ -66,3 +71,24 @@ def sample_times(beam: BeamParameters, hub: HubProfile, end_time: float, output_
         end_time = require_range("simulate", "end_time", end_time, low=0.0, low_inclusive=False, what="> 0 s")
         output_step = scales.output_step(beam, hub, end_time)
     return output_times(end_time, output_step)
+
+
+def check_initial_state(value: str) -> str:
+    """``value`` if it is one of ``INITIAL_STATES``, else a one-line ValueError."""
+    if value not in INITIAL_STATES:
+        raise ValueError(f"simulate.initial_state = {value!r}: must be one of {', '.join(INITIAL_STATES)}")
+    return value
+
+
+def shape_coordinates(beam: BeamParameters, shape_points: int | None) -> np.ndarray | None:
+    """Material coordinates x_k = k L / (K - 1), k = 0 .. K - 1, of the ``shape`` output (m from
+    the clamp A to the free end B) for ``shape_points`` K >= 2; None: no shape output."""
+    if shape_points is None:
+        return None
+    count = require_int("simulate", "shape_points", shape_points, low=2)
+    return np.linspace(0.0, beam.length, count)
+
+
+def undeformed_shape(beam: BeamParameters, x: np.ndarray) -> np.ndarray:
+    """(xi, eta) of the material points x (m) of the undeformed beam in the rotating frame, (k, 2), m."""
+    return np.stack([beam.hub_radius + x, np.zeros_like(x)], axis=1)

@@ -123,3 +123,23 @@ def segment_data(beam: BeamParameters) -> SegmentData:
         tip_offset=float(length[-1] - c_n),
         tip_position=R + L,
     )
+
+
+def material_points(seg: SegmentData, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The rigid segment carrying each material point x (m from the clamp A, 0 <= x <= L).
+
+    Returns
+    -------
+    index : ndarray of int
+        Free segment i - 1 (0 .. n - 1) whose span [joint i, joint i + 1) holds the point; -1
+        for the half segment on the hub (x < L/(2n)); the free end B belongs to segment n.
+    offset : ndarray
+        Body-fixed distance of the point from the mass centre C_i along the undeformed beam, m
+        (for the hub segment: from the hub axis O).
+    """
+    position = seg.hub_segment_length - seg.length[-1] + np.asarray(x, dtype=float)  # R + x (l_n = L/(2n))
+    # a point on a joint belongs to the segment beyond it; round-off must not move it back
+    tolerance = 1e-12 * seg.tip_position
+    index = np.searchsorted(seg.joint_position, position + tolerance, side="right") - 1
+    offset = np.where(index >= 0, position - seg.com_position[np.maximum(index, 0)], position)
+    return index, offset

@@ -92,7 +92,7 @@ def test_equations_of_motion_are_lagranges_equations(beam):
         v = rng.normal(scale=1e-2, size=rsm.size)
         vd = rng.normal(scale=1e-1, size=rsm.size)
         rate, accel = rng.uniform(-3, 3), rng.uniform(-2, 2)
-        vdd = rsm_linear.acceleration(rsm, v, vd, rate, accel)
+        vdd = rsm_matrices.equations(beam, rsm_linear.DEFAULT_TERMS).acceleration(v, vd, rate, accel)
         residual = _lagrange_residual(seg, v, vd, vdd, rate, accel)
         scale = np.abs(rsm.stiffness @ v).max()
         assert np.abs(residual).max() <= 1e-7 * scale

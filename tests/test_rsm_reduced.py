@@ -76,7 +76,7 @@ def test_full_basis_reproduces_full_model_to_round_off():
 def test_basis_is_built_from_the_assembled_model():
     beam = BeamParameters(segments=8)
     rsm = rsm_matrices.assemble(beam)
-    red = reduce(beam, 3)
+    red = reduce(beam, 3, rsm_linear.DEFAULT_TERMS)
     B = red.basis
     M, K = np.diag(rsm.mass), rsm.stiffness.toarray()
     assert np.allclose(B.T @ M @ B, np.eye(red.basis_size), atol=1e-10)
@@ -144,10 +144,10 @@ def test_sparse_and_dense_reductions_agree(monkeypatch):
 
     beam = BeamParameters(segments=240)  # 720 coordinates: above DENSE_SIZE (300)
     rsm_reduced.reduce.cache_clear()
-    sparse = rsm_reduced.reduce(beam, 4)
+    sparse = rsm_reduced.reduce(beam, 4, rsm_linear.DEFAULT_TERMS)
     monkeypatch.setattr(rsm_reduced, "DENSE_SIZE", 10**6)
     rsm_reduced.reduce.cache_clear()
-    dense = rsm_reduced.reduce(beam, 4)
+    dense = rsm_reduced.reduce(beam, 4, rsm_linear.DEFAULT_TERMS)
     rsm_reduced.reduce.cache_clear()
     rsm = rsm_matrices.assemble(beam)
     inverse = splu(rsm.stiffness.tocsc()).solve(rsm.mass[:, None] * sparse.modal_basis)
