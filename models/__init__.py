@@ -32,6 +32,13 @@ def model_options(name: str) -> tuple[str, ...]:
     return importlib.import_module(MODEL_MODULES[name]).OPTIONS
 
 
+def default_terms(name: str) -> frozenset[str]:
+    """The terms of eq. (28) the linear model ``name`` (``LINEAR_MODELS``) keeps by default."""
+    if name not in LINEAR_MODELS:
+        raise ValueError(f"default_terms.name = {name!r}: must be one of {', '.join(LINEAR_MODELS)}")
+    return importlib.import_module(MODEL_MODULES[name]).DEFAULT_TERMS
+
+
 def simulate(
     name: str,
     beam: BeamParameters,
@@ -127,6 +134,7 @@ __all__ = [
     "SegmentData",
     "SimulationResult",
     "SpinUp",
+    "default_terms",
     "model_options",
     "segment_data",
     "simulate",

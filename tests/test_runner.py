@@ -129,7 +129,7 @@ def test_summary_of_a_diverging_scene(tmp_path):
     assert 9.0 < crossing < 10.0  # Fig. 4, w_f = 4: theta_dot reaches 2.91 rad/s near 9.6 s
     assert rsm["status"] == "diverged" and crossing < rsm["diverged_at"] < 15.0
     assert rsm["max_abs_tip_transverse"] > 1.0  # grew to the divergence bound L = 8 m
-    assert summary["scene"]["run"]["models"] == ["rsm", "chain", "ancf"]  # the scene as loaded
+    assert summary["scene"]["run"]["models"] == ["rsm", "rsm-stiffened", "chain", "ancf"]  # the scene as loaded
     assert list(summary["models"]) == ["rsm"]  # what ran
 
 
@@ -156,7 +156,7 @@ def test_constant_rate_scene_above_critical_crosses_at_zero(tmp_path):
     out = tmp_path / "out"
     assert main(["run", str(path), "--out", str(out), "--json"]) == 0
     summary = json.loads((out / "const" / "summary.json").read_text())
-    assert summary["scene"]["hub"] == {"profile": "constant", "final_rate": 3.5, "ramp_time": None}
+    assert summary["scene"]["hub"] == {"profile": "constant", "final_rate": 3.5, "ramp_time": None, "initial_rate": None}
     assert summary["crosses_critical_at"] == 0.0 < summary["critical_speed"] < 3.5
     assert summary["models"]["rsm"]["status"] == "ok"
 
@@ -180,7 +180,7 @@ def test_json_prints_the_summary_and_nothing_else(tmp_path):
     summaries = json.loads(both.stdout)
     assert [s["scene"]["name"] for s in summaries] == ["a", "b"]
     assert summaries[0]["models"]["rsm"]["cached"] and not summaries[1]["models"]["rsm"]["cached"]
-    assert summaries[1]["scene"]["hub"] == {"profile": "spin-up", "final_rate": 1.0, "ramp_time": 15.0}
+    assert summaries[1]["scene"]["hub"] == {"profile": "spin-up", "final_rate": 1.0, "ramp_time": 15.0, "initial_rate": 0.0}
     assert "\r" not in both.stderr  # no progress bar off a terminal
 
 

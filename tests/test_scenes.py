@@ -47,7 +47,7 @@ def test_bundled_scenes_are_the_papers():
         assert scene.beam == BeamParameters(tip_mass=tip_mass)
         assert scene.hub.motion() == SpinUp(final_rate, ramp_time)
         assert (scene.run.end_time, scene.run.output_step) == (end_time, 0.01)
-        assert scene.run.models == ("rsm", "chain", "ancf")
+        assert scene.run.models == ("rsm", "rsm-stiffened", "chain", "ancf")
         assert scene.elements == ANCF_DEFAULT_ELEMENTS
         assert scene.run.tolerance is None and scene.outputs == ("tip_transverse", "tip_axial")
     for name, paper in TOLERANCE.items():
@@ -79,7 +79,7 @@ def test_minimal_scene_takes_paper_defaults(tmp_path):
     scene = load_scene(path)
     assert scene.beam == BeamParameters()  # defaults come from the dataclass itself
     assert scene.hub == HubSpec("spin-up", 2.0, 15.0)
-    assert scene.run == RunSpec(30.0, 0.01, ("rsm", "chain", "ancf"))
+    assert scene.run == RunSpec(30.0, 0.01, ("rsm", "rsm-stiffened", "chain", "ancf"))
     assert scene.description == "" and scene.source == str(path)
 
 
@@ -134,7 +134,7 @@ BAD = {
     "nan density": ("[beam]\ndensity = nan\n", ["beam.density = nan", "finite"]),
     "end time 0": ("[run]\nend_time = 0\n", ["run.end_time = 0.0", "must be > 0 s"]),
     "output step beyond end": ("[run]\nend_time = 1.0\noutput_step = 2.0\n", ["run.output_step = 2.0", "must be <= end_time"]),
-    "unknown model": ("[run]\nmodels = ['rsm', 'fem']\n", ["run.models = ['rsm', 'fem']", "unknown model 'fem'", "rsm, chain, ancf"]),
+    "unknown model": ("[run]\nmodels = ['rsm', 'fem']\n", ["run.models = ['rsm', 'fem']", "unknown model 'fem'", "rsm, rsm-stiffened, chain, ancf"]),
     "no model": ("[run]\nmodels = []\n", ["run.models = []", "at least one"]),
     "bad profile": ("[hub]\nprofile = 'linear'\n", ["hub.profile = 'linear'", "'spin-up', 'constant'"]),
     "zero ramp time": ("[hub]\nramp_time = 0.0\n", ["hub.ramp_time = 0.0", "must be > 0"]),
@@ -198,7 +198,7 @@ def test_bad_scene_on_the_command_line_runs_nothing_and_writes_nothing(tmp_path,
 def test_unknown_model_on_the_command_line(tmp_path, capsys):
     code = main(["run", "fig4-wf1", "--models", "rsm,fem", "--store", str(tmp_path / "s"), "--out", str(tmp_path / "o")])
     assert code == 2
-    assert "error: --models = ['rsm', 'fem']: unknown model 'fem'; allowed: rsm, chain, ancf" in capsys.readouterr().err
+    assert "error: --models = ['rsm', 'fem']: unknown model 'fem'; allowed: rsm, rsm-stiffened, chain, ancf" in capsys.readouterr().err
     assert not (tmp_path / "s").exists()
 
 

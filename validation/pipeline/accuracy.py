@@ -13,7 +13,7 @@ their orders:
   generalized-alpha step h halving (order 2).
 * ``ancf``: elements doubling, order 4 taken although a higher one shows in
   ``python -m validation convergence``, so the estimate errs on the large side; step as chain.
-* ``rsm``: the reference is the full linear model of the scene's n solved exactly, so
+* ``rsm`` and ``rsm-stiffened``: the reference is the full linear model of the scene's n solved exactly, so
   its knobs are the Radau tolerance (rtol / 10 per level) and the reduced modal basis
   (modes doubling, then the full basis). Neither has a reliable order, so the estimate is
   the plain difference to the
@@ -37,7 +37,7 @@ from typing import Any
 
 import numpy as np
 
-from models import SimulationResult
+from models import LINEAR_MODELS, SimulationResult
 from validation.pipeline.configuration import Configuration
 
 
@@ -82,7 +82,7 @@ STEP_FACTORS = (4.0, 2.0, 1.0, 0.5, 0.25, 0.125)
 def ladder(model: str, step: float | None = None) -> tuple[Knob, ...]:
     """The knobs of ``model`` from coarse to fine; ``step`` is h0 of the Exudyn models, s.
     The first value of each knob only serves as the coarse neighbour."""
-    if model == "rsm":
+    if model in LINEAR_MODELS:
         return (
             Knob("modes", (2, 4, 8, 16, 32, None), start=1, divisor=1.0, exact_last=True),
             Knob("rtol", (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9), start=2, divisor=1.0),
@@ -151,7 +151,7 @@ def choose(
 
     Parameters
     ----------
-    model : {"rsm", "chain", "ancf"}
+    model : {"rsm", "rsm-stiffened", "chain", "ancf"}
     tolerance : float
         Required relative error (of the peak) on every output in ``outputs``.
     outputs : sequence of str

@@ -1,9 +1,10 @@
 """A model configuration: the knobs that set a run's cost and accuracy, apart from physics.
 
-A scene fixes the physics (beam, tip mass, hub motion, run grid). How finely a model
-resolves it is a ``Configuration``: the number of segments n (``rsm``, ``chain``) or ANCF
+A scene fixes the physics (beam, tip mass, hub motion, run grid, the terms the linear
+models keep, the initial state, the shape output). How finely a model resolves it is a
+``Configuration``: the number of segments n (``rsm``, ``rsm-stiffened``, ``chain``) or ANCF
 elements, the time step h of the Exudyn models, the integrator, tolerance and reduced basis
-of the linear model. The runner, the accuracy ladder and the benchmark all turn a
+of the linear models. The runner, the accuracy ladder and the benchmark all turn a
 (scene, configuration) pair into the arguments of ``models.simulate`` here, so no two of
 them spell that mapping differently.
 """
@@ -14,12 +15,12 @@ from dataclasses import asdict, dataclass, replace
 from typing import Any
 
 import models
-from models import BeamParameters, SimulationResult, rsm_linear, scales
+from models import LINEAR_MODELS, BeamParameters, SimulationResult, rsm_linear, scales
 from models._checks import require_int, require_range
 
 #: Knobs each model takes (None in a Configuration means "the model's or scene's default").
 KNOBS = {
-    "rsm": ("segments", "method", "rtol", "modes"),
+    **{name: ("segments", "method", "rtol", "modes") for name in LINEAR_MODELS},
     "chain": ("segments", "step"),
     "ancf": ("elements", "step"),
 }
@@ -31,7 +32,7 @@ class Configuration:
 
     Parameters
     ----------
-    model : {"rsm", "chain", "ancf"}
+    model : {"rsm", "rsm-stiffened", "chain", "ancf"}
     segments : int, optional
         n of the rigid segment models; None: the scene's ``beam.segments``.
     elements : int, optional
@@ -39,11 +40,11 @@ class Configuration:
     step : float, optional
         Generalized-alpha step h of the Exudyn models, s; None: the model's default.
     method : {"radau", "rk4"}, optional
-        Integrator of the linear model; None: Radau.
+        Integrator of the linear models; None: Radau.
     rtol : float, optional
         Radau relative tolerance; None: the model's default (1e-7).
     modes : int, optional
-        Size of the linear model's reduced modal basis; None: the full 3n coordinates.
+        Size of the linear models' reduced modal basis; None: the full 3n coordinates.
     """
 
     model: str
@@ -106,7 +107,7 @@ def resolved(config: Configuration, scene) -> Configuration:
         values["elements"] = scene.elements
     if "step" in values and values["step"] is None:
         values["step"] = scales.exudyn_step(scene.beam, scene.hub.motion())
-    if config.model == "rsm":
+    if config.model in LINEAR_MODELS:
         values["method"] = values["method"] or "radau"
         if values["method"] == "radau" and values["rtol"] is None:
             values["rtol"] = rsm_linear.DEFAULT_RTOL
@@ -114,13 +115,21 @@ def resolved(config: Configuration, scene) -> Configuration:
 
 
 def simulate_arguments(scene, config: Configuration) -> tuple[BeamParameters, dict[str, Any]]:
-    """The beam and keyword options of ``models.simulate`` for ``config`` on ``scene``."""
+    """The beam and keyword options of ``models.simulate`` for ``config`` on ``scene``: the
+    knobs, the initial state, the terms a linear model keeps (the scene's, or the model's
+    own, so that the store key names them), and ``shape_points`` when the scene asks for the
+    centre line."""
     knobs = config.knobs()
     beam = scene.beam
     if "segments" in knobs:
         beam = replace(beam, segments=knobs.pop("segments"))
-    if config.model in ("chain", "ancf") and scene.run.newton_tolerance is not None:
+    if config.model not in LINEAR_MODELS and scene.run.newton_tolerance is not None:
         knobs["newton_tolerance"] = scene.run.newton_tolerance
+    if config.model in LINEAR_MODELS:
+        knobs["terms"] = sorted(models.default_terms(config.model) if scene.run.terms is None else scene.run.terms)
+    knobs["initial_state"] = scene.run.initial_state
+    if scene.shape_points is not None:
+        knobs["shape_points"] = scene.shape_points
     return beam, knobs
 
 

@@ -16,12 +16,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-from models import rotating_continuum, scales
+from models import LINEAR_MODELS, rotating_continuum, scales
 from validation.pipeline.configuration import Configuration, resolved, scene_configuration
 
-#: Seconds per step (fixed part) and per step and unknown, by model (measured, see above).
-SECONDS_PER_STEP = {"chain": 6e-5, "ancf": 8e-5, "rsm": 1.5e-3}
-SECONDS_PER_STEP_UNKNOWN = {"chain": 3e-6, "ancf": 2.5e-6, "rsm": 1e-5}
+#: Seconds per step (fixed part) and per step and unknown, by model (measured, see above;
+#: the linear models share their integrator).
+SECONDS_PER_STEP = {"chain": 6e-5, "ancf": 8e-5} | {name: 1.5e-3 for name in LINEAR_MODELS}
+SECONDS_PER_STEP_UNKNOWN = {"chain": 3e-6, "ancf": 2.5e-6} | {name: 1e-5 for name in LINEAR_MODELS}
 RADAU_STEPS_PER_PERIOD = 15
 #: Beyond this n the full-basis Radau's absolute tolerances fall below the round-off floor of
 #: its Newton iteration and its steps collapse (measured: 2.5 times the steps at n = 320,
@@ -53,7 +54,7 @@ def estimate(scene, config: Configuration) -> Cost:
     config = resolved(config, scene)
     hub = scene.hub.motion()
     end = scene.run.end_time
-    if config.model == "rsm":
+    if config.model in LINEAR_MODELS:
         fastest = float(scales.scales(scene.beam, hub).resolved.max())
         ramp = scales.RAMP_STEPS if scales.ramp_time(hub) is not None else 0
         steps = ramp + RADAU_STEPS_PER_PERIOD * end * fastest / (2 * math.pi)

@@ -13,7 +13,7 @@ from dataclasses import asdict, dataclass, replace
 from typing import Any
 
 import models
-from models import rsm_linear
+from models import LINEAR_MODELS, rsm_linear
 from models.result import SimulationResult
 from validation.pipeline import accuracy, cost, verification
 from validation.pipeline.configuration import Configuration, resolved, scene_configuration, simulate_arguments
@@ -23,7 +23,7 @@ from validation.pipeline.store import ResultStore, code_versions, content_key, d
 
 
 #: Models whose divergence is never physical: their runs at default settings are refined on trouble.
-NONLINEAR_MODELS = ("chain", "ancf")
+NONLINEAR_MODELS = tuple(name for name in models.MODEL_MODULES if name not in LINEAR_MODELS)
 #: Refinements a nonlinear run at default settings gets when it is in numerical trouble or
 #: not verified.
 MAX_REFINEMENTS = 3
@@ -81,8 +81,9 @@ def result_content(scene: Scene, config: Configuration | str) -> dict[str, Any]:
     The scene's physics and run grid, the model and its resolved configuration (a model name
     means the scene's own configuration), the scene's Newton tolerance for the Exudyn
     models, and the code versions (``validation.pipeline.store.code_versions``). Not the
-    scene's name, description, model list, outputs, tolerance or verification settings, so
-    scenes that differ only in those share results.
+    scene's name, description, model list, tip outputs, tolerance or verification settings,
+    so scenes that differ only in those share results (the ``shape`` output, the terms and
+    the initial state are among the model's options).
     """
     if isinstance(config, str):
         config = scene_configuration(config, scene)
@@ -132,6 +133,15 @@ def run_configuration(
     return result, False, key
 
 
+def critical_speed(scene: Scene, name: str) -> float | None:
+    """theta'_cr (rad/s) of model ``name`` on ``scene`` with the terms it keeps there; None for
+    a model without one (the Exudyn models, rsm-stiffened; ``rsm_linear.critical_speed``)."""
+    if name not in LINEAR_MODELS:
+        return None
+    return rsm_linear.critical_speed(scene.beam, models.default_terms(name) if scene.run.terms is None
+                                     else scene.run.terms)
+
+
 def check_cost(scene: Scene, names: Sequence[str]) -> None:
     """Refuse, before anything runs, a scene whose default run of a model in ``names`` is
     over ``run.max_cost`` (ValueError naming the key; ``validation.pipeline.cost``)."""
@@ -154,7 +164,7 @@ def run_model(scene: Scene, name: str, store: ResultStore | str | os.PathLike | 
     """
     store = open_store(store)
     hub = scene.hub.motion()
-    critical = rsm_linear.critical_speed(scene.beam)
+    critical = critical_speed(scene, name)
     flags: list[bool] = []
 
     def run(config: Configuration) -> SimulationResult:
@@ -170,7 +180,7 @@ def run_model(scene: Scene, name: str, store: ResultStore | str | os.PathLike | 
 
     if scene.run.tolerance is not None:
         config = resolved(scene_configuration(name, scene), scene)
-        choice = accuracy.choose(name, scene.run.tolerance, scene.outputs, run, accuracy.ladder(name, config.step),
+        choice = accuracy.choose(name, scene.run.tolerance, scene.tip_outputs, run, accuracy.ladder(name, config.step),
                                  trouble, affordable)
         estimate = choice.estimated_error
         return ModelRun(
@@ -192,7 +202,7 @@ def run_model(scene: Scene, name: str, store: ResultStore | str | os.PathLike | 
         else:
             if scene.run.verify:
                 parts = verification.companions(config)
-                checked = verification.verify(result, parts, [run(p.configuration) for p in parts], scene.outputs,
+                checked = verification.verify(result, parts, [run(p.configuration) for p in parts], scene.tip_outputs,
                                               scene.run.verify_bound)
             if name not in NONLINEAR_MODELS or checked is None or checked.verified:
                 break

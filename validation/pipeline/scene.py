@@ -4,7 +4,7 @@ A scene names a beam (``[beam]``: the ``BeamParameters`` fields plus ``elements`
 ANCF element count), a hub motion (``[hub]``) and a run (``[run]``); SI units. Every key
 but ``name`` is optional and defaults to the paper's values (Section 4, Fig. 4 w_f = 2):
 the beam defaults are those of ``BeamParameters``, the hub is the spin-up of eq. (45)
-with w_f = 2 rad/s and t_f = 15 s, the run lasts 30 s and uses all three models. Time and
+with w_f = 2 rad/s and t_f = 15 s, the run lasts 30 s and uses all four models. Time and
 force defaults (output step, the Exudyn step, Newton tolerance) come from the physics of
 the scene (``models.scales``); a scene may set any of them.
 
@@ -29,10 +29,15 @@ from typing import Any
 from models import MODEL_MODULES, BeamParameters, scales
 from models._checks import require_int, require_range
 from models.hub import ConstantRate, HubProfile, SpinUp
-from models.run_options import ANCF_DEFAULT_ELEMENTS, output_times
+from models.rsm_matrices import check_terms
+from models.run_options import ANCF_DEFAULT_ELEMENTS, INITIAL_STATES, output_times
 
-#: Outputs a scene can ask for: eta_B and xi_B - xi_B(0) of ``SimulationResult``, m.
+#: Tip series a scene can ask for: eta_B and xi_B - xi_B(0) of ``SimulationResult``, m.
 OUTPUTS = ("tip_transverse", "tip_axial")
+#: The centre line at the output times (``SimulationResult.shape``), computed only when a
+#: scene's outputs name it, at ``SHAPE_POINTS`` material points from the clamp to the tip.
+SHAPE = "shape"
+SHAPE_POINTS = 21
 
 #: Hub profiles by scene name: ``spin-up`` is eq. (45), ``constant`` a constant rate.
 PROFILES = ("spin-up", "constant")
@@ -66,13 +71,16 @@ def _checked(key: str, value: Any, check: Callable[[], Any]) -> Any:
 
 
 def parse_outputs(value: Any, key: str = "outputs") -> tuple[str, ...]:
-    """Check a list of output names (each of ``OUTPUTS``, no repeats, at least one)."""
-    allowed = ", ".join(OUTPUTS)
+    """Check a list of output names (each of ``OUTPUTS`` and ``SHAPE`` at most once, at least
+    one tip series)."""
+    allowed = ", ".join((*OUTPUTS, SHAPE))
     if isinstance(value, str) or not isinstance(value, Iterable):
         raise ValueError(f"{key} = {value!r}: must be a list of output names ({allowed})")
     names = list(value)
-    if not names or len(set(names)) != len(names) or any(name not in OUTPUTS for name in names):
-        raise ValueError(f"{key} = {names!r}: must name each of {allowed} at most once, at least one")
+    if (len(set(names)) != len(names) or any(name not in (*OUTPUTS, SHAPE) for name in names)
+            or not set(names) & set(OUTPUTS)):
+        raise ValueError(f"{key} = {names!r}: must name each of {allowed} at most once, at least one of "
+                         f"{', '.join(OUTPUTS)}")
     return tuple(names)
 
 
@@ -105,11 +113,15 @@ class HubSpec:
         w_f, rad/s (finite).
     ramp_time : float or None
         t_f, s (> 0); spin-up only, default 15 s; must be None for ``constant``.
+    initial_rate : float or None
+        w_0, rad/s (finite), the rate the spin-up starts from; spin-up only, default 0; must
+        be None for ``constant``.
     """
 
     profile: str = "spin-up"
     final_rate: float = DEFAULT_FINAL_RATE
     ramp_time: float | None = None
+    initial_rate: float | None = None
 
     def __post_init__(self) -> None:
         if self.profile not in PROFILES:
@@ -119,20 +131,24 @@ class HubSpec:
             ramp = DEFAULT_RAMP_TIME if self.ramp_time is None else self.ramp_time
             rate = _checked("hub.final_rate", self.final_rate, lambda: SpinUp(self.final_rate, 1.0).final_rate)
             ramp = _checked("hub.ramp_time", ramp, lambda: SpinUp(0.0, ramp).ramp_time)
+            start = 0.0 if self.initial_rate is None else self.initial_rate
+            start = _checked("hub.initial_rate", start, lambda: SpinUp(0.0, 1.0, initial_rate=start).initial_rate)
             object.__setattr__(self, "ramp_time", ramp)
+            object.__setattr__(self, "initial_rate", start)
         else:
-            if self.ramp_time is not None:
-                raise ValueError(
-                    f"hub.ramp_time = {self.ramp_time!r}: only allowed with profile 'spin-up', "
-                    "not with 'constant' (remove it)"
-                )
+            for key in ("ramp_time", "initial_rate"):
+                if getattr(self, key) is not None:
+                    raise ValueError(
+                        f"hub.{key} = {getattr(self, key)!r}: only allowed with profile 'spin-up', "
+                        "not with 'constant' (remove it)"
+                    )
             rate = _checked("hub.final_rate", self.final_rate, lambda: ConstantRate(self.final_rate).rate)
         object.__setattr__(self, "final_rate", rate)
 
     def motion(self) -> HubProfile:
         """The hub profile object the models take."""
         if self.profile == "spin-up":
-            return SpinUp(self.final_rate, self.ramp_time)
+            return SpinUp(self.final_rate, self.ramp_time, initial_rate=self.initial_rate)
         return ConstantRate(self.final_rate)
 
 
@@ -148,7 +164,13 @@ class RunSpec:
         Output interval, s (> 0, <= end_time); None: from the physics of the scene
         (``models.scales.output_step``), filled in by ``Scene``.
     models : tuple of str
-        Models to run, from ``rsm``, ``chain``, ``ancf``; default all three.
+        Models to run, from ``rsm``, ``rsm-stiffened``, ``chain``, ``ancf``; default all four.
+    terms : tuple of str or None
+        Terms of eq. (28) the linear models keep (``models.rsm_matrices.TERMS``); None
+        (default): each model's own set. The Exudyn models are not affected.
+    initial_state : {"rest", "steady"}
+        How every model starts (``models.simulate``): undeformed at rest, or at the steady
+        state of the hub's initial rate.
     tolerance : float or None
         Accuracy asked for, relative to the peak of each output (0 < tolerance < 1). None
         (default): run each model as the scene configures it (n, elements, default step);
@@ -170,6 +192,8 @@ class RunSpec:
     end_time: float = DEFAULT_END_TIME
     output_step: float | None = None
     models: tuple[str, ...] = tuple(MODEL_MODULES)
+    terms: tuple[str, ...] | None = None
+    initial_state: str = "rest"
     tolerance: float | None = None
     step: float | None = None
     newton_tolerance: float | None = None
@@ -206,6 +230,10 @@ class RunSpec:
             object.__setattr__(self, "tolerance", tol)
         object.__setattr__(self, "end_time", float(end))
         object.__setattr__(self, "models", parse_models(self.models))
+        if self.terms is not None:
+            object.__setattr__(self, "terms", tuple(sorted(check_terms(self.terms, "run.terms"))))
+        if self.initial_state not in INITIAL_STATES:
+            raise ValueError(f"run.initial_state = {self.initial_state!r}: must be one of {', '.join(INITIAL_STATES)}")
 
 
 @dataclass(frozen=True)
@@ -228,8 +256,8 @@ class Scene:
         End time, output step, models and tolerance.
     outputs : tuple of str
         Outputs the scene needs, from ``tip_transverse`` (eta_B) and ``tip_axial``
-        (xi_B - xi_B(0)); default both. Only these are written, and a tolerance only
-        counts on these.
+        (xi_B - xi_B(0)), default both, and ``shape`` (the centre line, written as
+        shape.npz). Only these are written, and a tolerance only counts on the tip series.
     source : str
         Where the scene came from (bundled name or file path), for messages only.
     """
@@ -255,14 +283,26 @@ class Scene:
             step = scales.output_step(self.beam, self.hub.motion(), self.run.end_time)
             object.__setattr__(self, "run", replace(self.run, output_step=step))
 
+    @property
+    def tip_outputs(self) -> tuple[str, ...]:
+        """The tip series of ``outputs`` (without ``shape``): what is judged and compared."""
+        return tuple(out for out in self.outputs if out in OUTPUTS)
+
+    @property
+    def shape_points(self) -> int | None:
+        """``SHAPE_POINTS`` if the scene asks for the centre line, else None."""
+        return SHAPE_POINTS if SHAPE in self.outputs else None
+
     def to_dict(self) -> dict[str, Any]:
         """The scene in the TOML layout with every key filled in (defaults included)."""
+        run = asdict(self.run) | {"models": list(self.run.models)}
+        run["terms"] = None if self.run.terms is None else list(self.run.terms)
         return {
             "name": self.name,
             "description": self.description,
             "beam": asdict(self.beam) | {"elements": self.elements},
             "hub": asdict(self.hub),
-            "run": asdict(self.run) | {"models": list(self.run.models)},
+            "run": run,
             "outputs": list(self.outputs),
         }
 
@@ -270,15 +310,15 @@ class Scene:
 # --- TOML layout: allowed keys and their types -------------------------------------------
 
 _FLOAT, _INT, _STR, _BOOL = "a number", "an integer", "a string", "true or false"
-_LIST, _OUTPUT_LIST = "a list of model names", "a list of output names"
+_LIST, _OUTPUT_LIST, _TERM_LIST = "a list of model names", "a list of output names", "a list of term names"
 
 _BEAM_KEYS = {f.name: (_INT if isinstance(f.default, int) else _FLOAT) for f in fields(BeamParameters)}
 _LAYOUT: dict[str, dict[str, str]] = {
     "beam": _BEAM_KEYS | {"elements": _INT},
-    "hub": {"profile": _STR, "final_rate": _FLOAT, "ramp_time": _FLOAT},
-    "run": {"end_time": _FLOAT, "output_step": _FLOAT, "models": _LIST, "tolerance": _FLOAT,
-            "outputs": _OUTPUT_LIST, "step": _FLOAT, "newton_tolerance": _FLOAT, "verify": _BOOL,
-            "verify_bound": _FLOAT, "max_cost": _FLOAT},
+    "hub": {"profile": _STR, "final_rate": _FLOAT, "ramp_time": _FLOAT, "initial_rate": _FLOAT},
+    "run": {"end_time": _FLOAT, "output_step": _FLOAT, "models": _LIST, "terms": _TERM_LIST,
+            "initial_state": _STR, "tolerance": _FLOAT, "outputs": _OUTPUT_LIST, "step": _FLOAT,
+            "newton_tolerance": _FLOAT, "verify": _BOOL, "verify_bound": _FLOAT, "max_cost": _FLOAT},
 }
 _TOP_KEYS = {"name": _STR, "description": _STR, "outputs": _OUTPUT_LIST} | {
     table: "a table" for table in _LAYOUT
@@ -295,7 +335,7 @@ def _typed(key: str, value: Any, kind: str) -> Any:
         return value
     if kind == _BOOL and isinstance(value, bool):
         return value
-    if kind in (_LIST, _OUTPUT_LIST) and isinstance(value, list):
+    if kind in (_LIST, _OUTPUT_LIST, _TERM_LIST) and isinstance(value, list):
         return value
     if kind == "a table" and isinstance(value, dict):
         return value
@@ -347,6 +387,8 @@ def _parse(data: dict[str, Any], source: str) -> Scene:
     run_values = dict(tables["run"])
     if "models" in run_values:
         run_values["models"] = parse_models(run_values["models"])
+    if "terms" in run_values:
+        run_values["terms"] = tuple(check_terms(run_values["terms"], "run.terms"))
     # ``outputs`` may sit at the top level (the issue's spelling) or in [run]; not both.
     if "outputs" in top and "outputs" in run_values:
         raise ValueError(

@@ -6,7 +6,8 @@ the environment variable ``ROTBEAM_STORE``; every command takes ``--store DIR``)
     catalogue.sqlite        one row per result: key, model, status, diverged_at,
                             wall_time_s, steps, build_time_s, message, solver_stats
                             (JSON), the hashed content (JSON), the array file's sha256
-    arrays/<key>.npz        time, tip_transverse, tip_axial (np.savez_compressed)
+    arrays/<key>.npz        time, tip_transverse, tip_axial, and shape when the result has
+                            one (np.savez_compressed)
 
 A key is the sha256 of the canonical JSON of everything a result depends on (see
 ``validation.pipeline.runner.result_content``). Writes are atomic and ordered: the array file
@@ -49,6 +50,8 @@ DEFAULT_STORE = ".store"
 DISTRIBUTION = "rotating-beam-validation"
 
 _ARRAYS = ("time", "tip_transverse", "tip_axial")
+#: Stored only when present; the key of such a result names ``shape_points`` among its options.
+_OPTIONAL_ARRAYS = ("shape",)
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS results (
     key TEXT PRIMARY KEY,
@@ -172,6 +175,7 @@ class ResultStore:
                 return None
             with np.load(io.BytesIO(data), allow_pickle=False) as arrays:
                 series = {name: arrays[name] for name in _ARRAYS}
+                series |= {name: arrays[name] for name in _OPTIONAL_ARRAYS if name in arrays.files}
             return SimulationResult(
                 model=row["model"],
                 status=row["status"],
@@ -190,7 +194,8 @@ class ResultStore:
         """Store ``result`` under ``key``; ``content`` is what the key hashes (kept for
         inspection). Replaces an existing entry (``--force``)."""
         buffer = io.BytesIO()
-        np.savez_compressed(buffer, **{name: np.asarray(getattr(result, name), dtype=float) for name in _ARRAYS})
+        arrays = {name: getattr(result, name) for name in (*_ARRAYS, *_OPTIONAL_ARRAYS)}
+        np.savez_compressed(buffer, **{name: np.asarray(a, dtype=float) for name, a in arrays.items() if a is not None})
         data = buffer.getvalue()
         relative = f"arrays/{key}.npz"
         # File first, row second: a row never points at a file that is not complete.

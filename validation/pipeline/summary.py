@@ -1,4 +1,4 @@
-"""What a scene's run produced, as files: DIR/<scene>/timeseries.csv and summary.json.
+"""What a scene's run produced, as files: DIR/<scene>/timeseries.csv, summary.json and shape.npz.
 
 ``timeseries.csv``: long format, one row per model and output time, columns
 ``model, time`` and the scene's outputs ``tip_transverse, tip_axial`` (time in s, eta_B and
@@ -20,11 +20,17 @@ search's choice, estimated error per output and what it tried; else null),
 ``build_time_s`` (s, of the run that computed the result), ``steps``, ``solver_stats``,
 ``message``, ``cached`` and ``key``.
 
+``shape.npz`` (only for a scene whose ``outputs`` name ``shape``; NumPy's compressed
+archive, ``numpy.load``): ``x``, the material coordinates of the centre line's points from
+the clamp A to the free end B (m), and per model ``time_<model>`` (s) and ``shape_<model>``
+(len(time), len(x), 2): xi and eta of each point in the rotating frame (m).
+
 A scene that lists only some ``outputs`` gets only those columns and peaks.
 """
 
 from __future__ import annotations
 
+import io
 import os
 from pathlib import Path
 from typing import Any
@@ -47,16 +53,19 @@ def crosses_critical_at(hub: HubProfile, critical_speed: float, end_time: float)
     """First time t in [0, end_time] (s) at which |theta_dot(t)| exceeds ``critical_speed``
     (rad/s), or None if it does not within the run.
 
-    ``SpinUp``: |theta_dot| rises monotonically to |w_f| over [0, t_f] (its derivative
-    w_f/t_f (1 - cos 2 pi t/t_f) does not change sign), so the crossing is the single root
-    of |theta_dot(t)| = theta'_cr there, found by Brent's method. ``ConstantRate``: 0 if
-    |rate| exceeds it, else None.
+    ``SpinUp``: theta_dot runs monotonically from w_0 to w_f over [0, t_f] (its derivative
+    (w_f - w_0)/t_f (1 - cos 2 pi t/t_f) does not change sign), so |theta_dot| - theta'_cr
+    has at most one root there once it starts below zero (for w_0 < 0 < w_f |theta_dot|
+    first falls to 0), found by Brent's method; 0 if |w_0| already exceeds it.
+    ``ConstantRate``: 0 if |rate| exceeds it, else None.
     """
     if hub.max_rate <= critical_speed:
         return None
     if isinstance(hub, ConstantRate):
         return 0.0
     if isinstance(hub, SpinUp):
+        if abs(hub.initial_rate) > critical_speed:
+            return 0.0
         ramp = hub.ramp_time
         t = brentq(lambda s: abs(float(hub.angular_velocity(float(s)))) - critical_speed, 0.0, ramp, xtol=1e-12)
         return float(t) if t <= end_time else None
@@ -107,7 +116,7 @@ def scene_summary(scene: Scene, runs: dict[str, ModelRun]) -> dict[str, Any]:
         "scene_source": scene.source,
         "critical_speed": critical,
         "crosses_critical_at": crosses_critical_at(scene.hub.motion(), critical, scene.run.end_time),
-        "models": {name: model_summary(run, scene.outputs) for name, run in runs.items()},
+        "models": {name: model_summary(run, scene.tip_outputs) for name, run in runs.items()},
         "versions": code_versions(),
     }
 
@@ -131,8 +140,20 @@ def timeseries_frame(runs: dict[str, ModelRun], outputs: tuple[str, ...] = OUTPU
     return pd.concat(frames, ignore_index=True)
 
 
+def shape_archive(scene: Scene, runs: dict[str, ModelRun]) -> bytes:
+    """The shape.npz content of a scene's run (see the module docstring)."""
+    arrays = {"x": np.linspace(0.0, scene.beam.length, scene.shape_points)}
+    for name, run in runs.items():
+        arrays[f"time_{name}"] = run.result.time
+        arrays[f"shape_{name}"] = run.result.shape
+    buffer = io.BytesIO()
+    np.savez_compressed(buffer, **arrays)
+    return buffer.getvalue()
+
+
 def write_scene_outputs(out: str | os.PathLike, scene: Scene, runs: dict[str, ModelRun]) -> dict[str, Any]:
-    """Write ``out/<scene.name>/timeseries.csv`` and ``summary.json`` atomically.
+    """Write ``out/<scene.name>/timeseries.csv``, ``summary.json`` and, when the scene asks for
+    the centre line, ``shape.npz``, atomically.
 
     Returns
     -------
@@ -141,6 +162,8 @@ def write_scene_outputs(out: str | os.PathLike, scene: Scene, runs: dict[str, Mo
     """
     folder = Path(out) / scene.name
     summary = scene_summary(scene, runs)
-    atomic_write(folder / "timeseries.csv", timeseries_frame(runs, scene.outputs).to_csv(index=False))
+    atomic_write(folder / "timeseries.csv", timeseries_frame(runs, scene.tip_outputs).to_csv(index=False))
+    if scene.shape_points is not None:
+        atomic_write(folder / "shape.npz", shape_archive(scene, runs))
     atomic_write(folder / "summary.json", to_json(summary) + "\n")
     return summary

@@ -13,8 +13,8 @@ run's peak:
   third companion C = elements / 4 at 4 h (p = log2(|C - B| / |B - A|), kept in [1, 4]):
   on slender beams far from equilibrium the elements converge well below their asymptotic
   order, where a fixed p = 4 would under-estimate three times (tests/generality_design.py);
-* ``rsm``: one companion, n / 2 segments (p = 2) and Radau's tolerance 100 rtol at once
-  (no reliable order: its part is bounded by the same divisor 3).
+* ``rsm`` and ``rsm-stiffened``: one companion, n / 2 segments (p = 2) and Radau's
+  tolerance 100 rtol at once (no reliable order: its part is bounded by the same divisor 3).
 
 Why one knob at a time: the space and time errors of the Exudyn models often have opposite
 signs, and a companion coarse in both at once then differs from the run by less than either
@@ -24,8 +24,9 @@ A companion that fails leaves the estimate infinite and the run not verified. A 
 ``verified`` when every estimate is within the scene's ``verify_bound``.
 
 Numerical trouble is told apart from physics: a run that ``diverged`` is ``physical`` when
-it is the linear model past its theta'_cr (the hub rate at the stop exceeds it), else
-``numerical`` (the nonlinear beam cannot leave the divergence bound of L).
+it is a linear model past its theta'_cr (the hub rate at the stop exceeds it), else
+``numerical`` (the nonlinear beam cannot leave the divergence bound of L, and
+rsm-stiffened has no theta'_cr: its critical speed is None).
 """
 
 from __future__ import annotations
@@ -37,14 +38,12 @@ from typing import Any
 
 import numpy as np
 
-from models import SimulationResult
+from models import LINEAR_MODELS, SimulationResult
 from validation.pipeline.configuration import Configuration
 
 #: How much looser the linear model's companion tolerance is, and its largest value.
 RTOL_FACTOR = 100.0
 MAX_RTOL = 1e-3
-#: Models whose divergence can be a physical instability (their own theta'_cr).
-LINEAR_MODELS = ("rsm",)
 
 
 #: Step ratio of the time companion and its divisor r^p - 1 (r = 4, p = 2).
@@ -73,7 +72,7 @@ class Companion:
 
 def companions(config: Configuration) -> tuple[Companion, ...]:
     """The companions of a resolved configuration (see the module docstring)."""
-    if config.model == "rsm":
+    if config.model in LINEAR_MODELS:
         changes: dict[str, Any] = {"segments": max(1, config.segments // 2)}
         if config.rtol is not None:
             changes["rtol"] = min(MAX_RTOL, RTOL_FACTOR * config.rtol)
@@ -202,15 +201,17 @@ def refine(config: Configuration, knob: str) -> Configuration:
     return replace(config, **{knob: 2 * getattr(config, knob)})
 
 
-def divergence(result: SimulationResult, model: str, critical_speed: float, hub) -> str | None:
-    """``physical``, ``numerical`` or None (the run did not diverge); see the module docstring."""
+def divergence(result: SimulationResult, model: str, critical_speed: float | None, hub) -> str | None:
+    """``physical``, ``numerical`` or None (the run did not diverge); see the module docstring.
+    ``critical_speed`` (rad/s) is the model's theta'_cr, None where it has none."""
     if result.status != "diverged":
         return None
-    if model in LINEAR_MODELS and abs(float(hub.angular_velocity(result.diverged_at))) > critical_speed:
+    if (model in LINEAR_MODELS and critical_speed is not None
+            and abs(float(hub.angular_velocity(result.diverged_at))) > critical_speed):
         return "physical"
     return "numerical"
 
 
-def numerical_trouble(result: SimulationResult, model: str, critical_speed: float, hub) -> bool:
+def numerical_trouble(result: SimulationResult, model: str, critical_speed: float | None, hub) -> bool:
     """True if the run failed or diverged numerically: refining its step may mend it."""
     return result.status == "failed" or divergence(result, model, critical_speed, hub) == "numerical"

@@ -23,6 +23,7 @@ from validation.pipeline.scene import OUTPUTS  # noqa: E402
 
 MODEL_STYLE = {
     "rsm": {"label": "linear RSM (paper)", "color": "tab:red", "linestyle": "-"},
+    "rsm-stiffened": {"label": "linear RSM + geometric stiffness", "color": "tab:orange", "linestyle": "-."},
     "chain": {"label": "Exudyn rigid segment chain", "color": "tab:blue", "linestyle": "--"},
     "ancf": {"label": "Exudyn ANCF beam", "color": "tab:green", "linestyle": ":"},
 }

@@ -37,7 +37,7 @@ from validation.studies.table1 import critical_table
 from validation.support.atomic import atomic_write
 from validation.support.progress import Progress
 
-_PAIRS = (("rsm", "chain"), ("chain", "ancf"))
+_PAIRS = (("rsm", "chain"), ("rsm-stiffened", "chain"), ("chain", "ancf"))
 #: Paths whose changes make a report's commit "with uncommitted changes" (not reports/).
 _CODE_PATHS = ("models", "validation", "pyproject.toml")
 
@@ -92,7 +92,7 @@ def _png(fig) -> bytes:
 
 
 def differences_frame(runs: dict[str, ModelRun]) -> pd.DataFrame:
-    """eta_B differences (m) of the model pairs linear-chain and chain-ANCF over their
+    """eta_B differences (m) of the model pairs linear-chain, stiffened-chain and chain-ANCF over their
     common output times (s); a diverged linear model ends its column early (NaN after)."""
     times = max((run.result.time for run in runs.values()), key=len)
     frame = pd.DataFrame({"time": times})
@@ -253,9 +253,9 @@ def _sections(results: list[SceneResults], convergence: dict[str, pd.DataFrame],
         series = {m: run.result for m, run in item.runs.items()}
         pngs[f"{name}_response.png"] = _png(figures.tip_response(
             f"{name}: {scene.description}", series, scene.hub.motion(),
-            summary["critical_speed"], summary["crosses_critical_at"], scene.outputs,
+            summary["critical_speed"], summary["crosses_critical_at"], scene.tip_outputs,
         ))
-        csvs[f"{name}_timeseries.csv"] = timeseries_frame(item.runs, scene.outputs).to_csv(index=False)
+        csvs[f"{name}_timeseries.csv"] = timeseries_frame(item.runs, scene.tip_outputs).to_csv(index=False)
         diffs = differences_frame(item.runs)
         csvs[f"{name}_differences.csv"] = diffs.to_csv(index=False)
         crossing = summary["crosses_critical_at"]
