@@ -31,8 +31,10 @@ import scipy.linalg as sl
 from models.beam import BeamParameters
 
 #: Elements of the default discretisation: the first frequency to about 1e-7, the third to
-#: about 1e-5 (tests/test_scales.py).
+#: about 1e-5 (tests/test_scales.py); ``ELEMENTS_PER_MODE`` per mode asked for beyond the
+#: third, so the highest keeps about that accuracy (the error falls as (k h)^4 for mode k).
 DEFAULT_ELEMENTS = 24
+ELEMENTS_PER_MODE = 8
 
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(4)
 
@@ -101,7 +103,7 @@ def frequencies(
     modes: int = 3,
     *,
     stiffening: bool = True,
-    elements: int = DEFAULT_ELEMENTS,
+    elements: int | None = None,
 ) -> np.ndarray:
     """omega_1 .. omega_modes of in-plane bending at the constant hub rate W = ``rate``, rad/s.
 
@@ -115,15 +117,16 @@ def frequencies(
         How many of the lowest frequencies to return.
     stiffening : bool
         Keep the centrifugal tension (the real beam); False: the zero-order linear model.
-    elements : int
-        Hermite elements of the discretisation.
+    elements : int or None
+        Hermite elements of the discretisation; None: max(``DEFAULT_ELEMENTS``,
+        ``ELEMENTS_PER_MODE`` modes).
 
     Returns
     -------
     ndarray, (modes,)
         Ascending; NaN where omega^2 <= 0 (the mode has lost its stiffness: unstable).
     """
-    M, K, G = _assembled(beam, elements)
+    M, K, G = _assembled(beam, max(DEFAULT_ELEMENTS, ELEMENTS_PER_MODE * modes) if elements is None else elements)
     stiffness = K + rate**2 * ((G if stiffening else 0.0) - M)
     squared = sl.eigh(stiffness, M, eigvals_only=True, subset_by_index=[0, modes - 1])
     with np.errstate(invalid="ignore"):

@@ -75,6 +75,12 @@ def excitation_frequency(hub: HubProfile) -> float:
     raise TypeError(f"scales: no excitation rule for hub profile {type(hub).__name__}")
 
 
+def omega_s(beam: BeamParameters) -> float:
+    """sqrt(EI / (rho A L^4)), rad/s: the bending frequency scale of the beam (omega_1 of the
+    cantilever at rest is 3.516 omega_s without a tip mass)."""
+    return math.sqrt(beam.bending_stiffness / (beam.mass_per_length * beam.length**4))
+
+
 @dataclass(frozen=True)
 class Scales:
     """The scales of a run.
@@ -119,7 +125,7 @@ def scales(beam: BeamParameters, hub: HubProfile) -> Scales:
     reach = beam.hub_radius + beam.length
     centrifugal = (beam.beam_mass + beam.tip_mass) * rate**2 * reach
     return Scales(
-        omega_s=math.sqrt(beam.bending_stiffness / (beam.mass_per_length * beam.length**4)),
+        omega_s=omega_s(beam),
         max_rate=rate,
         frequencies=omega,
         excitation=excitation,

@@ -9,6 +9,7 @@ import sys
 #: Subcommand -> (module in validation.cli, one-line help).
 SUBCOMMANDS = {
     "bench": ("bench", "work-precision benchmark: wall time against error per model, targets, scaling in n"),
+    "campbell": ("campbell", "Campbell diagram: in-plane bending frequencies against hub rate per model and the continuum"),
     "critical": ("critical", "Table 1: critical hub rate of the linear model against tip mass"),
     "convergence": ("convergence", "convergence of peak eta_B in ANCF elements and chain segments (Fig. 4, w_f = 2)"),
     "integrators": ("integrators", "Fig. 4 scenes with the paper's RK4 and the adaptive Radau integrator"),

@@ -6,6 +6,7 @@ them from the runner.
 
 from __future__ import annotations
 
+import io
 import textwrap
 
 import matplotlib
@@ -27,6 +28,14 @@ MODEL_STYLE = {
     "chain": {"label": "Exudyn rigid segment chain", "color": "tab:blue", "linestyle": "--"},
     "ancf": {"label": "Exudyn ANCF beam", "color": "tab:green", "linestyle": ":"},
 }
+
+def png(fig: Figure, dpi: int = 110) -> bytes:
+    """The PNG file of ``fig``; the figure is closed."""
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=dpi)
+    plt.close(fig)
+    return buffer.getvalue()
+
 
 # How far beyond the bounded models' range a diverging curve is drawn before it is clipped.
 _CLIP_MARGIN = 1.6
@@ -172,4 +181,51 @@ def scaling(rows: pd.DataFrame, slopes: dict[str, dict[str, float]]) -> Figure:
     ax.set_title("Cost against discretisation (window of fig4-wf2)")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
+    return fig
+
+
+def campbell_diagram(title: str, points: pd.DataFrame, critical: dict[str, float], omega_s: float | None = None
+                     ) -> Figure:
+    """Campbell diagram: frequency against hub rate, one colour per model, one line per mode,
+    the continuum dashed in black, the per-revolution lines omega = k theta' (1P-3P) as a
+    rotor engineer draws them, and theta'_cr where a linear branch reaches zero.
+
+    ``points`` has columns model, rate (rad/s), mode, frequency (rad/s, NaN if unstable) and
+    method; ``critical`` is theta'_cr (rad/s) per linear model that has one; with
+    ``omega_s`` (rad/s) both axes are divided by it (dimensionless).
+    """
+    scale = 1.0 if omega_s is None else omega_s
+    fig, ax = plt.subplots(figsize=(7.5, 5.2), layout="constrained")
+    top = np.nanmax(points["frequency"]) / scale
+    right = points["rate"].max() / scale
+    for k in (1, 2, 3):
+        ax.plot([0, right], [0, k * right], color="0.8", linewidth=0.8, zorder=0)
+        if k * right < 1.05 * top:
+            ax.annotate(f"{k}P", (right, k * right), fontsize=7, color="0.5", xytext=(2, 0), textcoords="offset points")
+    for model, group in points.groupby("model", sort=False):
+        style = MODEL_STYLE.get(model, {"label": "continuum beam (reference)", "color": "black", "linestyle": "--"})
+        identified = (group["method"] == "identified").any()
+        for k, (mode, line) in enumerate(group.groupby("mode")):
+            rates, values = line["rate"].to_numpy(), line["frequency"].to_numpy()
+            if mode == 1 and model in critical:
+                # the branch reaches zero at theta'_cr, between the sampled rates
+                order = np.argsort(np.r_[rates, critical[model]])
+                rates, values = np.r_[rates, critical[model]][order], np.r_[values, 0.0][order]
+            ax.plot(rates / scale, values / scale, color=style["color"], linestyle=style["linestyle"],
+                    linewidth=1.2, marker="o" if identified else None, markersize=3.5,
+                    label=style["label"] + (" (identified)" if identified else "") if k == 0 else None)
+    for model, rate in critical.items():
+        color = MODEL_STYLE[model]["color"]
+        ax.axvline(rate / scale, color=color, linestyle=":", linewidth=0.9)
+        ax.plot([rate / scale], [0.0], "x", color=color, markersize=8, markeredgewidth=2)
+        ax.annotate(rf"$\dot\theta_{{cr}}$ = {rate / scale:.3g}", (rate / scale, 0.0), xytext=(4, 6),
+                    textcoords="offset points", color=color, fontsize=8)
+    unit = r"/ $\omega_s$" if omega_s is not None else "[rad/s]"
+    ax.set_xlabel(rf"hub rate $\dot\theta$ {unit}")
+    ax.set_ylabel(rf"in-plane bending frequency $\omega_k$ (rotating frame) {unit}")
+    ax.set_xlim(0.0, right)
+    ax.set_ylim(0.0, 1.05 * top)
+    ax.set_title("\n".join(textwrap.wrap(title, 80)), fontsize=10)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, loc="upper left")
     return fig

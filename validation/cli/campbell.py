@@ -1,0 +1,115 @@
+"""``campbell [SCENE]``: in-plane bending frequencies against the constant hub rate for each model and the continuum."""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+from pathlib import Path
+
+import numpy as np
+
+from validation.cli.common import add_store_argument, stdout_to_stderr
+
+#: The beam of the paper (Section 4, m_T = 0, n = 20).
+DEFAULT_SCENE = "fig4-wf2"
+DEFAULT_MODES = 3
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("scene", nargs="?", default=DEFAULT_SCENE, metavar="SCENE",
+                        help=f"bundled scene or TOML file whose beam (n, ANCF elements, tip mass, [run] terms) is "
+                             f"used (default {DEFAULT_SCENE}: the paper's beam)")
+    parser.add_argument("--rates", metavar="LIST|START:STOP:STEP",
+                        help="hub rates in rad/s: a comma-separated list, or START:STOP:STEP with STOP included "
+                             "(default 25 rates from 0 to 3 omega_1(0))")
+    parser.add_argument("--models", metavar="LIST",
+                        help="comma-separated models (default rsm,rsm-stiffened,chain,ancf)")
+    parser.add_argument("--modes", type=int, default=DEFAULT_MODES, metavar="K",
+                        help=f"bending modes per model (default {DEFAULT_MODES})")
+    parser.add_argument("--dimensionless", action="store_true",
+                        help="table and figure in rate / omega_s and frequency / omega_s, omega_s = sqrt(EI/(rho A L^4))")
+    parser.add_argument("--json", action="store_true",
+                        help="print a JSON list of {model, rate, mode, frequency, method} (rad/s; frequency null "
+                             "for an unstable mode; method eigen or identified) and nothing else")
+    parser.add_argument("--out", type=Path, metavar="DIR",
+                        help="write DIR/campbell.png, campbell.csv, campbell.json and southwell.csv")
+    parser.add_argument("--force", action="store_true", help="recompute the identification runs")
+    add_store_argument(parser)
+
+
+def parse_rates(text: str) -> np.ndarray:
+    """Rates (rad/s) from ``--rates``: ``0,1.5,3`` or ``0:10:0.5`` (STOP included)."""
+    message = f"--rates = {text!r}: must be comma-separated rates in rad/s or START:STOP:STEP with STEP > 0"
+    try:
+        if ":" in text:
+            start, stop, step = (float(part) for part in text.split(":"))
+            if not step > 0 or stop < start:
+                raise ValueError(message)
+            rates = start + step * np.arange(int(np.floor((stop - start) / step + 1e-9)) + 1)
+        else:
+            rates = np.array([float(part) for part in text.split(",")])
+    except ValueError:
+        raise ValueError(message) from None
+    if rates.size == 0 or not np.all(np.isfinite(rates)):
+        raise ValueError(message)
+    return rates
+
+
+def _format(title: str, frame, critical: dict, southwell: list[dict], scale: float, unit: str) -> str:
+    models = list(dict.fromkeys(frame["model"]))
+    lines = [title, f"frequencies {unit} in the rotating frame; '-' = unstable (or not found)"]
+    lines += [f"theta'_cr of {name}: {rate / scale:.4f} {unit} (where its mode 1 reaches zero)"
+              for name, rate in critical.items()]
+    lines.append(f"{'rate':>9} {'mode':>4} " + " ".join(f"{m:>14}" for m in models))
+    for (rate, mode), group in frame.groupby(["rate", "mode"], sort=True):
+        values = dict(zip(group["model"], group["frequency"]))
+        cells = [f"{values[m] / scale:14.5f}" if np.isfinite(values.get(m, np.nan)) else f"{'-':>14}" for m in models]
+        lines.append(f"{rate / scale:9.4f} {mode:4d} " + " ".join(cells))
+    lines.append("Southwell coefficients S (omega_k^2 = omega_k(0)^2 + S W^2, fitted at low rates):")
+    modes = sorted({row["mode"] for row in southwell})
+    lines.append(f"  {'model':14s} " + " ".join(f"{'mode ' + str(k):>9}" for k in modes))
+    for model in models:
+        rows = {row["mode"]: row["southwell"] for row in southwell if row["model"] == model}
+        lines.append(f"  {model:14s} " + " ".join(f"{rows[k]:9.4f}" if rows.get(k) is not None else f"{'-':>9}"
+                                                   for k in modes))
+    lines.append("method: eigen (rsm, rsm-stiffened, continuum), identified (chain, ancf: matrix pencil on a "
+                 "free vibration after a tap of the hub)")
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    import pandas as pd
+
+    from models import rotating_continuum, scales
+    from validation.pipeline.scene import load_scene, parse_models
+    from validation.reporting.figures import campbell_diagram, png
+    from validation.studies import campbell
+    from validation.support.atomic import atomic_write
+    from validation.support.jsonio import to_json
+
+    scene = load_scene(args.scene)
+    models = (parse_models([m.strip() for m in args.models.split(",")], "--models") if args.models
+              else campbell.MODEL_NAMES)
+    rates = parse_rates(args.rates) if args.rates else campbell.default_rates(scene)
+    with stdout_to_stderr() if args.json else contextlib.nullcontext():
+        points = campbell.campbell(scene, rates, models, args.modes, store=args.store, force=args.force)
+    records = campbell.records(points)
+    if args.json:
+        print(to_json(records))
+        return 0
+    frame = pd.DataFrame(records).astype({"frequency": float})
+    critical = campbell.critical_speeds(scene, models)
+    omega_1 = float(rotating_continuum.frequencies(scene.beam, 0.0, 1)[0])
+    southwell = campbell.southwell(points, omega_1)
+    omega_s = scales.omega_s(scene.beam) if args.dimensionless else None
+    scale, unit = (omega_s, "/ omega_s") if omega_s else (1.0, "[rad/s]")
+    title = (f"Campbell diagram of {scene.name}: m_T = {scene.beam.tip_mass:g} kg, n = {scene.beam.segments}, "
+             f"{scene.elements} ANCF elements, omega_s = {scales.omega_s(scene.beam):.4f} rad/s")
+    print(_format(title, frame, critical, southwell, scale, unit))
+    if args.out is not None:
+        atomic_write(args.out / "campbell.png", png(campbell_diagram(title, frame, critical, omega_s)))
+        atomic_write(args.out / "campbell.csv", frame.to_csv(index=False))
+        atomic_write(args.out / "campbell.json", to_json(records) + "\n")
+        atomic_write(args.out / "southwell.csv", pd.DataFrame(southwell).to_csv(index=False))
+        print(f"wrote {args.out}/campbell.png, campbell.csv, campbell.json, southwell.csv")
+    return 0

@@ -1,0 +1,221 @@
+"""Campbell diagram: in-plane bending frequencies against the constant hub rate, per model, beside the continuum beam.
+
+Frequencies are those seen in the rotating frame about the steady state at each rate W
+(rad/s), lowest first; a mode that has gone unstable has none (null), and unstable modes
+count first (mode 1 of the paper's model past theta'_cr).
+
+* ``rsm``, ``rsm-stiffened`` (method ``eigen``): the eigenproblem about the steady state of
+  eq. (28), with the gyroscopic matrix (``models.rsm_linear.frequencies``).
+* ``chain``, ``ancf`` (method ``identified``): they are written in inertial coordinates, so a
+  linearisation about the rotating steady state is not time-invariant in their
+  coordinates. Instead each runs a small free vibration at the constant rate W and the
+  frequencies of eta_B are identified (``identify``): the beam starts at its relative
+  equilibrium at the rate W - delta (``initial_state="steady"``), the hub is tapped up to W
+  by a ``SpinUp`` of half a period of the highest mode asked for (``tap_scene``), and the
+  ``WINDOW_PERIODS`` periods of mode 1 that follow are the signal. The runs go through the
+  runner and its results store.
+* ``continuum``: the rotating Euler-Bernoulli beam with hub radius and tip mass
+  (``models.rotating_continuum``), the reference of every model. It leaves out the axial
+  motion and its Coriolis coupling, which rsm-stiffened keeps (docs/stiffened-model.md).
+
+Identification: the matrix pencil method (Hua and Sarkar, IEEE Trans. ASSP 38 (1990) 814)
+on eta_B sampled ``SAMPLES_PER_PERIOD`` times per period of the highest mode: the poles
+z = exp(s dt) of the signal's Hankel matrix, its signal subspace taken from the
+eigenvectors of the Hankel matrix's Gram matrix above ``SIGNAL_LEVEL``; a mode is a pole
+with Im s > 0, |damping ratio| below ``MAX_DAMPING_RATIO`` (the numerical damping of the
+integrators is far less) and an amplitude of at least ``MIN_AMPLITUDE`` of the largest; its
+frequency is Im s.
+
+Southwell coefficients (``southwell``): S_k of omega_k^2 = omega_k(0)^2 + S_k W^2, fitted by
+least squares over the rates up to ``SOUTHWELL_RATES`` omega_1(0).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, replace
+
+import numpy as np
+import scipy.linalg as sl
+
+from models import LINEAR_MODELS, MODEL_MODULES, default_terms, rotating_continuum, rsm_linear
+from validation.pipeline.configuration import scene_configuration
+from validation.pipeline.runner import open_store, run_configurations
+from validation.pipeline.scene import HubSpec, Scene, parse_models
+
+#: Steps of the Exudyn models per period of the highest mode asked for, and output samples
+#: per period (the signal identified); the first is a multiple of the second.
+STEPS_PER_PERIOD = 40
+SAMPLES_PER_PERIOD = 10
+#: Length of the free vibration, periods of mode 1.
+WINDOW_PERIODS = 2
+#: Size of the tap, relative to max(W, omega_1(0)): a tip amplitude of about 1e-3 L.
+TAP = 1e-3
+#: Singular values of the Hankel matrix kept, relative to the largest (below it the signal is
+#: the nonlinear models' own: sidebands omega_k +- omega_1 and integration error, about 1e-5);
+#: poles kept as modes: |damping ratio| and amplitude relative to the largest.
+SIGNAL_LEVEL = 1e-4
+MAX_DAMPING_RATIO = 0.01
+MIN_AMPLITUDE = 1e-4
+#: Largest rate of the Southwell fit, in units of omega_1(0) of the continuum.
+SOUTHWELL_RATES = 0.5
+#: The reference's name in the points, and the models of a diagram by default.
+CONTINUUM = "continuum"
+MODEL_NAMES = tuple(MODEL_MODULES)
+
+
+@dataclass(frozen=True)
+class Point:
+    """One frequency of the diagram: model, rate W (rad/s), mode (1, 2, ...), frequency
+    (rad/s; None if the mode is unstable or was not found), method (``eigen`` or ``identified``)."""
+
+    model: str
+    rate: float
+    mode: int
+    frequency: float | None
+    method: str
+
+
+def default_rates(scene: Scene, count: int = 25) -> np.ndarray:
+    """``count`` rates from 0 to 3 omega_1(0) of the scene's beam, rad/s (past the paper's
+    model's theta'_cr, which is about omega_1(0))."""
+    return np.linspace(0.0, 3.0 * float(rotating_continuum.frequencies(scene.beam, 0.0, 1)[0]), count)
+
+
+def tap_scene(scene: Scene, rate: float, count: int) -> Scene:
+    """The free-vibration run of ``scene``'s beam at the rate W = ``rate`` (rad/s) that
+    ``count`` modes are identified from (see the module docstring).
+
+    The continuum's frequencies at W set its time scales: the tap lasts half a period of
+    mode ``count``, the Exudyn step is 1/``STEPS_PER_PERIOD`` and the output step
+    1/``SAMPLES_PER_PERIOD`` of that period, and the run ends ``WINDOW_PERIODS`` periods
+    of mode 1 after the tap.
+    """
+    omega = rotating_continuum.frequencies(scene.beam, rate, count)
+    period = 2 * math.pi / float(omega[-1])
+    sample = period / SAMPLES_PER_PERIOD
+    tap = SAMPLES_PER_PERIOD // 2 * sample
+    window = math.ceil(WINDOW_PERIODS * 2 * math.pi / float(omega[0]) / sample) * sample
+    delta = TAP * max(abs(rate), float(rotating_continuum.frequencies(scene.beam, 0.0, 1)[0]))
+    return replace(
+        scene,
+        name=f"{scene.name}-tap-{rate:g}",
+        description=f"free vibration at {rate:g} rad/s after a tap of {delta:.3g} rad/s",
+        hub=HubSpec("spin-up", float(rate), tap, initial_rate=float(rate) - delta),
+        run=replace(scene.run, end_time=tap + window, output_step=sample, step=period / STEPS_PER_PERIOD,
+                    initial_state="steady", tolerance=None, verify=False),
+        outputs=("tip_transverse",),
+    )
+
+
+def identify(signal: np.ndarray, step: float, count: int) -> np.ndarray:
+    """The ``count`` lowest frequencies (rad/s) of a free vibration ``signal`` sampled every
+    ``step`` s, by the matrix pencil method (module docstring); NaN where fewer are found."""
+    y = np.asarray(signal, dtype=float)
+    size = y.size
+    pencil = size // 4
+    hankel = sl.hankel(y[: size - pencil], y[size - pencil - 1 :])
+    power, vectors = sl.eigh(hankel.T @ hankel)
+    power, vectors = power[::-1], vectors[:, ::-1]
+    order = int(np.count_nonzero(power > SIGNAL_LEVEL**2 * power[0]))
+    basis = vectors[:, :order]
+    z = sl.eigvals(sl.lstsq(basis[:-1], basis[1:])[0])
+    # poles that grow or decay by more than e^30 over the window carry nothing identifiable
+    z = z[np.abs(np.log(np.abs(z) + 1e-300)) * size < 30.0]
+    s = np.log(z) / step
+    amplitude = np.abs(sl.lstsq(np.exp(np.arange(size)[:, None] * step * s[None, :]), y.astype(complex))[0])
+    damping = -s.real / np.abs(s)
+    mode = (s.imag > 0) & (np.abs(damping) < MAX_DAMPING_RATIO) & (amplitude >= MIN_AMPLITUDE * amplitude.max(initial=0.0))
+    found = np.sort(s.imag[mode])[:count]
+    return np.pad(found, (0, count - found.size), constant_values=np.nan)
+
+
+def terms_of(scene: Scene, model: str) -> frozenset[str]:
+    """The terms linear model ``model`` keeps on ``scene``: its ``run.terms``, else the model's own."""
+    return default_terms(model) if scene.run.terms is None else frozenset(scene.run.terms)
+
+
+def critical_speeds(scene: Scene, models: Sequence[str]) -> dict[str, float]:
+    """theta'_cr (rad/s) of each linear model in ``models`` that has one with its terms on
+    ``scene`` (``rsm_linear.critical_speed``): where its mode 1 reaches zero."""
+    out = {}
+    for name in (name for name in models if name in LINEAR_MODELS):
+        critical = rsm_linear.critical_speed(scene.beam, terms_of(scene, name))
+        if critical is not None:
+            out[name] = critical
+    return out
+
+
+def southwell(points: Sequence[Point], omega_1: float) -> list[dict]:
+    """Southwell coefficients S (dimensionless) per model and mode: the least-squares slope
+    of omega_k^2 against W^2 over the rates up to ``SOUTHWELL_RATES`` ``omega_1`` (rad/s,
+    omega_1(0)) where the mode has a frequency; None with fewer than two such rates.
+
+    Returns
+    -------
+    list of dict
+        ``{model, mode, southwell, rates}`` (``rates``: how many were fitted).
+    """
+    groups: dict[tuple[str, int], list[Point]] = {}
+    for point in points:
+        groups.setdefault((point.model, point.mode), []).append(point)
+    rows = []
+    for (model, mode), group in groups.items():
+        low = [p for p in group if abs(p.rate) <= SOUTHWELL_RATES * omega_1 and p.frequency is not None]
+        squared = np.array([[p.rate**2, p.frequency**2] for p in low]).reshape(-1, 2)
+        fitted = len({p.rate for p in low}) >= 2
+        slope = float(np.polyfit(squared[:, 0], squared[:, 1], 1)[0]) if fitted else None
+        rows.append({"model": model, "mode": mode, "southwell": slope, "rates": len(low)})
+    return rows
+
+
+def records(points: Sequence[Point]) -> list[dict]:
+    """The points as JSON-ready records ``{model, rate, mode, frequency, method}``."""
+    return [asdict(point) for point in points]
+
+
+def _points(model: str, rate: float, frequencies: np.ndarray, method: str) -> list[Point]:
+    return [Point(model, float(rate), k + 1, None if not np.isfinite(f) else float(f), method)
+            for k, f in enumerate(frequencies)]
+
+
+def campbell(
+    scene: Scene,
+    rates: Sequence[float],
+    models: Sequence[str] = MODEL_NAMES,
+    count: int = 3,
+    *,
+    store=None,
+    workers: int | None = None,
+    force: bool = False,
+) -> list[Point]:
+    """The first ``count`` in-plane bending frequencies of every model in ``models`` at each
+    rate (rad/s) on ``scene``'s beam (its n, ANCF elements and, for the linear models, its
+    ``run.terms``), then the continuum reference (model ``CONTINUUM``).
+
+    The identified models' runs go through the runner (``run_configurations``: results
+    store ``store``, ``workers`` processes, ``force`` recomputes).
+    """
+    names = parse_models(models, "models")
+    if isinstance(count, bool) or not isinstance(count, int) or count < 1:
+        raise ValueError(f"campbell.modes = {count!r}: must be an integer >= 1")
+    points: list[Point] = []
+    for name in (name for name in names if name in LINEAR_MODELS):
+        terms = terms_of(scene, name)
+        for rate in rates:
+            points += _points(name, rate, rsm_linear.frequencies(scene.beam, rate, count, terms=terms), "eigen")
+    identified = [name for name in names if name not in LINEAR_MODELS]
+    taps = [tap_scene(scene, rate, count) for rate in rates]
+    pairs = [(tap, scene_configuration(name, tap)) for name in identified for tap in taps]
+    results = iter(run_configurations(pairs, open_store(store), workers=workers, force=force))
+    for name in identified:
+        for rate, tap in zip(rates, taps):
+            result = next(results)
+            free = result.time >= tap.hub.ramp_time - 1e-9 * tap.run.end_time
+            found = (identify(result.tip_transverse[free], tap.run.output_step, count) if result.status == "ok"
+                     else np.full(count, np.nan))
+            points += _points(name, rate, found, "identified")
+    for rate in rates:
+        points += _points(CONTINUUM, rate, rotating_continuum.frequencies(scene.beam, rate, count), "eigen")
+    return points
