@@ -89,8 +89,9 @@ def frequencies(beam: BeamParameters, rate: float, count: int = 3, *, terms=None
     first-order problem s z = [[0, I], [-M^-1 (K - W^2 M_c), -2 c W M^-1 G]] z; the
     frequencies are Im s > 0. Unstable modes (eigenvalues with Re s > 0: a real pair once
     K - W^2 M_c has lost its definiteness past theta'_cr) come first, as NaN, so mode 1 of
-    the paper's model is NaN past theta'_cr. Dense up to ``rsm_reduced.DENSE_SIZE``
-    coordinates, else sparse shift-invert Arnoldi about s = 0 (the lowest |s|).
+    the paper's model is NaN past theta'_cr. Sparse shift-invert Arnoldi about s = 0 finds
+    the 2 count + 6 eigenvalues of lowest |s| (linear cost in n, and no dense LAPACK call);
+    dense for models too small for it.
     """
     eq = equations(beam, DEFAULT_TERMS if terms is None else check_terms(terms))
     N = eq.rsm.size
@@ -99,11 +100,13 @@ def frequencies(beam: BeamParameters, rate: float, count: int = 3, *, terms=None
         [None, sp.eye_array(N)],
         [-(Minv @ eq.effective_stiffness(rate)), -2.0 * eq.coriolis * rate * (Minv @ eq.rsm.gyroscopic)],
     ], format="csc")
-    if N <= rsm_reduced.DENSE_SIZE:
+    wanted = 2 * count + 6
+    if 2 * N < wanted + 2:  # ARPACK needs k < 2N - 1
         s = np.linalg.eigvals(system.toarray())
     else:
-        s = eigs(system, k=min(2 * count + 6, 2 * N - 2), sigma=0.0, which="LM", return_eigenvectors=False,
-                 v0=np.ones(2 * N))
+        # a Krylov space of 40 at least: ARPACK's default width fails to converge on small models
+        s = eigs(system, k=wanted, sigma=0.0, which="LM", return_eigenvectors=False, v0=np.ones(2 * N), tol=1e-13,
+                 ncv=min(2 * N, max(2 * wanted + 1, 40)))
     # a real system's eigenvalues are exact to about eps |A|; far below every bending frequency
     noise = 1e-9 * np.abs(s).max()
     unstable = int(np.count_nonzero(s.real > noise))

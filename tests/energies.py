@@ -2,12 +2,14 @@
 
 Independent of models/rsm_linear.py: T from eq. (16) (free segments 1..n; segment 0 moves
 with the hub and is left out on both sides of every balance), Pi from eqs. (17)-(21) with
-the joint displacements (18)-(20) and the mass-centre arms of errata 2. Coordinates are
-v = [xi~_1, eta_1, phi_1, ...] as in eq. (29).
+the joint displacements (18)-(20) and the mass-centre arms of errata 2, and the geometric
+potential of the stiffened model from the exact joint kinematics (docs/stiffened-model.md).
+Coordinates are v = [xi~_1, eta_1, phi_1, ...] as in eq. (29).
 """
 
 from __future__ import annotations
 
+import math
 
 from models.segments import SegmentData
 
@@ -75,3 +77,40 @@ def jacobi_integral(seg: SegmentData, v, vdot, rate: float) -> float:
         - kinetic_energy(seg, v, zero, rate)
         + potential_energy(seg, v)
     )
+
+
+def axial_joint_displacement(seg: SegmentData, v, joint: int) -> float:
+    """Exact axial displacement p_i of joint JE_i (i = ``joint`` = 1..n), m: the separation of
+    its two joint points, on V_{i-1} at the arm l_{i-1} - O_{i-1}C_{i-1} ahead of C_{i-1}
+    and on V_i at O_iC_i behind C_i, measured along V_{i-1} (as the chain's springs are).
+
+    Written from the rigid-body positions of the paper's coordinates, no expansion; the
+    undeformed separation of the mass centres, xi_i(0) - xi_{i-1}(0), is the sum of the two
+    arms, so only the displacements enter (1 - cos as 2 sin^2, so that small angles keep
+    their digits).
+    """
+    def coords(i: int) -> tuple[float, float, float]:
+        return (0.0, 0.0, 0.0) if i == 0 else tuple(v[3 * (i - 1) : 3 * i])
+
+    xa, ea, pa = coords(joint - 1)
+    xb, eb, pb = coords(joint)
+    ahead = seg.arm_left[joint - 1]  # C_{i-1} to the joint point on V_{i-1}
+    behind = seg.arm_right[joint - 1]  # the joint point on V_i to C_i
+    dx = xb - xa + 2 * ahead * math.sin(pa / 2) ** 2 + 2 * behind * math.sin(pb / 2) ** 2
+    dy = eb - ea - ahead * math.sin(pa) - behind * math.sin(pb)
+    return dx * math.cos(pa) + dy * math.sin(pa)
+
+
+def geometric_potential(seg: SegmentData, axial_force, v, rate: float, scale: float = 1e-4) -> float:
+    """theta'^2 sum_i n_i p_i^(2)(v) in J: the steady axial joint forces N_i = theta'^2 n_i
+    (``axial_force``, kg m) times the second-order part of the exact p_i.
+
+    p_i^(2) is the even part of p_i at the small ``scale``, (p(s v) + p(-s v)) / (2 s^2),
+    exact up to a relative s^2 (the fourth-order part), so the result is a quadratic form
+    in v to that accuracy.
+    """
+    total = 0.0
+    for i in range(1, seg.n + 1):
+        even = axial_joint_displacement(seg, scale * v, i) + axial_joint_displacement(seg, -scale * v, i)
+        total += axial_force[i - 1] * even / (2 * scale**2)
+    return rate**2 * total

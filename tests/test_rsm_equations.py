@@ -1,4 +1,4 @@
-"""The assembled linear model against the paper's energies (16) and (21), independently."""
+"""The assembled linear models against the paper's energies (16) and (21) and the exact joint kinematics, independently."""
 
 from __future__ import annotations
 
@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 from scipy.integrate import cumulative_simpson
 
-from energies import angular_momentum, kinetic_energy, potential_energy
+from energies import angular_momentum, geometric_potential, kinetic_energy, potential_energy
 from models import rsm_matrices
-from models import BeamParameters, segment_data
-from models import rsm_linear
+from models import BeamParameters, rotating_continuum, segment_data
+from models import rsm_linear, rsm_stiffened
 from models.hub import SpinUp
 from models.integrators import integrate
 
@@ -59,12 +59,16 @@ def test_interior_blocks_match_printed_eqs_33_34_36():
     assert np.allclose(K[3:6, 6:9], K12, rtol=1e-12)
 
 
-def _lagrange_residual(seg, v, vd, vdd, rate, accel, h=1e-3):
-    """d/dt dT/dv' - dT/dv + dPi/dv by central differences.
+def _lagrange_residual(seg, v, vd, vdd, rate, accel, h=1e-3, potential=None):
+    """d/dt dT/dv' - dT/dv + dPi/dv by central differences; ``potential(v, rate)`` is Pi
+    (default eq. 21, free of the rate).
 
     T is a polynomial of degree <= 2 in each perturbation used below and Pi is
     quadratic, so every central difference is exact up to rounding.
     """
+    if potential is None:
+        def potential(q, w):
+            return potential_energy(seg, q)
     size = v.size
     eye = np.eye(size)
 
@@ -78,7 +82,7 @@ def _lagrange_residual(seg, v, vd, vdd, rate, accel, h=1e-3):
     dT_dv = np.array(
         [(kinetic_energy(seg, v + h * e, vd, rate) - kinetic_energy(seg, v - h * e, vd, rate)) / (2 * h) for e in eye]
     )
-    dPi_dv = np.array([(potential_energy(seg, v + h * e) - potential_energy(seg, v - h * e)) / (2 * h) for e in eye])
+    dPi_dv = np.array([(potential(v + h * e, rate) - potential(v - h * e, rate)) / (2 * h) for e in eye])
     return dp_dt - dT_dv + dPi_dv
 
 
@@ -118,3 +122,55 @@ def test_energy_balance_along_trajectory():
     work = rate * H - rate[0] * H[0] - cumulative_simpson(accel * H, x=times, initial=0.0)
     imbalance = np.abs(energy - energy[0] - work).max() / np.abs(work).max()
     assert imbalance < 1e-6, imbalance
+
+
+@pytest.mark.parametrize("beam", CASES, ids=lambda b: f"n{b.segments}-mT{b.tip_mass}-R{b.hub_radius}")
+def test_axial_force_is_the_centrifugal_tension(beam):
+    """n_i (S5): the static axial force of each joint per squared rate equals c_p p_i of the
+    stretch K^-1 f_c and the continuum's tension P(x)/W^2 at the joint (exact for the
+    piecewise lumped masses)."""
+    rsm = rsm_matrices.assemble(beam)
+    seg = rsm.segments
+    stretch = np.linalg.solve(rsm.stiffness.toarray(), rsm.centrifugal_load)[0::3]
+    springs = seg.axial_stiffness * np.diff(np.r_[0.0, stretch])
+    tension = rotating_continuum.tension_per_rate_squared(beam, seg.joint_position - beam.hub_radius)
+    np.testing.assert_allclose(rsm.axial_force, springs, rtol=1e-9)
+    np.testing.assert_allclose(rsm.axial_force, tension, rtol=1e-12)
+
+
+@pytest.mark.parametrize("beam", CASES, ids=lambda b: f"n{b.segments}-mT{b.tip_mass}-R{b.hub_radius}")
+def test_geometric_stiffness_is_hessian_of_the_exact_joint_kinematics(beam):
+    """K_G / theta'^2 is the Hessian of sum_i n_i p_i(v) with the exact axial joint
+    displacement p_i of tests/energies.py (rigid-body positions, no expansion)."""
+    seg = segment_data(beam)
+    rsm = rsm_matrices.assemble(beam)
+    H = _hessian_of_quadratic(lambda v: geometric_potential(seg, rsm.axial_force, v, 1.0), rsm.size)
+    KG = rsm.geometric_stiffness.toarray()
+    assert np.abs(KG - H).max() <= 1e-6 * np.abs(H).max()
+    assert np.allclose(KG, KG.T, rtol=0, atol=1e-12 * np.abs(KG).max())
+
+
+@pytest.mark.parametrize("beam", CASES[1:], ids=lambda b: f"n{b.segments}-mT{b.tip_mass}-R{b.hub_radius}")
+def test_stiffened_equations_are_lagranges_equations(beam):
+    """rsm-stiffened's v'' satisfies Lagrange's equations of T (16) and Pi (21) plus the
+    geometric potential theta'^2 sum n_i p_i^(2) of the exact joint kinematics; the check
+    is on the scale of the geometric force, which is what the paper's model leaves out."""
+    seg = segment_data(beam)
+    rsm = rsm_matrices.assemble(beam)
+    eq = rsm_matrices.equations(beam, rsm_stiffened.DEFAULT_TERMS)
+
+    def potential(q, rate):
+        return potential_energy(seg, q) + geometric_potential(seg, rsm.axial_force, q, rate)
+
+    rng = np.random.default_rng(11)
+    for _ in range(4):
+        v = rng.normal(scale=1e-2, size=rsm.size)
+        vd = rng.normal(scale=1e-1, size=rsm.size)
+        rate, accel = rng.uniform(1, 4), rng.uniform(-2, 2)
+        vdd = eq.acceleration(v, vd, rate, accel)
+        residual = _lagrange_residual(seg, v, vd, vdd, rate, accel, potential=potential)
+        geometric = rate**2 * np.abs(rsm.geometric_stiffness @ v).max()
+        assert np.abs(residual).max() <= 1e-4 * geometric
+        # without K_G the residual is the geometric force itself
+        paper = rsm_matrices.equations(beam, rsm_linear.DEFAULT_TERMS).acceleration(v, vd, rate, accel)
+        assert np.abs(_lagrange_residual(seg, v, vd, paper, rate, accel, potential=potential)).max() > 0.5 * geometric

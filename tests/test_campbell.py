@@ -1,0 +1,118 @@
+"""The Campbell diagram: eigenvalues of the linear models, identification of the Exudyn ones, the continuum, the command."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from models import BeamParameters, rotating_continuum, rsm_linear, rsm_stiffened
+from validation import load_scene
+from validation.cli import main
+from validation.pipeline.configuration import Configuration, simulate_configuration
+from validation.studies import campbell
+
+PAPER = load_scene("fig4-wf2")
+
+
+def _with_tip_mass(tip_mass: float):
+    return replace(PAPER, beam=replace(PAPER.beam, tip_mass=tip_mass))
+
+
+@pytest.mark.parametrize("tip_mass", [0.0, 0.5])
+def test_linear_branch_reaches_zero_at_the_critical_speed(tip_mass):
+    """Mode 1 of the paper's model: omega^2 falls linearly in W^2 and reaches zero at
+    rsm_linear.critical_speed (eq. 33 bis); past it the mode is unstable (null), mode 2 not."""
+    beam = BeamParameters(tip_mass=tip_mass)
+    critical = rsm_linear.critical_speed(beam)
+    rates = critical * np.array([0.99, 0.995])
+    squared = np.array([rsm_linear.frequencies(beam, w, 1)[0] ** 2 for w in rates])
+    slope, intercept = np.polyfit(rates**2, squared, 1)
+    assert np.sqrt(-intercept / slope) == pytest.approx(critical, rel=1e-6)
+    past = rsm_linear.frequencies(beam, critical * (1 + 1e-4), 2)
+    assert np.isnan(past[0]) and np.isfinite(past[1])
+    assert np.all(np.isfinite(rsm_stiffened.frequencies(beam, 3 * critical, 2)))
+
+
+def test_identification_is_exact_on_a_sum_of_modes():
+    """The matrix pencil on a known signal: four decaying cosines give back the three above
+    the signal level; the fourth, 1e-6 of the first, is left out as noise and moves the others
+    by about 4e-8."""
+    t = 0.01 * np.arange(600)
+    signal = sum(a * np.exp(-z * w * t) * np.cos(w * t + p)
+                 for a, w, z, p in ((1.0, 3.0, 1e-4, 0.3), (0.02, 19.0, 0.0, 1.0), (0.004, 52.0, 2e-4, 2.0),
+                                    (1e-6, 80.0, 0.0, 0.0)))
+    found = campbell.identify(signal, 0.01, 4)
+    np.testing.assert_allclose(found[:3], [3.0 * np.sqrt(1 - 1e-8), 19.0, 52.0 * np.sqrt(1 - 4e-8)], rtol=1e-7)
+    assert np.isnan(found[3])
+
+
+@pytest.mark.parametrize("tip_mass, rate", [(0.0, 0.0), (0.5, 10.0)])
+def test_identification_of_a_simulated_free_vibration_matches_its_eigenvalues(tip_mass, rate):
+    """The known system: rsm-stiffened's own free vibration after the tap of ``tap_scene``
+    (the chain's and ANCF's procedure), identified, against the model's eigenvalues
+    (measured 9e-7 and 2.4e-6)."""
+    scene = _with_tip_mass(tip_mass)
+    tap = campbell.tap_scene(scene, rate, 3)
+    result = simulate_configuration(tap, Configuration("rsm-stiffened"))
+    free = result.time >= tap.hub.ramp_time - 1e-9
+    found = campbell.identify(result.tip_transverse[free], tap.run.output_step, 3)
+    np.testing.assert_allclose(found, rsm_stiffened.frequencies(scene.beam, rate, 3), rtol=1e-5)
+
+
+@pytest.fixture(scope="module")
+def nonlinear(tmp_path_factory):
+    """chain and ANCF identified at a low and a high rate (m_T = 0) and at a high rate with a
+    tip mass, through the runner and a store of their own."""
+    store = tmp_path_factory.mktemp("store")
+    return {tip_mass: campbell.campbell(_with_tip_mass(tip_mass), rates, ("chain", "ancf"), 3, store=store)
+            for tip_mass, rates in ((0.0, [0.5, 10.0]), (0.5, [10.0]))}
+
+
+@pytest.mark.parametrize("tip_mass", [0.0, 0.5])
+def test_chain_and_ancf_are_within_one_percent_of_the_continuum(nonlinear, tip_mass):
+    points = nonlinear[tip_mass]
+    reference = {(p.rate, p.mode): p.frequency for p in points if p.model == campbell.CONTINUUM}
+    identified = [p for p in points if p.model in ("chain", "ancf")]
+    assert len(identified) == 2 * 3 * len({p.rate for p in identified})
+    for point in identified:
+        assert point.method == "identified" and point.frequency is not None
+        assert abs(point.frequency / reference[point.rate, point.mode] - 1) < 1e-2, point
+
+
+def test_southwell_fit_gives_the_lead_lag_coefficients():
+    """The fit on the continuum's points, r = 0: S = 1.1933 - 1, 6.4784 - 1, 17.8852 - 1 (the
+    flapwise coefficients of Wright et al. 1982 less the in-plane softening)."""
+    beam = BeamParameters(hub_radius=0.0)
+    omega_1 = float(rotating_continuum.frequencies(beam, 0.0, 1)[0])
+    points = [campbell.Point(campbell.CONTINUUM, w, k + 1, float(f), "eigen")
+              for w in omega_1 * np.array([0.0, 0.02, 0.04]) for k, f in enumerate(rotating_continuum.frequencies(beam, w))]
+    rows = campbell.southwell(points, omega_1)
+    np.testing.assert_allclose([r["southwell"] for r in rows], [0.1933, 5.4784, 16.8852], rtol=3e-3)
+
+
+def test_json_is_a_list_of_model_rate_mode_frequency_method(capsys):
+    assert main(["campbell", "--rates", "0:4:2", "--models", "rsm,rsm-stiffened", "--modes", "2", "--json"]) == 0
+    records = json.loads(capsys.readouterr().out)
+    assert {tuple(sorted(r)) for r in records} == {("frequency", "method", "mode", "model", "rate")}
+    assert {r["model"] for r in records} == {"rsm", "rsm-stiffened", campbell.CONTINUUM}
+    assert {r["rate"] for r in records} == {0.0, 2.0, 4.0} and {r["mode"] for r in records} == {1, 2}
+    assert {r["method"] for r in records} == {"eigen"}
+    unstable = [r for r in records if r["frequency"] is None]
+    assert unstable == [{"model": "rsm", "rate": 4.0, "mode": 1, "frequency": None, "method": "eigen"}]
+
+
+def test_command_writes_the_figure_and_data(tmp_path, capsys):
+    out = tmp_path / "campbell"
+    assert main(["campbell", "--rates", "0,1,2,3,4", "--models", "rsm,rsm-stiffened", "--dimensionless",
+                 "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "/ omega_s" in text and "Southwell" in text and "theta'_cr of rsm" in text
+    for name in ("campbell.png", "campbell.csv", "campbell.json", "southwell.csv"):
+        assert (out / name).stat().st_size > 0, name
+    with pytest.raises(SystemExit):
+        main(["campbell", "--modes", "x"])
+    assert main(["campbell", "--rates", "4:0:1"]) == 2
+    assert "--rates = '4:0:1': must be" in capsys.readouterr().err
