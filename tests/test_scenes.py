@@ -17,7 +17,7 @@ from models import continuum, scales
 from models.run_options import ANCF_DEFAULT_ELEMENTS
 from validation import load_scene
 from validation.cli import main
-from validation.pipeline.scene import HubSpec, RunSpec, Scene, bundled_names, bundled_scenes, parse_scene
+from validation.pipeline.scene import SHAPE_POINTS, HubSpec, RunSpec, Scene, bundled_names, bundled_scenes, parse_scene
 
 BUNDLED = {
     # name: (m_T kg, w_f rad/s, t_f s, end s)
@@ -111,6 +111,19 @@ def test_outputs_and_tolerance_are_read_at_either_place(tmp_path):
     assert load_scene("fig4-wf2").run.tolerance is None
 
 
+def test_terms_initial_state_and_shape_are_read(tmp_path):
+    path = tmp_path / "teach.toml"
+    path.write_text('name = "teach"\noutputs = ["tip_transverse", "shape"]\n[hub]\ninitial_rate = 1.5\n'
+                    '[run]\nterms = ["stiffening", "softening"]\ninitial_state = "steady"\n')
+    scene = load_scene(path)
+    assert scene.run.terms == ("softening", "stiffening") and scene.run.initial_state == "steady"
+    assert scene.tip_outputs == ("tip_transverse",) and scene.shape_points == SHAPE_POINTS
+    assert scene.hub.motion() == SpinUp(2.0, 15.0, initial_rate=1.5)
+    assert parse_scene(scene.to_dict(), "again") == scene
+    default = load_scene("fig4-wf2")
+    assert default.run.terms is None and default.run.initial_state == "rest" and default.shape_points is None
+
+
 def _write(tmp_path: Path, body: str) -> Path:
     path = tmp_path / "bad.toml"
     path.write_text('name = "bad"\n' + body)
@@ -144,6 +157,16 @@ BAD = {
     "unknown output": ("outputs = ['tip_speed']\n", ["outputs = ['tip_speed']", "tip_transverse, tip_axial"]),
     "no output": ("[run]\noutputs = []\n", ["run.outputs = []", "at least one"]),
     "outputs twice": ("outputs = ['tip_axial']\n[run]\noutputs = ['tip_axial']\n", ["run.outputs", "give it once"]),
+    "shape alone": ("outputs = ['shape']\n", ["outputs = ['shape']", "at least one of tip_transverse, tip_axial"]),
+    "unknown term": ("[run]\nterms = ['softening', 'gravity']\n",
+                     ["run.terms = ['softening', 'gravity']", "softening, coriolis, stiffening, hub_acceleration",
+                      "'gravity' is not one"]),
+    "term twice": ("[run]\nterms = ['coriolis', 'coriolis']\n", ["run.terms", "at most once"]),
+    "terms not a list": ("[run]\nterms = 'coriolis'\n", ["run.terms = 'coriolis'", "must be a list of term names"]),
+    "bad initial state": ("[run]\ninitial_state = 'moving'\n", ["run.initial_state = 'moving'", "rest, steady"]),
+    "initial rate with constant": ("[hub]\nprofile = 'constant'\ninitial_rate = 1.0\n",
+                                   ["hub.initial_rate = 1.0", "only allowed with profile 'spin-up'"]),
+    "infinite initial rate": ("[hub]\ninitial_rate = inf\n", ["hub.initial_rate = inf", "finite"]),
 }
 
 
