@@ -20,11 +20,13 @@ TINY = replace(
     sweep={
         "rsm": (Configuration("rsm", rtol=1e-4), Configuration("rsm", rtol=1e-7),
                 Configuration("rsm", method="rk4")),
+        "rsm-stiffened": (Configuration("rsm-stiffened", rtol=1e-7),),
         "chain": (Configuration("chain", segments=5, step=0.01), Configuration("chain", segments=10, step=0.01)),
         "ancf": (Configuration("ancf", elements=2, step=0.01), Configuration("ancf", elements=4, step=0.01)),
     },
     scaling_counts=(10, 20),
     scaling_end_time=0.5,
+    campbell_rates=2,
 )
 
 #: The bench computes references and a sweep (seconds): `make test-fast` leaves them out.
@@ -56,6 +58,21 @@ def test_errors_fall_with_refinement_and_rk4_checks_the_linear_reference(measure
     assert nonlinear["met"] and nonlinear["estimated_error"] < TINY.reference_change * 2
     # the chain at large n lands near the ANCF reference (both approximate the continuum)
     assert nonlinear["chain_check_difference"]["tip_transverse"] < 1e-3
+
+
+def test_stiffened_row_and_the_campbell_figure(measured):
+    """rsm-stiffened against its own reference (the integrator's error) and, as a model of the
+    real beam, its reference against the nonlinear one (the first-order model misses the
+    foreshortening of xi_B); the Campbell block times every model."""
+    _, data = measured
+    row = _row(data, "rsm-stiffened rtol=1e-07")
+    assert row["series"] == "rsm-stiffened Radau, full" and row["error_transverse"] < 1e-5
+    distance = data["references"]["fig4-wf2"]["stiffened"]["distance_to_nonlinear"]
+    assert distance["transverse"] < 1e-2 and distance["axial"] > 0.5
+    block = data["campbell"]
+    assert block["models"] == ["rsm", "rsm-stiffened", "chain", "ancf"] and block["rates"] == 2
+    assert block["frequencies"] == 4 * 2 * 3 - 1  # rsm's mode 1 is unstable at the top rate
+    assert block["wall_time_s"] > 0 and "met" in block
 
 
 def test_pareto_front_is_not_dominated(measured):

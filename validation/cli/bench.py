@@ -50,6 +50,11 @@ def summary_text(bench: dict[str, Any]) -> str:
     if bench["quick"]:
         lines.append("  not judged in quick mode: " + ", ".join(bench["targets"])
                      + ", and the full report from an empty store (make bench, README)")
+    if "stiffened" in next(iter(bench["references"].values())):
+        lines += ["", "rsm-stiffened against the nonlinear reference (its model error, eta_B / xi_B)"]
+        for name, refs in bench["references"].items():
+            distance = refs["stiffened"]["distance_to_nonlinear"]
+            lines.append(f"  {name:10s} {_number(distance['transverse'])} / {_number(distance['axial'])}")
     lines += ["", "verification on fig4-wf2: solve time of the default run and of its companions",
               f"  {'model':6s} {'configuration':28s} {'run [s]':>8} {'companions [s]':>15} {'ratio':>6}"]
     for model, v in bench["verification"].items():
@@ -60,6 +65,10 @@ def summary_text(bench: dict[str, Any]) -> str:
     for series, s in bench["scaling"]["slopes"].items():
         lines.append(f"  {series:12s} {s['all']:6.2f} {s['last_four']:7.2f} {s['build_and_solve']:12.2f} "
                      f"{s['largest_count']:10d}")
+    c = bench["campbell"]
+    lines += ["", f"campbell diagram: {len(c['models'])} models x {c['rates']} rates x {c['modes']} modes in "
+              f"{c['wall_time_s']:.1f} s from an empty store (target < {c['target_s']:g} s"
+              + (", not judged in quick mode)" if bench["quick"] else f": {'met' if c['met'] else 'NOT MET'})")]
     return "\n".join(lines)
 
 
@@ -76,5 +85,5 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(summary_text(bench))
         print(f"wrote {args.out}/bench.json, bench.csv, scaling.csv")
-    missed = [k for k, t in bench["targets"].items() if not t["met"]]
+    missed = [k for k, t in bench["targets"].items() if not t["met"]] + ([] if bench["campbell"]["met"] else ["campbell"])
     return 0 if args.quick or not missed else 1

@@ -350,6 +350,16 @@ def _bench_sections(bench: dict | None, link_folder: str) -> tuple[list[Section]
                      "chain check": nonlinear["chain_check"],
                      "chain check − reference (η_B)": nonlinear["chain_check_difference"]["tip_transverse"]})
     sections.append(Section("", "References.", significant(pd.DataFrame(refs))))
+    stiffened = {scene: ref["stiffened"] for scene, ref in bench["references"].items() if "stiffened" in ref}
+    if stiffened:
+        sections.append(Section("", "rsm-stiffened is measured against the same reference of its own equations "
+                                "(Radau, rtol 1e-10); that reference's distance to the nonlinear one is the first-order "
+                                "model's error as a model of the real beam (the axial one is the foreshortening it "
+                                "does not have).", significant(pd.DataFrame(
+                                    [{"scene": scene, "reference": ref["configuration"],
+                                      "distance to the nonlinear reference (η_B)": ref["distance_to_nonlinear"]["transverse"],
+                                      "distance to the nonlinear reference (ξ_B)": ref["distance_to_nonlinear"]["axial"]}
+                                     for scene, ref in stiffened.items()]))))
     pngs: dict[str, bytes] = {}
     for scene in bench["scenes"]:
         name = f"bench_{scene}_work_precision.png"
@@ -370,6 +380,12 @@ def _bench_sections(bench: dict | None, link_folder: str) -> tuple[list[Section]
         sections.append(Section("", "Cost of verification on `fig4-wf2`: each model's default run and its "
                                 "verification companions (validation/pipeline/verification.py), medians, "
                                 "side by side.", _words(significant(cost))))
+    if "campbell" in bench:
+        c = bench["campbell"]
+        verdict = "not judged in the quick form" if bench["quick"] else ("met" if c["met"] else "**not met**")
+        sections.append(Section("", f"Campbell diagram (`python -m validation campbell`): {len(c['models'])} models × "
+                                f"{c['rates']} rates × {c['modes']} modes in {c['wall_time_s']:.1f} s from an empty "
+                                f"results store (target under {c['target_s']:g} s: {verdict})."))
     slopes = bench["scaling"]["slopes"]
     pngs["bench_scaling.png"] = _png(figures.scaling(pd.DataFrame(bench["scaling"]["rows"]), slopes))
     sections.append(Section("", "Scaling: log-log slope of solve time against n (all points run / "

@@ -1,7 +1,7 @@
 """Work-precision benchmark: ``python -m validation bench [--json] [--quick] [--out DIR]``.
 
 For each model, the knobs that set its cost (integrator and tolerance or step; segments n
-or ANCF elements; the linear model's reduced basis) are swept on ``fig4-wf2`` and on the
+or ANCF elements; the linear models' reduced basis) are swept on ``fig4-wf2`` and on the
 tip-mass scene ``fig6-wf2``. Each point is run ``repeats`` times in this process, one after
 the other (never in parallel, so runs do not compete for the 2 cores); the median solve
 time (``SimulationResult.wall_time_s``) and the median build time (``build_time_s``,
@@ -15,6 +15,9 @@ References (computed through the results store, so a second bench run reuses the
 * linear physics: the full linear model at the scene's n = 20, Radau with rtol 1e-10
   (every swept point has rtol >= 1e-8). Its own error is estimated by its distance to an
   independent integrator, the paper's RK4 at its stability step (the ``rsm RK4`` row).
+  rsm-stiffened's points are measured against the same reference of its own equations
+  (``stiffened``), whose distance to the nonlinear reference is the first-order model's
+  error as a model of the real beam (``distance_to_nonlinear``).
 * nonlinear physics: ANCF, step halved from 2.5 ms and then elements doubled from 16 until
   the tip response (both outputs) changes by less than ``reference_change`` (1e-6; quick:
   1e-5) of its peak; its estimated error is the last change of each knob, added. The
@@ -22,6 +25,11 @@ References (computed through the results store, so a second bench run reuses the
 
 Verification cost: on ``fig4-wf2`` (the window in quick form), the solve time of each model's
 default run and of its verification companions, side by side (``verification``).
+
+Campbell diagram (``campbell``): the wall time of ``validation.studies.campbell.campbell``
+for every model at ``campbell_rates`` rates (0 to 3 omega_1(0)) and 3 modes on ``fig4-wf2``,
+from an empty results store (identification runs on every core), against
+``CAMPBELL_TARGET_S`` (full form: 25 rates).
 
 Scaling: solve time of each model's default integrator (and the linear model's 4-mode
 reduced basis) against n (segments, or elements) from 10 to 1280 on a short window of
@@ -48,7 +56,10 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from models import rsm_matrices, rsm_reduced, segments
+import tempfile
+import time
+
+from models import LINEAR_MODELS, rsm_matrices, rsm_reduced, segments
 from models.result import SimulationResult
 from validation.pipeline.accuracy import relative_error
 from validation.support.atomic import atomic_write
@@ -58,12 +69,17 @@ from validation.support.jsonio import to_json
 from validation.pipeline.runner import open_store, run_configuration
 from validation.pipeline.scene import OUTPUTS, Scene, load_scene
 from validation.pipeline.store import ResultStore, code_versions
+from validation.studies import campbell
 
 #: Targets of issue 5 (relative error of the peak; seconds of solve time).
 RSM_TARGET_ERROR = 1e-4
 RSM_TARGET_SPEEDUP = 100.0
 NONLINEAR_TARGET_ERROR = 1e-3
 NONLINEAR_TARGET_SOLVE_S = 0.5
+#: Campbell diagram of the four models at 25 rates (issue 11), s of wall time.
+CAMPBELL_TARGET_S = 30.0
+#: Reference of each linear model's own equations in ``references`` (the others: ``nonlinear``).
+LINEAR_REFERENCES = {"rsm": "linear", "rsm-stiffened": "stiffened"}
 
 
 @dataclass(frozen=True)
@@ -90,6 +106,8 @@ class Study:
         n or elements of the scaling study.
     scaling_end_time : float
         Simulated time of the scaling runs, s.
+    campbell_rates : int
+        Rates of the Campbell diagram timed.
     """
 
     scenes: tuple[str, ...]
@@ -101,14 +119,16 @@ class Study:
     chain_check: Configuration
     scaling_counts: tuple[int, ...]
     scaling_end_time: float
+    campbell_rates: int
 
 
-def _sweep(rtols, modal, counts, steps) -> dict[str, tuple[Configuration, ...]]:
+def _sweep(rtols, modal, counts, steps, stiffened) -> dict[str, tuple[Configuration, ...]]:
     rsm = [Configuration("rsm", rtol=r) for r in rtols]
     rsm += [Configuration("rsm", modes=m, rtol=r) for m in modal for r in rtols]
     rsm.append(Configuration("rsm", method="rk4"))
     return {
         "rsm": tuple(rsm),
+        "rsm-stiffened": tuple(Configuration("rsm-stiffened", modes=m, rtol=r) for m, r in stiffened),
         "chain": tuple(Configuration("chain", segments=n, step=h) for n in counts["chain"] for h in steps),
         "ancf": tuple(Configuration("ancf", elements=e, step=h) for e in counts["ancf"] for h in steps),
     }
@@ -121,24 +141,27 @@ FULL = Study(
     sweep=_sweep(
         (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8), (4, 8, 16),
         {"chain": (5, 10, 20, 40), "ancf": (2, 4, 8, 16)}, (0.02, 0.01, 0.005),
+        ((None, 1e-4), (None, 1e-6), (None, 1e-7), (None, 1e-8), (4, 1e-6), (4, 1e-8)),
     ),
     reference_change=1e-6,
     reference_start=Configuration("ancf", elements=16, step=0.0025),
     chain_check=Configuration("chain", segments=160),
     scaling_counts=(10, 20, 40, 80, 160, 320, 640, 1280),
     scaling_end_time=5.0,
+    campbell_rates=25,
 )
 
 QUICK = Study(
     scenes=("fig4-wf2", "fig6-wf2"),
     end_time=3.0,
     repeats=3,
-    sweep=_sweep((1e-4, 1e-6), (8,), {"chain": (5, 10), "ancf": (2, 4)}, (0.02, 0.01)),
+    sweep=_sweep((1e-4, 1e-6), (8,), {"chain": (5, 10), "ancf": (2, 4)}, (0.02, 0.01), ((None, 1e-7),)),
     reference_change=1e-5,
     reference_start=Configuration("ancf", elements=8, step=0.0025),
     chain_check=Configuration("chain", segments=40),
     scaling_counts=(10, 20, 40, 80),
     scaling_end_time=1.0,
+    campbell_rates=4,
 )
 
 
@@ -172,9 +195,9 @@ def _changes(a: SimulationResult, b: SimulationResult) -> float:
     return max(relative_error(a, b, out) for out in OUTPUTS)
 
 
-def linear_reference(scene: Scene, store: ResultStore) -> tuple[SimulationResult, dict[str, Any]]:
-    """The full linear model at rtol 1e-10, and how it was made."""
-    config = Configuration("rsm", rtol=1e-10)
+def linear_reference(scene: Scene, store: ResultStore, model: str = "rsm") -> tuple[SimulationResult, dict[str, Any]]:
+    """The full linear model ``model`` at rtol 1e-10, and how it was made."""
+    config = Configuration(model, rtol=1e-10)
     result, _, _ = run_configuration(scene, config, store)
     return result, {"configuration": config.label(), "status": result.status}
 
@@ -213,10 +236,10 @@ def nonlinear_reference(
 
 def _series(config: Configuration) -> str:
     """The line a point belongs to in the work-precision diagram (one per model and method)."""
-    if config.model == "rsm":
+    if config.model in LINEAR_MODELS:
         if config.method == "rk4":
-            return "rsm RK4 (paper)"
-        return f"rsm Radau, {config.modes} modes" if config.modes else "rsm Radau, full"
+            return f"{config.model} RK4 (paper)"
+        return f"{config.model} Radau, {config.modes} modes" if config.modes else f"{config.model} Radau, full"
     if config.model == "chain":
         return f"chain n={config.segments}"
     return f"ancf {config.elements} elements"
@@ -225,9 +248,14 @@ def _series(config: Configuration) -> str:
 def measure_scene(scene: Scene, study: Study, store: ResultStore, log) -> tuple[list[dict], dict]:
     """Every sweep point of ``scene`` against its reference; rows and the references."""
     refs = {"linear": linear_reference(scene, store), "nonlinear": nonlinear_reference(scene, store, study)}
+    if "rsm-stiffened" in study.sweep:
+        stiffened, info = linear_reference(scene, store, "rsm-stiffened")
+        info["distance_to_nonlinear"] = {out.removeprefix("tip_"): _finite(relative_error(stiffened, refs["nonlinear"][0], out))
+                                         for out in OUTPUTS}
+        refs["stiffened"] = (stiffened, info)
     rows = []
     for model, configs in study.sweep.items():
-        reference = refs["linear" if model == "rsm" else "nonlinear"][0]
+        reference = refs[LINEAR_REFERENCES.get(model, "nonlinear")][0]
         for config in configs:
             result, timing = timed(scene, config, study.repeats)
             errors = {f"error_{out.removeprefix('tip_')}": relative_error(result, reference, out) for out in OUTPUTS}
@@ -370,6 +398,21 @@ def verification_cost(scene: Scene, study: Study, log) -> dict[str, Any]:
     return out
 
 
+def campbell_speed(study: Study, log) -> dict[str, Any]:
+    """Wall time (s) of the Campbell diagram of every model at ``study.campbell_rates`` rates
+    and 3 modes on fig4-wf2, from an empty store (see the module docstring)."""
+    scene = load_scene("fig4-wf2")
+    rates = campbell.default_rates(scene, study.campbell_rates)
+    with tempfile.TemporaryDirectory() as folder:
+        start = time.perf_counter()
+        points = campbell.campbell(scene, rates, campbell.MODEL_NAMES, 3, store=folder)
+        wall = time.perf_counter() - start
+    found = sum(p.frequency is not None for p in points if p.model != campbell.CONTINUUM)
+    log(f"campbell {len(campbell.MODEL_NAMES)} models x {rates.size} rates x 3 modes: {wall:.1f} s")
+    return {"models": list(campbell.MODEL_NAMES), "rates": int(rates.size), "modes": 3, "wall_time_s": wall,
+            "frequencies": found, "target_s": CAMPBELL_TARGET_S, "met": wall < CAMPBELL_TARGET_S}
+
+
 def run_bench(study: Study, store: ResultStore | None = None, log=lambda text: None) -> dict[str, Any]:
     """Measure ``study``; the JSON-ready record written to bench.json."""
     store = open_store(store)
@@ -394,6 +437,7 @@ def run_bench(study: Study, store: ResultStore | None = None, log=lambda text: N
         "pareto_transverse": fronts,
         "targets": targets(rows),
         "verification": verification_cost(_study_scene("fig4-wf2", study), study, log),
+        "campbell": campbell_speed(study, log),
         "scaling": scaling(study, log),
         "provenance": {
             "date": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
