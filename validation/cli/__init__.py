@@ -13,6 +13,7 @@ SUBCOMMANDS = {
     "critical": ("critical", "Table 1: critical hub rate of the linear model against tip mass"),
     "convergence": ("convergence", "convergence of peak eta_B in ANCF elements and chain segments (Fig. 4, w_f = 2)"),
     "integrators": ("integrators", "Fig. 4 scenes with the paper's RK4 and the adaptive Radau integrator"),
+    "lesson": ("lesson", "the lesson on geometric stiffening: Campbell diagram, spin-up, tension, foreshortening, terms, animation, exercises"),
     "report": ("report", "the validation report: Table 1, Fig. 5, every bundled scene, studies, bench"),
     "run": ("run", "run scenes through the results store; write DIR/<scene>/timeseries.csv and summary.json"),
     "scenes": ("scenes", "list the bundled scenes"),

@@ -37,6 +37,8 @@ def png(fig: Figure, dpi: int = 110) -> bytes:
     return buffer.getvalue()
 
 
+CONTINUUM_STYLE = {"label": "continuum beam (reference)", "color": "black", "linestyle": "--"}
+
 # How far beyond the bounded models' range a diverging curve is drawn before it is clipped.
 _CLIP_MARGIN = 1.6
 
@@ -190,11 +192,17 @@ def campbell_diagram(title: str, points: pd.DataFrame, critical: dict[str, float
     the continuum dashed in black, the per-revolution lines omega = k theta' (1P-3P) as a
     rotor engineer draws them, and theta'_cr where a linear branch reaches zero.
 
-    ``points`` has columns model, rate (rad/s), mode, frequency (rad/s, NaN if unstable) and
-    method; ``critical`` is theta'_cr (rad/s) per linear model that has one; with
+    ``points`` has columns model (a model, ``continuum``, or any other name of a line),
+    rate (rad/s), mode, frequency (rad/s, NaN if unstable) and method; ``critical`` is
+    theta'_cr (rad/s) per line that has one; with
     ``omega_s`` (rad/s) both axes are divided by it (dimensionless).
     """
     scale = 1.0 if omega_s is None else omega_s
+    # a line that is no model (a term set of the lesson) takes the next colour of the cycle
+    colours = iter(plt.rcParams["axes.prop_cycle"].by_key()["color"])
+    styles = {model: MODEL_STYLE.get(model) or (CONTINUUM_STYLE if model == "continuum" else
+                                                 {"label": model, "color": next(colours), "linestyle": "-"})
+              for model in points["model"].unique()}
     fig, ax = plt.subplots(figsize=(7.5, 5.2), layout="constrained")
     top = np.nanmax(points["frequency"]) / scale
     right = points["rate"].max() / scale
@@ -203,7 +211,7 @@ def campbell_diagram(title: str, points: pd.DataFrame, critical: dict[str, float
         if k * right < 1.05 * top:
             ax.annotate(f"{k}P", (right, k * right), fontsize=7, color="0.5", xytext=(2, 0), textcoords="offset points")
     for model, group in points.groupby("model", sort=False):
-        style = MODEL_STYLE.get(model, {"label": "continuum beam (reference)", "color": "black", "linestyle": "--"})
+        style = styles[model]
         identified = (group["method"] == "identified").any()
         for k, (mode, line) in enumerate(group.groupby("mode")):
             rates, values = line["rate"].to_numpy(), line["frequency"].to_numpy()
@@ -215,7 +223,7 @@ def campbell_diagram(title: str, points: pd.DataFrame, critical: dict[str, float
                     linewidth=1.2, marker="o" if identified else None, markersize=3.5,
                     label=style["label"] + (" (identified)" if identified else "") if k == 0 else None)
     for model, rate in critical.items():
-        color = MODEL_STYLE[model]["color"]
+        color = styles[model]["color"]
         ax.axvline(rate / scale, color=color, linestyle=":", linewidth=0.9)
         ax.plot([rate / scale], [0.0], "x", color=color, markersize=8, markeredgewidth=2)
         ax.annotate(rf"$\dot\theta_{{cr}}$ = {rate / scale:.3g}", (rate / scale, 0.0), xytext=(4, 6),
@@ -229,3 +237,92 @@ def campbell_diagram(title: str, points: pd.DataFrame, critical: dict[str, float
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8, loc="upper left")
     return fig
+
+
+def curves(title: str, series: dict[str, tuple[np.ndarray, np.ndarray]], xlabel: str, ylabel: str,
+           styles: dict[str, dict] | None = None) -> Figure:
+    """Line plot of ``series`` (label -> (x, y)), each in ``styles`` (label -> matplotlib
+    keywords) or in the model's style when the label is a model."""
+    styles = styles or {}
+    fig, ax = plt.subplots(figsize=(7.5, 4.2), layout="constrained")
+    for label, (x, y) in series.items():
+        style = styles.get(label) or MODEL_STYLE.get(label, {})
+        ax.plot(x, y, **({"label": label} | style))
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title("\n".join(textwrap.wrap(title, 80)), fontsize=10)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    return fig
+
+
+def tension_profile(title: str, continuum: dict[str, tuple[np.ndarray, np.ndarray]],
+                    joints: dict[str, tuple[np.ndarray, np.ndarray]],
+                    frequency: dict[str, tuple[np.ndarray, np.ndarray]]) -> Figure:
+    """Left: the steady centrifugal tension per squared rate, P(x) / theta'^2 (kg m), along the
+    beam (``continuum``: label -> (x m, P / W^2)) with the joint forces of the stiffened
+    segment model as points (``joints``, same labels); right: mode 1 against the rate with and
+    without the tension (``frequency``: label -> (rates rad/s, omega_1 rad/s))."""
+    fig, (left, right) = plt.subplots(1, 2, figsize=(9.5, 4.0), layout="constrained")
+    for k, (label, (x, tension)) in enumerate(continuum.items()):
+        colour = f"C{k}"
+        left.plot(x, tension, color=colour, label=f"continuum, {label}")
+        left.plot(*joints[label], "o", color=colour, markersize=3.5, label=f"rsm-stiffened joints, {label}")
+    left.set_xlabel("distance from the clamp x [m]")
+    left.set_ylabel(r"$P(x)\,/\,\dot\theta^2$ [kg m]")
+    left.set_title("centrifugal axial force along the beam", fontsize=9)
+    for label, (rates, omega) in frequency.items():
+        right.plot(rates, omega, label=label)
+    right.set_xlabel(r"hub rate $\dot\theta$ [rad/s]")
+    right.set_ylabel(r"$\omega_1$ (rotating frame) [rad/s]")
+    right.set_title("what the tension does to mode 1 (continuum)", fontsize=9)
+    right.set_ylim(bottom=0.0)
+    for ax in (left, right):
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.suptitle("\n".join(textwrap.wrap(title, 90)), fontsize=10)
+    return fig
+
+
+def beam_animation(title: str, shapes: dict[str, tuple[np.ndarray, np.ndarray]], hub: HubProfile,
+                   critical_speed: float, frames: np.ndarray, extent: float) -> bytes:
+    """GIF of the centre lines in the rotating frame (``shapes``: model -> (time s, shape
+    (times, points, 2) m)) at the times ``frames`` (s), true to scale; a model whose run ended
+    (diverged) is shown as such from then on; eta is drawn within +-``extent`` m."""
+    import tempfile
+    from pathlib import Path
+
+    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    fig, ax = plt.subplots(figsize=(7.0, 3.6), layout="constrained")
+    reach = max(float(shape[..., 0].max()) for _, shape in shapes.values())
+    lines = {name: ax.plot([], [], linewidth=2, **MODEL_STYLE.get(name, {"label": name}))[0] for name in shapes}
+    ax.plot([0.0, reach], [0.0, 0.0], color="0.75", linewidth=0.8, zorder=0)
+    ax.set_xlim(0.0, 1.05 * reach)
+    ax.set_ylim(-extent, extent)
+    ax.set_aspect("equal")
+    ax.set_xlabel(r"$\xi$ [m] (rotating frame)")
+    ax.set_ylabel(r"$\eta$ [m]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7, loc="lower left")
+    label = ax.set_title("", fontsize=9)
+
+    def draw(t: float):
+        for name, (time, shape) in shapes.items():
+            if t <= time[-1] + 1e-9:
+                k = int(np.searchsorted(time, t - 1e-9))
+                lines[name].set_data(shape[k, :, 0], shape[k, :, 1])
+                lines[name].set_label(MODEL_STYLE.get(name, {"label": name})["label"])
+            else:
+                lines[name].set_data([], [])
+        rate = float(hub.angular_velocity(t))
+        label.set_text(f"{title}\nt = {t:5.1f} s, hub rate {rate:.2f} rad/s "
+                       + ("> " if rate > critical_speed else "< ") + rf"$\dot\theta_{{cr}}$ = {critical_speed:.2f} rad/s")
+        return list(lines.values())
+
+    animation = FuncAnimation(fig, draw, frames=list(frames), blit=False)
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "animation.gif"
+        animation.save(path, writer=PillowWriter(fps=12), dpi=80)
+        plt.close(fig)
+        return path.read_bytes()

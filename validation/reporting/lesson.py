@@ -1,0 +1,378 @@
+"""The lesson on geometric stiffening: ``python -m validation lesson``, one page built from the suite's own runs.
+
+It teaches with the four models of one beam what the centrifugal force does to a spinning
+cantilever: the Campbell diagram, a spin-up past the paper model's theta'_cr, the centrifugal
+axial force P(x), foreshortening, what each term of eq. (28) does, an animation of the
+centre line in the rotating frame, and exercises (the scene files of
+validation/scenes/lesson/, each with what a student should see). Every run comes from the
+runner: the scenes through ``report.gather`` (``run_scenes``, cached in the results store),
+the identified frequencies through the Campbell study's ``run_configurations``; the page
+runs no solver itself. It writes ``index.html`` (self-contained, figures and the animation
+inline), ``README.md`` with the PNG and GIF files beside it, and the data as CSV.
+Background and the teacher's notes: docs/lesson.md.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, replace
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from models import rotating_continuum, rsm_linear, scales
+from models.rsm_matrices import TERMS, assemble
+from validation.pipeline.scene import Scene, load_scene
+from validation.reporting import figures
+from validation.reporting.render import Section, file_link, html_page, markdown, significant
+from validation.reporting.report import SceneResults, gather, provenance
+from validation.studies import campbell
+from validation.support.atomic import atomic_write
+
+TITLE = "Lesson: geometric stiffening of the rotating cantilever beam"
+COMMAND = "python -m validation lesson"
+
+#: The exercises in the order of the page (file names in validation/scenes/lesson/).
+EXERCISES = ("past-critical", "no-stiffening", "no-softening", "no-coriolis", "no-hub-acceleration",
+             "tip-mass", "steady-tap")
+SPIN_UP = "past-critical"
+#: The term-switch exercises: file -> the term left out.
+TERM_SWITCHES = {"no-stiffening": "stiffening", "no-softening": "softening", "no-coriolis": "coriolis",
+                 "no-hub-acceleration": "hub_acceleration"}
+TIP_MASS = "tip-mass"
+#: Where the exercises are, from the repository root.
+SCENE_FOLDER = "validation/scenes/lesson"
+
+
+@dataclass(frozen=True)
+class Plan:
+    """How much the lesson computes.
+
+    Attributes
+    ----------
+    end_time : float or None
+        Every scene shortened to this, s (a quick look); None: as the scene files say.
+    campbell_rates : int
+        Rates of each Campbell diagram, 0 to 3 omega_1(0).
+    campbell_modes : int
+        Modes per model.
+    frame_step : float
+        Time between the animation's frames, s.
+    """
+
+    end_time: float | None = None
+    campbell_rates: int = 25
+    campbell_modes: int = 3
+    frame_step: float = 0.25
+
+
+FULL = Plan()
+
+
+def scene_path(name: str) -> Path:
+    """The file of exercise ``name`` (validation/scenes/lesson/<name>.toml)."""
+    return Path(str(resources.files("validation").joinpath("scenes", "lesson", f"{name}.toml")))
+
+
+def lesson_scenes(plan: Plan = FULL) -> dict[str, Scene]:
+    """The exercises' scenes by file name, shortened to ``plan.end_time`` if it is set."""
+    scenes = {name: load_scene(scene_path(name)) for name in EXERCISES}
+    if plan.end_time is None:
+        return scenes
+    return {name: replace(scene, run=replace(scene.run, end_time=min(plan.end_time, scene.run.end_time),
+                                             output_step=min(scene.run.output_step, plan.end_time)))
+            for name, scene in scenes.items()}
+
+
+def foreshortening(x: np.ndarray, shape: np.ndarray) -> np.ndarray:
+    """-1/2 int_0^L (d eta / d x)^2 dx (m) at each time of a centre line ``shape`` (times,
+    points, 2) at the material coordinates ``x`` (m): the axial shortening of an inextensible
+    beam bent to eta(x) (slopes by central differences, trapezoidal rule)."""
+    slope = np.gradient(shape[:, :, 1], x, axis=1)
+    return -0.5 * np.trapezoid(slope**2, x, axis=1)
+
+
+def _models_section() -> Section:
+    table = pd.DataFrame([
+        {"model": "`rsm`", "what it is": "the paper's linear rigid segment model, eq. (28)",
+         "geometric stiffening": "no (zero-order)", "critical rate": "yes, θ̇_cr (Table 1)"},
+        {"model": "`rsm-stiffened`", "what it is": "the same plus K_G, the geometric stiffness of the steady "
+         "centrifugal axial force (docs/stiffened-model.md)", "geometric stiffening": "yes (first-order)",
+         "critical rate": "none"},
+        {"model": "`chain`", "what it is": "the same rigid segments in Exudyn, exact geometry",
+         "geometric stiffening": "yes (nonlinear)", "critical rate": "none"},
+        {"model": "`ancf`", "what it is": "Exudyn ANCF cable elements, a geometrically exact continuum beam",
+         "geometric stiffening": "yes (nonlinear)", "critical rate": "none"},
+    ])
+    text = (
+        "A spinning beam feels the centrifugal force everywhere along it. Bent sideways by η, each piece "
+        "is pushed further out, a *negative* stiffness −θ̇² M_m (the **softening**). The same force pulls "
+        "the beam lengthwise, a tension P(x) largest at the hub, and a taut beam resists bending like a "
+        "tightened string (the **geometric stiffness**, or *stiffening*). A model linearised before the "
+        "tension can act on the bending keeps the softening and loses the stiffening: the *zero-order* "
+        "model (Kane, Ryan and Banerjee 1987), here the paper's `rsm`, which turns unstable at a critical "
+        "rate. Linearising about the stretched steady state instead keeps both (the *consistent* "
+        "linearisation of Padilla and von Flotow): the first-order model `rsm-stiffened`. The two Exudyn "
+        "models keep the exact geometry and need no linearisation. Every model below is the same beam "
+        "(the paper's, Section 4) from one source of segment data."
+    )
+    return Section("Four models of one beam", text, table)
+
+
+def _campbell_sections(scenes: dict[str, Scene], plan: Plan, store, force: bool
+                       ) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
+    sections, pngs, csvs = [], {}, {}
+    beams = {"m_T = 0": scenes[SPIN_UP], f"m_T = {scenes[TIP_MASS].beam.tip_mass:g} kg": scenes[TIP_MASS]}
+    rows = []
+    for k, (label, scene) in enumerate(beams.items()):
+        rates = campbell.default_rates(scene, plan.campbell_rates)
+        points = campbell.campbell(scene, rates, campbell.MODEL_NAMES, plan.campbell_modes, store=store, force=force)
+        frame = pd.DataFrame(campbell.records(points)).astype({"frequency": float})
+        omega_s = scales.omega_s(scene.beam)
+        critical = campbell.critical_speeds(scene, campbell.MODEL_NAMES)
+        name = f"campbell_{k}.png"
+        pngs[name] = figures.png(figures.campbell_diagram(
+            f"Campbell diagram, {label}: in-plane bending frequencies against hub rate, both divided by "
+            f"ω_s = sqrt(EI/(ρAL⁴)) = {omega_s:.4f} rad/s", frame, critical, omega_s))
+        csvs[f"campbell_{k}.csv"] = frame.assign(tip_mass=scene.beam.tip_mass).to_csv(index=False)
+        omega_1 = float(rotating_continuum.frequencies(scene.beam, 0.0, 1)[0])
+        rows += [{"beam": label} | row for row in campbell.southwell(points, omega_1)]
+        crossing = ", ".join(f"{m} at θ̇_cr = {w:.3f} rad/s = {w / omega_s:.3f} ω_s" for m, w in critical.items())
+        command = f"`python -m validation campbell {SCENE_FOLDER}/{SPIN_UP if k == 0 else TIP_MASS}.toml`"
+        sections.append(Section(
+            "The Campbell diagram" if k == 0 else "",
+            (f"The rotating-frame frequencies at each constant hub rate ({label}; {command}; "
+             f"data: {file_link(f'campbell_{k}.csv')}). The linear models' come from their eigenproblem about "
+             "the steady state (with the gyroscopic Coriolis matrix), the chain's and ANCF's are identified "
+             "from a small free vibration after a tap of the hub (matrix pencil), the black dashed lines are the "
+             "continuum beam. The paper's model's mode 1 falls and reaches zero at "
+             f"{crossing or 'its critical rate'}: past it the straight spinning beam is unstable in that model. "
+             "Every other model's mode 1 rises with the rate. The grey lines are the per-revolution "
+             "excitations 1P, 2P, 3P a rotor engineer checks for resonance.") if k == 0 else
+            (f"The same with a tip mass ({label}): every frequency is lower, and the linear branch reaches zero "
+             f"at {crossing} ({command})."),
+            image=name))
+    southwell = pd.DataFrame(rows)
+    csvs["southwell.csv"] = southwell.to_csv(index=False)
+    table = southwell.pivot_table(index=["beam", "model"], columns="mode", values="southwell", sort=False)
+    table.columns = [f"S, mode {c}" for c in table.columns]
+    sections.append(Section(
+        "", "**Southwell coefficients**, S in ω_k² = ω_k(0)² + S θ̇², fitted at low rates (up to "
+        f"{campbell.SOUTHWELL_RATES:g} ω_1(0)). For in-plane bending the softening takes one θ̇² away: "
+        "the zero-order model has S ≈ −1, the others the flapwise coefficient (Wright et al. 1982) less one, "
+        f"larger with the hub radius r = {scenes[SPIN_UP].beam.hub_radius:g} m. Data: {file_link('southwell.csv')}.",
+        significant(table.reset_index(), 4)))
+    return sections, pngs, csvs
+
+
+def _peak(result) -> float:
+    return float(np.abs(result.tip_transverse).max())
+
+
+def _spin_up_sections(item: SceneResults) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
+    scene, runs, summary = item.scene, item.runs, item.summary
+    results = {name: run.result for name, run in runs.items()}
+    pngs = {"spin_up.png": figures.png(figures.tip_response(
+        f"{scene.name}: {scene.description}", results, scene.hub.motion(), summary["critical_speed"],
+        summary["crosses_critical_at"], scene.tip_outputs))}
+    paper, stiffened = results["rsm"], results["rsm-stiffened"]
+    nonlinear = [name for name in ("chain", "ancf") if name in results]
+    fate = (f"diverges at t = {paper.diverged_at:.2f} s (the bound L)" if paper.status == "diverged"
+            else f"stays bounded within the {paper.time[-1]:g} s run (peak {_peak(paper):.3f} m)")
+    crossing = summary["crosses_critical_at"]
+    agreement = "; ".join(f"its peak |η_B| {_peak(stiffened):.4f} m against {name}'s {_peak(results[name]):.4f} m "
+                          f"({_peak(stiffened) / _peak(results[name]) - 1:+.1e})" for name in nonlinear)
+    text = (
+        f"Exercise `{SPIN_UP}`: the paper's Fig. 4 spin-up to {scene.hub.final_rate:g} rad/s in "
+        f"{scene.hub.ramp_time:g} s. The hub passes θ̇_cr = {summary['critical_speed']:.3f} rad/s "
+        + (f"at t = {crossing:.2f} s" if crossing is not None else "never in this window")
+        + f". The zero-order model {fate}: the hub has taken its bending stiffness away. The first-order "
+        f"model stays bounded and close to the nonlinear pair: {agreement}."
+    )
+    return [Section("A spin-up past the critical rate", text, image="spin_up.png")], pngs, {
+        "spin_up_timeseries.csv": pd.concat([pd.DataFrame({"model": n, "time": r.time, "tip_transverse": r.tip_transverse,
+                                                           "tip_axial": r.tip_axial}) for n, r in results.items()]
+                                            ).to_csv(index=False)}
+
+
+def _tension_section(scenes: dict[str, Scene]) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
+    continuum, joints, frequency = {}, {}, {}
+    top = scenes[SPIN_UP].hub.final_rate
+    rates = np.linspace(0.0, 2.5 * top, 60)
+    for scene in (scenes[SPIN_UP], scenes[TIP_MASS]):
+        beam = scene.beam
+        label = f"m_T = {beam.tip_mass:g} kg"
+        x = np.linspace(0.0, beam.length, 200)
+        continuum[label] = (x, rotating_continuum.tension_per_rate_squared(beam, x))
+        rsm = assemble(beam)
+        joints[label] = (rsm.segments.joint_position - beam.hub_radius, rsm.axial_force)
+    beam = scenes[SPIN_UP].beam
+    frequency["with the tension (the real beam)"] = (rates, np.array([rotating_continuum.frequencies(beam, w, 1)[0]
+                                                                        for w in rates]))
+    frequency["without it (zero-order: softening only)"] = (
+        rates, np.array([rotating_continuum.frequencies(beam, w, 1, stiffening=False)[0] for w in rates]))
+    root = rotating_continuum.tension_per_rate_squared(beam, np.array([0.0]))[0]
+    text = (
+        "Each piece of the beam at distance r + s from the axis pulls outwards with ρA θ̇² (r + s) ds, and the "
+        "section at x carries everything outboard of it: "
+        "P(x) = θ̇² [ρA (r (L − x) + (L² − x²)/2) + m_T (r + L)], largest at the hub "
+        f"({root * top**2:.1f} N at {top:g} rad/s on the paper's beam) and zero at a free tip without a mass "
+        "(`models/rotating_continuum.py`). rsm-stiffened's joint forces N_i = θ̇² n_i (the points) are the same "
+        "P at the joints, exactly. Bending the beam tilts this force: the work it does, ½ ∫ P w′² dx, is the "
+        "geometric stiffness, and it grows with θ̇² faster than the softening ½ θ̇² ∫ ρA w² dx falls. Right: "
+        "with the tension mode 1 rises with the rate; without it, it falls as √(ω_1(0)² − θ̇²) and reaches "
+        "zero at ω_1(0), the continuum's θ̇_cr."
+    )
+    data = pd.concat([pd.DataFrame({"tip_mass_label": label, "x": x, "tension_per_rate_squared": p})
+                      for label, (x, p) in continuum.items()])
+    return [Section("The centrifugal axial force, and how it stiffens", text + f" Data: {file_link('tension.csv')}.",
+                    image="tension.png")], {
+        "tension.png": figures.png(figures.tension_profile("Steady centrifugal tension and its effect on mode 1",
+                                                           continuum, joints, frequency))}, {"tension.csv": data.to_csv(index=False)}
+
+
+def _foreshortening_section(item: SceneResults) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
+    scene, runs = item.scene, item.runs
+    x = np.linspace(0.0, scene.beam.length, scene.shape_points)
+    ancf, stiffened = runs["ancf"].result, runs["rsm-stiffened"].result
+    short = foreshortening(x, ancf.shape)
+    k = min(ancf.time.size, stiffened.time.size)
+    series = {name: (runs[name].result.time, runs[name].result.tip_axial) for name in ("chain", "ancf", "rsm-stiffened")}
+    series["−½∫w′² dx of ANCF's centre line"] = (ancf.time, short)
+    series["−½∫w′² dx + rsm-stiffened's stretch"] = (ancf.time[:k], short[:k] + stiffened.tip_axial[:k])
+    styles = {"−½∫w′² dx of ANCF's centre line": {"color": "black", "linestyle": ":", "linewidth": 1.5},
+              "−½∫w′² dx + rsm-stiffened's stretch": {"color": "tab:purple", "linestyle": "--", "linewidth": 1.2}}
+    gap = float(np.abs(short[:k] + stiffened.tip_axial[:k] - ancf.tip_axial[:k]).max())
+    text = (
+        "A bent inextensible beam is shorter along ξ by ½ ∫ w′² dx (the arc keeps its length). The nonlinear "
+        f"models show it: ANCF's tip moves inwards by up to {1e3 * abs(ancf.tip_axial.min()):.1f} mm, while "
+        f"the centrifugal stretch alone is {1e3 * np.abs(stiffened.tip_axial).max():.3f} mm. The linear "
+        "models have only the stretch (their axial coordinates are independent of the bending at first order). "
+        "The foreshortening computed from ANCF's own centre line (the scene's `shape` output), added to the "
+        f"stretch, follows ANCF's axial tip motion to {1e3 * gap:.2f} mm. Data: "
+        f"{file_link('foreshortening.csv')}."
+    )
+    frame = pd.DataFrame({"time": ancf.time, "ancf_tip_axial": ancf.tip_axial, "foreshortening": short})
+    return [Section("Foreshortening", text, image="foreshortening.png")], {
+        "foreshortening.png": figures.png(figures.curves(
+            f"{scene.name}: axial tip motion ξ_B − ξ_B(0) and the foreshortening of the bent beam", series,
+            "time t [s]", "axial displacement [m]", styles))}, {"foreshortening.csv": frame.to_csv(index=False)}
+
+
+def _terms_sections(results: dict[str, SceneResults], plan: Plan) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
+    base = results[SPIN_UP]
+    full = base.runs["rsm-stiffened"].result
+    series = {"all four terms": full}
+    rows = [{"terms kept": "all four (rsm-stiffened)", "status": full.status, "peak |η_B| [m]": _peak(full),
+             "θ̇_cr [rad/s]": None}]
+    sets = {"all four terms": None}
+    for name, dropped in TERM_SWITCHES.items():
+        item = results[name]
+        result = item.runs["rsm-stiffened"].result
+        label = f"without {dropped}"
+        series[label] = result
+        sets[label] = item.scene.run.terms
+        rows.append({"terms kept": ", ".join(item.scene.run.terms), "status": result.status,
+                     "peak |η_B| [m]": _peak(result), "θ̇_cr [rad/s]": rsm_linear.critical_speed(item.scene.beam,
+                                                                                           item.scene.run.terms)})
+    scene = base.scene
+    pngs = {"terms_response.png": figures.png(figures.tip_response(
+        "rsm-stiffened on the spin-up to 4 rad/s with one term of eq. (28) left out at a time", series,
+        scene.hub.motion(), base.summary["critical_speed"], base.summary["crosses_critical_at"], ("tip_transverse",)))}
+    rates = campbell.default_rates(scene, plan.campbell_rates)
+    points, critical = [], {}
+    for label, terms in sets.items():
+        switched = replace(scene, run=replace(scene.run, terms=terms))
+        for point in campbell.campbell(switched, rates, ("rsm-stiffened",), min(2, plan.campbell_modes)):
+            if point.model == "rsm-stiffened":
+                points.append(replace(point, model=label))
+        speed = rsm_linear.critical_speed(scene.beam, TERMS if terms is None else terms)
+        if speed is not None:
+            critical[label] = speed
+    frame = pd.DataFrame(campbell.records(points)).astype({"frequency": float})
+    pngs["terms_frequencies.png"] = figures.png(figures.campbell_diagram(
+        "rsm-stiffened's modes 1 and 2 against the hub rate with one term left out at a time", frame, critical))
+    table = pd.DataFrame(rows)
+    text = (
+        "The linear models take a list of the terms they keep (`terms=` in Python, `[run] terms` in a scene): "
+        "`softening` −θ̇² M_m v, `coriolis` 2θ̇ G v̇, `stiffening` θ̇² K_G v and `hub_acceleration` θ̈ (f_a − G v). "
+        "Left out one at a time from rsm-stiffened on exercise 1's spin-up: without the stiffening it is the "
+        "paper's model and diverges; without the softening only the stiffening is left and the beam is too "
+        "stiff; without the Coriolis coupling hardly anything changes for this slender beam; without the hub "
+        "acceleration nothing bends the beam during the ramp. The frequencies tell the same story (below): "
+        "only the set without stiffening has a θ̇_cr. Exercises `no-stiffening`, `no-softening`, `no-coriolis`, "
+        f"`no-hub-acceleration`; data: {file_link('terms.csv')}."
+    )
+    return [Section("What each term does", text, significant(table, 4), image="terms_response.png"),
+            Section("", image="terms_frequencies.png")], pngs, {"terms.csv": table.to_csv(index=False)}
+
+
+def _animation_section(item: SceneResults, plan: Plan) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
+    scene, runs, summary = item.scene, item.runs, item.summary
+    shapes = {name: (runs[name].result.time, runs[name].result.shape) for name in ("rsm", "rsm-stiffened", "ancf")}
+    frames = np.arange(0.0, scene.run.end_time + 1e-9, plan.frame_step)
+    extent = 2.0 * max(float(np.abs(runs["ancf"].result.shape[..., 1]).max()), 0.05 * scene.beam.length)
+    text = (
+        f"The centre line in the frame turning with the hub during exercise `{SPIN_UP}`, true to scale: the "
+        "zero-order model (red) bends back like the others until the hub passes θ̇_cr, then runs away and stops "
+        "at the divergence bound; the first-order model (orange) and ANCF (green) stay together, bent back "
+        "while the hub accelerates and swinging about the straight line after the ramp. "
+        f"One frame every {plan.frame_step:g} s."
+    )
+    gif = figures.beam_animation(scene.name, shapes, scene.hub.motion(), summary["critical_speed"], frames, extent)
+    return [Section("Animation: linear against nonlinear", text, image="spin_up.gif")], {"spin_up.gif": gif}, {}
+
+
+def _exercises_section(scenes: dict[str, Scene]) -> Section:
+    rows = [{"exercise": f"`{name}`", "run it": f"`python -m validation run {SCENE_FOLDER}/{name}.toml`",
+             "what you should see": scenes[name].description} for name in EXERCISES]
+    text = (
+        f"Each exercise is a scene file in `{SCENE_FOLDER}/` (its comments say more). `run` writes "
+        "`results/<scene>/timeseries.csv` and `summary.json`, and `shape.npz` (the centre line) where the scene's "
+        "`outputs` ask for it; `python -m validation campbell SCENE` draws the Campbell diagram of a scene's beam. "
+        "Change a key (the tip mass, the final rate, the terms) and predict the result before you run it. "
+        "Teacher's notes: docs/lesson.md."
+    )
+    return Section("Exercises", text, pd.DataFrame(rows))
+
+
+def write_lesson(out: str | Path, *, plan: Plan = FULL, store=None, force: bool = False,
+                 show_progress: bool = False) -> Path:
+    """Write the lesson into ``out`` from the runner's results; return the folder.
+
+    Parameters
+    ----------
+    out : folder
+        Where index.html, README.md, the PNG and GIF files and the CSV data are written.
+    plan : Plan
+        How much to compute (``FULL`` by default; a shorter one for a quick look).
+    store : ResultStore, folder or None
+        Results store (None: the default one).
+    force : bool
+        Recompute every result.
+    """
+    start = time.perf_counter()
+    out = Path(out)
+    scenes = lesson_scenes(plan)
+    gathered = gather(list(scenes.values()), store=store, force=force, show_progress=show_progress)
+    results = dict(zip(scenes, gathered))
+    sections = [_models_section()]
+    pngs: dict[str, bytes] = {}
+    csvs: dict[str, str] = {}
+    for made in (_campbell_sections(scenes, plan, store, force), _spin_up_sections(results[SPIN_UP]),
+                 _tension_section(scenes), _foreshortening_section(results[SPIN_UP]),
+                 _terms_sections(results, plan), _animation_section(results[SPIN_UP], plan)):
+        sections += made[0]
+        pngs |= made[1]
+        csvs |= made[2]
+    sections.append(_exercises_section(scenes))
+    prov = provenance(gathered, time.perf_counter() - start)
+    for name, data in pngs.items():
+        atomic_write(out / name, data)
+    for name, text in csvs.items():
+        atomic_write(out / name, text)
+    atomic_write(out / "README.md", markdown(sections, prov, TITLE, COMMAND))
+    atomic_write(out / "index.html", html_page(sections, pngs, prov, TITLE, COMMAND))
+    return out
