@@ -21,6 +21,7 @@ $(STAMP): pyproject.toml
 
 report: $(STAMP)
 	$(PY) -m validation report --out reports --bench reports/bench/bench.json
+	$(PY) -m validation lesson --out reports/lesson
 
 test: $(STAMP)
 	$(PYTEST)

@@ -51,6 +51,11 @@ def test_html_renders_emphasis_links_and_boxes_its_tables(report):
     assert "<th>max |η_B| [m]</th>" in page and "<th>solve wall time [s]</th>" in page
 
 
+def test_report_links_the_lesson(report):
+    for page in ("README.md", "index.html"):
+        assert "lesson/index.html" in (report / page).read_text()
+
+
 def test_markdown_links_every_png(report):
     text = (report / "README.md").read_text()
     for png in report.glob("*.png"):

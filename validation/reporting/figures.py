@@ -284,19 +284,19 @@ def tension_profile(title: str, continuum: dict[str, tuple[np.ndarray, np.ndarra
     return fig
 
 
-def beam_animation(title: str, shapes: dict[str, tuple[np.ndarray, np.ndarray]], hub: HubProfile,
+def beam_animation(title: str, results: dict[str, SimulationResult], hub: HubProfile,
                    critical_speed: float, frames: np.ndarray, extent: float) -> bytes:
-    """GIF of the centre lines in the rotating frame (``shapes``: model -> (time s, shape
-    (times, points, 2) m)) at the times ``frames`` (s), true to scale; a model whose run ended
-    (diverged) is shown as such from then on; eta is drawn within +-``extent`` m."""
+    """GIF of the centre lines (``SimulationResult.shape``) in the rotating frame at the times
+    ``frames`` (s), true to scale; a run that stopped early is named with its status from
+    then on; eta is drawn within +-``extent`` m."""
     import tempfile
     from pathlib import Path
 
     from matplotlib.animation import FuncAnimation, PillowWriter
 
-    fig, ax = plt.subplots(figsize=(7.0, 3.6), layout="constrained")
-    reach = max(float(shape[..., 0].max()) for _, shape in shapes.values())
-    lines = {name: ax.plot([], [], linewidth=2, **MODEL_STYLE.get(name, {"label": name}))[0] for name in shapes}
+    fig, ax = plt.subplots(figsize=(7.0, 3.0), layout="constrained")
+    reach = max(float(result.shape[..., 0].max()) for result in results.values())
+    lines = {name: ax.plot([], [], linewidth=2, **MODEL_STYLE.get(name, {"label": name}))[0] for name in results}
     ax.plot([0.0, reach], [0.0, 0.0], color="0.75", linewidth=0.8, zorder=0)
     ax.set_xlim(0.0, 1.05 * reach)
     ax.set_ylim(-extent, extent)
@@ -304,21 +304,24 @@ def beam_animation(title: str, shapes: dict[str, tuple[np.ndarray, np.ndarray]],
     ax.set_xlabel(r"$\xi$ [m] (rotating frame)")
     ax.set_ylabel(r"$\eta$ [m]")
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7, loc="lower left")
+    ax.legend(fontsize=7, loc="upper left")
     label = ax.set_title("", fontsize=9)
+    ended = ax.text(0.99, 0.96, "", ha="right", va="top", transform=ax.transAxes, fontsize=8)
 
     def draw(t: float):
-        for name, (time, shape) in shapes.items():
-            if t <= time[-1] + 1e-9:
-                k = int(np.searchsorted(time, t - 1e-9))
-                lines[name].set_data(shape[k, :, 0], shape[k, :, 1])
-                lines[name].set_label(MODEL_STYLE.get(name, {"label": name})["label"])
+        gone = []
+        for name, result in results.items():
+            if t <= result.time[-1] + 1e-9:
+                k = int(np.searchsorted(result.time, t - 1e-9))
+                lines[name].set_data(result.shape[k, :, 0], result.shape[k, :, 1])
             else:
                 lines[name].set_data([], [])
+                gone.append(f"{name}: {result.status} at t = {result.time[-1]:.2f} s")
+        ended.set_text("\n".join(gone))
         rate = float(hub.angular_velocity(t))
         label.set_text(f"{title}\nt = {t:5.1f} s, hub rate {rate:.2f} rad/s "
                        + ("> " if rate > critical_speed else "< ") + rf"$\dot\theta_{{cr}}$ = {critical_speed:.2f} rad/s")
-        return list(lines.values())
+        return [*lines.values(), ended]
 
     animation = FuncAnimation(fig, draw, frames=list(frames), blit=False)
     with tempfile.TemporaryDirectory() as folder:

@@ -139,7 +139,7 @@ def _campbell_sections(scenes: dict[str, Scene], plan: Plan, store, force: bool
         csvs[f"campbell_{k}.csv"] = frame.assign(tip_mass=scene.beam.tip_mass).to_csv(index=False)
         omega_1 = float(rotating_continuum.frequencies(scene.beam, 0.0, 1)[0])
         rows += [{"beam": label} | row for row in campbell.southwell(points, omega_1)]
-        crossing = ", ".join(f"{m} at θ̇_cr = {w:.3f} rad/s = {w / omega_s:.3f} ω_s" for m, w in critical.items())
+        crossing = ", ".join(f"θ̇_cr = {w:.3f} rad/s = {w / omega_s:.3f} ω_s ({m})" for m, w in critical.items())
         command = f"`python -m validation campbell {SCENE_FOLDER}/{SPIN_UP if k == 0 else TIP_MASS}.toml`"
         sections.append(Section(
             "The Campbell diagram" if k == 0 else "",
@@ -302,7 +302,9 @@ def _terms_sections(results: dict[str, SceneResults], plan: Plan) -> tuple[list[
         "paper's model and diverges; without the softening only the stiffening is left and the beam is too "
         "stiff; without the Coriolis coupling hardly anything changes for this slender beam; without the hub "
         "acceleration nothing bends the beam during the ramp. The frequencies tell the same story (below): "
-        "only the set without stiffening has a θ̇_cr. Exercises `no-stiffening`, `no-softening`, `no-coriolis`, "
+        "only the set without stiffening has a θ̇_cr, the one without softening rises fastest, and at a constant "
+        "rate the hub acceleration does nothing and the Coriolis coupling hardly anything, so three lines lie on "
+        "top of each other. Exercises `no-stiffening`, `no-softening`, `no-coriolis`, "
         f"`no-hub-acceleration`; data: {file_link('terms.csv')}."
     )
     return [Section("What each term does", text, significant(table, 4), image="terms_response.png"),
@@ -311,7 +313,7 @@ def _terms_sections(results: dict[str, SceneResults], plan: Plan) -> tuple[list[
 
 def _animation_section(item: SceneResults, plan: Plan) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
     scene, runs, summary = item.scene, item.runs, item.summary
-    shapes = {name: (runs[name].result.time, runs[name].result.shape) for name in ("rsm", "rsm-stiffened", "ancf")}
+    shown = {name: runs[name].result for name in ("rsm", "rsm-stiffened", "ancf")}
     frames = np.arange(0.0, scene.run.end_time + 1e-9, plan.frame_step)
     extent = 2.0 * max(float(np.abs(runs["ancf"].result.shape[..., 1]).max()), 0.05 * scene.beam.length)
     text = (
@@ -321,7 +323,7 @@ def _animation_section(item: SceneResults, plan: Plan) -> tuple[list[Section], d
         "while the hub accelerates and swinging about the straight line after the ramp. "
         f"One frame every {plan.frame_step:g} s."
     )
-    gif = figures.beam_animation(scene.name, shapes, scene.hub.motion(), summary["critical_speed"], frames, extent)
+    gif = figures.beam_animation(scene.name, shown, scene.hub.motion(), summary["critical_speed"], frames, extent)
     return [Section("Animation: linear against nonlinear", text, image="spin_up.gif")], {"spin_up.gif": gif}, {}
 
 

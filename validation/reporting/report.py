@@ -63,6 +63,17 @@ with only the centrifugal stretch, does not have.
 """
 
 
+#: The lesson's folder relative to the report's (``python -m validation lesson`` writes it there).
+LESSON_LINK = "lesson/index.html"
+LESSON = (
+    f"A lesson teaches the same physics with the suite's own runs ([{LESSON_LINK}]({LESSON_LINK}); "
+    "`python -m validation lesson`, part of `make report`): the Campbell diagram of the four models with "
+    "Southwell coefficients, a spin-up past θ̇_cr where the zero-order model diverges and the first-order "
+    "model `rsm-stiffened` stays with the nonlinear pair, the centrifugal axial force P(x), foreshortening, "
+    "what each term of eq. (28) does, an animation of the centre line, and exercises as scene files."
+)
+
+
 @dataclass(frozen=True)
 class SceneResults:
     """What the report needs of one scene: the scene, its runs and its summary."""
@@ -303,6 +314,7 @@ def _sections(results: list[SceneResults], convergence: dict[str, pd.DataFrame],
     for model, frame in convergence.items():
         sections.append(Section("", f"{'ANCF' if model == 'ancf' else 'Chain'}:", _words(significant(frame, 7))))
     sections.append(Section("Geometric stiffening, for a student", EXPLANATION))
+    sections.append(Section("The lesson", LESSON))
     return sections, pngs, csvs
 
 
