@@ -1,4 +1,4 @@
-"""Reproduces the measured figures quoted in docs/design.md, one subcommand per table.
+"""Reproduces the measured figures quoted in docs/design.md and docs/stiffened-model.md, one subcommand per table.
 
 Run from the repository root with the project's environment, for example
 
@@ -6,6 +6,8 @@ Run from the repository root with the project's environment, for example
     .venv/bin/python docs/measurements.py references
     .venv/bin/python docs/measurements.py reduced-basis
     .venv/bin/python docs/measurements.py axial-ringing
+    .venv/bin/python docs/measurements.py stiffened
+    .venv/bin/python docs/measurements.py identification
     .venv/bin/python docs/measurements.py all
 
 Every table is plain text on stdout, headed by the date, the command, the machine's load
@@ -20,7 +22,8 @@ y = eta_B ("eta") and y = xi_B - xi_B(0) ("xi"). Wall times are solve times
 
 Figures printed by the project's own commands are not repeated here:
 ``.venv/bin/python -m validation integrators`` (Radau against RK4 on Fig. 4),
-``... convergence`` (ANCF elements, chain segments) and ``... bench`` (work-precision).
+``... convergence`` (ANCF elements, chain segments), ``... bench`` (work-precision) and
+``... campbell`` (the frequencies of every model and the continuum).
 """
 
 from __future__ import annotations
@@ -38,8 +41,12 @@ import time
 from importlib import metadata
 from pathlib import Path
 
-from models import BeamParameters, SpinUp, simulate
+import numpy as np
+
+from models import BeamParameters, SpinUp, rsm_stiffened, scales, simulate
 from validation.pipeline.accuracy import relative_error
+from validation.pipeline.scene import Scene
+from validation.studies.campbell import identify, tap_scene
 
 #: The paper's Fig. 4 scene: w_f = 2 rad/s reached after t_f = 15 s, 30 s simulated.
 FIG4_RAMP, FIG4_END = 15.0, 30.0
@@ -402,11 +409,71 @@ def cmd_axial_ringing(args) -> None:
 # --------------------------------------------------------------------------- main
 
 
+# --------------------------------------------------------------------------- stiffened
+
+
+def cmd_stiffened(args) -> None:
+    """Peak |eta_B| of the four models on Fig. 4's spin-up (t_f = 15 s, 30 s) to 2, 4, 10 rad/s."""
+    heading("Peak |eta_B| [m] on SpinUp(w_f, 15 s), 30 s, m_T = 0, n = 20, 8 ANCF elements")
+    rows = []
+    for final_rate in (2.0, 4.0, 10.0):
+        b, hub = beam(), SpinUp(final_rate, FIG4_RAMP)
+        step = scales.exudyn_step(b, hub)
+        runs = {name: simulate(name, b, hub, FIG4_END, OUTPUT_STEP,
+                               **(rsm_options(b, method="radau", modes=None) if name.startswith("rsm")
+                                  else exudyn_options(name, b, step=step, spectral_radius=0.7)))
+                for name in ("rsm", "rsm-stiffened", "chain", "ancf")}
+        peak = {name: float(np.abs(r.tip_transverse).max()) for name, r in runs.items()}
+        rsm = runs["rsm"]
+        rows.append([f"{final_rate:g}", f"{step:g}",
+                     f"{peak['rsm']:.4f}" if rsm.status == "ok" else f"diverged at {rsm.diverged_at:.2f} s",
+                     f"{peak['rsm-stiffened']:.4f}", f"{peak['chain']:.4f}", f"{peak['ancf']:.4f}",
+                     f"{peak['rsm-stiffened'] / peak['chain'] - 1:+.1e}", f"{peak['rsm-stiffened'] / peak['ancf'] - 1:+.1e}",
+                     f"{peak['chain'] / peak['ancf'] - 1:+.1e}"])
+    table(["w_f", "Exudyn h [s]", "rsm", "rsm-stiffened", "chain", "ancf", "stiff/chain-1", "stiff/ancf-1",
+           "chain/ancf-1"], rows)
+
+
+# --------------------------------------------------------------------------- identification
+
+
+def cmd_identification(args) -> None:
+    """Frequencies identified from the tapped free vibration of validation/studies/campbell.py:
+    rsm-stiffened (integrated by Radau to rtol 1e-7) against its own eigenvalues, and the
+    chain and ANCF at the study's step (1/40 of the highest mode's period) against a step
+    halved, whose difference is three quarters of the generalized-alpha period error."""
+    heading("Identified frequencies, paper's beam, 3 modes: relative error or change")
+    rows = []
+    for tip_mass in (0.0, 0.5):
+        scene = Scene(name="identification", beam=beam(tip_mass))
+        for rate in (0.0, 4.0, 10.0):
+            tap = tap_scene(scene, rate, 3)
+            hub, run = tap.hub.motion(), tap.run
+
+            def frequencies(name, **options):
+                result = simulate(name, tap.beam, hub, run.end_time, run.output_step, initial_state="steady",
+                                  **options)
+                free = result.time >= tap.hub.ramp_time - 1e-9
+                return identify(result.tip_transverse[free], run.output_step, 3)
+
+            stiffened = frequencies("rsm-stiffened", **rsm_options(tap.beam, method="radau", modes=None))
+            row = [f"{tip_mass:g}", f"{rate:g}",
+                   " ".join(f"{e:.1e}" for e in stiffened / rsm_stiffened.frequencies(tap.beam, rate, 3) - 1)]
+            for name in ("chain", "ancf"):
+                coarse = frequencies(name, **exudyn_options(name, tap.beam, step=run.step, spectral_radius=0.7))
+                fine = frequencies(name, **exudyn_options(name, tap.beam, step=run.step / 2, spectral_radius=0.7))
+                row.append(" ".join(f"{e:+.1e}" for e in coarse / fine - 1))
+            rows.append(row)
+    table(["m_T", "W [rad/s]", "rsm-stiffened vs eigen (modes 1-3)", "chain h vs h/2", "ancf h vs h/2"], rows)
+
+
 COMMANDS = {
     "exudyn-settings": cmd_exudyn_settings,
     "references": cmd_references,
     "reduced-basis": cmd_reduced_basis,
     "axial-ringing": cmd_axial_ringing,
+    "stiffened": cmd_stiffened,
+    "identification": cmd_identification,
 }
 
 
@@ -441,7 +508,11 @@ def main(argv: list[str] | None = None) -> int:
                    help="count the steps between T1 and T2, s (default 1 3)")
     p.add_argument("--no-long-run", dest="long_run", action="store_false",
                    help="skip the 600.5 s run with 4 modes")
-    p = sub.add_parser("all", parents=[common], help="every subcommand above, in order (about 7 min)")
+    sub.add_parser("stiffened", parents=[common],
+                   help="peak eta_B of the four models on spin-ups to 2, 4 and 10 rad/s (about 20 s)")
+    sub.add_parser("identification", parents=[common],
+                   help="accuracy of the Campbell diagram's identified frequencies (about 1 min)")
+    p = sub.add_parser("all", parents=[common], help="every subcommand above, in order (about 9 min)")
     p.set_defaults(section=None, full_window=3.0, window=(1.0, 3.0), long_run=True,
                    abrupt_window=1.5)
     args = parser.parse_args(argv)

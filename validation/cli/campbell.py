@@ -55,9 +55,11 @@ def parse_rates(text: str) -> np.ndarray:
     return rates
 
 
-def _format(title: str, frame, critical: dict, southwell: list[dict], scale: float, unit: str) -> str:
+def _format(title: str, frame, critical: dict, southwell: list[dict], low: float, scale: float, unit: str) -> str:
     models = list(dict.fromkeys(frame["model"]))
-    lines = [title, f"frequencies {unit} in the rotating frame; '-' = unstable (or not found)"]
+    lines = [title, f"frequencies {unit} in the rotating frame; '-' = unstable (or not found); method: eigen (rsm, "
+                    "rsm-stiffened, continuum), identified (chain, ancf: matrix pencil on a free vibration after a tap "
+                    "of the hub)"]
     lines += [f"theta'_cr of {name}: {rate / scale:.4f} {unit} (where its mode 1 reaches zero)"
               for name, rate in critical.items()]
     lines.append(f"{'rate':>9} {'mode':>4} " + " ".join(f"{m:>14}" for m in models))
@@ -65,15 +67,17 @@ def _format(title: str, frame, critical: dict, southwell: list[dict], scale: flo
         values = dict(zip(group["model"], group["frequency"]))
         cells = [f"{values[m] / scale:14.5f}" if np.isfinite(values.get(m, np.nan)) else f"{'-':>14}" for m in models]
         lines.append(f"{rate / scale:9.4f} {mode:4d} " + " ".join(cells))
-    lines.append("Southwell coefficients S (omega_k^2 = omega_k(0)^2 + S W^2, fitted at low rates):")
+    if all(row["southwell"] is None for row in southwell):
+        lines.append(f"Southwell coefficients: not fitted (fewer than two rates up to {low / scale:.4g} {unit})")
+        return "\n".join(lines)
+    lines.append(f"Southwell coefficients S (omega_k^2 = omega_k(0)^2 + S W^2, fitted over the rates up to "
+                 f"{low / scale:.4g} {unit}):")
     modes = sorted({row["mode"] for row in southwell})
     lines.append(f"  {'model':14s} " + " ".join(f"{'mode ' + str(k):>9}" for k in modes))
     for model in models:
         rows = {row["mode"]: row["southwell"] for row in southwell if row["model"] == model}
         lines.append(f"  {model:14s} " + " ".join(f"{rows[k]:9.4f}" if rows.get(k) is not None else f"{'-':>9}"
                                                    for k in modes))
-    lines.append("method: eigen (rsm, rsm-stiffened, continuum), identified (chain, ancf: matrix pencil on a "
-                 "free vibration after a tap of the hub)")
     return "\n".join(lines)
 
 
@@ -105,7 +109,7 @@ def run(args: argparse.Namespace) -> int:
     scale, unit = (omega_s, "/ omega_s") if omega_s else (1.0, "[rad/s]")
     title = (f"Campbell diagram of {scene.name}: m_T = {scene.beam.tip_mass:g} kg, n = {scene.beam.segments}, "
              f"{scene.elements} ANCF elements, omega_s = {scales.omega_s(scene.beam):.4f} rad/s")
-    print(_format(title, frame, critical, southwell, scale, unit))
+    print(_format(title, frame, critical, southwell, campbell.SOUTHWELL_RATES * omega_1, scale, unit))
     if args.out is not None:
         atomic_write(args.out / "campbell.png", png(campbell_diagram(title, frame, critical, omega_s)))
         atomic_write(args.out / "campbell.csv", frame.to_csv(index=False))
