@@ -37,7 +37,7 @@ from models.beam import BeamParameters
 from models.hub import HubProfile
 from models.integrators import RK4, OdeProblem, integrate, phases
 from models.result import SimulationResult
-from models.rsm_matrices import TERMS, Equations, absolute_tolerance, assemble, check_terms, equations, shape_rows
+from models.rsm_matrices import Equations, absolute_tolerance, assemble, check_terms, equations, shape_rows
 from models.run_options import (
     check_initial_state, divergence_threshold as threshold_of, sample_times, shape_coordinates, undeformed_shape,
 )

@@ -3,8 +3,9 @@
 Two scenes (windows of fig4-wf2, m_T = 0, and of the tip-mass scene fig6-wf2, m_T = 0.1 kg)
 with ``[run] tolerance = 1e-3``. References: ANCF with 16 elements and h = 1.25 ms for the
 nonlinear models (its own error is below 5e-6 of the peak, ``python -m validation bench``),
-the full linear model at rtol 1e-8 for ``rsm`` (its error against rtol 1e-10 is 1.2e-7 of the
-peak on the whole Fig. 4 scene, four decades below the tolerance checked).
+the full linear model at rtol 1e-8 for ``rsm`` and ``rsm-stiffened`` (the paper's model's error
+against rtol 1e-10 is 1.2e-7 of the peak on the whole Fig. 4 scene, four decades below the
+tolerance checked).
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ TOLERANCE = 1e-3
 WINDOWS = {"fig4-wf2": 10.0, "fig6-wf2": 20.0}
 REFERENCES = {
     "rsm": Configuration("rsm", rtol=1e-8),
+    "rsm-stiffened": Configuration("rsm-stiffened", rtol=1e-8),
     "chain": Configuration("ancf", elements=16, step=0.00125),
     "ancf": Configuration("ancf", elements=16, step=0.00125),
 }

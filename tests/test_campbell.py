@@ -36,6 +36,13 @@ def test_linear_branch_reaches_zero_at_the_critical_speed(tip_mass):
     assert np.all(np.isfinite(rsm_stiffened.frequencies(beam, 3 * critical, 2)))
 
 
+def test_continuum_reference_is_converged_for_six_modes():
+    """More modes get more elements by default: six stay within 1e-5 of twice as many."""
+    beam = BeamParameters(tip_mass=0.5)
+    default = rotating_continuum.frequencies(beam, 5.0, 6)
+    np.testing.assert_allclose(default, rotating_continuum.frequencies(beam, 5.0, 6, elements=96), rtol=1e-5)
+
+
 def test_identification_is_exact_on_a_sum_of_modes():
     """The matrix pencil on a known signal: four decaying cosines give back the three above
     the signal level; the fourth, 1e-6 of the first, is left out as noise and moves the others

@@ -141,3 +141,19 @@ def test_steady_start_stays_at_the_relative_equilibrium(modes):
     assert np.abs(result.tip_transverse).max() < 1e-12
     u_tip = rotating_continuum.axial_stretch(BeamParameters(), 3.0, np.array([8.0]))[0][0]
     np.testing.assert_allclose(result.tip_axial, u_tip, rtol=1e-3)
+
+
+def test_the_store_key_names_the_terms():
+    from dataclasses import replace
+
+    from validation import load_scene
+    from validation.pipeline.runner import result_content
+    from validation.pipeline.store import content_key
+
+    scene = load_scene("fig4-wf2")
+    switched = replace(scene, run=replace(scene.run, terms=("coriolis", "hub_acceleration", "softening")))
+    assert result_content(scene, "rsm-stiffened")["options"]["terms"] == sorted(ALL) and \
+        result_content(switched, "rsm-stiffened")["options"]["terms"] == ["coriolis", "hub_acceleration", "softening"]
+    assert content_key(result_content(scene, "rsm-stiffened")) != content_key(result_content(switched, "rsm-stiffened"))
+    # the same equations under either name are still two results: the model is in the key
+    assert content_key(result_content(switched, "rsm")) != content_key(result_content(switched, "rsm-stiffened"))

@@ -6,8 +6,6 @@ import argparse
 import contextlib
 from pathlib import Path
 
-import numpy as np
-
 from validation.cli.common import add_store_argument, stdout_to_stderr
 
 #: The beam of the paper (Section 4, m_T = 0, n = 20).
@@ -37,8 +35,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_store_argument(parser)
 
 
-def parse_rates(text: str) -> np.ndarray:
-    """Rates (rad/s) from ``--rates``: ``0,1.5,3`` or ``0:10:0.5`` (STOP included)."""
+def parse_rates(text: str):
+    """Rates (rad/s, a NumPy array) from ``--rates``: ``0,1.5,3`` or ``0:10:0.5`` (STOP included)."""
+    import numpy as np
+
     message = f"--rates = {text!r}: must be comma-separated rates in rad/s or START:STOP:STEP with STEP > 0"
     try:
         if ":" in text:
@@ -56,6 +56,8 @@ def parse_rates(text: str) -> np.ndarray:
 
 
 def _format(title: str, frame, critical: dict, southwell: list[dict], low: float, scale: float, unit: str) -> str:
+    import numpy as np
+
     models = list(dict.fromkeys(frame["model"]))
     lines = [title, f"frequencies {unit} in the rotating frame; '-' = unstable (or not found); method: eigen (rsm, "
                     "rsm-stiffened, continuum), identified (chain, ancf: matrix pencil on a free vibration after a tap "

@@ -55,7 +55,9 @@ bending frequency of the beam at rest) it becomes singular. Past that rate the d
 grows exponentially (scenes `fig4-wf4`, `fig6-wf2.7`, `fig7-wf2`: the red curve leaves the
 plot and the run stops as *diverged*). The Exudyn chain and ANCF models keep the exact
 geometry, so the tension acts along the deformed beam and stiffens it; they stay bounded and
-agree with each other. Below θ̇_cr the linear model is stable but too soft: at w_f = 2 rad/s
+agree with each other. The first-order model `rsm-stiffened` adds the tension's geometric
+stiffness to the linear model (its second-order joint kinematics, docs/stiffened-model.md) and
+follows them. Below θ̇_cr the linear model is stable but too soft: at w_f = 2 rad/s
 it overestimates the peak deflection (compare the curves of `fig4-wf2`), and only for slow
 spin-up (w_f ≪ θ̇_cr) do all three agree. The axial tip motion of the nonlinear models is
 dominated by the shortening of the bent beam (about −∫ w′²/2 dx), which the linear model,

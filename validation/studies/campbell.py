@@ -52,9 +52,9 @@ SAMPLES_PER_PERIOD = 10
 WINDOW_PERIODS = 2
 #: Size of the tap, relative to max(W, omega_1(0)): a tip amplitude of about 1e-3 L.
 TAP = 1e-3
-#: Singular values of the Hankel matrix kept, relative to the largest (below it the signal is
-#: the nonlinear models' own: sidebands omega_k +- omega_1 and integration error, about 1e-5);
-#: poles kept as modes: |damping ratio| and amplitude relative to the largest.
+#: Singular values of the Hankel matrix kept, relative to the largest: below lie the nonlinear
+#: models' own sidebands omega_k +- omega_1 and the integration error (docs/design.md,
+#: section 5); poles kept as modes: |damping ratio| and amplitude relative to the largest.
 SIGNAL_LEVEL = 1e-4
 MAX_DAMPING_RATIO = 0.01
 MIN_AMPLITUDE = 1e-4
