@@ -181,6 +181,12 @@ def _spin_up_sections(item: SceneResults) -> tuple[list[Section], dict[str, byte
     nonlinear = [name for name in ("chain", "ancf") if name in results]
     fate = (f"diverges at t = {paper.diverged_at:.2f} s (the bound L)" if paper.status == "diverged"
             else f"stays bounded within the {paper.time[-1]:g} s run (peak {_peak(paper):.3f} m)")
+    k = min(paper.time.size, stiffened.time.size)
+    apart = np.flatnonzero(np.abs(paper.tip_transverse[:k] - stiffened.tip_transverse[:k]) > 0.1 * _peak(stiffened))
+    leaves = ("The zero-order model stays within a tenth of the peak of the first-order one" if apart.size == 0 else
+              f"The zero-order model leaves the first-order one (by a tenth of the peak) at t = "
+              f"{paper.time[apart[0]]:.1f} s, at {float(scene.hub.motion().angular_velocity(paper.time[apart[0]])):.2f} "
+              "rad/s, because its bending stiffness falls with θ̇² while the first-order model's rises")
     crossing = summary["crosses_critical_at"]
     agreement = "; ".join(f"its peak |η_B| {_peak(stiffened):.4f} m against {name}'s {_peak(results[name]):.4f} m "
                           f"({_peak(stiffened) / _peak(results[name]) - 1:+.1e})" for name in nonlinear)
@@ -188,8 +194,8 @@ def _spin_up_sections(item: SceneResults) -> tuple[list[Section], dict[str, byte
         f"Exercise `{SPIN_UP}`: the paper's Fig. 4 spin-up to {scene.hub.final_rate:g} rad/s in "
         f"{scene.hub.ramp_time:g} s. The hub passes θ̇_cr = {summary['critical_speed']:.3f} rad/s "
         + (f"at t = {crossing:.2f} s" if crossing is not None else "never in this window")
-        + f". The zero-order model {fate}: the hub has taken its bending stiffness away. The first-order "
-        f"model stays bounded and close to the nonlinear pair: {agreement}."
+        + f". {leaves}, and {fate}. The first-order model stays bounded and close to the nonlinear pair: "
+        f"{agreement}."
     )
     return [Section("A spin-up past the critical rate", text, image="spin_up.png")], pngs, {
         "spin_up_timeseries.csv": pd.concat([pd.DataFrame({"model": n, "time": r.time, "tip_transverse": r.tip_transverse,
@@ -318,9 +324,10 @@ def _animation_section(item: SceneResults, plan: Plan) -> tuple[list[Section], d
     extent = 2.0 * max(float(np.abs(runs["ancf"].result.shape[..., 1]).max()), 0.05 * scene.beam.length)
     text = (
         f"The centre line in the frame turning with the hub during exercise `{SPIN_UP}`, true to scale: the "
-        "zero-order model (red) bends back like the others until the hub passes θ̇_cr, then runs away and stops "
-        "at the divergence bound; the first-order model (orange) and ANCF (green) stay together, bent back "
-        "while the hub accelerates and swinging about the straight line after the ramp. "
+        "zero-order model (red) bends back further and further as the hub approaches θ̇_cr, its stiffness "
+        "K − θ̇² M_m falling towards zero, runs away once the hub has passed it and stops at the divergence "
+        "bound; the first-order model (orange) and ANCF (green) stay together, bent back while the hub "
+        "accelerates and swinging about the straight line after the ramp. "
         f"One frame every {plan.frame_step:g} s."
     )
     gif = figures.beam_animation(scene.name, shown, scene.hub.motion(), summary["critical_speed"], frames, extent)
