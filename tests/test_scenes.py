@@ -17,7 +17,7 @@ from models import continuum, scales
 from models.run_options import ANCF_DEFAULT_ELEMENTS
 from validation import load_scene
 from validation.cli import main
-from validation.pipeline.scene import HubSpec, RunSpec, Scene, bundled_names, bundled_scenes, parse_scene
+from validation.pipeline.scene import SHAPE_POINTS, HubSpec, RunSpec, Scene, bundled_names, bundled_scenes, parse_scene
 
 BUNDLED = {
     # name: (m_T kg, w_f rad/s, t_f s, end s)
@@ -47,7 +47,7 @@ def test_bundled_scenes_are_the_papers():
         assert scene.beam == BeamParameters(tip_mass=tip_mass)
         assert scene.hub.motion() == SpinUp(final_rate, ramp_time)
         assert (scene.run.end_time, scene.run.output_step) == (end_time, 0.01)
-        assert scene.run.models == ("rsm", "chain", "ancf")
+        assert scene.run.models == ("rsm", "rsm-stiffened", "chain", "ancf")
         assert scene.elements == ANCF_DEFAULT_ELEMENTS
         assert scene.run.tolerance is None and scene.outputs == ("tip_transverse", "tip_axial")
     for name, paper in TOLERANCE.items():
@@ -79,7 +79,7 @@ def test_minimal_scene_takes_paper_defaults(tmp_path):
     scene = load_scene(path)
     assert scene.beam == BeamParameters()  # defaults come from the dataclass itself
     assert scene.hub == HubSpec("spin-up", 2.0, 15.0)
-    assert scene.run == RunSpec(30.0, 0.01, ("rsm", "chain", "ancf"))
+    assert scene.run == RunSpec(30.0, 0.01, ("rsm", "rsm-stiffened", "chain", "ancf"))
     assert scene.description == "" and scene.source == str(path)
 
 
@@ -111,6 +111,19 @@ def test_outputs_and_tolerance_are_read_at_either_place(tmp_path):
     assert load_scene("fig4-wf2").run.tolerance is None
 
 
+def test_terms_initial_state_and_shape_are_read(tmp_path):
+    path = tmp_path / "teach.toml"
+    path.write_text('name = "teach"\noutputs = ["tip_transverse", "shape"]\n[hub]\ninitial_rate = 1.5\n'
+                    '[run]\nterms = ["stiffening", "softening"]\ninitial_state = "steady"\n')
+    scene = load_scene(path)
+    assert scene.run.terms == ("softening", "stiffening") and scene.run.initial_state == "steady"
+    assert scene.tip_outputs == ("tip_transverse",) and scene.shape_points == SHAPE_POINTS
+    assert scene.hub.motion() == SpinUp(2.0, 15.0, initial_rate=1.5)
+    assert parse_scene(scene.to_dict(), "again") == scene
+    default = load_scene("fig4-wf2")
+    assert default.run.terms is None and default.run.initial_state == "rest" and default.shape_points is None
+
+
 def _write(tmp_path: Path, body: str) -> Path:
     path = tmp_path / "bad.toml"
     path.write_text('name = "bad"\n' + body)
@@ -134,7 +147,7 @@ BAD = {
     "nan density": ("[beam]\ndensity = nan\n", ["beam.density = nan", "finite"]),
     "end time 0": ("[run]\nend_time = 0\n", ["run.end_time = 0.0", "must be > 0 s"]),
     "output step beyond end": ("[run]\nend_time = 1.0\noutput_step = 2.0\n", ["run.output_step = 2.0", "must be <= end_time"]),
-    "unknown model": ("[run]\nmodels = ['rsm', 'fem']\n", ["run.models = ['rsm', 'fem']", "unknown model 'fem'", "rsm, chain, ancf"]),
+    "unknown model": ("[run]\nmodels = ['rsm', 'fem']\n", ["run.models = ['rsm', 'fem']", "unknown model 'fem'", "rsm, rsm-stiffened, chain, ancf"]),
     "no model": ("[run]\nmodels = []\n", ["run.models = []", "at least one"]),
     "bad profile": ("[hub]\nprofile = 'linear'\n", ["hub.profile = 'linear'", "'spin-up', 'constant'"]),
     "zero ramp time": ("[hub]\nramp_time = 0.0\n", ["hub.ramp_time = 0.0", "must be in [1e-30, 1e+30] s"]),
@@ -144,6 +157,16 @@ BAD = {
     "unknown output": ("outputs = ['tip_speed']\n", ["outputs = ['tip_speed']", "tip_transverse, tip_axial"]),
     "no output": ("[run]\noutputs = []\n", ["run.outputs = []", "at least one"]),
     "outputs twice": ("outputs = ['tip_axial']\n[run]\noutputs = ['tip_axial']\n", ["run.outputs", "give it once"]),
+    "shape alone": ("outputs = ['shape']\n", ["outputs = ['shape']", "at least one of tip_transverse, tip_axial"]),
+    "unknown term": ("[run]\nterms = ['softening', 'gravity']\n",
+                     ["run.terms = ['softening', 'gravity']", "softening, coriolis, stiffening, hub_acceleration",
+                      "'gravity' is not one"]),
+    "term twice": ("[run]\nterms = ['coriolis', 'coriolis']\n", ["run.terms", "at most once"]),
+    "terms not a list": ("[run]\nterms = 'coriolis'\n", ["run.terms = 'coriolis'", "must be a list of term names"]),
+    "bad initial state": ("[run]\ninitial_state = 'moving'\n", ["run.initial_state = 'moving'", "rest, steady"]),
+    "initial rate with constant": ("[hub]\nprofile = 'constant'\ninitial_rate = 1.0\n",
+                                   ["hub.initial_rate = 1.0", "only allowed with profile 'spin-up'"]),
+    "infinite initial rate": ("[hub]\ninitial_rate = inf\n", ["hub.initial_rate = inf", "finite"]),
 }
 
 
@@ -198,7 +221,7 @@ def test_bad_scene_on_the_command_line_runs_nothing_and_writes_nothing(tmp_path,
 def test_unknown_model_on_the_command_line(tmp_path, capsys):
     code = main(["run", "fig4-wf1", "--models", "rsm,fem", "--store", str(tmp_path / "s"), "--out", str(tmp_path / "o")])
     assert code == 2
-    assert "error: --models = ['rsm', 'fem']: unknown model 'fem'; allowed: rsm, chain, ancf" in capsys.readouterr().err
+    assert "error: --models = ['rsm', 'fem']: unknown model 'fem'; allowed: rsm, rsm-stiffened, chain, ancf" in capsys.readouterr().err
     assert not (tmp_path / "s").exists()
 
 

@@ -24,9 +24,11 @@ EXIT_INTERRUPTED, EXIT_TERMINATED = 128 + signal.SIGINT, 128 + signal.SIGTERM
 #: Subcommand -> (module in validation.cli, one-line help).
 SUBCOMMANDS = {
     "bench": ("bench", "work-precision benchmark: wall time against error per model, targets, scaling in n"),
+    "campbell": ("campbell", "Campbell diagram: in-plane bending frequencies against hub rate per model and the continuum"),
     "critical": ("critical", "Table 1: critical hub rate of the linear model against tip mass"),
     "convergence": ("convergence", "convergence of peak eta_B in ANCF elements and chain segments (Fig. 4, w_f = 2)"),
     "integrators": ("integrators", "Fig. 4 scenes with the paper's RK4 and the adaptive Radau integrator"),
+    "lesson": ("lesson", "the lesson on geometric stiffening: Campbell diagram, spin-up, tension, foreshortening, terms, animation, exercises"),
     "report": ("report", "the validation report: Table 1, Fig. 5, every bundled scene, studies, bench"),
     "run": ("run", "run scenes through the results store; write DIR/<scene>/timeseries.csv and summary.json"),
     "scenes": ("scenes", "list the bundled scenes"),

@@ -37,7 +37,7 @@ from validation.studies.table1 import critical_table
 from validation.support.outputs import OutputFolder
 from validation.support.progress import Progress
 
-_PAIRS = (("rsm", "chain"), ("chain", "ancf"))
+_PAIRS = (("rsm", "chain"), ("rsm-stiffened", "chain"), ("chain", "ancf"))
 #: Paths whose changes make a report's commit "with uncommitted changes" (not reports/).
 _CODE_PATHS = ("models", "validation", "pyproject.toml")
 
@@ -55,12 +55,25 @@ bending frequency of the beam at rest) it becomes singular. Past that rate the d
 grows exponentially (scenes `fig4-wf4`, `fig6-wf2.7`, `fig7-wf2`: the red curve leaves the
 plot and the run stops as *diverged*). The Exudyn chain and ANCF models keep the exact
 geometry, so the tension acts along the deformed beam and stiffens it; they stay bounded and
-agree with each other. Below θ̇_cr the linear model is stable but too soft: at w_f = 2 rad/s
+agree with each other. The first-order model `rsm-stiffened` adds the tension's geometric
+stiffness to the linear model (its second-order joint kinematics, docs/stiffened-model.md) and
+follows them. Below θ̇_cr the linear model is stable but too soft: at w_f = 2 rad/s
 it overestimates the peak deflection (compare the curves of `fig4-wf2`), and only for slow
 spin-up (w_f ≪ θ̇_cr) do all three agree. The axial tip motion of the nonlinear models is
 dominated by the shortening of the bent beam (about −∫ w′²/2 dx), which the linear model,
 with only the centrifugal stretch, does not have.
 """
+
+
+#: The lesson's folder relative to the report's (``python -m validation lesson`` writes it there).
+LESSON_LINK = "lesson/index.html"
+LESSON = (
+    f"A lesson teaches the same physics with the suite's own runs ([{LESSON_LINK}]({LESSON_LINK}); "
+    "`python -m validation lesson`, part of `make report`): the Campbell diagram of the four models with "
+    "Southwell coefficients, a spin-up past θ̇_cr where the zero-order model diverges and the first-order "
+    "model `rsm-stiffened` stays with the nonlinear pair, the centrifugal axial force P(x), foreshortening, "
+    "what each term of eq. (28) does, an animation of the centre line, and exercises as scene files."
+)
 
 
 @dataclass(frozen=True)
@@ -86,7 +99,7 @@ def gather(scenes: list[Scene], store=None, force: bool = False, show_progress: 
 
 
 def differences_frame(runs: dict[str, ModelRun]) -> pd.DataFrame:
-    """eta_B differences (m) of the model pairs linear-chain and chain-ANCF over their
+    """eta_B differences (m) of the model pairs linear-chain, stiffened-chain and chain-ANCF over their
     common output times (s); a diverged linear model ends its column early (NaN after)."""
     times = max((run.result.time for run in runs.values()), key=len)
     frame = pd.DataFrame({"time": times})
@@ -236,9 +249,9 @@ def _sections(results: list[SceneResults], convergence: dict[str, pd.DataFrame],
         files = _scene_files(name)
         pngs[files["response"]] = figures.png(figures.tip_response(
             f"{name}: {scene.description}", series, scene.hub.motion(),
-            summary["critical_speed"], summary["crosses_critical_at"], scene.outputs,
+            summary["critical_speed"], summary["crosses_critical_at"], scene.tip_outputs,
         ))
-        csvs[files["timeseries"]] = timeseries_frame(item.runs, scene.outputs).to_csv(index=False)
+        csvs[files["timeseries"]] = timeseries_frame(item.runs, scene.tip_outputs).to_csv(index=False)
         diffs = differences_frame(item.runs)
         csvs[files["differences"]] = diffs.to_csv(index=False)
         crossing = summary["crosses_critical_at"]
@@ -286,6 +299,7 @@ def _sections(results: list[SceneResults], convergence: dict[str, pd.DataFrame],
     for model, frame in convergence.items():
         sections.append(Section("", f"{'ANCF' if model == 'ancf' else 'Chain'}:", _words(significant(frame, 7))))
     sections.append(Section("Geometric stiffening, for a student", EXPLANATION))
+    sections.append(Section("The lesson", LESSON))
     return sections, pngs, csvs
 
 
@@ -333,6 +347,16 @@ def _bench_sections(bench: dict | None, link_folder: str) -> tuple[list[Section]
                      "chain check": nonlinear["chain_check"],
                      "chain check − reference (η_B)": nonlinear["chain_check_difference"]["tip_transverse"]})
     sections.append(Section("", "References.", significant(pd.DataFrame(refs))))
+    stiffened = {scene: ref["stiffened"] for scene, ref in bench["references"].items() if "stiffened" in ref}
+    if stiffened:
+        sections.append(Section("", "rsm-stiffened is measured against the same reference of its own equations "
+                                "(Radau, rtol 1e-10); that reference's distance to the nonlinear one is the first-order "
+                                "model's error as a model of the real beam (the axial one is the foreshortening it "
+                                "does not have).", significant(pd.DataFrame(
+                                    [{"scene": scene, "reference": ref["configuration"],
+                                      "distance to the nonlinear reference (η_B)": ref["distance_to_nonlinear"]["transverse"],
+                                      "distance to the nonlinear reference (ξ_B)": ref["distance_to_nonlinear"]["axial"]}
+                                     for scene, ref in stiffened.items()]))))
     pngs: dict[str, bytes] = {}
     for scene in bench["scenes"]:
         name = _bench_figure(scene)
@@ -353,6 +377,12 @@ def _bench_sections(bench: dict | None, link_folder: str) -> tuple[list[Section]
         sections.append(Section("", "Cost of verification on `fig4-wf2`: each model's default run and its "
                                 "verification companions (validation/pipeline/verification.py), medians, "
                                 "side by side.", _words(significant(cost))))
+    if "campbell" in bench:
+        c = bench["campbell"]
+        verdict = "not judged in the quick form" if bench["quick"] else ("met" if c["met"] else "**not met**")
+        sections.append(Section("", f"Campbell diagram (`python -m validation campbell`): {len(c['models'])} models × "
+                                f"{c['rates']} rates × {c['modes']} modes in {c['wall_time_s']:.1f} s from an empty "
+                                f"results store (target under {c['target_s']:g} s: {verdict})."))
     slopes = bench["scaling"]["slopes"]
     pngs["bench_scaling.png"] = figures.png(figures.scaling(pd.DataFrame(bench["scaling"]["rows"]), slopes))
     sections.append(Section("", "Scaling: log-log slope of solve time against n (all points run / "

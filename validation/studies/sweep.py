@@ -83,7 +83,7 @@ def sweep_rows(spec: SweepSpec, runs: list[dict[str, ModelRun]]) -> list[dict[st
     for point, point_runs in zip(spec.points, runs):
         critical = _critical_speed(point.scene.beam)
         for name, run in point_runs.items():
-            summary = model_summary(run, point.scene.outputs)
+            summary = model_summary(run, point.scene.tip_outputs)
             estimate = largest_estimate(run)
             rows.append({
                 **{key: point.values[key] for key in spec.keys},
