@@ -119,7 +119,6 @@ def test_command_writes_the_figure_and_data(tmp_path, capsys):
     assert "/ omega_s" in text and "Southwell" in text and "theta'_cr of rsm" in text
     for name in ("campbell.png", "campbell.csv", "campbell.json", "southwell.csv"):
         assert (out / name).stat().st_size > 0, name
-    with pytest.raises(SystemExit):
-        main(["campbell", "--modes", "x"])
+    assert main(["campbell", "--modes", "x"]) == 2
     assert main(["campbell", "--rates", "4:0:1"]) == 2
     assert "--rates = '4:0:1': must be" in capsys.readouterr().err
