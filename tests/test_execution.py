@@ -8,13 +8,13 @@ import subprocess
 import sys
 import threading
 import time
-from pathlib import Path
 
 import pandas as pd
 import pytest
 from distributed import Client
 
 import execution_tasks as tasks
+from processes import interrupt_when_busy
 from scene_files import write_sweep_spec
 from validation.cli import main
 from validation.pipeline.execution import Execution, Lost, local_cluster, run_tasks
@@ -105,34 +105,6 @@ def test_a_run_lost_with_its_dask_worker_twice_is_failed_with_the_reason(tmp_pat
     assert len(log.read_text().split()) == 2
 
 
-def _children() -> dict[int, list[int]]:
-    tree: dict[int, list[int]] = {}
-    for entry in Path("/proc").iterdir():
-        if entry.name.isdigit():
-            try:
-                parent = int((entry / "stat").read_text().rpartition(")")[2].split()[1])
-            except (OSError, IndexError, ValueError):
-                continue
-            tree.setdefault(parent, []).append(int(entry.name))
-    return tree
-
-
-def _descendants(pid: int) -> set[int]:
-    tree, out, todo = _children(), set(), [pid]
-    while todo:
-        for child in tree.get(todo.pop(), []):
-            out.add(child)
-            todo.append(child)
-    return out
-
-
-def _alive(pid: int) -> bool:
-    try:
-        return (Path("/proc") / str(pid) / "stat").read_text().rpartition(")")[2].split()[0] != "Z"
-    except OSError:
-        return False
-
-
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL], ids=["ctrl-c", "kill-9"])
 def test_an_interrupted_sweep_ends_at_once_keeps_what_finished_and_leaves_no_worker(tmp_path, sig):
@@ -146,22 +118,8 @@ def test_an_interrupted_sweep_ends_at_once_keeps_what_finished_and_leaves_no_wor
                str(store.folder), "--out", str(tmp_path / "out")]
     process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                                env=os.environ | {"CI": ""})
-    try:
-        deadline = time.monotonic() + 120
-        while len(store.entries()) < 2 and time.monotonic() < deadline and process.poll() is None:
-            time.sleep(0.05)
-        workers = _descendants(process.pid)
-        assert len(store.entries()) == 2 and process.poll() is None and len(workers) >= 2
-        process.send_signal(sig)
-        start = time.monotonic()
-        process.wait(timeout=10)
-        assert time.monotonic() - start < 2.0
-        while any(_alive(pid) for pid in workers) and time.monotonic() - start < 2.0:
-            time.sleep(0.05)
-        assert not [pid for pid in workers if _alive(pid)]
-    finally:
-        if process.poll() is None:
-            process.kill()
+    interrupt_when_busy(process, sig, lambda: len(store.entries()) >= 2)
+    assert len(store.entries()) == 2
     entries = store.entries()
     assert [e["status"] for e in entries] == ["ok", "ok"]
     assert all('"profile":"spin-up"' in e["content"] and store.get(e["key"]) is not None for e in entries)

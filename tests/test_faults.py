@@ -15,6 +15,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from processes import interrupt_when_busy
 from scene_files import write_scene
 from validation.cli import EXIT_ENVIRONMENT, EXIT_INTERRUPTED, EXIT_TERMINATED, EXIT_USAGE, main
 from validation.pipeline.store import ORPHAN_AGE_S, ResultStore, StoreWarning
@@ -257,8 +258,6 @@ def test_critical_check_guards_table_1(capsys):
 def test_an_interrupted_report_ends_at_once_and_leaves_no_worker(tmp_path, sig):
     """The report's runs are on every core; SIGINT ends it within 2 s with one line, kill -9
     takes its worker processes with it (they die with their parent), nothing half-written."""
-    from test_execution import _alive, _descendants
-
     quick = write_scene(tmp_path, "quick", run={"end_time": 1.0})
     # a constant rate from t = 0 rings the linear model's axial springs: a long Radau run
     slow = [write_scene(tmp_path, f"slow{k}", hub={"profile": "constant", "ramp_time": None, "final_rate": 1.0 + k},
@@ -267,22 +266,7 @@ def test_an_interrupted_report_ends_at_once_and_leaves_no_worker(tmp_path, sig):
     process = subprocess.Popen(_command("report", "--out", str(tmp_path / "report"), "--store", str(store.folder),
                                         str(quick), *map(str, slow)),
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=os.environ | {"CI": ""})
-    try:
-        deadline = time.monotonic() + 120
-        while not store.entries() and time.monotonic() < deadline and process.poll() is None:
-            time.sleep(0.05)
-        workers = _descendants(process.pid)
-        assert store.entries() and process.poll() is None and workers
-        process.send_signal(sig)
-        start = time.monotonic()
-        _, stderr = process.communicate(timeout=10)
-        assert time.monotonic() - start < 2.0
-        while any(_alive(pid) for pid in workers) and time.monotonic() - start < 2.0:
-            time.sleep(0.05)
-        assert not [pid for pid in workers if _alive(pid)]
-    finally:
-        if process.poll() is None:
-            process.kill()
+    stderr = interrupt_when_busy(process, sig, lambda: bool(store.entries()))
     if sig == signal.SIGINT:
         assert process.returncode == EXIT_INTERRUPTED and stderr.count("\n") == 1 and "Traceback" not in stderr
     assert all(row["status"] == "ok" for row in store.entries())

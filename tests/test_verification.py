@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from generality_design import beams
-from models import BeamParameters, SimulationResult, SpinUp, continuum
+from models import SimulationResult, SpinUp, continuum
 from validation import load_scene
 from validation.pipeline import accuracy, verification
 from validation.pipeline.accuracy import relative_error

@@ -31,6 +31,7 @@ MODEL_STYLE = {
     "ancf": {"label": "Exudyn ANCF beam", "color": "tab:green", "linestyle": ":"},
 }
 
+
 def png(fig: Figure, dpi: int = 110) -> bytes:
     """The PNG file of ``fig``; the figure is closed."""
     buffer = io.BytesIO()
@@ -43,14 +44,6 @@ CONTINUUM_STYLE = {"label": "continuum beam (reference)", "color": "black", "lin
 
 # How far beyond the bounded models' range a diverging curve is drawn before it is clipped.
 _CLIP_MARGIN = 1.6
-
-
-def png(fig: Figure) -> bytes:
-    """``fig`` as PNG bytes (110 dpi); the figure is closed."""
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=110)
-    plt.close(fig)
-    return buffer.getvalue()
 
 
 def critical_rate_curve(curve: pd.DataFrame, table: pd.DataFrame) -> Figure:
