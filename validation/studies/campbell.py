@@ -55,7 +55,7 @@ WINDOW_PERIODS = 2
 TAP = 1e-3
 #: Singular values of the Hankel matrix kept, relative to the largest: below lie the nonlinear
 #: models' own sidebands omega_k +- omega_1 and the integration error (docs/design.md,
-#: section 5); poles kept as modes: |damping ratio| and amplitude relative to the largest.
+#: section 6); poles kept as modes: |damping ratio| and amplitude relative to the largest.
 SIGNAL_LEVEL = 1e-4
 MAX_DAMPING_RATIO = 0.01
 MIN_AMPLITUDE = 1e-4
