@@ -96,7 +96,7 @@ class SpinUp:
 class ConstantRate:
     """Constant hub rate from t = 0: theta = rate t.
 
-    The beam starts at rest in the rotating frame, so the centrifugal load acts as a step.
+    From rest in the rotating frame (the default) the centrifugal load acts as a step.
 
     Parameters
     ----------

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from models import BeamParameters, rotating_continuum, rsm_linear, rsm_stiffened
+from scene_files import write_scene
 from validation import load_scene
 from validation.cli import main
 from validation.pipeline.configuration import Configuration, simulate_configuration
@@ -122,3 +123,31 @@ def test_command_writes_the_figure_and_data(tmp_path, capsys):
     assert main(["campbell", "--modes", "x"]) == 2
     assert main(["campbell", "--rates", "4:0:1"]) == 2
     assert "--rates = '4:0:1': must be" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv, named", [
+    (["--models", ""], "--models = ['']: unknown model"),
+    (["--modes", "0"], "--modes = '0'"),
+    (["--rates", "0:1e9:1e-9"], "--rates = '0:1e9:1e-9'"),
+    (["--rates", ",".join(["1"] * 1001)], "must be at most 1000"),
+])
+def test_bad_options_are_one_line_errors(argv, named, capsys):
+    assert main(["campbell", *argv]) == 2
+    err = capsys.readouterr().err
+    assert named in err and err.count("\n") == 1
+
+
+def test_an_identification_over_the_budget_is_refused_before_it_runs(tmp_path, capsys):
+    scene = write_scene(tmp_path, "tight", models_list=("chain",), run={"max_cost": 0.01})
+    out = tmp_path / "out"
+    assert main(["campbell", str(scene), "--rates", "1", "--models", "chain", "--modes", "3", "--out", str(out),
+                 "--store", str(tmp_path / "store")]) == 2
+    assert "modes = 3: the chain free vibration at 1 rad/s" in capsys.readouterr().err
+    assert not (tmp_path / "store" / "arrays").exists() or not any((tmp_path / "store" / "arrays").iterdir())
+
+
+def test_json_with_out_writes_the_files_too(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["campbell", "--rates", "0,2", "--models", "rsm", "--json", "--out", str(out)]) == 0
+    assert json.loads(capsys.readouterr().out)
+    assert json.loads((out / "campbell.json").read_text()) and (out / "campbell.png").stat().st_size > 0

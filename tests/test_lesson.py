@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -14,9 +15,14 @@ QUICK = lesson.Plan(end_time=1.0, campbell_rates=2, campbell_modes=1, frame_step
 
 
 @pytest.fixture(scope="module")
-def page(tmp_path_factory):
+def store(tmp_path_factory):
+    return tmp_path_factory.mktemp("store")
+
+
+@pytest.fixture(scope="module")
+def page(tmp_path_factory, store):
     out = tmp_path_factory.mktemp("lesson")
-    lesson.write_lesson(out, plan=QUICK, store=tmp_path_factory.mktemp("store"))
+    lesson.write_lesson(out, plan=QUICK, store=store)
     return out
 
 
@@ -52,3 +58,22 @@ def test_foreshortening_of_a_parabola():
     x = np.linspace(0.0, 2.0, 401)
     shape = np.stack([x, 0.1 * x**2], axis=1)[None]
     assert lesson.foreshortening(x, shape)[0] == pytest.approx(-2 * 0.01 * 8 / 3, rel=1e-4)
+
+
+def test_a_run_lost_with_its_worker_is_refused_in_one_line_and_nothing_is_written(page, store, tmp_path, monkeypatch):
+    from validation.pipeline.runner import failed_result
+    from validation.support.faults import EnvironmentFault
+
+    real = lesson.gather
+
+    def losing(scenes, **kwargs):
+        gathered = real(scenes, **kwargs)
+        first = gathered[0]
+        first.runs["ancf"] = replace(first.runs["ancf"], result=failed_result("ancf", "lost with its worker"), lost=True)
+        return gathered
+
+    monkeypatch.setattr(lesson, "gather", losing)
+    out = tmp_path / "lesson"
+    with pytest.raises(EnvironmentFault, match=r"the ancf run of exercise .* concluded nothing \(lost with its worker\)"):
+        lesson.write_lesson(out, plan=QUICK, store=store)
+    assert not (out / "index.html").exists() and not (out / "campbell_0.png").exists()

@@ -133,6 +133,22 @@ def test_summary_of_a_diverging_scene(tmp_path):
     assert list(summary["models"]) == ["rsm"]  # what ran
 
 
+@pytest.mark.parametrize("terms", [["softening", "coriolis", "hub_acceleration"], ["coriolis", "hub_acceleration"],
+                                   ["softening", "stiffening"]])
+def test_summary_critical_speed_is_that_of_the_terms_kept(tmp_path, capsys, terms):
+    path = write_scene(tmp_path, "terms", models_list=("rsm-stiffened",), run={"end_time": 0.5, "terms": terms})
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out)]) == 0
+    summary = json.loads((out / "terms" / "summary.json").read_text())
+    beam = load_scene(path).beam
+    critical = rsm_linear.critical_speed(beam, terms)
+    # theta'_cr exists only with the softening and without the stiffening (docs/stiffened-model.md, S10)
+    assert summary["critical_speed"] == critical
+    assert (critical is None) == ("softening" not in terms or "stiffening" in terms)
+    assert summary["crosses_critical_at"] is None
+    assert ("have no theta'_cr" in capsys.readouterr().out) == (critical is None)
+
+
 def test_crosses_critical_at():
     spin = SpinUp(4.0, 15.0)
     t = crosses_critical_at(spin, 2.9, end_time=30.0)

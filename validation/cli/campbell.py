@@ -4,12 +4,16 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import math
+import sys
 
 from validation.cli.common import add_store_argument, folder_argument, stdout_to_stderr
 
 #: The beam of the paper (Section 4, m_T = 0, n = 20).
 DEFAULT_SCENE = "fig4-wf2"
 DEFAULT_MODES = 3
+#: Most rates one diagram takes (each is an eigenproblem per linear model and a run per Exudyn model).
+MAX_RATES = 1000
 #: What ``--out DIR`` receives.
 CAMPBELL_FILES = ("campbell.png", "campbell.csv", "campbell.json", "southwell.csv")
 
@@ -23,7 +27,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "(default 25 rates from 0 to 3 omega_1(0))")
     parser.add_argument("--models", metavar="LIST",
                         help="comma-separated models (default rsm,rsm-stiffened,chain,ancf)")
-    parser.add_argument("--modes", type=int, default=DEFAULT_MODES, metavar="K",
+    parser.add_argument("--modes", type=_modes, default=DEFAULT_MODES, metavar="K",
                         help=f"bending modes per model (default {DEFAULT_MODES})")
     parser.add_argument("--dimensionless", action="store_true",
                         help="table and figure in rate / omega_s and frequency / omega_s, omega_s = sqrt(EI/(rho A L^4))")
@@ -36,22 +40,34 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_store_argument(parser)
 
 
+def _modes(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"--modes = {text!r}: must be an integer >= 1")
+    return value
+
+
 def parse_rates(text: str):
     """Rates (rad/s, a NumPy array) from ``--rates``: ``0,1.5,3`` or ``0:10:0.5`` (STOP included)."""
     import numpy as np
 
-    message = f"--rates = {text!r}: must be comma-separated rates in rad/s or START:STOP:STEP with STEP > 0"
+    message = (f"--rates = {text!r}: must be at most {MAX_RATES} comma-separated finite rates in rad/s, or "
+               "START:STOP:STEP with STEP > 0")
     try:
         if ":" in text:
             start, stop, step = (float(part) for part in text.split(":"))
-            if not step > 0 or stop < start:
+            count = (stop - start) / step + 1 if step > 0 and stop >= start else math.nan
+            if not 1 <= count <= MAX_RATES + 1e-9:
                 raise ValueError(message)
-            rates = start + step * np.arange(int(np.floor((stop - start) / step + 1e-9)) + 1)
+            rates = start + step * np.arange(int(np.floor(count - 1 + 1e-9)) + 1)
         else:
             rates = np.array([float(part) for part in text.split(",")])
     except ValueError:
         raise ValueError(message) from None
-    if rates.size == 0 or not np.all(np.isfinite(rates)):
+    if not 1 <= rates.size <= MAX_RATES or not np.all(np.isfinite(rates)):
         raise ValueError(message)
     return rates
 
@@ -96,8 +112,8 @@ def run(args: argparse.Namespace) -> int:
     from validation.support.outputs import OutputFolder
 
     scene = load_scene(args.scene)
-    models = (parse_models([m.strip() for m in args.models.split(",")], "--models") if args.models
-              else campbell.MODEL_NAMES)
+    models = (campbell.MODEL_NAMES if args.models is None
+              else parse_models([m.strip() for m in args.models.split(",")], "--models"))
     rates = parse_rates(args.rates) if args.rates else campbell.default_rates(scene)
     out = None
     if args.out is not None:
@@ -106,9 +122,6 @@ def run(args: argparse.Namespace) -> int:
     with stdout_to_stderr() if args.json else contextlib.nullcontext():
         points = campbell.campbell(scene, rates, models, args.modes, store=prepared_store(args.store), force=args.force)
     records = campbell.records(points)
-    if args.json:
-        print(to_json(records))
-        return 0
     frame = pd.DataFrame(records).astype({"frequency": float})
     critical = campbell.critical_speeds(scene, models)
     omega_1 = float(rotating_continuum.frequencies(scene.beam, 0.0, 1)[0])
@@ -117,12 +130,15 @@ def run(args: argparse.Namespace) -> int:
     scale, unit = (omega_s, "/ omega_s") if omega_s else (1.0, "[rad/s]")
     title = (f"Campbell diagram of {scene.name}: m_T = {scene.beam.tip_mass:g} kg, n = {scene.beam.segments}, "
              f"{scene.elements} ANCF elements, omega_s = {scales.omega_s(scene.beam):.4f} rad/s")
-    print(_format(title, frame, critical, southwell, campbell.SOUTHWELL_RATES * omega_1, scale, unit))
+    if args.json:
+        print(to_json(records))
+    else:
+        print(_format(title, frame, critical, southwell, campbell.SOUTHWELL_RATES * omega_1, scale, unit))
     if out is not None:
         out.write("campbell.png", png(campbell_diagram(title, frame, critical, omega_s)))
         out.write("campbell.csv", frame.to_csv(index=False))
         out.write("campbell.json", to_json(records) + "\n")
         out.write("southwell.csv", pd.DataFrame(southwell).to_csv(index=False))
         out.finish()
-        print(f"wrote {args.out}/{', '.join(CAMPBELL_FILES)}")
+        print(f"wrote {args.out}/{', '.join(CAMPBELL_FILES)}", file=sys.stderr if args.json else sys.stdout)
     return 0

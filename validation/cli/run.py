@@ -19,9 +19,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--models", metavar="LIST",
-        help="comma-separated models to run instead of each scene's [run] models (rsm,chain,ancf)",
+        help="comma-separated models to run instead of each scene's [run] models (rsm,rsm-stiffened,chain,ancf)",
     )
-    add_out_argument(parser, DEFAULT_OUT, "output folder; writes DIR/<scene>/timeseries.csv and summary.json")
+    add_out_argument(parser, DEFAULT_OUT, "output folder; writes DIR/<scene>/timeseries.csv, summary.json and, with "
+                     "the shape output, shape.npz")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON (a list for several scenes) and nothing else")
     parser.add_argument("--force", action="store_true", help="recompute and replace stored results")
     add_store_argument(parser)
@@ -31,14 +32,16 @@ def _number(value, spec: str) -> str:
     return "-" if value is None else format(value, spec)
 
 
-def _format(summary: dict, folder: Path) -> str:
+def _format(summary: dict, folder: Path, files: tuple[str, ...]) -> str:
     """A few lines for people: theta'_cr, the crossing and one row per model."""
-    crossing = summary["crosses_critical_at"]
+    crossing, critical = summary["crosses_critical_at"], summary["critical_speed"]
     lines = [
-        f"{summary['scene']['name']}: theta'_cr = {summary['critical_speed']:.4f} rad/s, hub rate exceeds it "
-        + (f"at t = {crossing:.3f} s" if crossing is not None else "never")
-        + f"; wrote {folder}/timeseries.csv, summary.json",
-        f"  {'model':<6} {'status':<9} {'t_div [s]':>9} {'divergence':>10} {'max|eta_B| [m]':>14} "
+        f"{summary['scene']['name']}: "
+        + ("the linear model's terms have no theta'_cr" if critical is None else
+           f"theta'_cr = {critical:.4f} rad/s, hub rate exceeds it "
+           + (f"at t = {crossing:.3f} s" if crossing is not None else "never"))
+        + f"; wrote {folder}/{', '.join(Path(f).name for f in files)}",
+        f"  {'model':<13} {'status':<9} {'t_div [s]':>9} {'divergence':>10} {'max|eta_B| [m]':>14} "
         f"{'max|xi_B| [m]':>13} {'est. error':>10} {'verified':>8} {'wall [s]':>9} {'steps':>7} "
         f"{'Newton fail/red.':>16}  source",
     ]
@@ -52,7 +55,7 @@ def _format(summary: dict, folder: Path) -> str:
         newton = ("-" if m["newton_failures"] is None
                   else f"{m['newton_failures']} / {m['step_reductions']}")
         lines.append(
-            f"  {name:<6} {m['status']:<9} {_number(m['diverged_at'], '9.3f'):>9} {m['divergence'] or '-':>10} "
+            f"  {name:<13} {m['status']:<9} {_number(m['diverged_at'], '9.3f'):>9} {m['divergence'] or '-':>10} "
             f"{_number(m.get('max_abs_tip_transverse'), '14.6f'):>14} {_number(m.get('max_abs_tip_axial'), '13.6f'):>13} "
             f"{_number(worst, '10.2g'):>10} {verified:>8} {m['wall_time_s']:9.3f} {m['steps']:7d} {newton:>16}  "
             + ("store" if m["cached"] else "computed")
@@ -91,7 +94,7 @@ def run(args: argparse.Namespace) -> int:
                 out.finish()
                 summaries.append(summary)
                 if not args.json:
-                    progress.write(_format(summary, args.out / scene.name))
+                    progress.write(_format(summary, args.out / scene.name, scene_files(scene)))
     finally:
         progress.close()
     if args.json:

@@ -447,7 +447,7 @@ def run_scene(
         The scene, or what ``load_scene`` takes.
     models : sequence of str, optional
         Models to run; default the scene's ``run.models``.
-    store : ResultStore, folder or None
+    store : Store, folder or None
         Results store; None: ``$ROTBEAM_STORE`` or ``.store/``.
     force : bool
         Recompute and replace stored results.

@@ -117,7 +117,7 @@ class HubSpec:
     Parameters
     ----------
     profile : {"spin-up", "constant"}
-        ``spin-up``: eq. (45), ``SpinUp(final_rate, ramp_time)``;
+        ``spin-up``: eq. (45), ``SpinUp(final_rate, ramp_time, initial_rate)``;
         ``constant``: ``ConstantRate(final_rate)`` from t = 0.
     final_rate : float
         w_f, rad/s (finite).

@@ -5,7 +5,7 @@
 xi_B - xi_B(0) in m).
 
 ``summary.json``: the scene as loaded (every key, defaults filled in), ``critical_speed``
-theta'_cr of the linear model at the scene's n and tip mass (rad/s),
+theta'_cr of the linear model at the scene's n, tip mass and ``run.terms`` (rad/s; null where those terms have none),
 ``crosses_critical_at`` (first time the hub rate exceeds it, s, or null), and per model
 ``status``, ``diverged_at`` (s or null), ``divergence`` (``physical``: the linear model past
 its theta'_cr; ``numerical``; or null), ``max_abs_tip_transverse`` and
@@ -36,11 +36,10 @@ from typing import Any
 import numpy as np
 from scipy.optimize import brentq
 
-from models import rsm_linear
 from models.hub import ConstantRate, HubProfile, SpinUp
 from validation.support.outputs import OutputFolder
 from validation.support.jsonio import to_json
-from validation.pipeline.runner import ModelRun
+from validation.pipeline.runner import ModelRun, critical_speed
 from validation.pipeline.scene import OUTPUTS, Scene
 from validation.pipeline.store import code_versions
 
@@ -114,12 +113,13 @@ def _finite_or_none(errors: dict[str, float] | None) -> dict[str, float | None] 
 
 def scene_summary(scene: Scene, runs: dict[str, ModelRun]) -> dict[str, Any]:
     """The summary.json content of a scene's run (see the module docstring)."""
-    critical = rsm_linear.critical_speed(scene.beam)
+    critical = critical_speed(scene, "rsm")
     return {
         "scene": scene.to_dict(),
         "scene_source": scene.source,
         "critical_speed": critical,
-        "crosses_critical_at": crosses_critical_at(scene.hub.motion(), critical, scene.run.end_time),
+        "crosses_critical_at": None if critical is None else crosses_critical_at(scene.hub.motion(), critical,
+                                                                                  scene.run.end_time),
         "models": {name: model_summary(run, scene.tip_outputs) for name, run in runs.items()},
         "versions": code_versions(),
     }

@@ -69,13 +69,13 @@ def tip_response(
     title: str,
     results: dict[str, SimulationResult],
     hub: HubProfile,
-    critical_speed: float,
+    critical_speed: float | None,
     crosses_critical_at: float | None,
     outputs: tuple[str, ...] = OUTPUTS,
 ) -> Figure:
     """Paper Figs. 4, 6, 7 re-made: eta_B and xi_B - xi_B(0) (the scene's ``outputs``) of
     every model, hub rate on a second axis, the crossing of theta'_cr and the divergence of
-    the linear model marked.
+    the linear model marked (``critical_speed`` None: the terms kept have no theta'_cr).
 
     A diverging curve is clipped to the range of the bounded ones, so it cannot squash them.
     A run without samples (lost with its worker) is not drawn.
@@ -112,10 +112,11 @@ def tip_response(
         t = np.linspace(0.0, end_time, 400)
         rate_ax.plot(t, hub.angular_velocity(t), color="gray", linewidth=0.8,
                      label=r"hub rate $\dot\theta$")
-        rate_ax.axhline(critical_speed, color="gray", linestyle="-.", linewidth=0.8,
-                        label=rf"$\dot\theta_{{cr}}$ = {critical_speed:.3f} rad/s")
+        if critical_speed is not None:
+            rate_ax.axhline(critical_speed, color="gray", linestyle="-.", linewidth=0.8,
+                            label=rf"$\dot\theta_{{cr}}$ = {critical_speed:.3f} rad/s")
         rate_ax.set_ylabel(r"hub rate $\dot\theta$ [rad/s]", color="gray")
-        rate_ax.set_ylim(0.0, 1.15 * max(hub.max_rate, critical_speed))
+        rate_ax.set_ylim(0.0, 1.15 * max(hub.max_rate, critical_speed or 0.0))
     handles, labels = axes[0].get_legend_handles_labels()
     rate_handles, rate_labels = rate_ax.get_legend_handles_labels()
     fig.legend(handles + rate_handles, labels + rate_labels, fontsize=8, ncols=3,

@@ -29,6 +29,7 @@ from validation.reporting import figures
 from validation.reporting.render import Section, file_link, html_page, markdown, significant
 from validation.reporting.report import SceneResults, gather, provenance
 from validation.studies import campbell
+from validation.support.faults import EnvironmentFault
 from validation.support.outputs import OutputFolder
 
 TITLE = "Lesson: geometric stiffening of the rotating cantilever beam"
@@ -267,7 +268,8 @@ def _foreshortening_section(item: SceneResults) -> tuple[list[Section], dict[str
             "time t [s]", "axial displacement [m]", styles))}, {"foreshortening.csv": frame.to_csv(index=False)}
 
 
-def _terms_sections(results: dict[str, SceneResults], plan: Plan) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
+def _terms_sections(results: dict[str, SceneResults], plan: Plan, store, force: bool
+                    ) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
     base = results[SPIN_UP]
     full = base.runs["rsm-stiffened"].result
     series = {"all four terms": full}
@@ -291,7 +293,8 @@ def _terms_sections(results: dict[str, SceneResults], plan: Plan) -> tuple[list[
     points, critical = [], {}
     for label, terms in sets.items():
         switched = replace(scene, run=replace(scene.run, terms=terms))
-        for point in campbell.campbell(switched, rates, ("rsm-stiffened",), min(2, plan.campbell_modes)):
+        for point in campbell.campbell(switched, rates, ("rsm-stiffened",), min(2, plan.campbell_modes),
+                                       store=store, force=force):
             if point.model == "rsm-stiffened":
                 points.append(replace(point, model=label))
         speed = rsm_linear.critical_speed(scene.beam, TERMS if terms is None else terms)
@@ -355,6 +358,16 @@ LESSON_FILES = (
 )
 
 
+def _require_concluded(results: dict[str, SceneResults]) -> None:
+    """Refuse, in one line, a lesson built on a run without samples (lost with its worker, or
+    failed before its first output time): there is nothing to draw."""
+    for name, item in results.items():
+        for model, run in item.runs.items():
+            if run.result.time.size == 0:
+                raise EnvironmentFault(f"lesson: the {model} run of exercise {name} concluded nothing "
+                                       f"({run.result.message}); run the lesson again")
+
+
 def write_lesson(out: str | Path, *, plan: Plan = FULL, store=None, force: bool = False,
                  show_progress: bool = False) -> Path:
     """Write the lesson into ``out`` from the runner's results; return the folder.
@@ -380,12 +393,13 @@ def write_lesson(out: str | Path, *, plan: Plan = FULL, store=None, force: bool 
     scenes = lesson_scenes(plan)
     gathered = gather(list(scenes.values()), store=store, force=force, show_progress=show_progress)
     results = dict(zip(scenes, gathered))
+    _require_concluded(results)
     sections = [_models_section()]
     files: dict[str, bytes | str] = {}
     pngs: dict[str, bytes] = {}
     for made in (_campbell_sections(scenes, plan, store, force), _spin_up_sections(results[SPIN_UP]),
                  _tension_section(scenes), _foreshortening_section(results[SPIN_UP]),
-                 _terms_sections(results, plan), _animation_section(results[SPIN_UP], plan)):
+                 _terms_sections(results, plan, store, force), _animation_section(results[SPIN_UP], plan)):
         sections += made[0]
         pngs |= made[1]
         files |= made[1] | made[2]

@@ -59,7 +59,7 @@ agree with each other. The first-order model `rsm-stiffened` adds the tension's 
 stiffness to the linear model (its second-order joint kinematics, docs/stiffened-model.md) and
 follows them. Below θ̇_cr the linear model is stable but too soft: at w_f = 2 rad/s
 it overestimates the peak deflection (compare the curves of `fig4-wf2`), and only for slow
-spin-up (w_f ≪ θ̇_cr) do all three agree. The axial tip motion of the nonlinear models is
+spin-up (w_f ≪ θ̇_cr) does it agree with the others. The axial tip motion of the nonlinear models is
 dominated by the shortening of the bent beam (about −∫ w′²/2 dx), which the linear model,
 with only the centrifugal stretch, does not have.
 """
@@ -426,7 +426,7 @@ def write_report(out: str | os.PathLike, *, scenes: list[Scene] | None = None,
         Where index.html, README.md, the PNG figures and the CSV data are written.
     scenes : list of Scene, optional
         Default: every bundled scene.
-    store : ResultStore, folder or None
+    store : Store, folder or None
         Results store (None: the default one).
     force : bool
         Recompute every result.

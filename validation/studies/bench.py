@@ -431,14 +431,14 @@ def verification_cost(scene: Scene, study: Study, log) -> dict[str, Any]:
     return out
 
 
-def campbell_speed(study: Study, log) -> dict[str, Any]:
+def campbell_speed(study: Study, log, execution: Execution | None = None) -> dict[str, Any]:
     """Wall time (s) of the Campbell diagram of every model at ``study.campbell_rates`` rates
-    and 3 modes on fig4-wf2, from an empty store (see the module docstring)."""
+    and 3 modes on fig4-wf2, from an empty store, run where ``execution`` says (see the module docstring)."""
     scene = load_scene("fig4-wf2")
     rates = campbell.default_rates(scene, study.campbell_rates)
     with tempfile.TemporaryDirectory() as folder:
         start = time.perf_counter()
-        points = campbell.campbell(scene, rates, campbell.MODEL_NAMES, 3, store=folder)
+        points = campbell.campbell(scene, rates, campbell.MODEL_NAMES, 3, store=folder, execution=execution)
         wall = time.perf_counter() - start
     found = sum(p.frequency is not None for p in points if p.model != campbell.CONTINUUM)
     log(f"campbell {len(campbell.MODEL_NAMES)} models x {rates.size} rates x 3 modes: {wall:.1f} s")
@@ -477,7 +477,7 @@ def run_bench(study: Study, store: Store | str | os.PathLike | None = None, log=
         "pareto_transverse": fronts,
         "targets": targets(rows),
         "verification": verification_cost(_study_scene("fig4-wf2", study), study, log),
-        "campbell": campbell_speed(study, log),
+        "campbell": campbell_speed(study, log, execution),
         "scaling": scaling(study, log),
         "throughput": throughput(study, log),
         "provenance": {

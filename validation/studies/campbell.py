@@ -40,6 +40,7 @@ import numpy as np
 import scipy.linalg as sl
 
 from models import LINEAR_MODELS, MODEL_MODULES, default_terms, rotating_continuum, rsm_linear
+from validation.pipeline import cost
 from validation.pipeline.configuration import scene_configuration
 from validation.pipeline.execution import Execution
 from validation.pipeline.runner import open_store, run_configurations
@@ -209,6 +210,13 @@ def campbell(
     identified = [name for name in names if name not in LINEAR_MODELS]
     taps = [tap_scene(scene, rate, count) for rate in rates]
     pairs = [(tap, scene_configuration(name, tap)) for name in identified for tap in taps]
+    for tap, config in pairs:  # refused before anything runs
+        seconds = cost.estimate(tap, config).seconds
+        if seconds > scene.run.max_cost:
+            raise ValueError(
+                f"modes = {count}: the {config.model} free vibration at {tap.hub.final_rate:g} rad/s that identifies "
+                f"{count} modes would take about {seconds:.3g} s, more than run.max_cost = {scene.run.max_cost:g} s of "
+                f"{scene.source or scene.name}; ask for fewer modes or raise run.max_cost")
     results = iter(run_configurations(pairs, open_store(store), execution=execution, force=force))
     for name in identified:
         for rate, tap in zip(rates, taps):
