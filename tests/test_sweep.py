@@ -159,3 +159,36 @@ def test_a_worker_running_other_code_is_refused_and_nothing_stored(tmp_path, mon
         runner.run_scenes([load_scene(write_scene(tmp_path))], store=tmp_path / "store",
                           execution=Execution(workers=1))
     assert not ResultStore(tmp_path / "store").entries()
+
+
+def test_the_output_folder_and_the_cost_are_checked_before_anything_runs(tmp_path, monkeypatch, capsys):
+    calls = []
+    real = models.simulate
+    monkeypatch.setattr(models, "simulate", lambda *a, **k: calls.append(a[0]) or real(*a, **k))
+    spec = write_sweep_spec(tmp_path, "owned", {"hub.final_rate": [1.0, 2.0]})
+    out = tmp_path / "out"
+    (out / "owned").mkdir(parents=True)
+    (out / "owned" / "sweep.csv").write_text("a user's file\n")
+    assert main(["sweep", str(spec), "--workers", "1", "--store", str(tmp_path / "store"), "--out", str(out)]) == 2
+    assert "sweep.csv" in capsys.readouterr().err
+    assert (out / "owned" / "sweep.csv").read_text() == "a user's file\n"
+    costly = write_sweep_spec(tmp_path, "costly", {"beam.segments": [6, 400]}, models_list=("chain",),
+                              run={"max_cost": 1.0})
+    assert main(["sweep", str(costly), "--workers", "1", "--store", str(tmp_path / "store"),
+                 "--out", str(tmp_path / "other")]) == 2
+    assert "beam.segments = 400" in capsys.readouterr().err
+    assert calls == [] and not (tmp_path / "other").exists()
+
+
+def test_a_map_of_a_model_no_longer_run_is_removed_and_other_sweeps_are_kept(tmp_path):
+    store, out = tmp_path / "store", tmp_path / "out"
+    both = load_sweep(write_sweep_spec(tmp_path, "grid", {"hub.final_rate": [1.0, 2.0], "beam.tip_mass": [0.0, 0.1]},
+                                       models_list=("rsm", "chain")))
+    other = load_sweep(write_sweep_spec(tmp_path, "other", {"hub.final_rate": [1.0, 2.0]}))
+    write_sweep(out, other, sweep_rows(other, run_sweep(other, store, execution=Execution(workers=1))))
+    write_sweep(out, both, sweep_rows(both, run_sweep(both, store, execution=Execution(workers=1))))
+    assert (out / "grid" / "rsm_peak_ratio.png").exists()
+    alone = load_sweep(write_sweep_spec(tmp_path, "grid", {"hub.final_rate": [1.0, 2.0], "beam.tip_mass": [0.0, 0.1]}))
+    write_sweep(out, alone, sweep_rows(alone, run_sweep(alone, store, execution=Execution(workers=1))))
+    assert {p.name for p in (out / "grid").iterdir()} == {"sweep.csv", "sweep.json", "rsm_status.png"}
+    assert (out / "other" / "peaks.png").exists()

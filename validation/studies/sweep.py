@@ -12,7 +12,8 @@ local processes or a Dask cluster), so a point already stored is not recomputed.
 * ``max_abs_tip_transverse``, ``max_abs_tip_axial``: peak |eta_B| and |xi_B - xi_B(0)| in m
   (empty for an output the scene leaves out). For a diverged run these are the peaks before
   the divergence bound was passed: its series end there;
-* ``critical_speed``: theta'_cr of the linear model at the point's n and tip mass, rad/s;
+* ``critical_speed``: theta'_cr of the linear model at the point's n, tip mass and
+  ``run.terms``, rad/s (empty where those terms have none);
 * ``estimated_error``: the largest over the scene's outputs of the run's estimated error
   (relative to the peak; ``ModelRun.estimated_error``); empty where the run carries none
   (``run.verify = false``) or a companion failed (then ``verified`` is false);
@@ -32,6 +33,10 @@ its theta'_cr curve (when ``hub.final_rate`` is one of the keys); ``rsm_peak_rat
 peak |eta_B| over the nonlinear model's (the chain, else ANCF) where both are ``ok``;
 ``chain_ancf_difference.png``, (chain - ANCF) / ANCF of peak |eta_B| where both are ``ok``.
 A map is drawn when its models ran; sweeps of three keys or more get no figures.
+
+The folder ``DIR/`` is the suite's (``validation.support.outputs.OutputFolder``): the files
+of ``sweep_files`` are claimed before anything runs, and a file there the suite did not write
+is never overwritten.
 """
 
 from __future__ import annotations
@@ -52,8 +57,8 @@ from validation.pipeline.store import Store, code_versions
 from validation.pipeline.summary import largest_estimate, model_summary
 from validation.pipeline.sweep import SweepSpec
 from validation.reporting import figures
-from validation.support.atomic import atomic_write
 from validation.support.jsonio import to_json
+from validation.support.outputs import OutputFolder
 from validation.support.progress import Progress
 
 #: Columns after the swept keys, as the issue lists them, then the ones added beside them.
@@ -73,15 +78,16 @@ def run_sweep(spec: SweepSpec, store: Store | str | os.PathLike | None = None, *
 
 
 @functools.lru_cache(maxsize=4096)
-def _critical_speed(beam: BeamParameters) -> float:
-    return rsm_linear.critical_speed(beam)
+def _critical_speed(beam: BeamParameters, terms: tuple[str, ...] | None) -> float | None:
+    # the points of a rate sweep share their beam: one eigenproblem for all
+    return rsm_linear.critical_speed(beam, terms)
 
 
 def sweep_rows(spec: SweepSpec, runs: list[dict[str, ModelRun]]) -> list[dict[str, Any]]:
     """One row per point and model (the columns of the module docstring; None for empty)."""
     rows = []
     for point, point_runs in zip(spec.points, runs):
-        critical = _critical_speed(point.scene.beam)
+        critical = _critical_speed(point.scene.beam, point.scene.run.terms)
         for name, run in point_runs.items():
             summary = model_summary(run, point.scene.tip_outputs)
             estimate = largest_estimate(run)
@@ -119,7 +125,8 @@ def critical_curve(spec: SweepSpec, rates: list, others: tuple[str, list]) -> tu
         if key in ("beam.segments", "beam.elements"):
             values = sorted({round(v) for v in values})
     base = {RATE: rates[0]}
-    speeds = [_critical_speed(spec.scene_at(base | {key: value}).beam) for value in values]
+    speeds = [_critical_speed(scene.beam, scene.run.terms) for scene in (spec.scene_at(base | {key: value})
+                                                                          for value in values)]
     return np.asarray(values, dtype=float), np.asarray(speeds)
 
 
@@ -143,10 +150,32 @@ def _bounded_peaks(frame: pd.DataFrame, x, y, model: str) -> np.ndarray:
     return np.where(status == "ok", peak, np.nan).astype(float)
 
 
+def figure_names(spec: SweepSpec) -> tuple[str, ...]:
+    """The figures ``sweep_figures`` draws for ``spec`` (see the module docstring)."""
+    ran = {model for point in spec.points for model in point.scene.run.models}
+    if len(spec.axes) == 1:
+        return ("peaks.png",)
+    if len(spec.axes) != 2:
+        return ()
+    names = []
+    if "rsm" in ran:
+        names.append("rsm_status.png")
+        if ran & {"chain", "ancf"}:
+            names.append("rsm_peak_ratio.png")
+    if {"chain", "ancf"} <= ran:
+        names.append("chain_ancf_difference.png")
+    return tuple(names)
+
+
+def sweep_files(spec: SweepSpec) -> tuple[str, ...]:
+    """What ``write_sweep`` writes, relative to its folder: ``<name>/sweep.csv``, ``sweep.json``, the figures."""
+    return tuple(f"{spec.name}/{name}" for name in ("sweep.csv", "sweep.json", *figure_names(spec)))
+
+
 def sweep_figures(spec: SweepSpec, rows: list[dict[str, Any]]) -> dict[str, bytes]:
-    """The sweep's figures as PNG files by name (see the module docstring)."""
+    """The sweep's figures as PNG files by name (``figure_names``; see the module docstring)."""
     frame = pd.DataFrame(rows, columns=columns(spec))
-    ran = set(frame["model"])
+    ran = {model for point in spec.points for model in point.scene.run.models}
     if len(spec.axes) == 1:
         key = spec.keys[0]
         critical = frame["critical_speed"].iloc[0] if key == RATE and frame["critical_speed"].nunique() == 1 else None
@@ -188,13 +217,19 @@ def sweep_record(spec: SweepSpec, rows: list[dict[str, Any]]) -> dict[str, Any]:
     return {"spec": spec.to_dict(), "columns": columns(spec), "rows": rows, "versions": code_versions()}
 
 
-def write_sweep(out: str | os.PathLike, spec: SweepSpec, rows: list[dict[str, Any]]) -> list[Path]:
-    """Write ``out/<name>/sweep.csv``, ``sweep.json`` and the figures, each atomically; the paths."""
-    folder = Path(out) / spec.name
+def write_sweep(out: OutputFolder | str | os.PathLike, spec: SweepSpec, rows: list[dict[str, Any]]) -> list[Path]:
+    """Write ``out/<name>/sweep.csv``, ``sweep.json`` and the figures, each atomically; the paths.
+
+    ``out``: an ``OutputFolder`` that has claimed ``sweep_files(spec)`` (the command line claims
+    before it runs), or a folder, claimed here."""
+    if not isinstance(out, OutputFolder):
+        out = OutputFolder(out)
+        out.claim(sweep_files(spec))
     names = columns(spec)
     frame = pd.DataFrame([{k: _csv_value(row[k]) for k in names} for row in rows], columns=names)
-    written = [atomic_write(folder / "sweep.csv", frame.to_csv(index=False))]
-    written.append(atomic_write(folder / "sweep.json", to_json(sweep_record(spec, rows)) + "\n"))
+    written = [out.write(f"{spec.name}/sweep.csv", frame.to_csv(index=False)),
+               out.write(f"{spec.name}/sweep.json", to_json(sweep_record(spec, rows)) + "\n")]
     for name, data in sweep_figures(spec, rows).items():
-        written.append(atomic_write(folder / name, data))
+        written.append(out.write(f"{spec.name}/{name}", data))
+    out.finish(remove_stale=True, within=f"{spec.name}/")
     return written

@@ -89,12 +89,14 @@ class OutputFolder:
         self.written[name] = hashlib.sha256(payload).hexdigest()
         return path
 
-    def finish(self, *, remove_stale: bool = False) -> None:
+    def finish(self, *, remove_stale: bool = False, within: str = "") -> None:
         """Write the manifest (what was owned and what was written now). ``remove_stale``:
-        delete owned files not written this time (a report's files of a scene it no longer has)."""
+        delete owned files under ``within`` (a relative folder, default all) not written this
+        time (a report's files of a scene it no longer has, a sweep's map of a model it no
+        longer runs)."""
         files = dict(self.owned)
         if remove_stale:
-            for name in set(self.owned) - set(self.written):
+            for name in {n for n in self.owned if n.startswith(within)} - set(self.written):
                 (self.path / name).unlink(missing_ok=True)
                 del files[name]
         files |= self.written
