@@ -120,8 +120,12 @@ def mount_point(tmp_path):
     subprocess.run(["umount", str(point)], capture_output=True)
 
 
-def test_read_only_store(tmp_path, capsys, mount_point):
-    point = mount_point("size=1m,ro")
+@pytest.mark.parametrize("existing", [False, True], ids=["new-folder", "existing-folder"])
+def test_read_only_store(tmp_path, capsys, mount_point, existing):
+    point = mount_point("size=1m")
+    if existing:
+        (point / "store").mkdir()
+    subprocess.run(["mount", "-o", "remount,ro", str(point)], check=True, capture_output=True)
     message = _fault(tmp_path, capsys, point / "store")
     assert "the file system is read-only" in message and str(point / "store") in message
 

@@ -200,15 +200,17 @@ class ResultStore:
     def check(self) -> None:
         """Check, before any computation, that the store can be read and written (the folder,
         the catalogue, an array file): an ``EnvironmentFault`` naming the path otherwise."""
+        # the folders first: SQLite would name a read-only file system only "unable to open"
+        for folder in (self.folder, self.folder / "arrays"):
+            probe = folder / f".probe-{os.getpid()}"
+            try:
+                folder.mkdir(parents=True, exist_ok=True)
+                probe.write_bytes(b"")
+                probe.unlink()
+            except OSError as error:
+                raise environment_fault(self.folder, error, "results store") from None
         with self._connect() as connection, connection:
             connection.execute("SELECT COUNT(*) FROM results").fetchone()
-        probe = self.folder / "arrays" / f".probe-{os.getpid()}"
-        try:
-            probe.parent.mkdir(parents=True, exist_ok=True)
-            probe.write_bytes(b"")
-            probe.unlink()
-        except OSError as error:
-            raise environment_fault(self.folder, error, "results store") from None
 
     def clean(self) -> list[Path]:
         """Remove array files no catalogue row points to (older than ``ORPHAN_AGE_S``) and
