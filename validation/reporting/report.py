@@ -208,6 +208,9 @@ _HEADERS = {
     "rel_diff_to_finest": "relative difference to the finest", "label": "configuration",
     "solve_time_s": "solve time [s] (median)", "build_time_s": "build time [s] (median)",
     "error_transverse": "error of η_B (of the peak)", "error_axial": "error of ξ_B (of the peak)",
+    "error_bound": "error bound (of the peak)", "fastest": "fastest within the bound",
+    "rk4_solve_time_s": "RK4 solve time [s]", "rk4_error": "RK4 error (of the peak)", "ratio": "speed-up over RK4",
+    "target": "speed-up target", "met": "met", "target_s": "solve time target [s]",
 }
 
 
@@ -367,7 +370,8 @@ def _bench_sections(bench: dict | None, link_folder: str) -> tuple[list[Section]
         fronts = rows[(rows["scene"] == scene) & rows["pareto"]][
             ["model", "label", "solve_time_s", "build_time_s", "steps", "error_transverse", "error_axial"]]
         sections.append(Section("", f"Pareto front per model on `{scene}`.", _words(significant(fronts))))
-    targets = significant(pd.DataFrame([{"name": key} | value for key, value in bench["targets"].items()]))
+    targets = _words(significant(pd.DataFrame([{"target name": key} | value | {"met": "yes" if value["met"] else "NO"}
+                                               for key, value in bench["targets"].items()])))
     sections.append(Section("", "Targets on `fig4-wf2` (both outputs count).", targets))
     if "verification" in bench:
         cost = pd.DataFrame([{"model": m} | {k: v for k, v in row.items() if k != "companions"}
