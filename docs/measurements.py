@@ -8,12 +8,17 @@ Run from the repository root with the project's environment, for example
     .venv/bin/python docs/measurements.py axial-ringing
     .venv/bin/python docs/measurements.py stiffened
     .venv/bin/python docs/measurements.py identification
+    .venv/bin/python docs/measurements.py scale-invariance
+    .venv/bin/python docs/measurements.py generality
     .venv/bin/python docs/measurements.py all
 
 Every table is plain text on stdout, headed by the date, the command, the machine's load
 and the code version (commit and a hash of models/*.py). Only the public API is used (``models.simulate``, ``models.BeamParameters``, the hub
 profiles and ``validation.pipeline.accuracy.relative_error``), and every solver setting
-is passed explicitly, so that a change of a default does not change a figure silently.
+is passed explicitly, so that a change of a default does not change a figure silently. The
+exceptions are ``scale-invariance`` and ``generality``, whose subject is the defaults
+themselves: they run every model as a scene would (``simulate`` without options, and the
+runner with its verification, on the seeded design of tests/generality_design.py).
 
 Error of a run: max_t |y - y_ref| / max_t |y_ref| on the common 0.01 s output grid, for
 y = eta_B ("eta") and y = xi_B - xi_B(0) ("xi"). Wall times are solve times
@@ -150,6 +155,7 @@ def heading(title: str) -> None:
 
 
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "tests"))  # the test designs scale-invariance and generality measure
 
 
 def code_version() -> str:
@@ -434,6 +440,59 @@ def cmd_stiffened(args) -> None:
            "chain/ancf-1"], rows)
 
 
+# --------------------------------------------------------------------------- defaults
+
+
+def cmd_scale_invariance(args) -> None:
+    """The paper's beam (m_T = 0.1 kg, SpinUp(2, 15), 30 s) against a copy ten times smaller with
+    the same dimensionless groups (tests/test_scale_invariance.py), every model at its defaults."""
+    from test_scale_invariance import END, HUB, PAPER, SCALE, smaller
+
+    heading("Scale invariance at default settings: max |eta/L - eta'/L'| and the same for xi, of the peak")
+    small, rows = smaller(PAPER, SCALE), []
+    for name in ("rsm", "rsm-stiffened", "chain", "ancf"):
+        big = simulate(name, PAPER, HUB, END)
+        tiny = simulate(name, small, SpinUp(HUB.final_rate * SCALE, HUB.ramp_time / SCALE), END / SCALE)
+        diffs = []
+        for output in ("tip_transverse", "tip_axial"):
+            a, b = getattr(big, output) / PAPER.length, getattr(tiny, output) / small.length
+            diffs.append(f"{np.abs(a - b).max() / np.abs(a).max():.1e}")
+        rows.append([name, f"{big.status} / {tiny.status}", *diffs, f"{big.steps} / {tiny.steps}"])
+    table(["model", "status", "eta", "xi", "steps"], rows)
+
+
+def cmd_generality(args) -> None:
+    """Every scene of tests/generality_design.py through the runner at default settings (a
+    scratch store): the configuration, its own estimated error, the distance to the same model
+    refined to 2n (or 2 elements) and h/2, and the wall time (single runs)."""
+    import tempfile
+
+    from generality_design import beams, scenes
+    from test_generality import refined, worst
+
+    from models import continuum
+    from validation.pipeline.runner import run_configuration, run_models
+
+    heading("Generality design at default settings: estimated against actual error (of the peak)")
+    design, rows = dict(beams()), []
+    with tempfile.TemporaryDirectory() as store:
+        for scene in scenes():
+            b = design[scene.name.split("-")[0]]
+            runs = run_models(scene, store=store)
+            for name, run in runs.items():
+                reference, _, _ = run_configuration(scene, refined(run.configuration), store)
+                rows.append([scene.name, f"{b.length:.3g}", f"{continuum.critical_speed(b) / (2 * math.pi):.3g}",
+                             f"{b.tip_mass / b.beam_mass:.3g}", name, run.configuration.label(),
+                             len(run.refinements), run.result.status, run.verified,
+                             f"{max(run.estimated_error.values()):.2g}",
+                             f"{worst(run.result, reference, scene.outputs):.2g}", f"{run.result.wall_time_s:.2f}"])
+            rows.append([scene.name, "", "", "", "chain - ancf", "", "", "", "", "",
+                         f"{worst(runs['chain'].result, runs['ancf'].result, scene.outputs):.2g}", ""])
+    table(["scene", "L [m]", "f_1 [Hz]", "m_T/m", "model", "configuration", "refinements", "status", "verified",
+           "estimated", "actual", "wall [s]"], rows,
+          "actual: against the same model at 2n (or 2 elements) and h/2; chain - ancf: their distance")
+
+
 # --------------------------------------------------------------------------- identification
 
 
@@ -474,6 +533,8 @@ COMMANDS = {
     "axial-ringing": cmd_axial_ringing,
     "stiffened": cmd_stiffened,
     "identification": cmd_identification,
+    "scale-invariance": cmd_scale_invariance,
+    "generality": cmd_generality,
 }
 
 
@@ -512,7 +573,11 @@ def main(argv: list[str] | None = None) -> int:
                    help="peak eta_B of the four models on spin-ups to 2, 4 and 10 rad/s (about 20 s)")
     sub.add_parser("identification", parents=[common],
                    help="accuracy of the Campbell diagram's identified frequencies (about 1 min)")
-    p = sub.add_parser("all", parents=[common], help="every subcommand above, in order (about 9 min)")
+    sub.add_parser("scale-invariance", parents=[common],
+                   help="the paper's beam against a copy ten times smaller, every model at its defaults (about 10 s)")
+    sub.add_parser("generality", parents=[common],
+                   help="the generality design through the runner at default settings (about 1.5 min)")
+    p = sub.add_parser("all", parents=[common], help="every subcommand above, in order (about 11 min)")
     p.set_defaults(section=None, full_window=3.0, window=(1.0, 3.0), long_run=True,
                    abrupt_window=1.5)
     args = parser.parse_args(argv)

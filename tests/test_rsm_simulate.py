@@ -107,7 +107,7 @@ def test_static_centrifugal_stretch_matches_rotating_bar():
 
 
 def test_a_ramp_of_any_length_is_integrated():
-    """SpinUp(2, 1e-14): the ramp is a phase of its own (steps of at most t_f / 50), so the
+    """SpinUp(2, 1e-14): the ramp is a phase of its own (steps of at most t_f / RAMP_STEPS), so the
     rate jump is not stepped over. The response equals that of a 1e-9 s ramp (the impulsive
     limit; a step there took the hub's whole spin-up as a point, peak 4.7e-5 m instead of
     5.7 m), with both integrators."""
