@@ -47,7 +47,8 @@ def simulate(
     output_step: float | None = None,
     **options,
 ) -> SimulationResult:
-    """Run model ``name`` on ``hub`` from rest in the rotating frame for ``end_time`` s.
+    """Run model ``name`` on ``hub`` for ``end_time`` s, from rest in the rotating frame (or at the
+    relative equilibrium with ``initial_state="steady"``).
 
     Parameters
     ----------
@@ -89,7 +90,7 @@ def simulate(
         * ``modes``: None (full model, 3n coordinates) or m in 1..3n, the reduced basis of
           rsm_reduced.py (m clamped modes plus quasi-static corrections);
         * ``terms``: the terms of eq. (28) kept, a list out of ``"softening"`` (-theta'^2 M_m v),
-          ``"coriolis"`` (2 theta' G v'), ``"stiffening"`` (theta'^2 K_G v) and
+          ``"coriolis"`` (2 theta' G v'), ``"stiffening"`` (K_G v) and
           ``"hub_acceleration"`` (theta'' (f_a - G v)); default the model's own set: ``rsm``
           all but the stiffening, ``rsm-stiffened`` all four (rsm_matrices.TERMS).
 

@@ -169,7 +169,8 @@ def new_system() -> tuple[exu.SystemContainer, exu.MainSystem]:
 @dataclass(frozen=True)
 class InitialMotion:
     """Hub state at t = 0: theta(0) (rad), unit vector of the undeformed beam axis,
-    theta_dot(0) (rad/s). The beam starts undeformed and at rest in the rotating frame."""
+    theta_dot(0) (rad/s), about which the builders place the beam (undeformed, or stretched to
+    its steady state with ``initial_state="steady"``), at rest in the rotating frame."""
 
     angle: float
     direction: np.ndarray

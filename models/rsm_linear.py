@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import time as _time
 import warnings
+from functools import lru_cache
 from typing import Callable
 
 import numpy as np
@@ -115,6 +116,7 @@ def frequencies(beam: BeamParameters, rate: float, count: int = 3, *, terms=None
     return np.pad(out, (0, count - out.size), constant_values=np.nan)
 
 
+@lru_cache(maxsize=64)  # the cost guard asks for it once per key it weighs
 def highest_frequency(beam: BeamParameters) -> float:
     """omega_max = sqrt(lambda_max(M^-1 K)) of the non-rotating model, rad/s."""
     rsm = assemble(beam)
@@ -201,8 +203,10 @@ def ode_problem(
 
         def new_solver(t0, y0, t_bound, max_step):
             return Radau(rhs, t0, y0, t_bound, max_step=max_step, rtol=rtol, atol=atol, jac=jac)
+        info = {}
     else:
         step = rk4_step(beam, rk4_safety)
+        info = {"step_size": step}  # outside a ramp; a ramp's phase caps it at t_f / RAMP_STEPS
 
         def new_solver(t0, y0, t_bound, max_step):
             return RK4(rhs, t0, y0, t_bound, step=min(step, max_step))
@@ -216,6 +220,7 @@ def ode_problem(
         phases=phases(scales.ramp_time(hub), end_time, scales.RAMP_STEPS),
         outputs=lambda y: rows @ y[:N],
         state=lambda y: (y[:N], y[N:]),
+        info=info,
     )
 
 
@@ -271,8 +276,6 @@ def simulate_linear(
     stats = {"rhs_evaluations": run.evaluations["rhs_evaluations"], "terms": sorted(kept)} | problem.info
     if method == "radau":
         stats |= {k: run.evaluations[k] for k in ("jacobian_evaluations", "lu_decompositions")}
-    else:
-        stats["step_size"] = rk4_step(beam, rk4_safety)
     shape = None
     if points is not None:
         shape = undeformed_shape(beam, points) + run.outputs[:, 2:].reshape(-1, points.size, 2)

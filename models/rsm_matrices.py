@@ -2,9 +2,9 @@
 
 Equations of motion (28), corrected as in the errata (3: gyroscopic Coriolis term,
 4: K from the potential energy (21) joint by joint, 2: mass-centre arms in q_i), with the
-geometric stiffness theta'^2 K_G of the first-order model (docs/stiffened-model.md, S7):
+geometric stiffness K_G = theta'^2 sum_i n_i H_i of the first-order model (docs/stiffened-model.md, S7):
 
-    M v'' + 2 theta' G v' + (K - theta'^2 M_m + theta'^2 K_G + theta'' G) v = theta'^2 f_c + theta'' f_a
+    M v'' + 2 theta' G v' + (K - theta'^2 M_m + K_G + theta'' G) v = theta'^2 f_c + theta'' f_a
 
 with v = [xi~_1, eta_1, phi_1, ..., xi~_n, eta_n, phi_n] (eq. 29), M = diag(m_i, m_i, J_i)
 (eqs. 30-31), M_m = diag(m_i, m_i, 0) (eqs. 37-38), the skew gyroscopic blocks
@@ -29,7 +29,7 @@ from models.beam import BeamParameters
 from models.segments import SegmentData, material_points, segment_data
 
 #: Terms of eq. (28) a linear model can keep (option ``terms``): -theta'^2 M_m v
-#: (``softening``), 2 theta' G v' (``coriolis``), theta'^2 K_G v (``stiffening``) and
+#: (``softening``), 2 theta' G v' (``coriolis``), K_G v (``stiffening``) and
 #: theta'' (f_a - G v) (``hub_acceleration``, the Euler force). The centrifugal load
 #: theta'^2 f_c and K are always kept.
 TERMS = ("softening", "coriolis", "stiffening", "hub_acceleration")
@@ -210,7 +210,7 @@ class Equations:
 
         M v'' + 2 c theta' G v' + (K - theta'^2 M_c + h theta'' G) v = theta'^2 f_c + h theta'' f_a,
 
-    M_c = s M_m - g K_G; s, g, c, h are 1 where ``softening``, ``stiffening``, ``coriolis``,
+    M_c = s M_m - g K_G / theta'^2; s, g, c, h are 1 where ``softening``, ``stiffening``, ``coriolis``,
     ``hub_acceleration`` are kept, else 0.
 
     Attributes

@@ -15,7 +15,7 @@ no frequency above the highest retained bending mode. It replaces the 3n coordin
   themselves, nearly dependent vectors dropped, then diagonalised by Rayleigh-Ritz
   (Psi^T K Psi = diag(mu_k), Psi^T M Psi = I).
 
-M_c = s M_m - g K_G is the centrifugal matrix of the kept terms (``rsm_matrices.Equations``);
+M_c = s M_m - g K_G / theta'^2 is the centrifugal matrix of the kept terms (``rsm_matrices.Equations``);
 below it is written M_m, and theta'' and 2 theta' stand for h theta'' and 2 c theta'.
 Projecting eq. (28) on B = [Phi, Psi] projects every coefficient matrix exactly
 (B^T M_c B, B^T G B, B^T f_c, B^T f_a), and gives for the two blocks
@@ -399,8 +399,10 @@ def ode_problem(
 
         def new_solver(t0, y0, t_bound, max_step):
             return Radau(eq.rhs, t0, y0, t_bound, max_step=max_step, rtol=rtol, atol=atol, jac=eq.jacobian)
+        stepping = {}
     else:
         step = rk4_safety * 2.0 * np.sqrt(2.0) / red.frequencies.max()
+        stepping = {"step_size": step}  # outside a ramp; a ramp's phase caps it at t_f / RAMP_STEPS
 
         def new_solver(t0, y0, t_bound, max_step):
             return RK4(eq.rhs, t0, y0, t_bound, step=min(step, max_step))
@@ -417,5 +419,5 @@ def ode_problem(
         outputs=eq.outputs,
         state=eq.full_state,
         info={"modes": red.modes, "basis_size": red.basis_size,
-              "highest_frequency": float(red.frequencies.max())},
+              "highest_frequency": float(red.frequencies.max())} | stepping,
     )

@@ -2,7 +2,7 @@
 
 Same segment data (segments.py), matrices (rsm_matrices.py), integrators, reduced basis
 (``modes``) and options as the paper's model ``rsm`` (rsm_linear.py); it keeps one term
-more, theta'^2 K_G v, where K_G = theta'^2 sum_i n_i H_i is the steady axial force N_i of
+more, K_G v, where K_G = theta'^2 sum_i n_i H_i is the steady axial force N_i of
 each joint times the Hessian of its second-order axial displacement (derivation and
 equation numbers S1-S10: docs/stiffened-model.md). It is the consistent linearisation of
 the rigid segment chain (exudyn_chain.py) about its steady state: the tension of the

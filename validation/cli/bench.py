@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from validation.cli.common import add_out_argument, add_store_argument
+from validation.cli.common import add_out_argument, add_store_argument, number
 
 #: Default output folder, relative to the working directory (git-ignored).
 DEFAULT_OUT = Path("results") / "bench"
@@ -21,10 +21,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_store_argument(parser)
 
 
-def _number(value: Any, spec: str = ".3g") -> str:
-    return "-" if value is None else format(value, spec)
-
-
 def summary_text(bench: dict[str, Any]) -> str:
     """The references, targets and scaling slopes of a bench record as short tables."""
     lines = ["references (estimated error of eta_B / xi_B where known)"]
@@ -33,16 +29,16 @@ def summary_text(bench: dict[str, Any]) -> str:
         rk4 = linear.get("distance_to_rk4") or {}
         check = nl["chain_check_difference"]
         lines.append(f"  {name:10s} linear    {linear['configuration']:28s} distance to the paper's RK4 "
-                     f"{_number(rk4.get('transverse'))} / {_number(rk4.get('axial'))}")
+                     f"{number(rk4.get('transverse'))} / {number(rk4.get('axial'))}")
         lines.append(f"  {name:10s} nonlinear {nl['configuration']:28s} estimated error "
-                     f"{_number(nl['estimated_error'])}; {nl['chain_check']} differs by "
-                     f"{_number(check['tip_transverse'])} / {_number(check['tip_axial'])}")
+                     f"{number(nl['estimated_error'])}; {nl['chain_check']} differs by "
+                     f"{number(check['tip_transverse'])} / {number(check['tip_axial'])}")
     judged = "measured on short windows, not judged" if bench["quick"] else "judged"
     lines += ["", f"targets on fig4-wf2 ({judged})", f"  {'target':28s} {'fastest meeting the error bound':32s} "
               f"{'solve [s]':>9} {'met':>5}"]
     for key, target in bench["targets"].items():
         met = "-" if bench["quick"] else ("yes" if target["met"] else "NO")
-        detail = _number(target.get("solve_time_s"))
+        detail = number(target.get("solve_time_s"))
         if "ratio" in target:
             detail += f" ({target['ratio']:.0f}x RK4)"
         lines.append(f"  {key:28s} {target['fastest'] or 'none':32s} {detail:>9} {met:>5}")
@@ -53,7 +49,7 @@ def summary_text(bench: dict[str, Any]) -> str:
         lines += ["", "rsm-stiffened against the nonlinear reference (its model error, eta_B / xi_B)"]
         for name, refs in bench["references"].items():
             distance = refs["stiffened"]["distance_to_nonlinear"]
-            lines.append(f"  {name:10s} {_number(distance['transverse'])} / {_number(distance['axial'])}")
+            lines.append(f"  {name:10s} {number(distance['transverse'])} / {number(distance['axial'])}")
     lines += ["", "verification on fig4-wf2: solve time of the default run and of its companions",
               f"  {'model':6s} {'configuration':28s} {'run [s]':>8} {'companions [s]':>15} {'ratio':>6}"]
     for model, v in bench["verification"].items():

@@ -1,4 +1,4 @@
-"""Pieces every subcommand shares: the ``--store`` option and keeping stdout for JSON."""
+"""Pieces every subcommand shares: the ``--store`` and ``--out`` options, keeping stdout for JSON, table cells."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ import os
 import sys
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 
 def folder_argument(option: str):
@@ -56,3 +57,8 @@ def stdout_to_stderr() -> Iterator[None]:
         if saved is not None:
             os.dup2(saved, 1)
             os.close(saved)
+
+
+def number(value: Any, spec: str = ".3g") -> str:
+    """``value`` formatted with ``spec``, or "-" for a missing one (None), as every table prints it."""
+    return "-" if value is None else format(value, spec)

@@ -6,7 +6,7 @@ import argparse
 import contextlib
 from pathlib import Path
 
-from validation.cli.common import add_out_argument, add_store_argument, stdout_to_stderr
+from validation.cli.common import add_out_argument, add_store_argument, number, stdout_to_stderr
 
 #: Default output folder of ``run``, relative to the working directory (git-ignored).
 DEFAULT_OUT = Path("results")
@@ -26,10 +26,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print the summary as JSON (a list for several scenes) and nothing else")
     parser.add_argument("--force", action="store_true", help="recompute and replace stored results")
     add_store_argument(parser)
-
-
-def _number(value, spec: str) -> str:
-    return "-" if value is None else format(value, spec)
 
 
 def _format(summary: dict, folder: Path, files: tuple[str, ...]) -> str:
@@ -55,9 +51,9 @@ def _format(summary: dict, folder: Path, files: tuple[str, ...]) -> str:
         newton = ("-" if m["newton_failures"] is None
                   else f"{m['newton_failures']} / {m['step_reductions']}")
         lines.append(
-            f"  {name:<13} {m['status']:<9} {_number(m['diverged_at'], '9.3f'):>9} {m['divergence'] or '-':>10} "
-            f"{_number(m.get('max_abs_tip_transverse'), '14.6f'):>14} {_number(m.get('max_abs_tip_axial'), '13.6f'):>13} "
-            f"{_number(worst, '10.2g'):>10} {verified:>8} {m['wall_time_s']:9.3f} {m['steps']:7d} {newton:>16}  "
+            f"  {name:<13} {m['status']:<9} {number(m['diverged_at'], '9.3f'):>9} {m['divergence'] or '-':>10} "
+            f"{number(m.get('max_abs_tip_transverse'), '14.6f'):>14} {number(m.get('max_abs_tip_axial'), '13.6f'):>13} "
+            f"{number(worst, '10.2g'):>10} {verified:>8} {m['wall_time_s']:9.3f} {m['steps']:7d} {newton:>16}  "
             + ("store" if m["cached"] else "computed")
         )
     if bad:

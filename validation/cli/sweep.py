@@ -7,7 +7,7 @@ import contextlib
 from collections import Counter
 from pathlib import Path
 
-from validation.cli.common import add_out_argument, add_store_argument, stdout_to_stderr
+from validation.cli.common import add_out_argument, add_store_argument, number, stdout_to_stderr
 
 #: Default output folder, relative to the working directory (git-ignored).
 DEFAULT_OUT = Path("results") / "sweeps"
@@ -29,10 +29,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--force", action="store_true", help="recompute and replace stored results")
 
 
-def _number(value, spec: str) -> str:
-    return "-" if value is None else format(value, spec)
-
-
 def summary_text(spec, rows: list[dict], where: str, folder: Path, files: list[Path]) -> str:
     """Counts per source and per model and status, and the rows of a small sweep."""
     sources = Counter(row["source"] for row in rows)
@@ -47,8 +43,8 @@ def summary_text(spec, rows: list[dict], where: str, folder: Path, files: list[P
                      + f"  {'model':13s} {'status':9s} {'max|eta_B| [m]':>14} {'theta_cr [rad/s]':>16} {'wall [s]':>8}  source")
         for row in rows:
             lines.append("  " + "  ".join(f"{str(row[key]):>{width}}" for key in spec.keys)
-                         + f"  {row['model']:13s} {row['status']:9s} {_number(row['max_abs_tip_transverse'], '14.6g')}"
-                         f" {_number(row['critical_speed'], '16.4f'):>16} {row['wall_time_s']:8.3f}  {row['source']}")
+                         + f"  {row['model']:13s} {row['status']:9s} {number(row['max_abs_tip_transverse'], '14.6g')}"
+                         f" {number(row['critical_speed'], '16.4f'):>16} {row['wall_time_s']:8.3f}  {row['source']}")
     return "\n".join(lines)
 
 

@@ -37,6 +37,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from models.hub import ConstantRate, HubProfile, SpinUp
+from models.run_options import shape_coordinates
 from validation.support.outputs import OutputFolder
 from validation.support.jsonio import to_json
 from validation.pipeline.runner import ModelRun, critical_speed
@@ -146,7 +147,7 @@ def timeseries_frame(runs: dict[str, ModelRun], outputs: tuple[str, ...] = OUTPU
 
 def shape_archive(scene: Scene, runs: dict[str, ModelRun]) -> bytes:
     """The shape.npz content of a scene's run (see the module docstring)."""
-    arrays = {"x": np.linspace(0.0, scene.beam.length, scene.shape_points)}
+    arrays = {"x": shape_coordinates(scene.beam, scene.shape_points)}
     for name, run in runs.items():
         arrays[f"time_{name}"] = run.result.time
         arrays[f"shape_{name}"] = run.result.shape

@@ -419,7 +419,7 @@ def tension_profile(title: str, continuum: dict[str, tuple[np.ndarray, np.ndarra
 
 
 def beam_animation(title: str, results: dict[str, SimulationResult], hub: HubProfile,
-                   critical_speed: float, frames: np.ndarray, extent: float) -> bytes:
+                   critical_speed: float | None, frames: np.ndarray, extent: float) -> bytes:
     """GIF of the centre lines (``SimulationResult.shape``) in the rotating frame at the times
     ``frames`` (s), true to scale; a run that stopped early is named with its status from
     then on; eta is drawn within +-``extent`` m."""
@@ -453,8 +453,9 @@ def beam_animation(title: str, results: dict[str, SimulationResult], hub: HubPro
                 gone.append(f"{name}: {result.status} at t = {result.time[-1]:.2f} s")
         ended.set_text("\n".join(gone))
         rate = float(hub.angular_velocity(t))
-        label.set_text(f"{title}\nt = {t:5.1f} s, hub rate {rate:.2f} rad/s "
-                       + ("> " if rate > critical_speed else "< ") + rf"$\dot\theta_{{cr}}$ = {critical_speed:.2f} rad/s")
+        versus = ("" if critical_speed is None else ("> " if rate > critical_speed else "< ")
+                  + rf"$\dot\theta_{{cr}}$ = {critical_speed:.2f} rad/s")
+        label.set_text(f"{title}\nt = {t:5.1f} s, hub rate {rate:.2f} rad/s " + versus)
         return [*lines.values(), ended]
 
     animation = FuncAnimation(fig, draw, frames=list(frames), blit=False)

@@ -25,6 +25,7 @@ import pandas as pd
 from models import rotating_continuum, rsm_linear, scales
 from models.rsm_matrices import TERMS, assemble
 from validation.pipeline.scene import Scene, load_scene
+from validation.pipeline.summary import timeseries_frame
 from validation.reporting import figures
 from validation.reporting.render import Section, file_link, html_page, markdown, significant
 from validation.reporting.report import SceneResults, gather, provenance
@@ -199,9 +200,7 @@ def _spin_up_sections(item: SceneResults) -> tuple[list[Section], dict[str, byte
         f"{agreement}."
     )
     return [Section("A spin-up past the critical rate", text, image="spin_up.png")], pngs, {
-        "spin_up_timeseries.csv": pd.concat([pd.DataFrame({"model": n, "time": r.time, "tip_transverse": r.tip_transverse,
-                                                           "tip_axial": r.tip_axial}) for n, r in results.items()]
-                                            ).to_csv(index=False)}
+        "spin_up_timeseries.csv": timeseries_frame(item.runs, scene.tip_outputs).to_csv(index=False)}
 
 
 def _tension_section(scenes: dict[str, Scene]) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
@@ -306,7 +305,7 @@ def _terms_sections(results: dict[str, SceneResults], plan: Plan, store, force: 
     table = pd.DataFrame(rows)
     text = (
         "The linear models take a list of the terms they keep (`terms=` in Python, `[run] terms` in a scene): "
-        "`softening` −θ̇² M_m v, `coriolis` 2θ̇ G v̇, `stiffening` θ̇² K_G v and `hub_acceleration` θ̈ (f_a − G v). "
+        "`softening` −θ̇² M_m v, `coriolis` 2θ̇ G v̇, `stiffening` K_G v and `hub_acceleration` θ̈ (f_a − G v). "
         "Left out one at a time from rsm-stiffened on exercise 1's spin-up: without the stiffening it is the "
         "paper's model and diverges; without the softening only the stiffening is left and the beam is too "
         "stiff; without the Coriolis coupling hardly anything changes for this slender beam; without the hub "

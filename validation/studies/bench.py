@@ -68,7 +68,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from models import LINEAR_MODELS, rsm_matrices, rsm_reduced, segments
+from models import LINEAR_MODELS, rsm_linear, rsm_matrices, rsm_reduced, segments
 from models.result import SimulationResult
 from validation.pipeline.accuracy import relative_error
 from validation.support.outputs import OutputFolder
@@ -193,6 +193,7 @@ QUICK = Study(
 def _clear_model_caches() -> None:
     """Forget assembled models so every timed run pays its own build."""
     rsm_matrices.assemble.cache_clear()
+    rsm_linear.highest_frequency.cache_clear()
     rsm_reduced.reduce.cache_clear()
     segments.segment_data.cache_clear()
 

@@ -43,7 +43,7 @@ from models import LINEAR_MODELS, MODEL_MODULES, default_terms, rotating_continu
 from validation.pipeline import cost
 from validation.pipeline.configuration import scene_configuration
 from validation.pipeline.execution import Execution
-from validation.pipeline.runner import open_store, run_configurations
+from validation.pipeline.runner import critical_speed, open_store, run_configurations
 from validation.pipeline.scene import HubSpec, Scene, parse_models
 
 #: Steps of the Exudyn models per period of the highest mode asked for, and output samples
@@ -139,14 +139,10 @@ def terms_of(scene: Scene, model: str) -> frozenset[str]:
 
 
 def critical_speeds(scene: Scene, models: Sequence[str]) -> dict[str, float]:
-    """theta'_cr (rad/s) of each linear model in ``models`` that has one with its terms on
-    ``scene`` (``rsm_linear.critical_speed``): where its mode 1 reaches zero."""
-    out = {}
-    for name in (name for name in models if name in LINEAR_MODELS):
-        critical = rsm_linear.critical_speed(scene.beam, terms_of(scene, name))
-        if critical is not None:
-            out[name] = critical
-    return out
+    """theta'_cr (rad/s) of each model in ``models`` that has one with its terms on ``scene``
+    (``validation.pipeline.runner.critical_speed``): where its mode 1 reaches zero."""
+    speeds = {name: critical_speed(scene, name) for name in models}
+    return {name: speed for name, speed in speeds.items() if speed is not None}
 
 
 def southwell(points: Sequence[Point], omega_1: float) -> list[dict]:
@@ -208,7 +204,7 @@ def campbell(
         for rate in rates:
             points += _points(name, rate, rsm_linear.frequencies(scene.beam, rate, count, terms=terms), "eigen")
     identified = [name for name in names if name not in LINEAR_MODELS]
-    taps = [tap_scene(scene, rate, count) for rate in rates]
+    taps = [tap_scene(scene, rate, count) for rate in rates] if identified else []
     pairs = [(tap, scene_configuration(name, tap)) for name in identified for tap in taps]
     for tap, config in pairs:  # refused before anything runs
         seconds = cost.estimate(tap, config).seconds

@@ -175,13 +175,13 @@ def sweep_files(spec: SweepSpec) -> tuple[str, ...]:
 def sweep_figures(spec: SweepSpec, rows: list[dict[str, Any]]) -> dict[str, bytes]:
     """The sweep's figures as PNG files by name (``figure_names``; see the module docstring)."""
     frame = pd.DataFrame(rows, columns=columns(spec))
-    ran = {model for point in spec.points for model in point.scene.run.models}
-    if len(spec.axes) == 1:
+    names = figure_names(spec)
+    if names == ("peaks.png",):
         key = spec.keys[0]
         critical = frame["critical_speed"].iloc[0] if key == RATE and frame["critical_speed"].nunique() == 1 else None
         return {"peaks.png": figures.png(figures.sweep_peaks(f"{spec.name}: peaks against {key}",
                                                              (key, _sorted(spec.axes[0][1])), frame, critical))}
-    if len(spec.axes) != 2:
+    if not names:
         return {}
     (kx, vx), (ky, vy) = spec.axes
     x, y = (kx, _sorted(vx)), (ky, _sorted(vy))
@@ -190,16 +190,16 @@ def sweep_figures(spec: SweepSpec, rows: list[dict[str, Any]]) -> dict[str, byte
         others, speeds = critical_curve(spec, list(vx if kx == RATE else vy), y if kx == RATE else x)
         curve = (speeds, others) if kx == RATE else (others, speeds)
     out = {}
-    if "rsm" in ran:
+    if "rsm_status.png" in names:
         out["rsm_status.png"] = figures.png(figures.sweep_status_map(
             f"{spec.name}: status of the linear model (rsm)", x, y, _grid(frame, x, y, "rsm", "status"), curve))
-        nonlinear = next((m for m in ("chain", "ancf") if m in ran), None)
-        if nonlinear is not None:
-            ratio = _bounded_peaks(frame, x, y, "rsm") / _bounded_peaks(frame, x, y, nonlinear)
-            out["rsm_peak_ratio.png"] = figures.png(figures.sweep_value_map(
-                f"{spec.name}: peak |eta_B| of the linear model over {nonlinear}'s, where both are ok",
-                x, y, ratio, f"rsm / {nonlinear} peak |eta_B|", curve))
-    if {"chain", "ancf"} <= ran:
+    if "rsm_peak_ratio.png" in names:
+        nonlinear = next(m for m in ("chain", "ancf") if m in set(frame["model"]))
+        ratio = _bounded_peaks(frame, x, y, "rsm") / _bounded_peaks(frame, x, y, nonlinear)
+        out["rsm_peak_ratio.png"] = figures.png(figures.sweep_value_map(
+            f"{spec.name}: peak |eta_B| of the linear model over {nonlinear}'s, where both are ok",
+            x, y, ratio, f"rsm / {nonlinear} peak |eta_B|", curve))
+    if "chain_ancf_difference.png" in names:
         ancf = _bounded_peaks(frame, x, y, "ancf")
         difference = (_bounded_peaks(frame, x, y, "chain") - ancf) / ancf
         out["chain_ancf_difference.png"] = figures.png(figures.sweep_value_map(
