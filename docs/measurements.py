@@ -10,6 +10,7 @@ Run from the repository root with the project's environment, for example
     .venv/bin/python docs/measurements.py identification
     .venv/bin/python docs/measurements.py scale-invariance
     .venv/bin/python docs/measurements.py generality
+    .venv/bin/python docs/measurements.py hard-cases
     .venv/bin/python docs/measurements.py all
 
 Every table is plain text on stdout, headed by the date, the command, the machine's load
@@ -493,6 +494,37 @@ def cmd_generality(args) -> None:
           "actual: against the same model at 2n (or 2 elements) and h/2; chain - ancf: their distance")
 
 
+# --------------------------------------------------------------------------- hard-cases
+
+
+def cmd_hard_cases(args) -> None:
+    """The full hard-case design of validation/studies/hard_cases.py (the test runs a small
+    part of it): every model through the runner at default settings (a scratch store), its
+    estimate and verdict, and its actual error against the converged run."""
+    import tempfile
+
+    from validation.studies import hard_cases
+
+    heading(f"Hard cases ({args.cases} scenes, seed {hard_cases.SEED}): estimated against actual error (of the peak)")
+    rows, wrong = [], 0
+    with tempfile.TemporaryDirectory() as folder:
+        from validation.pipeline.store import ResultStore
+
+        store = ResultStore(folder)
+        for scene in hard_cases.design(args.cases):
+            for model in scene.run.models:
+                o = hard_cases.evaluate(scene, model, store)
+                bad = bool(o.verified) and o.actual > scene.run.verify_bound
+                wrong += bad
+                rows.append([o.case, model, o.configuration, o.status, "-" if o.estimated is None else f"{o.estimated:.2g}",
+                             {True: "yes", False: "no", None: "-"}[o.verified], f"{o.actual:.2g}",
+                             f"{o.reference_change:.1g}", "WRONG" if bad else "", o.reason[:90]])
+    table(["case", "model", "configuration", "status", "estimated", "verified", "actual", "ref. change", "",
+           "why not verified"], rows,
+          f"actual: against the converged run (hard_cases.reference); ref. change: that run against one twice as "
+          f"coarse; verified runs over the bound: {wrong}")
+
+
 # --------------------------------------------------------------------------- identification
 
 
@@ -535,6 +567,7 @@ COMMANDS = {
     "identification": cmd_identification,
     "scale-invariance": cmd_scale_invariance,
     "generality": cmd_generality,
+    "hard-cases": cmd_hard_cases,
 }
 
 
@@ -577,8 +610,11 @@ def main(argv: list[str] | None = None) -> int:
                    help="the paper's beam against a copy ten times smaller, every model at its defaults (about 10 s)")
     sub.add_parser("generality", parents=[common],
                    help="the generality design through the runner at default settings (about 1.5 min)")
-    p = sub.add_parser("all", parents=[common], help="every subcommand above, in order (about 11 min)")
-    p.set_defaults(section=None, full_window=3.0, window=(1.0, 3.0), long_run=True,
+    p = sub.add_parser("hard-cases", parents=[common],
+                       help="the hard-case design of the error estimate, every model (about 20 min for 12 cases)")
+    p.add_argument("--cases", type=int, default=12, help="scenes of the design (default 12, two of each kind)")
+    p = sub.add_parser("all", parents=[common], help="every subcommand above, in order (about 31 min)")
+    p.set_defaults(cases=12, section=None, full_window=3.0, window=(1.0, 3.0), long_run=True,
                    abrupt_window=1.5)
     args = parser.parse_args(argv)
     if args.repeat < 1:

@@ -3,9 +3,8 @@
 Two scenes (windows of fig4-wf2, m_T = 0, and of the tip-mass scene fig6-wf2, m_T = 0.1 kg)
 with ``[run] tolerance = 1e-3``. References: ANCF with 16 elements and h = 1.25 ms for the
 nonlinear models (its own error is below 5e-6 of the peak, ``python -m validation bench``),
-the full linear model at rtol 1e-8 for ``rsm`` and ``rsm-stiffened`` (the paper's model's error
-against rtol 1e-10 is 1.2e-7 of the peak on the whole Fig. 4 scene, four decades below the
-tolerance checked).
+the full linear model of 80 segments at rtol 1e-8 for ``rsm`` and ``rsm-stiffened`` (the
+estimate covers the segments too: n -> infinity is the linear beam the model discretises).
 """
 
 from __future__ import annotations
@@ -27,8 +26,8 @@ from validation.support.outputs import OutputFolder
 TOLERANCE = 1e-3
 WINDOWS = {"fig4-wf2": 10.0, "fig6-wf2": 20.0}
 REFERENCES = {
-    "rsm": Configuration("rsm", rtol=1e-8),
-    "rsm-stiffened": Configuration("rsm-stiffened", rtol=1e-8),
+    "rsm": Configuration("rsm", segments=80, rtol=1e-8),
+    "rsm-stiffened": Configuration("rsm-stiffened", segments=80, rtol=1e-8),
     "chain": Configuration("ancf", elements=16, step=0.00125),
     "ancf": Configuration("ancf", elements=16, step=0.00125),
 }
@@ -83,9 +82,10 @@ def test_summary_records_the_choice_and_only_the_requested_outputs(tmp_path, sto
 
 def test_a_diverging_run_stops_the_search(store):
     """Past theta'_cr the linear model diverges at every configuration: the search stops at
-    the first, says the tolerance is not met, and keeps the divergence."""
+    the first, says the tolerance is not met and why, and keeps the divergence."""
     base = load_scene("fig4-wf4")
     scene = replace(base, run=replace(base.run, end_time=12.0, tolerance=TOLERANCE, models=("rsm",)))
     run = run_models(scene, store=store)["rsm"]
     assert run.result.status == "diverged" and not run.choice["met"]
-    assert len(run.choice["tried"]) == 3  # the start and its two coarser neighbours
+    assert run.configuration.label() == "rsm n=20 method=radau rtol=1e-05 modes=4"  # the start
+    assert "physical divergence" in run.choice["reason"]

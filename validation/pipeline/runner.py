@@ -61,8 +61,8 @@ class ModelRun:
     verification : dict or None
         The companion run (``Verification.summary``), when one was run.
     refinements : tuple of str
-        Configurations run before this one and given up for numerical trouble (default
-        settings of a nonlinear model: step halved up to ``MAX_REFINEMENTS`` times).
+        Configurations run before this one and given up for numerical trouble or for not
+        being verified (default settings of a nonlinear model, up to ``MAX_REFINEMENTS``).
     lost : bool
         The run was lost with its worker after its retry (``run_scenes``): ``result`` is a
         ``failed`` stand-in with the reason as its message, and nothing was stored.
@@ -169,72 +169,61 @@ def run_model(scene: Scene, name: str, store: Store | str | os.PathLike | None, 
     """Run one model on ``scene``: as configured, or to the scene's tolerance; with its error.
 
     With ``scene.run.tolerance`` set, ``validation.pipeline.accuracy.choose`` searches the
-    model's ladder (each configuration through the store) on the scene's outputs; the
-    linear model keeps the scene's n, since its reference is the linear model of that n.
-    Without, the scene's configuration runs and is verified against its companions
-    (``validation.pipeline.verification``) unless ``run.verify`` is false. A nonlinear model
-    (whose reference is the continuum beam) is refined while it fails or diverges
-    numerically (step halved) or is not verified (its knob with the largest estimate
-    refined), at most ``MAX_REFINEMENTS`` times and within the cost budget; the linear model
-    keeps the scene's n, its definition.
+    model's ladder (each configuration through the store) on the scene's outputs. Without,
+    the scene's configuration runs and is verified (``validation.pipeline.verification``)
+    unless ``run.verify`` is false. A nonlinear model (whose reference is the continuum
+    beam) is refined while it fails or diverges numerically (step halved) or is not
+    verified (its knob with the largest estimate, or without one, refined), at most
+    ``MAX_REFINEMENTS`` times, within the cost of one run and ``SEARCH_BUDGET`` run.max_cost
+    over all (``verification.refine_until``); the linear models keep the scene's
+    configuration (the paper's scenes pin its n = 20).
     """
     store = open_store(store)
     hub = scene.hub.motion()
     critical = critical_speed(scene, name)
-    flags: list[bool] = []
+    cached: dict[Configuration, bool] = {}
 
     def run(config: Configuration) -> SimulationResult:
-        result, cached, _ = run_configuration(scene, config, store, force)
-        flags.append(cached)
+        result, hit, _ = run_configuration(scene, config, store, force)
+        cached.setdefault(config, hit)
         return result
 
     def trouble(result: SimulationResult) -> bool:
         return verification.numerical_trouble(result, name, critical, hub)
 
+    def seconds(config: Configuration) -> float:
+        return cost.estimate(scene, config).seconds
+
     def affordable(config: Configuration) -> bool:
-        return cost.estimate(scene, config).seconds <= scene.run.max_cost
+        return seconds(config) <= scene.run.max_cost
 
-    if scene.run.tolerance is not None:
-        config = resolved(scene_configuration(name, scene), scene)
-        choice = accuracy.choose(name, scene.run.tolerance, scene.tip_outputs, run, accuracy.ladder(name, config.step),
-                                 trouble, affordable)
-        estimate = choice.estimated_error
-        return ModelRun(
-            model=name, result=choice.result, cached=all(flags),
-            key=content_key(result_content(scene, choice.configuration)),
-            configuration=resolved(choice.configuration, scene), choice=choice.summary(),
-            estimated_error=estimate,
-            verified=all(e <= scene.run.verify_bound for e in estimate.values()),
-            divergence=verification.divergence(choice.result, name, critical, hub),
-        )
-
+    budget = accuracy.SEARCH_BUDGET * scene.run.max_cost
     config = resolved(scene_configuration(name, scene), scene)
-    refinements: list[str] = []
-    while True:
-        result = run(config)
-        checked = None
-        if name in NONLINEAR_MODELS and trouble(result):
-            finer = verification.refine(config, "step")
-        else:
-            if scene.run.verify:
-                parts = verification.companions(config)
-                checked = verification.verify(result, parts, [run(p.configuration) for p in parts], scene.tip_outputs,
-                                              scene.run.verify_bound)
-            if name not in NONLINEAR_MODELS or checked is None or checked.verified:
-                break
-            finer = verification.refine(config, checked.worst_knob)
-        if len(refinements) >= MAX_REFINEMENTS or not affordable(finer):
-            break
-        refinements.append(config.label())
-        config = finer
+    if scene.run.tolerance is not None:
+        choice = accuracy.choose(config, scene.run.tolerance, scene.tip_outputs, run, trouble, affordable, seconds,
+                                 budget)
+        return ModelRun(
+            model=name, result=choice.result, cached=all(cached.values()),
+            key=content_key(result_content(scene, choice.configuration)),
+            configuration=choice.configuration, choice=choice.summary(),
+            estimated_error=choice.estimated_error,
+            verified=all(e <= scene.run.verify_bound for e in choice.estimated_error.values()),
+            divergence=verification.divergence(choice.result, name, critical, hub),
+            verification=choice.verification.against(scene.run.verify_bound).summary() if choice.verification else None,
+        )
+    outcome = verification.refine_until(
+        config, run, scene.tip_outputs, scene.run.verify_bound,
+        refinements=MAX_REFINEMENTS if name in NONLINEAR_MODELS else 0, trouble=trouble, affordable=affordable,
+        estimate=scene.run.verify, budget=budget, cost=seconds)
+    checked = outcome.verification
     return ModelRun(
-        model=name, result=result, cached=flags[-1 - (len(checked.companions) if checked else 0)],
-        key=content_key(result_content(scene, config)), configuration=config,
+        model=name, result=outcome.result, cached=cached[outcome.configuration],
+        key=content_key(result_content(scene, outcome.configuration)), configuration=outcome.configuration,
         estimated_error=checked.estimated_error if checked else None,
         verified=checked.verified if checked else None,
-        divergence=verification.divergence(result, name, critical, hub),
+        divergence=verification.divergence(outcome.result, name, critical, hub),
         verification=checked.summary() if checked else None,
-        refinements=tuple(refinements),
+        refinements=outcome.given_up,
     )
 
 

@@ -1,27 +1,39 @@
-"""Solution verification: every run's error estimated from cheaper companion runs of its own.
+"""Solution verification: every run's numerical error estimated from three-level studies of its own knobs.
 
 Two models that share a setting can agree on the same wrong answer, so agreement between
-models is not verification. Each run gets companions that are coarser in one knob at a
-time, and its estimated error is the sum over knobs of Richardson's
-max_t |y_coarse - y_fine| / (r^p - 1) (refinement ratio r, order p), relative to the
-run's peak:
+models is not verification. Every run's error is estimated from refinement studies of its
+own discretisation knobs, one knob at a time, in the manner of Roache's grid convergence
+index (GCI) and ASME V&V 20:
 
-* time step, Exudyn models: A = step 4 h against the run (r = 4, p = 2: divisor 15; at the
-  default 200 steps per period, 4 h is still inside second-order convergence);
-* ``chain`` segments: B = n / 2 at 4 h against A (r = 2, p = 2);
-* ``ancf`` elements: B = elements / 2 at 4 h against A, with the order observed from a
-  third companion C = elements / 4 at 4 h (p = log2(|C - B| / |B - A|), kept in [1, 4]):
-  on slender beams far from equilibrium the elements converge well below their asymptotic
-  order, where a fixed p = 4 would under-estimate three times (tests/generality_design.py);
-* ``rsm`` and ``rsm-stiffened``: one companion, n / 2 segments (p = 2) and Radau's
-  tolerance 100 rtol at once (no reliable order: its part is bounded by the same divisor 3).
+* each knob gets three solutions f1 (finest), f2, f3 at a constant ratio r (step and counts
+  r = 2, Radau tolerance r = 10): by default the run and two coarser companions; where a
+  coarser level is impossible (one segment, a count that does not halve) or a coarser
+  companion fails or diverges numerically, the study moves one level finer (the run in the
+  middle, then the coarsest), i.e. it refines instead;
+* the observed order p = ln(e32 / e21) / ln r, with e21 = max_t |f2 - f1| and e32 = max_t
+  |f3 - f2| relative to the run's peak;
+* the solutions are in the asymptotic range when they converge monotonically (e21 < e32,
+  and d21 = f2 - f1 and d32 = f3 - f2 point the same way: their inner product over the
+  series is positive; a sequence that alternates is not) and, for a knob with a formal order
+  p_f, when p lies in ``ORDER_BAND`` p_f (from 0.75 to 1.5 p_f: above it the estimate with
+  p_f errs on the large side, below it the leading term does not dominate yet);
+* then the error of the level the run sits at (k levels above the finest) is
+  Fs e21 r^(k p') / (r^p' - 1), with p' = min(p, p_f) and Fs = ``SAFETY_FACTOR`` = 1.25
+  (Roache's three-level value) for a knob with a formal order, p' = p and Fs =
+  ``SAFETY_FACTOR_NO_ORDER`` = 3 for a knob without one (Radau's tolerance, a modal basis:
+  their order is only observed, and must be at least ``MIN_ORDER_NO_FORMAL``);
+* outside the asymptotic range, or where no three levels could be run, the knob has no
+  estimate (infinite, with the reason) and the run is "not verified".
 
-Why one knob at a time: the space and time errors of the Exudyn models often have opposite
-signs, and a companion coarse in both at once then differs from the run by less than either
-error. Cost, measured as steps (the Exudyn models' fixed cost per step dominates small
-models): chain about 0.4 of the run, ANCF about 0.6, the linear model about 0.4.
-A companion that fails leaves the estimate infinite and the run not verified. A run is
-``verified`` when every estimate is within the scene's ``verify_bound``.
+Knobs and formal orders: the Exudyn models' generalized-alpha step (p_f = 2), the chain's
+segments n (p_f = 2) and the ANCF elements (cubic Hermite, p_f = 4), studied at the coarsest
+step of the step study (4 h by default: cheap, and one knob at a time, because space and time
+errors often have opposite signs); the linear models' segments n (p_f = 2) at the run's
+tolerance, Radau's tolerance (no formal order) and the reduced modal basis (no formal order)
+at the run's n. A run with the paper's RK4 has no step knob here and is not verified.
+A run's estimate is the sum over knobs; it is ``verified`` when every output's estimate is
+within the bound. The same estimate serves the default runs, the refinement loop
+(``refine_until``) and the accuracy search (``validation.pipeline.accuracy``).
 
 Numerical trouble is told apart from physics: a run that ``diverged`` is ``physical`` when
 it is a linear model past its theta'_cr (the hub rate at the stop exceeds it), else
@@ -32,8 +44,8 @@ rsm-stiffened has no theta'_cr: its critical speed is None).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -41,55 +53,154 @@ import numpy as np
 from models import LINEAR_MODELS, SimulationResult
 from validation.pipeline.configuration import Configuration
 
-#: How much looser the linear model's companion tolerance is, and its largest value.
-RTOL_FACTOR = 100.0
-MAX_RTOL = 1e-3
-
-
-#: Step ratio of the time companion and its divisor r^p - 1 (r = 4, p = 2).
-STEP_RATIO = 4.0
-STEP_DIVISOR = 15.0
-#: Range of the observed order of the ANCF elements.
-ORDER_RANGE = (1.0, 4.0)
+#: Roache's safety factor for three-level studies with an observed order near the formal one,
+#: and the factor for knobs without a formal order (their order is only observed).
+SAFETY_FACTOR = 1.25
+SAFETY_FACTOR_NO_ORDER = 3.0
+#: Range of the observed order, in units of the formal one, taken as the asymptotic range.
+ORDER_BAND = (0.75, 1.5)
+#: Smallest observed order accepted for a knob without a formal order (it must converge).
+MIN_ORDER_NO_FORMAL = 0.5
+#: Differences below this fraction of the peak are round-off: the knob is converged there.
+ROUNDOFF = 1e-10
+#: Loosest and tightest Radau tolerance a companion may have.
+RTOL_RANGE = (1e-12, 1e-2)
 
 
 @dataclass(frozen=True)
-class Companion:
-    """A coarser run and what it estimates.
+class Knob:
+    """A discretisation knob: the ``Configuration`` field, the ratio between levels and the
+    formal order of convergence (None: none is known)."""
 
-    ``against`` is None (the difference is taken to the run itself) or the index of the
-    companion it is compared with; ``divisor`` is r^p - 1 of the knob ``knob``, or None for
-    the observed order of the ANCF elements (from the companion at index ``order_from``,
-    one more halving coarser); a companion with ``knob`` None only serves that order.
+    name: str
+    ratio: float
+    order: float | None
+
+
+STEP = Knob("step", 2.0, 2.0)
+_SPATIAL = {"chain": Knob("segments", 2.0, 2.0), "ancf": Knob("elements", 2.0, 4.0)}
+_LINEAR_SEGMENTS = Knob("segments", 2.0, 2.0)
+_RTOL = Knob("rtol", 10.0, None)
+_MODES = Knob("modes", 2.0, None)
+#: Offsets (positive: coarser) of the three levels, in the order tried.
+_TRIPLES = ((0, 1, 2), (-1, 0, 1), (-2, -1, 0))
+
+
+def knobs(config: Configuration) -> tuple[Knob, ...]:
+    """The knobs whose error a run of ``config`` (resolved) carries."""
+    if config.model in LINEAR_MODELS:
+        out = [_LINEAR_SEGMENTS]
+        if config.method != "rk4":
+            out.append(_RTOL)
+        if config.modes is not None:
+            out.append(_MODES)
+        return tuple(out)
+    return (STEP, _SPATIAL[config.model])
+
+
+def level(config: Configuration, knob: Knob, offset: int) -> Configuration | None:
+    """``config`` ``offset`` levels coarser (negative: finer) in ``knob``; None where that level
+    does not exist (a count below 1 or not a whole number, a tolerance out of ``RTOL_RANGE``)."""
+    value = getattr(config, knob.name)
+    if knob.name in ("step", "rtol"):
+        new = value * knob.ratio**offset
+        if knob.name == "rtol" and not RTOL_RANGE[0] <= new <= RTOL_RANGE[1]:
+            return None
+        return replace(config, **{knob.name: new})
+    factor = int(knob.ratio) ** abs(offset)
+    if offset >= 0:
+        return replace(config, **{knob.name: value // factor}) if value % factor == 0 else None
+    return replace(config, **{knob.name: value * factor})
+
+
+def refine(config: Configuration, knob: str) -> Configuration:
+    """``config`` one level finer in ``knob`` (step halved, a count doubled, rtol / 10)."""
+    found = next(k for k in knobs(config) if k.name == knob)
+    finer = level(config, found, -1)
+    if finer is None:
+        raise ValueError(f"refine: {config.label()} cannot be refined in {knob}")
+    return finer
+
+
+@dataclass(frozen=True)
+class KnobEstimate:
+    """The three-level study of one knob.
+
+    Attributes
+    ----------
+    knob : str
+    levels : tuple of str
+        Labels of the three configurations, finest first (empty: none could be run).
+    position : int
+        Index in ``levels`` of the level whose error is estimated (0: the finest).
+    formal_order : float or None
+    observed_order : dict
+        Per output (None where it could not be observed).
+    error : dict
+        Per output, relative to the run's peak; inf where there is no estimate.
+    reason : dict
+        Per output: "" where the estimate holds, else why there is none.
+    refined : bool
+        The study went finer than the configuration (a coarser level was impossible or failed).
     """
 
-    configuration: Configuration
-    knob: str | None
-    divisor: float | None
-    against: int | None = None
-    order_from: int | None = None
+    knob: str
+    levels: tuple[str, ...]
+    position: int
+    formal_order: float | None
+    observed_order: dict[str, float | None]
+    error: dict[str, float]
+    reason: dict[str, str]
+    refined: bool
+
+    def summary(self) -> dict[str, Any]:
+        return {
+            "levels": list(self.levels), "position": self.position, "formal_order": self.formal_order,
+            "observed_order": self.observed_order, "error": finite(self.error), "reason": self.reason,
+            "refined": self.refined,
+        }
 
 
-def companions(config: Configuration) -> tuple[Companion, ...]:
-    """The companions of a resolved configuration (see the module docstring)."""
-    if config.model in LINEAR_MODELS:
-        changes: dict[str, Any] = {"segments": max(1, config.segments // 2)}
-        if config.rtol is not None:
-            changes["rtol"] = min(MAX_RTOL, RTOL_FACTOR * config.rtol)
-        return (Companion(replace(config, **changes), "segments and rtol", 3.0),)
-    coarse_step = replace(config, step=STEP_RATIO * config.step)
-    out = [Companion(coarse_step, "step", STEP_DIVISOR)]
-    if config.model == "chain":
-        if config.segments > 1:
-            out.append(Companion(replace(coarse_step, segments=config.segments // 2), "segments", 3.0, against=0))
-        return tuple(out)
-    elements = config.elements
-    if elements >= 4:
-        out.append(Companion(replace(coarse_step, elements=elements // 2), "elements", None, against=0, order_from=2))
-        out.append(Companion(replace(coarse_step, elements=elements // 4), None, None, against=1))
-    elif elements > 1:
-        out.append(Companion(replace(coarse_step, elements=elements // 2), "elements", 3.0, against=0))
-    return tuple(out)
+def _series(result: SimulationResult, output: str, count: int) -> np.ndarray:
+    return np.asarray(getattr(result, output)[:count], dtype=float)
+
+
+def study(
+    knob: Knob, results: Sequence[SimulationResult], position: int, peak: float, output: str
+) -> tuple[float, float | None, str]:
+    """(error, observed order, reason) of the level at ``position`` from three ``results``
+    (finest first) of ``knob`` for ``output`` (see the module docstring); ``peak`` is the
+    run's max |output|. The error is inf, with the reason, outside the asymptotic range."""
+    if any(r.status == "failed" for r in results):
+        return math.inf, None, "a level failed"
+    count = min(r.time.size for r in results)
+    if count < 2:
+        return math.inf, None, "a level has no samples"
+    f1, f2, f3 = (_series(r, output, count) for r in results)
+    if peak == 0.0:
+        return (0.0, None, "") if not (np.any(f1) or np.any(f2) or np.any(f3)) else (math.inf, None, "zero peak")
+    d21, d32 = f2 - f1, f3 - f2
+    e21, e32 = float(np.abs(d21).max()) / peak, float(np.abs(d32).max()) / peak
+    r = knob.ratio
+    if e32 <= ROUNDOFF:
+        return e21 + e32, None, ""  # converged to round-off at the coarsest level already
+    if e21 >= e32:
+        return math.inf, None, f"{knob.name} does not converge (the finer change {e21:.2g} is not below the coarser {e32:.2g})"
+    order = math.log(e32 / e21) / math.log(r)
+    if e21 > ROUNDOFF and float(np.dot(d21, d32)) < 0.0:
+        return math.inf, order, f"{knob.name} converges with alternating sign (observed order {order:.2f})"
+    if knob.order is not None:
+        low, high = ORDER_BAND
+        if not low * knob.order <= order <= high * knob.order:
+            return math.inf, order, (f"{knob.name} is outside the asymptotic range (observed order {order:.2f}, "
+                                     f"formal {knob.order:g})")
+        used, safety = min(order, knob.order), SAFETY_FACTOR
+    else:
+        if order < MIN_ORDER_NO_FORMAL:
+            return math.inf, order, f"{knob.name} converges too slowly to estimate (observed order {order:.2f})"
+        used, safety = order, SAFETY_FACTOR_NO_ORDER
+    growth = r**used
+    return safety * e21 * growth**position / (growth - 1.0), order, ""
 
 
 @dataclass(frozen=True)
@@ -99,14 +210,18 @@ class Verification:
     Attributes
     ----------
     estimated_error : dict
-        Per output, relative to the run's peak (inf where a companion failed).
+        Per output, relative to the run's peak: the sum over knobs (inf where a knob has none).
     by_knob : dict
         ``{knob: {output: estimate}}``.
+    knobs : dict
+        ``{knob: KnobEstimate}``.
     verified : bool
         Every estimate within ``bound``.
     bound : float
+    reason : str
+        "" when verified, else why not (no estimate and why, or the estimate over the bound).
     companions : tuple of str
-        Labels of the companion configurations.
+        Labels of the companion configurations run.
     companion_status : tuple of str
     companion_wall_time_s : float
         Solve time of the companions together, s (of the runs that computed them).
@@ -114,91 +229,217 @@ class Verification:
 
     estimated_error: dict[str, float]
     by_knob: dict[str, dict[str, float]]
+    knobs: dict[str, KnobEstimate]
     verified: bool
     bound: float
+    reason: str
     companions: tuple[str, ...]
     companion_status: tuple[str, ...]
     companion_wall_time_s: float
 
+    def against(self, bound: float) -> Verification:
+        """This estimate judged against ``bound``: ``verified`` and ``reason`` for it."""
+        verified = all(e <= bound for e in self.estimated_error.values())
+        missing = sorted({r for s in self.knobs.values() for r in s.reason.values() if r})
+        if verified:
+            reason = ""
+        elif missing:
+            reason = "not verified: " + "; ".join(missing)
+        else:
+            reason = (f"not verified: the estimated error {max(self.estimated_error.values()):.2g} of the peak "
+                      f"exceeds the bound {bound:g}")
+        return replace(self, verified=verified, bound=bound, reason=reason)
+
     @property
     def worst_knob(self) -> str:
-        """The knob with the largest estimate (over the outputs)."""
+        """The knob with the largest estimate over the outputs (one without an estimate first)."""
         return max(self.by_knob, key=lambda knob: max(self.by_knob[knob].values()))
 
     def summary(self) -> dict[str, Any]:
         """JSON-ready record (an infinite estimate is null)."""
-        def finite(errors: dict[str, float]) -> dict[str, float | None]:
-            return {k: (v if math.isfinite(v) else None) for k, v in errors.items()}
-
         return {
             "estimated_error": finite(self.estimated_error),
             "by_knob": {knob: finite(errors) for knob, errors in self.by_knob.items()},
+            "knobs": {knob: estimate.summary() for knob, estimate in self.knobs.items()},
             "verified": self.verified,
             "bound": self.bound,
+            "reason": self.reason,
             "companions": list(self.companions),
             "companion_status": list(self.companion_status),
             "companion_wall_time_s": self.companion_wall_time_s,
         }
 
 
-def _difference(coarse: SimulationResult, fine: SimulationResult, run: SimulationResult, output: str) -> float:
-    """max_t |coarse - fine| relative to the peak of ``run`` (over the times all reached)."""
-    if "failed" in (coarse.status, fine.status):
-        return math.inf
-    peak = float(np.abs(getattr(run, output)).max())
-    count = min(coarse.time.size, fine.time.size, run.time.size)
-    change = float(np.abs(getattr(coarse, output)[:count] - getattr(fine, output)[:count]).max(initial=0.0))
-    if peak == 0.0:
-        return 0.0 if change == 0.0 else math.inf
-    return change / peak
+def finite(errors: dict[str, float]) -> dict[str, float | None]:
+    """``errors`` with an infinite value (no estimate) as None, for JSON."""
+    return {k: (v if math.isfinite(v) else None) for k, v in errors.items()}
 
 
-def _observed_divisor(finer: float, coarser: float) -> float:
-    """2^p - 1 with p = log2(coarser / finer) in ``ORDER_RANGE`` (the changes of two halvings)."""
-    low, high = ORDER_RANGE
-    order = high if finer == 0.0 else min(max(math.log2(max(coarser, 1e-300) / finer), low), high)
-    return 2.0**order - 1.0
+@dataclass
+class _Runs:
+    """The companions run so far (a configuration is run once even if two studies share it)."""
+
+    run: Callable[[Configuration], SimulationResult]
+    done: dict[Configuration, SimulationResult] = field(default_factory=dict)
+
+    def __call__(self, config: Configuration) -> SimulationResult:
+        if config not in self.done:
+            self.done[config] = self.run(config)
+        return self.done[config]
+
+
+def _knob_study(
+    center: Configuration, knob: Knob, runs: _Runs, own: tuple[Configuration, SimulationResult],
+    outputs: Sequence[str], peaks: dict[str, float], trouble: Callable[[SimulationResult], bool],
+    affordable: Callable[[Configuration], bool],
+) -> tuple[KnobEstimate, int]:
+    """The study of ``knob`` around ``center`` and the offset of its coarsest level."""
+    why = "no three levels of it exist"
+    for triple in _TRIPLES:
+        configs = [level(center, knob, offset) for offset in triple]
+        if any(c is None for c in configs) or not all(affordable(c) for c in configs if c != own[0]):
+            why = "no three levels of it exist" if any(c is None for c in configs) else "its finer levels are over run.max_cost"
+            continue
+        results = [own[1] if c == own[0] else runs(c) for c in configs]
+        troubled = [c.label() for c, r in zip(configs, results) if trouble(r)]
+        if troubled:
+            why = f"{', '.join(troubled)} failed or diverged numerically"
+            continue
+        position = triple.index(0)
+        estimates = {out: study(knob, results, position, peaks[out], out) for out in outputs}
+        return KnobEstimate(
+            knob=knob.name, levels=tuple(c.label() for c in configs), position=position, formal_order=knob.order,
+            observed_order={out: e[1] for out, e in estimates.items()},
+            error={out: e[0] for out, e in estimates.items()}, reason={out: e[2] for out, e in estimates.items()},
+            refined=triple[0] < 0,
+        ), triple[-1]
+    return KnobEstimate(knob=knob.name, levels=(), position=0, formal_order=knob.order,
+                        observed_order={out: None for out in outputs}, error={out: math.inf for out in outputs},
+                        reason={out: f"{knob.name}: {why}" for out in outputs}, refined=True), 0
 
 
 def verify(
-    result: SimulationResult, parts: Sequence[Companion], coarse: Sequence[SimulationResult],
+    config: Configuration, result: SimulationResult, run: Callable[[Configuration], SimulationResult],
     outputs: Sequence[str], bound: float,
+    trouble: Callable[[SimulationResult], bool] = lambda result: result.status == "failed",
+    affordable: Callable[[Configuration], bool] = lambda config: True,
 ) -> Verification:
-    """The ``Verification`` of ``result`` from its companions ``parts`` and their results."""
-    def change(k: int, out: str) -> float:
-        fine = result if parts[k].against is None else coarse[parts[k].against]
-        return _difference(coarse[k], fine, result, out)
+    """The ``Verification`` of ``result``, the run of ``config`` (resolved).
 
-    by_knob = {}
-    for k, part in enumerate(parts):
-        if part.knob is None:
-            continue
-        errors = {}
-        for out in outputs:
-            step = change(k, out)
-            if not math.isfinite(step):
-                errors[out] = math.inf
-                continue
-            divisor = part.divisor if part.order_from is None else _observed_divisor(step, change(part.order_from, out))
-            errors[out] = step / divisor
-        by_knob[part.knob] = errors
+    Parameters
+    ----------
+    config : Configuration
+    result : SimulationResult
+    run : callable
+        Runs a companion configuration (the runner's, through the store).
+    outputs : sequence of str
+        Outputs whose error counts.
+    bound : float
+        Relative error (of the peak) within which the run is verified.
+    trouble : callable
+        True for a companion that failed or diverged numerically: the study moves finer.
+    affordable : callable
+        False for a companion over the cost budget: it is not run.
+    """
+    runs = _Runs(run)
+    own = (config, result)
+    peaks = {out: float(np.abs(getattr(result, out)).max(initial=0.0)) for out in outputs}
+    studies: dict[str, KnobEstimate] = {}
+    base = config
+    if config.model in LINEAR_MODELS and config.method == "rk4":
+        studies["rk4 step"] = KnobEstimate(
+            knob="rk4 step", levels=(), position=0, formal_order=4.0, observed_order={out: None for out in outputs},
+            error={out: math.inf for out in outputs}, refined=False,
+            reason={out: "the RK4 step is set by stability, not a knob: its error is not estimated" for out in outputs})
+    for knob in knobs(config):
+        center = base if knob is not STEP and config.model not in LINEAR_MODELS else config
+        estimate, coarsest = _knob_study(center, knob, runs, own, outputs, peaks, trouble, affordable)
+        studies[knob.name] = estimate
+        if knob is STEP:  # the spatial knob is studied at the coarsest step that ran
+            base = level(config, STEP, max(coarsest, 0)) or config
+    by_knob = {name: dict(s.error) for name, s in studies.items()}
     errors = {out: sum(knob[out] for knob in by_knob.values()) for out in outputs}
+    companions = list(runs.done.items())
     return Verification(
-        estimated_error=errors,
-        by_knob=by_knob,
-        verified=all(e <= bound for e in errors.values()),
-        bound=bound,
-        companions=tuple(p.configuration.label() for p in parts),
-        companion_status=tuple(r.status for r in coarse),
-        companion_wall_time_s=float(sum(r.wall_time_s for r in coarse)),
-    )
+        estimated_error=errors, by_knob=by_knob, knobs=studies, verified=False, bound=bound, reason="",
+        companions=tuple(c.label() for c, _ in companions), companion_status=tuple(r.status for _, r in companions),
+        companion_wall_time_s=float(sum(r.wall_time_s for _, r in companions)),
+    ).against(bound)
 
 
-def refine(config: Configuration, knob: str) -> Configuration:
-    """``config`` refined by 2 in ``knob`` (step halved, or segments or elements doubled)."""
-    if knob == "step":
-        return replace(config, step=config.step / 2)
-    return replace(config, **{knob: 2 * getattr(config, knob)})
+def planned_companions(config: Configuration) -> tuple[Configuration, ...]:
+    """The companions ``verify`` runs for ``config`` when every coarser level exists and runs
+    (the benchmark times these)."""
+    out: list[Configuration] = []
+    base = config
+    for knob in knobs(config):
+        center = base if knob is not STEP and config.model not in LINEAR_MODELS else config
+        triple = next((t for t in _TRIPLES if all(level(center, knob, o) is not None for o in t)), ())
+        out += [c for c in (level(center, knob, o) for o in triple) if c not in out and c != config]
+        if knob is STEP:
+            base = level(config, STEP, 2)
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class Refined:
+    """The outcome of ``refine_until``: the last configuration, its result and verification
+    (None where none was made), the configurations given up on the way, and why it stopped."""
+
+    configuration: Configuration
+    result: SimulationResult
+    verification: Verification | None
+    given_up: tuple[str, ...]
+    stopped: str
+
+
+def refine_until(
+    config: Configuration, run: Callable[[Configuration], SimulationResult], outputs: Sequence[str], bound: float,
+    *, refinements: float, trouble: Callable[[SimulationResult], bool], affordable: Callable[[Configuration], bool],
+    refiner: Callable[[Configuration, str], Configuration] = refine,
+    within: Callable[[Configuration], bool] = lambda config: True, estimate: bool = True,
+    budget: float = math.inf, cost: Callable[[Configuration], float] = lambda config: 0.0,
+) -> Refined:
+    """Run ``config`` and ``verify`` it within ``bound``; while it is in numerical trouble (its
+    step, or a linear model's tolerance, refined) or not verified (its worst knob refined),
+    refine it: at most ``refinements`` times, each configuration ``within`` the ladder and
+    ``affordable``, and the estimated seconds (``cost``) of every run and companion so far
+    within ``budget``. A physical divergence stops it: refining does not remove it.
+    With ``estimate`` False no companion is run and only trouble is refined.
+    """
+    given_up: list[str] = []
+    spent = 0.0
+    while True:
+        result = run(config)
+        spent += cost(config)
+        checked = None
+        if trouble(result):
+            knob, why = ("step" if config.model not in LINEAR_MODELS else "rtol"), "numerical trouble"
+        else:
+            if estimate:
+                checked = verify(config, result, run, outputs, bound, trouble, affordable)
+                spent += sum(cost(c) for c in planned_companions(config))
+            if checked is None or checked.verified or result.status == "diverged":
+                stopped = ("diverged: refining does not remove a physical divergence" if result.status == "diverged"
+                           else "verified" if checked else "not estimated")
+                return Refined(config, result, checked, tuple(given_up), stopped)
+            knob, why = checked.worst_knob, "not verified"
+        if len(given_up) >= refinements:
+            return Refined(config, result, checked, tuple(given_up),
+                           f"{why} after {len(given_up)} refinements (the most allowed)")
+        try:
+            finer = refiner(config, knob)
+        except ValueError:
+            return Refined(config, result, checked, tuple(given_up), f"{why}; {knob} cannot be refined")
+        if not within(finer):
+            return Refined(config, result, checked, tuple(given_up), f"{why}; {finer.label()} is beyond the ladder")
+        if not affordable(finer):
+            return Refined(config, result, checked, tuple(given_up), f"{why}; {finer.label()} is over run.max_cost")
+        if spent + 2.0 * cost(finer) > budget:
+            return Refined(config, result, checked, tuple(given_up),
+                           f"{why}; {finer.label()} with its companions would pass the budget of {budget:.3g} s")
+        given_up.append(config.label())
+        config = finer
 
 
 def divergence(result: SimulationResult, model: str, critical_speed: float | None, hub) -> str | None:

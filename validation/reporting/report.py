@@ -154,9 +154,10 @@ def verified_text(run: ModelRun) -> str:
 
 
 def not_verified(runs: dict[str, ModelRun]) -> str:
-    """A sentence naming the runs whose estimated error is over the bound, or ''."""
-    bad = [f"{name} (estimated error {largest_estimate(run):.2g})" for name, run in runs.items() if run.verified is False]
-    return f" **Not verified:** {', '.join(bad)}: their own companion runs differ by more than the bound." if bad else ""
+    """A sentence naming the runs that are not verified and why (``Verification.reason``), or ''."""
+    bad = [f"{name} ({(run.verification or {}).get('reason', '').removeprefix('not verified: ')})"
+           for name, run in runs.items() if run.verified is False]
+    return f" **Not verified:** {'; '.join(bad)}." if bad else ""
 
 
 def provenance(results: list[SceneResults], report_time_s: float) -> dict:

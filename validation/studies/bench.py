@@ -421,11 +421,11 @@ def verification_cost(scene: Scene, study: Study, log) -> dict[str, Any]:
     for model in ("rsm", "chain", "ancf"):
         config = resolved(scene_configuration(model, scene), scene)
         _, run_timing = timed(scene, config, study.repeats)
-        companion_times = [timed(scene, part.configuration, study.repeats)[1]["solve_time_s"]
-                           for part in verification.companions(config)]
+        companions = verification.planned_companions(config)
+        companion_times = [timed(scene, part, study.repeats)[1]["solve_time_s"] for part in companions]
         total = float(sum(companion_times))
         out[model] = {"configuration": config.label(), "solve_time_s": run_timing["solve_time_s"],
-                      "companions": [p.configuration.label() for p in verification.companions(config)],
+                      "companions": [part.label() for part in companions],
                       "companion_solve_time_s": total, "ratio": total / run_timing["solve_time_s"]}
         log(f"verification {scene.name:10s} {config.label():28s} run {run_timing['solve_time_s']:.3f} s, "
             f"companions {total:.3f} s ({total / run_timing['solve_time_s']:.2f} of the run)")

@@ -1,0 +1,53 @@
+"""Verified means verified: on hard cases, a run that says "verified" is within its bound of the converged run.
+
+A small seeded part of the design of validation/studies/hard_cases.py (one segment, a ramp
+inside a step, an impulsive start, rates far past theta'_cr); the full design, with long runs
+and heavy tips, is `docs/measurements.py hard-cases` (behind `make bench`). Each model runs at
+default settings through the runner, with its own verification and refinements.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from validation.pipeline.runner import open_store
+from validation.studies import hard_cases
+
+#: The cases of the design run here (the kinds of hard_cases.KINDS, design order).
+CASES = ("h00-one-segment", "h01-ramp-in-step", "h02-impulsive", "h05-far-past")
+SCENES = {scene.name: scene for scene in hard_cases.design(6) if scene.name in CASES}
+
+pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(scope="module")
+def store(tmp_path_factory):
+    return open_store(tmp_path_factory.mktemp("store"))
+
+
+@pytest.mark.parametrize("case, model", [(case, model) for case in CASES for model in SCENES[case].run.models])
+def test_a_verified_run_is_within_its_bound_of_the_converged_run(case, model, store):
+    scene = SCENES[case]
+    outcome = hard_cases.evaluate(scene, model, store)
+    bound = scene.run.verify_bound
+    if outcome.verified:
+        # the converged run is converged (its distance to one twice as coarse is well inside
+        # the bound), and the verified run is within the bound of it
+        assert outcome.reference_change < bound / 4, outcome
+        assert outcome.actual <= bound, outcome
+        assert outcome.estimated is not None and outcome.reason == ""
+    else:
+        assert outcome.reason.startswith("not verified: "), outcome
+
+
+def test_one_segment_is_never_verified_on_a_dropped_knob(store):
+    """The issue's probe: with n = 1 the spatial knob is studied from finer companions, so the
+    linear models, about 10 % off the converged run, are not called verified, and the chain
+    is refined from n = 1 instead."""
+    scene = SCENES["h00-one-segment"]
+    for model in ("rsm", "rsm-stiffened"):
+        outcome = hard_cases.evaluate(scene, model, store)
+        assert outcome.actual > scene.run.verify_bound and not outcome.verified, outcome
+        assert "exceeds the bound" in outcome.reason
+    outcome = hard_cases.evaluate(scene, "chain", store)
+    assert outcome.configuration != "chain n=1" and not outcome.configuration.startswith("chain n=1 ")
