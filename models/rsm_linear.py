@@ -30,6 +30,7 @@ from typing import Callable
 import numpy as np
 import scipy.sparse as sp
 from scipy.integrate import Radau
+from scipy.linalg import eigvals_banded
 from scipy.sparse.linalg import eigs, eigsh
 
 from models import rsm_reduced, scales
@@ -48,6 +49,9 @@ DEFAULT_RTOL = 1e-7
 DEFAULT_RK4_SAFETY = 0.9
 #: Terms the paper's model keeps: it has no geometric stiffness.
 DEFAULT_TERMS = frozenset({"softening", "coriolis", "hub_acceleration"})
+#: Largest n whose full spectrum ``frequencies`` computes (6n first-order states, dense):
+#: about 1 s on two cores at 200.
+DENSE_SEGMENTS = 200
 #: Options of ``simulate`` (documented on ``models.simulate``).
 OPTIONS = ("method", "rtol", "rk4_safety", "modes", "terms", "initial_state", "shape_points",
            "divergence_threshold")
@@ -85,35 +89,65 @@ def frequencies(beam: BeamParameters, rate: float, count: int = 3, *, terms=None
     """omega_1 .. omega_count of in-plane bending about the steady state at the constant hub
     rate W = ``rate``, rad/s; NaN for a mode that has gone unstable.
 
-    The quadratic eigenvalue problem (M s^2 + 2 c W G s + K - W^2 M_c) x = 0 of
+    The quadratic eigenvalue problem (M s^2 + 2 c W G s + K_W) x = 0, K_W = K - W^2 M_c, of
     ``rsm_matrices.Equations`` (terms ``terms``, default the paper's model's), as the
-    first-order problem s z = [[0, I], [-M^-1 (K - W^2 M_c), -2 c W M^-1 G]] z; the
-    frequencies are Im s > 0. Unstable modes (eigenvalues with Re s > 0: a real pair once
-    K - W^2 M_c has lost its definiteness past theta'_cr) come first, as NaN, so mode 1 of
-    the paper's model is NaN past theta'_cr. Sparse shift-invert Arnoldi about s = 0 finds
-    the 2 count + 6 eigenvalues of lowest |s| (linear cost in n, and no dense LAPACK call);
-    dense for models too small for it.
+    first-order problem s z = [[0, I], [-M^-1 K_W, -2 c W M^-1 G]] z. Its 6n eigenvalues
+    make 3n modes: a stable one is a pair +-i omega (frequency omega), an unstable one an
+    eigenvalue with Re s > 0 (a real pair +-a, or half of a flutter quadruple +-a +-i b).
+    Unstable modes come first, as NaN, so mode 1 of the paper's model is NaN past theta'_cr.
+
+    Where K_W is positive definite (every rate below theta'_cr; tested on its band, linear
+    cost in n) the energy z^H diag(K_W, M) z that the motion conserves is positive definite,
+    so every mode is stable and sparse shift-invert Arnoldi about s = 0 gives the lowest
+    frequencies from the 2 count + 6 eigenvalues of lowest |s| (linear cost in n). Elsewhere
+    the unstable modes are counted over the whole, dense, spectrum: a count of the negative
+    eigenvalues of K_W is only an upper bound, since the Coriolis term stabilises some modes
+    (on the paper's beam at 5000 rad/s 17 modes are unstable, K_W has 23 negative
+    eigenvalues). Its cost, (6n)^3, is refused there (ValueError) past ``DENSE_SEGMENTS``.
+    Dense too for models too small for Arnoldi.
     """
     eq = equations(beam, DEFAULT_TERMS if terms is None else check_terms(terms))
     N = eq.rsm.size
+    stiffness = eq.effective_stiffness(rate)
     Minv = sp.diags_array(1.0 / eq.rsm.mass)
     system = sp.block_array([
         [None, sp.eye_array(N)],
-        [-(Minv @ eq.effective_stiffness(rate)), -2.0 * eq.coriolis * rate * (Minv @ eq.rsm.gyroscopic)],
+        [-(Minv @ stiffness), -2.0 * eq.coriolis * rate * (Minv @ eq.rsm.gyroscopic)],
     ], format="csc")
     wanted = 2 * count + 6
-    if 2 * N < wanted + 2:  # ARPACK needs k < 2N - 1
-        s = np.linalg.eigvals(system.toarray())
-    else:
+    definite = _lowest_relative(eq.rsm.mass, stiffness) > 0.0
+    if definite and 2 * N >= wanted + 2:  # ARPACK needs k < 2N - 1
         # a Krylov space of 40 at least: ARPACK's default width fails to converge on small models
         s = eigs(system, k=wanted, sigma=0.0, which="LM", return_eigenvectors=False, v0=np.ones(2 * N), tol=1e-13,
                  ncv=min(2 * N, max(2 * wanted + 1, 40)))
-    # a real system's eigenvalues are exact to about eps |A|; far below every bending frequency
-    noise = 1e-9 * np.abs(s).max()
-    unstable = int(np.count_nonzero(s.real > noise))
-    stable = np.sort(s.imag[(s.imag > noise) & (np.abs(s.real) <= noise)])
+        # every eigenvalue is on the imaginary axis: a real part is round-off (up to 1e-9 |s| here)
+        unstable, stable = 0, np.sort(s.imag[s.imag > 0])
+    elif not definite and beam.segments > DENSE_SEGMENTS:
+        raise ValueError(
+            f"frequencies: segments = {beam.segments} at the hub rate {rate:g} rad/s, where K - W^2 M_c is not positive "
+            f"definite: counting the unstable modes takes the whole spectrum, computed for at most {DENSE_SEGMENTS} "
+            f"segments; use fewer segments or a rate below theta'_cr")
+    else:
+        s = np.linalg.eigvals(system.toarray())
+        # LAPACK's eigenvalues are exact to about eps |A|; far below every bending frequency
+        noise = 1e-9 * np.abs(s).max()
+        unstable = int(np.count_nonzero(s.real > noise))
+        stable = np.sort(s.imag[(s.imag > noise) & (np.abs(s.real) <= noise)])
     out = np.concatenate([np.full(unstable, np.nan), stable])[:count]
     return np.pad(out, (0, count - out.size), constant_values=np.nan)
+
+
+def _lowest_relative(mass: np.ndarray, stiffness: sp.csc_array) -> float:
+    """The lowest eigenvalue of the stiffness ``stiffness`` relative to the diagonal mass
+    ``mass`` (of M^-1/2 K M^-1/2, which has the inertia of K), 1/s^2; by bisection on its band."""
+    scale = sp.diags_array(1.0 / np.sqrt(mass))
+    scaled = sp.csr_array(scale @ stiffness @ scale)
+    rows, cols = scaled.nonzero()
+    width = int(np.abs(rows - cols).max(initial=0))
+    band = np.zeros((width + 1, mass.size))
+    for d in range(width + 1):
+        band[d, : mass.size - d] = scaled.diagonal(-d)
+    return float(eigvals_banded(band, lower=True, select="i", select_range=(0, 0))[0])
 
 
 @lru_cache(maxsize=64)  # the cost guard asks for it once per key it weighs

@@ -7,8 +7,10 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+import scipy.linalg as sl
 
 from models import BeamParameters, rotating_continuum, rsm_linear, rsm_stiffened
+from models.rsm_matrices import equations
 from scene_files import write_scene
 from validation import load_scene
 from validation.cli import main
@@ -151,3 +153,68 @@ def test_json_with_out_writes_the_files_too(tmp_path, capsys):
     assert main(["campbell", "--rates", "0,2", "--models", "rsm", "--json", "--out", str(out)]) == 0
     assert json.loads(capsys.readouterr().out)
     assert json.loads((out / "campbell.json").read_text()) and (out / "campbell.png").stat().st_size > 0
+
+
+def _dense_spectrum(beam: BeamParameters, rate: float, terms=rsm_linear.DEFAULT_TERMS):
+    """The 6n eigenvalues of rsm's quadratic problem at the rate ``rate`` (rad/s), by QZ on the
+    pencil s [[I, 0], [0, M]] - [[0, I], [-K_W, -2 W G]] of the matrices the model exposes
+    (independent of ``frequencies``' first-order form), and the negative eigenvalues of K_W."""
+    eq = equations(beam, terms)
+    N = eq.rsm.size
+    K, G, M = eq.effective_stiffness(rate).toarray(), 2.0 * rate * eq.rsm.gyroscopic.toarray(), np.diag(eq.rsm.mass)
+    zero, eye = np.zeros((N, N)), np.eye(N)
+    s = sl.eigvals(np.block([[zero, eye], [-K, -G]]), np.block([[eye, zero], [zero, M]]))
+    return s, int(np.count_nonzero(sl.eigvalsh(K, M) < 0))
+
+
+def _modes(s: np.ndarray, count: int) -> np.ndarray:
+    """Unstable modes (Re s > 0) first as NaN, then the lowest frequencies of the stable ones;
+    the gap between round-off (1e-12 |s|) and the slowest growth (2e-4 |s|) is wide."""
+    level = 1e-6 * np.abs(s).max()
+    stable = np.sort(s.imag[(s.imag > level) & (np.abs(s.real) <= level)])
+    unstable = int(np.count_nonzero(s.real > level))
+    assert unstable + stable.size == s.size // 2
+    return np.concatenate([np.full(unstable, np.nan), stable])[:count]
+
+
+@pytest.mark.parametrize("rate", [5000.0, 10000.0])
+def test_unstable_modes_are_counted_over_the_whole_spectrum(rate):
+    """The probe: past theta'_cr the Coriolis term stabilises some of the modes K_W has lost
+    (17 unstable of 23 negative eigenvalues at 5000 rad/s, 17 of 25 at 10000), and the
+    unstable ones lie anywhere in the spectrum, not only at low |s|: ``frequencies`` gives as
+    many unstable modes, then the same stable frequencies, as the dense spectrum."""
+    beam = BeamParameters()
+    s, negative = _dense_spectrum(beam, rate)
+    reference = _modes(s, 30)
+    assert np.count_nonzero(np.isnan(reference)) == 17 < negative
+    found = rsm_linear.frequencies(beam, rate, 30)
+    np.testing.assert_array_equal(np.isnan(found), np.isnan(reference))
+    np.testing.assert_allclose(found[17:], reference[17:], rtol=1e-8)
+    assert np.all(np.isnan(rsm_linear.frequencies(beam, rate, 3)))
+
+
+@pytest.mark.parametrize("segments", [20, 50])
+def test_below_the_critical_speed_every_mode_is_stable(segments):
+    """Below theta'_cr K_W is positive definite and the lowest |s| give the frequencies: 40
+    of them as the dense spectrum has them (an Arnoldi eigenvalue's real part is round-off
+    there, up to 1e-9 |s| at n = 50; taken for growth it dropped modes)."""
+    beam = BeamParameters(segments=segments)
+    rate = 0.9 * rsm_linear.critical_speed(beam)
+    reference = _modes(_dense_spectrum(beam, rate)[0], 40)
+    assert np.all(np.isfinite(reference))
+    np.testing.assert_allclose(rsm_linear.frequencies(beam, rate, 40), reference, rtol=1e-8)
+
+
+def test_campbell_probe_reports_no_unstable_mode_as_stable(capsys):
+    assert main(["campbell", "--rates", "5000,10000", "--models", "rsm", "--json"]) == 0
+    records = [r for r in json.loads(capsys.readouterr().out) if r["model"] == "rsm"]
+    assert len(records) == 6 and all(r["frequency"] is None for r in records)
+
+
+def test_a_spectrum_too_large_to_count_is_refused():
+    """Past theta'_cr the count takes the dense spectrum, refused past DENSE_SEGMENTS; below
+    theta'_cr such a model is still solved (sparse)."""
+    beam = BeamParameters(segments=rsm_linear.DENSE_SEGMENTS + 1)
+    with pytest.raises(ValueError, match=f"segments = {rsm_linear.DENSE_SEGMENTS + 1} at the hub rate 5000 rad/s"):
+        rsm_linear.frequencies(beam, 5000.0)
+    assert np.all(np.isfinite(rsm_linear.frequencies(beam, 1.0)))
