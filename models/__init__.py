@@ -79,7 +79,12 @@ def simulate(
           stretched by its centrifugal load, at rest in the rotating frame; with a ``SpinUp``
           from w_0 close to w_f, a small free vibration at constant rate follows the ramp);
         * ``shape_points``: None (default) or K >= 2: also return the centre line
-          ``SimulationResult.shape`` at K equally spaced material points from A to B.
+          ``SimulationResult.shape`` at K equally spaced material points from A to B;
+        * ``max_steps``: None (default) or an integer >= 1, a step budget: the run stops
+          after that many steps (Radau and RK4: steps taken; ``chain`` and ``ancf``: step
+          attempts, each a Newton solve) with status ``failed``, a message naming it and
+          ``solver_stats["max_steps_reached"]``, so a run that would go on for hours ends
+          in a bounded, machine-independent time.
 
         ``rsm`` and ``rsm-stiffened``:
 

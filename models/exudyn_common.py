@@ -22,6 +22,9 @@ with its reason; the measurements behind them are in docs/design.md:
 * sparse LU with the analysed pattern reused (the pattern never changes);
 * adaptive step on, at most 10 halvings, so that a hopeless run fails soon instead of
   crawling; each failed Newton solve is counted (``solver_stats``);
+* a step budget (``max_steps``, step attempts) kept by the pre-step function, whose False
+  ends the run after the step it starts: Exudyn's settings fix the steps only as end time
+  over step, which the halvings exceed;
 * the hub angle is an index-3 ``ObjectConnectorCoordinate`` whose offset is set to
   theta(t_{n+1}) in the pre-step function (Exudyn passes the step's end time), so
   ``HubProfile.angle`` is called once per step, hub.py stays the one source of theta(t),
@@ -58,7 +61,7 @@ from models._checks import require_range
 from models.beam import BeamParameters
 from models.hub import HubProfile
 from models.result import SimulationResult
-from models.run_options import divergence_threshold, sample_times
+from models.run_options import check_max_steps, divergence_threshold, max_steps_message, sample_times
 
 # Fraction of the centrifugal load bound accepted as Newton residual, and margin over
 # the round-off floor of the residual (measured floors: 3e-8 to 2e-7 N, 3 to 7 times
@@ -83,14 +86,18 @@ class SolverOptions:
         Absolute Newton residual tolerance, N; None: ``newton_tolerance`` of the model.
     adaptive_step : bool
         Halve the step after a failed Newton solve (at most 10 times) instead of failing.
+    max_steps : int or None
+        Step budget: the run stops (``failed``) before step attempt ``max_steps`` + 1; None: none.
     """
 
     step: float | None = None
     spectral_radius: float = 0.7
     newton_tolerance: float | None = None
     adaptive_step: bool = True
+    max_steps: int | None = None
 
     def __post_init__(self) -> None:
+        check_max_steps(self.max_steps)
         name = type(self).__name__
         if self.step is not None:
             require_range(name, "step", self.step, low=0.0, low_inclusive=False, what="> 0 s")
@@ -378,17 +385,21 @@ def _integrate(
     A pre-step function sets the hub angle theta(t_{n+1}), counts step attempts (each
     attempt beyond the accepted steps is a failed Newton solve, ``newton_failures``; all
     but a final one were retried with a halved step, ``step_reductions``) and stops the
-    run once |eta_B| or |xi_B - xi_B(0)| exceeds ``threshold`` (m). The status is
-    'diverged' if a stored sample exceeds it, 'failed' if Exudyn stopped with an error;
-    the series then end at the last computed output time. An exception raised in a user
-    function (``caught``, e.g. an interrupt) is raised again: an interrupted run is no result.
+    run once |eta_B| or |xi_B - xi_B(0)| exceeds ``threshold`` (m), or before the attempt
+    past ``options.max_steps``. The status is 'diverged' if a stored sample exceeds it,
+    'failed' if Exudyn stopped with an error or at the step budget (``solver_stats``
+    ``max_steps_reached``); the series then end at the last computed output time. An
+    exception raised in a user function (``caught``, e.g. an interrupt) is raised again: an
+    interrupted run is no result.
     """
     end_time = float(times[-1])
     mbs, drive = model.mbs, model.hub
     attempts = 0
+    budget_spent = False
+    last_step_end = end_time * (1 - 1e-9)
 
     def pre_step(mbs: exu.MainSystem, t: float) -> bool:
-        nonlocal attempts
+        nonlocal attempts, budget_spent
         attempts += 1
         mbs.SetObjectParameter(drive.angle_constraint, "offset", float(hub.angle(t)))
         # State at the start of the step: B and the hub angle reached so far.
@@ -396,7 +407,10 @@ def _integrate(
         theta = mbs.GetNodeOutput(drive.node, exu.OutputVariableType.Coordinates)[2]
         c, s = math.cos(theta), math.sin(theta)
         eta, axial = c * y - s * x, c * x + s * y - model.tip_position
-        return abs(eta) <= threshold and abs(axial) <= threshold
+        # Exudyn stops after the step whose pre-step function returns False (t is its end), so
+        # the budget's last attempt still runs; one that ends the run is no stop
+        budget_spent = options.max_steps is not None and attempts >= options.max_steps and t < last_step_end
+        return abs(eta) <= threshold and abs(axial) <= threshold and not budget_spent
 
     mbs.SetPreStepUserFunction(_guarded(pre_step, caught))
     settings = simulation_settings(options, end_time, tolerance)
@@ -437,7 +451,8 @@ def _integrate(
     else:
         status = "failed"
         stop = solver.it.currentTime
-        message = f"Exudyn solver stopped at t = {stop:g} s: {message or 'no message'}"
+        message = (max_steps_message(options.max_steps, stop, end_time) if budget_spent
+                   else f"Exudyn solver stopped at t = {stop:g} s: {message or 'no message'}")
     reached = t[-1] + 1e-9 * end_time if len(t) else -np.inf
     times = times[times <= reached]
     shape = None
@@ -473,6 +488,6 @@ def _integrate(
             "step_size": end_time / settings.timeIntegration.numberOfSteps,
             "newton_tolerance": tolerance,
             "spectral_radius": options.spectral_radius,
-        },
+        } | ({"max_steps_reached": True} if budget_spent else {}),
         shape=shape,
     )

@@ -2,7 +2,8 @@
 
 ``integrate`` drives any SciPy ``OdeSolver`` step by step, samples the requested output
 times from its dense output and stops at the first crossing of a divergence bound, so a
-diverging run ends with a status and a time, never with an overflow.
+diverging run ends with a status and a time, never with an overflow, and after a budget of
+steps, so a run that would go on for hours ends with a status too.
 """
 
 from __future__ import annotations
@@ -15,6 +16,8 @@ from typing import Any, Callable
 import numpy as np
 from scipy.integrate import DenseOutput, OdeSolver
 from scipy.optimize import brentq
+
+from models.run_options import max_steps_message
 
 #: The first outputs of every ``OdeProblem``: eta_B and xi_B - xi_B(0).
 TIP_OUTPUTS = 2
@@ -153,6 +156,8 @@ class Trajectory:
         Solver message on failure.
     evaluations : dict
         Right-hand side and Jacobian evaluations and LU decompositions, summed over phases.
+    max_steps_reached : bool
+        The run was stopped (``failed``) by its step budget.
     """
 
     time: np.ndarray
@@ -162,13 +167,15 @@ class Trajectory:
     steps: int
     message: str
     evaluations: dict[str, int]
+    max_steps_reached: bool = False
 
 
-def integrate(problem: OdeProblem, times: np.ndarray, bound: float) -> Trajectory:
+def integrate(problem: OdeProblem, times: np.ndarray, bound: float, max_steps: int | None = None) -> Trajectory:
     """Step ``problem``'s solvers to ``times[-1]``, sampling its outputs at ``times``.
 
     The run stops with status ``diverged`` when max |output| of the tip's two outputs first
-    exceeds ``bound``, at a time found by root finding on the step's dense output.
+    exceeds ``bound``, at a time found by root finding on the step's dense output, and with
+    status ``failed`` (``max_steps_reached``) after ``max_steps`` steps (None: no budget).
     """
     observe = problem.outputs
 
@@ -180,13 +187,17 @@ def integrate(problem: OdeProblem, times: np.ndarray, bound: float) -> Trajector
     steps = 0
     counts = {"rhs_evaluations": 0, "jacobian_evaluations": 0, "lu_decompositions": 0}
 
-    def finish(status: str, diverged_at: float | None, message: str) -> Trajectory:
+    def finish(status: str, diverged_at: float | None, message: str, max_steps_reached: bool = False) -> Trajectory:
         outputs = np.vstack([np.atleast_2d(s) for s in sampled])
         return Trajectory(time=times[: outputs.shape[0]], outputs=outputs, status=status,
-                          diverged_at=diverged_at, steps=steps, message=message, evaluations=counts)
+                          diverged_at=diverged_at, steps=steps, message=message, evaluations=counts,
+                          max_steps_reached=max_steps_reached)
 
     for solver in solvers(problem):
         while solver.status == "running" and next_index < times.size:
+            if steps == max_steps:
+                _count(counts, solver)
+                return finish("failed", None, max_steps_message(max_steps, solver.t, float(times[-1])), True)
             message = solver.step()
             if solver.status == "failed":
                 _count(counts, solver)

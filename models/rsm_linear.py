@@ -41,7 +41,8 @@ from models.integrators import RK4, OdeProblem, integrate, phases
 from models.result import SimulationResult
 from models.rsm_matrices import Equations, absolute_tolerance, assemble, check_terms, equations, shape_rows
 from models.run_options import (
-    check_initial_state, divergence_threshold as threshold_of, sample_times, shape_coordinates, undeformed_shape,
+    check_initial_state, check_max_steps, divergence_threshold as threshold_of, sample_times, shape_coordinates,
+    undeformed_shape,
 )
 
 METHODS = ("radau", "rk4")
@@ -54,7 +55,7 @@ DEFAULT_TERMS = frozenset({"softening", "coriolis", "hub_acceleration"})
 DENSE_SEGMENTS = 200
 #: Options of ``simulate`` (documented on ``models.simulate``).
 OPTIONS = ("method", "rtol", "rk4_safety", "modes", "terms", "initial_state", "shape_points",
-           "divergence_threshold")
+           "divergence_threshold", "max_steps")
 
 
 def critical_speed(beam: BeamParameters, terms=None) -> float | None:
@@ -281,13 +282,14 @@ def simulate_linear(
     initial_state: str = "rest",
     shape_points: int | None = None,
     divergence_threshold: float | None = None,
+    max_steps: int | None = None,
 ) -> SimulationResult:
     """Integrate eq. (28) keeping ``terms`` (default ``default_terms``); the result of ``model``.
 
     Options as documented on ``models.simulate``: ``method`` ("radau" or "rk4"), ``rtol``
     (Radau, default 1e-7), ``rk4_safety`` (RK4, default 0.9), ``modes`` (reduced basis),
-    ``terms``, ``initial_state``, ``shape_points`` and ``divergence_threshold``. An option the
-    chosen method does not use is warned about.
+    ``terms``, ``initial_state``, ``shape_points``, ``divergence_threshold`` and
+    ``max_steps``. An option the chosen method does not use is warned about.
     """
     if method == "rk4" and rtol is not None:
         warnings.warn("simulate: rtol has no effect with method='rk4'", stacklevel=3)
@@ -298,6 +300,7 @@ def simulate_linear(
     kept = default_terms if terms is None else check_terms(terms)
     times = sample_times(beam, hub, end_time, output_step)
     bound = threshold_of(beam, divergence_threshold)
+    max_steps = check_max_steps(max_steps)
     points = shape_coordinates(beam, shape_points)
     start = _time.perf_counter()
     problem = ode_problem(beam, hub, times[-1], method=method, rtol=rtol, rk4_safety=rk4_safety, modes=modes,
@@ -305,11 +308,13 @@ def simulate_linear(
     build_time = _time.perf_counter() - start
 
     start = _time.perf_counter()
-    run = integrate(problem, times, bound)
+    run = integrate(problem, times, bound, max_steps)
     wall = _time.perf_counter() - start
     stats = {"rhs_evaluations": run.evaluations["rhs_evaluations"], "terms": sorted(kept)} | problem.info
     if method == "radau":
         stats |= {k: run.evaluations[k] for k in ("jacobian_evaluations", "lu_decompositions")}
+    if run.max_steps_reached:
+        stats["max_steps_reached"] = True
     shape = None
     if points is not None:
         shape = undeformed_shape(beam, points) + run.outputs[:, 2:].reshape(-1, points.size, 2)

@@ -264,16 +264,27 @@ def equations(beam: BeamParameters, terms: frozenset[str]) -> Equations:
                      coriolis=float("coriolis" in terms), hub_acceleration=float("hub_acceleration" in terms))
 
 
+def tip_stretch(beam: BeamParameters, rate: float) -> float:
+    """The static centrifugal tip stretch rho w^2 L (R L / 2 + L^2 / 3) / E of the beam at the
+    hub rate w = ``rate`` (rad/s), m."""
+    L, R = beam.length, beam.hub_radius
+    return beam.density * rate**2 * L * (R * L / 2 + L**2 / 3) / beam.youngs_modulus
+
+
+def axial_scale(beam: BeamParameters, rate: float) -> float:
+    """Scale of the axial coordinates at the velocity scale w = ``rate`` (rad/s), m: the
+    ``tip_stretch``, at least 1e-6 L so a hub at rest still has a scale."""
+    return max(tip_stretch(beam, rate), 1e-6 * beam.length)
+
+
 def absolute_tolerance(beam: BeamParameters, rsm: LinearRSM, rtol: float, rate: float) -> np.ndarray:
     """Per-coordinate atol for the state [v, v'] (Radau error control).
 
-    Scales: the static centrifugal tip stretch rho w^2 L^2 (R L/2 + L^2/3)/E at the rate
-    w = ``rate`` (rad/s, ``models.scales.linear_velocity_scale``) for the axial coordinates
-    (at least 1e-6 L so a hub at rest still has a scale), L for the transverse ones and
-    1 rad for the rotations; velocities use the same scales times w.
+    Scales: ``axial_scale`` at the rate w = ``rate`` (rad/s,
+    ``models.scales.linear_velocity_scale``) for the axial coordinates, L for the transverse
+    ones and 1 rad for the rotations; velocities use the same scales times w.
     """
-    L, R = beam.length, beam.hub_radius
-    stretch = beam.density * rate**2 * L * (R * L / 2 + L**2 / 3) / beam.youngs_modulus
-    per_segment = np.array([max(stretch, 1e-6 * L), L, 1.0])
+    L = beam.length
+    per_segment = np.array([axial_scale(beam, rate), L, 1.0])
     scale = np.tile(per_segment, rsm.segments.n)
     return rtol * np.concatenate([scale, rate * scale])

@@ -1,4 +1,4 @@
-"""Checks and defaults shared by every model's ``simulate``: output grid, divergence bound."""
+"""Checks and defaults shared by every model's ``simulate``: output grid, divergence bound, step budget."""
 
 from __future__ import annotations
 
@@ -71,6 +71,16 @@ def sample_times(beam: BeamParameters, hub: HubProfile, end_time: float, output_
         end_time = require_range("simulate", "end_time", end_time, low=0.0, low_inclusive=False, what="> 0 s")
         output_step = scales.output_step(beam, hub, end_time)
     return output_times(end_time, output_step)
+
+
+def check_max_steps(value: int | None) -> int | None:
+    """``value`` (option ``max_steps``: None, or an integer >= 1) checked, or a one-line ValueError."""
+    return None if value is None else require_int("simulate", "max_steps", value, low=1)
+
+
+def max_steps_message(max_steps: int, t: float, end_time: float) -> str:
+    """The message of a run stopped by its step budget ``max_steps`` at t (s) of ``end_time`` (s)."""
+    return f"stopped after max_steps = {max_steps} steps at t = {t:g} s of {end_time:g} s"
 
 
 def check_initial_state(value: str) -> str:

@@ -1,15 +1,20 @@
-"""Cost guard: a run's work estimated before it starts, from the same scales as its defaults.
+"""Cost guard: a run's work estimated before it starts, from the same scales as its defaults, and its step budget.
 
 Work = steps x unknowns. The Exudyn models take ceil(T / h) steps of a size known before the
 run; the linear model's Radau adapts, and takes about ``RADAU_STEPS_PER_PERIOD`` steps per
-period of its fastest resolved mode (``models.scales``) plus ``scales.RAMP_STEPS`` in a
-ramp. Seconds per step and unknown were measured on this 2-core machine (``python -m
-validation bench`` scales the same way); the estimate is a guide, not a promise.
+period of the fastest mode it follows, plus ``scales.RAMP_STEPS`` in a ramp. It follows
+the fastest resolved bending mode (``models.scales``) and, after a sudden load, the
+undamped ringing of the stiff axial modes (``ringing_frequency``). Seconds per step and
+unknown were measured on this 2-core machine (``python -m validation bench`` scales the
+same way); the estimate is a guide, not a promise: within a factor 3 of the steps on the
+probes of tests/test_cost_guard.py.
 
 A run over the scene's budget ``run.max_cost`` (s) is refused before anything runs, with
 the key that makes it expensive: the key whose benign value (``_benign``: ten first periods,
-n = 20, 8 elements, a rate at theta'_cr, the paper's value of a beam parameter ...) cuts the
-estimate the most.
+n = 20, 8 elements, a rate at theta'_cr, the steady initial state, the paper's value of a
+beam parameter ...) cuts the estimate the most. A run that starts is bounded while it runs:
+after ``step_budget`` steps (``models.simulate`` option ``max_steps``) it ends ``failed``
+(``budget_failure``), and the runner does not store it.
 """
 
 from __future__ import annotations
@@ -17,7 +22,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields, replace
 
-from models import LINEAR_MODELS, BeamParameters, rotating_continuum, scales
+from scipy.optimize import brentq
+
+from models import (
+    LINEAR_MODELS, BeamParameters, SimulationResult, default_terms, rotating_continuum, rsm_linear, rsm_reduced, scales,
+)
+from models.hub import ConstantRate
+from models.rsm_matrices import axial_scale, tip_stretch
 from validation.pipeline.configuration import Configuration, resolved, scene_configuration
 
 #: Seconds per step (fixed part) and per step and unknown, by model (measured, see above;
@@ -29,6 +40,16 @@ RADAU_STEPS_PER_PERIOD = 15
 #: its Newton iteration and its steps collapse (measured: 2.5 times the steps at n = 320,
 #: a hundred times at 640; docs/design.md): steps grow as (n / SEGMENTS_FLOOR)^4 beyond.
 SEGMENTS_FLOOR = 160
+#: Radau follows an axial mode's undamped ringing while its amplitude is above this fraction
+#: of its absolute tolerance (``ringing_frequency``; measured, n = 6 to 40, spin-ups of 0.001
+#: to 3 s and steps, rtol 1e-9 to 1e-5, L = 2 and 8 m: ringing of 0.05 of it set the steps,
+#: ringing of 0.004 of it did not).
+RINGING_LEVEL = 0.01
+#: A run stops after this many times the steps ``run.max_cost`` buys at ``seconds_per_step``
+#: (``step_budget``): the guard admits a run whose estimate is within the budget and the
+#: estimate holds to a factor 3, so no run its estimate describes is stopped, while one that
+#: it misjudges by more ends after a bounded work that does not depend on the machine.
+BUDGET_FACTOR = 4.0
 
 
 @dataclass(frozen=True)
@@ -50,26 +71,109 @@ def unknowns(config: Configuration) -> int:
     return 2 * config.modes + 1 if config.modes else 3 * config.segments
 
 
+def first_axial_frequency(beam: BeamParameters) -> float:
+    """omega_a1 = beta c / L of the clamped bar with tip mass m_T (c = sqrt(E / rho),
+    beta tan beta = rho A L / m_T; beta = pi / 2 without one), rad/s."""
+    speed = math.sqrt(beam.youngs_modulus / beam.density)
+    if beam.tip_mass == 0.0:
+        return math.pi / 2 * speed / beam.length
+    ratio = beam.beam_mass / beam.tip_mass
+    return brentq(lambda beta: beta * math.tan(beta) - ratio, 0.0, math.pi / 2 * (1 - 1e-15)) * speed / beam.length
+
+
+def _load_steps(scene) -> tuple[float, float]:
+    """The sudden changes of the centrifugal load, as fractions of its largest value: the step at
+    t = 0 (a hub already turning at a beam that starts at rest) and the ramp's change."""
+    hub = scene.hub.motion()
+    if scene.run.initial_state == "steady":
+        start = 0.0
+    else:
+        start = (float(hub.angular_velocity(0.0)) / hub.max_rate) ** 2 if hub.max_rate else 0.0
+    if isinstance(hub, ConstantRate):
+        return start, 0.0
+    return start, (abs(hub.final_rate**2 - hub.initial_rate**2) / hub.max_rate**2 if hub.max_rate else 0.0)
+
+
+def ringing_frequency(scene, config: Configuration, after_ramp: bool) -> float:
+    """The fastest axial mode (rad/s) whose undamped ringing the linear model's Radau follows
+    before (``after_ramp`` False) or after the end of a spin-up's ramp; 0 if none rings.
+
+    A sudden change of the centrifugal load leaves the axial modes ringing about the new
+    static stretch (``rsm_matrices.tip_stretch`` at the largest rate); mode omega carries a
+    share (omega_a1 / omega)^3 of it (that of the continuous bar, ``first_axial_frequency``),
+    all of it after a step and the fraction 8 pi^2 / (omega t_f)^3 (at most 1) after a
+    spin-up's ramp of t_f, whose (1 - cos) acceleration ends with a jump in its second
+    derivative. Radau follows the fastest mode whose ringing is above ``RINGING_LEVEL`` of
+    its absolute tolerance (rtol times ``rsm_matrices.axial_scale``), up to the model's
+    highest frequency (``rsm_linear.highest_frequency``; the reduced basis: its highest
+    retained mode).
+    """
+    hub = scene.hub.motion()
+    start, ramp = _load_steps(scene)
+    ramp_time = scales.ramp_time(hub)
+    if start == ramp == 0.0:
+        return 0.0
+    lowest = first_axial_frequency(scene.beam)
+
+    def share(omega: float) -> float:
+        ramped = ramp * min(1.0, 8 * math.pi**2 / (omega * ramp_time) ** 3) if after_ramp and ramp_time else 0.0
+        return (lowest / omega) ** 3 * (start + ramped)
+
+    tolerance = config.rtol * axial_scale(scene.beam, scales.linear_velocity_scale(scene.beam, hub))
+    level = RINGING_LEVEL * tolerance / tip_stretch(scene.beam, hub.max_rate)
+    if share(lowest) < level:
+        return 0.0
+    beam = replace(scene.beam, segments=config.segments)
+    if config.modes is None:
+        highest = rsm_linear.highest_frequency(beam)
+    else:
+        terms = frozenset(scene.run.terms) if scene.run.terms is not None else default_terms(config.model)
+        highest = float(rsm_reduced.reduce(beam, config.modes, terms).frequencies[-1])
+    if highest <= lowest or share(highest) >= level:
+        return highest
+    return math.exp(brentq(lambda x: math.log(share(math.exp(x)) / level), math.log(lowest), math.log(highest)))
+
+
 def estimate(scene, config: Configuration) -> Cost:
     """The estimated cost of ``config`` (resolved here) on ``scene``."""
     config = resolved(config, scene)
     hub = scene.hub.motion()
     end = scene.run.end_time
-    if config.model in LINEAR_MODELS:
-        fastest = float(scales.scales(scene.beam, hub).resolved.max())
+    if config.model in LINEAR_MODELS and config.method == "rk4":
+        steps = end / rsm_linear.rk4_step(replace(scene.beam, segments=config.segments))
+    elif config.model in LINEAR_MODELS:
+        bending = float(scales.scales(scene.beam, hub).resolved.max())
+        ramp_time = min(scales.ramp_time(hub) or 0.0, end)
         ramp = scales.RAMP_STEPS if scales.ramp_time(hub) is not None else 0
-        steps = ramp + RADAU_STEPS_PER_PERIOD * end * fastest / (2 * math.pi)
+        # the step follows the fastest mode that rings, during and after the ramp
+        during = max(bending, ringing_frequency(scene, config, after_ramp=False))
+        after = max(during, ringing_frequency(scene, config, after_ramp=True)) if end > ramp_time else during
+        steps = ramp + RADAU_STEPS_PER_PERIOD * (during * ramp_time + after * (end - ramp_time)) / (2 * math.pi)
         if config.modes is None:
             steps *= max(1.0, config.segments / SEGMENTS_FLOOR) ** 4
-        if config.method == "rk4":
-            from models import rsm_linear  # the stability step needs the model's spectrum
-
-            steps = end / rsm_linear.rk4_step(replace(scene.beam, segments=config.segments))
     else:
         steps = math.ceil(end / config.step)
     count = unknowns(config)
-    seconds = steps * (SECONDS_PER_STEP[config.model] + SECONDS_PER_STEP_UNKNOWN[config.model] * count)
-    return Cost(steps=steps, unknowns=count, seconds=seconds)
+    return Cost(steps=steps, unknowns=count, seconds=steps * seconds_per_step(config))
+
+
+def seconds_per_step(config: Configuration) -> float:
+    """Estimated seconds of one step of resolved ``config`` on this machine."""
+    return SECONDS_PER_STEP[config.model] + SECONDS_PER_STEP_UNKNOWN[config.model] * unknowns(config)
+
+
+def step_budget(scene, config: Configuration) -> int:
+    """The most steps a run of ``config`` on ``scene`` may take (option ``max_steps``):
+    ``BUDGET_FACTOR`` times the steps ``run.max_cost`` buys at ``seconds_per_step``."""
+    return max(1, math.ceil(BUDGET_FACTOR * scene.run.max_cost / seconds_per_step(resolved(config, scene))))
+
+
+def budget_failure(scene, result: SimulationResult) -> SimulationResult:
+    """``result`` of a run its ``step_budget`` stopped, with a message naming ``run.max_cost``."""
+    return replace(result, message=(
+        f"run.max_cost = {scene.run.max_cost:g} s: {result.message} ({BUDGET_FACTOR:g} times the steps the budget "
+        "buys at the estimated cost per step); the run concluded nothing and is not stored: raise run.max_cost or "
+        "make the scene cheaper"))
 
 
 def _benign(scene, key: str):
@@ -91,6 +195,8 @@ def _benign(scene, key: str):
         return replace(scene, hub=replace(scene.hub, ramp_time=max(scene.hub.ramp_time, 10 * period)))
     if key == "run.step" and scene.run.step is not None:
         return replace(scene, run=replace(scene.run, step=None))
+    if key == "run.initial_state":  # no sudden load of a turning hub on a beam at rest
+        return replace(scene, run=replace(scene.run, initial_state="steady"))
     if key.startswith("beam."):  # a physical parameter: the paper's value
         field = key.removeprefix("beam.")
         return replace(scene, beam=replace(scene.beam, **{field: getattr(BeamParameters(), field)}))
@@ -98,7 +204,7 @@ def _benign(scene, key: str):
 
 
 _KEYS = ("run.end_time", "beam.segments", "beam.elements", "hub.final_rate", "hub.ramp_time", "run.step",
-         *(f"beam.{f.name}" for f in fields(BeamParameters) if f.name != "segments"))
+         "run.initial_state", *(f"beam.{f.name}" for f in fields(BeamParameters) if f.name != "segments"))
 
 
 def check(scene, config: Configuration) -> Cost:

@@ -141,10 +141,13 @@ def run_configuration(
     if result is not None:
         return result, True, key
     beam, options = simulate_arguments(scene, resolved(config, scene))
-    # models.simulate looked up at call time, so tests can replace it.
+    # models.simulate looked up at call time, so tests can replace it; the budget is no option of the key.
     result = models.simulate(
-        config.model, beam, scene.hub.motion(), scene.run.end_time, scene.run.output_step, **options
+        config.model, beam, scene.hub.motion(), scene.run.end_time, scene.run.output_step, **options,
+        max_steps=cost.step_budget(scene, config),
     )
+    if result.solver_stats.get("max_steps_reached"):  # the run concluded nothing: never stored
+        return cost.budget_failure(scene, result), False, key
     store.put(key, result, content)
     return result, False, key
 
