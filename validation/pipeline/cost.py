@@ -106,7 +106,10 @@ def ringing_frequency(scene, config: Configuration, after_ramp: bool) -> float:
     derivative. Radau follows the fastest mode whose ringing is above ``RINGING_LEVEL`` of
     its absolute tolerance (rtol times ``rsm_matrices.axial_scale``), up to the model's
     highest frequency (``rsm_linear.highest_frequency``; the reduced basis: its highest
-    retained mode).
+    retained mode). The ramp's Euler force rings the stiff modes too (on the paper's beam
+    most of the ringing goes without the ``hub_acceleration`` term); on spin-ups from rest
+    and steps, where the rule was measured, both scale together, but a small tap from the
+    steady state is over-estimated (the lesson's steady-tap, 2.97 to 3 rad/s: 20 to 45 times).
     """
     hub = scene.hub.motion()
     start, ramp = _load_steps(scene)
