@@ -78,7 +78,13 @@ def first_axial_frequency(beam: BeamParameters) -> float:
     if beam.tip_mass == 0.0:
         return math.pi / 2 * speed / beam.length
     ratio = beam.beam_mass / beam.tip_mass
-    return brentq(lambda beta: beta * math.tan(beta) - ratio, 0.0, math.pi / 2 * (1 - 1e-15)) * speed / beam.length
+    # beta sin beta = ratio cos beta, without the pole of tan; near pi / 2 in gamma = pi / 2 - beta
+    if ratio < 1.0:
+        beta = brentq(lambda b: b * math.sin(b) - ratio * math.cos(b), 0.0, math.pi / 2, xtol=1e-300)
+    else:
+        beta = math.pi / 2 - brentq(lambda g: (math.pi / 2 - g) * math.cos(g) - ratio * math.sin(g), 0.0,
+                                    math.pi / 2, xtol=1e-300)
+    return beta * speed / beam.length
 
 
 def _load_steps(scene) -> tuple[float, float]:
