@@ -100,7 +100,8 @@ def knobs(config: Configuration) -> tuple[Knob, ...]:
 
 def level(config: Configuration, knob: Knob, offset: int) -> Configuration | None:
     """``config`` ``offset`` levels coarser (negative: finer) in ``knob``; None where that level
-    does not exist (a count below 1 or not a whole number, a tolerance out of ``RTOL_RANGE``)."""
+    does not exist (a count below 1 or not a whole number, a tolerance out of ``RTOL_RANGE``, a
+    reduced basis larger than the coarser chain's 3n coordinates)."""
     value = getattr(config, knob.name)
     if knob.name in ("step", "rtol"):
         new = value * knob.ratio**offset
@@ -108,9 +109,12 @@ def level(config: Configuration, knob: Knob, offset: int) -> Configuration | Non
             return None
         return replace(config, **{knob.name: new})
     factor = int(knob.ratio) ** abs(offset)
-    if offset >= 0:
-        return replace(config, **{knob.name: value // factor}) if value % factor == 0 else None
-    return replace(config, **{knob.name: value * factor})
+    if offset >= 0 and value % factor:
+        return None
+    count = value // factor if offset >= 0 else value * factor
+    if knob.name == "segments" and config.modes is not None and config.modes > 3 * count:
+        return None  # a reduced basis larger than the 3n coordinates of the coarser chain
+    return replace(config, **{knob.name: count})
 
 
 def refine(config: Configuration, knob: str) -> Configuration:
@@ -413,6 +417,9 @@ def refine_until(
         result = run(config)
         spent += cost(config)
         checked = None
+        if result.solver_stats.get("max_steps_reached"):
+            return Refined(config, result, None, tuple(given_up), "stopped by its step budget (run.max_cost): a finer "
+                           "configuration would cost more")
         if trouble(result):
             knob, why = ("step" if config.model not in LINEAR_MODELS else "rtol"), "numerical trouble"
         else:

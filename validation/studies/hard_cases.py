@@ -9,7 +9,8 @@ period T_1 = 2 pi / theta'_cr and critical rate theta'_cr (``models.continuum``)
 * ``ramp-in-step``: a spin-up to 0.5 theta'_cr whose ramp is a tenth of the Exudyn physics
   step, 2 T_1 (chain and ANCF only: the linear models have no fixed step, and their cost
   under a sudden load is that of their stiffest spring, the physical-limit issue's subject);
-* ``impulsive``: a constant rate 0.5 theta'_cr from t = 0 (a step load), 2 T_1;
+* ``impulsive``: a constant rate 0.5 theta'_cr from t = 0 (a step load), 2 T_1 (chain and
+  ANCF only, as for the ramp in a step);
 * ``long``: spin-up to 0.6 theta'_cr in 2 T_1, then 40 T_1 at that rate;
 * ``heavy-tip``: a tip mass of twice the beam's, spin-up to 0.8 of its theta'_cr in 2 T_1, 4 T_1;
 * ``far-past``: spin-up to 3 theta'_cr in 2 T_1, 4 T_1.
@@ -71,6 +72,7 @@ def design(count: int, seed: int = SEED, models: tuple[str, ...] = MODELS) -> li
             names = tuple(m for m in models if m not in LINEAR_MODELS)
         elif kind == "impulsive":
             hub, end = HubSpec("constant", 0.5 * critical), 2 * period
+            names = tuple(m for m in models if m not in LINEAR_MODELS)
         elif kind == "long":
             hub, end = HubSpec("spin-up", 0.6 * critical, 2 * period), 42 * period
         elif kind == "heavy-tip":
