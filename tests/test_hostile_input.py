@@ -1,4 +1,4 @@
-"""Hostile and mistaken scenes (issue 10): each gives, within a second, a one-line error naming
+"""Hostile and mistaken scenes (issues 10, 17): each gives, within a second, a one-line error naming
 the file, the dotted key, the value and what is allowed (exit 2), or runs correctly; and any
 TOML document or value loads as a scene or raises that one-line error, never another exception."""
 
@@ -11,8 +11,12 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from models import BeamParameters, scales
+from models.hub import SpinUp
+from scene_files import write_scene
 from validation import load_scene
 from validation.cli import EXIT_USAGE, main
+from validation.pipeline.cost import SECONDS_PER_STEP
 from validation.pipeline.runner import check_cost
 from validation.pipeline.scene import parse_scene
 
@@ -73,6 +77,17 @@ CASES = [
     ("unknown-key", "[beam]\nlenght = 8.0\n", "beam.lenght"),
     ("table-as-value", "beam = 3\n", "beam"),
     ("not-toml", "[beam\nlength = \n", "not valid TOML"),
+    # issue 17
+    ("length-400-digits", "[beam]\nlength = 1" + "0" * 400 + "\n", "beam.length = <an integer of 401 digits>"),
+    ("segments-400-digits", "[beam]\nsegments = 1" + "0" * 400 + "\n", "beam.segments = <an integer of 401 digits>"),
+    ("elements-huge", "[beam]\nelements = 10000000\n", "beam.elements = 10000000: must be an integer in 1..1000000"),
+    ("integer-5000-digits", "[beam]\nlength = 1" + "0" * 5000 + "\n", "(4300 digits)"),
+    ("inline-dotted-keys", "a = {" + ".".join(["k1"] * 3000) + " = 1}\n", "nested 3000 levels deep"),
+    ("inline-spaced-dotted-keys", "a = {" + " . ".join(["k"] * 3000) + " = 1}\n", "nested 3000 levels deep"),
+    ("inline-quoted-dotted-keys", "a = {" + ".".join(['"k"'] * 3000) + " = 1}\n", "nested 3000 levels deep"),
+    ("end-time-tiny", "[run]\nend_time = 1e-29\n", "run.end_time = 1e-29: must be at least 0.01 s"),
+    ("step-longer-than-run", "[run]\nend_time = 1.0\nstep = 2.0\n", "run.step = 2.0: must be at most run.end_time"),
+    ("max-cost-tiny", "[run]\nmax_cost = 1e-300\n", "run.max_cost = 1e-300: must be at least"),
 ]
 
 
@@ -89,6 +104,42 @@ def test_hostile_scene_is_refused_in_one_line_naming_its_key(tmp_path, capsys, c
     assert message.count("\n") == 1 and message.startswith("error: ") and "Traceback" not in message
     assert key in message and str(path) in message, message
     assert not (tmp_path / "out").exists() and not (tmp_path / "store").exists()
+
+
+def _one_line(capsys) -> str:
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("error: ") and "Traceback" not in err, err
+    return err
+
+
+def test_a_run_lasts_at_least_one_time_step_of_the_models(tmp_path, capsys):
+    """The shortest run is one step of the models (from the physics: on the paper's beam its
+    0.01 s); one that long runs, a shorter one is refused naming run.end_time and that step."""
+    step = scales.exudyn_step(BeamParameters(), SpinUp(2.0, 15.0))
+    assert step == 0.01
+    store, out = str(tmp_path / "store"), str(tmp_path / "out")
+    short = write_scene(tmp_path, "short", models_list=("rsm", "chain"), run={"end_time": step, "output_step": None},
+                        beam={"segments": 20})
+    assert main(["run", str(short), "--store", store, "--out", out]) == 0
+    shorter = write_scene(tmp_path, "shorter", run={"end_time": 0.99 * step, "output_step": None})
+    assert main(["run", str(shorter), "--store", store, "--out", out]) == EXIT_USAGE
+    assert f"run.end_time = {0.99 * step!r}: must be at least 0.01 s, one time step of the models" in _one_line(capsys)
+
+
+def test_a_budget_below_one_step_is_refused_naming_run_max_cost(tmp_path, capsys):
+    """run.max_cost below one step of the costliest model of the scene: no key could bring the run
+    under it, so the budget itself is named; a budget a cheaper model's step fits is judged
+    by the cost guard."""
+    budget = 0.5 * SECONDS_PER_STEP["rsm"]
+    linear = write_scene(tmp_path, "linear", run={"max_cost": budget})
+    assert main(["run", str(linear), "--store", str(tmp_path / "store")]) == EXIT_USAGE
+    assert (f"run.max_cost = {budget!r}: must be at least {SECONDS_PER_STEP['rsm']:g} s, the cost of one step of rsm"
+            in _one_line(capsys))
+    assert SECONDS_PER_STEP["chain"] < budget
+    chain = write_scene(tmp_path, "chain", models_list=("chain",), run={"max_cost": budget})
+    assert main(["run", str(chain), "--store", str(tmp_path / "store")]) == EXIT_USAGE
+    err = _one_line(capsys)
+    assert "the chain run would take about" in err and "must be at least" not in err
 
 
 def test_a_scene_of_numpy_integers_and_sane_extremes_runs(tmp_path):

@@ -12,11 +12,14 @@ Loading checks every key before anything runs: an unknown key, a wrong type or a
 out-of-range value raises ValueError naming the file, the dotted key (``beam.length``),
 the value and what is allowed. Range checks are those of the model's own dataclasses
 (``BeamParameters``, ``SpinUp``, ``ConstantRate``, ``output_times``), so a scene allows
-exactly what the models accept.
+what the models accept, with three bounds of its own: at most ``MAX_COUNT`` segments and
+elements, a budget ``run.max_cost`` of at least one step of its costliest model, and (for a
+scene loaded from TOML) a run at least one time step of the models long.
 """
 
 from __future__ import annotations
 
+import math
 import os
 import re
 import tomllib
@@ -33,6 +36,7 @@ from models._checks import require_int, require_range
 from models.hub import ConstantRate, HubProfile, SpinUp
 from models.rsm_matrices import check_terms
 from models.run_options import ANCF_DEFAULT_ELEMENTS, INITIAL_STATES, output_times
+from validation.pipeline.cost import SECONDS_PER_STEP
 
 #: Tip series a scene can ask for: eta_B and xi_B - xi_B(0) of ``SimulationResult``, m.
 OUTPUTS = ("tip_transverse", "tip_axial")
@@ -61,10 +65,29 @@ MAX_NAME = 200
 MAX_NESTING = 16
 #: Largest scene file, bytes.
 MAX_FILE_SIZE = 1_000_000
+#: Largest ``beam.segments`` and ``beam.elements``: a million segments are three million
+#: unknowns, far past any budget the cost guard allows; the bound keeps its arithmetic in
+#: floating point.
+MAX_COUNT = 1_000_000
+#: Longest value a message repeats, characters of its repr; a longer one is cut (``shown``).
+SHOWN_CHARACTERS = 80
 
 
-def _reason(error: ValueError) -> str:
-    """The 'must be ...' part of a models._checks message ('Owner.field = v: must be ...')."""
+def shown(value: Any) -> str:
+    """``repr(value)`` for a one-line message: cut to about ``SHOWN_CHARACTERS`` with its length
+    said, and an integer too long to read given by its number of digits."""
+    if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > 3 * SHOWN_CHARACTERS:
+        # from the bits: Python refuses to print an integer of more than 4300 digits
+        return f"<an integer of {math.floor(value.bit_length() * math.log10(2)) + 1} digits>"
+    text = repr(value)
+    if len(text) <= SHOWN_CHARACTERS:
+        return text
+    return f"{text[: SHOWN_CHARACTERS - 20]}... <{len(text)} characters>"
+
+
+def reason(error: ValueError) -> str:
+    """The 'must be ...' part of a models._checks message ('Owner.field = v: must be ...'), for
+    a message naming the key or option the value came from."""
     text = str(error)
     _, sep, tail = text.partition(": must")
     return "must" + tail if sep else text
@@ -75,7 +98,7 @@ def _checked(key: str, value: Any, check: Callable[[], Any]) -> Any:
     try:
         return check()
     except ValueError as error:
-        raise ValueError(f"{key} = {value!r}: {_reason(error)}") from None
+        raise ValueError(f"{key} = {shown(value)}: {reason(error)}") from None
 
 
 def parse_outputs(value: Any, key: str = "outputs") -> tuple[str, ...]:
@@ -83,13 +106,13 @@ def parse_outputs(value: Any, key: str = "outputs") -> tuple[str, ...]:
     one tip series)."""
     allowed = ", ".join((*OUTPUTS, SHAPE))
     if isinstance(value, str) or not isinstance(value, Iterable):
-        raise ValueError(f"{key} = {value!r}: must be a list of output names ({allowed})")
+        raise ValueError(f"{key} = {shown(value)}: must be a list of output names ({allowed})")
     names = list(value)
     if any(not isinstance(name, str) for name in names):
-        raise ValueError(f"{key} = {names!r}: must be a list of output names (strings: {allowed})")
+        raise ValueError(f"{key} = {shown(names)}: must be a list of output names (strings: {allowed})")
     if (len(set(names)) != len(names) or any(name not in (*OUTPUTS, SHAPE) for name in names)
             or not set(names) & set(OUTPUTS)):
-        raise ValueError(f"{key} = {names!r}: must name each of {allowed} at most once, at least one of "
+        raise ValueError(f"{key} = {shown(names)}: must name each of {allowed} at most once, at least one of "
                          f"{', '.join(OUTPUTS)}")
     return tuple(names)
 
@@ -98,15 +121,15 @@ def parse_models(value: Any, key: str = "run.models") -> tuple[str, ...]:
     """Check a list of model names (each of ``MODEL_MODULES``, no repeats, at least one)."""
     allowed = ", ".join(MODEL_MODULES)
     if isinstance(value, str) or not isinstance(value, Iterable):
-        raise ValueError(f"{key} = {value!r}: must be a list of model names ({allowed})")
+        raise ValueError(f"{key} = {shown(value)}: must be a list of model names ({allowed})")
     names = list(value)
     if not names:
         raise ValueError(f"{key} = {names!r}: must name at least one model ({allowed})")
     for name in names:
         if not isinstance(name, str) or name not in MODEL_MODULES:
-            raise ValueError(f"{key} = {names!r}: unknown model {name!r}; allowed: {allowed}")
+            raise ValueError(f"{key} = {shown(names)}: unknown model {shown(name)}; allowed: {allowed}")
     if len(set(names)) != len(names):
-        raise ValueError(f"{key} = {names!r}: names a model twice")
+        raise ValueError(f"{key} = {shown(names)}: names a model twice")
     return tuple(names)
 
 
@@ -196,7 +219,8 @@ class RunSpec:
         A run is ``verified`` when its estimated error is within this, relative to the peak.
     max_cost : float
         Budget of one model run, estimated seconds on this machine
-        (validation/pipeline/cost.py); a scene over it is refused before anything runs.
+        (validation/pipeline/cost.py); a scene over it is refused before anything runs. At
+        least the cost of one step of the costliest of ``models``: no run fits a smaller one.
     """
 
     end_time: float = DEFAULT_END_TIME
@@ -240,6 +264,13 @@ class RunSpec:
             object.__setattr__(self, "tolerance", tol)
         object.__setattr__(self, "end_time", float(end))
         object.__setattr__(self, "models", parse_models(self.models))
+        costliest = max(self.models, key=SECONDS_PER_STEP.get)
+        if self.max_cost < SECONDS_PER_STEP[costliest]:
+            raise ValueError(
+                f"run.max_cost = {self.max_cost!r}: must be at least {SECONDS_PER_STEP[costliest]:g} s, the cost of "
+                f"one step of {costliest} (estimated seconds on this machine, validation/pipeline/cost.py): no run "
+                "fits a smaller budget"
+            )
         if self.terms is not None:
             object.__setattr__(self, "terms", tuple(sorted(check_terms(self.terms, "run.terms"))))
         if self.initial_state not in INITIAL_STATES:
@@ -284,10 +315,13 @@ class Scene:
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not _NAME.fullmatch(self.name) or len(self.name) > MAX_NAME:
             raise ValueError(
-                f"name = {self.name!r}: must be a non-empty string of at most {MAX_NAME} letters, digits, "
+                f"name = {shown(self.name)}: must be a non-empty string of at most {MAX_NAME} letters, digits, "
                 "'.', '_', '-' starting with a letter or digit (it names the output folder and files)"
             )
         _checked("beam.elements", self.elements, lambda: require_int("Scene", "elements", self.elements, low=1))
+        for key, count in (("beam.segments", self.beam.segments), ("beam.elements", self.elements)):
+            if count > MAX_COUNT:
+                raise ValueError(f"{key} = {shown(count)}: must be an integer in 1..{MAX_COUNT}")
         object.__setattr__(self, "outputs", parse_outputs(self.outputs))
         step = _derived_scales(self)
         if self.run.output_step is None:
@@ -339,10 +373,14 @@ TABLE_KEYS = {f"{table}.{key}": kind for table, keys in _LAYOUT.items() for key,
 INTEGER = _INT
 
 
-def _typed(key: str, value: Any, kind: str) -> Any:
-    """Check a TOML value's type; ints are accepted (and converted) for floats, bools never."""
+def typed(key: str, value: Any, kind: str) -> Any:
+    """Check a TOML value's type (``kind``: a value of ``TABLE_KEYS``); ints are accepted (and
+    converted) for floats, bools never. ValueError '<key> = <value>: must be <kind> ...'."""
     if kind == _FLOAT and isinstance(value, (int, float)) and not isinstance(value, bool):
-        return float(value)
+        try:
+            return float(value)
+        except OverflowError:  # an integer of more than 308 digits
+            raise ValueError(f"{key} = {shown(value)}: must be a finite number (a float ends at 1.8e308)") from None
     if kind == _INT and isinstance(value, int) and not isinstance(value, bool):
         return value
     if kind == _STR and isinstance(value, str):
@@ -353,7 +391,7 @@ def _typed(key: str, value: Any, kind: str) -> Any:
         return value
     if kind == "a table" and isinstance(value, dict):
         return value
-    raise ValueError(f"{key} = {value!r}: must be {kind}, not {type(value).__name__}")
+    raise ValueError(f"{key} = {shown(value)}: must be {kind}, not {type(value).__name__}")
 
 
 def _known(prefix: str, table: dict[str, Any], allowed: dict[str, str]) -> dict[str, Any]:
@@ -367,9 +405,9 @@ def _known(prefix: str, table: dict[str, Any], allowed: dict[str, str]) -> dict[
         dotted = f"{prefix}{key}"
         if key not in allowed:
             where = f"[{prefix[:-1]}]" if prefix else "the top level"
-            raise ValueError(f"{dotted} = {value!r}: unknown key; allowed in {where}: {', '.join(allowed)}")
+            raise ValueError(f"{dotted} = {shown(value)}: unknown key; allowed in {where}: {', '.join(allowed)}")
         if value is not None:
-            out[key] = _typed(dotted, value, allowed[key])
+            out[key] = typed(dotted, value, allowed[key])
     return out
 
 
@@ -406,12 +444,12 @@ def _parse(data: dict[str, Any], source: str) -> Scene:
     # ``outputs`` may sit at the top level (the issue's spelling) or in [run]; not both.
     if "outputs" in top and "outputs" in run_values:
         raise ValueError(
-            f"run.outputs = {run_values['outputs']!r}: outputs is also given at the top level; give it once"
+            f"run.outputs = {shown(run_values['outputs'])}: outputs is also given at the top level; give it once"
         )
     outputs = parse_outputs(run_values.pop("outputs"), "run.outputs") if "outputs" in run_values else (
         parse_outputs(top["outputs"]) if "outputs" in top else OUTPUTS
     )
-    return Scene(
+    scene = Scene(
         name=top["name"],
         description=top.get("description", ""),
         beam=BeamParameters(**beam_values),
@@ -421,6 +459,8 @@ def _parse(data: dict[str, Any], source: str) -> Scene:
         outputs=outputs,
         source=source,
     )
+    _check_one_step(scene)
+    return scene
 
 
 def check_unique_names(scenes: Iterable[Scene]) -> None:
@@ -454,6 +494,25 @@ def _derived_scales(scene: Scene) -> float:
             "paper's value or check the units (SI)"
         ) from None
     return step
+
+
+def _check_one_step(scene: Scene) -> None:
+    """ValueError unless a loaded scene's run lasts at least one time step of the models:
+    ``run.step``, else the physics step (``models.scales.exudyn_step``, at most 1/200 of the
+    first bending period): a shorter run is less than one step of the beam's dynamics (and
+    below 1e-9 of a step the Exudyn models take none). Checked on loading only: the scenes the
+    suite derives (the cost guard's benign variants, Campbell taps) may be shorter."""
+    end, given = scene.run.end_time, scene.run.step
+    step = given if given is not None else scales.exudyn_step(scene.beam, scene.hub.motion())
+    if end >= step * (1 - 1e-9):
+        return
+    if given is not None:
+        raise ValueError(f"run.step = {given!r}: must be at most run.end_time = {end!r} s (a run takes at least one "
+                         "step)")
+    raise ValueError(
+        f"run.end_time = {end!r}: must be at least {step:.3g} s, one time step of the models on this beam and hub "
+        "(models.scales.exudyn_step: at most 1/200 of the first bending period); a shorter run takes no step"
+    )
 
 
 def _farthest_from_default(scene: Scene) -> tuple[str, float]:
@@ -529,16 +588,37 @@ def _toml(content: str, source: str) -> dict[str, Any]:
     deeply nested (checked before the parser recurses over it) or not TOML."""
     if len(content) > MAX_FILE_SIZE:
         raise ValueError(f"{source}: {len(content)} characters: a scene file must have at most {MAX_FILE_SIZE}")
-    depth = _nesting(content)
-    if depth > MAX_NESTING:
-        raise ValueError(f"{source}: nested {depth} levels deep (tables, arrays or dotted keys): "
-                         f"a scene needs 2, at most {MAX_NESTING} are read")
+    _check_nesting(source, _nesting(content))
     try:
-        return tomllib.loads(content)
+        data = tomllib.loads(content)
     except tomllib.TOMLDecodeError as error:
         raise ValueError(f"{source}: not valid TOML: {error}") from None
     except RecursionError:
         raise ValueError(f"{source}: not valid TOML: nested too deeply") from None
+    except ValueError as error:  # Python's own limit: an integer of more than 4300 digits
+        raise ValueError(f"{source}: cannot read a number: {str(error).partition(';')[0]}") from None
+    # the scan does not see every spelling of a dotted key (quoted, spaced, digits); the
+    # parsed tables do, before anything recurses over them (a message's repr)
+    _check_nesting(source, _depth(data))
+    return data
+
+
+def _check_nesting(source: str, depth: int) -> None:
+    if depth > MAX_NESTING:
+        raise ValueError(f"{source}: nested {depth} levels deep (tables, arrays or dotted keys): "
+                         f"a scene needs 2, at most {MAX_NESTING} are read")
+
+
+def _depth(data: dict[str, Any]) -> int:
+    """Deepest nesting of tables and arrays below the top-level table (iterative: a parsed
+    document may be nested far deeper than Python recurses)."""
+    deepest, todo = 0, [(data, 0)]
+    while todo:
+        value, depth = todo.pop()
+        deepest = max(deepest, depth)
+        items = value.values() if isinstance(value, dict) else value
+        todo.extend((item, depth + 1) for item in items if isinstance(item, (dict, list)))
+    return deepest
 
 
 def _load_text(content: str, source: str) -> Scene:
