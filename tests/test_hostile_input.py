@@ -1,6 +1,7 @@
 """Hostile and mistaken scenes (issues 10, 17): each gives, within a second, a one-line error naming
 the file, the dotted key, the value and what is allowed (exit 2), or runs correctly; and any
-TOML document or value loads as a scene or raises that one-line error, never another exception."""
+TOML document or value loads as a scene or raises that one-line error, never another exception.
+The same for sweep specs."""
 
 from __future__ import annotations
 
@@ -140,6 +141,32 @@ def test_a_budget_below_one_step_is_refused_naming_run_max_cost(tmp_path, capsys
     assert main(["run", str(chain), "--store", str(tmp_path / "store")]) == EXIT_USAGE
     err = _one_line(capsys)
     assert "the chain run would take about" in err and "must be at least" not in err
+
+
+#: (case id, the [sweep] table, what the message must say)
+SWEEP_CASES = [
+    ("stop-400-digits", '"hub.final_rate" = {start = 1.0, stop = 1' + "0" * 400 + ", num = 3}",
+     "sweep.hub.final_rate.stop = <an integer of 401 digits>: must be a finite number"),
+    ("num-1e9", '"hub.final_rate" = {start = 1.0, stop = 2.0, num = 1000000000}',
+     "sweep.hub.final_rate.num = 1000000000: must be at most 10000"),
+    ("string-in-list", '"hub.final_rate" = [1.0, "fast", true]', "sweep.hub.final_rate[1] = 'fast': must be a number"),
+    ("bool-in-list", '"hub.final_rate" = [1.0, true]', "sweep.hub.final_rate[1] = True: must be a number, not bool"),
+    ("segments-400-digits", '"beam.segments" = [4, 1' + "0" * 400 + "]",
+     "sweep point 1 (beam.segments = <an integer of 401 digits>): beam.segments = <an integer of 401 digits>"),
+    ("same-value-twice", '"hub.final_rate" = [1, 2.0, 1.0]', "sweep.hub.final_rate = [1, 2.0, 1.0]: lists 1.0 twice"),
+    ("long-list-repeat", '"beam.tip_mass" = [' + ", ".join(["0.5"] * 5000) + "]",
+     "<25000 characters>: lists 0.5 twice"),
+]
+
+
+@pytest.mark.parametrize("case, table, named", SWEEP_CASES, ids=[c[0] for c in SWEEP_CASES])
+def test_a_hostile_sweep_is_refused_in_one_line_naming_its_key(tmp_path, capsys, case, table, named):
+    path = write_scene(tmp_path, "sweep")
+    path.write_text(path.read_text() + "[sweep]\n" + table + "\n")
+    assert main(["sweep", str(path), "--store", str(tmp_path / "store"), "--out", str(tmp_path / "out")]) == EXIT_USAGE
+    err = _one_line(capsys)
+    assert named in err and str(path) in err and len(err) < 1000, err
+    assert not (tmp_path / "out").exists() and not (tmp_path / "store").exists()
 
 
 def test_a_scene_of_numpy_integers_and_sane_extremes_runs(tmp_path):

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import math
 from collections import Counter
+from dataclasses import replace
 from pathlib import Path
 
 from validation.cli.common import add_out_argument, add_store_argument, number, stdout_to_stderr
@@ -13,6 +15,19 @@ from validation.cli.common import add_out_argument, add_store_argument, number, 
 DEFAULT_OUT = Path("results") / "sweeps"
 #: Rows printed for people; a larger sweep prints counts only.
 MAX_ROWS_SHOWN = 60
+#: Default ``--max-cost``: an hour of estimated computation on this machine, summed over the
+#: runs (N workers take about 1/N of it).
+DEFAULT_MAX_COST = 3600.0
+
+
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not 0 < value < math.inf:
+        raise argparse.ArgumentTypeError(f"--max-cost = {text!r}: must be a finite number of seconds > 0")
+    return value
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -21,8 +36,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         "list of values or to {start, stop, num} (numpy.linspace); the points are their product")
     parser.add_argument("--scheduler", metavar="ADDRESS",
                         help="send every run to this Dask distributed scheduler (tcp://HOST:PORT; docs/cluster.md); "
-                        "default: local processes")
+                        "when none has returned for the timeout of the largest run (validation/pipeline/execution.py: "
+                        "timeout_for), the runs not returned are lost; default: local processes")
     parser.add_argument("--workers", type=int, metavar="N", help="local worker processes (default: one per core)")
+    parser.add_argument("--max-cost", type=_seconds, default=DEFAULT_MAX_COST, metavar="SECONDS",
+                        help="budget of the whole sweep: the estimated seconds on this machine of all its runs the "
+                        "store lacks (validation/pipeline/cost.py), summed; a sweep over it is refused before anything "
+                        f"runs (default {DEFAULT_MAX_COST:g}: an hour)")
     add_out_argument(parser, DEFAULT_OUT, "writes DIR/<name>/sweep.csv, sweep.json and figures")
     add_store_argument(parser)
     parser.add_argument("--json", action="store_true", help="print sweep.json to stdout and nothing else")
@@ -49,19 +69,30 @@ def summary_text(spec, rows: list[dict], where: str, folder: Path, files: list[P
 
 
 def run(args: argparse.Namespace) -> int:
-    from validation.pipeline.execution import Execution
-    from validation.pipeline.runner import check_cost, prepared_store
-    from validation.pipeline.sweep import load_sweep
+    from validation.pipeline.execution import Execution, timeout_for
+    from validation.pipeline.runner import open_store, prepared_store
+    from validation.pipeline.sweep import load_sweep, run_costs
     from validation.studies.sweep import run_sweep, sweep_files, sweep_record, sweep_rows, write_sweep
     from validation.support.jsonio import to_json
     from validation.support.outputs import OutputFolder
     from validation.support.progress import Progress, on_terminal
 
-    # The spec, every point's cost, the output folder and the store are checked before anything runs.
+    # The spec, the options, every run's cost and the total of those the store lacks, the
+    # output folder and the store are checked before anything runs.
     spec = load_sweep(args.spec)
-    execution = Execution(workers=args.workers, scheduler=args.scheduler)
-    for point in spec.points:
-        check_cost(point.scene, point.scene.run.models)
+    try:
+        execution = Execution(workers=args.workers, scheduler=args.scheduler)
+    except ValueError as error:  # Execution's fields are the options
+        raise ValueError(f"--{error}") from None
+    # read only (a missing store stays missing until it is prepared below)
+    stored = frozenset() if args.force else frozenset(entry["key"] for entry in open_store(args.store).entries())
+    costs = [seconds for point in run_costs(spec, stored) for seconds in point.values()]
+    if sum(costs) > args.max_cost:
+        raise ValueError(f"{spec.source}: the sweep's {len(costs)} runs would take about {sum(costs):.3g} s on this "
+                         f"machine (estimated, summed over the runs not in the store), more than --max-cost = "
+                         f"{args.max_cost:g} s; sweep fewer points or raise --max-cost")
+    if args.scheduler is not None:
+        execution = replace(execution, timeout=timeout_for(max(costs)))
     out = OutputFolder(args.out)
     out.claim(sweep_files(spec))
     store = prepared_store(args.store)

@@ -15,10 +15,15 @@ computed where ``execution`` says:
 A task lost with its worker is retried once, then returned as ``Lost`` with the reason.
 Locally this module does the retry; on a Dask cluster the scheduler does, as many times as
 its ``distributed.scheduler.allowed-failures`` says (1 for the retry-once rule; Dask's default
-is 3; docs/cluster.md), and a task it gives up on (``KilledWorker``) is ``Lost``. Any other
-error of a task is raised on the client at once. Results come back to the client, which
-``on_done`` hands them to in the order they finish; whatever ends ``run_tasks`` early
-(Ctrl-C, an error) ends the runs in flight: local workers are killed, Dask futures cancelled.
+is 3; docs/cluster.md), and a task it gives up on (``KilledWorker``) or that the cluster
+cancels (its scheduler gone) is ``Lost``. A cluster whose workers all died (a worker killed
+with its nanny, or one without a nanny) leaves its tasks waiting for a worker that never
+comes: with ``Execution.timeout`` the client waits at most that long for the next result,
+then returns every task not yet finished as ``Lost`` (``timeout_for`` derives it from the
+tasks' estimated cost). Any other error of a task is raised on the client at once. Results
+come back to the client, which ``on_done`` hands them to in the order they finish; whatever
+ends ``run_tasks`` early (Ctrl-C, an error) ends the runs in flight: local workers are
+killed, Dask futures cancelled.
 """
 
 from __future__ import annotations
@@ -26,6 +31,7 @@ from __future__ import annotations
 import concurrent.futures
 import contextlib
 import ctypes
+import math
 import multiprocessing
 import os
 import signal
@@ -50,6 +56,14 @@ CONNECT_TIMEOUT_S = 10.0
 CLOSE_TIMEOUT_S = 1.0
 #: How long the client waits for a starting worker process to report its pid before it kills it.
 START_TIMEOUT_S = 1.0
+#: ``timeout_for``: the client's wait for the next Dask result, as a multiple of the largest
+#: task's estimated seconds (the runner may refine a run three times, each at most doubling
+#: its work: 15 times the first; the estimate is a guide, about twice either way), plus a floor
+#: for what the estimate leaves out (a fresh worker importing the project, the transfers).
+TIMEOUT_FACTOR = 50.0
+TIMEOUT_FLOOR_S = 30.0
+#: How often the client looks for finished Dask tasks, s.
+POLL_S = 0.05
 _PR_SET_PDEATHSIG = 1
 
 
@@ -64,10 +78,15 @@ class Execution:
     scheduler : str, optional
         Address of a Dask distributed scheduler (``tcp://HOST:PORT``); every task goes
         there. Not with ``workers``: the cluster's workers are its own.
+    timeout : float, optional
+        On a Dask cluster, the longest the client waits for the next result, s (> 0); when
+        none comes, every task not yet finished is ``Lost``. None: as long as it takes.
+        Local workers need none: a process that dies is seen at once.
     """
 
     workers: int | None = None
     scheduler: str | None = None
+    timeout: float | None = None
 
     def __post_init__(self) -> None:
         workers = self.workers
@@ -80,10 +99,32 @@ class Execution:
             if self.workers is not None:
                 raise ValueError(f"workers = {self.workers!r}: give local workers or a scheduler "
                                  f"({self.scheduler!r}), not both")
+            _check_address(self.scheduler)
+        timeout = self.timeout
+        if timeout is not None and (isinstance(timeout, bool) or not isinstance(timeout, (int, float))
+                                    or not 0 < timeout < math.inf):
+            raise ValueError(f"timeout = {timeout!r}: must be a finite number of seconds > 0")
 
     def local_processes(self, tasks: int) -> int:
         """Local worker processes for ``tasks`` tasks: ``workers`` (default one per core), at most ``tasks``."""
         return max(1, min(self.workers or os.cpu_count() or 1, tasks))
+
+
+def _check_address(address: str) -> None:
+    """ValueError naming ``address`` unless it is a Dask address ``[SCHEME://]HOST:PORT``."""
+    from distributed.comm import get_address_host_port
+
+    try:
+        get_address_host_port(address)
+    except ValueError as error:
+        raise ValueError(f"scheduler = {address!r}: must be a Dask scheduler address [SCHEME://]HOST:PORT such as "
+                         f"tcp://HOST:8786 ({error})") from None
+
+
+def timeout_for(seconds: float) -> float:
+    """``Execution.timeout`` for tasks of at most ``seconds`` estimated seconds each:
+    ``TIMEOUT_FACTOR`` times that plus ``TIMEOUT_FLOOR_S``, s."""
+    return TIMEOUT_FACTOR * seconds + TIMEOUT_FLOOR_S
 
 
 @dataclass(frozen=True)
@@ -136,7 +177,7 @@ def run_tasks(
             progress.advance()
 
     if execution.scheduler is not None:
-        _on_dask(function, tasks, execution.scheduler, finish, progress)
+        _on_dask(function, tasks, execution, finish, progress)
         return values
     processes = execution.local_processes(len(tasks))
     if progress is not None:
@@ -237,10 +278,11 @@ def _on_processes(function: Callable, tasks: list, processes: int, finish: Calla
 
 # --- Dask distributed ------------------------------------------------------------------------
 
-def _on_dask(function: Callable, tasks: list, address: str, finish: Callable[[int, Any], None],
+def _on_dask(function: Callable, tasks: list, execution: Execution, finish: Callable[[int, Any], None],
              progress: Progress | None) -> None:
     from distributed import Client, KilledWorker, as_completed  # only a cluster run needs Dask
 
+    address, timeout = execution.scheduler, execution.timeout
     try:
         client = Client(address, timeout=CONNECT_TIMEOUT_S)
     except (OSError, TimeoutError) as error:
@@ -251,13 +293,29 @@ def _on_dask(function: Callable, tasks: list, address: str, finish: Callable[[in
             workers = len(client.scheduler_info().get("workers", {}))
             progress.start(f"{len(tasks)} runs on the Dask cluster at {address} ({workers} workers now)")
         futures = {client.submit(function, task, pure=False): index for index, task in enumerate(tasks)}
-        for future in as_completed(futures):
-            index = futures.pop(future)
-            if future.status == "error" and isinstance(future.exception(), KilledWorker):
-                finish(index, Lost(str(future.exception())))
-            else:
-                finish(index, future.result())  # raises the task's own error here
-            future.release()
+        completed = as_completed(futures)
+        last = time.monotonic()  # of the last result (or the submission)
+        while futures:
+            batch = completed.next_batch(block=False)
+            if not batch:
+                if timeout is not None and time.monotonic() - last > timeout:
+                    reason = (f"no result from the Dask cluster at {address} for {timeout:.3g} s (the timeout of "
+                              "these runs): its workers died or hang")
+                    for index in futures.values():
+                        finish(index, Lost(reason))
+                    return  # the futures are cancelled below
+                time.sleep(POLL_S)
+                continue
+            for future in batch:
+                index = futures.pop(future)
+                try:
+                    value = future.result()  # raises the task's own error here
+                except (KilledWorker, concurrent.futures.CancelledError) as error:
+                    # given up on after its retries, or cancelled by the cluster (its scheduler gone)
+                    value = Lost(" ".join(str(error).split()))
+                finish(index, value)
+                future.release()
+            last = time.monotonic()
     finally:
         if futures:
             client.cancel(list(futures), force=True)

@@ -8,30 +8,42 @@ may be quoted (``"hub.final_rate" = [1.0, 2.0]``) or a TOML dotted key
 a range's whole numbers as integers.
 
 The points are the Cartesian product of the values, in the order the keys are given, the last
-key varying fastest. Point k is the scene of the file (which must be valid by itself) with
-those values set, named ``<name>-<k>`` (k from 0, zero-padded to the same width), and is
-validated like any scene. Its results are shared through the store with identical scenes
-(the store key does not include the name).
+key varying fastest; at most ``MAX_POINTS`` of them. Point k is the scene of the file (which
+must be valid by itself) with those values set, named ``<name>-<k>`` (k from 0, zero-padded to
+the same width), and is validated like any scene. Its results are shared through the store
+with identical scenes (the store key does not include the name).
 
-Loading checks everything before anything runs; an error is one line naming the file, the
-dotted key, the value and what is allowed.
+Loading checks everything before anything runs, in time linear in the points; an error is
+one line naming the file, the dotted key, the value and what is allowed. ``run_costs`` gives
+the estimated cost of every point's runs (validation/pipeline/cost.py), for a budget of the
+whole sweep.
 """
 
 from __future__ import annotations
 
 import copy
 import itertools
+import math
 import os
+from collections.abc import Container
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from validation.pipeline.scene import INTEGER, TABLE_KEYS, Scene, parse_scene, read_toml
+from models import BeamParameters
+from validation.pipeline import cost, verification
+from validation.pipeline.configuration import Configuration, resolved, scene_configuration
+from validation.pipeline.runner import result_content
+from validation.pipeline.scene import INTEGER, TABLE_KEYS, Scene, parse_scene, read_toml, shown, typed
+from validation.pipeline.store import content_key
 
 #: Keys of a range value.
 RANGE_KEYS = ("start", "stop", "num")
+#: Most points a sweep may have (a 100 x 100 map): each is validated as a scene (about a
+#: millisecond) and is at least one run.
+MAX_POINTS = 10_000
 
 
 @dataclass(frozen=True)
@@ -114,22 +126,72 @@ def parse_sweep(data: dict[str, Any], source: str = "<sweep>") -> SweepSpec:
         raise ValueError(f"{source}: sweep = {table!r}: must be a table of at least one dotted scene key")
     try:
         axes = tuple((key, _values(key, value)) for key, value in _flatten(table).items())
+        _check_size(axes)
     except ValueError as error:
         raise ValueError(f"{source}: {error}") from None
     spec = SweepSpec(name=scene.name, source=source, axes=axes, points=(), base=base)
-    combos = list(itertools.product(*(values for _, values in axes)))
-    width = len(str(len(combos) - 1))
-    points = []
-    for index, combo in enumerate(combos):
-        values = dict(zip(spec.keys, combo))
-        where = ", ".join(f"{key} = {value!r}" for key, value in values.items())
+    shape = [len(values) for _, values in axes]
+    count = math.prod(shape)
+    width = len(str(count - 1))
+    # Validated with the beam's keys varying slowest, so the points of one beam follow each
+    # other and share its matrices (the models' caches); numbered in the order given.
+    order = sorted(range(len(axes)), key=lambda axis: not axes[axis][0].startswith("beam."))
+    strides = [math.prod(shape[axis + 1:]) for axis in range(len(axes))]
+    points: list[SweepPoint | None] = [None] * count
+    for picks in itertools.product(*(range(shape[axis]) for axis in order)):
+        index = sum(pick * strides[axis] for axis, pick in zip(order, picks))
+        chosen = dict(zip(order, picks))
+        values = {key: axis_values[chosen[axis]] for axis, (key, axis_values) in enumerate(axes)}
         try:
             point = spec.scene_at(values, f"{scene.name}-{index:0{width}d}")
         except ValueError as error:
-            message = str(error).removeprefix(f"{source}: ")
-            raise ValueError(f"{source}: sweep point {index} ({where}): {message}") from None
-        points.append(SweepPoint(index, values, point))
+            raise _at_point(source, index, values, error) from None
+        points[index] = SweepPoint(index, values, point)
     return SweepSpec(name=scene.name, source=source, axes=axes, points=tuple(points), base=base)
+
+
+def _at_point(source: str, index: int, values: dict[str, Any], error: ValueError) -> ValueError:
+    """``error`` of sweep point ``index`` as one line naming the point and its values."""
+    where = ", ".join(f"{key} = {shown(value)}" for key, value in values.items())
+    return ValueError(f"{source}: sweep point {index} ({where}): {str(error).removeprefix(f'{source}: ')}")
+
+
+def run_costs(spec: SweepSpec, stored: Container[str] = frozenset()) -> list[dict[str, float]]:
+    """The estimated seconds of every point's runs on this machine (validation/pipeline/cost.py),
+    ``{model: seconds}`` per point: the run of each of the point's models as the runner starts it
+    (``scene_configuration``), with its verification companions when ``run.verify``, less the
+    runs whose store key (``runner.result_content``) is in ``stored``. Not counted:
+    refinements, which run only for a run in trouble, each within ``run.max_cost``
+    (validation/pipeline/runner.py), and, with ``run.tolerance``, the accuracy search's rungs
+    after the first.
+
+    Raises
+    ------
+    ValueError
+        For a run over its scene's ``run.max_cost`` (stored or not, as the runner refuses it),
+        naming the point and the key that makes it expensive (``cost.check``).
+    """
+    def missing(scene: Scene, config: Configuration, seconds: float) -> float:
+        return 0.0 if stored and content_key(result_content(scene, config)) in stored else seconds
+
+    by_beam: dict[BeamParameters, list[SweepPoint]] = {}
+    for point in spec.points:  # one beam at a time: its matrices are built once (as in parse_sweep)
+        by_beam.setdefault(point.scene.beam, []).append(point)
+    costs: list[dict[str, float]] = [{} for _ in spec.points]
+    for group in by_beam.values():
+        for point in group:
+            scene = point.scene
+            for name in scene.run.models:
+                config = scene_configuration(name, scene)
+                try:
+                    seconds = missing(scene, config, cost.check(scene, config).seconds)
+                except ValueError as error:
+                    raise _at_point(spec.source, point.index, point.values, error) from None
+                if scene.run.verify and scene.run.tolerance is None:
+                    for part in verification.companions(resolved(config, scene)):
+                        seconds += missing(scene, part.configuration, cost.estimate(scene, part.configuration).seconds)
+                costs[point.index][name] = seconds
+    return costs
 
 
 def _flatten(table: dict[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -149,26 +211,51 @@ def _flatten(table: dict[str, Any], prefix: str = "") -> dict[str, Any]:
 
 
 def _values(key: str, value: Any) -> tuple[Any, ...]:
-    """The values of one swept key, checked (a list or a range; not empty; no repeats)."""
+    """The values of one swept key, checked (a list or a range; not empty; at most
+    ``MAX_POINTS``; each of the key's type; no repeats)."""
     if key not in TABLE_KEYS:
         table = key.partition(".")[0]
         allowed = [k for k in TABLE_KEYS if k.startswith(f"{table}.")]
         if allowed:
-            raise ValueError(f"sweep.{key} = {value!r}: unknown key; the keys of [{table}] are: {', '.join(allowed)}")
-        raise ValueError(f"sweep.{key} = {value!r}: not a scene key; a sweep varies beam., hub. or run. keys "
+            raise ValueError(f"sweep.{key} = {shown(value)}: unknown key; the keys of [{table}] are: "
+                             f"{', '.join(allowed)}")
+        raise ValueError(f"sweep.{key} = {shown(value)}: not a scene key; a sweep varies beam., hub. or run. keys "
                          "(such as hub.final_rate, beam.tip_mass)")
     if isinstance(value, dict):
         values = _range(key, value)
     elif isinstance(value, list):
         if not value:
             raise ValueError(f"sweep.{key} = []: must list at least one value")
+        if len(value) > MAX_POINTS:
+            raise ValueError(f"sweep.{key} = {shown(value)}: lists {len(value)} values; a sweep has at most "
+                             f"{MAX_POINTS} points")
         values = tuple(value)
     else:
-        raise ValueError(f"sweep.{key} = {value!r}: must be a list of values or a range {{start, stop, num}}")
+        raise ValueError(f"sweep.{key} = {shown(value)}: must be a list of values or a range {{start, stop, num}}")
+    seen = set()
     for k, item in enumerate(values):
-        if item in values[:k]:
-            raise ValueError(f"sweep.{key} = {list(values)!r}: lists {item!r} twice; each value once")
+        same = _identity(typed(f"sweep.{key}[{k}]", item, TABLE_KEYS[key]))
+        if same in seen:
+            raise ValueError(f"sweep.{key} = {shown(list(values))}: lists {shown(item)} twice; each value once")
+        seen.add(same)
     return values
+
+
+def _identity(value: Any) -> Any:
+    """A hashable stand-in for a typed value, equal for values that are the same scene value."""
+    if isinstance(value, list):
+        return tuple(_identity(item) for item in value)
+    return value + 0.0 if isinstance(value, float) else value  # -0.0 is 0.0
+
+
+def _check_size(axes: tuple[tuple[str, tuple[Any, ...]], ...]) -> None:
+    """ValueError naming the keys and their counts if their product has more than ``MAX_POINTS`` points."""
+    count = math.prod(len(values) for _, values in axes)
+    if count > MAX_POINTS:
+        largest = max(axes, key=lambda axis: len(axis[1]))[0]
+        product = " x ".join(f"sweep.{key} ({len(values)} values)" for key, values in axes)
+        raise ValueError(f"{product} = {count} points: a sweep has at most {MAX_POINTS}; sweep fewer values "
+                         f"(such as of {largest})")
 
 
 def _range(key: str, value: dict[str, Any]) -> tuple[Any, ...]:
@@ -176,16 +263,33 @@ def _range(key: str, value: dict[str, Any]) -> tuple[Any, ...]:
     unknown = sorted(set(value) - set(RANGE_KEYS))
     missing = [k for k in RANGE_KEYS if k not in value]
     if unknown or missing:
-        raise ValueError(f"sweep.{key} = {value!r}: a range has exactly the keys start, stop, num"
+        raise ValueError(f"sweep.{key} = {shown(value)}: a range has exactly the keys start, stop, num"
                          + (f" (unknown: {', '.join(unknown)})" if unknown else f" (missing: {', '.join(missing)})"))
+    ends = []
     for end in ("start", "stop"):
         item = value[end]
-        if isinstance(item, bool) or not isinstance(item, (int, float)) or not np.isfinite(item):
-            raise ValueError(f"sweep.{key}.{end} = {item!r}: must be a finite number")
+        number = _finite(item)
+        if number is None:
+            raise ValueError(f"sweep.{key}.{end} = {shown(item)}: must be a finite number")
+        ends.append(number)
     num = value["num"]
     if isinstance(num, bool) or not isinstance(num, int) or num < 1:
-        raise ValueError(f"sweep.{key}.num = {num!r}: must be an integer >= 1")
-    values = [float(v) for v in np.linspace(value["start"], value["stop"], num)]
+        raise ValueError(f"sweep.{key}.num = {shown(num)}: must be an integer >= 1")
+    if num > MAX_POINTS:
+        raise ValueError(f"sweep.{key}.num = {shown(num)}: must be at most {MAX_POINTS} (a sweep has at most "
+                         f"{MAX_POINTS} points)")
+    values = [float(v) for v in np.linspace(*ends, num)]
     if TABLE_KEYS[key] == INTEGER:
         return tuple(int(v) if v.is_integer() else v for v in values)
     return tuple(values)
+
+
+def _finite(value: Any) -> float | None:
+    """``value`` as a finite float, or None if it is no number or none a float holds."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return None
+    try:
+        number = float(value)
+    except OverflowError:
+        return None
+    return number if math.isfinite(number) else None
