@@ -1,5 +1,5 @@
 """Every command bounded (issue 17): a sweep's size and its total cost are refused before anything
-runs, a Dask cluster whose workers are gone ends in lost runs."""
+runs, a Dask cluster whose workers are gone ends in lost runs, the heaviest tip of Table 1."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ import pytest
 from distributed import Client
 
 import models
-from models import rotating_continuum, scales
+from models import BeamParameters, rotating_continuum, scales
 from scene_files import write_sweep_spec
 from validation.cli import EXIT_USAGE, main
 from validation.pipeline import cost, sweep, verification
@@ -25,6 +25,7 @@ from validation.pipeline.configuration import resolved, scene_configuration
 from validation.pipeline.execution import TIMEOUT_FLOOR_S, Execution, Lost, local_cluster, run_tasks, timeout_for
 from validation.pipeline.store import ResultStore
 from validation.pipeline.sweep import MAX_POINTS, load_sweep, run_costs
+from validation.studies.table1 import MAX_TIP_RATIO, critical_table
 
 
 def _one_line(capsys) -> str:
@@ -227,3 +228,19 @@ def test_a_run_whose_scheduler_dies_is_lost_with_the_reason(tmp_path):
 def test_execution_checks_its_address_and_timeout(kwargs, named):
     with pytest.raises(ValueError, match="^" + named.replace("(", r"\(").replace(".", r"\.")):
         Execution(**kwargs)
+
+
+# --- the heaviest tip of Table 1 -----------------------------------------------------------------
+
+def test_the_heaviest_tip_gives_the_spring_mass_rate_in_both_columns():
+    """At MAX_TIP_RATIO beam masses the beam is the tip on the cantilever's static stiffness 3 EI / L^3:
+    theta'_cr = sqrt(3 EI / (L^3 m_T)) for the linear model of 20 segments and the continuum."""
+    beam = BeamParameters()
+    heaviest = MAX_TIP_RATIO * beam.beam_mass
+    (row,) = critical_table([heaviest])
+    spring_mass = math.sqrt(3 * beam.bending_stiffness / (beam.length**3 * heaviest))
+    assert row.critical_speed == pytest.approx(spring_mass, rel=1e-9)
+    assert row.continuum == pytest.approx(spring_mass, rel=1e-9)
+    with pytest.raises(ValueError, match=r"tip_mass = 1e\+29: must be 0 or in \[1e-30, 1.62e\+12\] kg"):
+        critical_table([1e29])
+

@@ -1,7 +1,7 @@
 """Hostile and mistaken scenes (issues 10, 17): each gives, within a second, a one-line error naming
 the file, the dotted key, the value and what is allowed (exit 2), or runs correctly; and any
 TOML document or value loads as a scene or raises that one-line error, never another exception.
-The same for sweep specs."""
+The same for sweep specs and for the options of the commands (one line naming the option)."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 
 from models import BeamParameters, scales
 from models.hub import SpinUp
-from scene_files import write_scene
+from scene_files import write_scene, write_sweep_spec
 from validation import load_scene
 from validation.cli import EXIT_USAGE, main
 from validation.pipeline.cost import SECONDS_PER_STEP
@@ -167,6 +167,36 @@ def test_a_hostile_sweep_is_refused_in_one_line_naming_its_key(tmp_path, capsys,
     err = _one_line(capsys)
     assert named in err and str(path) in err and len(err) < 1000, err
     assert not (tmp_path / "out").exists() and not (tmp_path / "store").exists()
+
+
+#: (command line, the start of what the message must say); the sweep's SPEC is filled in
+OPTION_CASES = [
+    (["campbell", "--rates", "1e308"], "--rates = '1e308': the rate 1e+308 rad/s must be 0 or |value| in"),
+    (["campbell", "--rates", ""], "--rates = '': must list at least one rate"),
+    (["campbell", "--rates", " "], "--rates = ' ': must list at least one rate"),
+    (["campbell", "--modes", "1000000"], "--modes = '1000000': must be an integer in 1..50"),
+    (["critical", "--tip-mass", "1e29"], "--tip-mass = '1e29': must be 0 or in [1e-30, 1.62e+12] kg"),
+    (["critical", "--tip-mass", "1e31"], "--tip-mass = '1e31': must be 0 or in [1e-30, 1.62e+12] kg"),
+    (["critical", "--tip-mass", "-1"], "--tip-mass = '-1': must be 0 or in"),
+    (["integrators", "--final-rate", "1e31"], "--final-rate = '1e31': must be 0 or |value| in [1e-30, 1e+30] rad/s"),
+    (["integrators", "--final-rate", "fast"], "--final-rate = 'fast': must be a number"),
+    (["sweep", "SPEC", "--scheduler", "garbage://x:y"], "--scheduler = 'garbage://x:y': must be a Dask scheduler"),
+    (["sweep", "SPEC", "--scheduler", "tcp://host:port"], "--scheduler = 'tcp://host:port': must be a Dask"),
+    (["sweep", "SPEC", "--workers", "0"], "--workers = 0: must be an integer >= 1"),
+    (["sweep", "SPEC", "--max-cost", "0"], "--max-cost = '0': must be a finite number of seconds > 0"),
+]
+
+
+@pytest.mark.parametrize("argv, named", OPTION_CASES, ids=[" ".join(c[0]) for c in OPTION_CASES])
+def test_a_bad_option_is_one_line_naming_the_option(tmp_path, capsys, argv, named):
+    spec = write_sweep_spec(tmp_path, "options", {"hub.final_rate": [1.0, 2.0]})
+    argv = [str(spec) if arg == "SPEC" else arg for arg in argv]
+    assert main([*argv, *(["--store", str(tmp_path / "store")] if argv[0] != "critical" and argv[0] != "integrators"
+                          else [])]) == EXIT_USAGE
+    err = _one_line(capsys)
+    assert named in err, err
+    assert "BeamParameters" not in err and "SpinUp" not in err and "ConstantRate" not in err
+    assert not (tmp_path / "store").exists()
 
 
 def test_a_scene_of_numpy_integers_and_sane_extremes_runs(tmp_path):

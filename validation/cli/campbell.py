@@ -12,6 +12,10 @@ from validation.cli.common import add_store_argument, folder_argument, stdout_to
 #: The beam of the paper (Section 4, m_T = 0, n = 20).
 DEFAULT_SCENE = "fig4-wf2"
 DEFAULT_MODES = 3
+#: Most modes a diagram takes: the continuum reference takes 8 elements a mode, a dense
+#: eigenproblem of 16 K unknowns at every rate (0.1 s for 50 modes here), and a diagram reads
+#: the lowest few.
+MAX_MODES = 50
 #: Most rates one diagram takes (each is an eigenproblem per linear model and a run per Exudyn model).
 MAX_RATES = 1000
 #: What ``--out DIR`` receives.
@@ -28,7 +32,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--models", metavar="LIST",
                         help="comma-separated models (default rsm,rsm-stiffened,chain,ancf)")
     parser.add_argument("--modes", type=_modes, default=DEFAULT_MODES, metavar="K",
-                        help=f"bending modes per model (default {DEFAULT_MODES})")
+                        help=f"bending modes per model, 1..{MAX_MODES} (default {DEFAULT_MODES})")
     parser.add_argument("--dimensionless", action="store_true",
                         help="table and figure in rate / omega_s and frequency / omega_s, omega_s = sqrt(EI/(rho A L^4))")
     parser.add_argument("--json", action="store_true",
@@ -45,15 +49,21 @@ def _modes(text: str) -> int:
         value = int(text)
     except ValueError:
         value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"--modes = {text!r}: must be an integer >= 1")
+    if not 1 <= value <= MAX_MODES:
+        raise argparse.ArgumentTypeError(f"--modes = {text!r}: must be an integer in 1..{MAX_MODES}")
     return value
 
 
 def parse_rates(text: str):
-    """Rates (rad/s, a NumPy array) from ``--rates``: ``0,1.5,3`` or ``0:10:0.5`` (STOP included)."""
+    """Rates (rad/s, a NumPy array) from ``--rates``: ``0,1.5,3`` or ``0:10:0.5`` (STOP included),
+    each a constant hub rate (``ConstantRate``'s range)."""
     import numpy as np
 
+    from models.hub import ConstantRate
+    from validation.pipeline.scene import reason
+
+    if not text.strip():
+        raise ValueError(f"--rates = {text!r}: must list at least one rate (rad/s); leave it out for the default rates")
     message = (f"--rates = {text!r}: must be at most {MAX_RATES} comma-separated finite rates in rad/s, or "
                "START:STOP:STEP with STEP > 0")
     try:
@@ -69,6 +79,11 @@ def parse_rates(text: str):
         raise ValueError(message) from None
     if not 1 <= rates.size <= MAX_RATES or not np.all(np.isfinite(rates)):
         raise ValueError(message)
+    for rate in rates:
+        try:
+            ConstantRate(float(rate))
+        except ValueError as error:
+            raise ValueError(f"--rates = {text!r}: the rate {rate:g} rad/s {reason(error)}") from None
     return rates
 
 
@@ -103,7 +118,7 @@ def _format(title: str, frame, critical: dict, southwell: list[dict], low: float
 def run(args: argparse.Namespace) -> int:
     import pandas as pd
 
-    from models import rotating_continuum, scales
+    from models import LINEAR_MODELS, rotating_continuum, scales
     from validation.pipeline.scene import load_scene, parse_models
     from validation.reporting.figures import campbell_diagram, png
     from validation.studies import campbell
@@ -114,7 +129,15 @@ def run(args: argparse.Namespace) -> int:
     scene = load_scene(args.scene)
     models = (campbell.MODEL_NAMES if args.models is None
               else parse_models([m.strip() for m in args.models.split(",")], "--models"))
-    rates = parse_rates(args.rates) if args.rates else campbell.default_rates(scene)
+    rates = campbell.default_rates(scene) if args.rates is None else parse_rates(args.rates)
+    if any(name not in LINEAR_MODELS for name in models):
+        for rate in rates:  # the free vibration an identified model runs at each rate is a scene of its own
+            try:
+                campbell.tap_scene(scene, rate, args.modes)
+            except ValueError as error:
+                given = "" if args.rates is None else f" = {args.rates!r}"
+                raise ValueError(f"--rates{given}: at {rate:g} rad/s the free vibration that identifies "
+                                 f"{args.modes} modes is no valid scene ({error})") from None
     out = None
     if args.out is not None:
         out = OutputFolder(args.out)

@@ -1,4 +1,4 @@
-"""Pieces every subcommand shares: the ``--store`` and ``--out`` options, keeping stdout for JSON, table cells."""
+"""Pieces every subcommand shares: ``--store``, ``--out``, options the models check, keeping stdout for JSON, table cells."""
 
 from __future__ import annotations
 
@@ -6,9 +6,29 @@ import argparse
 import contextlib
 import os
 import sys
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
+
+
+def model_number(option: str, check: Callable[[float], Any]) -> Callable[[str], float]:
+    """An argparse ``type`` for a number the models check (``check(value)`` raises the
+    models' ValueError, such as ``BeamParameters``'s): refused in one line naming ``option``
+    and the range of the model's check, not the model's field."""
+    def parse(text: str) -> float:
+        from validation.pipeline.scene import reason
+
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{option} = {text!r}: must be a number") from None
+        try:
+            check(value)
+        except ValueError as error:
+            raise argparse.ArgumentTypeError(f"{option} = {text!r}: {reason(error)}") from None
+        return value
+
+    return parse
 
 
 def folder_argument(option: str):

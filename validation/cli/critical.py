@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from dataclasses import asdict
 
+from validation.cli.common import model_number
 from validation.studies.paper import PAPER_SEGMENTS
 
 #: Largest n of ``--n``: the sparse eigenproblem of 3n coordinates stays within seconds and
@@ -26,21 +26,18 @@ def _segments(text: str) -> int:
     return value
 
 
-def _tip_mass(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not math.isfinite(value) or value < 0:
-        raise argparse.ArgumentTypeError(f"--tip-mass = {text!r}: must be a finite mass >= 0 kg")
-    return value
+def _tip_mass(value: float) -> None:
+    from validation.studies.table1 import check_tip_mass
+
+    check_tip_mass(value)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--n", type=_segments, default=PAPER_SEGMENTS, help="number of segments n (default 20)")
     parser.add_argument(
-        "--tip-mass", type=_tip_mass, action="append", metavar="M",
-        help="tip mass m_T in kg (repeatable; default the seven of Table 1)",
+        "--tip-mass", type=model_number("--tip-mass", _tip_mass), action="append", metavar="M",
+        help="tip mass m_T in kg: 0 or in [1e-30, 1e12 times the beam's mass] (repeatable; default the seven of "
+             "Table 1)",
     )
     parser.add_argument("--json", action="store_true", help="print a JSON list instead of a table")
     parser.add_argument("--check", action="store_true",

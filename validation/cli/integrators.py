@@ -4,11 +4,18 @@ from __future__ import annotations
 
 import argparse
 
+from validation.cli.common import model_number
+
+
+def _final_rate(value: float) -> None:
+    from models.hub import SpinUp
+
+    SpinUp(value, 1.0)  # the spin-up's own check of w_f (any ramp)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
-        "--final-rate", type=float, action="append", metavar="W",
+        "--final-rate", type=model_number("--final-rate", _final_rate), action="append", metavar="W",
         help="w_f in rad/s (repeatable; default 1, 2, 4 as in Fig. 4)",
     )
     parser.add_argument("--repeat", type=int, default=3, help="runs per method for the median (default 3)")

@@ -6,7 +6,15 @@ from dataclasses import dataclass, replace
 
 from models import BeamParameters
 from models import continuum, rsm_linear
+from models._checks import MAX_MAGNITUDE, MIN_MAGNITUDE
 from validation.studies.paper import PAPER_SEGMENTS, TABLE_1
+
+#: Heaviest tip mass of a row, in beam masses rho A L. The continuum reference solves its
+#: frequency equation for lam_1 = b_1 L in [1e-3, 2] (``models.continuum.first_eigenvalue``),
+#: and a heavy tip gives lam_1^4 = 3 rho A L / m_T (the tip on the cantilever's static
+#: stiffness 3 EI / L^3), so the bracket holds up to m_T = 3e12 rho A L; beyond, both columns
+#: are that spring-mass rate sqrt(3 EI / (L^3 m_T)) to twelve digits.
+MAX_TIP_RATIO = 1e12
 
 
 @dataclass(frozen=True)
@@ -20,6 +28,25 @@ class CriticalRow:
     continuum: float
 
 
+def check_tip_mass(tip_mass: float, beam: BeamParameters | None = None) -> float:
+    """``tip_mass`` (kg) if a row can take it on ``beam`` (default the paper's): what
+    ``BeamParameters`` allows, at most ``MAX_TIP_RATIO`` beam masses; else ValueError
+    'tip_mass = <value>: must be ...'."""
+    base = beam if beam is not None else BeamParameters()
+    heaviest = min(MAX_TIP_RATIO * base.beam_mass, MAX_MAGNITUDE)
+    try:
+        mass = replace(base, tip_mass=tip_mass).tip_mass
+    except ValueError:
+        mass = None
+    if mass is None or mass > heaviest:
+        raise ValueError(
+            f"tip_mass = {tip_mass!r}: must be 0 or in [{MIN_MAGNITUDE:g}, {heaviest:.3g}] kg: at most "
+            f"{MAX_TIP_RATIO:g} times the beam's mass ({base.beam_mass:.4g} kg), the heaviest tip whose lam_1 the "
+            "continuum reference's root finder brackets (models/continuum.py)"
+        )
+    return mass
+
+
 def critical_table(
     tip_masses: list[float] | None = None,
     n: int = PAPER_SEGMENTS,
@@ -30,14 +57,14 @@ def critical_table(
     Parameters
     ----------
     tip_masses : list of float, optional
-        m_T values in kg; default the seven of Table 1.
+        m_T values in kg (``check_tip_mass``); default the seven of Table 1.
     n : int
         Number of segments of the linear model.
     beam : BeamParameters, optional
         Beam whose other parameters are used; default the paper's.
     """
     base = beam if beam is not None else BeamParameters()
-    masses = list(TABLE_1) if tip_masses is None else tip_masses
+    masses = list(TABLE_1) if tip_masses is None else [check_tip_mass(m, base) for m in tip_masses]
     rows = []
     for m_tip in masses:
         b = replace(base, tip_mass=m_tip, segments=n)
