@@ -18,6 +18,7 @@ from distributed import Client
 
 import models
 from models import BeamParameters, rotating_continuum, scales
+from cli_errors import one_line_error
 from scene_files import write_sweep_spec
 from validation.cli import EXIT_USAGE, main
 from validation.pipeline import cost, sweep, verification
@@ -26,12 +27,6 @@ from validation.pipeline.execution import TIMEOUT_FLOOR_S, Execution, Lost, loca
 from validation.pipeline.store import ResultStore
 from validation.pipeline.sweep import MAX_POINTS, load_sweep, run_costs
 from validation.studies.table1 import MAX_TIP_RATIO, critical_table
-
-
-def _one_line(capsys) -> str:
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and err.startswith("error: ") and "Traceback" not in err, err
-    return err
 
 
 @pytest.fixture
@@ -59,7 +54,7 @@ def test_a_sweep_over_the_point_cap_is_refused_before_any_point_is_built(tmp_pat
                                                                          named):
     spec = write_sweep_spec(tmp_path, "huge", values)
     assert main(["sweep", str(spec), "--store", str(tmp_path / "store"), "--out", str(tmp_path / "out")]) == EXIT_USAGE
-    assert named in _one_line(capsys)
+    assert named in one_line_error(capsys)
     assert scenes_built == ["huge"]  # the scene part alone
     assert not (tmp_path / "out").exists() and not (tmp_path / "store").exists()
 
@@ -103,7 +98,7 @@ def test_a_sweep_over_its_budget_is_refused_before_anything_runs_and_stored_runs
     store, out = tmp_path / "store", tmp_path / "out"
     argv = ["sweep", str(path), "--workers", "1", "--store", str(store), "--out", str(out)]
     assert main([*argv, "--max-cost", f"{total / 2}"]) == EXIT_USAGE
-    err = _one_line(capsys)
+    err = one_line_error(capsys)
     assert f"the sweep's 4 runs would take about {total:.3g} s" in err and f"--max-cost = {total / 2:g} s" in err
     assert calls == [] and not out.exists() and not store.exists()
 
@@ -120,7 +115,8 @@ def test_a_run_over_its_own_budget_is_refused_naming_the_point(tmp_path, capsys)
     path = write_sweep_spec(tmp_path, "costly", {"beam.segments": [6, 400]}, models_list=("chain",),
                             run={"max_cost": 1.0})
     assert main(["sweep", str(path), "--store", str(tmp_path / "store"), "--out", str(tmp_path / "out")]) == EXIT_USAGE
-    assert "sweep point 1 (beam.segments = 400): beam.segments = 400: the chain run would take" in _one_line(capsys)
+    err = one_line_error(capsys)
+    assert "sweep point 1 (beam.segments = 400): beam.segments = 400: the chain run would take" in err
 
 
 # --- a Dask cluster whose workers are gone -------------------------------------------------------

@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 
 from models import BeamParameters, scales
 from models.hub import SpinUp
+from cli_errors import one_line_error
 from scene_files import write_scene, write_sweep_spec
 from validation import load_scene
 from validation.cli import EXIT_USAGE, main
@@ -107,12 +108,6 @@ def test_hostile_scene_is_refused_in_one_line_naming_its_key(tmp_path, capsys, c
     assert not (tmp_path / "out").exists() and not (tmp_path / "store").exists()
 
 
-def _one_line(capsys) -> str:
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and err.startswith("error: ") and "Traceback" not in err, err
-    return err
-
-
 def test_a_run_lasts_at_least_one_time_step_of_the_models(tmp_path, capsys):
     """The shortest run is one step of the models (from the physics: on the paper's beam its
     0.01 s); one that long runs, a shorter one is refused naming run.end_time and that step."""
@@ -124,7 +119,8 @@ def test_a_run_lasts_at_least_one_time_step_of_the_models(tmp_path, capsys):
     assert main(["run", str(short), "--store", store, "--out", out]) == 0
     shorter = write_scene(tmp_path, "shorter", run={"end_time": 0.99 * step, "output_step": None})
     assert main(["run", str(shorter), "--store", store, "--out", out]) == EXIT_USAGE
-    assert f"run.end_time = {0.99 * step!r}: must be at least 0.01 s, one time step of the models" in _one_line(capsys)
+    err = one_line_error(capsys)
+    assert f"run.end_time = {0.99 * step!r}: must be at least 0.01 s, one time step of the models" in err
 
 
 def test_a_budget_below_one_step_is_refused_naming_run_max_cost(tmp_path, capsys):
@@ -135,11 +131,11 @@ def test_a_budget_below_one_step_is_refused_naming_run_max_cost(tmp_path, capsys
     linear = write_scene(tmp_path, "linear", run={"max_cost": budget})
     assert main(["run", str(linear), "--store", str(tmp_path / "store")]) == EXIT_USAGE
     assert (f"run.max_cost = {budget!r}: must be at least {SECONDS_PER_STEP['rsm']:g} s, the cost of one step of rsm"
-            in _one_line(capsys))
+            in one_line_error(capsys))
     assert SECONDS_PER_STEP["chain"] < budget
     chain = write_scene(tmp_path, "chain", models_list=("chain",), run={"max_cost": budget})
     assert main(["run", str(chain), "--store", str(tmp_path / "store")]) == EXIT_USAGE
-    err = _one_line(capsys)
+    err = one_line_error(capsys)
     assert "the chain run would take about" in err and "must be at least" not in err
 
 
@@ -164,7 +160,7 @@ def test_a_hostile_sweep_is_refused_in_one_line_naming_its_key(tmp_path, capsys,
     path = write_scene(tmp_path, "sweep")
     path.write_text(path.read_text() + "[sweep]\n" + table + "\n")
     assert main(["sweep", str(path), "--store", str(tmp_path / "store"), "--out", str(tmp_path / "out")]) == EXIT_USAGE
-    err = _one_line(capsys)
+    err = one_line_error(capsys)
     assert named in err and str(path) in err and len(err) < 1000, err
     assert not (tmp_path / "out").exists() and not (tmp_path / "store").exists()
 
@@ -193,7 +189,7 @@ def test_a_bad_option_is_one_line_naming_the_option(tmp_path, capsys, argv, name
     argv = [str(spec) if arg == "SPEC" else arg for arg in argv]
     assert main([*argv, *(["--store", str(tmp_path / "store")] if argv[0] != "critical" and argv[0] != "integrators"
                           else [])]) == EXIT_USAGE
-    err = _one_line(capsys)
+    err = one_line_error(capsys)
     assert named in err, err
     assert "BeamParameters" not in err and "SpinUp" not in err and "ConstantRate" not in err
     assert not (tmp_path / "store").exists()

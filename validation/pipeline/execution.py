@@ -58,8 +58,9 @@ CLOSE_TIMEOUT_S = 1.0
 START_TIMEOUT_S = 1.0
 #: ``timeout_for``: the client's wait for the next Dask result, as a multiple of the largest
 #: task's estimated seconds (the runner may refine a run three times, each at most doubling
-#: its work: 15 times the first; the estimate is a guide, about twice either way), plus a floor
-#: for what the estimate leaves out (a fresh worker importing the project, the transfers).
+#: its work: 15 times the first, and the estimate is a guide, validation/pipeline/cost.py),
+#: plus a floor for what the estimate leaves out (a fresh worker importing the project, the
+#: transfers).
 TIMEOUT_FACTOR = 50.0
 TIMEOUT_FLOOR_S = 30.0
 #: How often the client looks for finished Dask tasks, s.
@@ -129,7 +130,8 @@ def timeout_for(seconds: float) -> float:
 
 @dataclass(frozen=True)
 class Lost:
-    """A task lost with its worker after its retry: why, for the ``failed`` status it is reported as."""
+    """A task lost with its worker after its retry, or with a cluster that stopped answering: why,
+    for the ``failed`` status it is reported as."""
 
     reason: str
 
