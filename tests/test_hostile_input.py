@@ -1,6 +1,7 @@
-"""Hostile and mistaken scenes (issue 10): each gives, within a second, a one-line error naming
+"""Hostile and mistaken scenes (issues 10, 17): each gives, within a second, a one-line error naming
 the file, the dotted key, the value and what is allowed (exit 2), or runs correctly; and any
-TOML document or value loads as a scene or raises that one-line error, never another exception."""
+TOML document or value loads as a scene or raises that one-line error, never another exception.
+The same for sweep specs and for the options of the commands (one line naming the option)."""
 
 from __future__ import annotations
 
@@ -11,8 +12,13 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from models import BeamParameters, scales
+from models.hub import SpinUp
+from cli_errors import one_line_error
+from scene_files import write_scene, write_sweep_spec
 from validation import load_scene
 from validation.cli import EXIT_USAGE, main
+from validation.pipeline.cost import SECONDS_PER_STEP
 from validation.pipeline.runner import check_cost
 from validation.pipeline.scene import parse_scene
 
@@ -73,6 +79,17 @@ CASES = [
     ("unknown-key", "[beam]\nlenght = 8.0\n", "beam.lenght"),
     ("table-as-value", "beam = 3\n", "beam"),
     ("not-toml", "[beam\nlength = \n", "not valid TOML"),
+    # issue 17
+    ("length-400-digits", "[beam]\nlength = 1" + "0" * 400 + "\n", "beam.length = <an integer of 401 digits>"),
+    ("segments-400-digits", "[beam]\nsegments = 1" + "0" * 400 + "\n", "beam.segments = <an integer of 401 digits>"),
+    ("elements-huge", "[beam]\nelements = 10000000\n", "beam.elements = 10000000: must be an integer in 1..1000000"),
+    ("integer-5000-digits", "[beam]\nlength = 1" + "0" * 5000 + "\n", "(4300 digits)"),
+    ("inline-dotted-keys", "a = {" + ".".join(["k1"] * 3000) + " = 1}\n", "nested 3000 levels deep"),
+    ("inline-spaced-dotted-keys", "a = {" + " . ".join(["k"] * 3000) + " = 1}\n", "nested 3000 levels deep"),
+    ("inline-quoted-dotted-keys", "a = {" + ".".join(['"k"'] * 3000) + " = 1}\n", "nested 3000 levels deep"),
+    ("end-time-tiny", "[run]\nend_time = 1e-29\n", "run.end_time = 1e-29: must be at least 0.01 s"),
+    ("step-longer-than-run", "[run]\nend_time = 1.0\nstep = 2.0\n", "run.step = 2.0: must be at most run.end_time"),
+    ("max-cost-tiny", "[run]\nmax_cost = 1e-300\n", "run.max_cost = 1e-300: must be at least"),
 ]
 
 
@@ -89,6 +106,93 @@ def test_hostile_scene_is_refused_in_one_line_naming_its_key(tmp_path, capsys, c
     assert message.count("\n") == 1 and message.startswith("error: ") and "Traceback" not in message
     assert key in message and str(path) in message, message
     assert not (tmp_path / "out").exists() and not (tmp_path / "store").exists()
+
+
+def test_a_run_lasts_at_least_one_time_step_of_the_models(tmp_path, capsys):
+    """The shortest run is one step of the models (from the physics: on the paper's beam its
+    0.01 s); one that long runs, a shorter one is refused naming run.end_time and that step."""
+    step = scales.exudyn_step(BeamParameters(), SpinUp(2.0, 15.0))
+    assert step == 0.01
+    store, out = str(tmp_path / "store"), str(tmp_path / "out")
+    short = write_scene(tmp_path, "short", models_list=("rsm", "chain"), run={"end_time": step, "output_step": None},
+                        beam={"segments": 20})
+    assert main(["run", str(short), "--store", store, "--out", out]) == 0
+    shorter = write_scene(tmp_path, "shorter", run={"end_time": 0.99 * step, "output_step": None})
+    assert main(["run", str(shorter), "--store", store, "--out", out]) == EXIT_USAGE
+    err = one_line_error(capsys)
+    assert f"run.end_time = {0.99 * step!r}: must be at least 0.01 s, one time step of the models" in err
+
+
+def test_a_budget_below_one_step_is_refused_naming_run_max_cost(tmp_path, capsys):
+    """run.max_cost below one step of the costliest model of the scene: no key could bring the run
+    under it, so the budget itself is named; a budget a cheaper model's step fits is judged
+    by the cost guard."""
+    budget = 0.5 * SECONDS_PER_STEP["rsm"]
+    linear = write_scene(tmp_path, "linear", run={"max_cost": budget})
+    assert main(["run", str(linear), "--store", str(tmp_path / "store")]) == EXIT_USAGE
+    assert (f"run.max_cost = {budget!r}: must be at least {SECONDS_PER_STEP['rsm']:g} s, the cost of one step of rsm"
+            in one_line_error(capsys))
+    assert SECONDS_PER_STEP["chain"] < budget
+    chain = write_scene(tmp_path, "chain", models_list=("chain",), run={"max_cost": budget})
+    assert main(["run", str(chain), "--store", str(tmp_path / "store")]) == EXIT_USAGE
+    err = one_line_error(capsys)
+    assert "the chain run would take about" in err and "must be at least" not in err
+
+
+#: (case id, the [sweep] table, what the message must say)
+SWEEP_CASES = [
+    ("stop-400-digits", '"hub.final_rate" = {start = 1.0, stop = 1' + "0" * 400 + ", num = 3}",
+     "sweep.hub.final_rate.stop = <an integer of 401 digits>: must be a finite number"),
+    ("num-1e9", '"hub.final_rate" = {start = 1.0, stop = 2.0, num = 1000000000}',
+     "sweep.hub.final_rate.num = 1000000000: must be at most 10000"),
+    ("string-in-list", '"hub.final_rate" = [1.0, "fast", true]', "sweep.hub.final_rate[1] = 'fast': must be a number"),
+    ("bool-in-list", '"hub.final_rate" = [1.0, true]', "sweep.hub.final_rate[1] = True: must be a number, not bool"),
+    ("segments-400-digits", '"beam.segments" = [4, 1' + "0" * 400 + "]",
+     "sweep point 1 (beam.segments = <an integer of 401 digits>): beam.segments = <an integer of 401 digits>"),
+    ("same-value-twice", '"hub.final_rate" = [1, 2.0, 1.0]', "sweep.hub.final_rate = [1, 2.0, 1.0]: lists 1.0 twice"),
+    ("long-list-repeat", '"beam.tip_mass" = [' + ", ".join(["0.5"] * 5000) + "]",
+     "<25000 characters>: lists 0.5 twice"),
+]
+
+
+@pytest.mark.parametrize("case, table, named", SWEEP_CASES, ids=[c[0] for c in SWEEP_CASES])
+def test_a_hostile_sweep_is_refused_in_one_line_naming_its_key(tmp_path, capsys, case, table, named):
+    path = write_scene(tmp_path, "sweep")
+    path.write_text(path.read_text() + "[sweep]\n" + table + "\n")
+    assert main(["sweep", str(path), "--store", str(tmp_path / "store"), "--out", str(tmp_path / "out")]) == EXIT_USAGE
+    err = one_line_error(capsys)
+    assert named in err and str(path) in err and len(err) < 1000, err
+    assert not (tmp_path / "out").exists() and not (tmp_path / "store").exists()
+
+
+#: (command line, the start of what the message must say); the sweep's SPEC is filled in
+OPTION_CASES = [
+    (["campbell", "--rates", "1e308"], "--rates = '1e308': the rate 1e+308 rad/s must be 0 or |value| in"),
+    (["campbell", "--rates", ""], "--rates = '': must list at least one rate"),
+    (["campbell", "--rates", " "], "--rates = ' ': must list at least one rate"),
+    (["campbell", "--modes", "1000000"], "--modes = '1000000': must be an integer in 1..50"),
+    (["critical", "--tip-mass", "1e29"], "--tip-mass = '1e29': must be 0 or in [1e-30, 1.62e+12] kg"),
+    (["critical", "--tip-mass", "1e31"], "--tip-mass = '1e31': must be 0 or in [1e-30, 1.62e+12] kg"),
+    (["critical", "--tip-mass", "-1"], "--tip-mass = '-1': must be 0 or in"),
+    (["integrators", "--final-rate", "1e31"], "--final-rate = '1e31': must be 0 or |value| in [1e-30, 1e+30] rad/s"),
+    (["integrators", "--final-rate", "fast"], "--final-rate = 'fast': must be a number"),
+    (["sweep", "SPEC", "--scheduler", "garbage://x:y"], "--scheduler = 'garbage://x:y': must be a Dask scheduler"),
+    (["sweep", "SPEC", "--scheduler", "tcp://host:port"], "--scheduler = 'tcp://host:port': must be a Dask"),
+    (["sweep", "SPEC", "--workers", "0"], "--workers = 0: must be an integer >= 1"),
+    (["sweep", "SPEC", "--max-cost", "0"], "--max-cost = '0': must be a finite number of seconds > 0"),
+]
+
+
+@pytest.mark.parametrize("argv, named", OPTION_CASES, ids=[" ".join(c[0]) for c in OPTION_CASES])
+def test_a_bad_option_is_one_line_naming_the_option(tmp_path, capsys, argv, named):
+    spec = write_sweep_spec(tmp_path, "options", {"hub.final_rate": [1.0, 2.0]})
+    argv = [str(spec) if arg == "SPEC" else arg for arg in argv]
+    assert main([*argv, *(["--store", str(tmp_path / "store")] if argv[0] != "critical" and argv[0] != "integrators"
+                          else [])]) == EXIT_USAGE
+    err = one_line_error(capsys)
+    assert named in err, err
+    assert "BeamParameters" not in err and "SpinUp" not in err and "ConstantRate" not in err
+    assert not (tmp_path / "store").exists()
 
 
 def test_a_scene_of_numpy_integers_and_sane_extremes_runs(tmp_path):
