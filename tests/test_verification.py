@@ -207,3 +207,13 @@ def test_accuracy_search_refines_on_numerical_trouble_instead_of_stopping():
                              trouble=lambda result: result.status != "ok")
     assert calls[0].step == pytest.approx(0.02)  # the ladder starts at twice the physics step
     assert choice.met and choice.configuration.step <= 0.01 and choice.result.status == "ok"
+
+
+def test_the_accuracy_search_ends_within_its_budget():
+    """A tolerance no ladder reaches (run.tolerance = 1e-9 on exact power laws): the search
+    stops when the next configuration with its companions would pass its budget."""
+    run = _synthetic_chain(a=1.0, b=1.0)
+    choice = accuracy.choose(Configuration("chain", segments=20, step=0.01), 1e-9, ("tip_transverse",), run,
+                             cost=lambda config: 1.0, budget=20.0)
+    assert not choice.met and "budget of 20 s" in choice.reason
+    assert len(choice.tried) <= 20  # every run and companion costs 1 s here

@@ -44,21 +44,20 @@ def _format(summary: dict, folder: Path, files: tuple[str, ...]) -> str:
     bad = []
     for name, m in summary["models"].items():
         errors = m["estimated_error"]
-        worst = None if not errors else max((v if v is not None else float("inf")) for v in errors.values())
+        worst = "-" if not errors else ("no est." if None in errors.values() else number(max(errors.values()), "10.2g"))
         verified = {True: "yes", False: "NO", None: "-"}[m["verified"]]
         if m["verified"] is False:
-            bad.append(name)
+            reason = (m["verification"] or {}).get("reason", "").removeprefix("not verified: ")
+            bad.append(f"{name}: {reason}" if reason else name)
         newton = ("-" if m["newton_failures"] is None
                   else f"{m['newton_failures']} / {m['step_reductions']}")
         lines.append(
             f"  {name:<13} {m['status']:<9} {number(m['diverged_at'], '9.3f'):>9} {m['divergence'] or '-':>10} "
             f"{number(m.get('max_abs_tip_transverse'), '14.6f'):>14} {number(m.get('max_abs_tip_axial'), '13.6f'):>13} "
-            f"{number(worst, '10.2g'):>10} {verified:>8} {m['wall_time_s']:9.3f} {m['steps']:7d} {newton:>16}  "
+            f"{worst:>10} {verified:>8} {m['wall_time_s']:9.3f} {m['steps']:7d} {newton:>16}  "
             + ("store" if m["cached"] else "computed")
         )
-    if bad:
-        lines.append(f"  NOT VERIFIED: {', '.join(bad)}: the estimated error exceeds run.verify_bound = "
-                     f"{summary['scene']['run']['verify_bound']:g} of the peak; do not trust these results")
+    lines += [f"  NOT VERIFIED, do not trust {line}" for line in bad]
     return "\n".join(lines)
 
 

@@ -37,6 +37,7 @@ from models.hub import ConstantRate, HubProfile, SpinUp
 from models.rsm_matrices import check_terms
 from models.run_options import ANCF_DEFAULT_ELEMENTS, INITIAL_STATES, output_times
 from validation.pipeline.cost import SECONDS_PER_STEP
+from validation.pipeline.verification import ROUNDOFF
 
 #: Tip series a scene can ask for: eta_B and xi_B - xi_B(0) of ``SimulationResult``, m.
 OUTPUTS = ("tip_transverse", "tip_axial")
@@ -55,6 +56,8 @@ DEFAULT_RAMP_TIME = 15.0
 DEFAULT_END_TIME = 30.0
 #: A run counts as verified when its estimated error is within 1 % of the peak.
 DEFAULT_VERIFY_BOUND = 1e-2
+#: Smallest run.tolerance and run.verify_bound: ten times what the estimate takes for round-off.
+MIN_ACCURACY = 10 * ROUNDOFF
 #: Budget of one model run: about ten minutes on this machine (validation/pipeline/cost.py).
 DEFAULT_MAX_COST = 600.0
 
@@ -251,16 +254,18 @@ class RunSpec:
                     "RunSpec", key, value, low=0.0, low_inclusive=False, what=f"> 0 {unit}")))
         bound = _checked("run.verify_bound", self.verify_bound, lambda: require_range(
             "RunSpec", "verify_bound", self.verify_bound, low=0.0, low_inclusive=False, what="in (0, 1]"))
-        if bound > 1.0:
-            raise ValueError(f"run.verify_bound = {bound!r}: must be in (0, 1] (relative to the peak)")
+        if not MIN_ACCURACY <= bound <= 1.0:
+            raise ValueError(f"run.verify_bound = {bound!r}: must be in [{MIN_ACCURACY:g}, 1] (relative to the peak; "
+                             "an estimate cannot show less than ten times the round-off of the solvers)")
         object.__setattr__(self, "verify_bound", bound)
         if not isinstance(self.verify, bool):
             raise ValueError(f"run.verify = {self.verify!r}: must be true or false")
         if self.tolerance is not None:
             tol = _checked("run.tolerance", self.tolerance, lambda: require_range(
                 "RunSpec", "tolerance", self.tolerance, low=0.0, low_inclusive=False, what="in (0, 1)"))
-            if tol >= 1.0:
-                raise ValueError(f"run.tolerance = {tol!r}: must be in (0, 1) (relative to the peak)")
+            if not MIN_ACCURACY <= tol < 1.0:
+                raise ValueError(f"run.tolerance = {tol!r}: must be in [{MIN_ACCURACY:g}, 1) (relative to the peak; "
+                                 "an estimate cannot show less than ten times the round-off of the solvers)")
             object.__setattr__(self, "tolerance", tol)
         object.__setattr__(self, "end_time", float(end))
         object.__setattr__(self, "models", parse_models(self.models))
