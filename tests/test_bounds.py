@@ -90,7 +90,7 @@ def test_a_sweep_over_its_budget_is_refused_before_anything_runs_and_stored_runs
     for point in spec.points:
         for name in ("rsm", "chain"):
             config = resolved(scene_configuration(name, point.scene), point.scene)
-            parts = [config] + [part.configuration for part in verification.companions(config)]
+            parts = [config, *verification.planned_companions(config)]
             expected += sum(cost.estimate(point.scene, part).seconds for part in parts)
     total = sum(seconds for point in run_costs(spec) for seconds in point.values())
     assert total == pytest.approx(expected, rel=1e-12) and total > 0

@@ -99,16 +99,16 @@ def test_a_turning_hub_on_a_beam_at_rest_is_refused_naming_the_initial_state(tmp
 
 @pytest.mark.parametrize("model", ["rsm", "chain", "ancf"])
 def test_a_run_past_its_step_budget_ends_failed_and_is_not_stored(tmp_path, model):
-    """run.max_cost = 1 ms buys a few steps: the run stops there, says so and stays out of the
+    """run.max_cost = 2 ms buys a few steps: the run stops there, says so and stays out of the
     store; with the default budget the same run concludes and is stored under the same key."""
-    tight = load_scene(write_scene(tmp_path, "tight", models_list=(model,), run={"max_cost": 1e-3}))
+    tight = load_scene(write_scene(tmp_path, "tight", models_list=(model,), run={"max_cost": 2e-3}))
     config = Configuration(model)
     budget = cost.step_budget(tight, config)
-    assert budget == math.ceil(cost.BUDGET_FACTOR * 1e-3 / cost.seconds_per_step(resolved(config, tight)))
+    assert budget == math.ceil(cost.BUDGET_FACTOR * 2e-3 / cost.seconds_per_step(resolved(config, tight)))
     store = ResultStore(tmp_path / "store")
     result, cached, key = run_configuration(tight, config, store)
     assert result.status == "failed" and not cached and result.steps <= budget
-    assert result.message.startswith(f"run.max_cost = 0.001 s: stopped after max_steps = {budget} steps at t = ")
+    assert result.message.startswith(f"run.max_cost = 0.002 s: stopped after max_steps = {budget} steps at t = ")
     assert "of 3 s" in result.message and result.time[-1] < 3.0
     assert store.get(key) is None
     loose = load_scene(write_scene(tmp_path, "loose", models_list=(model,)))
@@ -119,7 +119,7 @@ def test_a_run_past_its_step_budget_ends_failed_and_is_not_stored(tmp_path, mode
 
 def test_the_budget_is_no_part_of_the_store_key(tmp_path):
     """Results are keyed by what they depend on: not by run.max_cost nor the step budget."""
-    tight = load_scene(write_scene(tmp_path, "tight", run={"max_cost": 1e-3}))
+    tight = load_scene(write_scene(tmp_path, "tight", run={"max_cost": 2e-3}))
     loose = load_scene(write_scene(tmp_path, "loose", run={"max_cost": 1e4}))
     assert cost.step_budget(tight, Configuration("rsm")) < cost.step_budget(loose, Configuration("rsm"))
     for model in ("rsm", "chain", "ancf"):

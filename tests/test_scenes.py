@@ -153,7 +153,7 @@ BAD = {
     "zero ramp time": ("[hub]\nramp_time = 0.0\n", ["hub.ramp_time = 0.0", "must be in [1e-30, 1e+30] s"]),
     "ramp time with constant": ("[hub]\nprofile = 'constant'\nramp_time = 5.0\n", ["hub.ramp_time = 5.0", "only allowed with profile 'spin-up'"]),
     "tolerance 0": ("[run]\ntolerance = 0.0\n", ["run.tolerance = 0.0", "must be in (0, 1)"]),
-    "tolerance 1": ("[run]\ntolerance = 1.0\n", ["run.tolerance = 1.0", "must be in (0, 1)"]),
+    "tolerance 1": ("[run]\ntolerance = 1.0\n", ["run.tolerance = 1.0", "must be in [1e-09, 1)"]),
     "unknown output": ("outputs = ['tip_speed']\n", ["outputs = ['tip_speed']", "tip_transverse, tip_axial"]),
     "no output": ("[run]\noutputs = []\n", ["run.outputs = []", "at least one"]),
     "outputs twice": ("outputs = ['tip_axial']\n[run]\noutputs = ['tip_axial']\n", ["run.outputs", "give it once"]),

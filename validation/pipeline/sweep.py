@@ -188,8 +188,8 @@ def run_costs(spec: SweepSpec, stored: Container[str] = frozenset()) -> list[dic
                 except ValueError as error:
                     raise _at_point(spec.source, point.index, point.values, error) from None
                 if scene.run.verify and scene.run.tolerance is None:
-                    for part in verification.companions(resolved(config, scene)):
-                        seconds += missing(scene, part.configuration, cost.estimate(scene, part.configuration).seconds)
+                    for part in verification.planned_companions(resolved(config, scene)):
+                        seconds += missing(scene, part, cost.estimate(scene, part).seconds)
                 costs[point.index][name] = seconds
     return costs
 
