@@ -30,9 +30,12 @@ test: $(STAMP)
 test-fast: $(STAMP)
 	$(PYTEST) -m "not slow"
 
-# Full work-precision benchmark (several minutes, by hand); writes reports/bench/ for the report.
+# Full work-precision benchmark (several minutes, by hand); writes reports/bench/ for the report;
+# then the full hard-case design of the error estimate (about 20 minutes; printed, and quoted
+# in docs/design.md section 7).
 bench: $(STAMP)
 	$(PY) -m validation bench --out reports/bench
+	$(PY) docs/measurements.py hard-cases
 
 # The quick form CI runs after the tests, in a scratch folder that is removed afterwards.
 bench-quick: $(STAMP)

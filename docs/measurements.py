@@ -510,7 +510,7 @@ def cmd_hard_cases(args) -> None:
     with tempfile.TemporaryDirectory() as folder:
         from validation.pipeline.store import ResultStore
 
-        store = ResultStore(folder)
+        store = ResultStore(args.store or folder)
         for scene in hard_cases.design(args.cases):
             for model in scene.run.models:
                 o = hard_cases.evaluate(scene, model, store)
@@ -613,8 +613,9 @@ def main(argv: list[str] | None = None) -> int:
     p = sub.add_parser("hard-cases", parents=[common],
                        help="the hard-case design of the error estimate, every model (about 20 min for 12 cases)")
     p.add_argument("--cases", type=int, default=12, help="scenes of the design (default 12, two of each kind)")
+    p.add_argument("--store", help="results store to reuse (default: a scratch store, removed afterwards)")
     p = sub.add_parser("all", parents=[common], help="every subcommand above, in order (about 31 min)")
-    p.set_defaults(cases=12, section=None, full_window=3.0, window=(1.0, 3.0), long_run=True,
+    p.set_defaults(cases=12, store=None, section=None, full_window=3.0, window=(1.0, 3.0), long_run=True,
                    abrupt_window=1.5)
     args = parser.parse_args(argv)
     if args.repeat < 1:

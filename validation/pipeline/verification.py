@@ -12,11 +12,14 @@ index (GCI) and ASME V&V 20:
   middle, then the coarsest), i.e. it refines instead;
 * the observed order p = ln(e32 / e21) / ln r, with e21 = max_t |f2 - f1| and e32 = max_t
   |f3 - f2| relative to the run's peak;
-* the solutions are in the asymptotic range when they converge monotonically (e21 < e32,
-  and d21 = f2 - f1 and d32 = f3 - f2 point the same way: their inner product over the
-  series is positive; a sequence that alternates is not) and, for a knob with a formal order
-  p_f, when p lies in ``ORDER_BAND`` p_f (from 0.75 to 1.5 p_f: above it the estimate with
-  p_f errs on the large side, below it the leading term does not dominate yet);
+* the solutions are in the asymptotic range when they converge (e21 < e32) and, for a knob
+  with a formal order p_f, converge monotonically (d21 = f2 - f1 and d32 = f3 - f2 point the
+  same way: their inner product over the series is positive; a sequence that alternates is
+  not) with p in ``ORDER_BAND`` p_f (from 0.75 to 1.5 p_f: above it the estimate with p_f
+  errs on the large side, below it the leading term does not dominate yet). An adaptive
+  tolerance is not asked for a sign: its step sequence, and with it the sign of the change,
+  moves with the tolerance while the size of the change follows it, which is all the
+  estimate uses;
 * then the error of the level the run sits at (k levels above the finest) is
   Fs e21 r^(k p') / (r^p' - 1), with p' = min(p, p_f) and Fs = ``SAFETY_FACTOR`` = 1.25
   (Roache's three-level value) for a knob with a formal order, p' = p and Fs =
@@ -191,7 +194,7 @@ def study(
     if e21 >= e32:
         return math.inf, None, f"{knob.name} does not converge (the finer change {e21:.2g} is not below the coarser {e32:.2g})"
     order = math.log(e32 / e21) / math.log(r)
-    if e21 > ROUNDOFF and float(np.dot(d21, d32)) < 0.0:
+    if knob.order is not None and e21 > ROUNDOFF and float(np.dot(d21, d32)) < 0.0:
         return math.inf, order, f"{knob.name} converges with alternating sign (observed order {order:.2f})"
     if knob.order is not None:
         low, high = ORDER_BAND
