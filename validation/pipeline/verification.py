@@ -246,8 +246,10 @@ class Verification:
 
     def against(self, bound: float) -> Verification:
         """This estimate judged against ``bound``: ``verified`` and ``reason`` for it."""
+        if not self.knobs:  # ``unverifiable``: no estimate, whatever the bound
+            return replace(self, bound=bound)
         verified = all(e <= bound for e in self.estimated_error.values())
-        missing = sorted({r for s in self.knobs.values() for r in s.reason.values() if r})
+        missing = [f"{out}: {r}" for s in self.knobs.values() for out, r in s.reason.items() if r]
         if verified:
             reason = ""
         elif missing:
@@ -374,6 +376,14 @@ def verify(
     ).against(bound)
 
 
+def unverifiable(outputs: Sequence[str], bound: float, why: str) -> Verification:
+    """The verification of a run that gives no estimate itself (it failed, diverged
+    numerically or passed its budget): not verified, because ``why``."""
+    return Verification(estimated_error={out: math.inf for out in outputs}, by_knob={}, knobs={}, verified=False,
+                        bound=bound, reason=f"not verified: {why}", companions=(), companion_status=(),
+                        companion_wall_time_s=0.0)
+
+
 def planned_companions(config: Configuration) -> tuple[Configuration, ...]:
     """The companions ``verify`` runs for ``config`` when every coarser level exists and runs
     (the benchmark times these)."""
@@ -421,10 +431,14 @@ def refine_until(
         spent += cost(config)
         checked = None
         if result.solver_stats.get("max_steps_reached"):
-            return Refined(config, result, None, tuple(given_up), "stopped by its step budget (run.max_cost): a finer "
-                           "configuration would cost more")
+            why = "the run was stopped by its step budget (run.max_cost)"
+            return Refined(config, result, unverifiable(outputs, bound, why) if estimate else None, tuple(given_up),
+                           f"{why}: a finer configuration would cost more")
         if trouble(result):
             knob, why = ("step" if config.model not in LINEAR_MODELS else "rtol"), "numerical trouble"
+            if estimate:
+                checked = unverifiable(outputs, bound, "the run failed" if result.status == "failed"
+                                       else "the run diverged numerically")
         else:
             if estimate:
                 checked = verify(config, result, run, outputs, bound, trouble, affordable)
