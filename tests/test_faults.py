@@ -46,9 +46,10 @@ def _run(scenes: list[Path], store: Path, out: Path, signal_after: float | None 
 
 
 def _two_scenes(tmp_path: Path, model: str) -> list[Path]:
-    """A quick scene, then a long one (tens of seconds) of ``model``."""
+    """A quick scene, then a long one (seconds: its run, companions and refinements) of ``model``."""
+    end = 40.0 if model == "chain" else 120.0  # the chain refines, the linear model does not
     return [write_scene(tmp_path, "first", models_list=(model,), run={"end_time": 1.0}),
-            write_scene(tmp_path, "second", models_list=(model,), run={"end_time": 120.0, "verify": True},
+            write_scene(tmp_path, "second", models_list=(model,), run={"end_time": end, "verify": True},
                         beam={"segments": 20})]
 
 

@@ -13,8 +13,10 @@ import pytest
 from validation.pipeline.runner import open_store
 from validation.studies import hard_cases
 
-#: The cases of the design run here (the kinds of hard_cases.KINDS, design order).
-CASES = ("h00-one-segment", "h01-ramp-in-step", "h02-impulsive", "h05-far-past")
+#: The cases of the design run here, with their models (the chain's refinements on the
+#: sudden loads take a minute each: they are in the full design only).
+CASES = {"h00-one-segment": hard_cases.MODELS, "h01-ramp-in-step": ("ancf",), "h02-impulsive": ("ancf",),
+         "h05-far-past": ("rsm", "rsm-stiffened", "ancf")}
 SCENES = {scene.name: scene for scene in hard_cases.design(6) if scene.name in CASES}
 
 pytestmark = pytest.mark.slow
@@ -25,7 +27,7 @@ def store(tmp_path_factory):
     return open_store(tmp_path_factory.mktemp("store"))
 
 
-@pytest.mark.parametrize("case, model", [(case, model) for case in CASES for model in SCENES[case].run.models])
+@pytest.mark.parametrize("case, model", [(case, model) for case, names in CASES.items() for model in names])
 def test_a_verified_run_is_within_its_bound_of_the_converged_run(case, model, store):
     scene = SCENES[case]
     outcome = hard_cases.evaluate(scene, model, store)
