@@ -197,22 +197,23 @@ UNWRITABLE_EDITS = {"message bytes": "message = x'00ff'", "wall time infinite": 
 
 @pytest.mark.parametrize("edit", [*EDITS.values(), *UNWRITABLE_EDITS.values()], ids=[*EDITS, *UNWRITABLE_EDITS])
 def test_an_edited_row_is_absent_and_recomputed(two_rows, edit):
+    _refused(two_rows, edit, seal=False, why="its catalogue row does not match")
+
+
+def _refused(two_rows, edit: str, *, seal: bool, why: str) -> None:
+    """``edit`` the rsm row (``seal``: with its digest recomputed): the store warns ``why`` and
+    serves nothing, and the run is recomputed."""
     store, scene, runs = two_rows
     key = runs["rsm"].key
-    edit_row(store, key, edit)
-    with pytest.warns(StoreWarning, match=f"entry {key[:12]} is unusable \\(its catalogue row does not match"):
+    edit_row(store, key, edit, seal=seal)
+    with pytest.warns(StoreWarning, match=f"entry {key[:12]} is unusable \\({why}"):
         assert store.get(key) is None
     assert_recomputed_not_served(store, scene, runs)
 
 
 @pytest.mark.parametrize("edit, why", [(EDITS[name], why) for name, why in SEALED_EDITS.items()], ids=SEALED_EDITS)
 def test_an_edited_row_with_a_matching_digest_fails_its_check(two_rows, edit, why):
-    store, scene, runs = two_rows
-    key = runs["rsm"].key
-    edit_row(store, key, edit, seal=True)
-    with pytest.warns(StoreWarning, match=f"entry {key[:12]} is unusable \\(it fails its check: {why}"):
-        assert store.get(key) is None
-    assert_recomputed_not_served(store, scene, runs)
+    _refused(two_rows, edit, seal=True, why=f"it fails its check: {why}")
 
 
 @pytest.mark.parametrize("edit, why", [
@@ -229,12 +230,7 @@ def test_an_edited_row_with_a_matching_digest_fails_its_check(two_rows, edit, wh
 ], ids=["status", "diverged_at when ok", "diverged without diverged_at", "wall time", "build time", "steps",
         "model", "newton_failures", "solver_stats not json", "content a list"])
 def test_every_field_is_checked_before_it_is_served(two_rows, edit, why):
-    store, scene, runs = two_rows
-    key = runs["rsm"].key
-    edit_row(store, key, edit, seal=True)
-    with pytest.warns(StoreWarning, match=f"it fails its check: {why}"):
-        assert store.get(key) is None
-    assert_recomputed_not_served(store, scene, runs)
+    _refused(two_rows, edit, seal=True, why=f"it fails its check: {why}")
 
 
 def _truncated(arrays, count=100):

@@ -90,13 +90,18 @@ def _synthetic_chain(a: float, b: float):
     return run
 
 
-def test_verify_sums_the_knobs_of_exact_power_laws():
-    run = _synthetic_chain(a=10.0, b=0.5)
-    config = Configuration("chain", segments=20, step=0.01)
+def _verified_chain(a: float, b: float, segments: int):
+    """The verification of a synthetic chain run (``_synthetic_chain``) at h = 0.01 s, and the
+    factor that turns its errors into fractions of its peak."""
+    run = _synthetic_chain(a, b)
+    config = Configuration("chain", segments=segments, step=0.01)
     result = run(config)
     check = verification.verify(config, result, run, ("tip_transverse",), 1e-2)
-    peak = float(np.abs(result.tip_transverse).max())
-    scale = float(np.abs(SHAPE).max()) / peak
+    return check, float(np.abs(SHAPE).max()) / float(np.abs(result.tip_transverse).max())
+
+
+def test_verify_sums_the_knobs_of_exact_power_laws():
+    check, scale = _verified_chain(a=10.0, b=0.5, segments=20)
     assert check.by_knob["step"]["tip_transverse"] == pytest.approx(1.25 * 10.0 * 0.01**2 * scale)
     assert check.by_knob["segments"]["tip_transverse"] == pytest.approx(1.25 * 0.5 / 20**2 * scale)
     assert check.verified and check.worst_knob == "segments" and check.reason == ""
@@ -104,13 +109,9 @@ def test_verify_sums_the_knobs_of_exact_power_laws():
 
 
 def test_one_segment_is_estimated_from_finer_companions():
-    run = _synthetic_chain(a=0.0, b=0.5)
-    config = Configuration("chain", segments=1, step=0.01)
-    result = run(config)
-    check = verification.verify(config, result, run, ("tip_transverse",), 1e-2)
-    peak = float(np.abs(result.tip_transverse).max())
+    check, scale = _verified_chain(a=0.0, b=0.5, segments=1)
     assert check.knobs["segments"].refined and check.knobs["segments"].position == 2
-    assert check.by_knob["segments"]["tip_transverse"] == pytest.approx(1.25 * 0.5 * float(np.abs(SHAPE).max()) / peak)
+    assert check.by_knob["segments"]["tip_transverse"] == pytest.approx(1.25 * 0.5 * scale)
     assert not check.verified and "exceeds the bound" in check.reason
 
 
