@@ -51,15 +51,18 @@ def test_max_cost_raises_the_budget(tmp_path):
                       Configuration("chain")).seconds == pytest.approx(estimate.seconds)
 
 
-def test_estimate_is_of_the_right_size(tmp_path):
-    """Against a measured run: within a factor 4 either way (a guide, not a promise)."""
+def test_estimate_counts_the_steps_of_a_fixed_step_run(tmp_path):
+    """Against a measured run: the chain's steps exactly, and its seconds are those steps at the
+    cost per step (the seconds per step are the bench's to measure: no test times a run)."""
     from validation.pipeline.runner import run_configuration
     from validation.pipeline.store import ResultStore
 
     scene = load_scene(write_scene(tmp_path, models_list=("chain",)))
     config = Configuration("chain")
     result, _, _ = run_configuration(scene, config, ResultStore(tmp_path / "store"))
-    assert 0.25 < cost.estimate(scene, config).seconds / result.wall_time_s < 4
+    estimate = cost.estimate(scene, config)
+    assert estimate.steps == result.steps
+    assert estimate.seconds == pytest.approx(result.steps * cost.seconds_per_step(resolved(config, scene)))
 
 
 def _probe(tmp_path, name: str, **tables) -> Scene:
