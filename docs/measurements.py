@@ -516,7 +516,8 @@ def cmd_hard_cases(args) -> None:
                 o = hard_cases.evaluate(scene, model, store)
                 bad = bool(o.verified) and o.actual > scene.run.verify_bound
                 wrong += bad
-                rows.append([o.case, model, o.configuration, o.status, "-" if o.estimated is None else f"{o.estimated:.2g}",
+                estimated = "-" if o.estimated is None else f"{o.estimated:.2g}"
+                rows.append([o.case, model, o.configuration, o.status, estimated,
                              {True: "yes", False: "no", None: "-"}[o.verified], f"{o.actual:.2g}",
                              f"{o.reference_change:.1g}", "WRONG" if bad else "", o.reason[:90]])
     table(["case", "model", "configuration", "status", "estimated", "verified", "actual", "ref. change", "",

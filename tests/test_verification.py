@@ -169,10 +169,10 @@ def test_paper_scene_runs_carry_estimates_that_bound_their_error(tmp_path):
 
 
 def test_an_abrupt_spin_up_of_a_slender_beam_is_flagged_then_refined(tmp_path):
-    """The slender beam b02 of the generality design spun past theta'_cr in 1.5 periods (its tip
-    swings to half the length): ANCF with 8 elements is about 1 % off. Its estimate (elements converge below their asymptotic order
-    here, and the observed order says so) is not smaller than that error, so the run is not
-    verified, and the runner refines the elements until it is, within a bound of its error."""
+    """The slender beam b02 of the generality design spun past theta'_cr in 1.5 periods (its
+    tip swings to half the length): ANCF with 8 elements is about 1 % off. Its estimate is not
+    smaller than that error, so the run is not verified, and the runner refines the elements
+    until it is, within a bound of its error."""
     beam = dict(beams())["b02"]
     critical = continuum.critical_speed(beam)
     period = 2 * math.pi / critical

@@ -122,8 +122,8 @@ def level(config: Configuration, knob: Knob, offset: int) -> Configuration | Non
 
 def refine(config: Configuration, knob: str) -> Configuration:
     """``config`` one level finer in ``knob`` (step halved, a count doubled, rtol / 10)."""
-    found = next(k for k in knobs(config) if k.name == knob)
-    finer = level(config, found, -1)
+    found = next((k for k in knobs(config) if k.name == knob), None)
+    finer = None if found is None else level(config, found, -1)
     if finer is None:
         raise ValueError(f"refine: {config.label()} cannot be refined in {knob}")
     return finer
@@ -192,7 +192,8 @@ def study(
     if e32 <= ROUNDOFF:
         return e21 + e32, None, ""  # converged to round-off at the coarsest level already
     if e21 >= e32:
-        return math.inf, None, f"{knob.name} does not converge (the finer change {e21:.2g} is not below the coarser {e32:.2g})"
+        return math.inf, None, (f"{knob.name} does not converge (the finer change {e21:.2g} is not below the "
+                                f"coarser {e32:.2g})")
     order = math.log(e32 / e21) / math.log(r)
     if knob.order is not None and e21 > ROUNDOFF and float(np.dot(d21, d32)) < 0.0:
         return math.inf, order, f"{knob.name} converges with alternating sign (observed order {order:.2f})"
@@ -306,8 +307,10 @@ def _knob_study(
     why = "no three levels of it exist"
     for triple in _TRIPLES:
         configs = [level(center, knob, offset) for offset in triple]
-        if any(c is None for c in configs) or not all(affordable(c) for c in configs if c != own[0]):
-            why = "no three levels of it exist" if any(c is None for c in configs) else "its finer levels are over run.max_cost"
+        if any(c is None for c in configs):
+            continue
+        if not all(affordable(c) for c in configs if c != own[0]):
+            why = "its finer levels are over run.max_cost"
             continue
         results = [own[1] if c == own[0] else runs(c) for c in configs]
         troubled = [c.label() for c, r in zip(configs, results) if trouble(r)]

@@ -18,7 +18,7 @@ period T_1 = 2 pi / theta'_cr and critical rate theta'_cr (``models.continuum``)
 Every model runs at default settings through the runner (its own verification and
 refinements); its actual error is the distance to a converged run of the same model: at
 least 4 times finer in every knob (chain n >= 80, ANCF >= 16 elements, the linear models
-n >= 80 and Radau at 1e-8, whose own tolerance error is below 1e-6 of the peak; Exudyn steps h / 4), itself checked against one twice as coarse
+n >= 80 and Radau at 1e-8; Exudyn steps h / 4), itself compared with one twice as coarse
 (``reference_change``).
 """
 
