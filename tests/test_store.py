@@ -494,3 +494,52 @@ def test_killed_run_keeps_what_was_stored_and_the_next_run_computes_only_the_res
     assert runs["rsm"].result.wall_time_s == stored.wall_time_s  # the original run's cost
     assert {r["model"] for r in store.entries()} == {"rsm", "chain", "ancf"}
     assert all(store.get(r["key"]) is not None for r in store.entries())  # consistent
+
+
+def test_key_is_the_physics_and_code_not_the_label(tmp_path):
+    scene = load_scene(write_scene(tmp_path))
+    key = content_key(result_content(scene, "rsm"))
+    relabelled = dataclasses.replace(scene, name="other", description="another text")
+    assert content_key(result_content(relabelled, "rsm")) == key
+    run = dataclasses.replace(scene.run, models=("rsm", "chain"))
+    assert content_key(result_content(dataclasses.replace(scene, run=run), "rsm")) == key
+    # ANCF elements matter to ancf only
+    assert content_key(result_content(dataclasses.replace(scene, elements=3), "rsm")) == key
+    assert content_key(result_content(dataclasses.replace(scene, elements=3), "ancf")) != content_key(
+        result_content(scene, "ancf")
+    )
+    changed = [
+        dataclasses.replace(scene, beam=dataclasses.replace(scene.beam, tip_mass=0.1)),
+        dataclasses.replace(scene, hub=dataclasses.replace(scene.hub, final_rate=2.5)),
+        dataclasses.replace(scene, run=dataclasses.replace(scene.run, end_time=3.5)),
+    ]
+    assert len({key, *(content_key(result_content(s, "rsm")) for s in changed)}) == 4
+    assert content_key(result_content(scene, "chain")) != key
+    versions = result_content(scene, "rsm")["versions"]
+    assert set(versions) == {"suite", "models_source", "exudyn", "numpy", "scipy"}
+    assert versions["suite"] == metadata.version("rotating-beam-validation")
+    assert versions["exudyn"] == metadata.version("exudyn")
+
+
+def test_models_source_hash_follows_the_code_not_its_docs(tmp_path, monkeypatch):
+    """A docstring or comment edit keeps every stored result; a change to the code does not."""
+    copy = tmp_path / "models"
+    shutil.copytree(Path(models.__file__).parent, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    monkeypatch.setattr(store_module, "models", types.SimpleNamespace(__file__=str(copy / "__init__.py")))
+    before = code_versions.__wrapped__()["models_source"]  # uncached: hashes the copy
+    assert len(before) == 64 and before == code_versions.__wrapped__()["models_source"]
+    source = copy / "rsm_linear.py"
+    text = source.read_text()
+    mended = text.replace('"""The paper\'s linear', '"""The paper\'s (mended) linear', 1) + "\n# a comment\n"
+    assert mended != text
+    source.write_text(mended)
+    assert code_versions.__wrapped__()["models_source"] == before
+    source.write_text(text.replace("DEFAULT_RTOL = 1e-7", "DEFAULT_RTOL = 1e-8", 1))
+    assert code_versions.__wrapped__()["models_source"] != before
+
+
+def test_default_folder(monkeypatch, tmp_path):
+    monkeypatch.delenv("ROTBEAM_STORE", raising=False)
+    assert default_store_folder() == Path(".store")
+    monkeypatch.setenv("ROTBEAM_STORE", str(tmp_path / "elsewhere"))
+    assert default_store_folder() == tmp_path / "elsewhere"
