@@ -53,3 +53,11 @@ def test_one_segment_is_never_verified_on_a_dropped_knob(store):
         assert "exceeds the bound" in outcome.reason
     outcome = hard_cases.evaluate(scene, "chain", store)
     assert outcome.configuration != "chain n=1" and not outcome.configuration.startswith("chain n=1 ")
+
+
+def test_a_ramp_inside_a_step_is_not_verified(store):
+    """The issue's probe: a rate jump inside one Exudyn step makes the step knob first order,
+    which the old estimate took for second order and called verified; now the step study is
+    outside the asymptotic range and says so."""
+    outcome = hard_cases.evaluate(SCENES["h01-ramp-in-step"], "ancf", store)
+    assert not outcome.verified and "step " in outcome.reason, outcome
