@@ -205,14 +205,15 @@ def run_model(scene: Scene, name: str, store: Store | str | os.PathLike | None, 
     if scene.run.tolerance is not None:
         choice = accuracy.choose(config, scene.run.tolerance, scene.tip_outputs, run, trouble, affordable, seconds,
                                  budget)
+        # judged against run.verify_bound, as every run is; the search met (or not) the tolerance
+        checked = choice.verification.against(scene.run.verify_bound) if choice.verification else None
         return ModelRun(
             model=name, result=choice.result, cached=all(cached.values()),
             key=content_key(result_content(scene, choice.configuration)),
             configuration=choice.configuration, choice=choice.summary(),
-            estimated_error=choice.estimated_error,
-            verified=all(e <= scene.run.verify_bound for e in choice.estimated_error.values()),
+            estimated_error=choice.estimated_error, verified=checked is not None and checked.verified,
             divergence=verification.divergence(choice.result, name, critical, hub),
-            verification=choice.verification.against(scene.run.verify_bound).summary() if choice.verification else None,
+            verification=checked.summary() if checked else None,
         )
     outcome = verification.refine_until(
         config, run, scene.tip_outputs, scene.run.verify_bound,
