@@ -472,16 +472,18 @@ def cmd_generality(args) -> None:
     from test_generality import refined, worst
 
     from models import continuum
-    from validation.pipeline.runner import run_configuration, run_models
+    from validation.pipeline.execution import Execution
+    from validation.pipeline.runner import Runner
 
     heading("Generality design at default settings: estimated against actual error (of the peak)")
     design, rows = dict(beams()), []
     with tempfile.TemporaryDirectory() as store:
+        runner = Runner.open(store, execution=Execution(workers=1))  # single runs: their wall times are quoted
         for scene in scenes():
             b = design[scene.name.split("-")[0]]
-            runs = run_models(scene, store=store)
+            (runs,) = runner.scenes([scene])
             for name, run in runs.items():
-                reference, _, _ = run_configuration(scene, refined(run.configuration), store)
+                reference = runner.result(scene, refined(run.configuration))
                 rows.append([scene.name, f"{b.length:.3g}", f"{continuum.critical_speed(b) / (2 * math.pi):.3g}",
                              f"{b.tip_mass / b.beam_mass:.3g}", name, run.configuration.label(),
                              len(run.refinements), run.result.status, run.verified,
@@ -501,25 +503,27 @@ def cmd_hard_cases(args) -> None:
     """The full hard-case design of validation/studies/hard_cases.py (the test runs a small
     part of it): every model through the runner at default settings (a scratch store), its
     estimate and verdict, and its actual error against the converged run."""
+    import functools
     import tempfile
 
+    from validation.pipeline.runner import Runner
     from validation.studies import hard_cases
 
     heading(f"Hard cases ({args.cases} scenes, seed {hard_cases.SEED}): estimated against actual error (of the peak)")
     rows, wrong = [], 0
     with tempfile.TemporaryDirectory() as folder:
-        from validation.pipeline.store import ResultStore
-
-        store = ResultStore(args.store or folder)
-        for scene in hard_cases.design(args.cases):
-            for model in scene.run.models:
-                o = hard_cases.evaluate(scene, model, store)
-                bad = bool(o.verified) and o.actual > scene.run.verify_bound
-                wrong += bad
-                estimated = "-" if o.estimated is None else f"{o.estimated:.2g}"
-                rows.append([o.case, model, o.configuration, o.status, estimated,
-                             {True: "yes", False: "no", None: "-"}[o.verified], f"{o.actual:.2g}",
-                             f"{o.reference_change:.1g}", "WRONG" if bad else "", o.reason[:90]])
+        cases = [(scene, model) for scene in hard_cases.design(args.cases) for model in scene.run.models]
+        outcomes = Runner.open(args.store or folder).map(
+            [functools.partial(hard_cases.evaluate, scene, model) for scene, model in cases])
+        for (scene, model), o in zip(cases, outcomes):
+            if not isinstance(o, hard_cases.Outcome):  # a Lost task: its worker died twice
+                raise RuntimeError(f"hard case {scene.name} / {model} lost with its worker: {o.reason}")
+            bad = bool(o.verified) and o.actual > scene.run.verify_bound
+            wrong += bad
+            estimated = "-" if o.estimated is None else f"{o.estimated:.2g}"
+            rows.append([o.case, model, o.configuration, o.status, estimated,
+                         {True: "yes", False: "no", None: "-"}[o.verified], f"{o.actual:.2g}",
+                         f"{o.reference_change:.1g}", "WRONG" if bad else "", o.reason[:90]])
     table(["case", "model", "configuration", "status", "estimated", "verified", "actual", "ref. change", "",
            "why not verified"], rows,
           f"actual: against the converged run (hard_cases.reference); ref. change: that run against one twice as "

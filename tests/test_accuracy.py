@@ -18,7 +18,8 @@ import pytest
 
 from validation.pipeline.accuracy import relative_error
 from validation.pipeline.configuration import Configuration, resolved
-from validation.pipeline.runner import open_store, run_configuration, run_models
+from runs import run_models
+from validation.pipeline.runner import open_store, stored_result
 from validation.pipeline.scene import OUTPUTS, load_scene
 from validation.pipeline.summary import write_scene_outputs
 from validation.support.outputs import OutputFolder
@@ -51,7 +52,7 @@ def test_estimated_error_holds_against_the_reference(name, store):
     scene = _scene(name)
     runs = run_models(scene, store=store)
     for model, run in runs.items():
-        reference, _, _ = run_configuration(scene, REFERENCES[model], store)
+        reference, _, _ = stored_result(scene, REFERENCES[model], store)
         choice = run.choice
         assert choice["met"], (model, choice)
         for out in OUTPUTS:

@@ -16,7 +16,7 @@ from validation import load_scene
 from validation.cli import main
 from validation.pipeline import cost
 from validation.pipeline.configuration import Configuration, resolved, simulate_configuration
-from validation.pipeline.runner import result_content, run_configuration
+from validation.pipeline.runner import result_content, stored_result
 from validation.pipeline.scene import Scene
 from validation.pipeline.store import ResultStore, content_key
 
@@ -54,12 +54,12 @@ def test_max_cost_raises_the_budget(tmp_path):
 def test_estimate_counts_the_steps_of_a_fixed_step_run(tmp_path):
     """Against a measured run: the chain's steps exactly, and its seconds are those steps at the
     cost per step (the seconds per step are the bench's to measure: no test times a run)."""
-    from validation.pipeline.runner import run_configuration
+    from validation.pipeline.runner import stored_result
     from validation.pipeline.store import ResultStore
 
     scene = load_scene(write_scene(tmp_path, models_list=("chain",)))
     config = Configuration("chain")
-    result, _, _ = run_configuration(scene, config, ResultStore(tmp_path / "store"))
+    result, _, _ = stored_result(scene, config, ResultStore(tmp_path / "store"))
     estimate = cost.estimate(scene, config)
     assert estimate.steps == result.steps
     assert estimate.seconds == pytest.approx(result.steps * cost.seconds_per_step(resolved(config, scene)))
@@ -109,13 +109,13 @@ def test_a_run_past_its_step_budget_ends_failed_and_is_not_stored(tmp_path, mode
     budget = cost.step_budget(tight, config)
     assert budget == math.ceil(cost.BUDGET_FACTOR * 2e-3 / cost.seconds_per_step(resolved(config, tight)))
     store = ResultStore(tmp_path / "store")
-    result, cached, key = run_configuration(tight, config, store)
+    result, cached, key = stored_result(tight, config, store)
     assert result.status == "failed" and not cached and result.steps <= budget
     assert result.message.startswith(f"run.max_cost = 0.002 s: stopped after max_steps = {budget} steps at t = ")
     assert "of 3 s" in result.message and result.time[-1] < 3.0
     assert store.get(key) is None
     loose = load_scene(write_scene(tmp_path, "loose", models_list=(model,)))
-    concluded, cached, same = run_configuration(loose, config, store)
+    concluded, cached, same = stored_result(loose, config, store)
     assert concluded.status == "ok" and not cached and same == key and store.get(key) is not None
     assert "max_steps_reached" not in concluded.solver_stats
 

@@ -156,7 +156,7 @@ def test_full_disk_keeps_what_was_stored(tmp_path, capsys, mount_point):
 
 
 def test_corrupt_entry_is_recomputed_with_one_warning(tmp_path):
-    from validation.pipeline.runner import run_models
+    from runs import run_models
     from validation import load_scene
 
     scene = load_scene(write_scene(tmp_path))
@@ -172,8 +172,9 @@ def test_corrupt_entry_is_recomputed_with_one_warning(tmp_path):
 
 
 def test_orphans_are_cleaned_and_live_writers_left_alone(tmp_path):
-    from validation.pipeline.runner import prepared_store, run_models
+    from runs import run_models
     from validation import load_scene
+    from validation.pipeline.runner import open_store
 
     run_models(load_scene(write_scene(tmp_path)), store=tmp_path / "store")
     arrays = tmp_path / "store" / "arrays"
@@ -187,7 +188,7 @@ def test_orphans_are_cleaned_and_live_writers_left_alone(tmp_path):
     dead_tmp, live_tmp = arrays / f".x.npz.{dead.pid}.abcd.tmp", arrays / f".y.npz.{os.getpid()}.abcd.tmp"
     dead_tmp.write_bytes(b"")
     live_tmp.write_bytes(b"")
-    prepared_store(tmp_path / "store")
+    open_store(tmp_path / "store")
     assert not old_orphan.exists() and not dead_tmp.exists()
     assert new_orphan.exists() and live_tmp.exists()  # maybe a writer about to insert its row
     assert len(list(arrays.glob("*.npz"))) == 2

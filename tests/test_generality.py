@@ -16,7 +16,8 @@ import pytest
 from generality_design import beams, scenes
 from models import continuum, rsm_linear
 from validation.pipeline.accuracy import relative_error
-from validation.pipeline.runner import run_configuration, run_models
+from runs import run_models
+from validation.pipeline.runner import open_store, stored_result
 
 SCENES = scenes()
 
@@ -56,7 +57,7 @@ def test_nonlinear_models_are_verified_and_right_at_default_settings(scene, stor
     for name, run in runs.items():
         assert run.result.status == "ok", (name, run.result.message)
         assert run.verified, (name, run.estimated_error)
-        reference, _, _ = run_configuration(scene, refined(run.configuration), store)
+        reference, _, _ = stored_result(scene, refined(run.configuration), open_store(store))
         assert reference.status == "ok"
         actual = worst(run.result, reference, scene.outputs)
         assert actual < 1e-2, (name, actual)

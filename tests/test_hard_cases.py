@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import pytest
 
-from validation.pipeline.runner import open_store
+from runs import serial
 from validation.studies import hard_cases
 
 #: The cases of the design run here, with their models (the chain's refinements on the
@@ -23,14 +23,14 @@ pytestmark = pytest.mark.slow
 
 
 @pytest.fixture(scope="module")
-def store(tmp_path_factory):
-    return open_store(tmp_path_factory.mktemp("store"))
+def runner(tmp_path_factory):
+    return serial(tmp_path_factory.mktemp("store"))
 
 
 @pytest.mark.parametrize("case, model", [(case, model) for case, names in CASES.items() for model in names])
-def test_a_verified_run_is_within_its_bound_of_the_converged_run(case, model, store):
+def test_a_verified_run_is_within_its_bound_of_the_converged_run(case, model, runner):
     scene = SCENES[case]
-    outcome = hard_cases.evaluate(scene, model, store)
+    outcome = hard_cases.evaluate(scene, model, runner)
     bound = scene.run.verify_bound
     if outcome.verified:
         # the converged run is converged (its distance to one twice as coarse is well inside
@@ -42,22 +42,22 @@ def test_a_verified_run_is_within_its_bound_of_the_converged_run(case, model, st
         assert outcome.reason.startswith("not verified: "), outcome
 
 
-def test_one_segment_is_never_verified_on_a_dropped_knob(store):
+def test_one_segment_is_never_verified_on_a_dropped_knob(runner):
     """The issue's probe: with n = 1 the spatial knob is studied from finer companions, so the
     linear models, about 10 % off the converged run, are not called verified, and the chain
     is refined from n = 1 instead."""
     scene = SCENES["h00-one-segment"]
     for model in ("rsm", "rsm-stiffened"):
-        outcome = hard_cases.evaluate(scene, model, store)
+        outcome = hard_cases.evaluate(scene, model, runner)
         assert outcome.actual > scene.run.verify_bound and not outcome.verified, outcome
         assert "exceeds the bound" in outcome.reason
-    outcome = hard_cases.evaluate(scene, "chain", store)
+    outcome = hard_cases.evaluate(scene, "chain", runner)
     assert outcome.configuration != "chain n=1" and not outcome.configuration.startswith("chain n=1 ")
 
 
-def test_a_ramp_inside_a_step_is_not_verified(store):
+def test_a_ramp_inside_a_step_is_not_verified(runner):
     """The issue's probe: a rate jump inside one Exudyn step makes the step knob first order,
     which the old estimate took for second order and called verified; now the step study is
     outside the asymptotic range and says so."""
-    outcome = hard_cases.evaluate(SCENES["h01-ramp-in-step"], "ancf", store)
+    outcome = hard_cases.evaluate(SCENES["h01-ramp-in-step"], "ancf", runner)
     assert not outcome.verified and "step " in outcome.reason, outcome

@@ -19,7 +19,7 @@ from scene_files import write_scene, write_sweep_spec
 from validation import load_scene
 from validation.cli import EXIT_USAGE, main
 from validation.pipeline.cost import SECONDS_PER_STEP
-from validation.pipeline.runner import check_cost
+from validation.pipeline.plan import plans
 from validation.pipeline.scene import parse_scene
 
 NAME = 'name = "hostile"\n'
@@ -244,7 +244,7 @@ def _loads_or_refuses(load) -> None:
     # a scene that loads has finite physics and a cost the guard can judge
     assert math.isfinite(scene.run.output_step) and scene.run.output_step > 0
     try:
-        check_cost(scene, scene.run.models)
+        plans(scene)
     except ValueError as error:
         assert "\n" not in str(error) and "run.max_cost" in str(error)
 

@@ -8,6 +8,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from validation.pipeline.runner import Runner
 from validation.reporting import lesson
 
 #: A quick look: every scene cut to its first second, the Campbell diagrams at two rates.
@@ -16,13 +17,13 @@ QUICK = lesson.Plan(end_time=1.0, campbell_rates=2, campbell_modes=1, frame_step
 
 @pytest.fixture(scope="module")
 def store(tmp_path_factory):
-    return tmp_path_factory.mktemp("store")
+    return Runner.open(tmp_path_factory.mktemp("store"))
 
 
 @pytest.fixture(scope="module")
 def page(tmp_path_factory, store):
     out = tmp_path_factory.mktemp("lesson")
-    lesson.write_lesson(out, plan=QUICK, store=store)
+    lesson.write_lesson(out, plan=QUICK, runner=store)
     return out
 
 
@@ -66,8 +67,8 @@ def test_a_run_lost_with_its_worker_is_refused_in_one_line_and_nothing_is_writte
 
     real = lesson.gather
 
-    def losing(scenes, **kwargs):
-        gathered = real(scenes, **kwargs)
+    def losing(*args, **kwargs):
+        gathered = real(*args, **kwargs)
         first = gathered[0]
         first.runs["ancf"] = replace(first.runs["ancf"], result=failed_result("ancf", "lost with its worker"), lost=True)
         return gathered
@@ -75,5 +76,5 @@ def test_a_run_lost_with_its_worker_is_refused_in_one_line_and_nothing_is_writte
     monkeypatch.setattr(lesson, "gather", losing)
     out = tmp_path / "lesson"
     with pytest.raises(EnvironmentFault, match=r"the ancf run of exercise .* concluded nothing \(lost with its worker\)"):
-        lesson.write_lesson(out, plan=QUICK, store=store)
+        lesson.write_lesson(out, plan=QUICK, runner=store)
     assert not (out / "index.html").exists() and not (out / "campbell_0.png").exists()

@@ -10,6 +10,7 @@ import pytest
 
 import models
 from validation import load_scene
+from validation.pipeline.runner import Runner
 from validation.reporting.report import write_report
 
 
@@ -20,7 +21,7 @@ def report(tmp_path_factory):
     window = load_scene("fig4-wf2")
     window = replace(window, name="fig4-wf2-window", run=replace(window.run, end_time=1.0))
     out = tmp_path_factory.mktemp("report")
-    write_report(out, scenes=[scene], store=tmp_path_factory.mktemp("store"), convergence_scene=window)
+    write_report(out, scenes=[scene], runner=Runner.open(tmp_path_factory.mktemp("store")), convergence_scene=window)
     return out
 
 

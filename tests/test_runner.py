@@ -20,7 +20,7 @@ from validation import load_scene, run_scene
 from validation.support import progress as progress_module
 from validation.cli import main
 from validation.support.progress import Progress, on_terminal
-from validation.pipeline.runner import run_models
+from runs import run_models
 from validation.pipeline.summary import TIMESERIES_COLUMNS, crosses_critical_at
 
 

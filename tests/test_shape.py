@@ -12,7 +12,8 @@ from models import BeamParameters, SpinUp
 from scene_files import write_scene
 from validation import load_scene
 from validation.cli import main
-from validation.pipeline.runner import result_content, run_models
+from runs import run_models
+from validation.pipeline.runner import result_content
 from validation.pipeline.store import content_key
 
 BEAM = BeamParameters(segments=10, tip_mass=0.2)

@@ -27,7 +27,8 @@ from validation.cli import main
 from validation.support import atomic
 from validation.pipeline import store as store_module
 from validation.pipeline.execution import Execution
-from validation.pipeline.runner import result_content, run_models, run_through_store
+from runs import run_models
+from validation.pipeline.runner import Runner, result_content
 from validation.pipeline.store import (
     MemoryStore, ResultStore, StoreWarning, code_versions, content_key, default_store_folder,
 )
@@ -417,13 +418,13 @@ def test_put_refuses_a_result_that_would_fail_its_check(tmp_path, small, result,
         assert store.known == {} and store.added == []
 
 
-def _forging_call(path, store):
+def _forging_call(path, runner):
     """A call that stores a forged result: rsm's real series, but diverged at 0.7 s (module
     level, so a worker can import it)."""
     scene = load_scene(path)
     content = result_content(scene, "rsm")
     real = models.simulate("rsm", scene.beam, scene.hub.motion(), scene.run.end_time, scene.run.output_step)
-    store.put(content_key(content), dataclasses.replace(real, status="diverged", diverged_at=0.7), content)
+    runner.store.put(content_key(content), dataclasses.replace(real, status="diverged", diverged_at=0.7), content)
 
 
 @pytest.mark.parametrize("worker_checks", [True, False], ids=["worker's store", "client's store"])
@@ -435,12 +436,13 @@ def test_a_worker_cannot_hand_the_client_a_forged_result(tmp_path, monkeypatch, 
             self.known.__setitem__(key, result), self.added.append((key, result, content))))
     call = functools.partial(_forging_call, write_scene(tmp_path, run={"end_time": 2.0}))
     with pytest.raises(ValueError, match="diverged_at = 0.7: must be a time from the last sample"):
-        run_through_store([call], tmp_path / "store", execution=Execution(workers=1))
+        Runner.open(tmp_path / "store", execution=Execution(workers=1)).map([call])
     assert ResultStore(tmp_path / "store").entries() == []
 
 
-# The child runs the real CLI; the models after rsm stand for a long solve by sleeping, so
-# the test can kill the process while it computes the second model, after rsm was stored.
+# The child runs the real CLI in one process (so its models are the child's); the models after
+# rsm stand for a long solve by sleeping, so the test can kill the process while it computes the
+# second model, after rsm was stored.
 _CHILD = textwrap.dedent(
     """
     import sys, time
@@ -465,7 +467,7 @@ def test_killed_run_keeps_what_was_stored_and_the_next_run_computes_only_the_res
     path = write_scene(tmp_path, "killed", models_list=("rsm", "chain", "ancf"), run={"end_time": 1.0})
     folder, out = tmp_path / "store", tmp_path / "out"
     child = subprocess.Popen(
-        [sys.executable, "-c", _CHILD, "run", str(path), "--store", str(folder), "--out", str(out)],
+        [sys.executable, "-c", _CHILD, "run", str(path), "--store", str(folder), "--out", str(out), "--workers", "1"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
     try:

@@ -14,7 +14,8 @@ from validation import load_scene
 from validation.pipeline import accuracy, verification
 from validation.pipeline.accuracy import relative_error
 from validation.pipeline.configuration import Configuration
-from validation.pipeline.runner import run_configuration, run_model
+from runs import run_model
+from validation.pipeline.runner import open_store, stored_result
 from validation.pipeline.scene import OUTPUTS, HubSpec, RunSpec, Scene
 
 
@@ -159,7 +160,7 @@ def test_paper_scene_runs_carry_estimates_that_bound_their_error(tmp_path):
         assert all(0 < e < 1e-2 for e in run.estimated_error.values())
     run = run_model(scene, "rsm", tmp_path)
     assert run.divergence == "physical"
-    converged, _, _ = run_configuration(scene, Configuration("rsm", segments=80, rtol=1e-8), tmp_path)
+    converged, _, _ = stored_result(scene, Configuration("rsm", segments=80, rtol=1e-8), open_store(tmp_path))
     for out in OUTPUTS:
         assert relative_error(run.result, converged, out) <= run.estimated_error[out], out
     assert run.verified is (max(run.estimated_error.values()) <= scene.run.verify_bound)
@@ -182,14 +183,14 @@ def test_an_abrupt_spin_up_of_a_slender_beam_is_flagged_then_refined(tmp_path):
     assert run.refinements and run.refinements[0].startswith("ancf elements=8")
     assert run.verified and run.configuration.elements >= 16
     first = Configuration("ancf", elements=8, step=run.configuration.step)
-    default, _, _ = run_configuration(scene, first, tmp_path)
-    reference, _, _ = run_configuration(scene, replace(first, elements=64, step=first.step / 2), tmp_path)
+    default, _, _ = stored_result(scene, first, open_store(tmp_path))
+    reference, _, _ = stored_result(scene, replace(first, elements=64, step=first.step / 2), open_store(tmp_path))
     error = relative_error(default, reference, "tip_transverse")
     assert error > scene.run.verify_bound / 2  # the default really was marginal
-    check = verification.verify(first, default, lambda c: run_configuration(scene, c, tmp_path)[0],
+    check = verification.verify(first, default, lambda c: stored_result(scene, c, open_store(tmp_path))[0],
                                 ("tip_transverse",), scene.run.verify_bound)
     assert not check.verified and check.estimated_error["tip_transverse"] >= error
-    refined, _, _ = run_configuration(scene, run.configuration, tmp_path)
+    refined, _, _ = stored_result(scene, run.configuration, open_store(tmp_path))
     assert relative_error(refined, reference, "tip_transverse") <= run.estimated_error["tip_transverse"]
 
 

@@ -51,6 +51,24 @@ def add_store_argument(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def add_workers_argument(parser: argparse.ArgumentParser) -> None:
+    """``--workers N``: local worker processes of a command that runs models."""
+    parser.add_argument("--workers", type=int, metavar="N", help="local worker processes (default: one per core; "
+                        "1: every run in this process)")
+
+
+def runner(args: argparse.Namespace, execution=None):
+    """The ``Runner`` of a command: its ``--store`` (checked and cleaned), ``--force`` if it has
+    one, on ``execution`` (default: ``--workers`` local processes if it has the option, else one
+    per core): the one place a command opens the store."""
+    from validation.pipeline.execution import Execution
+    from validation.pipeline.runner import Runner
+
+    if execution is None:
+        execution = Execution(workers=getattr(args, "workers", None))
+    return Runner.open(args.store, execution=execution, force=getattr(args, "force", False))
+
+
 def add_out_argument(parser: argparse.ArgumentParser, default: Path | str, what: str) -> None:
     """``--out DIR``: an output folder this suite owns (validation/support/outputs.py)."""
     parser.add_argument(

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from validation.cli.common import add_store_argument
+from validation.cli.common import add_store_argument, runner
 
 _TITLES = {
     "ancf": "(a) ANCF, peak eta_B against elements",
@@ -19,11 +19,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Print the tables (text or JSON); exit code 1 if a run did not end 'ok'."""
-    from validation.pipeline.runner import prepared_store
     from validation.studies.convergence import SCENE, convergence_tables
     from validation.support.jsonio import to_json
 
-    tables = convergence_tables(prepared_store(args.store))
+    tables = convergence_tables(runner(args))
     if args.json:
         print(to_json({name: table.to_dict(orient="records") for name, table in tables.items()}))
     else:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from validation.cli.common import add_out_argument, add_store_argument
+from validation.cli.common import add_out_argument, add_store_argument, runner
 
 #: Default lesson folder, relative to the working directory (the report links it there).
 DEFAULT_OUT = "reports/lesson"
@@ -17,10 +17,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from validation.pipeline.runner import prepared_store
     from validation.reporting.lesson import write_lesson
     from validation.support.progress import on_terminal
 
-    out = write_lesson(args.out, store=prepared_store(args.store), force=args.force, show_progress=on_terminal())
+    out = write_lesson(args.out, runner=runner(args), show_progress=on_terminal())
     print(f"lesson written to {out}/index.html and {out}/README.md")
     return 0

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from validation.cli.common import add_out_argument, add_store_argument
+from validation.cli.common import add_out_argument, add_store_argument, runner
 
 #: Default report folder, relative to the working directory.
 DEFAULT_OUT = "reports"
@@ -20,13 +20,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from validation.pipeline.runner import prepared_store
     from validation.pipeline.scene import load_scene
     from validation.reporting.report import write_report
     from validation.support.progress import on_terminal
 
     scenes = [load_scene(name) for name in args.scene] or None
-    out = write_report(args.out, scenes=scenes, store=prepared_store(args.store), force=args.force,
-                       show_progress=on_terminal(), bench=args.bench)
+    out = write_report(args.out, scenes=scenes, runner=runner(args), show_progress=on_terminal(), bench=args.bench)
     print(f"report written to {out}/index.html and {out}/README.md")
     return 0

@@ -6,7 +6,9 @@ import argparse
 import contextlib
 from pathlib import Path
 
-from validation.cli.common import add_out_argument, add_store_argument, number, stdout_to_stderr
+from validation.cli.common import (
+    add_out_argument, add_store_argument, add_workers_argument, number, runner, stdout_to_stderr,
+)
 
 #: Default output folder of ``run``, relative to the working directory (git-ignored).
 DEFAULT_OUT = Path("results")
@@ -25,6 +27,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                      "the shape output, shape.npz")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON (a list for several scenes) and nothing else")
     parser.add_argument("--force", action="store_true", help="recompute and replace stored results")
+    add_workers_argument(parser)
     add_store_argument(parser)
 
 
@@ -62,7 +65,7 @@ def _format(summary: dict, folder: Path, files: tuple[str, ...]) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from validation.pipeline.runner import check_cost, prepared_store, run_models
+    from validation.pipeline.plan import plans
     from validation.pipeline.scene import check_unique_names, load_scene, parse_models
     from validation.pipeline.summary import scene_files, write_scene_outputs
     from validation.support.jsonio import to_json
@@ -73,25 +76,25 @@ def run(args: argparse.Namespace) -> int:
     # Every scene, its cost, the output folder and the store are checked before anything runs.
     scenes = [load_scene(name) for name in args.scenes]
     check_unique_names(scenes)
-    for scene in scenes:
-        check_cost(scene, models or scene.run.models)
+    planned = [plans(scene, models) for scene in scenes]
     out = OutputFolder(args.out)
     out.claim([name for scene in scenes for name in scene_files(scene)])
-    store = prepared_store(args.store)
-    total = sum(len(models or scene.run.models) for scene in scenes)
-    progress = Progress(total, enabled=not args.json and on_terminal())
-    summaries = []
+    scene_runner = runner(args)
+    progress = Progress(sum(map(len, planned)), enabled=not args.json and on_terminal())
+    summaries: dict[int, dict] = {}
+
+    def write(index: int, runs: dict) -> None:  # as each scene's last run comes
+        scene = scenes[index]
+        summaries[index] = write_scene_outputs(out, scene, runs)
+        out.finish()
+        if not args.json:
+            progress.write(_format(summaries[index], args.out / scene.name, scene_files(scene)))
+
     try:
         with stdout_to_stderr() if args.json else contextlib.nullcontext():
-            for scene in scenes:
-                runs = run_models(scene, models, store=store, force=args.force, progress=progress)
-                summary = write_scene_outputs(out, scene, runs)
-                out.finish()
-                summaries.append(summary)
-                if not args.json:
-                    progress.write(_format(summary, args.out / scene.name, scene_files(scene)))
+            scene_runner.planned(planned, progress, write)
     finally:
         progress.close()
     if args.json:
-        print(to_json(summaries[0] if len(summaries) == 1 else summaries))
+        print(to_json(summaries[0] if len(summaries) == 1 else [summaries[k] for k in range(len(scenes))]))
     return 0

@@ -143,6 +143,7 @@ def run_tasks(
     *,
     on_done: Callable[[int, R], None] | None = None,
     progress: Progress | None = None,
+    labels: Sequence[str] | None = None,
 ) -> list[R | Lost]:
     """``[function(task) for task in tasks]`` where ``execution`` says (see the module docstring).
 
@@ -159,6 +160,9 @@ def run_tasks(
         ``Lost`` one), before the next result is taken.
     progress : Progress, optional
         Started with a label, advanced once per task.
+    labels : sequence of str, optional
+        What each task is (such as ``scene / model``), for the progress line: the task running
+        in this process, or the last one finished.
 
     Returns
     -------
@@ -177,15 +181,21 @@ def run_tasks(
             on_done(index, value)
         if progress is not None:
             progress.advance()
+            if labels is not None and processes > 1:
+                progress.start(f"{header}; finished {labels[index]}")
 
     if execution.scheduler is not None:
+        processes = 0  # the cluster's
         _on_dask(function, tasks, execution, finish, progress)
         return values
     processes = execution.local_processes(len(tasks))
+    header = f"{len(tasks)} runs on {processes} process{'es' if processes > 1 else ''}"
     if progress is not None:
-        progress.start(f"{len(tasks)} runs on {processes} process{'es' if processes > 1 else ''}")
+        progress.start(header)
     if processes == 1:
         for index, task in enumerate(tasks):
+            if progress is not None and labels is not None:
+                progress.start(labels[index])
             finish(index, function(task))
     else:
         _on_processes(function, tasks, processes, finish)

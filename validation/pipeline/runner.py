@@ -1,7 +1,9 @@
-"""Run a scene's models through ``models.simulate``, reusing results from the store.
+"""The runner: every model run and configuration of the suite, through one results store.
 
-Data flows one way: scene -> ``models.simulate`` -> ``SimulationResult`` -> store. The
-models know nothing of scenes; this module turns a scene into their arguments.
+Data flows one way: scene -> plan (``validation.pipeline.plan``) -> ``models.simulate`` ->
+``SimulationResult`` -> store. The models know nothing of scenes; a ``Runner`` turns a
+scene's plans into their arguments, verifies and refines what they return, and computes
+where its ``Execution`` says, the client alone writing the store.
 """
 
 from __future__ import annotations
@@ -15,21 +17,15 @@ from typing import Any
 import numpy as np
 
 import models
-from models import LINEAR_MODELS, rsm_linear
 from models.result import SimulationResult
 from validation.pipeline import accuracy, cost, verification
 from validation.pipeline.configuration import Configuration, resolved, scene_configuration, simulate_arguments
 from validation.pipeline.execution import Execution, Lost, run_tasks
-from validation.pipeline.scene import Scene, load_scene, parse_models
+from validation.pipeline.plan import Plan, plans
+from validation.pipeline.scene import Scene, load_scene
 from validation.pipeline.store import MemoryStore, ResultStore, Store, code_versions, content_key, default_store_folder
+from validation.pipeline.summary import SceneResults, scene_summary
 from validation.support.progress import Progress
-
-
-#: Models whose divergence is never physical: their runs at default settings are refined on trouble.
-NONLINEAR_MODELS = tuple(name for name in models.MODEL_MODULES if name not in LINEAR_MODELS)
-#: Refinements a nonlinear run at default settings gets when it is in numerical trouble or
-#: not verified.
-MAX_REFINEMENTS = 3
 
 
 @dataclass(frozen=True)
@@ -62,9 +58,9 @@ class ModelRun:
         The companion run (``Verification.summary``), when one was run.
     refinements : tuple of str
         Configurations run before this one and given up for numerical trouble or for not
-        being verified (default settings of a nonlinear model, up to ``MAX_REFINEMENTS``).
+        being verified (default settings of a nonlinear model, up to ``plan.MAX_REFINEMENTS``).
     lost : bool
-        The run was lost with its worker after its retry (``run_scenes``): ``result`` is a
+        The run was lost with its worker after its retry (``Runner.scenes``): ``result`` is a
         ``failed`` stand-in with the reason as its message, and nothing was stored.
     """
 
@@ -107,34 +103,17 @@ def result_content(scene: Scene, config: Configuration | str) -> dict[str, Any]:
     }
 
 
-def open_store(store: Store | str | os.PathLike | None) -> Store:
-    """The store itself, a ``ResultStore`` of a folder, or of the default folder (None)."""
-    if store is None or isinstance(store, (str, os.PathLike)):
-        return ResultStore(default_store_folder() if store is None else store)
-    return store
 
-
-def prepared_store(store: ResultStore | str | os.PathLike | None) -> ResultStore:
-    """``open_store``, checked to be readable and writable and cleaned of what killed
-    writers left (``ResultStore.check``, ``clean``): for commands, before they compute."""
-    store = open_store(store)
-    store.check()
-    store.clean()
-    return store
-
-
-def run_configuration(
-    scene: Scene, config: Configuration, store: Store | str | os.PathLike | None, force: bool = False
-) -> tuple[SimulationResult, bool, str]:
-    """The result of ``config`` on ``scene`` from ``store`` (``open_store``), computed and
-    stored if absent.
+def stored_result(scene: Scene, config: Configuration, store: Store, force: bool = False
+                  ) -> tuple[SimulationResult, bool, str]:
+    """The result of ``config`` on ``scene`` from ``store``, computed and stored if absent (or
+    if ``force``); a run its step budget stopped concluded nothing and is not stored.
 
     Returns
     -------
     tuple
         (result, cached, key).
     """
-    store = open_store(store)
     content = result_content(scene, config)
     key = content_key(content)
     result = None if force else store.get(key)
@@ -146,121 +125,241 @@ def run_configuration(
         config.model, beam, scene.hub.motion(), scene.run.end_time, scene.run.output_step, **options,
         max_steps=cost.step_budget(scene, config),
     )
-    if result.solver_stats.get("max_steps_reached"):  # the run concluded nothing: never stored
+    if result.solver_stats.get("max_steps_reached"):
         return cost.budget_failure(scene, result), False, key
     store.put(key, result, content)
     return result, False, key
 
 
-def critical_speed(scene: Scene, name: str) -> float | None:
-    """theta'_cr (rad/s) of model ``name`` on ``scene`` with the terms it keeps there; None for
-    a model without one (the Exudyn models, rsm-stiffened; ``rsm_linear.critical_speed``)."""
-    if name not in LINEAR_MODELS:
-        return None
-    return rsm_linear.critical_speed(scene.beam, models.default_terms(name) if scene.run.terms is None
-                                     else scene.run.terms)
+def _model_run(plan: Plan, store: Store, force: bool) -> ModelRun:
+    """Run one plan: as configured, or to the scene's tolerance; with its error.
 
-
-def check_cost(scene: Scene, names: Sequence[str]) -> None:
-    """Refuse, before anything runs, a scene whose default run of a model in ``names`` is
-    over ``run.max_cost`` (ValueError naming the key; ``validation.pipeline.cost``)."""
-    for name in names:
-        cost.check(scene, scene_configuration(name, scene))
-
-
-def run_model(scene: Scene, name: str, store: Store | str | os.PathLike | None, force: bool = False) -> ModelRun:
-    """Run one model on ``scene``: as configured, or to the scene's tolerance; with its error.
-
-    With ``scene.run.tolerance`` set, ``validation.pipeline.accuracy.choose`` searches the
-    model's ladder (each configuration through the store) on the scene's outputs. Without,
-    the scene's configuration runs and is verified (``validation.pipeline.verification``)
-    unless ``run.verify`` is false. A nonlinear model (whose reference is the continuum
-    beam) is refined while it fails or diverges numerically (step halved) or is not
-    verified (its knob with the largest estimate, or without one, refined), at most
-    ``MAX_REFINEMENTS`` times, within the cost of one run and ``SEARCH_BUDGET`` run.max_cost
-    over all (``verification.refine_until``); the linear models keep the scene's
-    configuration (the paper's scenes pin its n = 20).
+    With ``run.tolerance`` set, ``accuracy.choose`` searches the model's ladder on the
+    scene's outputs. Without, the plan's configuration runs and is verified unless
+    ``run.verify`` is false; a nonlinear model is refined while it fails, diverges
+    numerically or is not verified, at most ``plan.refinements`` times, within the cost of
+    one run and ``plan.budget`` over all (``verification.refine_until``).
     """
-    store = open_store(store)
-    hub = scene.hub.motion()
-    critical = critical_speed(scene, name)
+    scene, name = plan.scene, plan.model
     cached: dict[Configuration, bool] = {}
 
     def run(config: Configuration) -> SimulationResult:
-        result, hit, _ = run_configuration(scene, config, store, force)
+        result, hit, _ = stored_result(scene, config, store, force)
         cached.setdefault(config, hit)
         return result
 
-    def trouble(result: SimulationResult) -> bool:
-        return verification.numerical_trouble(result, name, critical, hub)
+    def key(config: Configuration) -> str:
+        return content_key(result_content(scene, config))
 
-    def seconds(config: Configuration) -> float:
-        return cost.estimate(scene, config).seconds
-
-    def affordable(config: Configuration) -> bool:
-        return seconds(config) <= scene.run.max_cost
-
-    budget = accuracy.SEARCH_BUDGET * scene.run.max_cost
-    config = resolved(scene_configuration(name, scene), scene)
     if scene.run.tolerance is not None:
-        choice = accuracy.choose(config, scene.run.tolerance, scene.tip_outputs, run, trouble, affordable, seconds,
-                                 budget)
+        choice = accuracy.choose(plan.configuration, scene.run.tolerance, scene.tip_outputs, run, plan.trouble,
+                                 plan.affordable, plan.seconds, plan.budget)
         # judged against run.verify_bound, as every run is; the search met (or not) the tolerance
         checked = choice.verification.against(scene.run.verify_bound) if choice.verification else None
         return ModelRun(
-            model=name, result=choice.result, cached=all(cached.values()),
-            key=content_key(result_content(scene, choice.configuration)),
+            model=name, result=choice.result, cached=all(cached.values()), key=key(choice.configuration),
             configuration=choice.configuration, choice=choice.summary(),
             estimated_error=choice.estimated_error, verified=checked is not None and checked.verified,
-            divergence=verification.divergence(choice.result, name, critical, hub),
-            verification=checked.summary() if checked else None,
+            divergence=plan.divergence(choice.result), verification=checked.summary() if checked else None,
         )
     outcome = verification.refine_until(
-        config, run, scene.tip_outputs, scene.run.verify_bound,
-        refinements=MAX_REFINEMENTS if name in NONLINEAR_MODELS else 0, trouble=trouble, affordable=affordable,
-        estimate=scene.run.verify, budget=budget, cost=seconds)
+        plan.configuration, run, scene.tip_outputs, scene.run.verify_bound, refinements=plan.refinements,
+        trouble=plan.trouble, affordable=plan.affordable, estimate=scene.run.verify, budget=plan.budget,
+        cost=plan.seconds)
     checked = outcome.verification
     return ModelRun(
-        model=name, result=outcome.result, cached=cached[outcome.configuration],
-        key=content_key(result_content(scene, outcome.configuration)), configuration=outcome.configuration,
-        estimated_error=checked.estimated_error if checked else None,
-        verified=checked.verified if checked else None,
-        divergence=verification.divergence(outcome.result, name, critical, hub),
-        verification=checked.summary() if checked else None,
-        refinements=outcome.given_up,
+        model=name, result=outcome.result, cached=cached[outcome.configuration], key=key(outcome.configuration),
+        configuration=outcome.configuration, estimated_error=checked.estimated_error if checked else None,
+        verified=checked.verified if checked else None, divergence=plan.divergence(outcome.result),
+        verification=checked.summary() if checked else None, refinements=outcome.given_up,
     )
 
 
-def run_models(
-    scene: Scene,
-    models_to_run: Sequence[str] | None = None,
-    *,
-    store: Store | str | os.PathLike | None = None,
-    force: bool = False,
-    progress: Progress | None = None,
-) -> dict[str, ModelRun]:
-    """Run ``models_to_run`` (default the scene's ``run.models``) on ``scene``.
+def failed_result(model: str, reason: str) -> SimulationResult:
+    """A ``failed`` result with no samples for a run that concluded nothing (never stored)."""
+    empty = np.zeros(0)
+    return SimulationResult(model=model, time=empty, tip_transverse=empty, tip_axial=empty, status="failed",
+                            diverged_at=None, wall_time_s=0.0, steps=0, message=reason)
 
-    Each result is looked up in ``store`` first and computed only if absent (or if
-    ``force``); a computed result is stored at once, before the next model starts, so
-    an interrupted run loses at most the model it was computing.
 
-    Returns
-    -------
-    dict
-        ``{model: ModelRun}`` in the order asked for.
+def open_store(store: Store | str | os.PathLike | None) -> Store:
+    """The store itself, or a ``ResultStore`` of a folder (None: the default folder), checked to
+    be readable and writable and cleaned of what killed writers left (``ResultStore.check``,
+    ``clean``)."""
+    if store is not None and not isinstance(store, (str, os.PathLike)):
+        return store
+    opened = ResultStore(default_store_folder() if store is None else store)
+    opened.check()
+    opened.clean()
+    return opened
+
+
+@dataclass(frozen=True)
+class Runner:
+    """Runs scenes and configurations through one results store, where ``execution`` says.
+
+    Every result is looked up in ``store`` first and computed only if absent (or if
+    ``force``). Work goes to ``execution`` (default: local processes, one per core; one
+    worker: this process); a call whose results are all stored is answered on the client
+    and sent nowhere. Workers compute against a ``MemoryStore`` seeded with what the
+    client found and send back what they computed; the client alone writes ``store``, as
+    each task finishes, so an interrupt loses only the runs in flight.
+
+    Parameters
+    ----------
+    store : Store
+        The results store (``Runner.open`` opens a folder).
+    execution : Execution, optional
+        Where computations run (``validation.pipeline.execution``).
+    force : bool
+        Recompute and replace stored results.
     """
-    names = scene.run.models if models_to_run is None else parse_models(models_to_run, "models")
-    check_cost(scene, names)
-    store = open_store(store)
-    runs = {}
-    for name in names:
-        if progress is not None:
-            progress.start(f"{scene.name} / {name}")
-        runs[name] = run_model(scene, name, store, force)
-        if progress is not None:
-            progress.advance()
-    return runs
+
+    store: Store
+    execution: Execution | None = None
+    force: bool = False
+
+    @classmethod
+    def open(cls, store: Store | str | os.PathLike | None = None, *, execution: Execution | None = None,
+             force: bool = False) -> Runner:
+        """A runner on ``store`` (a Store, a folder, or None: ``$ROTBEAM_STORE`` or ``.store/``; ``open_store``)."""
+        return cls(open_store(store), execution, force)
+
+    def result(self, scene: Scene, config: Configuration) -> SimulationResult:
+        """The result of ``config`` on ``scene``, in this process (``stored_result``)."""
+        return stored_result(scene, config, self.store, self.force)[0]
+
+    def model(self, plan: Plan) -> ModelRun:
+        """One plan's run, verified (and refined), in this process."""
+        return _model_run(plan, self.store, self.force)
+
+    def map(self, calls: Sequence[Callable[[Runner], Any]], progress: Progress | None = None,
+            labels: Sequence[str] | None = None, on_value: Callable[[int, Any], None] | None = None) -> list[Any]:
+        """``[call(runner) for call in calls]``, computed where ``execution`` says.
+
+        Each call (picklable, such as ``functools.partial(f, scene)`` with ``f(scene, runner)``)
+        gets a runner of this process on the store it may use. Unless ``force``, a call is
+        first made on the client against the store, read-only: if everything it asks for is
+        stored it is answered there. Otherwise it runs on a worker (``execution.run_tasks``;
+        ``labels`` name the calls on the progress line). ``on_value(index, value)`` is called
+        on the client as each value comes, after its results are stored.
+
+        Returns
+        -------
+        list
+            The values in order; a ``validation.pipeline.execution.Lost`` where a task was
+            lost with its worker after its retry (nothing of it is stored).
+
+        Raises
+        ------
+        ValueError
+            If a worker runs different code than the client (``code_versions``): its results
+            would be stored under the client's keys.
+        """
+        values: list[Any] = [None] * len(calls)
+        sent: list[tuple[int, _StoredCall]] = []
+
+        def arrived(index: int, value: Any) -> None:
+            values[index] = value
+            if on_value is not None:
+                on_value(index, value)
+
+        for index, call in enumerate(calls):
+            found: dict[str, SimulationResult] = {}
+            if not self.force:
+                probe = _Probe(self.store)
+                try:
+                    value = call(Runner(probe, _HERE))
+                except _Missing:
+                    found = probe.found
+                else:
+                    if progress is not None:
+                        progress.advance()
+                    arrived(index, value)
+                    continue
+            sent.append((index, _StoredCall(call, found, self.force)))
+
+        def keep(position: int, outcome: tuple[Any, list, dict[str, str]]) -> None:
+            value, added, versions = outcome
+            _check_versions(versions)
+            for key, result, content in added:
+                self.store.put(key, result, content)
+            arrived(sent[position][0], value)
+
+        outcomes = run_tasks(_on_worker, [task for _, task in sent], self.execution, on_done=keep,
+                             progress=progress, labels=None if labels is None else [labels[i] for i, _ in sent])
+        for (index, _), outcome in zip(sent, outcomes):
+            if isinstance(outcome, Lost):
+                arrived(index, outcome)
+        return values
+
+    def configurations(self, pairs: Sequence[tuple[Scene, Configuration]], progress: Progress | None = None
+                       ) -> list[SimulationResult]:
+        """The results of every (scene, configuration) pair, in order; a run lost with its
+        worker is a ``failed`` result (not stored)."""
+        results = self.map([functools.partial(_result_call, scene, config) for scene, config in pairs], progress)
+        return [failed_result(config.model, r.reason) if isinstance(r, Lost) else r
+                for (_, config), r in zip(pairs, results)]
+
+    def planned(self, scene_plans: Sequence[dict[str, Plan]], progress: Progress | None = None,
+                on_scene: Callable[[int, dict[str, ModelRun]], None] | None = None) -> list[dict[str, ModelRun]]:
+        """The runs of every plan (``{model: Plan}`` per scene, ``plan.plans``), each (scene,
+        model) one task so the slowest runs do not queue behind each other; ``on_scene(index,
+        runs)`` is called as each scene's last run comes. A run lost with its worker is a
+        ``failed`` ModelRun with the reason as its message (not stored)."""
+        flat = [(group, plan) for group, plans_of in enumerate(scene_plans) for plan in plans_of.values()]
+        runs: dict[int, ModelRun] = {}
+        left = [len(plans_of) for plans_of in scene_plans]
+        out: list[dict[str, ModelRun]] = [{} for _ in scene_plans]
+
+        def arrived(index: int, value: ModelRun | Lost) -> None:
+            group, plan = flat[index]
+            runs[index] = value if not isinstance(value, Lost) else ModelRun(
+                model=plan.model, result=failed_result(plan.model, value.reason), cached=False,
+                key=content_key(result_content(plan.scene, plan.configuration)), configuration=plan.configuration,
+                lost=True)
+            left[group] -= 1
+            if left[group] == 0:
+                out[group] = {p.model: runs[i] for i, (g, p) in enumerate(flat) if g == group}
+                if on_scene is not None:
+                    on_scene(group, out[group])
+
+        self.map([functools.partial(_model_call, plan) for _, plan in flat], progress,
+                 [f"{plan.scene.name} / {plan.model}" for _, plan in flat], arrived)
+        return out
+
+    def scenes(self, scenes: Sequence[Scene], models_to_run: Sequence[str] | None = None,
+               progress: Progress | None = None) -> list[dict[str, ModelRun]]:
+        """The runs of ``models_to_run`` (default each scene's ``run.models``) on every scene,
+        ``{model: ModelRun}`` per scene in order; every plan is made (and its cost checked,
+        ``plan.plan``) before anything runs."""
+        return self.planned([plans(scene, models_to_run) for scene in scenes], progress)
+
+    def gather(self, scenes: Sequence[Scene], progress: Progress | None = None) -> list[SceneResults]:
+        """``scenes`` with their runs and summaries (``summary.scene_summary``)."""
+        runs = self.scenes(scenes, progress=progress)
+        return [SceneResults(scene, scene_runs, scene_summary(scene, scene_runs))
+                for scene, scene_runs in zip(scenes, runs)]
+
+
+#: Where a worker's own runner computes: in its process.
+_HERE = Execution(workers=1)
+
+
+def _check_versions(versions: dict[str, str]) -> None:
+    if versions != code_versions():
+        changed = sorted(k for k in versions if versions[k] != code_versions().get(k))
+        raise ValueError(f"a worker runs other code than this client ({', '.join(changed)}: "
+                         f"{versions[changed[0]]!r} against {code_versions()[changed[0]]!r}); install the "
+                         "same version of the project on every worker")
+
+
+def _result_call(scene: Scene, config: Configuration, runner: Runner) -> SimulationResult:
+    return runner.result(scene, config)
+
+
+def _model_call(plan: Plan, runner: Runner) -> ModelRun:
+    return runner.model(plan)
 
 
 class _Missing(Exception):
@@ -287,142 +386,18 @@ class _Probe:
 
 @dataclass(frozen=True)
 class _StoredCall:
-    call: Callable[[Any], Any]
+    call: Callable[[Runner], Any]
     found: dict[str, SimulationResult]
+    force: bool
 
 
 def _on_worker(task: _StoredCall) -> tuple[Any, list, dict[str, str]]:
-    """A call against an in-memory store seeded with what the client found; its value, the
-    results it added (for the client to store) and the code versions that computed them."""
+    """A call on a runner of this process over an in-memory store seeded with what the client
+    found; its value, the results it added (for the client to store) and the code versions
+    that computed them."""
     memory = MemoryStore(dict(task.found))
-    value = task.call(memory)
+    value = task.call(Runner(memory, _HERE, task.force))
     return value, memory.added, code_versions()
-
-
-def run_through_store(
-    calls: Sequence[Callable[[Store], Any]],
-    store: Store | str | os.PathLike | None = None,
-    *,
-    force: bool = False,
-    execution: Execution | None = None,
-    progress: Progress | None = None,
-) -> list[Any]:
-    """``[call(store) for call in calls]``, computed where ``execution`` says; the client
-    alone writes ``store`` (``open_store``).
-
-    Each call (picklable, such as ``functools.partial(run_model, scene, name, force=force)``)
-    takes a store and reads and writes its results through it. Unless ``force``, a call is
-    first made on the client against the store, read-only: if everything it asks for is
-    stored it is answered there and sent nowhere. Otherwise it runs on a worker
-    (``validation.pipeline.execution.run_tasks``) against a ``MemoryStore`` seeded with
-    what the client found; the worker sends back its value and the results it computed,
-    and the client stores them as each task finishes, so an interrupt loses only the runs
-    in flight.
-
-    Returns
-    -------
-    list
-        The values in order; a ``validation.pipeline.execution.Lost`` where a task was lost
-        with its worker after its retry (nothing of it is stored).
-
-    Raises
-    ------
-    ValueError
-        If a worker runs different code than the client (``code_versions``): its results
-        would be stored under the client's keys.
-    """
-    store = open_store(store)
-    values: list[Any] = [None] * len(calls)
-    sent: list[tuple[int, _StoredCall]] = []
-    for index, call in enumerate(calls):
-        found: dict[str, SimulationResult] = {}
-        if not force:
-            probe = _Probe(store)
-            try:
-                values[index] = call(probe)
-            except _Missing:
-                found = probe.found
-            else:
-                if progress is not None:
-                    progress.advance()
-                continue
-        sent.append((index, _StoredCall(call, found)))
-
-    def keep(position: int, outcome: tuple[Any, list, dict[str, str]]) -> None:
-        value, added, versions = outcome
-        if versions != code_versions():
-            changed = sorted(k for k in versions if versions[k] != code_versions().get(k))
-            raise ValueError(f"a worker runs other code than this client ({', '.join(changed)}: "
-                             f"{versions[changed[0]]!r} against {code_versions()[changed[0]]!r}); install the "
-                             "same version of the project on every worker")
-        for key, result, content in added:
-            store.put(key, result, content)
-        values[sent[position][0]] = value
-
-    outcomes = run_tasks(_on_worker, [task for _, task in sent], execution, on_done=keep, progress=progress)
-    for (index, _), outcome in zip(sent, outcomes):
-        if isinstance(outcome, Lost):
-            values[index] = outcome
-    return values
-
-
-def failed_result(model: str, reason: str) -> SimulationResult:
-    """A ``failed`` result with no samples for a run that concluded nothing (never stored)."""
-    empty = np.zeros(0)
-    return SimulationResult(model=model, time=empty, tip_transverse=empty, tip_axial=empty, status="failed",
-                            diverged_at=None, wall_time_s=0.0, steps=0, message=reason)
-
-
-def run_scenes(
-    scenes: Sequence[Scene],
-    *,
-    store: Store | str | os.PathLike | None = None,
-    force: bool = False,
-    progress: Progress | None = None,
-    execution: Execution | None = None,
-) -> list[dict[str, ModelRun]]:
-    """Run every scene's models where ``execution`` says (``run_through_store``); the results
-    are those of ``run_models`` per scene, in order. Each (scene, model) run is one task, so
-    the slowest runs do not queue behind each other. A run lost with its worker is a
-    ``failed`` ModelRun with the reason as its message (not stored)."""
-    for scene in scenes:
-        check_cost(scene, scene.run.models)
-    pairs = [(scene, name) for scene in scenes for name in scene.run.models]
-    calls = [functools.partial(run_model, scene, name, force=force) for scene, name in pairs]
-    runs = iter(run_through_store(calls, store, force=force, execution=execution, progress=progress))
-    out = []
-    for scene in scenes:
-        scene_runs = {}
-        for name in scene.run.models:
-            run = next(runs)
-            if isinstance(run, Lost):
-                config = resolved(scene_configuration(name, scene), scene)
-                run = ModelRun(model=name, result=failed_result(name, run.reason), cached=False,
-                               key=content_key(result_content(scene, config)), configuration=config, lost=True)
-            scene_runs[name] = run
-        out.append(scene_runs)
-    return out
-
-
-def _result(scene: Scene, config: Configuration, store: Store, force: bool) -> SimulationResult:
-    return run_configuration(scene, config, store, force)[0]
-
-
-def run_configurations(
-    pairs: Sequence[tuple[Scene, Configuration]],
-    store: Store | str | os.PathLike | None = None,
-    *,
-    force: bool = False,
-    progress: Progress | None = None,
-    execution: Execution | None = None,
-) -> list[SimulationResult]:
-    """The results of every (scene, configuration) pair (``run_configuration``), computed
-    where ``execution`` says where the store lacks them; in order. A run lost with its
-    worker is a ``failed`` result (not stored)."""
-    calls = [functools.partial(_result, scene, config, force=force) for scene, config in pairs]
-    results = run_through_store(calls, store, force=force, execution=execution, progress=progress)
-    return [failed_result(config.model, r.reason) if isinstance(r, Lost) else r
-            for (_, config), r in zip(pairs, results)]
 
 
 def run_scene(
@@ -432,7 +407,8 @@ def run_scene(
     store: Store | str | os.PathLike | None = None,
     force: bool = False,
 ) -> dict[str, SimulationResult]:
-    """Run a scene (a ``Scene``, a bundled name or a TOML path) with the results store.
+    """Run a scene (a ``Scene``, a bundled name or a TOML path) through the results store, on
+    every core: ``{model_name: SimulationResult}`` (``Runner.scenes``).
 
     Parameters
     ----------
@@ -444,12 +420,8 @@ def run_scene(
         Results store; None: ``$ROTBEAM_STORE`` or ``.store/``.
     force : bool
         Recompute and replace stored results.
-
-    Returns
-    -------
-    dict
-        ``{model_name: SimulationResult}``.
     """
     if not isinstance(scene, Scene):
         scene = load_scene(scene)
-    return {name: run.result for name, run in run_models(scene, models, store=store, force=force).items()}
+    (runs,) = Runner.open(store, force=force).scenes([scene], models)
+    return {name: run.result for name, run in runs.items()}

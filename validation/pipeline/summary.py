@@ -31,7 +31,8 @@ A scene that lists only some ``outputs`` gets only those columns and peaks.
 from __future__ import annotations
 
 import io
-from typing import Any
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from scipy.optimize import brentq
@@ -40,11 +41,23 @@ from models.hub import ConstantRate, HubProfile, SpinUp
 from models.run_options import shape_coordinates
 from validation.support.outputs import OutputFolder
 from validation.support.jsonio import to_json
-from validation.pipeline.runner import ModelRun, critical_speed
+from validation.pipeline.plan import critical_rate
 from validation.pipeline.scene import OUTPUTS, Scene
 from validation.pipeline.store import code_versions
 
+if TYPE_CHECKING:  # the runner imports this module to summarise what it ran
+    from validation.pipeline.runner import ModelRun
+
 TIMESERIES_COLUMNS = ("model", "time", *OUTPUTS)
+
+
+@dataclass(frozen=True)
+class SceneResults:
+    """A scene, its runs (``{model: ModelRun}``) and its summary (``scene_summary``)."""
+
+    scene: Scene
+    runs: dict[str, ModelRun]
+    summary: dict[str, Any]
 
 
 def crosses_critical_at(hub: HubProfile, critical_speed: float, end_time: float) -> float | None:
@@ -114,7 +127,7 @@ def _finite_or_none(errors: dict[str, float] | None) -> dict[str, float | None] 
 
 def scene_summary(scene: Scene, runs: dict[str, ModelRun]) -> dict[str, Any]:
     """The summary.json content of a scene's run (see the module docstring)."""
-    critical = critical_speed(scene, "rsm")
+    critical = critical_rate(scene, "rsm")
     return {
         "scene": scene.to_dict(),
         "scene_source": scene.source,

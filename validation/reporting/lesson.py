@@ -5,7 +5,7 @@ cantilever: the Campbell diagram, a spin-up past the paper model's theta'_cr, th
 axial force P(x), foreshortening, what each term of eq. (28) does, an animation of the
 centre line in the rotating frame, and exercises (the scene files of
 validation/scenes/lesson/, each with what a student should see). Every run comes from the
-runner: the scenes through ``report.gather`` (``run_scenes``, cached in the results store),
+runner: the scenes through ``Runner.gather`` (cached in the results store),
 the identified frequencies through the Campbell study's ``run_configurations``; the page
 runs no solver itself. It writes ``index.html`` (self-contained, figures and the animation
 inline), ``README.md`` with the PNG and GIF files beside it, and the data as CSV.
@@ -28,7 +28,9 @@ from validation.pipeline.scene import Scene, load_scene
 from validation.pipeline.summary import timeseries_frame
 from validation.reporting import figures
 from validation.reporting.render import Section, file_link, html_page, markdown, significant
-from validation.reporting.report import SceneResults, gather, provenance
+from validation.pipeline.runner import Runner
+from validation.pipeline.summary import SceneResults
+from validation.reporting.report import gather, provenance
 from validation.studies import campbell
 from validation.support.faults import EnvironmentFault
 from validation.support.outputs import OutputFolder
@@ -123,14 +125,15 @@ def _models_section() -> Section:
     return Section("Four models of one beam", text, table)
 
 
-def _campbell_sections(scenes: dict[str, Scene], plan: Plan, store, force: bool
+def _campbell_sections(scenes: dict[str, Scene], plan: Plan, runner: Runner
                        ) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
     sections, pngs, csvs = [], {}, {}
     beams = {"m_T = 0": scenes[SPIN_UP], f"m_T = {scenes[TIP_MASS].beam.tip_mass:g} kg": scenes[TIP_MASS]}
     rows = []
     for k, (label, scene) in enumerate(beams.items()):
         rates = campbell.default_rates(scene, plan.campbell_rates)
-        points = campbell.campbell(scene, rates, campbell.MODEL_NAMES, plan.campbell_modes, store=store, force=force)
+        points = campbell.campbell(scene, rates, campbell.MODEL_NAMES, plan.campbell_modes, store=runner.store,
+                                   force=runner.force)
         frame = pd.DataFrame(campbell.records(points)).astype({"frequency": float})
         omega_s = scales.omega_s(scene.beam)
         critical = campbell.critical_speeds(scene, campbell.MODEL_NAMES)
@@ -267,7 +270,7 @@ def _foreshortening_section(item: SceneResults) -> tuple[list[Section], dict[str
             "time t [s]", "axial displacement [m]", styles))}, {"foreshortening.csv": frame.to_csv(index=False)}
 
 
-def _terms_sections(results: dict[str, SceneResults], plan: Plan, store, force: bool
+def _terms_sections(results: dict[str, SceneResults], plan: Plan, runner: Runner
                     ) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
     base = results[SPIN_UP]
     full = base.runs["rsm-stiffened"].result
@@ -293,7 +296,7 @@ def _terms_sections(results: dict[str, SceneResults], plan: Plan, store, force: 
     for label, terms in sets.items():
         switched = replace(scene, run=replace(scene.run, terms=terms))
         for point in campbell.campbell(switched, rates, ("rsm-stiffened",), min(2, plan.campbell_modes),
-                                       store=store, force=force):
+                                       store=runner.store, force=runner.force):
             if point.model == "rsm-stiffened":
                 points.append(replace(point, model=label))
         speed = rsm_linear.critical_speed(scene.beam, TERMS if terms is None else terms)
@@ -367,7 +370,7 @@ def _require_concluded(results: dict[str, SceneResults]) -> None:
                                        f"({run.result.message}); run the lesson again")
 
 
-def write_lesson(out: str | Path, *, plan: Plan = FULL, store=None, force: bool = False,
+def write_lesson(out: str | Path, *, plan: Plan = FULL, runner: Runner | None = None,
                  show_progress: bool = False) -> Path:
     """Write the lesson into ``out`` from the runner's results; return the folder.
 
@@ -381,24 +384,23 @@ def write_lesson(out: str | Path, *, plan: Plan = FULL, store=None, force: bool 
         CSV data.
     plan : Plan
         How much to compute (``FULL`` by default; a shorter one for a quick look).
-    store : Store, folder or None
-        Results store (None: the default one).
-    force : bool
-        Recompute every result.
+    runner : Runner, optional
+        Where the results come from (default ``Runner.open()``: the default store, every core).
     """
     start = time.perf_counter()
     folder = OutputFolder(out)
     folder.claim(LESSON_FILES)
     scenes = lesson_scenes(plan)
-    gathered = gather(list(scenes.values()), store=store, force=force, show_progress=show_progress)
+    runner = Runner.open() if runner is None else runner
+    gathered = gather(runner, list(scenes.values()), show_progress)
     results = dict(zip(scenes, gathered))
     _require_concluded(results)
     sections = [_models_section()]
     files: dict[str, bytes | str] = {}
     pngs: dict[str, bytes] = {}
-    for made in (_campbell_sections(scenes, plan, store, force), _spin_up_sections(results[SPIN_UP]),
+    for made in (_campbell_sections(scenes, plan, runner), _spin_up_sections(results[SPIN_UP]),
                  _tension_section(scenes), _foreshortening_section(results[SPIN_UP]),
-                 _terms_sections(results, plan, store, force), _animation_section(results[SPIN_UP], plan)):
+                 _terms_sections(results, plan, runner), _animation_section(results[SPIN_UP], plan)):
         sections += made[0]
         pngs |= made[1]
         files |= made[1] | made[2]

@@ -15,7 +15,7 @@ import os
 import platform
 import subprocess
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
@@ -25,10 +25,9 @@ import exudyn
 import matplotlib
 import scipy
 
-from validation.pipeline.execution import Execution
-from validation.pipeline.runner import ModelRun, run_scenes
+from validation.pipeline.runner import ModelRun, Runner
 from validation.pipeline.scene import Scene, bundled_names, check_unique_names, load_scene
-from validation.pipeline.summary import largest_estimate, scene_summary, timeseries_frame
+from validation.pipeline.summary import SceneResults, largest_estimate, timeseries_frame
 from validation.reporting import figures
 from validation.reporting.render import Section, file_link, html_page, markdown, significant
 from validation.studies.bench import rows_frame
@@ -76,24 +75,11 @@ LESSON = (
 )
 
 
-@dataclass(frozen=True)
-class SceneResults:
-    """What the report needs of one scene: the scene, its runs and its summary."""
-
-    scene: Scene
-    runs: dict[str, ModelRun]
-    summary: dict
-
-
-def gather(scenes: list[Scene], store=None, force: bool = False, show_progress: bool = False,
-           execution: Execution | None = None) -> list[SceneResults]:
-    """Ask the runner for every scene's results (cached ones are reused), where ``execution``
-    says (default: local processes on every core)."""
-    total = sum(len(s.run.models) for s in scenes)
-    progress = Progress(total, enabled=show_progress)
+def gather(runner: Runner, scenes: list[Scene], show_progress: bool = False) -> list[SceneResults]:
+    """``runner.gather(scenes)`` with a progress line on the terminal when ``show_progress``."""
+    progress = Progress(sum(len(s.run.models) for s in scenes), enabled=show_progress)
     try:
-        all_runs = run_scenes(scenes, store=store, force=force, progress=progress, execution=execution)
-        return [SceneResults(scene, runs, scene_summary(scene, runs)) for scene, runs in zip(scenes, all_runs)]
+        return runner.gather(scenes, progress)
     finally:
         progress.close()
 
@@ -421,7 +407,7 @@ def _throughput_section(data: dict) -> Section:
 
 
 def write_report(out: str | os.PathLike, *, scenes: list[Scene] | None = None,
-                 store=None, force: bool = False, show_progress: bool = False,
+                 runner: Runner | None = None, show_progress: bool = False,
                  bench: str | os.PathLike | None = None, convergence_scene: Scene | None = None) -> Path:
     """Make the report in ``out`` from the runner's results; return the folder.
 
@@ -431,10 +417,8 @@ def write_report(out: str | os.PathLike, *, scenes: list[Scene] | None = None,
         Where index.html, README.md, the PNG figures and the CSV data are written.
     scenes : list of Scene, optional
         Default: every bundled scene.
-    store : Store, folder or None
-        Results store (None: the default one).
-    force : bool
-        Recompute every result.
+    runner : Runner, optional
+        Where the results come from (default ``Runner.open()``: the default store, every core).
     bench : path, optional
         bench.json of ``python -m validation bench`` to show; None: the report says there is none.
     convergence_scene : Scene, optional
@@ -448,8 +432,9 @@ def write_report(out: str | os.PathLike, *, scenes: list[Scene] | None = None,
     check_unique_names(scenes)
     folder = OutputFolder(out)
     folder.claim(report_files(scenes, bench_data))
-    results = gather(scenes, store=store, force=force, show_progress=show_progress)
-    convergence = convergence_tables(store, scene=convergence_scene)
+    runner = Runner.open() if runner is None else runner
+    results = gather(runner, scenes, show_progress)
+    convergence = convergence_tables(runner, scene=convergence_scene)
     sections, pngs, csvs = _sections(results, convergence, (convergence_scene.name if convergence_scene else CONVERGENCE_SCENE))
     link_folder = os.path.relpath(bench_path.parent, out) if bench_path is not None else ""
     bench_sections, bench_pngs = _bench_sections(bench_data, Path(link_folder).as_posix())

@@ -6,8 +6,7 @@ import numpy as np
 import pandas as pd
 
 from validation.pipeline.configuration import Configuration
-from validation.pipeline.execution import Execution
-from validation.pipeline.runner import open_store, run_configurations
+from validation.pipeline.runner import Runner
 from validation.pipeline.scene import Scene, load_scene
 
 #: Scene of the study (SpinUp(2, 15), 30 s, m_T = 0) and the counts compared.
@@ -20,18 +19,16 @@ STUDY = {
 }
 
 
-def convergence_tables(store=None, execution: Execution | None = None, scene: Scene | None = None
-                       ) -> dict[str, pd.DataFrame]:
+def convergence_tables(runner: Runner, scene: Scene | None = None) -> dict[str, pd.DataFrame]:
     """Peak |eta_B| (m) per discretisation, its relative difference to the finest, status,
     steps and solve wall time (s): 'ancf' over elements, 'chain' over segments n, on
     ``scene`` (default the bundled ``SCENE``).
 
-    Every run goes through the runner and the results store (``store``; None: the default),
-    where ``execution`` says (default: local processes).
+    Every run goes through ``runner`` (its store, where its execution says).
     """
     scene = load_scene(SCENE) if scene is None else scene
     configs = [Configuration(model, **{knob: count}) for model, (knob, counts) in STUDY.items() for count in counts]
-    results = iter(run_configurations([(scene, c) for c in configs], open_store(store), execution=execution))
+    results = iter(runner.configurations([(scene, c) for c in configs]))
     tables = {}
     for model, (knob, counts) in STUDY.items():
         runs = [next(results) for _ in counts]

@@ -32,9 +32,9 @@ import numpy as np
 from models import BeamParameters, LINEAR_MODELS, continuum, scales
 from validation.pipeline.accuracy import relative_error
 from validation.pipeline.configuration import Configuration
-from validation.pipeline.runner import run_configuration, run_model
+from validation.pipeline.plan import plan
+from validation.pipeline.runner import Runner
 from validation.pipeline.scene import HubSpec, RunSpec, Scene
-from validation.pipeline.store import Store
 
 SEED = 2026
 KINDS = ("one-segment", "ramp-in-step", "impulsive", "long", "heavy-tip", "far-past")
@@ -113,12 +113,11 @@ class Outcome:
     reference_change: float
 
 
-def evaluate(scene: Scene, model: str, store: Store) -> Outcome:
+def evaluate(scene: Scene, model: str, runner: Runner) -> Outcome:
     """Run ``model`` on ``scene`` as the runner does and measure its actual error."""
-    run = run_model(scene, model, store)
-    ref_config = reference(run.configuration)
-    ref, _, _ = run_configuration(scene, ref_config, store)
-    coarser, _, _ = run_configuration(scene, reference(run.configuration, finer=2), store)
+    run = runner.model(plan(scene, model))
+    ref = runner.result(scene, reference(run.configuration))
+    coarser = runner.result(scene, reference(run.configuration, finer=2))
     outputs = scene.tip_outputs
     estimated = max(run.estimated_error.values()) if run.estimated_error else None
     return Outcome(
