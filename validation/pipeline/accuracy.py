@@ -17,6 +17,7 @@ model past theta'_cr) stops the search: refining does not remove it.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
@@ -75,14 +76,6 @@ def within(config: Configuration, physics_step: float | None) -> bool:
     if config.step < FINEST_STEP_FACTOR * physics_step * (1 - 1e-9):
         return False
     return (config.segments or 0) <= MAX_SEGMENTS and (config.elements or 0) <= MAX_ELEMENTS
-
-
-def refine(config: Configuration, knob: str) -> Configuration:
-    """``verification.refine``, with the reduced basis going to the full one past ``MAX_MODES``."""
-    finer = verification.refine(config, knob)
-    if knob == "modes" and finer.modes > MAX_MODES:
-        return replace(config, modes=None)
-    return finer
 
 
 @dataclass(frozen=True)
@@ -170,7 +163,7 @@ def choose(
 
     outcome = verification.refine_until(
         start(config), logged, outputs, tolerance, refinements=math.inf, trouble=trouble, affordable=affordable,
-        refiner=refine, within=lambda candidate: within(candidate, config.step), budget=budget, cost=cost)
+        refiner=functools.partial(verification.refine, max_modes=MAX_MODES), within=lambda candidate: within(candidate, config.step), budget=budget, cost=cost)
     check = outcome.verification
     met = outcome.result.status == "ok" and check is not None and check.verified
     return Choice(configuration=outcome.configuration, result=outcome.result, verification=check,

@@ -120,12 +120,15 @@ def level(config: Configuration, knob: Knob, offset: int) -> Configuration | Non
     return replace(config, **{knob.name: count})
 
 
-def refine(config: Configuration, knob: str) -> Configuration:
-    """``config`` one level finer in ``knob`` (step halved, a count doubled, rtol / 10)."""
+def refine(config: Configuration, knob: str, max_modes: int | None = None) -> Configuration:
+    """``config`` one level finer in ``knob`` (step halved, a count doubled, rtol / 10); a
+    reduced basis past ``max_modes`` modes becomes the full model."""
     found = next((k for k in knobs(config) if k.name == knob), None)
     finer = None if found is None else level(config, found, -1)
     if finer is None:
         raise ValueError(f"refine: {config.label()} cannot be refined in {knob}")
+    if knob == "modes" and max_modes is not None and finer.modes > max_modes:
+        return replace(config, modes=None)
     return finer
 
 

@@ -211,60 +211,76 @@ def _sections(results: list[SceneResults], convergence: dict[str, pd.DataFrame],
     pngs: dict[str, bytes] = {}
     csvs: dict[str, str] = {}
     sections: list[Section] = []
+    for made in (_critical_sections(), *(_scene_sections(item) for item in results),
+                 _summary_and_convergence_sections(results, convergence, scene_name)):
+        sections += made[0]
+        pngs |= made[1]
+        csvs |= made[2]
+    sections.append(Section("Geometric stiffening, for a student", EXPLANATION))
+    sections.append(Section("The lesson", LESSON))
+    return sections, pngs, csvs
 
+
+def _critical_sections() -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
+    """Table 1 and the critical rate against tip mass (Fig. 5)."""
     table = pd.DataFrame([asdict(row) for row in critical_table()])
     table["suite_minus_paper"] = table["critical_speed"] - table["paper"]
     table["suite_minus_continuum"] = table["critical_speed"] - table["continuum"]
-    csvs["table1.csv"] = table.to_csv(index=False)
-    sections.append(Section(
-        "Table 1: critical hub rate",
-        "The linear model's θ̇_cr at n = 20 beside the paper's Table 1 and the closed-form "
-        "continuum value (clamped-free Euler-Bernoulli beam with a tip mass, `models/continuum.py`). "
-        f"Data: {file_link('table1.csv')}.",
-        _words(table.round(4)),
-    ))
-
     curve = pd.DataFrame([asdict(row) for row in critical_table(list(np.linspace(0.0, 1.0, 41)))])
-    csvs["fig5_critical_rate.csv"] = curve.to_csv(index=False)
-    pngs["fig5_critical_rate.png"] = figures.png(figures.critical_rate_curve(curve, table))
-    sections.append(Section(
-        "Critical rate against tip mass (paper Fig. 5)",
-        f"Data: {file_link('fig5_critical_rate.csv')}.", image="fig5_critical_rate.png",
-    ))
+    sections = [
+        Section(
+            "Table 1: critical hub rate",
+            "The linear model's θ̇_cr at n = 20 beside the paper's Table 1 and the closed-form "
+            "continuum value (clamped-free Euler-Bernoulli beam with a tip mass, `models/continuum.py`). "
+            f"Data: {file_link('table1.csv')}.",
+            _words(table.round(4)),
+        ),
+        Section("Critical rate against tip mass (paper Fig. 5)", f"Data: {file_link('fig5_critical_rate.csv')}.",
+                image="fig5_critical_rate.png"),
+    ]
+    pngs = {"fig5_critical_rate.png": figures.png(figures.critical_rate_curve(curve, table))}
+    return sections, pngs, {"table1.csv": table.to_csv(index=False), "fig5_critical_rate.csv": curve.to_csv(index=False)}
 
-    for item in results:
-        scene, summary = item.scene, item.summary
-        name = scene.name
-        series = {m: run.result for m, run in item.runs.items()}
-        files = _scene_files(name)
-        pngs[files["response"]] = figures.png(figures.tip_response(
-            f"{name}: {scene.description}", series, scene.hub.motion(),
-            summary["critical_speed"], summary["crosses_critical_at"], scene.tip_outputs,
-        ))
-        csvs[files["timeseries"]] = timeseries_frame(item.runs, scene.tip_outputs).to_csv(index=False)
-        diffs = differences_frame(item.runs)
-        csvs[files["differences"]] = diffs.to_csv(index=False)
-        crossing = summary["crosses_critical_at"]
-        crossing_text = (
-            f"the hub rate passes θ̇_cr = {summary['critical_speed']:.3f} rad/s at t = {crossing:.2f} s"
-            if crossing is not None else
-            f"the hub rate stays below θ̇_cr = {summary['critical_speed']:.3f} rad/s"
-        )
-        sections.append(Section(
-            f"Scene `{name}`",
-            f"{scene.description}; m_T = {scene.beam.tip_mass:g} kg, n = {scene.beam.segments}, "
-            f"{scene.elements} ANCF elements; {crossing_text}.{not_verified(item.runs)} "
-            f"Data: {file_link(files['timeseries'])}, {file_link(files['differences'])}.",
-            image=files["response"],
-        ))
-        if diffs.shape[1] > 1:  # at least one pair of models ran
-            pngs[files["differences_figure"]] = figures.png(figures.model_differences(
-                f"{name}: differences of the tip deflection between models", diffs))
-            sections.append(Section("", image=files["differences_figure"]))
 
+def _scene_sections(item: SceneResults) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
+    """One scene: its response figure, series, differences and their figure."""
+    scene, summary = item.scene, item.summary
+    name = scene.name
+    series = {m: run.result for m, run in item.runs.items()}
+    files = _scene_files(name)
+    pngs = {files["response"]: figures.png(figures.tip_response(
+        f"{name}: {scene.description}", series, scene.hub.motion(),
+        summary["critical_speed"], summary["crosses_critical_at"], scene.tip_outputs,
+    ))}
+    diffs = differences_frame(item.runs)
+    csvs = {files["timeseries"]: timeseries_frame(item.runs, scene.tip_outputs).to_csv(index=False),
+            files["differences"]: diffs.to_csv(index=False)}
+    crossing = summary["crosses_critical_at"]
+    crossing_text = (
+        f"the hub rate passes θ̇_cr = {summary['critical_speed']:.3f} rad/s at t = {crossing:.2f} s"
+        if crossing is not None else
+        f"the hub rate stays below θ̇_cr = {summary['critical_speed']:.3f} rad/s"
+    )
+    sections = [Section(
+        f"Scene `{name}`",
+        f"{scene.description}; m_T = {scene.beam.tip_mass:g} kg, n = {scene.beam.segments}, "
+        f"{scene.elements} ANCF elements; {crossing_text}.{not_verified(item.runs)} "
+        f"Data: {file_link(files['timeseries'])}, {file_link(files['differences'])}.",
+        image=files["response"],
+    )]
+    if diffs.shape[1] > 1:  # at least one pair of models ran
+        pngs[files["differences_figure"]] = figures.png(figures.model_differences(
+            f"{name}: differences of the tip deflection between models", diffs))
+        sections.append(Section("", image=files["differences_figure"]))
+    return sections, pngs, csvs
+
+
+def _summary_and_convergence_sections(results: list[SceneResults], convergence: dict[str, pd.DataFrame],
+                                      scene_name: str) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
+    """The table of every run, and the nonlinear models' convergence in their discretisation."""
     rows = summary_rows(results)
-    csvs["summary.csv"] = rows.to_csv(index=False)
-    sections.append(Section(
+    csvs = {"summary.csv": rows.to_csv(index=False)}
+    sections = [Section(
         "Summary of all runs",
         "Peak |η_B| and |ξ_B − ξ_B(0)|, the largest |η_B| difference to another model, status "
         "(and for a divergence whether it is the linear model's physical instability or "
@@ -275,8 +291,7 @@ def _sections(results: list[SceneResults], convergence: dict[str, pd.DataFrame],
         "the estimate is within the scene's `run.verify_bound`. "
         f"Data: {file_link('summary.csv')}.",
         _words(significant(rows, 6)),
-    ))
-
+    )]
     for model, frame in convergence.items():
         csvs[f"convergence_{model}.csv"] = frame.to_csv(index=False)
     sections.append(Section(
@@ -288,9 +303,7 @@ def _sections(results: list[SceneResults], convergence: dict[str, pd.DataFrame],
     ))
     for model, frame in convergence.items():
         sections.append(Section("", f"{'ANCF' if model == 'ancf' else 'Chain'}:", _words(significant(frame, 7))))
-    sections.append(Section("Geometric stiffening, for a student", EXPLANATION))
-    sections.append(Section("The lesson", LESSON))
-    return sections, pngs, csvs
+    return sections, {}, csvs
 
 
 def _integrator_section(bench: dict) -> Section:
