@@ -36,15 +36,11 @@ from __future__ import annotations
 
 import argparse
 import datetime
-import hashlib
 import math
 import os
-import platform
 import statistics
-import subprocess
 import sys
 import time
-from importlib import metadata
 from pathlib import Path
 
 import numpy as np
@@ -53,6 +49,7 @@ from models import BeamParameters, SpinUp, rsm_stiffened, scales, simulate
 from validation.pipeline.accuracy import relative_error
 from validation.pipeline.scene import Scene
 from validation.studies.campbell import identify, tap_scene
+from validation.support.provenance import Provenance, describe
 
 #: The paper's Fig. 4 scene: w_f = 2 rad/s reached after t_f = 15 s, 30 s simulated.
 FIG4_RAMP, FIG4_END = 15.0, 30.0
@@ -159,37 +156,22 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))  # the test designs scale-invariance and generality measure
 
 
-def code_version() -> str:
-    """The commit, whether models/ differs from it, and a hash of models/*.py (read-only git)."""
-    def git(*args: str) -> str:
-        try:
-            # GIT_OPTIONAL_LOCKS=0: git status must not refresh (write) the index.
-            return subprocess.run(["git", "-C", str(ROOT), *args], capture_output=True, text=True,
-                                  check=True, env=os.environ | {"GIT_OPTIONAL_LOCKS": "0"}
-                                  ).stdout.strip()
-        except (OSError, subprocess.CalledProcessError):
-            return ""
-    digest = hashlib.sha256()
-    for path in sorted((ROOT / "models").glob("*.py")):
-        digest.update(path.name.encode() + b"\0" + path.read_bytes())
-    commit = git("rev-parse", "--short", "HEAD") or "unknown"
-    dirty = " (models/ modified)" if git("status", "--porcelain", "--", "models") else ""
-    return f"commit {commit}{dirty}, models/*.py sha256 {digest.hexdigest()[:12]}"
+def code_version(described: Provenance) -> str:
+    """The commit, whether models/ differs from it, and the models' code digest (the one in
+    every store key, ``validation.support.provenance.code_versions``)."""
+    dirty = " (models/ modified)" if described.revision.changed else ""
+    return f"commit {described.revision.short}{dirty}, models source {described.code['models_source'][:12]}"
 
 
 def header(command: str) -> None:
-    versions = []
-    for package in ("numpy", "scipy", "exudyn"):
-        try:
-            versions.append(f"{package} {metadata.version(package)}")
-        except metadata.PackageNotFoundError:
-            pass
+    described = describe(paths=("models",))
+    versions = [f"{package} {described.code[package]}" for package in ("numpy", "scipy", "exudyn")]
     now = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
     print(f"# docs/measurements.py {command}   date {now}")
-    print(f"# {platform.machine()}, {os.cpu_count()} cores, load average "
-          f"{' '.join(f'{x:.2f}' for x in os.getloadavg())}; python {platform.python_version()}, "
+    print(f"# {described.machine.machine}, {described.machine.cpu_count} cores, load average "
+          f"{' '.join(f'{x:.2f}' for x in os.getloadavg())}; python {described.machine.python}, "
           + ", ".join(versions))
-    print(f"# {code_version()}")
+    print(f"# {code_version(described)}")
     print()
 
 

@@ -24,7 +24,7 @@ import models
 from scene_files import write_scene
 from validation import load_scene
 from validation.cli import main
-from validation.support import atomic
+from validation.support import atomic, provenance
 from validation.pipeline import store as store_module
 from validation.pipeline.execution import Execution
 from validation.pipeline.runner import result_content, run_models, run_through_store
@@ -525,7 +525,7 @@ def test_models_source_hash_follows_the_code_not_its_docs(tmp_path, monkeypatch)
     """A docstring or comment edit keeps every stored result; a change to the code does not."""
     copy = tmp_path / "models"
     shutil.copytree(Path(models.__file__).parent, copy, ignore=shutil.ignore_patterns("__pycache__"))
-    monkeypatch.setattr(store_module, "models", types.SimpleNamespace(__file__=str(copy / "__init__.py")))
+    monkeypatch.setattr(provenance, "models", types.SimpleNamespace(__file__=str(copy / "__init__.py")))
     before = code_versions.__wrapped__()["models_source"]  # uncached: hashes the copy
     assert len(before) == 64 and before == code_versions.__wrapped__()["models_source"]
     source = copy / "rsm_linear.py"

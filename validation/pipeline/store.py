@@ -30,9 +30,7 @@ system or a malformed catalogue refuses is an ``EnvironmentFault`` naming the pa
 
 from __future__ import annotations
 
-import ast
 import contextlib
-import functools
 import hashlib
 import io
 import json
@@ -45,24 +43,22 @@ import warnings
 import zipfile
 from dataclasses import dataclass, field, fields as dataclass_fields
 from datetime import datetime, timezone
-from importlib import metadata
 from pathlib import Path
 from typing import Any, Iterator, Mapping, Protocol, get_args
 
 import numpy as np
 
-import models
 from models.result import SimulationResult, Status
 from validation.support.atomic import atomic_write
 from validation.support.faults import EnvironmentFault, environment_fault
 from validation.support.jsonio import to_json
+# code_versions is re-exported: the runner and the tests take it from the store whose keys it is part of.
+from validation.support.provenance import code_versions  # noqa: F401
 
 #: Environment variable naming the default store folder.
 STORE_ENV = "ROTBEAM_STORE"
 #: Default store folder, relative to the working directory (git-ignored).
 DEFAULT_STORE = ".store"
-#: Distribution whose version is part of every key.
-DISTRIBUTION = "rotating-beam-validation"
 
 _ARRAYS = ("time", "tip_transverse", "tip_axial")
 #: Stored only when present; the key of such a result names ``shape_points`` among its options.
@@ -103,55 +99,6 @@ class StoreWarning(UserWarning):
 def default_store_folder() -> Path:
     """``$ROTBEAM_STORE`` if set and not empty, else ``.store`` in the working directory."""
     return Path(os.environ.get(STORE_ENV) or DEFAULT_STORE)
-
-
-def _version(distribution: str) -> str:
-    try:
-        return metadata.version(distribution)
-    except metadata.PackageNotFoundError:
-        return "not installed"
-
-
-def _without_docstrings(tree: ast.AST) -> ast.AST:
-    """``tree`` with the docstring of every module, class and function removed."""
-    for node in ast.walk(tree):
-        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)):
-            body = node.body
-            if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant) \
-                    and isinstance(body[0].value.value, str):
-                node.body = body[1:] or [ast.Pass()]
-    return tree
-
-
-def _code_digest(paths: list[Path]) -> str:
-    """sha256 over the syntax trees of ``paths`` without docstrings: comments, docstrings and
-    layout do not change it, any change to what the code does does."""
-    digest = hashlib.sha256()
-    for path in paths:
-        tree = _without_docstrings(ast.parse(path.read_text(encoding="utf-8"), filename=str(path)))
-        digest.update(path.name.encode() + b"\0" + ast.dump(tree).encode() + b"\0")
-    return digest.hexdigest()
-
-
-@functools.cache
-def code_versions() -> dict[str, str]:
-    """What the code that computes results is: part of every key.
-
-    ``suite``: version of the distribution; ``models_source``: a digest of the code of
-    models/ and of the configuration mapping (``_code_digest``), so a change to what a model
-    computes invalidates stored results without a version bump and a docstring edit does
-    not; ``exudyn``, ``numpy``, ``scipy``: the installed versions (read from their
-    metadata, without importing them).
-    """
-    root = Path(models.__file__).parent
-    paths = sorted(root.rglob("*.py")) + [Path(__file__).with_name("configuration.py")]
-    return {
-        "suite": _version(DISTRIBUTION),
-        "models_source": _code_digest(paths),
-        "exudyn": _version("exudyn"),
-        "numpy": _version("numpy"),
-        "scipy": _version("scipy"),
-    }
 
 
 def content_key(content: dict[str, Any]) -> str:

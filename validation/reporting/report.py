@@ -12,18 +12,12 @@ from __future__ import annotations
 import datetime as _dt
 import json
 import os
-import platform
-import subprocess
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
-
-import exudyn
-import matplotlib
-import scipy
 
 from validation.pipeline.execution import Execution
 from validation.pipeline.runner import ModelRun, run_scenes
@@ -35,11 +29,10 @@ from validation.studies.bench import rows_frame
 from validation.studies.convergence import SCENE as CONVERGENCE_SCENE, convergence_tables
 from validation.studies.table1 import critical_table
 from validation.support.outputs import OutputFolder
+from validation.support import provenance as _provenance
 from validation.support.progress import Progress
 
 _PAIRS = (("rsm", "chain"), ("rsm-stiffened", "chain"), ("chain", "ancf"))
-#: Paths whose changes make a report's commit "with uncommitted changes" (not reports/).
-_CODE_PATHS = ("models", "validation", "pyproject.toml")
 
 EXPLANATION = """\
 **Why the linear model diverges and the nonlinear ones do not.** In the frame that turns with
@@ -163,31 +156,17 @@ def not_verified(runs: dict[str, ModelRun]) -> str:
 def provenance(results: list[SceneResults], report_time_s: float) -> dict:
     """Suite commit, versions, machine, date, and the report's own wall time.
 
-    The commit counts as changed only where the code is (``_CODE_PATHS``): the generated
-    reports/ files are not a change to the code.
+    The commit counts as changed only where the code is (``provenance.CODE_PATHS``): the
+    generated reports/ files are not a change to the code.
     """
-    here = Path(__file__).resolve().parent
-    try:
-        commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
-                                check=True, cwd=here).stdout.strip()
-        top = subprocess.run(["git", "rev-parse", "--show-toplevel"], capture_output=True, text=True,
-                             check=True, cwd=here).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", *_CODE_PATHS],
-                               capture_output=True, text=True, check=True, cwd=top).stdout.strip()
-        commit += " (with uncommitted changes)" if dirty else ""
-    except (OSError, subprocess.CalledProcessError):
-        commit = "unknown (not a git checkout)"
+    described = _provenance.describe()
     computed = sum(1 for item in results for run in item.runs.values() if not run.cached)
     return {
-        "suite commit": commit,
+        "suite commit": described.revision.label(),
         "date (UTC)": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M:%S"),
-        "python": platform.python_version(),
-        "exudyn": exudyn.__version__,
-        "numpy": np.__version__,
-        "scipy": scipy.__version__,
-        "pandas": pd.__version__,
-        "matplotlib": matplotlib.__version__,
-        "machine": f"{platform.platform()}, {os.cpu_count()} cores",
+        "python": described.machine.python,
+        **described.packages,
+        "machine": f"{described.machine.platform}, {described.machine.cpu_count} cores",
         "scene model runs computed / taken from the store": f"{computed} / "
         f"{sum(len(item.runs) for item in results) - computed}",
         "report wall time [s]": f"{report_time_s:.1f}",

@@ -57,7 +57,6 @@ import datetime as _dt
 import functools
 import math
 import os
-import platform
 import statistics
 import tempfile
 import time
@@ -75,10 +74,11 @@ from validation.support.outputs import OutputFolder
 from validation.pipeline import verification
 from validation.pipeline.configuration import Configuration, resolved, scene_configuration, simulate_configuration
 from validation.support.jsonio import to_json
+from validation.support.provenance import describe
 from validation.pipeline.execution import Execution, Lost, local_cluster
 from validation.pipeline.runner import open_store, run_configuration, run_through_store
 from validation.pipeline.scene import OUTPUTS, Scene, load_scene
-from validation.pipeline.store import Store, code_versions
+from validation.pipeline.store import Store
 from validation.pipeline.sweep import SweepSpec, parse_sweep
 from validation.studies import campbell
 from validation.studies.sweep import run_sweep
@@ -469,6 +469,7 @@ def run_bench(study: Study, store: Store | str | os.PathLike | None = None, log=
                 for model in study.sweep}
         for scene in study.scenes
     }
+    described = describe()
     return {
         "quick": study is QUICK,
         "repeats": study.repeats,
@@ -483,9 +484,10 @@ def run_bench(study: Study, store: Store | str | os.PathLike | None = None, log=
         "throughput": throughput(study, log),
         "provenance": {
             "date": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-            "machine": f"{platform.node()} {platform.machine()} {platform.processor() or ''}".strip(),
-            "python": platform.python_version(),
-            "versions": code_versions(),
+            "machine": f"{described.machine.node} {described.machine.machine} {described.machine.processor}".strip(),
+            "python": described.machine.python,
+            "versions": described.code,
+            "commit": described.revision.label(),
         },
     }
 
