@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import ast
 import hashlib
+import math
 import os
 import platform
 import shutil
@@ -19,6 +20,7 @@ from validation.pipeline import store
 from validation.pipeline.runner import result_content
 from validation.pipeline.scene import load_scene
 from validation.support import provenance
+from validation.support.jsonio import finite_or_none, finite_values, to_json
 
 needs_git = pytest.mark.skipif(shutil.which("git") is None, reason="git is not installed")
 
@@ -149,3 +151,12 @@ def test_describe_this_checkout():
         node=platform.node(), machine=platform.machine(), processor=platform.processor(),
         platform=platform.platform(), cpu_count=os.cpu_count(), python=platform.python_version())
 
+
+def test_finite_or_none_writes_what_json_can_hold():
+    assert finite_or_none(None) is None
+    assert finite_or_none(math.inf) is None and finite_or_none(-math.inf) is None
+    assert finite_or_none(math.nan) is None and finite_or_none(np.float64("nan")) is None
+    value = finite_or_none(np.float64(2.5e-7))
+    assert value == 2.5e-7 and type(value) is float
+    assert finite_values({"tip_transverse": 1e-3, "tip_axial": math.inf}) == {"tip_transverse": 1e-3, "tip_axial": None}
+    assert to_json(finite_values({"a": np.inf, "b": 0.125}), canonical=True) == '{"a":null,"b":0.125}'

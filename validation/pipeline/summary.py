@@ -39,7 +39,7 @@ from scipy.optimize import brentq
 from models.hub import ConstantRate, HubProfile, SpinUp
 from models.run_options import shape_coordinates
 from validation.support.outputs import OutputFolder
-from validation.support.jsonio import to_json
+from validation.support.jsonio import finite_values, to_json
 from validation.pipeline.runner import ModelRun, critical_speed
 from validation.pipeline.scene import OUTPUTS, Scene
 from validation.pipeline.store import code_versions
@@ -80,7 +80,7 @@ def model_summary(run: ModelRun, outputs: tuple[str, ...] = OUTPUTS) -> dict[str
         "diverged_at": result.diverged_at,
         "divergence": run.divergence,
         **peaks,
-        "estimated_error": _finite_or_none(run.estimated_error),
+        "estimated_error": None if run.estimated_error is None else finite_values(run.estimated_error),
         "verified": run.verified,
         "verification": run.verification,
         "configuration": run.configuration.knobs() | {"model": run.configuration.model},
@@ -103,13 +103,6 @@ def largest_estimate(run: ModelRun) -> float | None:
     """The largest estimated error over the scene's outputs (inf if one could not be made),
     or None where the run carries none."""
     return max(run.estimated_error.values()) if run.estimated_error else None
-
-
-def _finite_or_none(errors: dict[str, float] | None) -> dict[str, float | None] | None:
-    """JSON has no infinity: an estimate that could not be made (a failed companion) is null."""
-    if errors is None:
-        return None
-    return {k: (float(v) if np.isfinite(v) else None) for k, v in errors.items()}
 
 
 def scene_summary(scene: Scene, runs: dict[str, ModelRun]) -> dict[str, Any]:

@@ -55,6 +55,8 @@ import numpy as np
 
 from models import LINEAR_MODELS, SimulationResult
 from validation.pipeline.configuration import Configuration
+# ``finite`` (infinity as null) is the name the records here and accuracy.py write JSON through.
+from validation.support.jsonio import finite_values as finite
 
 #: Roache's safety factor for three-level studies with an observed order near the formal one,
 #: and the factor for knobs without a formal order (their order is only observed).
@@ -278,11 +280,6 @@ class Verification:
             "companion_status": list(self.companion_status),
             "companion_wall_time_s": self.companion_wall_time_s,
         }
-
-
-def finite(errors: dict[str, float]) -> dict[str, float | None]:
-    """``errors`` with an infinite value (no estimate) as None, for JSON."""
-    return {k: (v if math.isfinite(v) else None) for k, v in errors.items()}
 
 
 @dataclass

@@ -73,7 +73,8 @@ from validation.pipeline.accuracy import relative_error
 from validation.support.outputs import OutputFolder
 from validation.pipeline import verification
 from validation.pipeline.configuration import Configuration, resolved, scene_configuration, simulate_configuration
-from validation.support.jsonio import to_json
+# _finite: an error that cannot be measured (a failed run) is null in JSON.
+from validation.support.jsonio import finite_or_none as _finite, to_json
 from validation.support.provenance import describe
 from validation.pipeline.execution import Execution, Lost, local_cluster
 from validation.pipeline.runner import open_store, run_configuration, run_through_store
@@ -210,11 +211,6 @@ def timed(scene: Scene, config: Configuration, repeats: int) -> tuple[Simulation
         "solve_times_s": [r.wall_time_s for r in runs],
     }
     return runs[-1], timing
-
-
-def _finite(value: float) -> float | None:
-    """JSON has no infinity: an error that cannot be measured (a failed run) is null."""
-    return value if math.isfinite(value) else None
 
 
 def _changes(a: SimulationResult, b: SimulationResult) -> float:

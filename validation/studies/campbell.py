@@ -45,6 +45,7 @@ from validation.pipeline.configuration import scene_configuration
 from validation.pipeline.execution import Execution
 from validation.pipeline.runner import critical_speed, open_store, run_configurations
 from validation.pipeline.scene import HubSpec, Scene, parse_models
+from validation.support.jsonio import finite_or_none
 
 #: Steps of the Exudyn models per period of the highest mode asked for, and output samples
 #: per period (the signal identified); the first is a multiple of the second.
@@ -174,7 +175,7 @@ def records(points: Sequence[Point]) -> list[dict]:
 
 
 def _points(model: str, rate: float, frequencies: np.ndarray, method: str) -> list[Point]:
-    return [Point(model, float(rate), k + 1, None if not np.isfinite(f) else float(f), method)
+    return [Point(model, float(rate), k + 1, finite_or_none(f), method)
             for k, f in enumerate(frequencies)]
 
 

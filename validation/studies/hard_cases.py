@@ -35,6 +35,7 @@ from validation.pipeline.configuration import Configuration
 from validation.pipeline.runner import run_configuration, run_model
 from validation.pipeline.scene import HubSpec, RunSpec, Scene
 from validation.pipeline.store import Store
+from validation.support.jsonio import finite_or_none
 
 SEED = 2026
 KINDS = ("one-segment", "ramp-in-step", "impulsive", "long", "heavy-tip", "far-past")
@@ -123,7 +124,7 @@ def evaluate(scene: Scene, model: str, store: Store) -> Outcome:
     estimated = max(run.estimated_error.values()) if run.estimated_error else None
     return Outcome(
         case=scene.name, model=model, configuration=run.configuration.label(), status=run.result.status,
-        estimated=estimated if estimated is None or math.isfinite(estimated) else None,
+        estimated=finite_or_none(estimated),
         verified=run.verified, reason=(run.verification or {}).get("reason", ""),
         actual=max(relative_error(run.result, ref, out) for out in outputs),
         reference_change=max(relative_error(coarser, ref, out) for out in outputs),

@@ -42,7 +42,6 @@ is never overwritten.
 from __future__ import annotations
 
 import functools
-import math
 import os
 from pathlib import Path
 from typing import Any
@@ -57,7 +56,7 @@ from validation.pipeline.store import Store, code_versions
 from validation.pipeline.summary import largest_estimate, model_summary
 from validation.pipeline.sweep import SweepSpec
 from validation.reporting import figures
-from validation.support.jsonio import to_json
+from validation.support.jsonio import finite_or_none, to_json
 from validation.support.outputs import OutputFolder
 from validation.support.progress import Progress
 
@@ -90,7 +89,6 @@ def sweep_rows(spec: SweepSpec, runs: list[dict[str, ModelRun]]) -> list[dict[st
         critical = _critical_speed(point.scene.beam, point.scene.run.terms)
         for name, run in point_runs.items():
             summary = model_summary(run, point.scene.tip_outputs)
-            estimate = largest_estimate(run)
             rows.append({
                 **{key: point.values[key] for key in spec.keys},
                 "model": name,
@@ -99,7 +97,7 @@ def sweep_rows(spec: SweepSpec, runs: list[dict[str, ModelRun]]) -> list[dict[st
                 "max_abs_tip_transverse": summary.get("max_abs_tip_transverse"),
                 "max_abs_tip_axial": summary.get("max_abs_tip_axial"),
                 "critical_speed": critical,
-                "estimated_error": estimate if estimate is not None and math.isfinite(estimate) else None,
+                "estimated_error": finite_or_none(largest_estimate(run)),
                 "wall_time_s": run.result.wall_time_s,
                 "source": "lost" if run.lost else ("store" if run.cached else "computed"),
                 "point": point.index,
