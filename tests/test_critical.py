@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
@@ -10,6 +11,8 @@ import pytest
 from models import rsm_matrices
 from models import BeamParameters, continuum, rsm_linear
 from validation.cli import main
+from validation.pipeline.critical_rate import critical_rate
+from validation.pipeline.scene import load_scene
 from validation.studies.table1 import critical_table
 from validation.studies.paper import TABLE_1
 
@@ -73,3 +76,16 @@ def test_large_n_is_practical():
     assert rsm_linear.critical_speed(BeamParameters(segments=1000)) == pytest.approx(
         continuum.critical_speed(BeamParameters()), rel=1e-6
     )
+
+
+def test_critical_rate_of_a_scene_uses_the_terms_each_model_keeps():
+    scene = load_scene("fig4-wf2")
+    rate = critical_rate(scene, "rsm")
+    assert rate == rsm_linear.critical_speed(scene.beam)
+    assert abs(rate - TABLE_1[scene.beam.tip_mass]) < 0.005  # n = 20, no tip mass: Table 1
+    # rsm-stiffened keeps the stiffening by default (no critical rate); the Exudyn models have none
+    assert [critical_rate(scene, m) for m in ("rsm-stiffened", "chain", "ancf")] == [None, None, None]
+    softening = dataclasses.replace(scene, run=dataclasses.replace(scene.run, terms=("softening", "coriolis")))
+    assert critical_rate(softening, "rsm-stiffened") == rate
+    stiffened = dataclasses.replace(scene, run=dataclasses.replace(scene.run, terms=("softening", "stiffening")))
+    assert critical_rate(stiffened, "rsm") is None

@@ -40,7 +40,8 @@ from models.hub import ConstantRate, HubProfile, SpinUp
 from models.run_options import shape_coordinates
 from validation.support.outputs import OutputFolder
 from validation.support.jsonio import finite_values, to_json
-from validation.pipeline.runner import ModelRun, critical_speed
+from validation.pipeline.critical_rate import critical_rate
+from validation.pipeline.runner import ModelRun
 from validation.pipeline.scene import OUTPUTS, Scene
 from validation.pipeline.store import code_versions
 
@@ -107,7 +108,7 @@ def largest_estimate(run: ModelRun) -> float | None:
 
 def scene_summary(scene: Scene, runs: dict[str, ModelRun]) -> dict[str, Any]:
     """The summary.json content of a scene's run (see the module docstring)."""
-    critical = critical_speed(scene, "rsm")
+    critical = critical_rate(scene, "rsm")
     return {
         "scene": scene.to_dict(),
         "scene_source": scene.source,

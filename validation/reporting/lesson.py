@@ -22,8 +22,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from models import rotating_continuum, rsm_linear, scales
-from models.rsm_matrices import TERMS, assemble
+from models import rotating_continuum, scales
+from models.rsm_matrices import assemble
+from validation.pipeline.critical_rate import critical_rate
 from validation.pipeline.scene import Scene, load_scene
 from validation.pipeline.summary import timeseries_frame
 from validation.reporting import figures
@@ -282,8 +283,7 @@ def _terms_sections(results: dict[str, SceneResults], plan: Plan, store, force: 
         series[label] = result
         sets[label] = item.scene.run.terms
         rows.append({"terms kept": ", ".join(item.scene.run.terms), "status": result.status,
-                     "peak |η_B| [m]": _peak(result), "θ̇_cr [rad/s]": rsm_linear.critical_speed(item.scene.beam,
-                                                                                           item.scene.run.terms)})
+                     "peak |η_B| [m]": _peak(result), "θ̇_cr [rad/s]": critical_rate(item.scene, "rsm-stiffened")})
     scene = base.scene
     pngs = {"terms_response.png": figures.png(figures.tip_response(
         "rsm-stiffened on the spin-up to 4 rad/s with one term of eq. (28) left out at a time", series,
@@ -296,7 +296,7 @@ def _terms_sections(results: dict[str, SceneResults], plan: Plan, store, force: 
                                        store=store, force=force):
             if point.model == "rsm-stiffened":
                 points.append(replace(point, model=label))
-        speed = rsm_linear.critical_speed(scene.beam, TERMS if terms is None else terms)
+        speed = critical_rate(switched, "rsm-stiffened")
         if speed is not None:
             critical[label] = speed
     frame = pd.DataFrame(campbell.records(points)).astype({"frequency": float})

@@ -42,8 +42,9 @@ import scipy.linalg as sl
 from models import LINEAR_MODELS, MODEL_MODULES, default_terms, rotating_continuum, rsm_linear
 from validation.pipeline import cost
 from validation.pipeline.configuration import scene_configuration
+from validation.pipeline.critical_rate import critical_rate
 from validation.pipeline.execution import Execution
-from validation.pipeline.runner import critical_speed, open_store, run_configurations
+from validation.pipeline.runner import open_store, run_configurations
 from validation.pipeline.scene import HubSpec, Scene, parse_models
 from validation.support.jsonio import finite_or_none
 
@@ -141,8 +142,8 @@ def terms_of(scene: Scene, model: str) -> frozenset[str]:
 
 def critical_speeds(scene: Scene, models: Sequence[str]) -> dict[str, float]:
     """theta'_cr (rad/s) of each model in ``models`` that has one with its terms on ``scene``
-    (``validation.pipeline.runner.critical_speed``): where its mode 1 reaches zero."""
-    speeds = {name: critical_speed(scene, name) for name in models}
+    (``validation.pipeline.critical_rate``): where its mode 1 reaches zero."""
+    speeds = {name: critical_rate(scene, name) for name in models}
     return {name: speed for name, speed in speeds.items() if speed is not None}
 
 

@@ -41,7 +41,6 @@ is never overwritten.
 
 from __future__ import annotations
 
-import functools
 import os
 from pathlib import Path
 from typing import Any
@@ -49,7 +48,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from models import BeamParameters, rsm_linear
+from validation.pipeline.critical_rate import critical_rate
 from validation.pipeline.execution import Execution
 from validation.pipeline.runner import ModelRun, run_scenes
 from validation.pipeline.store import Store, code_versions
@@ -76,17 +75,11 @@ def run_sweep(spec: SweepSpec, store: Store | str | os.PathLike | None = None, *
                       execution=execution)
 
 
-@functools.lru_cache(maxsize=4096)
-def _critical_speed(beam: BeamParameters, terms: tuple[str, ...] | None) -> float | None:
-    # the points of a rate sweep share their beam: one eigenproblem for all
-    return rsm_linear.critical_speed(beam, terms)
-
-
 def sweep_rows(spec: SweepSpec, runs: list[dict[str, ModelRun]]) -> list[dict[str, Any]]:
     """One row per point and model (the columns of the module docstring; None for empty)."""
     rows = []
     for point, point_runs in zip(spec.points, runs):
-        critical = _critical_speed(point.scene.beam, point.scene.run.terms)
+        critical = critical_rate(point.scene, "rsm")
         for name, run in point_runs.items():
             summary = model_summary(run, point.scene.tip_outputs)
             rows.append({
@@ -123,8 +116,7 @@ def critical_curve(spec: SweepSpec, rates: list, others: tuple[str, list]) -> tu
         if key in ("beam.segments", "beam.elements"):
             values = sorted({round(v) for v in values})
     base = {RATE: rates[0]}
-    speeds = [_critical_speed(scene.beam, scene.run.terms) for scene in (spec.scene_at(base | {key: value})
-                                                                          for value in values)]
+    speeds = [critical_rate(spec.scene_at(base | {key: value}), "rsm") for value in values]
     return np.asarray(values, dtype=float), np.asarray(speeds)
 
 

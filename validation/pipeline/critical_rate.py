@@ -1,0 +1,26 @@
+"""The critical rate theta'_cr of a scene: the hub rate past which a linear model is unstable."""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Collection
+
+import models
+from models import LINEAR_MODELS, BeamParameters, rsm_linear
+from validation.pipeline.scene import Scene
+
+
+def critical_rate(scene: Scene, model: str) -> float | None:
+    """theta'_cr (rad/s) of ``model`` on ``scene``, with the terms of eq. (28) the model keeps
+    there (``run.terms``, else its own); None for a model without one (the Exudyn models, and
+    a linear model keeping the stiffening or not the softening; ``rsm_linear.critical_speed``).
+    """
+    if model not in LINEAR_MODELS:
+        return None
+    return _critical_rate(scene.beam, models.default_terms(model) if scene.run.terms is None else scene.run.terms)
+
+
+@functools.lru_cache(maxsize=4096)
+def _critical_rate(beam: BeamParameters, terms: Collection[str]) -> float | None:
+    # the points of a rate sweep, and the models of a scene, share their beam: one eigenproblem
+    return rsm_linear.critical_speed(beam, terms)
