@@ -6,10 +6,11 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import models
-from models import LINEAR_MODELS, rsm_linear
+from models import LINEAR_MODELS
 from models.hub import HubProfile
 from validation.pipeline import accuracy, cost, verification
 from validation.pipeline.configuration import Configuration, resolved, scene_configuration
+from validation.pipeline.critical_rate import critical_rate
 from validation.pipeline.scene import Scene, parse_models
 
 #: Models whose divergence is never physical: their runs at default settings are refined on trouble.
@@ -17,15 +18,6 @@ NONLINEAR_MODELS = tuple(name for name in models.MODEL_MODULES if name not in LI
 #: Refinements a nonlinear run at default settings gets when it is in numerical trouble or
 #: not verified.
 MAX_REFINEMENTS = 3
-
-
-def critical_rate(scene: Scene, model: str) -> float | None:
-    """theta'_cr (rad/s) of ``model`` on ``scene`` with the terms it keeps there; None for a
-    model without one (the Exudyn models, rsm-stiffened; ``rsm_linear.critical_speed``)."""
-    if model not in LINEAR_MODELS:
-        return None
-    return rsm_linear.critical_speed(scene.beam, models.default_terms(model) if scene.run.terms is None
-                                     else scene.run.terms)
 
 
 @dataclass(frozen=True)
@@ -41,7 +33,7 @@ class Plan:
     hub : HubProfile
         The hub motion theta(t) of the scene.
     critical_rate : float or None
-        theta'_cr of the model (rad/s; ``critical_rate``), None where it has none.
+        theta'_cr of the model (rad/s; ``critical_rate.critical_rate``), None where it has none.
     cost : cost.Cost
         Estimated work of the configuration (within ``run.max_cost``: ``plan`` refuses more).
     companions : tuple of Configuration

@@ -57,7 +57,6 @@ import datetime as _dt
 import functools
 import math
 import os
-import platform
 import statistics
 import tempfile
 import time
@@ -74,11 +73,13 @@ from validation.pipeline.accuracy import relative_error
 from validation.support.outputs import OutputFolder
 from validation.pipeline import verification
 from validation.pipeline.configuration import Configuration, resolved, scene_configuration, simulate_configuration
-from validation.support.jsonio import to_json
+# _finite: an error that cannot be measured (a failed run) is null in JSON.
+from validation.support.jsonio import finite_or_none as _finite, to_json
+from validation.support.provenance import describe
 from validation.pipeline.execution import Execution, Lost, local_cluster
 from validation.pipeline.runner import open_store, run_configuration, run_through_store
 from validation.pipeline.scene import OUTPUTS, Scene, load_scene
-from validation.pipeline.store import Store, code_versions
+from validation.pipeline.store import Store
 from validation.pipeline.sweep import SweepSpec, parse_sweep
 from validation.studies import campbell
 from validation.studies.sweep import run_sweep
@@ -210,11 +211,6 @@ def timed(scene: Scene, config: Configuration, repeats: int) -> tuple[Simulation
         "solve_times_s": [r.wall_time_s for r in runs],
     }
     return runs[-1], timing
-
-
-def _finite(value: float) -> float | None:
-    """JSON has no infinity: an error that cannot be measured (a failed run) is null."""
-    return value if math.isfinite(value) else None
 
 
 def _changes(a: SimulationResult, b: SimulationResult) -> float:
@@ -469,6 +465,7 @@ def run_bench(study: Study, store: Store | str | os.PathLike | None = None, log=
                 for model in study.sweep}
         for scene in study.scenes
     }
+    described = describe()
     return {
         "quick": study is QUICK,
         "repeats": study.repeats,
@@ -483,9 +480,10 @@ def run_bench(study: Study, store: Store | str | os.PathLike | None = None, log=
         "throughput": throughput(study, log),
         "provenance": {
             "date": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-            "machine": f"{platform.node()} {platform.machine()} {platform.processor() or ''}".strip(),
-            "python": platform.python_version(),
-            "versions": code_versions(),
+            "machine": f"{described.machine.node} {described.machine.machine} {described.machine.processor}".strip(),
+            "python": described.machine.python,
+            "versions": described.code,
+            "commit": described.revision.label(),
         },
     }
 

@@ -42,9 +42,11 @@ import scipy.linalg as sl
 from models import LINEAR_MODELS, MODEL_MODULES, default_terms, rotating_continuum, rsm_linear
 from validation.pipeline import cost
 from validation.pipeline.configuration import scene_configuration
+from validation.pipeline.critical_rate import critical_rate
 from validation.pipeline.execution import Execution
-from validation.pipeline.runner import critical_speed, open_store, run_configurations
+from validation.pipeline.runner import open_store, run_configurations
 from validation.pipeline.scene import HubSpec, Scene, parse_models
+from validation.support.jsonio import finite_or_none
 
 #: Steps of the Exudyn models per period of the highest mode asked for, and output samples
 #: per period (the signal identified); the first is a multiple of the second.
@@ -140,8 +142,8 @@ def terms_of(scene: Scene, model: str) -> frozenset[str]:
 
 def critical_speeds(scene: Scene, models: Sequence[str]) -> dict[str, float]:
     """theta'_cr (rad/s) of each model in ``models`` that has one with its terms on ``scene``
-    (``validation.pipeline.runner.critical_speed``): where its mode 1 reaches zero."""
-    speeds = {name: critical_speed(scene, name) for name in models}
+    (``validation.pipeline.critical_rate``): where its mode 1 reaches zero."""
+    speeds = {name: critical_rate(scene, name) for name in models}
     return {name: speed for name, speed in speeds.items() if speed is not None}
 
 
@@ -174,7 +176,7 @@ def records(points: Sequence[Point]) -> list[dict]:
 
 
 def _points(model: str, rate: float, frequencies: np.ndarray, method: str) -> list[Point]:
-    return [Point(model, float(rate), k + 1, None if not np.isfinite(f) else float(f), method)
+    return [Point(model, float(rate), k + 1, finite_or_none(f), method)
             for k, f in enumerate(frequencies)]
 
 

@@ -41,8 +41,6 @@ is never overwritten.
 
 from __future__ import annotations
 
-import functools
-import math
 import os
 from pathlib import Path
 from typing import Any
@@ -50,14 +48,14 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from models import BeamParameters, rsm_linear
+from validation.pipeline.critical_rate import critical_rate
 from validation.pipeline.execution import Execution
 from validation.pipeline.runner import ModelRun, run_scenes
 from validation.pipeline.store import Store, code_versions
 from validation.pipeline.summary import largest_estimate, model_summary
 from validation.pipeline.sweep import SweepSpec
 from validation.reporting import figures
-from validation.support.jsonio import to_json
+from validation.support.jsonio import finite_or_none, to_json
 from validation.support.outputs import OutputFolder
 from validation.support.progress import Progress
 
@@ -77,20 +75,13 @@ def run_sweep(spec: SweepSpec, store: Store | str | os.PathLike | None = None, *
                       execution=execution)
 
 
-@functools.lru_cache(maxsize=4096)
-def _critical_speed(beam: BeamParameters, terms: tuple[str, ...] | None) -> float | None:
-    # the points of a rate sweep share their beam: one eigenproblem for all
-    return rsm_linear.critical_speed(beam, terms)
-
-
 def sweep_rows(spec: SweepSpec, runs: list[dict[str, ModelRun]]) -> list[dict[str, Any]]:
     """One row per point and model (the columns of the module docstring; None for empty)."""
     rows = []
     for point, point_runs in zip(spec.points, runs):
-        critical = _critical_speed(point.scene.beam, point.scene.run.terms)
+        critical = critical_rate(point.scene, "rsm")
         for name, run in point_runs.items():
             summary = model_summary(run, point.scene.tip_outputs)
-            estimate = largest_estimate(run)
             rows.append({
                 **{key: point.values[key] for key in spec.keys},
                 "model": name,
@@ -99,7 +90,7 @@ def sweep_rows(spec: SweepSpec, runs: list[dict[str, ModelRun]]) -> list[dict[st
                 "max_abs_tip_transverse": summary.get("max_abs_tip_transverse"),
                 "max_abs_tip_axial": summary.get("max_abs_tip_axial"),
                 "critical_speed": critical,
-                "estimated_error": estimate if estimate is not None and math.isfinite(estimate) else None,
+                "estimated_error": finite_or_none(largest_estimate(run)),
                 "wall_time_s": run.result.wall_time_s,
                 "source": "lost" if run.lost else ("store" if run.cached else "computed"),
                 "point": point.index,
@@ -125,8 +116,7 @@ def critical_curve(spec: SweepSpec, rates: list, others: tuple[str, list]) -> tu
         if key in ("beam.segments", "beam.elements"):
             values = sorted({round(v) for v in values})
     base = {RATE: rates[0]}
-    speeds = [_critical_speed(scene.beam, scene.run.terms) for scene in (spec.scene_at(base | {key: value})
-                                                                          for value in values)]
+    speeds = [critical_rate(spec.scene_at(base | {key: value}), "rsm") for value in values]
     return np.asarray(values, dtype=float), np.asarray(speeds)
 
 
