@@ -6,6 +6,7 @@ import json
 from dataclasses import replace
 
 import numpy as np
+import pandas as pd
 import pytest
 import scipy.linalg as sl
 
@@ -15,6 +16,7 @@ from scene_files import write_scene
 from validation import load_scene
 from validation.cli import main
 from validation.pipeline.configuration import Configuration, simulate_configuration
+from validation.reporting.campbell import write_campbell
 from validation.studies import campbell
 
 PAPER = load_scene("fig4-wf2")
@@ -100,7 +102,8 @@ def test_southwell_fit_gives_the_lead_lag_coefficients():
     points = [campbell.Point(campbell.CONTINUUM, w, k + 1, float(f), "eigen")
               for w in omega_1 * np.array([0.0, 0.02, 0.04]) for k, f in enumerate(rotating_continuum.frequencies(beam, w))]
     rows = campbell.southwell(points, omega_1)
-    np.testing.assert_allclose([r["southwell"] for r in rows], [0.1933, 5.4784, 16.8852], rtol=3e-3)
+    np.testing.assert_allclose([r.southwell for r in rows], [0.1933, 5.4784, 16.8852], rtol=3e-3)
+    assert [(r.model, r.mode, r.rates) for r in rows] == [(campbell.CONTINUUM, k, 3) for k in (1, 2, 3)]
 
 
 def test_json_is_a_list_of_model_rate_mode_frequency_method(capsys):
@@ -120,7 +123,7 @@ def test_command_writes_the_figure_and_data(tmp_path, capsys):
                  "--out", str(out)]) == 0
     text = capsys.readouterr().out
     assert "/ omega_s" in text and "Southwell" in text and "theta'_cr of rsm" in text
-    for name in ("campbell.png", "campbell.csv", "campbell.json", "southwell.csv"):
+    for name in ("campbell.png", "campbell.csv", "campbell.json", "southwell.csv", "campbell_record.json"):
         assert (out / name).stat().st_size > 0, name
     assert main(["campbell", "--modes", "x"]) == 2
     assert main(["campbell", "--rates", "4:0:1"]) == 2
@@ -153,6 +156,30 @@ def test_json_with_out_writes_the_files_too(tmp_path, capsys):
     assert main(["campbell", "--rates", "0,2", "--models", "rsm", "--json", "--out", str(out)]) == 0
     assert json.loads(capsys.readouterr().out)
     assert json.loads((out / "campbell.json").read_text()) and (out / "campbell.png").stat().st_size > 0
+
+
+def test_the_record_reads_back_from_its_json_and_its_files(tmp_path):
+    """A record with an unstable mode (rsm past theta'_cr), an identified model and the Southwell
+    fits: through its JSON and through the files written, equal again."""
+    record = campbell.campbell_record(PAPER, [0.0, 0.5, 4.0], ("rsm", "chain"), 2, store=tmp_path / "store")
+    assert record.critical_speeds == {"rsm": pytest.approx(rsm_linear.critical_speed(PAPER.beam), rel=1e-12)}
+    assert [p for p in record.points if p.frequency is None] == [campbell.Point("rsm", 4.0, 1, None, "eigen")]
+    assert {p.method for p in record.points if p.model == "chain"} == {"identified"}
+    assert [(fit.model, fit.mode, fit.rates) for fit in record.southwell] == [
+        (model, mode, 2) for model in ("rsm", "chain", campbell.CONTINUUM) for mode in (1, 2)]
+    assert campbell.CampbellRecord.from_json(record.to_json()) == record
+    paths = write_campbell(tmp_path / "out", record)
+    assert [p.name for p in paths] == ["campbell.png", "campbell.csv", "campbell.json", "southwell.csv",
+                                       "campbell_record.json"]
+    folder = tmp_path / "out"
+    assert campbell.CampbellRecord.from_json((folder / "campbell_record.json").read_text()) == record
+    assert json.loads((folder / "campbell.json").read_text()) == campbell.records(record.points)
+    table = pd.read_csv(folder / "campbell.csv")
+    assert list(table.columns) == ["model", "rate", "mode", "frequency", "method"] and len(table) == len(record.points)
+    assert table["frequency"].isna().sum() == 1
+    fits = pd.read_csv(folder / "southwell.csv")
+    assert list(fits.columns) == ["model", "mode", "southwell", "rates"]
+    np.testing.assert_allclose(fits["southwell"], [fit.southwell for fit in record.southwell], rtol=1e-12)
 
 
 def _dense_spectrum(beam: BeamParameters, rate: float, terms=rsm_linear.DEFAULT_TERMS):

@@ -17,10 +17,12 @@ from validation.pipeline import runner
 from validation.pipeline.execution import Execution, Lost
 from validation.pipeline.store import ResultStore
 from validation.pipeline.sweep import load_sweep
-from validation.studies.sweep import run_sweep, sweep_rows, write_sweep
+from validation.reporting.sweep import write_sweep
+from validation.studies.sweep import DEPRECATED_COLUMNS, SweepRecord, run_sweep, sweep_record
 
 ISSUE_COLUMNS = ["model", "status", "diverged_at", "max_abs_tip_transverse", "max_abs_tip_axial", "critical_speed",
                  "estimated_error", "wall_time_s", "source"]
+UNIT_COLUMNS = ["diverged_at_s", "max_abs_tip_transverse_m", "max_abs_tip_axial_m", "critical_speed_rad_s"]
 #: A point counts as near theta'_cr, and is left out of the exact check, within 3 % of it: on
 #: the short run below a rate 1 % above it already diverges, but that margin is not the claim.
 NEAR = 0.03
@@ -99,13 +101,15 @@ def test_resumed_sweep_computes_only_what_is_missing(tmp_path, monkeypatch, caps
     assert printed == json.loads((out / "whole" / "sweep.json").read_text())
     frame = pd.read_csv(out / "whole" / "sweep.csv")
     assert list(frame.columns) == ["hub.final_rate", *ISSUE_COLUMNS, "point", "scene", "divergence", "verified",
-                                   "message"]
+                                   "message", *UNIT_COLUMNS]
+    for old, new in DEPRECATED_COLUMNS.items():  # the deprecated names carry the unit-named columns' values
+        pd.testing.assert_series_equal(frame[old], frame[new], check_names=False)
     assert list(frame["source"]) == ["computed", "store", "computed", "store"]
     assert list(frame["scene"]) == ["whole-0", "whole-1", "whole-2", "whole-3"]
     before = pd.read_csv(out / "part" / "sweep.csv")
     assert list(frame["max_abs_tip_transverse"][[1, 3]]) == list(before["max_abs_tip_transverse"])
     # a slower spin-up bends the beam less: real, growing peaks
-    assert frame["max_abs_tip_transverse"].is_monotonic_increasing and frame["max_abs_tip_transverse"].min() > 1e-3
+    assert frame["max_abs_tip_transverse_m"].is_monotonic_increasing and frame["max_abs_tip_transverse_m"].min() > 1e-3
     assert frame["estimated_error"].isna().all()  # run.verify = false
     assert (out / "whole" / "peaks.png").stat().st_size > 0
     assert printed["rows"][0]["estimated_error"] is None and printed["spec"]["sweep"]["hub.final_rate"][0] == 0.5
@@ -119,21 +123,22 @@ def test_linear_model_diverges_exactly_where_the_rate_exceeds_its_critical_rate(
         beam={"length": 2.0, "segments": 5}, hub={"ramp_time": 1.0}, run={"end_time": 1.5},
     )
     spec = load_sweep(path)
-    rows = sweep_rows(spec, run_sweep(spec, tmp_path / "store", execution=Execution(workers=1)))
+    record = sweep_record(spec, run_sweep(spec, tmp_path / "store", execution=Execution(workers=1)))
     checked, near = 0, 0
-    for row in rows:
-        critical = rsm_linear.critical_speed(BeamParameters(length=2.0, segments=5, tip_mass=row["beam.tip_mass"]))
-        assert row["critical_speed"] == pytest.approx(critical, rel=1e-12)
-        margin = row["hub.final_rate"] / critical - 1.0
+    for row in record.rows:
+        critical = rsm_linear.critical_speed(BeamParameters(length=2.0, segments=5, tip_mass=row.values["beam.tip_mass"]))
+        assert row.critical_speed_rad_s == pytest.approx(critical, rel=1e-12)
+        margin = row.values["hub.final_rate"] / critical - 1.0
         if abs(margin) < NEAR:
             near += 1
             continue
-        assert row["status"] == ("diverged" if margin > 0 else "ok"), row
-        assert row["divergence"] == ("physical" if margin > 0 else None)
+        assert row.status == ("diverged" if margin > 0 else "ok"), row
+        assert row.divergence == ("physical" if margin > 0 else None)
+        assert (row.diverged_at_s is not None) == (margin > 0)
         checked += 1
     assert (checked, near) == (11, 1)  # 44 rad/s is 2.7 % above theta'_cr = 42.84 rad/s at 0.02 kg
-    assert {row["status"] for row in rows} == {"ok", "diverged"}
-    files = {p.name for p in write_sweep(tmp_path / "out", spec, rows)}
+    assert {row.status for row in record.rows} == {"ok", "diverged"}
+    files = {p.name for p in write_sweep(tmp_path / "out", record)}
     assert files == {"sweep.csv", "sweep.json", "rsm_status.png"}  # no nonlinear model: no ratio maps
 
 
@@ -141,9 +146,9 @@ def test_a_run_lost_with_its_worker_is_failed_with_the_reason_and_not_stored(tmp
     spec = load_sweep(write_sweep_spec(tmp_path, "lost", {"hub.final_rate": [1.0, 2.0]}))
     monkeypatch.setattr(runner, "run_tasks", lambda function, tasks, *args, **kwargs:
                         [Lost("its worker process died while running it, 2 times")] * len(tasks))
-    rows = sweep_rows(spec, run_sweep(spec, tmp_path / "store"))
-    assert [(r["status"], r["source"]) for r in rows] == [("failed", "lost")] * 2
-    assert rows[0]["message"] == "its worker process died while running it, 2 times"
+    rows = sweep_record(spec, run_sweep(spec, tmp_path / "store")).rows
+    assert [(r.status, r.source) for r in rows] == [("failed", "lost")] * 2
+    assert rows[0].message == "its worker process died while running it, 2 times"
     assert not ResultStore(tmp_path / "store").entries()
 
 
@@ -185,10 +190,33 @@ def test_a_map_of_a_model_no_longer_run_is_removed_and_other_sweeps_are_kept(tmp
     both = load_sweep(write_sweep_spec(tmp_path, "grid", {"hub.final_rate": [1.0, 2.0], "beam.tip_mass": [0.0, 0.1]},
                                        models_list=("rsm", "chain")))
     other = load_sweep(write_sweep_spec(tmp_path, "other", {"hub.final_rate": [1.0, 2.0]}))
-    write_sweep(out, other, sweep_rows(other, run_sweep(other, store, execution=Execution(workers=1))))
-    write_sweep(out, both, sweep_rows(both, run_sweep(both, store, execution=Execution(workers=1))))
+    write_sweep(out, sweep_record(other, run_sweep(other, store, execution=Execution(workers=1))))
+    write_sweep(out, sweep_record(both, run_sweep(both, store, execution=Execution(workers=1))))
     assert (out / "grid" / "rsm_peak_ratio.png").exists()
     alone = load_sweep(write_sweep_spec(tmp_path, "grid", {"hub.final_rate": [1.0, 2.0], "beam.tip_mass": [0.0, 0.1]}))
-    write_sweep(out, alone, sweep_rows(alone, run_sweep(alone, store, execution=Execution(workers=1))))
+    write_sweep(out, sweep_record(alone, run_sweep(alone, store, execution=Execution(workers=1))))
     assert {p.name for p in (out / "grid").iterdir()} == {"sweep.csv", "sweep.json", "rsm_status.png"}
     assert (out / "other" / "peaks.png").exists()
+
+
+def test_the_record_reads_back_from_its_json_and_its_files(tmp_path):
+    # two keys (one of them integer), a diverged linear run and an output left out: every kind of cell
+    spec = load_sweep(write_sweep_spec(tmp_path, "back", {"hub.final_rate": [24.0, 56.0], "beam.segments": [4, 5]},
+                                       models_list=("rsm", "rsm-stiffened"), beam={"length": 2.0},
+                                       hub={"ramp_time": 1.0}, run={"end_time": 1.5, "outputs": ["tip_transverse"]}))
+    record = sweep_record(spec, run_sweep(spec, tmp_path / "store", execution=Execution(workers=1)))
+    assert len(record.rows) == 8 and {row.status for row in record.rows} == {"ok", "diverged"}
+    assert all(row.max_abs_tip_axial_m is None and row.max_abs_tip_transverse_m > 1e-3 for row in record.rows)
+    assert SweepRecord.from_json(record.to_json()) == record
+    write_sweep(tmp_path / "out", record)
+    folder = tmp_path / "out" / "back"
+    assert SweepRecord.from_json((folder / "sweep.json").read_text()) == record
+    frame = pd.read_csv(folder / "sweep.csv")
+    assert list(frame.columns) == record.columns
+    for (_, line), row in zip(frame.iterrows(), record.rows):
+        assert (line["hub.final_rate"], line["beam.segments"]) == (row.values["hub.final_rate"], row.values["beam.segments"])
+        assert (line["model"], line["status"], line["source"]) == (row.model, row.status, row.source)
+        assert line["max_abs_tip_transverse_m"] == line["max_abs_tip_transverse"] == row.max_abs_tip_transverse_m
+        assert line["critical_speed_rad_s"] == row.critical_speed_rad_s
+        assert (pd.isna(line["diverged_at_s"]) and row.diverged_at_s is None) or line["diverged_at_s"] == row.diverged_at_s
+        assert pd.isna(line["max_abs_tip_axial_m"]) and pd.isna(line["max_abs_tip_axial"])

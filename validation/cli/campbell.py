@@ -6,6 +6,8 @@ import argparse
 import contextlib
 import math
 import sys
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 from validation.cli.common import add_store_argument, folder_argument, stdout_to_stderr
 
@@ -18,8 +20,11 @@ DEFAULT_MODES = 3
 MAX_MODES = 50
 #: Most rates one diagram takes (each is an eigenproblem per linear model and a run per Exudyn model).
 MAX_RATES = 1000
-#: What ``--out DIR`` receives.
-CAMPBELL_FILES = ("campbell.png", "campbell.csv", "campbell.json", "southwell.csv")
+
+if TYPE_CHECKING:  # imported when the command runs: the command line starts at once
+    import pandas as pd
+
+    from validation.studies.campbell import SouthwellFit
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -39,7 +44,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="print a JSON list of {model, rate, mode, frequency, method} (rad/s; frequency null "
                              "for an unstable mode; method eigen or identified) and nothing else")
     parser.add_argument("--out", type=folder_argument("--out"), metavar="DIR",
-                        help="write DIR/campbell.png, campbell.csv, campbell.json and southwell.csv")
+                        help="write DIR/campbell.png, campbell.csv, campbell.json, southwell.csv and "
+                             "campbell_record.json (the whole record: validation/reporting/campbell.py)")
     parser.add_argument("--force", action="store_true", help="recompute the identification runs")
     add_store_argument(parser)
 
@@ -87,7 +93,8 @@ def parse_rates(text: str):
     return rates
 
 
-def _format(title: str, frame, critical: dict, southwell: list[dict], low: float, scale: float, unit: str) -> str:
+def _format(title: str, frame: pd.DataFrame, critical: dict[str, float], southwell: Sequence[SouthwellFit], low: float,
+            scale: float, unit: str) -> str:
     import numpy as np
 
     models = list(dict.fromkeys(frame["model"]))
@@ -101,29 +108,26 @@ def _format(title: str, frame, critical: dict, southwell: list[dict], low: float
         values = dict(zip(group["model"], group["frequency"]))
         cells = [f"{values[m] / scale:14.5f}" if np.isfinite(values.get(m, np.nan)) else f"{'-':>14}" for m in models]
         lines.append(f"{rate / scale:9.4f} {mode:4d} " + " ".join(cells))
-    if all(row["southwell"] is None for row in southwell):
+    if all(fit.southwell is None for fit in southwell):
         lines.append(f"Southwell coefficients: not fitted (fewer than two rates up to {low / scale:.4g} {unit})")
         return "\n".join(lines)
     lines.append(f"Southwell coefficients S (omega_k^2 = omega_k(0)^2 + S W^2, fitted over the rates up to "
                  f"{low / scale:.4g} {unit}):")
-    modes = sorted({row["mode"] for row in southwell})
+    modes = sorted({fit.mode for fit in southwell})
     lines.append(f"  {'model':14s} " + " ".join(f"{'mode ' + str(k):>9}" for k in modes))
     for model in models:
-        rows = {row["mode"]: row["southwell"] for row in southwell if row["model"] == model}
+        rows = {fit.mode: fit.southwell for fit in southwell if fit.model == model}
         lines.append(f"  {model:14s} " + " ".join(f"{rows[k]:9.4f}" if rows.get(k) is not None else f"{'-':>9}"
                                                    for k in modes))
     return "\n".join(lines)
 
 
 def run(args: argparse.Namespace) -> int:
-    import pandas as pd
-
-    from models import LINEAR_MODELS, rotating_continuum, scales
-    from validation.pipeline.scene import load_scene, parse_models
-    from validation.reporting.figures import campbell_diagram, png
-    from validation.studies import campbell
+    from models import LINEAR_MODELS
     from validation.pipeline.runner import prepared_store
-    from validation.support.jsonio import to_json
+    from validation.pipeline.scene import load_scene, parse_models
+    from validation.reporting.campbell import CAMPBELL_FILES, points_frame, points_json, title, write_campbell
+    from validation.studies import campbell
     from validation.support.outputs import OutputFolder
 
     scene = load_scene(args.scene)
@@ -143,25 +147,15 @@ def run(args: argparse.Namespace) -> int:
         out = OutputFolder(args.out)
         out.claim(CAMPBELL_FILES)
     with stdout_to_stderr() if args.json else contextlib.nullcontext():
-        points = campbell.campbell(scene, rates, models, args.modes, store=prepared_store(args.store), force=args.force)
-    records = campbell.records(points)
-    frame = pd.DataFrame(records).astype({"frequency": float})
-    critical = campbell.critical_speeds(scene, models)
-    omega_1 = float(rotating_continuum.frequencies(scene.beam, 0.0, 1)[0])
-    southwell = campbell.southwell(points, omega_1)
-    omega_s = scales.omega_s(scene.beam) if args.dimensionless else None
-    scale, unit = (omega_s, "/ omega_s") if omega_s else (1.0, "[rad/s]")
-    title = (f"Campbell diagram of {scene.name}: m_T = {scene.beam.tip_mass:g} kg, n = {scene.beam.segments}, "
-             f"{scene.elements} ANCF elements, omega_s = {scales.omega_s(scene.beam):.4f} rad/s")
+        record = campbell.campbell_record(scene, rates, models, args.modes, store=prepared_store(args.store),
+                                          force=args.force)
+    scale, unit = (record.omega_s, "/ omega_s") if args.dimensionless else (1.0, "[rad/s]")
     if args.json:
-        print(to_json(records))
+        print(points_json(record))
     else:
-        print(_format(title, frame, critical, southwell, campbell.SOUTHWELL_RATES * omega_1, scale, unit))
+        print(_format(title(record), points_frame(record.points), record.critical_speeds, record.southwell,
+                      campbell.SOUTHWELL_RATES * record.omega_1, scale, unit))
     if out is not None:
-        out.write("campbell.png", png(campbell_diagram(title, frame, critical, omega_s)))
-        out.write("campbell.csv", frame.to_csv(index=False))
-        out.write("campbell.json", to_json(records) + "\n")
-        out.write("southwell.csv", pd.DataFrame(southwell).to_csv(index=False))
-        out.finish()
+        write_campbell(out, record, args.dimensionless)
         print(f"wrote {args.out}/{', '.join(CAMPBELL_FILES)}", file=sys.stderr if args.json else sys.stdout)
     return 0

@@ -8,6 +8,7 @@ import math
 from collections import Counter
 from dataclasses import replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from validation.cli.common import add_out_argument, add_store_argument, number, stdout_to_stderr
 
@@ -18,6 +19,9 @@ MAX_ROWS_SHOWN = 60
 #: Default ``--max-cost``: an hour of estimated computation on this machine, summed over the
 #: runs (N workers take about 1/N of it).
 DEFAULT_MAX_COST = 3600.0
+
+if TYPE_CHECKING:  # imported when the command runs: the command line starts at once
+    from validation.studies.sweep import SweepRecord
 
 
 def _seconds(text: str) -> float:
@@ -49,22 +53,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--force", action="store_true", help="recompute and replace stored results")
 
 
-def summary_text(spec, rows: list[dict], where: str, folder: Path, files: list[Path]) -> str:
+def summary_text(record: SweepRecord, where: str, folder: Path, files: list[Path]) -> str:
     """Counts per source and per model and status, and the rows of a small sweep."""
-    sources = Counter(row["source"] for row in rows)
+    spec, rows = record.spec, record.rows
+    sources = Counter(row.source for row in rows)
     lines = [f"{spec.name}: {len(spec.points)} points, {len(rows)} runs on {where} ("
              + ", ".join(f"{count} {source}" for source, count in sorted(sources.items()))
              + f"); wrote {folder}/" + ", ".join(path.name for path in files)]
-    for model, count in Counter((row["model"], row["status"]) for row in rows).items():
+    for model, count in Counter((row.model, row.status) for row in rows).items():
         lines.append(f"  {model[0]:13s} {model[1]:9s} {count:5d}")
     if len(rows) <= MAX_ROWS_SHOWN:
         width = max(len(key) for key in spec.keys)
         lines.append("  " + "  ".join(f"{key:>{width}}" for key in spec.keys)
                      + f"  {'model':13s} {'status':9s} {'max|eta_B| [m]':>14} {'theta_cr [rad/s]':>16} {'wall [s]':>8}  source")
         for row in rows:
-            lines.append("  " + "  ".join(f"{str(row[key]):>{width}}" for key in spec.keys)
-                         + f"  {row['model']:13s} {row['status']:9s} {number(row['max_abs_tip_transverse'], '14.6g')}"
-                         f" {number(row['critical_speed'], '16.4f'):>16} {row['wall_time_s']:8.3f}  {row['source']}")
+            lines.append("  " + "  ".join(f"{str(row.values[key]):>{width}}" for key in spec.keys)
+                         + f"  {row.model:13s} {row.status:9s} {number(row.max_abs_tip_transverse_m, '14.6g')}"
+                         f" {number(row.critical_speed_rad_s, '16.4f'):>16} {row.wall_time_s:8.3f}  {row.source}")
     return "\n".join(lines)
 
 
@@ -72,8 +77,8 @@ def run(args: argparse.Namespace) -> int:
     from validation.pipeline.execution import Execution, timeout_for
     from validation.pipeline.runner import open_store, prepared_store
     from validation.pipeline.sweep import load_sweep, run_costs
-    from validation.studies.sweep import run_sweep, sweep_files, sweep_record, sweep_rows, write_sweep
-    from validation.support.jsonio import to_json
+    from validation.reporting.sweep import sweep_files, write_sweep
+    from validation.studies.sweep import run_sweep, sweep_record
     from validation.support.outputs import OutputFolder
     from validation.support.progress import Progress, on_terminal
 
@@ -103,12 +108,12 @@ def run(args: argparse.Namespace) -> int:
             runs = run_sweep(spec, store, force=args.force, execution=execution, progress=progress)
     finally:
         progress.close()
-    rows = sweep_rows(spec, runs)
-    files = write_sweep(out, spec, rows)
+    record = sweep_record(spec, runs)
+    files = write_sweep(out, record)
     if args.json:
-        print(to_json(sweep_record(spec, rows)))
+        print(record.to_json())
     else:
         where = (f"the Dask cluster at {args.scheduler}" if args.scheduler
                  else f"up to {execution.local_processes(total)} local processes")
-        print(summary_text(spec, rows, where, args.out / spec.name, files))
+        print(summary_text(record, where, args.out / spec.name, files))
     return 0

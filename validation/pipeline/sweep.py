@@ -1,4 +1,9 @@
-"""Sweep specs: a scene TOML plus a ``[sweep]`` table; each point of the sweep is a scene of its own.
+"""The sweep spec: a scene TOML plus a ``[sweep]`` table, parsed into points, each a scene of its own.
+
+Vocabulary: this module parses and validates the *spec* (``SweepSpec``); the sweep *study*
+(``validation.studies.sweep``) runs its points and returns their rows (``SweepRecord``);
+``validation.reporting.sweep`` writes the record (sweep.csv, sweep.json, the maps); the
+``sweep`` subcommand (``validation.cli.sweep``) calls the three.
 
 ``[sweep]`` maps dotted scene keys (any key of ``[beam]``, ``[hub]`` or ``[run]``, such as
 ``"hub.final_rate"``) to a list of values or to a range ``{start, stop, num}``: ``num`` evenly
@@ -97,6 +102,11 @@ class SweepSpec:
         """The spec for sweep.json: name, source, the swept values, the scene as given."""
         return {"name": self.name, "source": self.source, "sweep": {key: list(values) for key, values in self.axes},
                 "scene": self.base}
+
+
+def numeric(values: Any) -> bool:
+    """True if every value is a number (not a bool): a swept key's axis of values, else of categories."""
+    return all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
 
 
 def load_sweep(path: str | os.PathLike) -> SweepSpec:

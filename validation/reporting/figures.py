@@ -23,6 +23,7 @@ from matplotlib.patches import Patch  # noqa: E402
 from models.hub import HubProfile  # noqa: E402
 from models.result import SimulationResult  # noqa: E402
 from validation.pipeline.scene import OUTPUTS  # noqa: E402
+from validation.pipeline.sweep import numeric  # noqa: E402
 
 MODEL_STYLE = {
     "rsm": {"label": "linear RSM (paper)", "color": "tab:red", "linestyle": "-"},
@@ -196,12 +197,8 @@ def scaling(rows: pd.DataFrame, slopes: dict[str, dict[str, float]]) -> Figure:
 
 #: Colours of a run's status on the sweep maps.
 STATUS_COLORS = {"ok": "tab:green", "diverged": "tab:red", "failed": "black"}
-_PEAK_LABELS = {"max_abs_tip_transverse": r"peak $|\eta_B|$ [m]", "max_abs_tip_axial": r"peak $|\xi_B-\xi_B(0)|$ [m]"}
-
-
-def numeric(values) -> bool:
-    """True if every value is a number (not a bool): an axis of values, else of categories."""
-    return all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values)
+_PEAK_LABELS = {"max_abs_tip_transverse_m": r"peak $|\eta_B|$ [m]",
+                "max_abs_tip_axial_m": r"peak $|\xi_B-\xi_B(0)|$ [m]"}
 
 
 def _positions(values) -> tuple[np.ndarray, list[str]]:
@@ -217,7 +214,7 @@ def sweep_peaks(title: str, axis: tuple[str, list], rows: pd.DataFrame, critical
     """1-D sweep: the peaks against the swept value, a line per model.
 
     ``axis``: (dotted key, its values); ``rows``: the sweep rows (columns key, model, status
-    and the ``max_abs_*`` peaks in m). Crosses mark diverged runs (the peak before the bound
+    and the ``max_abs_*_m`` peaks in m). Crosses mark diverged runs (the peak before the bound
     was passed); failed runs are left out. ``critical_speed`` (rad/s): theta'_cr drawn as a
     vertical line (a rate sweep).
     """

@@ -15,18 +15,19 @@ Background and the teacher's notes: docs/lesson.md.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, replace
+from dataclasses import asdict, dataclass, replace
 from importlib import resources
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from models import rotating_continuum, rsm_linear, scales
+from models import rotating_continuum, rsm_linear
 from models.rsm_matrices import TERMS, assemble
 from validation.pipeline.scene import Scene, load_scene
 from validation.pipeline.summary import timeseries_frame
 from validation.reporting import figures
+from validation.reporting.campbell import points_frame
 from validation.reporting.render import Section, file_link, html_page, markdown, significant
 from validation.reporting.report import SceneResults, gather, provenance
 from validation.studies import campbell
@@ -130,17 +131,16 @@ def _campbell_sections(scenes: dict[str, Scene], plan: Plan, store, force: bool
     rows = []
     for k, (label, scene) in enumerate(beams.items()):
         rates = campbell.default_rates(scene, plan.campbell_rates)
-        points = campbell.campbell(scene, rates, campbell.MODEL_NAMES, plan.campbell_modes, store=store, force=force)
-        frame = pd.DataFrame(campbell.records(points)).astype({"frequency": float})
-        omega_s = scales.omega_s(scene.beam)
-        critical = campbell.critical_speeds(scene, campbell.MODEL_NAMES)
+        record = campbell.campbell_record(scene, rates, campbell.MODEL_NAMES, plan.campbell_modes, store=store,
+                                          force=force)
+        frame = points_frame(record.points)
+        omega_s, critical = record.omega_s, record.critical_speeds
         name = f"campbell_{k}.png"
         pngs[name] = figures.png(figures.campbell_diagram(
             f"Campbell diagram, {label}: in-plane bending frequencies against hub rate, both divided by "
             f"ω_s = sqrt(EI/(ρAL⁴)) = {omega_s:.4f} rad/s", frame, critical, omega_s))
         csvs[f"campbell_{k}.csv"] = frame.assign(tip_mass=scene.beam.tip_mass).to_csv(index=False)
-        omega_1 = float(rotating_continuum.frequencies(scene.beam, 0.0, 1)[0])
-        rows += [{"beam": label} | row for row in campbell.southwell(points, omega_1)]
+        rows += [{"beam": label} | asdict(fit) for fit in record.southwell]
         crossing = ", ".join(f"θ̇_cr = {w:.3f} rad/s = {w / omega_s:.3f} ω_s ({m})" for m, w in critical.items())
         command = f"`python -m validation campbell {SCENE_FOLDER}/{SPIN_UP if k == 0 else TIP_MASS}.toml`"
         sections.append(Section(
@@ -299,7 +299,7 @@ def _terms_sections(results: dict[str, SceneResults], plan: Plan, store, force: 
         speed = rsm_linear.critical_speed(scene.beam, TERMS if terms is None else terms)
         if speed is not None:
             critical[label] = speed
-    frame = pd.DataFrame(campbell.records(points)).astype({"frequency": float})
+    frame = points_frame(points)
     pngs["terms_frequencies.png"] = figures.png(figures.campbell_diagram(
         "rsm-stiffened's modes 1 and 2 against the hub rate with one term left out at a time", frame, critical))
     table = pd.DataFrame(rows)

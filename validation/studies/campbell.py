@@ -1,4 +1,8 @@
-"""Campbell diagram: in-plane bending frequencies against the constant hub rate, per model, beside the continuum beam.
+"""The Campbell study: in-plane bending frequencies against the constant hub rate, per model, beside the continuum beam.
+
+``campbell`` computes the frequencies (``Point``), ``campbell_record`` them with theta'_cr and
+the Southwell coefficients as a ``CampbellRecord``; neither writes anything
+(``validation.reporting.campbell`` draws and writes the record).
 
 Frequencies are those seen in the rotating frame about the steady state at each rate W
 (rad/s), lowest first; a mode that has gone unstable has none (null), and unstable modes
@@ -27,24 +31,27 @@ integrators is far less) and an amplitude of at least ``MIN_AMPLITUDE`` of the l
 frequency is Im s.
 
 Southwell coefficients (``southwell``): S_k of omega_k^2 = omega_k(0)^2 + S_k W^2, fitted by
-least squares over the rates up to ``SOUTHWELL_RATES`` omega_1(0).
+least squares over the rates up to ``SOUTHWELL_RATES`` omega_1(0) (``SouthwellFit``).
 """
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, replace
+from typing import Any
 
 import numpy as np
 import scipy.linalg as sl
 
-from models import LINEAR_MODELS, MODEL_MODULES, default_terms, rotating_continuum, rsm_linear
+from models import LINEAR_MODELS, MODEL_MODULES, default_terms, rotating_continuum, rsm_linear, scales
 from validation.pipeline import cost
 from validation.pipeline.configuration import scene_configuration
 from validation.pipeline.execution import Execution
 from validation.pipeline.runner import critical_speed, open_store, run_configurations
 from validation.pipeline.scene import HubSpec, Scene, parse_models
+from validation.support.jsonio import to_json
 
 #: Steps of the Exudyn models per period of the highest mode asked for, and output samples
 #: per period (the signal identified); the first is a multiple of the second.
@@ -77,6 +84,71 @@ class Point:
     mode: int
     frequency: float | None
     method: str
+
+
+@dataclass(frozen=True)
+class SouthwellFit:
+    """The Southwell coefficient of one model and mode: ``southwell`` (S, dimensionless; None
+    if fewer than two rates had a frequency) fitted over ``rates`` rates (``southwell``)."""
+
+    model: str
+    mode: int
+    southwell: float | None
+    rates: int
+
+
+@dataclass(frozen=True)
+class CampbellRecord:
+    """What a Campbell diagram computed (``campbell_record``).
+
+    Attributes
+    ----------
+    scene : str
+        The scene's name.
+    tip_mass : float
+        m_T of its beam, kg.
+    segments, elements : int
+        Its n (rsm, rsm-stiffened, chain) and ANCF elements.
+    omega_s, omega_1 : float
+        sqrt(EI/(rho A L^4)) and omega_1(0) of the continuum, rad/s.
+    rates : tuple of float
+        The hub rates, rad/s.
+    models : tuple of str
+        The models asked for (the points have the continuum too).
+    modes : int
+        Bending modes per model.
+    points : tuple of Point
+        Every frequency (``campbell``).
+    critical_speeds : dict
+        theta'_cr (rad/s) of each model that has one (``critical_speeds``).
+    southwell : tuple of SouthwellFit
+        The Southwell coefficients per model and mode (``southwell``).
+    """
+
+    scene: str
+    tip_mass: float
+    segments: int
+    elements: int
+    omega_s: float
+    omega_1: float
+    rates: tuple[float, ...]
+    models: tuple[str, ...]
+    modes: int
+    points: tuple[Point, ...]
+    critical_speeds: dict[str, float]
+    southwell: tuple[SouthwellFit, ...]
+
+    def to_json(self) -> str:
+        """The record as JSON text: its attributes by name (points and fits as objects, null for None)."""
+        return to_json(asdict(self))
+
+    @classmethod
+    def from_json(cls, text: str) -> CampbellRecord:
+        """The record of ``to_json``'s text."""
+        data: dict[str, Any] = json.loads(text)
+        return cls(**{**data, "rates": tuple(data["rates"]), "models": tuple(data["models"]),
+                      "points": tuple(Point(**point) for point in data["points"]),
+                      "southwell": tuple(SouthwellFit(**fit) for fit in data["southwell"])})
 
 
 def default_rates(scene: Scene, count: int = 25) -> np.ndarray:
@@ -145,16 +217,11 @@ def critical_speeds(scene: Scene, models: Sequence[str]) -> dict[str, float]:
     return {name: speed for name, speed in speeds.items() if speed is not None}
 
 
-def southwell(points: Sequence[Point], omega_1: float) -> list[dict]:
-    """Southwell coefficients S (dimensionless) per model and mode: the least-squares slope
-    of omega_k^2 against W^2 over the rates up to ``SOUTHWELL_RATES`` ``omega_1`` (rad/s,
-    omega_1(0)) where the mode has a frequency; None with fewer than two such rates.
-
-    Returns
-    -------
-    list of dict
-        ``{model, mode, southwell, rates}`` (``rates``: how many were fitted).
-    """
+def southwell(points: Sequence[Point], omega_1: float) -> list[SouthwellFit]:
+    """Southwell coefficients S (dimensionless) per model and mode, in the order of the points:
+    the least-squares slope of omega_k^2 against W^2 over the rates up to ``SOUTHWELL_RATES``
+    ``omega_1`` (rad/s, omega_1(0)) where the mode has a frequency; None with fewer than two
+    such rates (``SouthwellFit.rates``: how many were fitted)."""
     groups: dict[tuple[str, int], list[Point]] = {}
     for point in points:
         groups.setdefault((point.model, point.mode), []).append(point)
@@ -164,7 +231,7 @@ def southwell(points: Sequence[Point], omega_1: float) -> list[dict]:
         squared = np.array([[p.rate**2, p.frequency**2] for p in low]).reshape(-1, 2)
         fitted = len({p.rate for p in low}) >= 2
         slope = float(np.polyfit(squared[:, 0], squared[:, 1], 1)[0]) if fitted else None
-        rows.append({"model": model, "mode": mode, "southwell": slope, "rates": len(low)})
+        rows.append(SouthwellFit(model, mode, slope, len(low)))
     return rows
 
 
@@ -224,3 +291,26 @@ def campbell(
     for rate in rates:
         points += _points(CONTINUUM, rate, rotating_continuum.frequencies(scene.beam, rate, count), "eigen")
     return points
+
+
+def campbell_record(
+    scene: Scene,
+    rates: Sequence[float],
+    models: Sequence[str] = MODEL_NAMES,
+    count: int = 3,
+    *,
+    store=None,
+    execution: Execution | None = None,
+    force: bool = False,
+) -> CampbellRecord:
+    """The Campbell diagram of ``scene``'s beam (``campbell``, same arguments) with theta'_cr of
+    each model that has one and the Southwell coefficients of every line."""
+    points = campbell(scene, rates, models, count, store=store, execution=execution, force=force)
+    omega_1 = float(rotating_continuum.frequencies(scene.beam, 0.0, 1)[0])
+    names = parse_models(models, "models")
+    return CampbellRecord(
+        scene=scene.name, tip_mass=float(scene.beam.tip_mass), segments=scene.beam.segments, elements=scene.elements,
+        omega_s=float(scales.omega_s(scene.beam)), omega_1=omega_1, rates=tuple(float(rate) for rate in rates),
+        models=names, modes=count, points=tuple(points),
+        critical_speeds={name: float(speed) for name, speed in critical_speeds(scene, names).items()},
+        southwell=tuple(southwell(points, omega_1)))

@@ -1,18 +1,23 @@
-"""Parameter sweeps (``python -m validation sweep SPEC``): every point's runs, sweep.csv, sweep.json, figures.
+"""The sweep study: runs every point of a sweep spec and returns its rows as a ``SweepRecord``.
 
-The spec (``validation.pipeline.sweep``) gives the points; each point's models run through
-the runner and the results store where the execution says (``validation.pipeline.execution``:
-local processes or a Dask cluster), so a point already stored is not recomputed.
+Vocabulary: the sweep *spec* (``validation.pipeline.sweep``: a scene TOML plus ``[sweep]``,
+parsed into points, each a scene) is run by this *study*, which computes the record and writes
+nothing; ``validation.reporting.sweep`` draws and writes the record (sweep.csv, sweep.json, the
+maps); ``python -m validation sweep SPEC`` (``validation.cli.sweep``) calls the two. Each point's
+models run through the runner and the results store where the execution says
+(``validation.pipeline.execution``: local processes or a Dask cluster), so a point already
+stored is not recomputed.
 
-``DIR/<name>/sweep.csv`` has one row per point and model. Columns:
+A row (``SweepRow``) is one point and model; ``sweep.csv`` has one per line. Its columns
+(``COLUMNS``, after the swept keys):
 
 * each swept key under its dotted name (``hub.final_rate``): its value at the point;
-* ``model``; ``status``: ``ok``, ``diverged`` or ``failed``; ``diverged_at``: s, empty unless
+* ``model``; ``status``: ``ok``, ``diverged`` or ``failed``; ``diverged_at_s``: s, empty unless
   diverged;
-* ``max_abs_tip_transverse``, ``max_abs_tip_axial``: peak |eta_B| and |xi_B - xi_B(0)| in m
+* ``max_abs_tip_transverse_m``, ``max_abs_tip_axial_m``: peak |eta_B| and |xi_B - xi_B(0)| in m
   (empty for an output the scene leaves out). For a diverged run these are the peaks before
   the divergence bound was passed: its series end there;
-* ``critical_speed``: theta'_cr of the linear model at the point's n, tip mass and
+* ``critical_speed_rad_s``: theta'_cr of the linear model at the point's n, tip mass and
   ``run.terms``, rad/s (empty where those terms have none);
 * ``estimated_error``: the largest over the scene's outputs of the run's estimated error
   (relative to the peak; ``ModelRun.estimated_error``); empty where the run carries none
@@ -20,54 +25,111 @@ local processes or a Dask cluster), so a point already stored is not recomputed.
 * ``wall_time_s``: solve wall time of the run that computed the result, s;
 * ``source``: ``computed`` (by this sweep), ``store`` (from the results store) or ``lost``
   (lost with its worker after its retry: status ``failed``, nothing stored);
+* ``point`` (index), ``scene`` (the point's name), ``divergence`` (``physical``: the linear
+  model past its theta'_cr; ``numerical``; empty), ``verified`` and ``message`` (the solver's
+  message, or why the run was lost).
 
-and beside them ``point`` (index), ``scene`` (the point's name), ``divergence``
-(``physical``: the linear model past its theta'_cr; ``numerical``; empty), ``verified`` and
-``message`` (the solver's message, or why the run was lost). ``sweep.json`` holds the same
-rows (null for empty), the column names and the spec.
-
-Figures: a 1-D sweep gets ``peaks.png``, the peaks against the swept value with a line per
-model (crosses: diverged, the peak before the bound; failed points left out). A 2-D sweep
-(first key across, second up) gets maps: ``rsm_status.png``, the linear model's status with
-its theta'_cr curve (when ``hub.final_rate`` is one of the keys); ``rsm_peak_ratio.png``, its
-peak |eta_B| over the nonlinear model's (the chain, else ANCF) where both are ``ok``;
-``chain_ancf_difference.png``, (chain - ANCF) / ANCF of peak |eta_B| where both are ``ok``.
-A map is drawn when its models ran; sweeps of three keys or more get no figures.
-
-The folder ``DIR/`` is the suite's (``validation.support.outputs.OutputFolder``): the files
-of ``sweep_files`` are claimed before anything runs, and a file there the suite did not write
-is never overwritten.
+Deprecated (``DEPRECATED_COLUMNS``): ``diverged_at``, ``max_abs_tip_transverse``,
+``max_abs_tip_axial`` and ``critical_speed`` hold the same values as the unit-named columns
+(the names summary.csv uses); they keep their places for scripts that read them and go in the
+release after the one that added the unit-named columns (appended last). ``sweep.json``
+(``SweepRecord.to_json``) holds the spec, the column names, the rows (by column, null for
+empty) and the code versions.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import functools
+import json
 import math
 import os
-from pathlib import Path
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import pandas as pd
 
 from models import BeamParameters, rsm_linear
 from validation.pipeline.execution import Execution
 from validation.pipeline.runner import ModelRun, run_scenes
 from validation.pipeline.store import Store, code_versions
 from validation.pipeline.summary import largest_estimate, model_summary
-from validation.pipeline.sweep import SweepSpec
-from validation.reporting import figures
+from validation.pipeline.sweep import SweepSpec, numeric, parse_sweep
 from validation.support.jsonio import to_json
-from validation.support.outputs import OutputFolder
 from validation.support.progress import Progress
 
-#: Columns after the swept keys, as the issue lists them, then the ones added beside them.
+#: Deprecated column -> the unit-named column of the same values (one release beside it).
+DEPRECATED_COLUMNS = {"diverged_at": "diverged_at_s", "max_abs_tip_transverse": "max_abs_tip_transverse_m",
+                      "max_abs_tip_axial": "max_abs_tip_axial_m", "critical_speed": "critical_speed_rad_s"}
+#: Columns after the swept keys, in order: the nine the sweep was first written with, the five
+#: added beside them, then the unit-named ones (each deprecated name keeps its place).
 COLUMNS = ("model", "status", "diverged_at", "max_abs_tip_transverse", "max_abs_tip_axial", "critical_speed",
-           "estimated_error", "wall_time_s", "source")
-EXTRA_COLUMNS = ("point", "scene", "divergence", "verified", "message")
+           "estimated_error", "wall_time_s", "source", "point", "scene", "divergence", "verified", "message",
+           *DEPRECATED_COLUMNS.values())
 #: Points of the theta'_cr curve on a 2-D map.
 CURVE_POINTS = 81
 RATE = "hub.final_rate"
+
+
+@dataclass(frozen=True)
+class SweepRow:
+    """One point and model of a sweep: the columns of the module docstring (None for empty),
+    the swept values in ``values`` (dotted key -> value), SI units as the names say."""
+
+    point: int
+    scene: str
+    values: dict[str, Any]
+    model: str
+    status: str
+    diverged_at_s: float | None
+    max_abs_tip_transverse_m: float | None
+    max_abs_tip_axial_m: float | None
+    critical_speed_rad_s: float | None
+    estimated_error: float | None
+    wall_time_s: float
+    source: str
+    divergence: str | None
+    verified: bool | None
+    message: str | None
+
+    def by_column(self) -> dict[str, Any]:
+        """The row as sweep.csv and sweep.json give it: ``{column: value}``, swept keys first."""
+        return {**self.values, **{name: getattr(self, DEPRECATED_COLUMNS.get(name, name)) for name in COLUMNS}}
+
+    @classmethod
+    def from_columns(cls, row: dict[str, Any], keys: tuple[str, ...]) -> SweepRow:
+        """The row of ``by_column`` (``keys``: the swept keys)."""
+        named = {field.name: row[field.name] for field in dataclasses.fields(cls) if field.name != "values"}
+        return cls(values={key: row[key] for key in keys}, **named)
+
+
+@dataclass(frozen=True)
+class SweepRecord:
+    """What a sweep computed: its spec, one ``SweepRow`` per point and model (points in order,
+    each point's models in the scene's order) and the code versions
+    (``validation.pipeline.store.code_versions``)."""
+
+    spec: SweepSpec
+    rows: tuple[SweepRow, ...]
+    versions: dict[str, Any]
+
+    @property
+    def columns(self) -> list[str]:
+        """The columns of sweep.csv, in order: the swept keys, then ``COLUMNS``."""
+        return [*self.spec.keys, *COLUMNS]
+
+    def to_json(self) -> str:
+        """The text of sweep.json: ``{spec, columns, rows, versions}`` (rows by column, null for empty)."""
+        return to_json({"spec": self.spec.to_dict(), "columns": self.columns,
+                        "rows": [row.by_column() for row in self.rows], "versions": self.versions})
+
+    @classmethod
+    def from_json(cls, text: str) -> SweepRecord:
+        """The record of ``to_json``'s text; the spec is validated again (``parse_sweep``)."""
+        data = json.loads(text)
+        given = data["spec"]
+        spec = parse_sweep({**given["scene"], "sweep": given["sweep"]}, given["source"])
+        return cls(spec, tuple(SweepRow.from_columns(row, spec.keys) for row in data["rows"]), data["versions"])
 
 
 def run_sweep(spec: SweepSpec, store: Store | str | os.PathLike | None = None, *, force: bool = False,
@@ -83,44 +145,31 @@ def _critical_speed(beam: BeamParameters, terms: tuple[str, ...] | None) -> floa
     return rsm_linear.critical_speed(beam, terms)
 
 
-def sweep_rows(spec: SweepSpec, runs: list[dict[str, ModelRun]]) -> list[dict[str, Any]]:
-    """One row per point and model (the columns of the module docstring; None for empty)."""
+def sweep_record(spec: SweepSpec, runs: list[dict[str, ModelRun]]) -> SweepRecord:
+    """The record of ``spec``'s runs (``run_sweep``): one row per point and model."""
     rows = []
     for point, point_runs in zip(spec.points, runs):
         critical = _critical_speed(point.scene.beam, point.scene.run.terms)
         for name, run in point_runs.items():
             summary = model_summary(run, point.scene.tip_outputs)
             estimate = largest_estimate(run)
-            rows.append({
-                **{key: point.values[key] for key in spec.keys},
-                "model": name,
-                "status": run.result.status,
-                "diverged_at": run.result.diverged_at,
-                "max_abs_tip_transverse": summary.get("max_abs_tip_transverse"),
-                "max_abs_tip_axial": summary.get("max_abs_tip_axial"),
-                "critical_speed": critical,
-                "estimated_error": estimate if estimate is not None and math.isfinite(estimate) else None,
-                "wall_time_s": run.result.wall_time_s,
-                "source": "lost" if run.lost else ("store" if run.cached else "computed"),
-                "point": point.index,
-                "scene": point.scene.name,
-                "divergence": run.divergence,
-                "verified": run.verified,
-                "message": run.result.message,
-            })
-    return rows
-
-
-def columns(spec: SweepSpec) -> list[str]:
-    """The columns of sweep.csv, in order."""
-    return [*spec.keys, *COLUMNS, *EXTRA_COLUMNS]
+            rows.append(SweepRow(
+                point=point.index, scene=point.scene.name, values={key: point.values[key] for key in spec.keys},
+                model=name, status=run.result.status, diverged_at_s=run.result.diverged_at,
+                max_abs_tip_transverse_m=summary.get("max_abs_tip_transverse"),
+                max_abs_tip_axial_m=summary.get("max_abs_tip_axial"), critical_speed_rad_s=critical,
+                estimated_error=estimate if estimate is not None and math.isfinite(estimate) else None,
+                wall_time_s=run.result.wall_time_s,
+                source="lost" if run.lost else ("store" if run.cached else "computed"),
+                divergence=run.divergence, verified=run.verified, message=run.result.message))
+    return SweepRecord(spec, tuple(rows), code_versions())
 
 
 def critical_curve(spec: SweepSpec, rates: list, others: tuple[str, list]) -> tuple[np.ndarray, np.ndarray]:
-    """theta'_cr of the linear model against the other key of a 2-D rate sweep (its values, or
-    ``CURVE_POINTS`` between its smallest and largest if numbers): (other values, theta'_cr)."""
+    """theta'_cr (rad/s) of the linear model against the other key of a 2-D rate sweep (its
+    values, or ``CURVE_POINTS`` between its smallest and largest if numbers): (other values, theta'_cr)."""
     key, values = others
-    if figures.numeric(values) and len(values) > 1:
+    if numeric(values) and len(values) > 1:
         values = list(np.linspace(min(values), max(values), CURVE_POINTS))
         if key in ("beam.segments", "beam.elements"):
             values = sorted({round(v) for v in values})
@@ -128,108 +177,3 @@ def critical_curve(spec: SweepSpec, rates: list, others: tuple[str, list]) -> tu
     speeds = [_critical_speed(scene.beam, scene.run.terms) for scene in (spec.scene_at(base | {key: value})
                                                                           for value in values)]
     return np.asarray(values, dtype=float), np.asarray(speeds)
-
-
-def _sorted(values: tuple) -> list:
-    return sorted(values) if figures.numeric(values) else list(values)
-
-
-def _grid(frame: pd.DataFrame, x: tuple[str, list], y: tuple[str, list], model: str, column: str) -> np.ndarray:
-    """``column`` of ``model`` at (x_i, y_j) as a [j, i] array (None where absent)."""
-    out = np.full((len(y[1]), len(x[1])), None, dtype=object)
-    place_x = {repr(v): i for i, v in enumerate(x[1])}
-    place_y = {repr(v): j for j, v in enumerate(y[1])}
-    for _, row in frame[frame["model"] == model].iterrows():
-        out[place_y[repr(row[y[0]])], place_x[repr(row[x[0]])]] = row[column]
-    return out
-
-
-def _bounded_peaks(frame: pd.DataFrame, x, y, model: str) -> np.ndarray:
-    status = _grid(frame, x, y, model, "status")
-    peak = _grid(frame, x, y, model, "max_abs_tip_transverse")
-    return np.where(status == "ok", peak, np.nan).astype(float)
-
-
-def figure_names(spec: SweepSpec) -> tuple[str, ...]:
-    """The figures ``sweep_figures`` draws for ``spec`` (see the module docstring)."""
-    ran = {model for point in spec.points for model in point.scene.run.models}
-    if len(spec.axes) == 1:
-        return ("peaks.png",)
-    if len(spec.axes) != 2:
-        return ()
-    names = []
-    if "rsm" in ran:
-        names.append("rsm_status.png")
-        if ran & {"chain", "ancf"}:
-            names.append("rsm_peak_ratio.png")
-    if {"chain", "ancf"} <= ran:
-        names.append("chain_ancf_difference.png")
-    return tuple(names)
-
-
-def sweep_files(spec: SweepSpec) -> tuple[str, ...]:
-    """What ``write_sweep`` writes, relative to its folder: ``<name>/sweep.csv``, ``sweep.json``, the figures."""
-    return tuple(f"{spec.name}/{name}" for name in ("sweep.csv", "sweep.json", *figure_names(spec)))
-
-
-def sweep_figures(spec: SweepSpec, rows: list[dict[str, Any]]) -> dict[str, bytes]:
-    """The sweep's figures as PNG files by name (``figure_names``; see the module docstring)."""
-    frame = pd.DataFrame(rows, columns=columns(spec))
-    names = figure_names(spec)
-    if names == ("peaks.png",):
-        key = spec.keys[0]
-        critical = frame["critical_speed"].iloc[0] if key == RATE and frame["critical_speed"].nunique() == 1 else None
-        return {"peaks.png": figures.png(figures.sweep_peaks(f"{spec.name}: peaks against {key}",
-                                                             (key, _sorted(spec.axes[0][1])), frame, critical))}
-    if not names:
-        return {}
-    (kx, vx), (ky, vy) = spec.axes
-    x, y = (kx, _sorted(vx)), (ky, _sorted(vy))
-    curve = None
-    if RATE in (kx, ky) and (kx == RATE or figures.numeric(vx)) and (ky == RATE or figures.numeric(vy)):
-        others, speeds = critical_curve(spec, list(vx if kx == RATE else vy), y if kx == RATE else x)
-        curve = (speeds, others) if kx == RATE else (others, speeds)
-    out = {}
-    if "rsm_status.png" in names:
-        out["rsm_status.png"] = figures.png(figures.sweep_status_map(
-            f"{spec.name}: status of the linear model (rsm)", x, y, _grid(frame, x, y, "rsm", "status"), curve))
-    if "rsm_peak_ratio.png" in names:
-        nonlinear = next(m for m in ("chain", "ancf") if m in set(frame["model"]))
-        ratio = _bounded_peaks(frame, x, y, "rsm") / _bounded_peaks(frame, x, y, nonlinear)
-        out["rsm_peak_ratio.png"] = figures.png(figures.sweep_value_map(
-            f"{spec.name}: peak |eta_B| of the linear model over {nonlinear}'s, where both are ok",
-            x, y, ratio, f"rsm / {nonlinear} peak |eta_B|", curve))
-    if "chain_ancf_difference.png" in names:
-        ancf = _bounded_peaks(frame, x, y, "ancf")
-        difference = (_bounded_peaks(frame, x, y, "chain") - ancf) / ancf
-        out["chain_ancf_difference.png"] = figures.png(figures.sweep_value_map(
-            f"{spec.name}: (chain - ANCF) / ANCF of peak |eta_B|, where both are ok", x, y, difference,
-            "relative difference of peak |eta_B|", curve, centre=0.0))
-    return out
-
-
-def _csv_value(value: Any) -> Any:
-    return to_json(value, canonical=True) if isinstance(value, (list, tuple, dict)) else value
-
-
-def sweep_record(spec: SweepSpec, rows: list[dict[str, Any]]) -> dict[str, Any]:
-    """The content of sweep.json: the spec, the column names, the rows and the code versions."""
-    return {"spec": spec.to_dict(), "columns": columns(spec), "rows": rows, "versions": code_versions()}
-
-
-def write_sweep(out: OutputFolder | str | os.PathLike, spec: SweepSpec, rows: list[dict[str, Any]]) -> list[Path]:
-    """Write ``out/<name>/sweep.csv``, ``sweep.json`` and the figures, each atomically; the paths.
-
-    ``out``: an ``OutputFolder`` that has claimed ``sweep_files(spec)`` (the command line claims
-    before it runs), or a folder, claimed here."""
-    if not isinstance(out, OutputFolder):
-        out = OutputFolder(out)
-        out.claim(sweep_files(spec))
-    names = columns(spec)
-    frame = pd.DataFrame([{k: _csv_value(row[k]) for k in names} for row in rows], columns=names)
-    written = [out.write(f"{spec.name}/sweep.csv", frame.to_csv(index=False)),
-               out.write(f"{spec.name}/sweep.json", to_json(sweep_record(spec, rows)) + "\n")]
-    for name, data in sweep_figures(spec, rows).items():
-        written.append(out.write(f"{spec.name}/{name}", data))
-    out.finish(remove_stale=True, within=f"{spec.name}/")
-    return written
