@@ -161,7 +161,9 @@ def test_json_with_out_writes_the_files_too(tmp_path, capsys):
 def test_the_record_reads_back_from_its_json_and_its_files(tmp_path):
     """A record with an unstable mode (rsm past theta'_cr), an identified model and the Southwell
     fits: through its JSON and through the files written, equal again."""
-    record = campbell.campbell_record(PAPER, [0.0, 0.5, 4.0], ("rsm", "chain"), 2, store=tmp_path / "store")
+    points = campbell.campbell(PAPER, [0.0, 0.5, 4.0], ("chain", "rsm"), 2, store=tmp_path / "store")
+    record = campbell.campbell_record(PAPER, points)
+    assert (record.rates, record.models, record.modes) == ((0.0, 0.5, 4.0), ("rsm", "chain"), 2)
     assert record.critical_speeds == {"rsm": pytest.approx(rsm_linear.critical_speed(PAPER.beam), rel=1e-12)}
     assert [p for p in record.points if p.frequency is None] == [campbell.Point("rsm", 4.0, 1, None, "eigen")]
     assert {p.method for p in record.points if p.model == "chain"} == {"identified"}

@@ -147,8 +147,8 @@ def run(args: argparse.Namespace) -> int:
         out = OutputFolder(args.out)
         out.claim(CAMPBELL_FILES)
     with stdout_to_stderr() if args.json else contextlib.nullcontext():
-        record = campbell.campbell_record(scene, rates, models, args.modes, store=prepared_store(args.store),
-                                          force=args.force)
+        points = campbell.campbell(scene, rates, models, args.modes, store=prepared_store(args.store), force=args.force)
+    record = campbell.campbell_record(scene, points)
     scale, unit = (record.omega_s, "/ omega_s") if args.dimensionless else (1.0, "[rad/s]")
     if args.json:
         print(points_json(record))

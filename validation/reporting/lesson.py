@@ -131,8 +131,8 @@ def _campbell_sections(scenes: dict[str, Scene], plan: Plan, store, force: bool
     rows = []
     for k, (label, scene) in enumerate(beams.items()):
         rates = campbell.default_rates(scene, plan.campbell_rates)
-        record = campbell.campbell_record(scene, rates, campbell.MODEL_NAMES, plan.campbell_modes, store=store,
-                                          force=force)
+        points = campbell.campbell(scene, rates, campbell.MODEL_NAMES, plan.campbell_modes, store=store, force=force)
+        record = campbell.campbell_record(scene, points)
         frame = points_frame(record.points)
         omega_s, critical = record.omega_s, record.critical_speeds
         name = f"campbell_{k}.png"

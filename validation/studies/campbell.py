@@ -1,7 +1,7 @@
 """The Campbell study: in-plane bending frequencies against the constant hub rate, per model, beside the continuum beam.
 
-``campbell`` computes the frequencies (``Point``), ``campbell_record`` them with theta'_cr and
-the Southwell coefficients as a ``CampbellRecord``; neither writes anything
+``campbell`` computes the frequencies (``Point``), ``campbell_record`` adds theta'_cr and the
+Southwell coefficients to make a ``CampbellRecord``; neither writes anything
 (``validation.reporting.campbell`` draws and writes the record).
 
 Frequencies are those seen in the rotating frame about the steady state at each rate W
@@ -105,18 +105,18 @@ class CampbellRecord:
     ----------
     scene : str
         The scene's name.
+    rates : tuple of float
+        The hub rates, rad/s.
+    models : tuple of str
+        The models (the points have the continuum too).
+    modes : int
+        Bending modes per model.
     tip_mass : float
-        m_T of its beam, kg.
+        m_T of the scene's beam, kg.
     segments, elements : int
         Its n (rsm, rsm-stiffened, chain) and ANCF elements.
     omega_s, omega_1 : float
         sqrt(EI/(rho A L^4)) and omega_1(0) of the continuum, rad/s.
-    rates : tuple of float
-        The hub rates, rad/s.
-    models : tuple of str
-        The models asked for (the points have the continuum too).
-    modes : int
-        Bending modes per model.
     points : tuple of Point
         Every frequency (``campbell``).
     critical_speeds : dict
@@ -126,14 +126,14 @@ class CampbellRecord:
     """
 
     scene: str
+    rates: tuple[float, ...]
+    models: tuple[str, ...]
+    modes: int
     tip_mass: float
     segments: int
     elements: int
     omega_s: float
     omega_1: float
-    rates: tuple[float, ...]
-    models: tuple[str, ...]
-    modes: int
     points: tuple[Point, ...]
     critical_speeds: dict[str, float]
     southwell: tuple[SouthwellFit, ...]
@@ -293,24 +293,16 @@ def campbell(
     return points
 
 
-def campbell_record(
-    scene: Scene,
-    rates: Sequence[float],
-    models: Sequence[str] = MODEL_NAMES,
-    count: int = 3,
-    *,
-    store=None,
-    execution: Execution | None = None,
-    force: bool = False,
-) -> CampbellRecord:
-    """The Campbell diagram of ``scene``'s beam (``campbell``, same arguments) with theta'_cr of
-    each model that has one and the Southwell coefficients of every line."""
-    points = campbell(scene, rates, models, count, store=store, execution=execution, force=force)
+def campbell_record(scene: Scene, points: Sequence[Point]) -> CampbellRecord:
+    """The record of the diagram ``points`` that ``campbell`` computed on ``scene``: with theta'_cr
+    of each model that has one and the Southwell coefficients of every line; its rates, models
+    and modes are those of the points, in their order."""
     omega_1 = float(rotating_continuum.frequencies(scene.beam, 0.0, 1)[0])
-    names = parse_models(models, "models")
+    names = tuple(dict.fromkeys(point.model for point in points if point.model != CONTINUUM))
     return CampbellRecord(
-        scene=scene.name, tip_mass=float(scene.beam.tip_mass), segments=scene.beam.segments, elements=scene.elements,
-        omega_s=float(scales.omega_s(scene.beam)), omega_1=omega_1, rates=tuple(float(rate) for rate in rates),
-        models=names, modes=count, points=tuple(points),
+        scene=scene.name, rates=tuple(dict.fromkeys(point.rate for point in points)), models=names,
+        modes=max(point.mode for point in points), tip_mass=float(scene.beam.tip_mass),
+        segments=scene.beam.segments, elements=scene.elements, omega_s=float(scales.omega_s(scene.beam)),
+        omega_1=omega_1, points=tuple(points),
         critical_speeds={name: float(speed) for name, speed in critical_speeds(scene, names).items()},
         southwell=tuple(southwell(points, omega_1)))
