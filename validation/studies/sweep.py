@@ -30,9 +30,9 @@ A row (``SweepRow``) is one point and model; ``sweep.csv`` has one per line. Its
   message, or why the run was lost).
 
 Deprecated (``DEPRECATED_COLUMNS``): ``diverged_at``, ``max_abs_tip_transverse``,
-``max_abs_tip_axial`` and ``critical_speed`` hold the same values as the unit-named columns
-(the names summary.csv uses); they keep their places for scripts that read them and go in the
-release after the one that added the unit-named columns (appended last). ``sweep.json``
+``max_abs_tip_axial`` and ``critical_speed`` repeat the columns named with their units (as
+summary.csv names its columns), which come last; the old names keep their places for the
+scripts that read them for one release, then go. ``sweep.json``
 (``SweepRecord.to_json``) holds the spec, the column names, the rows (by column, null for
 empty) and the code versions.
 """
