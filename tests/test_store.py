@@ -12,7 +12,6 @@ import sqlite3
 import subprocess
 import sys
 import textwrap
-import types
 import warnings
 from importlib import metadata
 from pathlib import Path
@@ -527,7 +526,7 @@ def test_models_source_hash_follows_the_code_not_its_docs(tmp_path, monkeypatch)
     """A docstring or comment edit keeps every stored result; a change to the code does not."""
     copy = tmp_path / "models"
     shutil.copytree(Path(models.__file__).parent, copy, ignore=shutil.ignore_patterns("__pycache__"))
-    monkeypatch.setattr(provenance, "models", types.SimpleNamespace(__file__=str(copy / "__init__.py")))
+    monkeypatch.setattr(provenance, "MODELS_FOLDER", copy)
     before = code_versions.__wrapped__()["models_source"]  # uncached: hashes the copy
     assert len(before) == 64 and before == code_versions.__wrapped__()["models_source"]
     source = copy / "rsm_linear.py"

@@ -8,8 +8,9 @@ import math
 from collections import Counter
 from dataclasses import replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from validation.cli.common import add_out_argument, add_store_argument, number, stdout_to_stderr
+from validation.cli.common import add_out_argument, add_store_argument, add_workers_argument, number, runner, stdout_to_stderr
 
 #: Default output folder, relative to the working directory (git-ignored).
 DEFAULT_OUT = Path("results") / "sweeps"
@@ -18,6 +19,9 @@ MAX_ROWS_SHOWN = 60
 #: Default ``--max-cost``: an hour of estimated computation on this machine, summed over the
 #: runs (N workers take about 1/N of it).
 DEFAULT_MAX_COST = 3600.0
+
+if TYPE_CHECKING:  # imported when the command runs: the command line starts at once
+    from validation.studies.sweep import SweepRecord
 
 
 def _seconds(text: str) -> float:
@@ -38,7 +42,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="send every run to this Dask distributed scheduler (tcp://HOST:PORT; docs/cluster.md); "
                         "when none has returned for the timeout of the largest run (validation/pipeline/execution.py: "
                         "timeout_for), the runs not returned are lost; default: local processes")
-    parser.add_argument("--workers", type=int, metavar="N", help="local worker processes (default: one per core)")
+    add_workers_argument(parser)
     parser.add_argument("--max-cost", type=_seconds, default=DEFAULT_MAX_COST, metavar="SECONDS",
                         help="budget of the whole sweep: the estimated seconds on this machine of all its runs the "
                         "store lacks (validation/pipeline/cost.py), summed; a sweep over it is refused before anything "
@@ -49,31 +53,32 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--force", action="store_true", help="recompute and replace stored results")
 
 
-def summary_text(spec, rows: list[dict], where: str, folder: Path, files: list[Path]) -> str:
+def summary_text(record: SweepRecord, where: str, folder: Path, files: list[Path]) -> str:
     """Counts per source and per model and status, and the rows of a small sweep."""
-    sources = Counter(row["source"] for row in rows)
+    spec, rows = record.spec, record.rows
+    sources = Counter(row.source for row in rows)
     lines = [f"{spec.name}: {len(spec.points)} points, {len(rows)} runs on {where} ("
              + ", ".join(f"{count} {source}" for source, count in sorted(sources.items()))
              + f"); wrote {folder}/" + ", ".join(path.name for path in files)]
-    for model, count in Counter((row["model"], row["status"]) for row in rows).items():
+    for model, count in Counter((row.model, row.status) for row in rows).items():
         lines.append(f"  {model[0]:13s} {model[1]:9s} {count:5d}")
     if len(rows) <= MAX_ROWS_SHOWN:
         width = max(len(key) for key in spec.keys)
         lines.append("  " + "  ".join(f"{key:>{width}}" for key in spec.keys)
                      + f"  {'model':13s} {'status':9s} {'max|eta_B| [m]':>14} {'theta_cr [rad/s]':>16} {'wall [s]':>8}  source")
         for row in rows:
-            lines.append("  " + "  ".join(f"{str(row[key]):>{width}}" for key in spec.keys)
-                         + f"  {row['model']:13s} {row['status']:9s} {number(row['max_abs_tip_transverse'], '14.6g')}"
-                         f" {number(row['critical_speed'], '16.4f'):>16} {row['wall_time_s']:8.3f}  {row['source']}")
+            lines.append("  " + "  ".join(f"{str(row.values[key]):>{width}}" for key in spec.keys)
+                         + f"  {row.model:13s} {row.status:9s} {number(row.max_abs_tip_transverse_m, '14.6g')}"
+                         f" {number(row.critical_speed_rad_s, '16.4f'):>16} {row.wall_time_s:8.3f}  {row.source}")
     return "\n".join(lines)
 
 
 def run(args: argparse.Namespace) -> int:
     from validation.pipeline.execution import Execution, timeout_for
-    from validation.pipeline.runner import open_store, prepared_store
+    from validation.pipeline.store import ResultStore, default_store_folder
     from validation.pipeline.sweep import load_sweep, run_costs
-    from validation.studies.sweep import run_sweep, sweep_files, sweep_record, sweep_rows, write_sweep
-    from validation.support.jsonio import to_json
+    from validation.reporting.sweep import sweep_files, write_sweep
+    from validation.studies.sweep import run_sweep, sweep_record
     from validation.support.outputs import OutputFolder
     from validation.support.progress import Progress, on_terminal
 
@@ -85,7 +90,8 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as error:  # Execution's fields are the options
         raise ValueError(f"--{error}") from None
     # read only (a missing store stays missing until it is prepared below)
-    stored = frozenset() if args.force else frozenset(entry["key"] for entry in open_store(args.store).entries())
+    stored = frozenset() if args.force else frozenset(
+        entry["key"] for entry in ResultStore(args.store or default_store_folder()).entries())
     costs = [seconds for point in run_costs(spec, stored) for seconds in point.values()]
     if sum(costs) > args.max_cost:
         raise ValueError(f"{spec.source}: the sweep's {len(costs)} runs would take about {sum(costs):.3g} s on this "
@@ -95,20 +101,20 @@ def run(args: argparse.Namespace) -> int:
         execution = replace(execution, timeout=timeout_for(max(costs)))
     out = OutputFolder(args.out)
     out.claim(sweep_files(spec))
-    store = prepared_store(args.store)
+    sweep_runner = runner(args, execution)
     total = sum(len(point.scene.run.models) for point in spec.points)
     progress = Progress(total, enabled=not args.json and on_terminal())
     try:
         with stdout_to_stderr() if args.json else contextlib.nullcontext():
-            runs = run_sweep(spec, store, force=args.force, execution=execution, progress=progress)
+            runs = run_sweep(spec, sweep_runner, progress)
     finally:
         progress.close()
-    rows = sweep_rows(spec, runs)
-    files = write_sweep(out, spec, rows)
+    record = sweep_record(spec, runs)
+    files = write_sweep(out, record)
     if args.json:
-        print(to_json(sweep_record(spec, rows)))
+        print(record.to_json())
     else:
         where = (f"the Dask cluster at {args.scheduler}" if args.scheduler
                  else f"up to {execution.local_processes(total)} local processes")
-        print(summary_text(spec, rows, where, args.out / spec.name, files))
+        print(summary_text(record, where, args.out / spec.name, files))
     return 0

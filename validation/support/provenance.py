@@ -10,10 +10,10 @@ import platform
 import subprocess
 from collections.abc import Sequence
 from dataclasses import dataclass
+import importlib.util
 from importlib import metadata
 from pathlib import Path
 
-import models
 
 #: Distribution whose version is part of every store key.
 DISTRIBUTION = "rotating-beam-validation"
@@ -21,6 +21,8 @@ DISTRIBUTION = "rotating-beam-validation"
 ROOT = Path(__file__).resolve().parents[2]
 #: Where a change is a change to the code (generated reports/ files are not).
 CODE_PATHS = ("models", "validation", "pyproject.toml")
+#: The models package's folder, found without importing it (support imports no model).
+MODELS_FOLDER = Path(importlib.util.find_spec("models").origin).parent
 #: Packages whose versions ``describe`` reports.
 PACKAGES = ("exudyn", "numpy", "scipy", "pandas", "matplotlib")
 #: The revision outside a git checkout (or without git).
@@ -68,7 +70,7 @@ def code_versions() -> dict[str, str]:
     """
     # validation/pipeline/configuration.py turns a configuration into a model's arguments,
     # so it decides what is computed as much as models/ does (a path here, not an import).
-    paths = sorted(Path(models.__file__).parent.rglob("*.py")) + [
+    paths = sorted(MODELS_FOLDER.rglob("*.py")) + [
         Path(__file__).resolve().parents[1] / "pipeline" / "configuration.py"]
     return {
         "suite": package_version(DISTRIBUTION),
