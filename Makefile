@@ -30,11 +30,13 @@ test: $(STAMP)
 test-fast: $(STAMP)
 	$(PYTEST) -m "not slow"
 
-# Full work-precision benchmark (several minutes, by hand); writes reports/bench/ for the report;
-# then the full hard-case design of the error estimate (about 20 minutes; printed, and quoted
-# in docs/design.md section 7).
+# Full work-precision benchmark (several minutes, by hand); writes reports/bench/ for the report
+# and ships its calibration of the cost estimate (validation/pipeline/cost.py reads it); then the
+# full hard-case design of the error estimate (about 20 minutes; printed, and quoted in
+# docs/design.md section 7).
 bench: $(STAMP)
 	$(PY) -m validation bench --out reports/bench
+	cp reports/bench/calibration.json validation/pipeline/calibration.json
 	$(PY) docs/measurements.py hard-cases
 
 # The quick form CI runs after the tests, in a scratch folder that is removed afterwards.

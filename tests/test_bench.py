@@ -9,9 +9,17 @@ from dataclasses import replace
 import pandas as pd
 import pytest
 
+from validation.reporting.bench import write_bench
 from validation.studies import bench
+from validation.studies.bench.precision import pareto
+from validation.studies.bench.records import BenchRecord, CalibrationRecord
+from validation.studies.bench.scaling import slope
 from validation.pipeline.configuration import Configuration
 from validation.support.outputs import OutputFolder
+
+#: bench.csv's columns (a contract: the report's readers and people's scripts read them).
+BENCH_CSV_COLUMNS = ["scene", "model", "series", "label", "segments", "elements", "step", "method", "rtol", "modes",
+                     "status", "steps", "solve_time_s", "build_time_s", "error_transverse", "error_axial", "pareto"]
 
 TINY = replace(
     bench.QUICK,
@@ -33,92 +41,106 @@ TINY = replace(
     campbell_rates=2,
 )
 
-#: The bench computes references and a sweep (seconds): `make test-fast` leaves them out.
-pytestmark = pytest.mark.slow
+#: The bench computes references and a sweep (seconds): `make test-fast` leaves the tests that use it out.
+SLOW = pytest.mark.slow
 
 
 @pytest.fixture(scope="module")
 def measured(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench")
     data = bench.run_bench(TINY, out / "store")
-    bench.write_bench(OutputFolder(out), data)
+    write_bench(OutputFolder(out), data)
     return out, data
 
 
 def _row(data, label):
-    return next(r for r in data["rows"] if r["label"] == label)
+    return next(r for r in data.rows if r.label == label)
 
 
+@SLOW
 def test_errors_fall_with_refinement_and_rk4_checks_the_linear_reference(measured):
     _, data = measured
-    assert _row(data, "rsm rtol=1e-07")["error_transverse"] < _row(data, "rsm rtol=0.0001")["error_transverse"]
-    assert _row(data, "chain n=10 h=0.01")["error_transverse"] < _row(data, "chain n=5 h=0.01")["error_transverse"]
-    assert _row(data, "ancf elements=4 h=0.01")["error_transverse"] < _row(data, "ancf elements=2 h=0.01")["error_transverse"]
+    assert _row(data, "rsm rtol=1e-07").error_transverse < _row(data, "rsm rtol=0.0001").error_transverse
+    assert _row(data, "chain n=10 h=0.01").error_transverse < _row(data, "chain n=5 h=0.01").error_transverse
+    assert _row(data, "ancf elements=4 h=0.01").error_transverse < _row(data, "ancf elements=2 h=0.01").error_transverse
     # Two independent integrators of the linear model agree far below every swept error.
     rk4 = _row(data, "rsm method=rk4")
-    assert rk4["error_transverse"] < 1e-6 and rk4["error_axial"] < 1e-6
-    assert data["references"]["fig4-wf2"]["linear"]["distance_to_rk4"]["transverse"] == rk4["error_transverse"]
-    nonlinear = data["references"]["fig4-wf2"]["nonlinear"]
-    assert nonlinear["met"] and nonlinear["estimated_error"] < TINY.reference_change * 2
+    assert rk4.series == "rsm RK4 (paper)" and rk4.configuration.method == "rk4"
+    assert rk4.error_transverse < 1e-6 and rk4.error_axial < 1e-6
+    assert data.references["fig4-wf2"].linear.distance_to_rk4["transverse"] == rk4.error_transverse
+    nonlinear = data.references["fig4-wf2"].nonlinear
+    assert nonlinear.met and nonlinear.estimated_error < TINY.reference_change * 2
+    assert data.reference_change == TINY.reference_change
     # the chain at large n lands near the ANCF reference (both approximate the continuum)
-    assert nonlinear["chain_check_difference"]["tip_transverse"] < 1e-3
+    assert nonlinear.chain_check_difference["tip_transverse"] < 1e-3
 
 
+@SLOW
 def test_stiffened_row_and_the_campbell_figure(measured):
     """rsm-stiffened against its own reference (the integrator's error) and, as a model of the
     real beam, its reference against the nonlinear one (the first-order model misses the
     foreshortening of xi_B); the Campbell block times every model."""
     _, data = measured
     row = _row(data, "rsm-stiffened rtol=1e-07")
-    assert row["series"] == "rsm-stiffened Radau, full" and row["error_transverse"] < 1e-5
-    distance = data["references"]["fig4-wf2"]["stiffened"]["distance_to_nonlinear"]
+    assert row.series == "rsm-stiffened Radau, full" and row.error_transverse < 1e-5
+    distance = data.references["fig4-wf2"].stiffened.distance_to_nonlinear
     assert distance["transverse"] < 1e-2 and distance["axial"] > 0.5
-    block = data["campbell"]
-    assert block["models"] == ["rsm", "rsm-stiffened", "chain", "ancf"] and block["rates"] == 2
-    assert block["frequencies"] == 4 * 2 * 3 - 1  # rsm's mode 1 is unstable at the top rate
-    assert block["wall_time_s"] > 0 and "met" in block
+    block = data.campbell
+    assert block.models == ("rsm", "rsm-stiffened", "chain", "ancf") and block.rates == 2
+    assert block.frequencies == 4 * 2 * 3 - 1  # rsm's mode 1 is unstable at the top rate
+    assert block.wall_time_s > 0 and block.met == (block.wall_time_s < block.target_s)
 
 
+@SLOW
 def test_pareto_front_is_not_dominated(measured):
     _, data = measured
-    rows = [r for r in data["rows"] if r["model"] == "chain"]
-    front = bench.pareto(rows)
+    rows = [r for r in data.rows if r.model == "chain"]
+    front = pareto(rows)
+    assert front
     for point in front:
-        assert not any(r["solve_time_s"] < point["solve_time_s"] and r["error_transverse"] < point["error_transverse"]
+        assert not any(r.solve_time_s < point.solve_time_s and r.error_transverse < point.error_transverse
                        for r in rows)
 
 
+@SLOW
 def test_files_are_written_and_hold_no_nan(measured):
     out, data = measured
     text = (out / "bench.json").read_text()
-    assert json.loads(text)["rows"] == json.loads(json.dumps(data["rows"]))
+    assert BenchRecord.from_json(json.loads(text)) == data
     frame = pd.read_csv(out / "bench.csv")
-    assert len(frame) == len(data["rows"]) and frame["pareto"].any()
+    assert len(frame) == len(data.rows) and frame["pareto"].any()
+    assert list(frame.columns) == BENCH_CSV_COLUMNS
     scaling = pd.read_csv(out / "scaling.csv")
     assert set(scaling["series"]) == {"rsm", "rsm 4 modes", "chain", "ancf"}
-    for model, slopes in data["scaling"]["slopes"].items():
-        assert math.isfinite(slopes["all"]), model
-    assert "rsm_speedup_over_rk4" in data["targets"]
+    for model, slopes in data.scaling.slopes.items():
+        assert math.isfinite(slopes.all), model
+    assert [t.name for t in data.targets] == ["rsm_speedup_over_rk4", "chain_solve_time_at_1e-3",
+                                              "ancf_solve_time_at_1e-3"]
+    calibration = json.loads((out / "calibration.json").read_text())
+    assert CalibrationRecord.from_json(calibration) == data.calibration
+    assert set(calibration["seconds_per_step"]) == {"rsm", "rsm-stiffened", "chain", "ancf"}
 
 
+@SLOW
 def test_throughput_on_local_processes_and_a_dask_cluster(measured):
     out, data = measured
-    throughput = data["throughput"]
-    assert throughput["points"] == 2 and throughput["sweep"] == {"hub.final_rate": [1.0, 2.0], "beam.tip_mass": [0.0]}
-    configurations = throughput["configurations"]
+    throughput = data.throughput
+    assert throughput.points == 2 and throughput.sweep == {"hub.final_rate": (1.0, 2.0), "beam.tip_mass": (0.0,)}
+    configurations = throughput.configurations
     assert list(configurations) == ["local, 1 process", "local, 2 processes", "Dask, 2 workers"]
     for row in configurations.values():
-        assert row["wall_time_s"] > 0 and row["points_per_s"] == pytest.approx(2 / row["wall_time_s"])
-    one, two, dask = (configurations[k]["wall_time_s"] for k in configurations)
-    assert throughput["scaling_efficiency"] == pytest.approx(one / two / 2)
-    assert throughput["dask_overhead_per_point_s"] == pytest.approx((dask - two) / 2)
-    assert json.loads((out / "bench.json").read_text())["throughput"] == json.loads(json.dumps(throughput))
+        assert row.wall_time_s > 0 and row.points_per_s == pytest.approx(2 / row.wall_time_s)
+    one, two, dask = (configurations[k].wall_time_s for k in configurations)
+    assert throughput.scaling_efficiency == pytest.approx(one / two / 2)
+    assert throughput.dask_overhead_per_point_s == pytest.approx((dask - two) / 2)
+    assert json.loads((out / "bench.json").read_text())["throughput"] == throughput.to_json()
 
 
 def test_slope_of_a_power_law():
-    assert bench.slope([10, 20, 40], [1.0, 4.0, 16.0]) == pytest.approx(2.0)
+    assert slope([10, 20, 40], [1.0, 4.0, 16.0]) == pytest.approx(2.0)
 
 
+@SLOW
 def test_report_draws_the_bench(measured, tmp_path):
     from validation import load_scene
     from validation.reporting.report import write_report
@@ -133,6 +155,8 @@ def test_report_draws_the_bench(measured, tmp_path):
     assert "Pareto front per model on `fig4-wf2`" in text and "rsm_speedup_over_rk4" in text
     assert "The paper's RK4 against the adaptive Radau integrator" in text and "rsm method=rk4" in text
     assert "Throughput of a sweep" in text and "Dask, 2 workers" in text
+    # the thresholds the bench recorded (the quick form's), not the full form's
+    assert "changes by less than 1e-05 of its peak" in text and "1e-06 of its peak" not in text
     for png in ("bench_fig4-wf2_work_precision.png", "bench_scaling.png"):
         assert (report / png).stat().st_size > 0 and f"]({png})" in text
     with pytest.raises(ValueError, match="no such file"):

@@ -5,9 +5,9 @@ run; the linear model's Radau adapts, and takes about ``RADAU_STEPS_PER_PERIOD``
 period of the fastest mode it follows, plus ``scales.RAMP_STEPS`` in a ramp. It follows
 the fastest resolved bending mode (``models.scales``) and, after a sudden load, the
 undamped ringing of the stiff axial modes (``ringing_frequency``). Seconds per step and
-unknown were measured on this 2-core machine (``python -m validation bench`` scales the
-same way); the estimate is a guide, not a promise: within a factor 3 of the steps on the
-probes of tests/test_cost_guard.py.
+unknown come from the bench's calibration on this 2-core machine (``calibration.json``
+beside this module); the estimate is a guide, not a promise: within a factor 3 of the
+steps on the probes of tests/test_cost_guard.py.
 
 A run over the scene's budget ``run.max_cost`` (s) is refused before anything runs, with
 the key that makes it expensive: the key whose benign value (``_benign``: ten first periods,
@@ -19,8 +19,10 @@ after ``step_budget`` steps (``models.simulate`` option ``max_steps``) it ends `
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass, fields, replace
+from pathlib import Path
 
 from scipy.optimize import brentq
 
@@ -30,11 +32,26 @@ from models import (
 from models.hub import ConstantRate
 from models.rsm_matrices import axial_scale, tip_stretch
 from validation.pipeline.configuration import Configuration, resolved, scene_configuration
+from validation.support.faults import EnvironmentFault, environment_fault
 
-#: Seconds per step (fixed part) and per step and unknown, by model (measured, see above;
-#: the linear models share their integrator).
-SECONDS_PER_STEP = {"chain": 6e-5, "ancf": 8e-5} | {name: 1.5e-3 for name in LINEAR_MODELS}
-SECONDS_PER_STEP_UNKNOWN = {"chain": 3e-6, "ancf": 2.5e-6} | {name: 1e-5 for name in LINEAR_MODELS}
+#: The bench's calibration (``validation.studies.bench.calibration``; ``make bench`` refreshes it).
+CALIBRATION = Path(__file__).with_name("calibration.json")
+
+
+def _calibration(path: Path) -> tuple[dict[str, float], dict[str, float]]:
+    """Seconds per step (fixed part) and per step and unknown, by model, from calibration.json;
+    an ``EnvironmentFault`` naming the file if it is missing or does not hold them."""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+        return data["seconds_per_step"], data["seconds_per_step_unknown"]
+    except OSError as error:
+        raise environment_fault(path, error, "the cost calibration") from None
+    except (UnicodeDecodeError, ValueError, KeyError, TypeError) as error:
+        raise EnvironmentFault(f"the cost calibration {path}: not a calibration.json of this suite ({error!r})"
+                               ) from None
+
+
+SECONDS_PER_STEP, SECONDS_PER_STEP_UNKNOWN = _calibration(CALIBRATION)
 RADAU_STEPS_PER_PERIOD = 15
 #: Beyond this n the full-basis Radau's absolute tolerances fall below the round-off floor of
 #: its Newton iteration and its steps collapse (measured: 2.5 times the steps at n = 320,

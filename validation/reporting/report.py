@@ -10,7 +10,6 @@ benchmark section shows a bench.json measured by ``python -m validation bench``.
 from __future__ import annotations
 
 import datetime as _dt
-import json
 import os
 import platform
 import subprocess
@@ -30,8 +29,11 @@ from validation.pipeline.runner import ModelRun, run_scenes
 from validation.pipeline.scene import Scene, bundled_names, check_unique_names, load_scene
 from validation.pipeline.summary import largest_estimate, scene_summary, timeseries_frame
 from validation.reporting import figures
+from validation.reporting.bench import (
+    SCALING_FIGURE, bench_figures, figure_files, read_bench, rows_frame, work_precision_figure,
+)
 from validation.reporting.render import Section, file_link, html_page, markdown, significant
-from validation.studies.bench import rows_frame
+from validation.studies.bench.records import BenchRecord, Throughput
 from validation.studies.convergence import SCENE as CONVERGENCE_SCENE, convergence_tables
 from validation.studies.table1 import critical_table
 from validation.support.outputs import OutputFolder
@@ -307,115 +309,131 @@ def _sections(results: list[SceneResults], convergence: dict[str, pd.DataFrame],
     return sections, pngs, csvs
 
 
-def _integrator_section(bench: dict) -> Section:
+def _integrator_section(bench: BenchRecord) -> Section:
     """The paper's RK4 against the adaptive Radau on the bench scenes (from bench.json)."""
     rows = rows_frame(bench)
-    linear = rows[(rows["model"] == "rsm") & rows["series"].isin(["rsm RK4 (paper)", "rsm Radau, full"])]
+    linear = rows[(rows["model"] == "rsm") & rows["modes"].isna()]  # the full basis: RK4 and Radau
     table = linear[["scene", "label", "status", "steps", "solve_time_s", "error_transverse", "error_axial"]]
     return Section(
         "The paper's RK4 against the adaptive Radau integrator",
         "The linear model (full basis, n = 20) with the paper's fixed-step RK4 at 0.9 of its "
         "stability limit and with Radau IIA at each relative tolerance, on the bench scenes: "
-        "steps, median solve time and error against the linear reference (Radau, rtol 1e-10), "
+        f"steps, median solve time and error against the linear reference ({_linear_reference(bench)}), "
         "from the bench below. The RK4 row is also the independent check of that reference.",
         _words(significant(table.reset_index(drop=True))),
     )
 
 
-def _bench_sections(bench: dict | None, link_folder: str) -> tuple[list[Section], dict[str, bytes]]:
-    """Integrators, work-precision diagrams, Pareto fronts, targets and scaling from a bench.json."""
+def _linear_reference(bench: BenchRecord) -> str:
+    """How the bench's linear references were made, as it recorded them."""
+    configurations = sorted({ref.linear.configuration for ref in bench.references.values()})
+    return "Radau, " + ", ".join(c.removeprefix("rsm ") for c in configurations)
+
+
+def _reference_text(bench: BenchRecord) -> str:
+    """The references' construction with the thresholds the bench recorded."""
+    if bench.reference_change is None:
+        change = "a set fraction of its peak (not recorded in this bench.json; a fresh bench records it)"
+    else:
+        change = f"{bench.reference_change:g} of its peak"
+    return (f"References: the full linear model ({_linear_reference(bench)}; linear physics) and ANCF refined in "
+            f"step and elements until the tip response changes by less than {change} (nonlinear physics)")
+
+
+def _bench_sections(bench: BenchRecord | None, link_folder: str) -> tuple[list[Section], dict[str, bytes]]:
+    """Integrators, work-precision diagrams, Pareto fronts, targets and scaling from a bench record."""
     title = "Speed against error (`python -m validation bench`)"
     if bench is None:
         return [Section(title, "No benchmark data: run `python -m validation bench --out reports/bench` "
                                "and pass the bench.json with `--bench`.")], {}
     rows = rows_frame(bench)
-    prov = bench["provenance"]
+    prov = bench.provenance
     files = ", ".join(file_link(f"{link_folder}/{name}") for name in ("bench.json", "bench.csv", "scaling.csv"))
     text = (
         f"Measured {prov['date']} on {prov['machine']} (suite models {prov['versions']['models_source'][:12]}, "
-        f"Exudyn {prov['versions']['exudyn']}){'; QUICK form' if bench['quick'] else ''}. "
-        f"Each point: median solve time of {bench['repeats']} runs in one process, model build "
-        "timed apart. Error: max over time of |y − y_ref| / max |y_ref|. References: the full "
-        "linear model at rtol 1e-10 (linear physics) and ANCF refined in step and elements "
-        "until the tip response changes by less than 1e-6 of its peak (nonlinear physics); "
+        f"Exudyn {prov['versions']['exudyn']}){'; QUICK form' if bench.quick else ''}. "
+        f"Each point: median solve time of {bench.repeats} runs in one process, model build "
+        f"timed apart. Error: max over time of |y − y_ref| / max |y_ref|. {_reference_text(bench)}; "
         f"their estimated errors are in the table below. Data: {files}."
     )
     sections = [_integrator_section(bench), Section(title, text)]
     refs = []
-    for scene, ref in bench["references"].items():
-        nonlinear, linear = ref["nonlinear"], ref["linear"]
-        refs.append({"scene": scene, "linear reference": linear["configuration"],
-                     "linear: distance to the paper's RK4 (η_B)": linear.get("distance_to_rk4", {}).get("transverse"),
-                     "nonlinear reference": nonlinear["configuration"],
-                     "nonlinear: estimated error": nonlinear["estimated_error"],
-                     "chain check": nonlinear["chain_check"],
-                     "chain check − reference (η_B)": nonlinear["chain_check_difference"]["tip_transverse"]})
+    for scene, ref in bench.references.items():
+        nonlinear, linear = ref.nonlinear, ref.linear
+        refs.append({"scene": scene, "linear reference": linear.configuration,
+                     "linear: distance to the paper's RK4 (η_B)": (linear.distance_to_rk4 or {}).get("transverse"),
+                     "nonlinear reference": nonlinear.configuration,
+                     "nonlinear: estimated error": nonlinear.estimated_error,
+                     "chain check": nonlinear.chain_check,
+                     "chain check − reference (η_B)": nonlinear.chain_check_difference["tip_transverse"]})
     sections.append(Section("", "References.", significant(pd.DataFrame(refs))))
-    stiffened = {scene: ref["stiffened"] for scene, ref in bench["references"].items() if "stiffened" in ref}
+    stiffened = {scene: ref.stiffened for scene, ref in bench.references.items() if ref.stiffened is not None}
     if stiffened:
         sections.append(Section("", "rsm-stiffened is measured against the same reference of its own equations "
-                                "(Radau, rtol 1e-10); that reference's distance to the nonlinear one is the first-order "
-                                "model's error as a model of the real beam (the axial one is the foreshortening it "
-                                "does not have).", significant(pd.DataFrame(
-                                    [{"scene": scene, "reference": ref["configuration"],
-                                      "distance to the nonlinear reference (η_B)": ref["distance_to_nonlinear"]["transverse"],
-                                      "distance to the nonlinear reference (ξ_B)": ref["distance_to_nonlinear"]["axial"]}
+                                f"({_linear_reference(bench)}); that reference's distance to the nonlinear one is the "
+                                "first-order model's error as a model of the real beam (the axial one is the "
+                                "foreshortening it does not have).", significant(pd.DataFrame(
+                                    [{"scene": scene, "reference": ref.configuration,
+                                      "distance to the nonlinear reference (η_B)": ref.distance_to_nonlinear["transverse"],
+                                      "distance to the nonlinear reference (ξ_B)": ref.distance_to_nonlinear["axial"]}
                                      for scene, ref in stiffened.items()]))))
-    pngs: dict[str, bytes] = {}
-    for scene in bench["scenes"]:
-        name = _bench_figure(scene)
-        pngs[name] = figures.png(figures.work_precision(
-            f"{scene}: solve time against error of η_B (thick: Pareto front per model)",
-            rows[rows["scene"] == scene]))
-        sections.append(Section("", image=name))
+    pngs = bench_figures(bench)
+    for scene in bench.scenes:
+        sections.append(Section("", image=work_precision_figure(scene)))
         fronts = rows[(rows["scene"] == scene) & rows["pareto"]][
             ["model", "label", "solve_time_s", "build_time_s", "steps", "error_transverse", "error_axial"]]
         sections.append(Section("", f"Pareto front per model on `{scene}`.", _words(significant(fronts))))
-    targets = _words(significant(pd.DataFrame([{"target name": key} | value | {"met": "yes" if value["met"] else "NO"}
-                                               for key, value in bench["targets"].items()])))
+    targets = _words(significant(pd.DataFrame([{"target name": t.name} | t.to_json() | {"met": "yes" if t.met else "NO"}
+                                               for t in bench.targets])))
     sections.append(Section("", "Targets on `fig4-wf2` (both outputs count).", targets))
-    if "verification" in bench:
-        cost = pd.DataFrame([{"model": m} | {k: v for k, v in row.items() if k != "companions"}
-                             for m, row in bench["verification"].items()])
+    sections += _speed_sections(bench)
+    return sections, pngs
+
+
+def _speed_sections(bench: BenchRecord) -> list[Section]:
+    """Verification cost, the Campbell diagram's time, scaling and throughput (the blocks the bench recorded)."""
+    sections = []
+    if bench.verification is not None:
+        cost = pd.DataFrame([{"model": m} | {k: v for k, v in row.to_json().items() if k != "companions"}
+                             for m, row in bench.verification.items()])
         cost = cost.rename(columns={"companion_solve_time_s": "companions' solve time [s]",
                                     "ratio": "companions / run"})
         sections.append(Section("", "Cost of verification on `fig4-wf2`: each model's default run and its "
                                 "verification companions (validation/pipeline/verification.py), medians, "
                                 "side by side.", _words(significant(cost))))
-    if "campbell" in bench:
-        c = bench["campbell"]
-        verdict = "not judged in the quick form" if bench["quick"] else ("met" if c["met"] else "**not met**")
-        sections.append(Section("", f"Campbell diagram (`python -m validation campbell`): {len(c['models'])} models × "
-                                f"{c['rates']} rates × {c['modes']} modes in {c['wall_time_s']:.1f} s from an empty "
-                                f"results store (target under {c['target_s']:g} s: {verdict})."))
-    slopes = bench["scaling"]["slopes"]
-    pngs["bench_scaling.png"] = figures.png(figures.scaling(pd.DataFrame(bench["scaling"]["rows"]), slopes))
+    if bench.campbell is not None:
+        c = bench.campbell
+        verdict = "not judged in the quick form" if bench.quick else ("met" if c.met else "**not met**")
+        sections.append(Section("", f"Campbell diagram (`python -m validation campbell`): {len(c.models)} models × "
+                                f"{c.rates} rates × {c.modes} modes in {c.wall_time_s:.1f} s from an empty "
+                                f"results store (target under {c.target_s:g} s: {verdict})."))
+    slopes = bench.scaling.slopes
     sections.append(Section("", "Scaling: log-log slope of solve time against n (all points run / "
                             "last four / build plus solve, largest n run): " + "; ".join(
-                                f"{m} {v['all']:.2f} / {v['last_four']:.2f} / {v['build_and_solve']:.2f}, "
-                                f"n ≤ {v['largest_count']}" for m, v in slopes.items()) + ".",
-                            image="bench_scaling.png"))
-    if "throughput" in bench:
-        sections.append(_throughput_section(bench["throughput"]))
-    return sections, pngs
+                                f"{m} {v.all:.2f} / {v.last_four:.2f} / {v.build_and_solve:.2f}, "
+                                f"n ≤ {v.largest_count}" for m, v in slopes.items()) + ".",
+                            image=SCALING_FIGURE))
+    if bench.throughput is not None:
+        sections.append(_throughput_section(bench.throughput))
+    return sections
 
 
-def _throughput_section(data: dict) -> Section:
+def _throughput_section(data: Throughput) -> Section:
     """Points per second of the bench's sweep on local processes and a local Dask cluster."""
-    table = pd.DataFrame([{"execution": name, "wall time [s] (median)": row["wall_time_s"],
-                           "points per second": row["points_per_s"]}
-                          for name, row in data["configurations"].items()])
-    rates, masses = (data["sweep"][k] for k in ("hub.final_rate", "beam.tip_mass"))
+    table = pd.DataFrame([{"execution": name, "wall time [s] (median)": row.wall_time_s,
+                           "points per second": row.points_per_s}
+                          for name, row in data.configurations.items()])
+    rates, masses = (data.sweep[k] for k in ("hub.final_rate", "beam.tip_mass"))
     return Section(
         "Throughput of a sweep (local processes and a Dask cluster)",
-        f"A {data['points']}-point sweep ({len(rates)} hub rates w_f from {min(rates):g} to {max(rates):g} rad/s x "
+        f"A {data.points}-point sweep ({len(rates)} hub rates w_f from {min(rates):g} to {max(rates):g} rad/s x "
         f"{len(masses)} tip masses from {min(masses):g} to {max(masses):g} kg) of `fig4-wf2` shortened to "
-        f"{data['end_time']:g} s, rsm and chain per point, no verification, from an empty store "
-        f"(`python -m validation bench`, median of {data['repeats']} sweeps; the machine is shared, so the "
+        f"{data.end_time:g} s, rsm and chain per point, no verification, from an empty store "
+        f"(`python -m validation bench`, median of {data.repeats} sweeps; the machine is shared, so the "
         "times are noisy). The local times include starting the worker processes (as each `sweep` "
         "command does); the 2-worker Dask cluster on this machine was started and warmed up before. "
-        f"Scaling efficiency of 2 local processes against 1: {data['scaling_efficiency']:.2f}; Dask's "
-        f"overhead against 2 local processes: {data['dask_overhead_per_point_s'] * 1e3:.0f} ms per point.",
+        f"Scaling efficiency of 2 local processes against 1: {data.scaling_efficiency:.2f}; Dask's "
+        f"overhead against 2 local processes: {data.dask_overhead_per_point_s * 1e3:.0f} ms per point.",
         significant(table),
     )
 
@@ -475,34 +493,11 @@ def _scene_files(name: str) -> dict[str, str]:
             "differences": f"{name}_differences.csv", "differences_figure": f"{name}_differences.png"}
 
 
-def _bench_figure(scene: str) -> str:
-    return f"bench_{scene}_work_precision.png"
-
-
-def report_files(scenes: list[Scene], bench: dict | None) -> list[str]:
+def report_files(scenes: list[Scene], bench: BenchRecord | None) -> list[str]:
     """Every file ``write_report`` may write for ``scenes`` and ``bench``."""
     names = list(_FIXED_FILES)
     for scene in scenes:
         names += _scene_files(scene.name).values()
     if bench is not None:
-        names += [_bench_figure(scene) for scene in bench["scenes"]] + ["bench_scaling.png"]
+        names += figure_files(bench)
     return names
-
-
-#: Keys a bench.json of ``python -m validation bench`` has.
-_BENCH_KEYS = ("quick", "repeats", "scenes", "references", "rows", "pareto_transverse", "targets", "scaling",
-               "provenance")
-
-
-def read_bench(path: Path) -> dict:
-    """The bench.json at ``path``; ValueError naming ``--bench`` if it is not one."""
-    if not path.is_file():
-        raise ValueError(f"report --bench = {str(path)!r}: no such file (write it with python -m validation bench)")
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
-        raise ValueError(f"report --bench = {str(path)!r}: not readable JSON ({error})") from None
-    missing = [key for key in _BENCH_KEYS if not isinstance(data, dict) or key not in data]
-    if missing:
-        raise ValueError(f"report --bench = {str(path)!r}: not a bench.json of this suite (no {missing[0]!r})")
-    return data

@@ -1,0 +1,107 @@
+"""Workflow speed sub-studies: the cost of verification, the Campbell diagram's wall time, a sweep's throughput."""
+
+from __future__ import annotations
+
+import statistics
+import tempfile
+import time
+
+from validation.pipeline import verification
+from validation.pipeline.configuration import resolved, scene_configuration
+from validation.pipeline.execution import Execution, local_cluster
+from validation.pipeline.scene import Scene, load_scene
+from validation.pipeline.sweep import SweepSpec, parse_sweep
+from validation.studies import campbell
+from validation.studies.bench.records import CampbellSpeed, Throughput, ThroughputRun, VerificationCost
+from validation.studies.bench.study import Study, clear_model_caches, timed
+from validation.studies.sweep import run_sweep
+
+#: Campbell diagram of the four models at 25 rates (issue 11), s of wall time.
+CAMPBELL_TARGET_S = 30.0
+
+
+def verification_cost(scene: Scene, study: Study, log) -> dict[str, VerificationCost]:
+    """Solve time of each model's default run on ``scene`` and of its verification companions
+    (``validation.pipeline.verification``), medians of ``study.repeats`` runs, side by side."""
+    out = {}
+    for model in ("rsm", "chain", "ancf"):
+        config = resolved(scene_configuration(model, scene), scene)
+        _, run_timing = timed(scene, config, study.repeats)
+        companions = verification.planned_companions(config)
+        total = float(sum(timed(scene, part, study.repeats)[1].solve_time_s for part in companions))
+        out[model] = VerificationCost(configuration=config.label(), solve_time_s=run_timing.solve_time_s,
+                                      companions=tuple(part.label() for part in companions),
+                                      companion_solve_time_s=total, ratio=total / run_timing.solve_time_s)
+        log(f"verification {scene.name:10s} {config.label():28s} run {run_timing.solve_time_s:.3f} s, "
+            f"companions {total:.3f} s ({total / run_timing.solve_time_s:.2f} of the run)")
+    return out
+
+
+def campbell_speed(study: Study, log, execution: Execution | None = None) -> CampbellSpeed:
+    """Wall time (s) of the Campbell diagram of every model at ``study.campbell_rates`` rates
+    and 3 modes on fig4-wf2, from an empty store, run where ``execution`` says."""
+    scene = load_scene("fig4-wf2")
+    rates = campbell.default_rates(scene, study.campbell_rates)
+    with tempfile.TemporaryDirectory() as folder:
+        start = time.perf_counter()
+        points = campbell.campbell(scene, rates, campbell.MODEL_NAMES, 3, store=folder, execution=execution)
+        wall = time.perf_counter() - start
+    found = sum(p.frequency is not None for p in points if p.model != campbell.CONTINUUM)
+    log(f"campbell {len(campbell.MODEL_NAMES)} models x {rates.size} rates x 3 modes: {wall:.1f} s")
+    return CampbellSpeed(models=tuple(campbell.MODEL_NAMES), rates=int(rates.size), modes=3, wall_time_s=wall,
+                         frequencies=found, target_s=CAMPBELL_TARGET_S, met=wall < CAMPBELL_TARGET_S)
+
+
+def throughput_spec(study: Study) -> SweepSpec:
+    """The throughput sweep: hub rate x tip mass on a window of ``fig4-wf2``, rsm and chain, no
+    verification (the runs themselves are measured)."""
+    data = load_scene("fig4-wf2").to_dict() | {"name": "throughput"}
+    data["run"] = data["run"] | {"end_time": study.throughput_end_time, "output_step": None,
+                                 "models": ["rsm", "chain"], "verify": False}
+    data["sweep"] = {"hub.final_rate": list(study.throughput_rates), "beam.tip_mass": list(study.throughput_tip_masses)}
+    return parse_sweep(data, "bench throughput sweep")
+
+
+#: How the throughput sweep is run: local processes (1 is this process) and a local 2-worker Dask cluster.
+THROUGHPUT_LOCAL = (("local, 1 process", 1), ("local, 2 processes", 2))
+THROUGHPUT_DASK = ("Dask, 2 workers", 2)
+
+
+def _sweep_times(spec: SweepSpec, name: str, execution: Execution, study: Study, log) -> ThroughputRun:
+    """Wall times of ``study.repeats`` whole sweeps of ``spec`` on ``execution``, each from an empty store."""
+    points = len(spec.points)
+    times = []
+    for _ in range(study.repeats):
+        clear_model_caches()  # the in-process runs pay their builds like fresh workers do
+        with tempfile.TemporaryDirectory() as folder:
+            start = time.perf_counter()
+            runs = run_sweep(spec, folder, execution=execution)
+            times.append(time.perf_counter() - start)
+        failed = [run.result.message for point in runs for run in point.values() if run.result.status == "failed"]
+        if failed:
+            raise RuntimeError(f"bench throughput: {name}: {len(failed)} runs failed ({failed[0]})")
+    wall = statistics.median(times)
+    log(f"throughput {name:20s} {points} points in {wall:7.2f} s: {points / wall:6.2f} points/s")
+    return ThroughputRun(wall_times_s=tuple(times), wall_time_s=wall, points_per_s=points / wall)
+
+
+def throughput(study: Study, log) -> Throughput:
+    """Points per second of ``throughput_spec`` on 1 and 2 local processes and on a local
+    2-worker Dask cluster: median wall time of ``study.repeats`` whole sweeps, each from an
+    empty store (client checks, runs, results sent back and stored). A local run starts its
+    worker processes (spawn, imports) inside the time, as the ``sweep`` command does; the Dask
+    cluster is started and its workers warmed up (one untimed sweep) before."""
+    spec = throughput_spec(study)
+    points = len(spec.points)
+    out = {name: _sweep_times(spec, name, Execution(workers=workers), study, log) for name, workers in THROUGHPUT_LOCAL}
+    name, workers = THROUGHPUT_DASK
+    with local_cluster(workers) as cluster:
+        dask = Execution(scheduler=cluster.scheduler_address)
+        with tempfile.TemporaryDirectory() as folder:
+            run_sweep(spec, folder, execution=dask)  # warm-up: the workers import the project
+        out[name] = _sweep_times(spec, name, dask, study, log)
+    one, two, remote = (out[n].wall_time_s for n in ("local, 1 process", "local, 2 processes", name))
+    return Throughput(points=points, runs_per_point=2, end_time=study.throughput_end_time,
+                      sweep={k: tuple(v) for k, v in spec.to_dict()["sweep"].items()}, repeats=study.repeats,
+                      configurations=out,
+                      scaling_efficiency=(one / two) / 2, dask_overhead_per_point_s=(remote - two) / points)
