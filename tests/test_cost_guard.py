@@ -25,7 +25,9 @@ from validation.pipeline.store import ResultStore, content_key
     ({"run": {"end_time": 1e9, "output_step": 1e3}}, "run.end_time"),
     ({"beam": {"segments": 100000}}, "beam.segments"),
     ({"beam": {"elements": 1000000}}, "beam.elements"),
-    ({"hub": {"final_rate": 1e5}}, "hub.final_rate"),
+    # 1e5 rad/s put ANCF within 1.2 times the 600 s budget: the measured cost per step decides
+    # it; ten times the rate is over the budget for every model whatever the calibration
+    ({"hub": {"final_rate": 1e6}}, "hub.final_rate"),
     ({"run": {"step": 1e-9}}, "run.step"),
 ])
 def test_expensive_scene_is_refused_within_a_second_naming_its_key(tmp_path, capsys, tables, key):
