@@ -54,7 +54,7 @@ def test_the_report_prints_the_reference_change_the_bench_recorded(committed):
     record = BenchRecord.from_json(committed)
     assert "less than 1e-05 of its peak" in _reference_text(replace(record, reference_change=1e-5))
     assert "less than 1e-06 of its peak" in _reference_text(replace(record, reference_change=1e-6))
-    assert "not recorded in this bench.json" in _reference_text(record)
+    assert "a fraction of its peak that this older bench.json does not record" in _reference_text(record)
     assert "Radau, rtol=1e-10" in _reference_text(record)  # the linear references' own configuration
 
 

@@ -333,7 +333,7 @@ def _linear_reference(bench: BenchRecord) -> str:
 def _reference_text(bench: BenchRecord) -> str:
     """The references' construction with the thresholds the bench recorded."""
     if bench.reference_change is None:
-        change = "a set fraction of its peak (not recorded in this bench.json; a fresh bench records it)"
+        change = "a fraction of its peak that this older bench.json does not record"
     else:
         change = f"{bench.reference_change:g} of its peak"
     return (f"References: the full linear model ({_linear_reference(bench)}; linear physics) and ANCF refined in "
