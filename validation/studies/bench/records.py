@@ -17,9 +17,9 @@ from validation.pipeline.configuration import Configuration
 ROW_KNOBS = ("segments", "elements", "step", "method", "rtol", "modes")
 
 
-def _nested(record: type | None = None, shape: str = "one", optional: bool = False):
-    """A field holding ``record`` values (``shape``: one, a tuple or a dict of them); ``optional``:
-    absent from older bench.json files, left out of the JSON when None."""
+def _field(record: type | None = None, shape: str = "one", optional: bool = False):
+    """A field read as ``record`` values (``shape``: one, a tuple or a dict of them; None: plain
+    JSON); ``optional``: absent from older bench.json files, left out of the JSON when None."""
     metadata = {"record": record, "shape": shape, "optional": optional}
     return field(default=None, metadata=metadata) if optional else field(metadata=metadata)
 
@@ -248,7 +248,7 @@ class LinearReference(_Record):
 
     configuration: str
     status: str
-    distance_to_rk4: dict[str, float | None] | None = _nested(optional=True)
+    distance_to_rk4: dict[str, float | None] | None = _field(optional=True)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -280,9 +280,9 @@ class StiffenedReference(_Record):
 class SceneReferences(_Record):
     """The references of one bench scene."""
 
-    linear: LinearReference = _nested(LinearReference)
-    nonlinear: NonlinearReference = _nested(NonlinearReference)
-    stiffened: StiffenedReference | None = _nested(StiffenedReference, optional=True)
+    linear: LinearReference = _field(LinearReference)
+    nonlinear: NonlinearReference = _field(NonlinearReference)
+    stiffened: StiffenedReference | None = _field(StiffenedReference, optional=True)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -317,9 +317,9 @@ class ScalingRow(_Record):
     model: str
     count: int
     status: str
-    steps: int | None = _nested(optional=True)
-    solve_time_s: float | None = _nested(optional=True)
-    build_time_s: float | None = _nested(optional=True)
+    steps: int | None = _field(optional=True)
+    solve_time_s: float | None = _field(optional=True)
+    build_time_s: float | None = _field(optional=True)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -337,8 +337,8 @@ class Scaling(_Record):
     """The scaling study: its window (s), its points and each series' slopes."""
 
     end_time: float
-    rows: tuple[ScalingRow, ...] = _nested(ScalingRow, "tuple")
-    slopes: dict[str, ScalingSlope] = _nested(ScalingSlope, "dict")
+    rows: tuple[ScalingRow, ...] = _field(ScalingRow, "tuple")
+    slopes: dict[str, ScalingSlope] = _field(ScalingSlope, "dict")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -359,7 +359,7 @@ class Throughput(_Record):
     end_time: float
     sweep: dict[str, tuple[float, ...]]
     repeats: int
-    configurations: dict[str, ThroughputRun] = _nested(ThroughputRun, "dict")
+    configurations: dict[str, ThroughputRun] = _field(ThroughputRun, "dict")
     scaling_efficiency: float
     dask_overhead_per_point_s: float
 
@@ -407,7 +407,7 @@ class CalibrationRecord(_Record):
     scene: str
     end_time: float
     repeats: int
-    points: tuple[CalibrationPoint, ...] = _nested(CalibrationPoint, "tuple")
+    points: tuple[CalibrationPoint, ...] = _field(CalibrationPoint, "tuple")
     provenance: dict[str, Any]
 
     def to_json(self) -> dict[str, Any]:
@@ -436,17 +436,17 @@ class BenchRecord(_Record):
 
     quick: bool
     repeats: int
-    reference_change: float | None = _nested(optional=True)
-    scenes: dict[str, SceneInfo] = _nested(SceneInfo, "dict")
-    references: dict[str, SceneReferences] = _nested(SceneReferences, "dict")
-    rows: tuple[BenchRow, ...] = _nested(BenchRow, "tuple")
+    reference_change: float | None = _field(optional=True)
+    scenes: dict[str, SceneInfo] = _field(SceneInfo, "dict")
+    references: dict[str, SceneReferences] = _field(SceneReferences, "dict")
+    rows: tuple[BenchRow, ...] = _field(BenchRow, "tuple")
     pareto_transverse: dict[str, dict[str, tuple[str, ...]]]
     targets: tuple[Target, ...]
-    verification: dict[str, VerificationCost] | None = _nested(VerificationCost, "dict", optional=True)
-    campbell: CampbellSpeed | None = _nested(CampbellSpeed, optional=True)
-    scaling: Scaling = _nested(Scaling)
-    throughput: Throughput | None = _nested(Throughput, optional=True)
-    calibration: CalibrationRecord | None = _nested(CalibrationRecord, optional=True)
+    verification: dict[str, VerificationCost] | None = _field(VerificationCost, "dict", optional=True)
+    campbell: CampbellSpeed | None = _field(CampbellSpeed, optional=True)
+    scaling: Scaling = _field(Scaling)
+    throughput: Throughput | None = _field(Throughput, optional=True)
+    calibration: CalibrationRecord | None = _field(CalibrationRecord, optional=True)
     provenance: dict[str, Any]
 
     def to_json(self) -> dict[str, Any]:
