@@ -12,7 +12,7 @@ from validation.pipeline.runner import Runner
 from validation.reporting import lesson
 
 #: A quick look: every scene cut to its first second, the Campbell diagrams at two rates.
-QUICK = lesson.Plan(end_time=1.0, campbell_rates=2, campbell_modes=1, frame_step=0.5)
+QUICK = lesson.Study(end_time=1.0, campbell_rates=2, campbell_modes=1, frame_step=0.5)
 
 
 @pytest.fixture(scope="module")
@@ -23,7 +23,7 @@ def store(tmp_path_factory):
 @pytest.fixture(scope="module")
 def page(tmp_path_factory, store):
     out = tmp_path_factory.mktemp("lesson")
-    lesson.write_lesson(out, plan=QUICK, runner=store)
+    lesson.write_lesson(out, study=QUICK, runner=store)
     return out
 
 
@@ -76,5 +76,5 @@ def test_a_run_lost_with_its_worker_is_refused_in_one_line_and_nothing_is_writte
     monkeypatch.setattr(lesson, "gather", losing)
     out = tmp_path / "lesson"
     with pytest.raises(EnvironmentFault, match=r"the ancf run of exercise .* concluded nothing \(lost with its worker\)"):
-        lesson.write_lesson(out, plan=QUICK, runner=store)
+        lesson.write_lesson(out, study=QUICK, runner=store)
     assert not (out / "index.html").exists() and not (out / "campbell_0.png").exists()

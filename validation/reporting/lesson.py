@@ -52,7 +52,7 @@ SCENE_FOLDER = "validation/scenes/lesson"
 
 
 @dataclass(frozen=True)
-class Plan:
+class Study:
     """How much the lesson computes.
 
     Attributes
@@ -73,7 +73,7 @@ class Plan:
     frame_step: float = 0.25
 
 
-FULL = Plan()
+FULL = Study()
 
 
 def scene_path(name: str) -> Path:
@@ -81,13 +81,13 @@ def scene_path(name: str) -> Path:
     return Path(str(resources.files("validation").joinpath("scenes", "lesson", f"{name}.toml")))
 
 
-def lesson_scenes(plan: Plan = FULL) -> dict[str, Scene]:
-    """The exercises' scenes by file name, shortened to ``plan.end_time`` if it is set."""
+def lesson_scenes(study: Study = FULL) -> dict[str, Scene]:
+    """The exercises' scenes by file name, shortened to ``study.end_time`` if it is set."""
     scenes = {name: load_scene(scene_path(name)) for name in EXERCISES}
-    if plan.end_time is None:
+    if study.end_time is None:
         return scenes
-    return {name: replace(scene, run=replace(scene.run, end_time=min(plan.end_time, scene.run.end_time),
-                                             output_step=min(scene.run.output_step, plan.end_time)))
+    return {name: replace(scene, run=replace(scene.run, end_time=min(study.end_time, scene.run.end_time),
+                                             output_step=min(scene.run.output_step, study.end_time)))
             for name, scene in scenes.items()}
 
 
@@ -126,14 +126,14 @@ def _models_section() -> Section:
     return Section("Four models of one beam", text, table)
 
 
-def _campbell_sections(scenes: dict[str, Scene], plan: Plan, runner: Runner
+def _campbell_sections(scenes: dict[str, Scene], study: Study, runner: Runner
                        ) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
     sections, pngs, csvs = [], {}, {}
     beams = {"m_T = 0": scenes[SPIN_UP], f"m_T = {scenes[TIP_MASS].beam.tip_mass:g} kg": scenes[TIP_MASS]}
     rows = []
     for k, (label, scene) in enumerate(beams.items()):
-        rates = campbell.default_rates(scene, plan.campbell_rates)
-        points = campbell.campbell(scene, rates, campbell.MODEL_NAMES, plan.campbell_modes, runner=runner)
+        rates = campbell.default_rates(scene, study.campbell_rates)
+        points = campbell.campbell(scene, rates, campbell.MODEL_NAMES, study.campbell_modes, runner=runner)
         record = campbell.campbell_record(scene, points)
         frame = points_frame(record.points)
         omega_s, critical = record.omega_s, record.critical_speeds
@@ -269,7 +269,7 @@ def _foreshortening_section(item: SceneResults) -> tuple[list[Section], dict[str
             "time t [s]", "axial displacement [m]", styles))}, {"foreshortening.csv": frame.to_csv(index=False)}
 
 
-def _terms_sections(results: dict[str, SceneResults], plan: Plan, runner: Runner
+def _terms_sections(results: dict[str, SceneResults], study: Study, runner: Runner
                     ) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
     base = results[SPIN_UP]
     full = base.runs["rsm-stiffened"].result
@@ -289,11 +289,11 @@ def _terms_sections(results: dict[str, SceneResults], plan: Plan, runner: Runner
     pngs = {"terms_response.png": figures.png(figures.tip_response(
         "rsm-stiffened on the spin-up to 4 rad/s with one term of eq. (28) left out at a time", series,
         scene.hub.motion(), base.summary["critical_speed"], base.summary["crosses_critical_at"], ("tip_transverse",)))}
-    rates = campbell.default_rates(scene, plan.campbell_rates)
+    rates = campbell.default_rates(scene, study.campbell_rates)
     points, critical = [], {}
     for label, terms in sets.items():
         switched = replace(scene, run=replace(scene.run, terms=terms))
-        for point in campbell.campbell(switched, rates, ("rsm-stiffened",), min(2, plan.campbell_modes),
+        for point in campbell.campbell(switched, rates, ("rsm-stiffened",), min(2, study.campbell_modes),
                                        runner=runner):
             if point.model == "rsm-stiffened":
                 points.append(replace(point, model=label))
@@ -320,10 +320,10 @@ def _terms_sections(results: dict[str, SceneResults], plan: Plan, runner: Runner
             Section("", image="terms_frequencies.png")], pngs, {"terms.csv": table.to_csv(index=False)}
 
 
-def _animation_section(item: SceneResults, plan: Plan) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
+def _animation_section(item: SceneResults, study: Study) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
     scene, runs, summary = item.scene, item.runs, item.summary
     shown = {name: runs[name].result for name in ("rsm", "rsm-stiffened", "ancf")}
-    frames = np.arange(0.0, scene.run.end_time + 1e-9, plan.frame_step)
+    frames = np.arange(0.0, scene.run.end_time + 1e-9, study.frame_step)
     extent = 2.0 * max(float(np.abs(runs["ancf"].result.shape[..., 1]).max()), 0.05 * scene.beam.length)
     text = (
         f"The centre line in the frame turning with the hub during exercise `{SPIN_UP}`, true to scale: the "
@@ -331,7 +331,7 @@ def _animation_section(item: SceneResults, plan: Plan) -> tuple[list[Section], d
         "K − θ̇² M_m falling towards zero, runs away once the hub has passed it and stops at the divergence "
         "bound; the first-order model (orange) and ANCF (green) stay together, bent back while the hub "
         "accelerates and swinging about the straight line after the ramp. "
-        f"One frame every {plan.frame_step:g} s."
+        f"One frame every {study.frame_step:g} s."
     )
     gif = figures.beam_animation(scene.name, shown, scene.hub.motion(), summary["critical_speed"], frames, extent)
     return [Section("Animation: linear against nonlinear", text, image="spin_up.gif")], {"spin_up.gif": gif}, {}
@@ -368,7 +368,7 @@ def _require_concluded(results: dict[str, SceneResults]) -> None:
                                        f"({run.result.message}); run the lesson again")
 
 
-def write_lesson(out: str | Path, *, plan: Plan = FULL, runner: Runner | None = None,
+def write_lesson(out: str | Path, *, study: Study = FULL, runner: Runner | None = None,
                  show_progress: bool = False) -> Path:
     """Write the lesson into ``out`` from the runner's results; return the folder.
 
@@ -380,7 +380,7 @@ def write_lesson(out: str | Path, *, plan: Plan = FULL, runner: Runner | None = 
     out : folder
         Where ``LESSON_FILES`` are written: index.html, README.md, the PNG and GIF files and the
         CSV data.
-    plan : Plan
+    study : Study
         How much to compute (``FULL`` by default; a shorter one for a quick look).
     runner : Runner, optional
         Where the results come from (default ``Runner.open()``: the default store, every core).
@@ -388,7 +388,7 @@ def write_lesson(out: str | Path, *, plan: Plan = FULL, runner: Runner | None = 
     start = time.perf_counter()
     folder = OutputFolder(out)
     folder.claim(LESSON_FILES)
-    scenes = lesson_scenes(plan)
+    scenes = lesson_scenes(study)
     runner = Runner.open() if runner is None else runner
     gathered = gather(runner, list(scenes.values()), show_progress)
     results = dict(zip(scenes, gathered))
@@ -396,9 +396,9 @@ def write_lesson(out: str | Path, *, plan: Plan = FULL, runner: Runner | None = 
     sections = [_models_section()]
     files: dict[str, bytes | str] = {}
     pngs: dict[str, bytes] = {}
-    for made in (_campbell_sections(scenes, plan, runner), _spin_up_sections(results[SPIN_UP]),
+    for made in (_campbell_sections(scenes, study, runner), _spin_up_sections(results[SPIN_UP]),
                  _tension_section(scenes), _foreshortening_section(results[SPIN_UP]),
-                 _terms_sections(results, plan, runner), _animation_section(results[SPIN_UP], plan)):
+                 _terms_sections(results, study, runner), _animation_section(results[SPIN_UP], study)):
         sections += made[0]
         pngs |= made[1]
         files |= made[1] | made[2]
