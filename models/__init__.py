@@ -1,6 +1,6 @@
 """Models of the rotating cantilever beam, all built from one segment data source.
 
-``BeamParameters`` (beam.py) -> ``segment_data`` (segments.py) -> models; hub motions in
+``BeamParameters`` (beam.py) and n -> ``segment_data`` (segments.py) -> models; hub motions in
 hub.py; every model returns ``SimulationResult`` (result.py). ``simulate`` is the one entry
 point and the one place its options are documented.
 """
@@ -8,6 +8,7 @@ point and the one place its options are documented.
 from __future__ import annotations
 
 import importlib
+from types import ModuleType
 
 from models.beam import BeamParameters
 from models.hub import ConstantRate, HubProfile, SpinUp
@@ -39,14 +40,8 @@ def default_terms(name: str) -> frozenset[str]:
     return importlib.import_module(MODEL_MODULES[name]).DEFAULT_TERMS
 
 
-def simulate(
-    name: str,
-    beam: BeamParameters,
-    hub: HubProfile,
-    end_time: float,
-    output_step: float | None = None,
-    **options,
-) -> SimulationResult:
+def simulate(name: str, beam: BeamParameters, hub: HubProfile, end_time: float, output_step: float | None = None,
+             **options) -> SimulationResult:
     """Run model ``name`` on ``hub`` for ``end_time`` s, from rest in the rotating frame (or at the
     relative equilibrium with ``initial_state="steady"``).
 
@@ -59,7 +54,7 @@ def simulate(
         ``chain``: the same segment chain as Exudyn rigid bodies and spring-dampers;
         ``ancf``: Exudyn ANCF cable elements. Exudyn is imported only for the last two.
     beam : BeamParameters
-        Beam, hub radius r, tip mass m_T and segments n (``rsm``, ``rsm-stiffened``, ``chain``).
+        Beam, hub radius r and tip mass m_T (the physics; the discretisation is an option).
     hub : HubProfile
         Prescribed hub motion theta(t) (``SpinUp``, eq. 45, from an initial rate w_0, or
         ``ConstantRate``).
@@ -69,6 +64,13 @@ def simulate(
     **options
         Flat keywords, as ``scipy.integrate.solve_ivp`` takes them; an unknown one is a
         ValueError, one the chosen method does not use is warned about.
+
+        Discretisation:
+
+        * ``segments`` (``rsm``, ``rsm-stiffened``, ``chain``): n of eq. (2), an integer >= 1,
+          default 20: n + 1 rigid segments, segment 0 on the hub (``segments.segment_data``);
+        * ``elements`` (``ancf``): number of ANCF elements, default 8;
+        * ``step`` (``chain``, ``ancf``): time step h, s (default ``models.scales.exudyn_step``).
 
         Every model:
 
@@ -80,11 +82,10 @@ def simulate(
           from w_0 close to w_f, a small free vibration at constant rate follows the ramp);
         * ``shape_points``: None (default) or K >= 2: also return the centre line
           ``SimulationResult.shape`` at K equally spaced material points from A to B;
-        * ``max_steps``: None (default) or an integer >= 1, a step budget: the run stops
-          after that many steps (Radau and RK4: steps taken; ``chain`` and ``ancf``: step
-          attempts, each a Newton solve) with status ``failed``, a message naming it and
-          ``solver_stats["max_steps_reached"]``, so a run that would go on for hours ends
-          in a bounded, machine-independent time.
+        * ``max_steps``: None (default) or an integer >= 1, a step budget: past that many steps
+          (Radau and RK4: steps taken; ``chain`` and ``ancf``: step attempts, each a Newton
+          solve) the run ends ``failed`` with a message naming it and
+          ``solver_stats["max_steps_reached"]``: a bounded, machine-independent time.
 
         ``rsm`` and ``rsm-stiffened``:
 
@@ -101,14 +102,12 @@ def simulate(
 
         ``chain`` and ``ancf`` (generalized-alpha, see exudyn_common.py):
 
-        * ``step``: time step h, s (default from the physics: ``models.scales.exudyn_step``);
         * ``spectral_radius``: rho_inf in [0, 1), default 0.7;
         * ``newton_tolerance``: absolute Newton residual tolerance, N (default: scaled
           from the centrifugal load and the round-off of the stiffest spring);
         * ``adaptive_step``: halve the step after a failed Newton solve (default True);
         * ``damping``: stiffness-proportional damping time beta, s (default 0);
-        * ``energy_recorder``: an ``exudyn_energy.EnergyRecorder`` to fill (diagnostics);
-        * ``elements`` (``ancf`` only): number of ANCF elements (default 8).
+        * ``energy_recorder``: an ``exudyn_energy.EnergyRecorder`` to fill (diagnostics).
 
     Returns
     -------
@@ -116,14 +115,18 @@ def simulate(
         eta_B and xi_B - xi_B(0) (m) of the free end B in the rotating frame, status
         (``ok``, ``diverged``, ``failed``), cost and solver statistics.
     """
+    return _model_module(name, options).simulate(beam, hub, end_time, output_step, **options)
+
+
+def _model_module(name: str, options: dict) -> ModuleType:
+    """The module of model ``name``, once ``options`` are known to be among its ``OPTIONS``."""
     allowed = model_options(name)
     unknown = sorted(set(options) - set(allowed))
     if unknown:
         raise ValueError(
             f"simulate({name!r}): unknown option {unknown[0]!r}; {name} takes: {', '.join(allowed)}"
         )
-    module = importlib.import_module(MODEL_MODULES[name])
-    return module.simulate(beam, hub, end_time, output_step, **options)
+    return importlib.import_module(MODEL_MODULES[name])
 
 
 def _check_name(name: str) -> None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from models._checks import require_int, require_magnitude
+from models._checks import require_magnitude
 
 _UNITS = {"length": "m", "density": "kg/m^3", "area": "m^2", "youngs_modulus": "N/m^2",
           "second_moment": "m^4", "hub_radius": "m", "tip_mass": "kg"}
@@ -17,7 +17,9 @@ class BeamParameters:
     Defaults are the paper's values (Section 4); the hub mass and inertia are not
     parameters because the hub motion is prescribed (errata 6). Every value lies in
     [1e-30, 1e30] in SI units (``hub_radius`` and ``tip_mass`` may also be 0): beyond, the
-    models' scales (EI / (rho A L^4), rate^2 ...) leave double precision.
+    models' scales (EI / (rho A L^4), rate^2 ...) leave double precision. How finely a model
+    resolves the beam (segments n, ANCF elements, time step) is no physical parameter: it is
+    an option of ``models.simulate``.
 
     Parameters
     ----------
@@ -35,9 +37,6 @@ class BeamParameters:
         Hub radius r (R in eqs. 2, 5, 7), m (>= 0).
     tip_mass : float
         Point mass m_T at the free end B, kg (>= 0).
-    segments : int
-        Number n of elastic segments (eq. 2); the rigid segment model has n + 1 rigid
-        segments, of which segment 0 belongs to the hub (n >= 1).
     """
 
     length: float = 8.0
@@ -47,7 +46,6 @@ class BeamParameters:
     second_moment: float = 8.2189e-9
     hub_radius: float = 0.5
     tip_mass: float = 0.0
-    segments: int = 20
 
     def __post_init__(self) -> None:
         name = type(self).__name__
@@ -55,7 +53,6 @@ class BeamParameters:
             zero = field in ("hub_radius", "tip_mass")
             value = require_magnitude(name, field, getattr(self, field), _UNITS[field], zero=zero)
             object.__setattr__(self, field, value)
-        object.__setattr__(self, "segments", require_int(name, "segments", self.segments, low=1))
 
     @property
     def mass_per_length(self) -> float:

@@ -36,8 +36,8 @@ from models._checks import require_int, require_range
 from models.beam import BeamParameters
 from models.exudyn_common import (
     ExudynModel,
+    InitialMotion,
     SOLVER_OPTIONS,
-    SolverOptions,
     add_driven_hub,
     axial_marker,
     finish_model,
@@ -45,12 +45,11 @@ from models.exudyn_common import (
     new_system,
     simulate_model,
 )
-from models.exudyn_energy import AncfEnergy, EnergyRecorder
+from models.exudyn_energy import AncfEnergy
 from models.hub import HubProfile
 from models.result import SimulationResult
 from models.rotating_continuum import axial_stretch
-from models.run_options import ANCF_DEFAULT_ELEMENTS, check_initial_state, shape_coordinates
-from models.segments import segment_data
+from models.run_options import ANCF_DEFAULT_ELEMENTS, check_initial_state
 
 
 def build(
@@ -67,7 +66,7 @@ def build(
     Parameters
     ----------
     beam : BeamParameters
-        Beam, hub radius r and tip mass m_T (``beam.segments`` is not used).
+        Beam, hub radius r and tip mass m_T.
     hub : HubProfile
         Prescribed hub motion theta(t); sets the initial state (at rest in the rotating frame).
     elements : int
@@ -90,10 +89,38 @@ def build(
     stretch, strain = np.zeros_like(x), np.zeros_like(x)
     if check_initial_state(initial_state) == "steady":
         stretch, strain = axial_stretch(beam, start.rate, x)
+    nodes = _add_nodes(mbs, beam, start, x, stretch, strain)
+    cables = _add_cables(mbs, beam, nodes, element_length, beta)
+    if beam.tip_mass > 0:
+        mbs.AddObject(ObjectMassPoint2D(mass=beam.tip_mass, nodeNumber=nodes[-1]))
+    mbs.AddObject(
+        ObjectJointGeneric(
+            markerNumbers=[
+                axial_marker(mbs, drive.body, beam.hub_radius),
+                mbs.AddMarker(MarkerNodeRigid(nodeNumber=nodes[0])),
+            ],
+            constrainedAxes=[1, 1, 0, 0, 0, 1],
+        )
+    )
+    tip = mbs.AddMarker(MarkerNodePosition(nodeNumber=nodes[-1]))
+    shape_markers = [] if points is None else _shape_markers(mbs, cables, element_length, points)
+    stiffest = beam.axial_stiffness / element_length
+    energy = AncfEnergy(
+        nodes, element_length, beam.mass_per_length, beam.axial_stiffness,
+        beam.bending_stiffness, beam.tip_mass,
+    )
+    # xi_B(0) = r + L, as segment_data's tip_position: the continuum has no segments
+    tip_position = beam.hub_radius + beam.length
+    return finish_model("ancf", system, mbs, drive, tip, tip_position, stiffest, energy, shape_markers)
 
+
+def _add_nodes(mbs, beam: BeamParameters, start: InitialMotion, x: np.ndarray, stretch: np.ndarray,
+               strain: np.ndarray) -> list[int]:
+    """The ``NodePoint2DSlope1`` at the material coordinates ``x`` (m), moved by the axial
+    ``stretch`` (m) and ``strain`` of the initial state, moving with the hub."""
     nodes = []
     # The slope r' = e(theta(0)) turns with the hub as well: dr'/dt = theta_dot e_z x r'.
-    for k in range(count + 1):
+    for k in range(x.size):
         point = (beam.hub_radius + x[k]) * start.direction
         moved, slope = point + stretch[k] * start.direction, (1.0 + strain[k]) * start.direction
         nodes.append(
@@ -105,9 +132,13 @@ def build(
                 )
             )
         )
-    cables = []
-    for k in range(count):
-        cables.append(mbs.AddObject(
+    return nodes
+
+
+def _add_cables(mbs, beam: BeamParameters, nodes: list[int], element_length: float, beta: float) -> list[int]:
+    """The ``ObjectANCFCable2D`` elements between consecutive ``nodes``, with damping time ``beta`` (s)."""
+    return [
+        mbs.AddObject(
             ObjectANCFCable2D(
                 length=element_length,
                 massPerLength=beam.mass_per_length,
@@ -115,38 +146,21 @@ def build(
                 axialStiffness=beam.axial_stiffness,
                 bendingDamping=beta * beam.bending_stiffness,
                 axialDamping=beta * beam.axial_stiffness,
-                nodeNumbers=[nodes[k], nodes[k + 1]],
+                nodeNumbers=[left, right],
             )
-        ))
-    if beam.tip_mass > 0:
-        mbs.AddObject(ObjectMassPoint2D(mass=beam.tip_mass, nodeNumber=nodes[-1]))
-
-    mbs.AddObject(
-        ObjectJointGeneric(
-            markerNumbers=[
-                axial_marker(mbs, drive.body, beam.hub_radius),
-                mbs.AddMarker(MarkerNodeRigid(nodeNumber=nodes[0])),
-            ],
-            constrainedAxes=[1, 1, 0, 0, 0, 1],
         )
-    )
-    tip = mbs.AddMarker(MarkerNodePosition(nodeNumber=nodes[-1]))
-    shape_markers = []
-    if points is not None:
-        # the free end B belongs to the last element
-        element = np.minimum((points / element_length).astype(int), count - 1)
-        shape_markers = [
-            mbs.AddMarker(MarkerBodyPosition(bodyNumber=cables[e], localPosition=[float(p - e * element_length), 0.0, 0.0]))
-            for e, p in zip(element, points)
-        ]
-    stiffest = beam.axial_stiffness / element_length
-    energy = AncfEnergy(
-        nodes, element_length, beam.mass_per_length, beam.axial_stiffness,
-        beam.bending_stiffness, beam.tip_mass,
-    )
-    return finish_model(
-        "ancf", system, mbs, drive, tip, segment_data(beam).tip_position, stiffest, energy, shape_markers
-    )
+        for left, right in zip(nodes[:-1], nodes[1:])
+    ]
+
+
+def _shape_markers(mbs, cables: list[int], element_length: float, points: np.ndarray) -> list[int]:
+    """Position markers at the material coordinates ``points`` (m) on the elements carrying them."""
+    # the free end B belongs to the last element
+    element = np.minimum((points / element_length).astype(int), len(cables) - 1)
+    return [
+        mbs.AddMarker(MarkerBodyPosition(bodyNumber=cables[e], localPosition=[float(p - e * element_length), 0.0, 0.0]))
+        for e, p in zip(element, points)
+    ]
 
 
 #: Options of ``simulate`` (documented on ``models.simulate``).
@@ -154,27 +168,17 @@ OPTIONS = ("elements", "damping", "initial_state", "shape_points", "divergence_t
            *SOLVER_OPTIONS)
 
 
-def simulate(
-    beam: BeamParameters,
-    hub: HubProfile,
-    end_time: float,
-    output_step: float | None = None,
-    *,
-    elements: int = ANCF_DEFAULT_ELEMENTS,
-    damping: float = 0.0,
-    initial_state: str = "rest",
-    shape_points: int | None = None,
-    divergence_threshold: float | None = None,
-    energy_recorder: EnergyRecorder | None = None,
-    **solver,
-) -> SimulationResult:
-    """Tip response of the Exudyn ANCF beam (model ``ancf``); ``beam.segments`` is not used.
+def simulate(beam: BeamParameters, hub: HubProfile, end_time: float, output_step: float | None = None, *,
+             elements: int = ANCF_DEFAULT_ELEMENTS, damping: float = 0.0, initial_state: str = "rest",
+             **options) -> SimulationResult:
+    """Tip response of the Exudyn ANCF beam of ``elements`` elements (model ``ancf``).
 
-    Options as documented on ``models.simulate``; ``solver`` takes the ``SolverOptions`` fields.
+    Options as documented on ``models.simulate``; ``options``: those of
+    ``exudyn_common.simulate_model``.
     """
     check_initial_state(initial_state)
-    points = shape_coordinates(beam, shape_points)
     return simulate_model(
-        lambda: build(beam, hub, elements=elements, damping=damping, initial_state=initial_state, points=points),
-        beam, hub, end_time, output_step, divergence_threshold, SolverOptions(**solver), energy_recorder,
+        lambda points: build(beam, hub, elements=elements, damping=damping, initial_state=initial_state,
+                             points=points),
+        beam, hub, end_time, output_step, **options,
     )

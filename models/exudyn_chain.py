@@ -34,7 +34,6 @@ from models.beam import BeamParameters
 from models.exudyn_common import (
     ExudynModel,
     SOLVER_OPTIONS,
-    SolverOptions,
     add_driven_hub,
     axial_marker,
     finish_model,
@@ -42,22 +41,24 @@ from models.exudyn_common import (
     new_system,
     simulate_model,
 )
-from models.exudyn_energy import ChainEnergy, EnergyRecorder
+from models.exudyn_energy import ChainEnergy
 from models.hub import HubProfile
 from models.result import SimulationResult
 from models.rsm_matrices import TERMS, equations
-from models.run_options import check_initial_state, shape_coordinates
+from models.run_options import DEFAULT_SEGMENTS, check_initial_state, check_segments
 from models.segments import material_points, segment_data
 
 
-def build(beam: BeamParameters, hub: HubProfile, *, damping: float = 0.0, initial_state: str = "rest",
-          points: np.ndarray | None = None) -> ExudynModel:
-    """Assembled chain of ``beam.segments`` rigid segments on the driven hub.
+def build(beam: BeamParameters, segments: int, hub: HubProfile, *, damping: float = 0.0,
+          initial_state: str = "rest", points: np.ndarray | None = None) -> ExudynModel:
+    """Assembled chain of n = ``segments`` rigid segments on the driven hub.
 
     Parameters
     ----------
     beam : BeamParameters
-        Beam, hub radius, tip mass and n.
+        Beam, hub radius and tip mass.
+    segments : int
+        n, the elastic segments (>= 1; ``segments.segment_data``).
     hub : HubProfile
         Prescribed hub motion theta(t); sets the initial state (at rest in the rotating frame).
     damping : float
@@ -69,13 +70,13 @@ def build(beam: BeamParameters, hub: HubProfile, *, damping: float = 0.0, initia
         Material coordinates (m from the clamp) of the centre line's sensors.
     """
     beta = require_range("exudyn_chain", "damping", damping, low=0.0, what=">= 0 s")
-    data = segment_data(beam)
+    data = segment_data(beam, segments)
     system, mbs = new_system()
     drive = add_driven_hub(mbs, hub)
     start = initial_motion(hub)
     stretch = np.zeros(data.n)
     if check_initial_state(initial_state) == "steady":
-        stretch = equations(beam, frozenset(TERMS)).steady_state(start.rate)[0::3]
+        stretch = equations(beam, segments, frozenset(TERMS)).steady_state(start.rate)[0::3]
 
     left_body, left_arm = drive.body, data.joint_position[0]
     nodes, bodies, connectors = [], [], []
@@ -131,29 +132,21 @@ def build(beam: BeamParameters, hub: HubProfile, *, damping: float = 0.0, initia
 
 
 #: Options of ``simulate`` (documented on ``models.simulate``).
-OPTIONS = ("damping", "initial_state", "shape_points", "divergence_threshold", "energy_recorder", *SOLVER_OPTIONS)
+OPTIONS = ("segments", "damping", "initial_state", "shape_points", "divergence_threshold", "energy_recorder",
+           *SOLVER_OPTIONS)
 
 
-def simulate(
-    beam: BeamParameters,
-    hub: HubProfile,
-    end_time: float,
-    output_step: float | None = None,
-    *,
-    damping: float = 0.0,
-    initial_state: str = "rest",
-    shape_points: int | None = None,
-    divergence_threshold: float | None = None,
-    energy_recorder: EnergyRecorder | None = None,
-    **solver,
-) -> SimulationResult:
-    """Tip response of the Exudyn rigid segment chain (model ``chain``), n = ``beam.segments``.
+def simulate(beam: BeamParameters, hub: HubProfile, end_time: float, output_step: float | None = None, *,
+             segments: int = DEFAULT_SEGMENTS, damping: float = 0.0, initial_state: str = "rest",
+             **options) -> SimulationResult:
+    """Tip response of the Exudyn rigid segment chain of n = ``segments`` segments (model ``chain``).
 
-    Options as documented on ``models.simulate``; ``solver`` takes the ``SolverOptions`` fields.
+    Options as documented on ``models.simulate``; ``options``: those of
+    ``exudyn_common.simulate_model``.
     """
+    segments = check_segments(segments)
     check_initial_state(initial_state)
-    points = shape_coordinates(beam, shape_points)
     return simulate_model(
-        lambda: build(beam, hub, damping=damping, initial_state=initial_state, points=points),
-        beam, hub, end_time, output_step, divergence_threshold, SolverOptions(**solver), energy_recorder,
+        lambda points: build(beam, segments, hub, damping=damping, initial_state=initial_state, points=points),
+        beam, hub, end_time, output_step, **options,
     )

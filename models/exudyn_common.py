@@ -61,7 +61,9 @@ from models._checks import require_range
 from models.beam import BeamParameters
 from models.hub import HubProfile
 from models.result import SimulationResult
-from models.run_options import check_max_steps, divergence_threshold, max_steps_message, sample_times
+from models.run_options import (
+    check_max_steps, divergence_threshold as threshold_of, max_steps_message, sample_times, shape_coordinates,
+)
 
 # Fraction of the centrifugal load bound accepted as Newton residual, and margin over
 # the round-off floor of the residual (measured floors: 3e-8 to 2e-7 N, 3 to 7 times
@@ -300,39 +302,47 @@ def simulation_settings(
 
 
 def simulate_model(
-    build: Callable[[], ExudynModel],
+    build: Callable[[np.ndarray | None], ExudynModel],
     beam: BeamParameters,
     hub: HubProfile,
     end_time: float,
     output_step: float | None,
-    threshold: float | None,
-    options: SolverOptions,
+    *,
+    shape_points: int | None = None,
+    divergence_threshold: float | None = None,
     energy_recorder=None,
+    **solver,
 ) -> SimulationResult:
-    """Build a model with ``build()`` (timed as ``build_time_s``) and integrate it.
+    """Build a model with ``build(points)`` (timed as ``build_time_s``) and integrate it: the
+    ``simulate`` of the Exudyn models, with the options they share (``models.simulate``).
 
     Parameters
     ----------
     build : callable
-        Returns the assembled model of ``beam`` driven by ``hub``.
+        Returns the assembled model of ``beam`` driven by ``hub``, with the centre line's
+        sensors at the material coordinates ``points`` (m from the clamp; None: no sensors).
     beam, hub : BeamParameters, HubProfile
         The beam and the prescribed hub motion theta(t).
     end_time, output_step : float
         Simulated time and output interval, s (``run_options.sample_times``).
-    threshold : float or None
+    shape_points : int or None
+        K >= 2: also return the centre line at K material points (``run_options.shape_coordinates``).
+    divergence_threshold : float or None
         Divergence bound on |eta_B| and |xi_B - xi_B(0)|, m; None: L.
-    options : SolverOptions
-        Time integration settings.
     energy_recorder : exudyn_energy.EnergyRecorder or None
         If given, records the model's energy terms at the output times (a post-step user
         function; see ``exudyn_energy``). None (default): nothing is added to the run.
+    **solver
+        The ``SolverOptions`` fields.
     """
+    points = shape_coordinates(beam, shape_points)
+    options = SolverOptions(**solver)
     times = sample_times(beam, hub, end_time, output_step)
-    bound = divergence_threshold(beam, threshold)
+    bound = threshold_of(beam, divergence_threshold)
     if options.step is None:
         options = replace(options, step=scales.exudyn_step(beam, hub))
     start = time.perf_counter()
-    model = build()
+    model = build(points)
     build_time = time.perf_counter() - start
     tolerance = options.newton_tolerance or newton_tolerance(model, beam, hub)
     caught: list[BaseException] = []
@@ -370,6 +380,21 @@ def _rotating_frame(theta: np.ndarray, x: np.ndarray, y: np.ndarray) -> tuple[np
     return c * x + s * y, c * y - s * x
 
 
+@dataclass(frozen=True, eq=False)
+class _Solve:
+    """What Exudyn's solve of a model left: the solver (its iteration and output records), its
+    settings, whether it solved and its error message, the step attempts the pre-step function
+    counted, whether the step budget stopped the run, and the wall time of the solve, s."""
+
+    solver: exu.MainSolverImplicitSecondOrder
+    settings: exu.SimulationSettings
+    solved: bool
+    message: str
+    attempts: int
+    budget_spent: bool
+    wall_time: float
+
+
 def _integrate(
     model: ExudynModel,
     hub: HubProfile,
@@ -393,6 +418,49 @@ def _integrate(
     interrupted run is no result.
     """
     end_time = float(times[-1])
+    run = _solve(model, hub, end_time, threshold, tolerance, options, caught)
+    data, points, message = _stored_samples(model, run.message)
+    t = data[:, 0]
+    theta = hub.angle(t)
+    axial, eta = _rotating_frame(theta, data[:, 1], data[:, 2])
+    axial -= model.tip_position
+
+    exceeded = np.flatnonzero((np.abs(eta) > threshold) | (np.abs(axial) > threshold))
+    diverged_at = float(t[exceeded[0]]) if exceeded.size else None
+    if diverged_at is not None:
+        status = "diverged"
+        message = f"|eta_B| or |xi_B - xi_B(0)| > {threshold:g} m at t = {diverged_at:g} s"
+        t, eta, axial = t[: exceeded[0] + 1], eta[: exceeded[0] + 1], axial[: exceeded[0] + 1]
+    elif run.solved and not run.solver.output.simulationStoppedByUserFunction:
+        status = "ok"
+    else:
+        status = "failed"
+        stop = run.solver.it.currentTime
+        message = (max_steps_message(options.max_steps, stop, end_time) if run.budget_spent
+                   else f"Exudyn solver stopped at t = {stop:g} s: {message or 'no message'}")
+    reached = t[-1] + 1e-9 * end_time if len(t) else -np.inf
+    times = times[times <= reached]
+    accepted = max(len(data) - 1, 0)
+    return SimulationResult(
+        model=model.name,
+        time=times,
+        tip_transverse=_resample(times, t, eta),
+        tip_axial=_resample(times, t, axial),
+        status=status,
+        diverged_at=diverged_at,
+        wall_time_s=run.wall_time,
+        steps=accepted,
+        build_time_s=build_time_s,
+        message=message,
+        solver_stats=_solver_stats(run, accepted, tolerance, options, end_time),
+        shape=None if points is None else _shape(times, t, theta, points),
+    )
+
+
+def _solve(model: ExudynModel, hub: HubProfile, end_time: float, threshold: float, tolerance: float,
+           options: SolverOptions, caught: list[BaseException]) -> _Solve:
+    """Run Exudyn's implicit solver on ``model`` to ``end_time`` (s) with the pre-step function
+    of ``_integrate``; an exception a user function kept in ``caught`` is raised again."""
     mbs, drive = model.mbs, model.hub
     attempts = 0
     budget_spent = False
@@ -424,7 +492,14 @@ def _integrate(
     if caught:
         raise caught[0]
     wall_time = time.perf_counter() - start
+    return _Solve(solver, settings, solved, message, attempts, budget_spent, wall_time)
 
+
+def _stored_samples(model: ExudynModel, message: str) -> tuple[np.ndarray, np.ndarray | None, str]:
+    """The tip sensor's stored rows [t, x, y, z] (s, m), the centre line's inertial points
+    (steps, points, [x, y]; None without shape sensors) and ``message``: the rows end before the
+    first step with a non-finite value, and the message then says so if it is empty."""
+    mbs = model.mbs
     data = np.asarray(mbs.GetSensorStoredData(model.tip_sensor), dtype=float).reshape(-1, 4)
     # (steps, points, [x, y]); the sensors store at the same steps as the tip's
     points = np.stack([np.asarray(mbs.GetSensorStoredData(k), dtype=float).reshape(-1, 4)[:, 1:3]
@@ -435,59 +510,33 @@ def _integrate(
     if not finite.all():
         data = data[: int(np.argmin(finite))]
         message = message or "the state became non-finite"
-    t = data[:, 0]
-    theta = hub.angle(t)
-    axial, eta = _rotating_frame(theta, data[:, 1], data[:, 2])
-    axial -= model.tip_position
+    return data, points, message
 
-    exceeded = np.flatnonzero((np.abs(eta) > threshold) | (np.abs(axial) > threshold))
-    diverged_at = float(t[exceeded[0]]) if exceeded.size else None
-    if diverged_at is not None:
-        status = "diverged"
-        message = f"|eta_B| or |xi_B - xi_B(0)| > {threshold:g} m at t = {diverged_at:g} s"
-        t, eta, axial = t[: exceeded[0] + 1], eta[: exceeded[0] + 1], axial[: exceeded[0] + 1]
-    elif solved and not solver.output.simulationStoppedByUserFunction:
-        status = "ok"
-    else:
-        status = "failed"
-        stop = solver.it.currentTime
-        message = (max_steps_message(options.max_steps, stop, end_time) if budget_spent
-                   else f"Exudyn solver stopped at t = {stop:g} s: {message or 'no message'}")
-    reached = t[-1] + 1e-9 * end_time if len(t) else -np.inf
-    times = times[times <= reached]
-    shape = None
-    if points is not None:
-        xi_k, eta_k = _rotating_frame(theta[: t.size, None], points[: t.size, :, 0], points[: t.size, :, 1])
-        shape = np.stack([np.stack([_resample(times, t, xi_k[:, k]), _resample(times, t, eta_k[:, k])], axis=1)
-                          for k in range(xi_k.shape[1])], axis=1)
 
-    accepted = max(len(data) - 1, 0)
+def _shape(times: np.ndarray, t: np.ndarray, theta: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """The centre line (times, points, [xi, eta]) in the rotating frame, m, at the output
+    ``times`` (s), from the inertial ``points`` at the step times ``t`` (s) and hub angles ``theta``."""
+    xi_k, eta_k = _rotating_frame(theta[: t.size, None], points[: t.size, :, 0], points[: t.size, :, 1])
+    return np.stack([np.stack([_resample(times, t, xi_k[:, k]), _resample(times, t, eta_k[:, k])], axis=1)
+                     for k in range(xi_k.shape[1])], axis=1)
+
+
+def _solver_stats(run: _Solve, accepted: int, tolerance: float, options: SolverOptions,
+                  end_time: float) -> dict[str, float | int | bool]:
+    """``SimulationResult.solver_stats`` of a solve with ``accepted`` steps."""
     # The pre-step function runs once per attempt; the last failed attempt of a failed
     # run is not retried with a smaller step.
-    newton_failures = max(attempts - accepted, 0)
-    solver_failed = not solved and not solver.output.simulationStoppedByUserFunction
-    iteration = solver.it
-    return SimulationResult(
-        model=model.name,
-        time=times,
-        tip_transverse=_resample(times, t, eta),
-        tip_axial=_resample(times, t, axial),
-        status=status,
-        diverged_at=diverged_at,
-        wall_time_s=wall_time,
-        steps=accepted,
-        build_time_s=build_time_s,
-        message=message,
-        solver_stats={
-            "newton_iterations": iteration.newtonStepsCount,
-            "jacobian_updates": iteration.newtonJacobiCount,
-            "newton_failures": newton_failures,
-            "step_reductions": max(newton_failures - int(solver_failed), 0),
-            "modified_newton_rejections": iteration.rejectedModifiedNewtonSteps,
-            "discontinuous_iterations": iteration.discontinuousIterationsCount,
-            "step_size": end_time / settings.timeIntegration.numberOfSteps,
-            "newton_tolerance": tolerance,
-            "spectral_radius": options.spectral_radius,
-        } | ({"max_steps_reached": True} if budget_spent else {}),
-        shape=shape,
-    )
+    newton_failures = max(run.attempts - accepted, 0)
+    solver_failed = not run.solved and not run.solver.output.simulationStoppedByUserFunction
+    iteration = run.solver.it
+    return {
+        "newton_iterations": iteration.newtonStepsCount,
+        "jacobian_updates": iteration.newtonJacobiCount,
+        "newton_failures": newton_failures,
+        "step_reductions": max(newton_failures - int(solver_failed), 0),
+        "modified_newton_rejections": iteration.rejectedModifiedNewtonSteps,
+        "discontinuous_iterations": iteration.discontinuousIterationsCount,
+        "step_size": end_time / run.settings.timeIntegration.numberOfSteps,
+        "newton_tolerance": tolerance,
+        "spectral_radius": options.spectral_radius,
+    } | ({"max_steps_reached": True} if run.budget_spent else {})

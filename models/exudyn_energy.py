@@ -51,6 +51,7 @@ import exudyn as exu
 import numpy as np
 
 from models.hub import HubProfile
+from models.run_options import DEFAULT_SEGMENTS
 
 _CURRENT = exu.ConfigurationType.Current
 _REFERENCE = exu.ConfigurationType.Reference
@@ -379,14 +380,15 @@ def simulate_with_energy(
     return result, recorder.series(result.time)
 
 
-def rest_jacobi_integral(name: str, beam, rate: float) -> float:
+def rest_jacobi_integral(name: str, beam, rate: float, *, segments: int = DEFAULT_SEGMENTS) -> float:
     """H of the undeformed beam at rest in a frame turning at ``rate`` (rad/s):
     -W^2 I_O / 2, J, with I_O of the model's mass distribution (independent of Exudyn:
-    ``segment_data`` for the chain, rho A and R, L and m_T for the ANCF beam)."""
+    ``segment_data`` of n = ``segments`` (the chain's option, default as ``simulate``'s) for
+    the chain, rho A and R, L and m_T for the ANCF beam)."""
     if name == "chain":
         from models.segments import segment_data
 
-        data = segment_data(beam)
+        data = segment_data(beam, segments)
         inertia = float(data.mass @ data.com_position**2 + data.inertia.sum())
     elif name == "ancf":
         R, L = beam.hub_radius, beam.length

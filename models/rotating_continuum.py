@@ -110,7 +110,7 @@ def frequencies(
     Parameters
     ----------
     beam : BeamParameters
-        Beam, hub radius r and tip mass m_T (``segments`` is not used).
+        Beam, hub radius r and tip mass m_T.
     rate : float
         W, rad/s.
     modes : int

@@ -41,8 +41,8 @@ from models.integrators import RK4, OdeProblem, integrate, phases
 from models.result import SimulationResult
 from models.rsm_matrices import Equations, absolute_tolerance, assemble, check_terms, equations, shape_rows
 from models.run_options import (
-    check_initial_state, check_max_steps, divergence_threshold as threshold_of, sample_times, shape_coordinates,
-    undeformed_shape,
+    DEFAULT_SEGMENTS, check_initial_state, check_max_steps, check_segments, divergence_threshold as threshold_of,
+    sample_times, shape_coordinates, undeformed_shape,
 )
 
 METHODS = ("radau", "rk4")
@@ -54,16 +54,16 @@ DEFAULT_TERMS = frozenset({"softening", "coriolis", "hub_acceleration"})
 #: about 1 s on two cores at 200.
 DENSE_SEGMENTS = 200
 #: Options of ``simulate`` (documented on ``models.simulate``).
-OPTIONS = ("method", "rtol", "rk4_safety", "modes", "terms", "initial_state", "shape_points",
+OPTIONS = ("segments", "method", "rtol", "rk4_safety", "modes", "terms", "initial_state", "shape_points",
            "divergence_threshold", "max_steps")
 
 
-def critical_speed(beam: BeamParameters, terms=None) -> float | None:
+def critical_speed(beam: BeamParameters, segments: int, terms=None) -> float | None:
     """Critical hub rate theta'_cr in rad/s where K - theta'^2 M_m is singular (eq. 33 bis).
 
     M_m is only semidefinite (zero for the rotations), so the problem is solved in the
     form M_m x = mu K x with the positive definite K on the right, and
-    theta'_cr = 1/sqrt(mu_max) (errata 5). mu_max is well separated from the next
+    theta'_cr = 1/sqrt(mu_max) (errata 5), for the model of n = ``segments`` segments. mu_max is well separated from the next
     eigenvalue (ratio about (omega_2/omega_1)^2 = 39), so Lanczos converges in a few steps.
 
     ``terms`` (default: the paper's model's): None is returned where the kept terms have no
@@ -73,7 +73,7 @@ def critical_speed(beam: BeamParameters, terms=None) -> float | None:
     kept = DEFAULT_TERMS if terms is None else check_terms(terms)
     if "softening" not in kept or "stiffening" in kept:
         return None
-    rsm = assemble(beam)
+    rsm = assemble(beam, segments)
     K = sp.csc_array(rsm.stiffness)
     Mm = sp.diags_array(rsm.centrifugal_mass, format="csc")
     if rsm.size <= 12:
@@ -86,9 +86,10 @@ def critical_speed(beam: BeamParameters, terms=None) -> float | None:
     return float(1.0 / np.sqrt(mu))
 
 
-def frequencies(beam: BeamParameters, rate: float, count: int = 3, *, terms=None) -> np.ndarray:
-    """omega_1 .. omega_count of in-plane bending about the steady state at the constant hub
-    rate W = ``rate``, rad/s; NaN for a mode that has gone unstable.
+def frequencies(beam: BeamParameters, segments: int, rate: float, count: int = 3, *, terms=None) -> np.ndarray:
+    """omega_1 .. omega_count of in-plane bending of the model of n = ``segments`` segments about
+    the steady state at the constant hub rate W = ``rate``, rad/s; NaN for a mode that has gone
+    unstable.
 
     The quadratic eigenvalue problem (M s^2 + 2 c W G s + K_W) x = 0, K_W = K - W^2 M_c, of
     ``rsm_matrices.Equations`` (terms ``terms``, default the paper's model's), as the
@@ -107,7 +108,7 @@ def frequencies(beam: BeamParameters, rate: float, count: int = 3, *, terms=None
     eigenvalues). Its cost, (6n)^3, is refused there (ValueError) past ``DENSE_SEGMENTS``.
     Dense too for models too small for Arnoldi.
     """
-    eq = equations(beam, DEFAULT_TERMS if terms is None else check_terms(terms))
+    eq = equations(beam, segments, DEFAULT_TERMS if terms is None else check_terms(terms))
     N = eq.rsm.size
     stiffness = eq.effective_stiffness(rate)
     Minv = sp.diags_array(1.0 / eq.rsm.mass)
@@ -123,9 +124,9 @@ def frequencies(beam: BeamParameters, rate: float, count: int = 3, *, terms=None
                  ncv=min(2 * N, max(2 * wanted + 1, 40)))
         # every eigenvalue is on the imaginary axis: a real part is round-off (up to 1e-9 |s| here)
         unstable, stable = 0, np.sort(s.imag[s.imag > 0])
-    elif not definite and beam.segments > DENSE_SEGMENTS:
+    elif not definite and segments > DENSE_SEGMENTS:
         raise ValueError(
-            f"frequencies: segments = {beam.segments} at the hub rate {rate:g} rad/s, where K - W^2 M_c is not positive "
+            f"frequencies: segments = {segments} at the hub rate {rate:g} rad/s, where K - W^2 M_c is not positive "
             f"definite: counting the unstable modes takes the whole spectrum, computed for at most {DENSE_SEGMENTS} "
             f"segments; use fewer segments or a rate below theta'_cr")
     else:
@@ -152,9 +153,10 @@ def _lowest_relative(mass: np.ndarray, stiffness: sp.csc_array) -> float:
 
 
 @lru_cache(maxsize=64)  # the cost guard asks for it once per key it weighs
-def highest_frequency(beam: BeamParameters) -> float:
-    """omega_max = sqrt(lambda_max(M^-1 K)) of the non-rotating model, rad/s."""
-    rsm = assemble(beam)
+def highest_frequency(beam: BeamParameters, segments: int) -> float:
+    """omega_max = sqrt(lambda_max(M^-1 K)) of the non-rotating model of n = ``segments``
+    segments, rad/s."""
+    rsm = assemble(beam, segments)
     scale = sp.diags_array(1.0 / np.sqrt(rsm.mass))
     A = scale @ rsm.stiffness @ scale
     if rsm.size <= 12:
@@ -163,9 +165,10 @@ def highest_frequency(beam: BeamParameters) -> float:
     return float(np.sqrt(lam[0]))
 
 
-def rk4_step(beam: BeamParameters, safety: float = 0.9) -> float:
-    """Largest stable RK4 step of the model, s: safety * 2 sqrt(2) / omega_max."""
-    return safety * 2.0 * np.sqrt(2.0) / highest_frequency(beam)
+def rk4_step(beam: BeamParameters, segments: int, safety: float = 0.9) -> float:
+    """Largest stable RK4 step of the model of n = ``segments`` segments, s:
+    safety * 2 sqrt(2) / omega_max."""
+    return safety * 2.0 * np.sqrt(2.0) / highest_frequency(beam, segments)
 
 
 def _rhs(eq: Equations, hub: HubProfile) -> Callable[[float, np.ndarray], np.ndarray]:
@@ -199,6 +202,7 @@ def _jacobian(eq: Equations, hub: HubProfile) -> Callable[[float, np.ndarray], s
 
 def ode_problem(
     beam: BeamParameters,
+    segments: int,
     hub: HubProfile,
     end_time: float,
     *,
@@ -222,15 +226,15 @@ def ode_problem(
     """
     _check_method_and_tolerances(method, rtol, rk4_safety)
     check_initial_state(initial_state)
-    rsm = assemble(beam)
+    rsm = assemble(beam, segments)
     rows = np.stack([rsm.tip_transverse_row, rsm.tip_axial_row])
     if points is not None:
         rows = np.vstack([rows, shape_rows(rsm, points)])
     if modes is not None:
         modes = rsm_reduced.check_modes(modes, rsm.size)
-        return rsm_reduced.ode_problem(beam, hub, end_time, modes, method=method, rtol=rtol, rk4_safety=rk4_safety,
-                                       terms=terms, initial_state=initial_state, rows=rows)
-    eq = equations(beam, terms)
+        return rsm_reduced.ode_problem(beam, segments, hub, end_time, modes, method=method, rtol=rtol,
+                                       rk4_safety=rk4_safety, terms=terms, initial_state=initial_state, rows=rows)
+    eq = equations(beam, segments, terms)
     rhs = _rhs(eq, hub)
     if method == "radau":
         atol = absolute_tolerance(beam, rsm, rtol, scales.linear_velocity_scale(beam, hub))
@@ -240,7 +244,7 @@ def ode_problem(
             return Radau(rhs, t0, y0, t_bound, max_step=max_step, rtol=rtol, atol=atol, jac=jac)
         info = {}
     else:
-        step = rk4_step(beam, rk4_safety)
+        step = rk4_step(beam, segments, rk4_safety)
         info = {"step_size": step}  # outside a ramp; a ramp's phase caps it at t_f / RAMP_STEPS
 
         def new_solver(t0, y0, t_bound, max_step):
@@ -274,6 +278,7 @@ def simulate_linear(
     end_time: float,
     output_step: float | None = None,
     *,
+    segments: int = DEFAULT_SEGMENTS,
     method: str = "radau",
     rtol: float | None = None,
     rk4_safety: float | None = None,
@@ -286,7 +291,7 @@ def simulate_linear(
 ) -> SimulationResult:
     """Integrate eq. (28) keeping ``terms`` (default ``default_terms``); the result of ``model``.
 
-    Options as documented on ``models.simulate``: ``method`` ("radau" or "rk4"), ``rtol``
+    Options as documented on ``models.simulate``: ``segments`` (n), ``method`` ("radau" or "rk4"), ``rtol``
     (Radau, default 1e-7), ``rk4_safety`` (RK4, default 0.9), ``modes`` (reduced basis),
     ``terms``, ``initial_state``, ``shape_points``, ``divergence_threshold`` and
     ``max_steps``. An option the chosen method does not use is warned about.
@@ -297,13 +302,14 @@ def simulate_linear(
         warnings.warn("simulate: rk4_safety has no effect with method='radau'", stacklevel=3)
     rtol = DEFAULT_RTOL if rtol is None else rtol
     rk4_safety = DEFAULT_RK4_SAFETY if rk4_safety is None else rk4_safety
+    segments = check_segments(segments)
     kept = default_terms if terms is None else check_terms(terms)
     times = sample_times(beam, hub, end_time, output_step)
     bound = threshold_of(beam, divergence_threshold)
     max_steps = check_max_steps(max_steps)
     points = shape_coordinates(beam, shape_points)
     start = _time.perf_counter()
-    problem = ode_problem(beam, hub, times[-1], method=method, rtol=rtol, rk4_safety=rk4_safety, modes=modes,
+    problem = ode_problem(beam, segments, hub, times[-1], method=method, rtol=rtol, rk4_safety=rk4_safety, modes=modes,
                           terms=kept, initial_state=initial_state, points=points)
     build_time = _time.perf_counter() - start
 

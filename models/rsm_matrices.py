@@ -146,9 +146,10 @@ def _geometric_stiffness(seg: SegmentData, axial_force: np.ndarray) -> sp.csr_ar
 
 
 @lru_cache(maxsize=32)
-def assemble(beam: BeamParameters) -> LinearRSM:
-    """Assemble the matrices of eq. (28) for ``beam`` (cached per parameter set)."""
-    seg = segment_data(beam)
+def assemble(beam: BeamParameters, segments: int) -> LinearRSM:
+    """Assemble the matrices of eq. (28) for ``beam`` in n = ``segments`` segments (cached per
+    parameter set)."""
+    seg = segment_data(beam, segments)
     n = seg.n
     m, J = seg.mass, seg.inertia
     mass = np.stack([m, m, J], 1).ravel()
@@ -253,9 +254,10 @@ class Equations:
 
 
 @lru_cache(maxsize=64)
-def equations(beam: BeamParameters, terms: frozenset[str]) -> Equations:
-    """``Equations`` of ``beam`` keeping ``terms`` (a frozenset out of ``TERMS``; cached)."""
-    rsm = assemble(beam)
+def equations(beam: BeamParameters, segments: int, terms: frozenset[str]) -> Equations:
+    """``Equations`` of ``beam`` in n = ``segments`` segments keeping ``terms`` (a frozenset out
+    of ``TERMS``; cached)."""
+    rsm = assemble(beam, segments)
     centrifugal = sp.csr_array(
         ("softening" in terms) * sp.diags_array(rsm.centrifugal_mass)
         - ("stiffening" in terms) * rsm.geometric_stiffness

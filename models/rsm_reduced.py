@@ -167,15 +167,15 @@ def _m_orthonormal_complement(vectors: np.ndarray, basis: np.ndarray, mass: np.n
 
 
 @lru_cache(maxsize=32)
-def reduce(beam: BeamParameters, modes: int, terms: frozenset[str]) -> ReducedRSM:
-    """Reduced basis (R1) with ``modes`` eigenvectors for ``beam`` keeping ``terms``, from
-    ``rsm_matrices.equations(beam, terms)``.
+def reduce(beam: BeamParameters, segments: int, modes: int, terms: frozenset[str]) -> ReducedRSM:
+    """Reduced basis (R1) with ``modes`` eigenvectors for ``beam`` in n = ``segments`` segments
+    keeping ``terms``, from ``rsm_matrices.equations(beam, segments, terms)``.
 
     Dense eigen-decomposition of the 3n x 3n pencil (K, M) up to ``DENSE_SIZE`` coordinates,
     sparse shift-invert Lanczos beyond (dense is O(n^3)); the projection is built from the
     full model's matrices only, no segment data re-derived.
     """
-    eq = equations(beam, terms)
+    eq = equations(beam, segments, terms)
     rsm = eq.rsm
     modes = check_modes(modes, rsm.size)
     if rsm.size <= DENSE_SIZE or modes > rsm.size // 4:
@@ -360,6 +360,7 @@ class _Equations:
 
 def ode_problem(
     beam: BeamParameters,
+    segments: int,
     hub: HubProfile,
     end_time: float,
     modes: int,
@@ -386,11 +387,11 @@ def ode_problem(
     ``rk4_safety`` 2 sqrt(2) / omega_m, omega_m the highest retained frequency (the
     quasi-static block adds none).
     """
-    red = reduce(beam, modes, terms)
+    red = reduce(beam, segments, modes, terms)
     eq = _Equations(red, hub, rows)
     if method == "radau":
         N = red.modal_basis.shape[0]
-        full = absolute_tolerance(beam, assemble(beam), rtol, scales.linear_velocity_scale(beam, hub))
+        full = absolute_tolerance(beam, assemble(beam, segments), rtol, scales.linear_velocity_scale(beam, hub))
         magnitude = np.abs(red.modal_basis)
         with np.errstate(divide="ignore"):
             pos = np.min(full[:N, None] / magnitude, axis=0)

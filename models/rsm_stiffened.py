@@ -33,6 +33,6 @@ def simulate(beam: BeamParameters, hub: HubProfile, end_time: float, output_step
     return rsm_linear.simulate_linear("rsm-stiffened", DEFAULT_TERMS, beam, hub, end_time, output_step, **options)
 
 
-def frequencies(beam: BeamParameters, rate: float, count: int = 3, *, terms=None) -> np.ndarray:
+def frequencies(beam: BeamParameters, segments: int, rate: float, count: int = 3, *, terms=None) -> np.ndarray:
     """``rsm_linear.frequencies`` with this model's terms (default all four), rad/s."""
-    return rsm_linear.frequencies(beam, rate, count, terms=DEFAULT_TERMS if terms is None else terms)
+    return rsm_linear.frequencies(beam, segments, rate, count, terms=DEFAULT_TERMS if terms is None else terms)

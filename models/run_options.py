@@ -1,4 +1,4 @@
-"""Checks and defaults shared by every model's ``simulate``: output grid, divergence bound, step budget."""
+"""Checks and defaults shared by every model's ``simulate``: discretisation, output grid, divergence bound, step budget."""
 
 from __future__ import annotations
 
@@ -9,6 +9,10 @@ from models import scales
 from models.beam import BeamParameters
 from models.hub import HubProfile
 
+
+#: Default number n of elastic segments of the rigid segment models (``rsm``, ``rsm-stiffened``,
+#: ``chain``; option ``segments``): the paper's n (Section 4).
+DEFAULT_SEGMENTS = 20
 
 #: Default number of ANCF elements of models/exudyn_ancf.py: the smallest count whose peak
 #: eta_B is within 0.1 % of 32 elements on Fig. 4, w_f = 2 (tests/test_exudyn_ancf.py).
@@ -71,6 +75,11 @@ def sample_times(beam: BeamParameters, hub: HubProfile, end_time: float, output_
         end_time = require_range("simulate", "end_time", end_time, low=0.0, low_inclusive=False, what="> 0 s")
         output_step = scales.output_step(beam, hub, end_time)
     return output_times(end_time, output_step)
+
+
+def check_segments(value: int) -> int:
+    """``value`` (option ``segments``: n, an integer >= 1) checked, or a one-line ValueError."""
+    return require_int("simulate", "segments", value, low=1)
 
 
 def check_max_steps(value: int | None) -> int | None:

@@ -13,6 +13,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from models._checks import require_int
 from models.beam import BeamParameters
 
 
@@ -76,9 +77,11 @@ class SegmentData:
 
 
 @lru_cache(maxsize=64)
-def segment_data(beam: BeamParameters) -> SegmentData:
-    """Segment data of eqs. (1)-(5), (7) for ``beam`` (cached; the arrays are read-only)."""
-    n = beam.segments
+def segment_data(beam: BeamParameters, segments: int) -> SegmentData:
+    """Segment data of eqs. (1)-(5), (7) for ``beam`` cut into ``segments`` = n elastic segments
+    (n >= 1; the model has n + 1 rigid segments, segment 0 on the hub; cached; the arrays are
+    read-only)."""
+    n = require_int("segment_data", "segments", segments, low=1)
     L, R, mT = beam.length, beam.hub_radius, beam.tip_mass
     rho_a = beam.mass_per_length
     rho_a_l = beam.beam_mass
