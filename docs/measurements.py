@@ -68,9 +68,9 @@ FINE_STEP = 0.00125
 # --------------------------------------------------------------------------- runs
 
 
-def beam(tip_mass: float = 0.0, segments: int = SEGMENTS) -> BeamParameters:
-    """The paper's beam (Section 4) with ``segments`` and ``tip_mass`` set explicitly."""
-    return BeamParameters(segments=segments, tip_mass=tip_mass)
+def beam(tip_mass: float = 0.0) -> BeamParameters:
+    """The paper's beam (Section 4) with ``tip_mass`` set explicitly (n: the options' ``SEGMENTS``)."""
+    return BeamParameters(tip_mass=tip_mass)
 
 
 def exudyn_options(
@@ -93,13 +93,15 @@ def exudyn_options(
     )
     if name == "ancf":
         options["elements"] = ELEMENTS
+    else:
+        options["segments"] = SEGMENTS
     return options
 
 
 def rsm_options(b: BeamParameters, *, method: str, modes: int | None, rtol: float = 1e-7,
                 rk4_safety: float = 0.9) -> dict:
     """Every option of ``rsm`` the chosen method uses, given explicitly."""
-    options = dict(method=method, modes=modes, divergence_threshold=b.length)
+    options = dict(segments=SEGMENTS, method=method, modes=modes, divergence_threshold=b.length)
     if method == "radau":
         options["rtol"] = rtol
     else:
@@ -296,7 +298,7 @@ MODES = (None, 1, 2, 3, 4, 6, 8, 12)
 def full_highest_frequency(b: BeamParameters) -> float:
     """omega_max of the full model: the reduced basis with all 3n modes is eq. (28) itself."""
     r = simulate("rsm", b, SpinUp(*ABRUPT), OUTPUT_STEP, OUTPUT_STEP,
-                 **rsm_options(b, method="radau", modes=3 * b.segments))
+                 **rsm_options(b, method="radau", modes=3 * SEGMENTS))
     return r.solver_stats["highest_frequency"]
 
 
@@ -315,7 +317,7 @@ def cmd_reduced_basis(args) -> None:
                     **rsm_options(b, method="radau", modes=m, rtol=1e-10)) if m else None
         eta, xi = run.errors(ref.result)
         feta, fxi = floor.errors(ref.result) if floor else (0.0, 0.0)
-        rows.append(["full" if m is None else m, run.stats.get("basis_size", 3 * b.segments),
+        rows.append(["full" if m is None else m, run.stats.get("basis_size", 3 * SEGMENTS),
                      f"{run.stats.get('highest_frequency', omega_max):.1f}",
                      fmt_error(eta), fmt_error(xi), run.result.steps, f"{run.wall:.3f}",
                      fmt_error(feta) if floor else "(ref)", fmt_error(fxi) if floor else "(ref)"])
@@ -336,7 +338,7 @@ def cmd_reduced_basis(args) -> None:
                   **rsm_options(b, method="radau", modes=m))
         eta, xi = run.errors(ref.result)
         rows.append(["full" if m is None else m, f"{end:g}",
-                     run.stats.get("basis_size", 3 * b.segments),
+                     run.stats.get("basis_size", 3 * SEGMENTS),
                      f"{run.stats.get('highest_frequency', omega_max):.1f}",
                      fmt_error(eta, run.result.status), fmt_error(xi, run.result.status),
                      run.result.steps, f"{run.result.steps / end:.0f}",
@@ -550,10 +552,11 @@ def cmd_identification(args) -> None:
 
             stiffened = frequencies("rsm-stiffened", **rsm_options(tap.beam, method="radau", modes=None))
             row = [f"{tip_mass:g}", f"{rate:g}",
-                   " ".join(f"{e:.1e}" for e in stiffened / rsm_stiffened.frequencies(tap.beam, rate, 3) - 1)]
+                   " ".join(f"{e:.1e}" for e in stiffened / rsm_stiffened.frequencies(tap.beam, SEGMENTS, rate, 3) - 1)]
             for name in ("chain", "ancf"):
-                coarse = frequencies(name, **exudyn_options(name, tap.beam, step=run.step, spectral_radius=0.7))
-                fine = frequencies(name, **exudyn_options(name, tap.beam, step=run.step / 2, spectral_radius=0.7))
+                step = tap.discretisation.step
+                coarse = frequencies(name, **exudyn_options(name, tap.beam, step=step, spectral_radius=0.7))
+                fine = frequencies(name, **exudyn_options(name, tap.beam, step=step / 2, spectral_radius=0.7))
                 row.append(" ".join(f"{e:+.1e}" for e in coarse / fine - 1))
             rows.append(row)
     table(["m_T", "W [rad/s]", "rsm-stiffened vs eigen (modes 1-3)", "chain h vs h/2", "ancf h vs h/2"], rows)

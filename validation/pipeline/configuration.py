@@ -11,7 +11,7 @@ them spell that mapping differently.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass
 from typing import Any
 
 import models
@@ -34,9 +34,9 @@ class Configuration:
     ----------
     model : {"rsm", "rsm-stiffened", "chain", "ancf"}
     segments : int, optional
-        n of the rigid segment models; None: the scene's ``beam.segments``.
+        n of the rigid segment models; None: the scene's ``discretisation.segments``.
     elements : int, optional
-        ANCF elements; None: the scene's ``beam.elements``.
+        ANCF elements; None: the scene's ``discretisation.elements``.
     step : float, optional
         Generalized-alpha step h of the Exudyn models, s; None: the model's default.
     method : {"radau", "rk4"}, optional
@@ -88,11 +88,12 @@ class Configuration:
 
 def scene_configuration(model: str, scene) -> Configuration:
     """The configuration a scene asks for by default: its own n, its ANCF elements and its
-    Exudyn step (``run.step``; None: from the physics)."""
+    Exudyn step (``scene.discretisation``; step None: from the physics)."""
+    grid = scene.discretisation
     if model == "ancf":
-        return Configuration(model, elements=scene.elements, step=scene.run.step)
+        return Configuration(model, elements=grid.elements, step=grid.step)
     if model == "chain":
-        return Configuration(model, step=scene.run.step)
+        return Configuration(model, step=grid.step)
     return Configuration(model)
 
 
@@ -102,9 +103,9 @@ def resolved(config: Configuration, scene) -> Configuration:
     linear model's Radau tolerance. Results are keyed and refined by resolved configurations."""
     values = {knob: getattr(config, knob) for knob in KNOBS[config.model]}
     if "segments" in values and values["segments"] is None:
-        values["segments"] = scene.beam.segments
+        values["segments"] = scene.discretisation.segments
     if "elements" in values and values["elements"] is None:
-        values["elements"] = scene.elements
+        values["elements"] = scene.discretisation.elements
     if "step" in values and values["step"] is None:
         values["step"] = scales.exudyn_step(scene.beam, scene.hub.motion())
     if config.model in LINEAR_MODELS:
@@ -116,13 +117,12 @@ def resolved(config: Configuration, scene) -> Configuration:
 
 def simulate_arguments(scene, config: Configuration) -> tuple[BeamParameters, dict[str, Any]]:
     """The beam and keyword options of ``models.simulate`` for ``config`` on ``scene``: the
-    knobs, the initial state, the terms a linear model keeps (the scene's, or the model's
-    own, so that the store key names them), and ``shape_points`` when the scene asks for the
-    centre line."""
+    knobs (n the scene's where ``config`` leaves it open, so that the store key names it), the
+    initial state, the terms a linear model keeps (the scene's, or the model's own, so that
+    the store key names them), and ``shape_points`` when the scene asks for the centre line."""
     knobs = config.knobs()
-    beam = scene.beam
-    if "segments" in knobs:
-        beam = replace(beam, segments=knobs.pop("segments"))
+    if "segments" in KNOBS[config.model] and "segments" not in knobs:
+        knobs["segments"] = scene.discretisation.segments
     if config.model not in LINEAR_MODELS and scene.run.newton_tolerance is not None:
         knobs["newton_tolerance"] = scene.run.newton_tolerance
     if config.model in LINEAR_MODELS:
@@ -130,7 +130,7 @@ def simulate_arguments(scene, config: Configuration) -> tuple[BeamParameters, di
     knobs["initial_state"] = scene.run.initial_state
     if scene.shape_points is not None:
         knobs["shape_points"] = scene.shape_points
-    return beam, knobs
+    return scene.beam, knobs
 
 
 def simulate_configuration(scene, config: Configuration) -> SimulationResult:

@@ -132,12 +132,11 @@ def ringing_frequency(scene, config: Configuration, after_ramp: bool) -> float:
     level = RINGING_LEVEL * tolerance / tip_stretch(scene.beam, hub.max_rate)
     if share(lowest) < level:
         return 0.0
-    beam = replace(scene.beam, segments=config.segments)
     if config.modes is None:
-        highest = rsm_linear.highest_frequency(beam)
+        highest = rsm_linear.highest_frequency(scene.beam, config.segments)
     else:
         terms = frozenset(scene.run.terms) if scene.run.terms is not None else default_terms(config.model)
-        highest = float(rsm_reduced.reduce(beam, config.modes, terms).frequencies[-1])
+        highest = float(rsm_reduced.reduce(scene.beam, config.segments, config.modes, terms).frequencies[-1])
     if highest <= lowest or share(highest) >= level:
         return highest
     return math.exp(brentq(lambda x: math.log(share(math.exp(x)) / level), math.log(lowest), math.log(highest)))
@@ -149,7 +148,7 @@ def estimate(scene, config: Configuration) -> Cost:
     hub = scene.hub.motion()
     end = scene.run.end_time
     if config.model in LINEAR_MODELS and config.method == "rk4":
-        steps = end / rsm_linear.rk4_step(replace(scene.beam, segments=config.segments))
+        steps = end / rsm_linear.rk4_step(scene.beam, config.segments)
     elif config.model in LINEAR_MODELS:
         bending = float(scales.scales(scene.beam, hub).resolved.max())
         ramp_time = min(scales.ramp_time(hub) or 0.0, end)
@@ -192,18 +191,19 @@ def _benign(scene, key: str):
     if key == "run.end_time":
         end = min(scene.run.end_time, 10 * period)
         return replace(scene, run=replace(scene.run, end_time=end, output_step=min(scene.run.output_step, end)))
-    if key == "beam.segments":
-        return replace(scene, beam=replace(scene.beam, segments=min(scene.beam.segments, 20)))
-    if key == "beam.elements":
-        return replace(scene, elements=min(scene.elements, 8))
+    grid = scene.discretisation
+    if key == "discretisation.segments":
+        return replace(scene, discretisation=replace(grid, segments=min(grid.segments, 20)))
+    if key == "discretisation.elements":
+        return replace(scene, discretisation=replace(grid, elements=min(grid.elements, 8)))
     if key == "hub.final_rate":
         critical = float(rotating_continuum.frequencies(scene.beam, 0.0, 1)[0])
         rate = math.copysign(min(abs(scene.hub.final_rate), critical), scene.hub.final_rate or 1.0)
         return replace(scene, hub=replace(scene.hub, final_rate=rate))
     if key == "hub.ramp_time" and scene.hub.profile == "spin-up":
         return replace(scene, hub=replace(scene.hub, ramp_time=max(scene.hub.ramp_time, 10 * period)))
-    if key == "run.step" and scene.run.step is not None:
-        return replace(scene, run=replace(scene.run, step=None))
+    if key == "discretisation.step" and grid.step is not None:
+        return replace(scene, discretisation=replace(grid, step=None))
     if key == "run.initial_state":  # no sudden load of a turning hub on a beam at rest
         return replace(scene, run=replace(scene.run, initial_state="steady"))
     if key.startswith("beam."):  # a physical parameter: the paper's value
@@ -212,8 +212,8 @@ def _benign(scene, key: str):
     return scene
 
 
-_KEYS = ("run.end_time", "beam.segments", "beam.elements", "hub.final_rate", "hub.ramp_time", "run.step",
-         "run.initial_state", *(f"beam.{f.name}" for f in fields(BeamParameters) if f.name != "segments"))
+_KEYS = ("run.end_time", "discretisation.segments", "discretisation.elements", "hub.final_rate", "hub.ramp_time",
+         "discretisation.step", "run.initial_state", *(f"beam.{f.name}" for f in fields(BeamParameters)))
 
 
 def check(scene, config: Configuration) -> Cost:
@@ -243,6 +243,4 @@ def check(scene, config: Configuration) -> Cost:
 
 def _value(scene, key: str):
     table, name = key.split(".")
-    if key == "beam.elements":
-        return scene.elements
     return getattr(getattr(scene, table), name)

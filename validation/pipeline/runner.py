@@ -157,8 +157,8 @@ def critical_speed(scene: Scene, name: str) -> float | None:
     a model without one (the Exudyn models, rsm-stiffened; ``rsm_linear.critical_speed``)."""
     if name not in LINEAR_MODELS:
         return None
-    return rsm_linear.critical_speed(scene.beam, models.default_terms(name) if scene.run.terms is None
-                                     else scene.run.terms)
+    return rsm_linear.critical_speed(scene.beam, scene.discretisation.segments,
+                                     models.default_terms(name) if scene.run.terms is None else scene.run.terms)
 
 
 def check_cost(scene: Scene, names: Sequence[str]) -> None:

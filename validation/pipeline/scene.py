@@ -1,12 +1,14 @@
 """Scenes: what to simulate, as a TOML file (validation/scenes/*.toml or any path).
 
-A scene names a beam (``[beam]``: the ``BeamParameters`` fields plus ``elements``, the
-ANCF element count), a hub motion (``[hub]``) and a run (``[run]``); SI units. Every key
-but ``name`` is optional and defaults to the paper's values (Section 4, Fig. 4 w_f = 2):
-the beam defaults are those of ``BeamParameters``, the hub is the spin-up of eq. (45)
-with w_f = 2 rad/s and t_f = 15 s, the run lasts 30 s and uses all four models. Time and
-force defaults (output step, the Exudyn step, Newton tolerance) come from the physics of
-the scene (``models.scales``); a scene may set any of them.
+A scene names a beam (``[beam]``: the ``BeamParameters`` fields), a hub motion (``[hub]``), a
+run (``[run]``) and how finely the models resolve it (``[discretisation]``: segments n, ANCF
+elements, the Exudyn step); SI units. Every key but ``name`` is optional and defaults to the
+paper's values (Section 4, Fig. 4 w_f = 2): the beam defaults are those of ``BeamParameters``,
+the hub is the spin-up of eq. (45) with w_f = 2 rad/s and t_f = 15 s, the run lasts 30 s and
+uses all four models, n = 20 and 8 elements. Time and force defaults (output step, the Exudyn
+step, Newton tolerance) come from the physics of the scene (``models.scales``); a scene may set
+any of them. The discretisation's old keys (``RENAMED_KEYS``: ``beam.segments``,
+``beam.elements``, ``run.step``) still load, with a DeprecationWarning.
 
 Loading checks every key before anything runs: an unknown key, a wrong type or an
 out-of-range value raises ValueError naming the file, the dotted key (``beam.length``),
@@ -23,6 +25,7 @@ import math
 import os
 import re
 import tomllib
+import warnings
 
 import numpy as np
 from collections.abc import Callable, Iterable
@@ -35,7 +38,7 @@ from models import MODEL_MODULES, BeamParameters, scales
 from models._checks import require_int, require_range
 from models.hub import ConstantRate, HubProfile, SpinUp
 from models.rsm_matrices import check_terms
-from models.run_options import ANCF_DEFAULT_ELEMENTS, INITIAL_STATES, output_times
+from models.run_options import ANCF_DEFAULT_ELEMENTS, DEFAULT_SEGMENTS, INITIAL_STATES, output_times
 from validation.pipeline.cost import SECONDS_PER_STEP
 from validation.pipeline.verification import ROUNDOFF
 
@@ -68,7 +71,7 @@ MAX_NAME = 200
 MAX_NESTING = 16
 #: Largest scene file, bytes.
 MAX_FILE_SIZE = 1_000_000
-#: Largest ``beam.segments`` and ``beam.elements``: a million segments are three million
+#: Largest ``discretisation.segments`` and ``discretisation.elements``: a million segments are three million
 #: unknowns, far past any budget the cost guard allows; the bound keeps its arithmetic in
 #: floating point.
 MAX_COUNT = 1_000_000
@@ -209,11 +212,9 @@ class RunSpec:
         state of the hub's initial rate.
     tolerance : float or None
         Accuracy asked for, relative to the peak of each output (0 < tolerance < 1). None
-        (default): run each model as the scene configures it (n, elements, default step);
+        (default): run each model as the scene configures it (``Discretisation``);
         given: the runner builds per model the cheapest configuration whose estimated
         error meets it (validation/pipeline/accuracy.py).
-    step : float or None
-        Time step of the Exudyn models, s (> 0); None: from the physics (``models.scales``).
     newton_tolerance : float or None
         Absolute Newton tolerance of the Exudyn models, N (> 0); None: from the force scale.
     verify : bool
@@ -232,7 +233,6 @@ class RunSpec:
     terms: tuple[str, ...] | None = None
     initial_state: str = "rest"
     tolerance: float | None = None
-    step: float | None = None
     newton_tolerance: float | None = None
     verify: bool = True
     verify_bound: float = DEFAULT_VERIFY_BOUND
@@ -247,7 +247,7 @@ class RunSpec:
             _checked("run.output_step", step, lambda: output_times(step, step))
             _checked("run.output_step", step, lambda: output_times(end, step))
             object.__setattr__(self, "output_step", float(step))
-        for key, unit in (("step", "s"), ("newton_tolerance", "N"), ("max_cost", "s")):
+        for key, unit in (("newton_tolerance", "N"), ("max_cost", "s")):
             value = getattr(self, key)
             if value is not None:
                 object.__setattr__(self, key, _checked(f"run.{key}", value, lambda: require_range(
@@ -283,6 +283,36 @@ class RunSpec:
 
 
 @dataclass(frozen=True)
+class Discretisation:
+    """How finely the models resolve a scene (``[discretisation]``): options, not physics.
+
+    Parameters
+    ----------
+    segments : int
+        n of ``rsm``, ``rsm-stiffened`` and ``chain`` (eq. 2), 1..``MAX_COUNT``, default 20.
+    elements : int
+        ANCF elements of ``ancf``, 1..``MAX_COUNT``, default 8.
+    step : float or None
+        Time step of ``chain`` and ``ancf``, s (> 0); None: from the physics (``models.scales``).
+    """
+
+    segments: int = DEFAULT_SEGMENTS
+    elements: int = ANCF_DEFAULT_ELEMENTS
+    step: float | None = None
+
+    def __post_init__(self) -> None:
+        for key in ("segments", "elements"):
+            count = getattr(self, key)
+            count = _checked(f"discretisation.{key}", count, lambda: require_int("Discretisation", key, count, low=1))
+            if count > MAX_COUNT:
+                raise ValueError(f"discretisation.{key} = {shown(count)}: must be an integer in 1..{MAX_COUNT}")
+            object.__setattr__(self, key, count)
+        if self.step is not None:
+            object.__setattr__(self, "step", _checked("discretisation.step", self.step, lambda: require_range(
+                "Discretisation", "step", self.step, low=0.0, low_inclusive=False, what="> 0 s")))
+
+
+@dataclass(frozen=True)
 class Scene:
     """A validated scene.
 
@@ -293,13 +323,13 @@ class Scene:
     description : str
         One line for people; not part of the results' identity.
     beam : BeamParameters
-        Beam, tip mass m_T and number of segments n (``rsm``, ``chain``).
-    elements : int
-        Number of ANCF elements (``ancf``), >= 1.
+        Beam, hub radius and tip mass m_T.
     hub : HubSpec
         Hub motion.
     run : RunSpec
         End time, output step, models and tolerance.
+    discretisation : Discretisation
+        Segments n, ANCF elements and the Exudyn step.
     outputs : tuple of str
         Outputs the scene needs, from ``tip_transverse`` (eta_B) and ``tip_axial``
         (xi_B - xi_B(0)), default both, and ``shape`` (the centre line, written as
@@ -311,9 +341,9 @@ class Scene:
     name: str
     description: str = ""
     beam: BeamParameters = field(default_factory=BeamParameters)
-    elements: int = ANCF_DEFAULT_ELEMENTS
     hub: HubSpec = field(default_factory=HubSpec)
     run: RunSpec = field(default_factory=RunSpec)
+    discretisation: Discretisation = field(default_factory=Discretisation)
     outputs: tuple[str, ...] = OUTPUTS
     source: str = field(default="", compare=False)
 
@@ -323,10 +353,6 @@ class Scene:
                 f"name = {shown(self.name)}: must be a non-empty string of at most {MAX_NAME} letters, digits, "
                 "'.', '_', '-' starting with a letter or digit (it names the output folder and files)"
             )
-        _checked("beam.elements", self.elements, lambda: require_int("Scene", "elements", self.elements, low=1))
-        for key, count in (("beam.segments", self.beam.segments), ("beam.elements", self.elements)):
-            if count > MAX_COUNT:
-                raise ValueError(f"{key} = {shown(count)}: must be an integer in 1..{MAX_COUNT}")
         object.__setattr__(self, "outputs", parse_outputs(self.outputs))
         step = _derived_scales(self)
         if self.run.output_step is None:
@@ -349,9 +375,10 @@ class Scene:
         return {
             "name": self.name,
             "description": self.description,
-            "beam": asdict(self.beam) | {"elements": self.elements},
+            "beam": asdict(self.beam),
             "hub": asdict(self.hub),
             "run": run,
+            "discretisation": asdict(self.discretisation),
             "outputs": list(self.outputs),
         }
 
@@ -361,18 +388,22 @@ class Scene:
 _FLOAT, _INT, _STR, _BOOL = "a number", "an integer", "a string", "true or false"
 _LIST, _OUTPUT_LIST, _TERM_LIST = "a list of model names", "a list of output names", "a list of term names"
 
-_BEAM_KEYS = {f.name: (_INT if isinstance(f.default, int) else _FLOAT) for f in fields(BeamParameters)}
 _LAYOUT: dict[str, dict[str, str]] = {
-    "beam": _BEAM_KEYS | {"elements": _INT},
+    "beam": {f.name: _FLOAT for f in fields(BeamParameters)},
     "hub": {"profile": _STR, "final_rate": _FLOAT, "ramp_time": _FLOAT, "initial_rate": _FLOAT},
     "run": {"end_time": _FLOAT, "output_step": _FLOAT, "models": _LIST, "terms": _TERM_LIST,
-            "initial_state": _STR, "tolerance": _FLOAT, "outputs": _OUTPUT_LIST, "step": _FLOAT,
+            "initial_state": _STR, "tolerance": _FLOAT, "outputs": _OUTPUT_LIST,
             "newton_tolerance": _FLOAT, "verify": _BOOL, "verify_bound": _FLOAT, "max_cost": _FLOAT},
+    "discretisation": {"segments": _INT, "elements": _INT, "step": _FLOAT},
 }
+#: The discretisation's keys before it had a table of its own: old dotted key -> new one. The
+#: old spelling loads with a DeprecationWarning; giving both is an error.
+RENAMED_KEYS = {"beam.segments": "discretisation.segments", "beam.elements": "discretisation.elements",
+                "run.step": "discretisation.step"}
 _TOP_KEYS = {"name": _STR, "description": _STR, "outputs": _OUTPUT_LIST} | {
     table: "a table" for table in _LAYOUT
 }
-#: Every key of ``[beam]``, ``[hub]`` and ``[run]``, dotted (``hub.final_rate``), and what it must be.
+#: Every key of ``[beam]``, ``[hub]``, ``[run]`` and ``[discretisation]``, dotted (``hub.final_rate``), and what it must be.
 TABLE_KEYS = {f"{table}.{key}": kind for table, keys in _LAYOUT.items() for key, kind in keys.items()}
 #: The kind of an integer key in ``TABLE_KEYS``.
 INTEGER = _INT
@@ -430,14 +461,37 @@ def parse_scene(data: dict[str, Any], source: str = "<scene>") -> Scene:
         raise ValueError(f"{source}: {error}") from None
 
 
+def modernised(data: dict[str, Any], source: str = "<scene>") -> dict[str, Any]:
+    """A scene's TOML table with the old keys of ``RENAMED_KEYS`` moved into ``[discretisation]``,
+    one DeprecationWarning each; ValueError if a key is given in both spellings. A table that is
+    no table is left for ``parse_scene`` to refuse."""
+    out = dict(data)
+    for old, new in RENAMED_KEYS.items():
+        table, key = old.split(".")
+        new_table, new_key = new.split(".")
+        if not isinstance(out.get(table), dict) or key not in out[table] or not isinstance(out.get(new_table, {}), dict):
+            continue
+        values = dict(out[table])
+        value = values.pop(key)
+        out[table] = values
+        if value is None:  # not given (``_known``)
+            continue
+        moved = dict(out.get(new_table, {}))
+        if moved.get(new_key) is not None:
+            raise ValueError(f"{old} = {shown(value)}: {new} is given too; give it once, as [{new_table}] {new_key}")
+        warnings.warn(f"{source}: {old} is deprecated: write [{new_table}] {new_key}", DeprecationWarning,
+                      stacklevel=3)
+        out[new_table] = moved | {new_key: value}
+    return out
+
+
 def _parse(data: dict[str, Any], source: str) -> Scene:
-    top = _known("", data, _TOP_KEYS)
+    top = _known("", modernised(data, source), _TOP_KEYS)
     if "name" not in top:
         raise ValueError("name: missing; every scene needs a name (a string)")
     tables = {t: _known(f"{t}.", top.get(t, {}), keys) for t, keys in _LAYOUT.items()}
 
     beam_values = dict(tables["beam"])
-    elements = beam_values.pop("elements", None)
     for key, value in beam_values.items():
         # One field at a time, so the BeamParameters message is tied to its key.
         _checked(f"beam.{key}", value, lambda: BeamParameters(**{key: value}))
@@ -458,9 +512,9 @@ def _parse(data: dict[str, Any], source: str) -> Scene:
         name=top["name"],
         description=top.get("description", ""),
         beam=BeamParameters(**beam_values),
-        elements=ANCF_DEFAULT_ELEMENTS if elements is None else elements,
         hub=HubSpec(**tables["hub"]),
         run=RunSpec(**run_values),
+        discretisation=Discretisation(**tables["discretisation"]),
         outputs=outputs,
         source=source,
     )
@@ -503,16 +557,16 @@ def _derived_scales(scene: Scene) -> float:
 
 def _check_one_step(scene: Scene) -> None:
     """ValueError unless a loaded scene's run lasts at least one time step of the models:
-    ``run.step``, else the physics step (``models.scales.exudyn_step``, at most 1/200 of the
+    ``discretisation.step``, else the physics step (``models.scales.exudyn_step``, at most 1/200 of the
     first bending period): a shorter run is less than one step of the beam's dynamics (and
     below 1e-9 of a step the Exudyn models take none). Checked on loading only: the scenes the
     suite derives (the cost guard's benign variants, Campbell taps) may be shorter."""
-    end, given = scene.run.end_time, scene.run.step
+    end, given = scene.run.end_time, scene.discretisation.step
     step = given if given is not None else scales.exudyn_step(scene.beam, scene.hub.motion())
     if end >= step * (1 - 1e-9):
         return
     if given is not None:
-        raise ValueError(f"run.step = {given!r}: must be at most run.end_time = {end!r} s (a run takes at least one "
+        raise ValueError(f"discretisation.step = {given!r}: must be at most run.end_time = {end!r} s (a run takes at least one "
                          "step)")
     raise ValueError(
         f"run.end_time = {end!r}: must be at least {step:.3g} s, one time step of the models on this beam and hub "
@@ -524,7 +578,7 @@ def _farthest_from_default(scene: Scene) -> tuple[str, float]:
     """The beam or hub key whose value is farthest, in decades, from the paper's default."""
     defaults = BeamParameters()
     candidates = {f"beam.{f.name}": (getattr(scene.beam, f.name), getattr(defaults, f.name))
-                  for f in fields(BeamParameters) if f.name != "segments"}
+                  for f in fields(BeamParameters)}
     candidates["hub.final_rate"] = (scene.hub.final_rate, DEFAULT_FINAL_RATE)
     if scene.hub.ramp_time is not None:
         candidates["hub.ramp_time"] = (scene.hub.ramp_time, DEFAULT_RAMP_TIME)

@@ -1,11 +1,13 @@
 """Sweep specs: a scene TOML plus a ``[sweep]`` table; each point of the sweep is a scene of its own.
 
-``[sweep]`` maps dotted scene keys (any key of ``[beam]``, ``[hub]`` or ``[run]``, such as
-``"hub.final_rate"``) to a list of values or to a range ``{start, stop, num}``: ``num`` evenly
-spaced values from ``start`` to ``stop``, both included (``numpy.linspace`` semantics). A key
-may be quoted (``"hub.final_rate" = [1.0, 2.0]``) or a TOML dotted key
-(``hub.final_rate = [1.0, 2.0]``). An integer key (``beam.segments``, ``beam.elements``) takes
-a range's whole numbers as integers.
+``[sweep]`` maps dotted scene keys (any key of ``[beam]``, ``[hub]``, ``[run]`` or
+``[discretisation]``, such as ``"hub.final_rate"``) to a list of values or to a range
+``{start, stop, num}``: ``num`` evenly spaced values from ``start`` to ``stop``, both included
+(``numpy.linspace`` semantics). A key may be quoted (``"hub.final_rate" = [1.0, 2.0]``) or a TOML
+dotted key (``hub.final_rate = [1.0, 2.0]``). An integer key (``discretisation.segments``,
+``discretisation.elements``) takes a range's whole numbers as integers. The old names of the
+discretisation's keys (``scene.RENAMED_KEYS``: ``beam.segments`` ...) are still accepted, with
+a DeprecationWarning, and name their columns as given.
 
 The points are the Cartesian product of the values, in the order the keys are given, the last
 key varying fastest; at most ``MAX_POINTS`` of them. Point k is the scene of the file (which
@@ -25,6 +27,7 @@ import copy
 import itertools
 import math
 import os
+import warnings
 from collections.abc import Container
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -36,7 +39,9 @@ from models import BeamParameters
 from validation.pipeline import cost, verification
 from validation.pipeline.configuration import Configuration, resolved, scene_configuration
 from validation.pipeline.runner import result_content
-from validation.pipeline.scene import INTEGER, TABLE_KEYS, Scene, parse_scene, read_toml, shown, typed
+from validation.pipeline.scene import (
+    INTEGER, RENAMED_KEYS, TABLE_KEYS, Scene, modernised, parse_scene, read_toml, shown, typed,
+)
 from validation.pipeline.store import content_key
 
 #: Keys of a range value.
@@ -88,7 +93,7 @@ class SweepSpec:
         """The scene with ``values`` (dotted key -> value) set; ValueError as ``parse_scene``."""
         data = copy.deepcopy(self.base)
         for key, value in values.items():
-            table, _, item = key.partition(".")
+            table, _, item = RENAMED_KEYS.get(key, key).partition(".")
             data.setdefault(table, {})[item] = value
         data["name"] = name or self.name
         return parse_scene(data, self.source)
@@ -118,6 +123,10 @@ def parse_sweep(data: dict[str, Any], source: str = "<sweep>") -> SweepSpec:
     """Validate a sweep spec given as a dict in the TOML layout (as ``tomllib`` returns it)."""
     base = dict(data)
     table = base.pop("sweep", None)
+    try:  # the old keys warned about once here, not at every point
+        base = modernised(base, source)
+    except ValueError as error:
+        raise ValueError(f"{source}: {error}") from None
     scene = parse_scene(base, source)  # the scene part, valid by itself
     if table is None:
         raise ValueError(f"{source}: [sweep]: missing; a sweep spec maps dotted scene keys to values, "
@@ -126,6 +135,7 @@ def parse_sweep(data: dict[str, Any], source: str = "<sweep>") -> SweepSpec:
         raise ValueError(f"{source}: sweep = {table!r}: must be a table of at least one dotted scene key")
     try:
         axes = tuple((key, _values(key, value)) for key, value in _flatten(table).items())
+        _check_renamed(axes)
         _check_size(axes)
     except ValueError as error:
         raise ValueError(f"{source}: {error}") from None
@@ -135,7 +145,8 @@ def parse_sweep(data: dict[str, Any], source: str = "<sweep>") -> SweepSpec:
     width = len(str(count - 1))
     # Validated with the beam's keys varying slowest, so the points of one beam follow each
     # other and share its matrices (the models' caches); numbered in the order given.
-    order = sorted(range(len(axes)), key=lambda axis: not axes[axis][0].startswith("beam."))
+    order = sorted(range(len(axes)), key=lambda axis: not RENAMED_KEYS.get(axes[axis][0], axes[axis][0]).startswith(
+        ("beam.", "discretisation.segments")))
     strides = [math.prod(shape[axis + 1:]) for axis in range(len(axes))]
     points: list[SweepPoint | None] = [None] * count
     for picks in itertools.product(*(range(shape[axis]) for axis in order)):
@@ -212,15 +223,18 @@ def _flatten(table: dict[str, Any], prefix: str = "") -> dict[str, Any]:
 
 def _values(key: str, value: Any) -> tuple[Any, ...]:
     """The values of one swept key, checked (a list or a range; not empty; at most
-    ``MAX_POINTS``; each of the key's type; no repeats)."""
-    if key not in TABLE_KEYS:
+    ``MAX_POINTS``; each of the key's type; no repeats); an old key name (``RENAMED_KEYS``) is warned about."""
+    if key in RENAMED_KEYS:
+        warnings.warn(f"sweep.{key} is deprecated: write {RENAMED_KEYS[key]}", DeprecationWarning, stacklevel=4)
+    kind = TABLE_KEYS.get(RENAMED_KEYS.get(key, key))
+    if kind is None:
         table = key.partition(".")[0]
         allowed = [k for k in TABLE_KEYS if k.startswith(f"{table}.")]
         if allowed:
             raise ValueError(f"sweep.{key} = {shown(value)}: unknown key; the keys of [{table}] are: "
                              f"{', '.join(allowed)}")
-        raise ValueError(f"sweep.{key} = {shown(value)}: not a scene key; a sweep varies beam., hub. or run. keys "
-                         "(such as hub.final_rate, beam.tip_mass)")
+        raise ValueError(f"sweep.{key} = {shown(value)}: not a scene key; a sweep varies beam., hub., run. or "
+                         "discretisation. keys (such as hub.final_rate, beam.tip_mass)")
     if isinstance(value, dict):
         values = _range(key, value)
     elif isinstance(value, list):
@@ -234,11 +248,19 @@ def _values(key: str, value: Any) -> tuple[Any, ...]:
         raise ValueError(f"sweep.{key} = {shown(value)}: must be a list of values or a range {{start, stop, num}}")
     seen = set()
     for k, item in enumerate(values):
-        same = _identity(typed(f"sweep.{key}[{k}]", item, TABLE_KEYS[key]))
+        same = _identity(typed(f"sweep.{key}[{k}]", item, kind))
         if same in seen:
             raise ValueError(f"sweep.{key} = {shown(list(values))}: lists {shown(item)} twice; each value once")
         seen.add(same)
     return values
+
+
+def _check_renamed(axes: tuple[tuple[str, tuple[Any, ...]], ...]) -> None:
+    """ValueError if a key is swept under its old name (``RENAMED_KEYS``) and its new one."""
+    keys = dict(axes)
+    for old, new in RENAMED_KEYS.items():
+        if old in keys and new in keys:
+            raise ValueError(f"sweep.{old} = {shown(list(keys[old]))}: sweep.{new} is given too; give it once, as {new}")
 
 
 def _identity(value: Any) -> Any:
@@ -279,7 +301,7 @@ def _range(key: str, value: dict[str, Any]) -> tuple[Any, ...]:
         raise ValueError(f"sweep.{key}.num = {shown(num)}: must be at most {MAX_POINTS} (a sweep has at most "
                          f"{MAX_POINTS} points)")
     values = [float(v) for v in np.linspace(*ends, num)]
-    if TABLE_KEYS[key] == INTEGER:
+    if TABLE_KEYS[RENAMED_KEYS.get(key, key)] == INTEGER:
         return tuple(int(v) if v.is_integer() else v for v in values)
     return tuple(values)
 

@@ -212,7 +212,7 @@ def _tension_section(scenes: dict[str, Scene]) -> tuple[list[Section], dict[str,
         label = f"m_T = {beam.tip_mass:g} kg"
         x = np.linspace(0.0, beam.length, 200)
         continuum[label] = (x, rotating_continuum.tension_per_rate_squared(beam, x))
-        rsm = assemble(beam)
+        rsm = assemble(beam, scene.discretisation.segments)
         joints[label] = (rsm.segments.joint_position - beam.hub_radius, rsm.axial_force)
     beam = scenes[SPIN_UP].beam
     frequency["with the tension (the real beam)"] = (rates, np.array([rotating_continuum.frequencies(beam, w, 1)[0]
@@ -282,8 +282,8 @@ def _terms_sections(results: dict[str, SceneResults], plan: Plan, store, force: 
         series[label] = result
         sets[label] = item.scene.run.terms
         rows.append({"terms kept": ", ".join(item.scene.run.terms), "status": result.status,
-                     "peak |η_B| [m]": _peak(result), "θ̇_cr [rad/s]": rsm_linear.critical_speed(item.scene.beam,
-                                                                                           item.scene.run.terms)})
+                     "peak |η_B| [m]": _peak(result), "θ̇_cr [rad/s]": rsm_linear.critical_speed(
+                         item.scene.beam, item.scene.discretisation.segments, item.scene.run.terms)})
     scene = base.scene
     pngs = {"terms_response.png": figures.png(figures.tip_response(
         "rsm-stiffened on the spin-up to 4 rad/s with one term of eq. (28) left out at a time", series,
@@ -296,7 +296,8 @@ def _terms_sections(results: dict[str, SceneResults], plan: Plan, store, force: 
                                        store=store, force=force):
             if point.model == "rsm-stiffened":
                 points.append(replace(point, model=label))
-        speed = rsm_linear.critical_speed(scene.beam, TERMS if terms is None else terms)
+        speed = rsm_linear.critical_speed(scene.beam, scene.discretisation.segments,
+                                          TERMS if terms is None else terms)
         if speed is not None:
             critical[label] = speed
     frame = pd.DataFrame(campbell.records(points)).astype({"frequency": float})

@@ -266,8 +266,8 @@ def _sections(results: list[SceneResults], convergence: dict[str, pd.DataFrame],
         )
         sections.append(Section(
             f"Scene `{name}`",
-            f"{scene.description}; m_T = {scene.beam.tip_mass:g} kg, n = {scene.beam.segments}, "
-            f"{scene.elements} ANCF elements; {crossing_text}.{not_verified(item.runs)} "
+            f"{scene.description}; m_T = {scene.beam.tip_mass:g} kg, n = {scene.discretisation.segments}, "
+            f"{scene.discretisation.elements} ANCF elements; {crossing_text}.{not_verified(item.runs)} "
             f"Data: {file_link(files['timeseries'])}, {file_link(files['differences'])}.",
             image=files["response"],
         ))

@@ -105,8 +105,9 @@ def tap_scene(scene: Scene, rate: float, count: int) -> Scene:
         name=f"{scene.name}-tap-{rate:g}",
         description=f"free vibration at {rate:g} rad/s after a tap of {delta:.3g} rad/s",
         hub=HubSpec("spin-up", float(rate), tap, initial_rate=float(rate) - delta),
-        run=replace(scene.run, end_time=tap + window, output_step=sample, step=period / STEPS_PER_PERIOD,
-                    initial_state="steady", tolerance=None, verify=False),
+        run=replace(scene.run, end_time=tap + window, output_step=sample, initial_state="steady", tolerance=None,
+                    verify=False),
+        discretisation=replace(scene.discretisation, step=period / STEPS_PER_PERIOD),
         outputs=("tip_transverse",),
     )
 
@@ -202,7 +203,8 @@ def campbell(
     for name in (name for name in names if name in LINEAR_MODELS):
         terms = terms_of(scene, name)
         for rate in rates:
-            points += _points(name, rate, rsm_linear.frequencies(scene.beam, rate, count, terms=terms), "eigen")
+            points += _points(name, rate, rsm_linear.frequencies(scene.beam, scene.discretisation.segments, rate, count,
+                                                           terms=terms), "eigen")
     identified = [name for name in names if name not in LINEAR_MODELS]
     taps = [tap_scene(scene, rate, count) for rate in rates] if identified else []
     pairs = [(tap, scene_configuration(name, tap)) for name in identified for tap in taps]

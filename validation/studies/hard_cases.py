@@ -33,7 +33,7 @@ from models import BeamParameters, LINEAR_MODELS, continuum, scales
 from validation.pipeline.accuracy import relative_error
 from validation.pipeline.configuration import Configuration
 from validation.pipeline.runner import run_configuration, run_model
-from validation.pipeline.scene import HubSpec, RunSpec, Scene
+from validation.pipeline.scene import Discretisation, HubSpec, RunSpec, Scene
 from validation.pipeline.store import Store
 
 SEED = 2026
@@ -62,10 +62,10 @@ def design(count: int, seed: int = SEED, models: tuple[str, ...] = MODELS) -> li
         beam = _beam(rng, 2.0 if kind == "heavy-tip" else 0.0)
         critical = continuum.critical_speed(beam)
         period = 2 * math.pi / critical
-        hub, end, elements = HubSpec("spin-up", 0.5 * critical, 2 * period), 3 * period, 8
+        hub, end, grid = HubSpec("spin-up", 0.5 * critical, 2 * period), 3 * period, Discretisation()
         names = models
         if kind == "one-segment":
-            beam, elements = replace(beam, segments=1), 1
+            grid = Discretisation(segments=1, elements=1)
         elif kind == "ramp-in-step":
             step = scales.exudyn_step(beam, HubSpec("constant", 0.5 * critical).motion())  # all modes excited
             hub, end = HubSpec("spin-up", 0.5 * critical, step / 10), 2 * period
@@ -79,7 +79,7 @@ def design(count: int, seed: int = SEED, models: tuple[str, ...] = MODELS) -> li
             hub, end = HubSpec("spin-up", 0.8 * critical, 2 * period), 4 * period
         elif kind == "far-past":
             hub, end = HubSpec("spin-up", 3.0 * critical, 2 * period), 4 * period
-        out.append(Scene(name=f"h{k:02d}-{kind}", beam=beam, hub=hub, elements=elements,
+        out.append(Scene(name=f"h{k:02d}-{kind}", beam=beam, hub=hub, discretisation=grid,
                          run=RunSpec(end_time=end, models=names)))
     return out
 

@@ -78,16 +78,16 @@ def run_sweep(spec: SweepSpec, store: Store | str | os.PathLike | None = None, *
 
 
 @functools.lru_cache(maxsize=4096)
-def _critical_speed(beam: BeamParameters, terms: tuple[str, ...] | None) -> float | None:
+def _critical_speed(beam: BeamParameters, segments: int, terms: tuple[str, ...] | None) -> float | None:
     # the points of a rate sweep share their beam: one eigenproblem for all
-    return rsm_linear.critical_speed(beam, terms)
+    return rsm_linear.critical_speed(beam, segments, terms)
 
 
 def sweep_rows(spec: SweepSpec, runs: list[dict[str, ModelRun]]) -> list[dict[str, Any]]:
     """One row per point and model (the columns of the module docstring; None for empty)."""
     rows = []
     for point, point_runs in zip(spec.points, runs):
-        critical = _critical_speed(point.scene.beam, point.scene.run.terms)
+        critical = _critical_speed(point.scene.beam, point.scene.discretisation.segments, point.scene.run.terms)
         for name, run in point_runs.items():
             summary = model_summary(run, point.scene.tip_outputs)
             estimate = largest_estimate(run)
@@ -122,11 +122,11 @@ def critical_curve(spec: SweepSpec, rates: list, others: tuple[str, list]) -> tu
     key, values = others
     if figures.numeric(values) and len(values) > 1:
         values = list(np.linspace(min(values), max(values), CURVE_POINTS))
-        if key in ("beam.segments", "beam.elements"):
+        if key in ("beam.segments", "beam.elements", "discretisation.segments", "discretisation.elements"):
             values = sorted({round(v) for v in values})
     base = {RATE: rates[0]}
-    speeds = [_critical_speed(scene.beam, scene.run.terms) for scene in (spec.scene_at(base | {key: value})
-                                                                          for value in values)]
+    speeds = [_critical_speed(scene.beam, scene.discretisation.segments, scene.run.terms)
+              for scene in (spec.scene_at(base | {key: value}) for value in values)]
     return np.asarray(values, dtype=float), np.asarray(speeds)
 
 

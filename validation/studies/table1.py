@@ -67,12 +67,12 @@ def critical_table(
     masses = list(TABLE_1) if tip_masses is None else [check_tip_mass(m, base) for m in tip_masses]
     rows = []
     for m_tip in masses:
-        b = replace(base, tip_mass=m_tip, segments=n)
+        b = replace(base, tip_mass=m_tip)
         rows.append(
             CriticalRow(
                 tip_mass=b.tip_mass,
                 n=n,
-                critical_speed=rsm_linear.critical_speed(b),
+                critical_speed=rsm_linear.critical_speed(b, n),
                 paper=TABLE_1.get(b.tip_mass),
                 continuum=continuum.critical_speed(b),
             )
