@@ -7,10 +7,11 @@ from pathlib import Path
 
 def write_scene(folder: Path, name: str = "small", *, models_list=("rsm",), **tables: dict) -> Path:
     """A short scene file (n = 6, spin-up w_f = 2 rad/s over 15 s, first 3 s, no verification) with ``tables``
-    merged into its [beam], [hub], [run] tables (a value None drops that key); returns its
-    path."""
+    merged into its [beam], [hub], [run], [discretisation] tables (a value None drops that key);
+    returns its path."""
     content = {
-        "beam": {"segments": 6},
+        "beam": {},
+        "discretisation": {"segments": 6},
         "hub": {"final_rate": 2.0, "ramp_time": 15.0},
         # verification off: these tests are about the runner and the store, and a companion
         # run would be one more computation in every count

@@ -112,11 +112,12 @@ def test_a_sweep_over_its_budget_is_refused_before_anything_runs_and_stored_runs
 
 
 def test_a_run_over_its_own_budget_is_refused_naming_the_point(tmp_path, capsys):
-    path = write_sweep_spec(tmp_path, "costly", {"beam.segments": [6, 400]}, models_list=("chain",),
+    path = write_sweep_spec(tmp_path, "costly", {"discretisation.segments": [6, 400]}, models_list=("chain",),
                             run={"max_cost": 1.0})
     assert main(["sweep", str(path), "--store", str(tmp_path / "store"), "--out", str(tmp_path / "out")]) == EXIT_USAGE
     err = one_line_error(capsys)
-    assert "sweep point 1 (beam.segments = 400): beam.segments = 400: the chain run would take" in err
+    assert ("sweep point 1 (discretisation.segments = 400): discretisation.segments = 400: the chain run would take"
+            in err)
 
 
 # --- a Dask cluster whose workers are gone -------------------------------------------------------

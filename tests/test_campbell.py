@@ -29,14 +29,14 @@ def test_linear_branch_reaches_zero_at_the_critical_speed(tip_mass):
     """Mode 1 of the paper's model: omega^2 falls linearly in W^2 and reaches zero at
     rsm_linear.critical_speed (eq. 33 bis); past it the mode is unstable (null), mode 2 not."""
     beam = BeamParameters(tip_mass=tip_mass)
-    critical = rsm_linear.critical_speed(beam)
+    critical = rsm_linear.critical_speed(beam, 20)
     rates = critical * np.array([0.99, 0.995])
-    squared = np.array([rsm_linear.frequencies(beam, w, 1)[0] ** 2 for w in rates])
+    squared = np.array([rsm_linear.frequencies(beam, 20, w, 1)[0] ** 2 for w in rates])
     slope, intercept = np.polyfit(rates**2, squared, 1)
     assert np.sqrt(-intercept / slope) == pytest.approx(critical, rel=1e-6)
-    past = rsm_linear.frequencies(beam, critical * (1 + 1e-4), 2)
+    past = rsm_linear.frequencies(beam, 20, critical * (1 + 1e-4), 2)
     assert np.isnan(past[0]) and np.isfinite(past[1])
-    assert np.all(np.isfinite(rsm_stiffened.frequencies(beam, 3 * critical, 2)))
+    assert np.all(np.isfinite(rsm_stiffened.frequencies(beam, 20, 3 * critical, 2)))
 
 
 def test_continuum_reference_is_converged_for_six_modes():
@@ -69,7 +69,7 @@ def test_identification_of_a_simulated_free_vibration_matches_its_eigenvalues(ti
     result = simulate_configuration(tap, Configuration("rsm-stiffened"))
     free = result.time >= tap.hub.ramp_time - 1e-9
     found = campbell.identify(result.tip_transverse[free], tap.run.output_step, 3)
-    np.testing.assert_allclose(found, rsm_stiffened.frequencies(scene.beam, rate, 3), rtol=1e-5)
+    np.testing.assert_allclose(found, rsm_stiffened.frequencies(scene.beam, scene.discretisation.segments, rate, 3), rtol=1e-5)
 
 
 @pytest.fixture(scope="module")
@@ -155,11 +155,11 @@ def test_json_with_out_writes_the_files_too(tmp_path, capsys):
     assert json.loads((out / "campbell.json").read_text()) and (out / "campbell.png").stat().st_size > 0
 
 
-def _dense_spectrum(beam: BeamParameters, rate: float, terms=rsm_linear.DEFAULT_TERMS):
+def _dense_spectrum(beam: BeamParameters, rate: float, terms=rsm_linear.DEFAULT_TERMS, segments: int = 20):
     """The 6n eigenvalues of rsm's quadratic problem at the rate ``rate`` (rad/s), by QZ on the
     pencil s [[I, 0], [0, M]] - [[0, I], [-K_W, -2 W G]] of the matrices the model exposes
     (independent of ``frequencies``' first-order form), and the negative eigenvalues of K_W."""
-    eq = equations(beam, terms)
+    eq = equations(beam, segments, terms)
     N = eq.rsm.size
     K, G, M = eq.effective_stiffness(rate).toarray(), 2.0 * rate * eq.rsm.gyroscopic.toarray(), np.diag(eq.rsm.mass)
     zero, eye = np.zeros((N, N)), np.eye(N)
@@ -187,10 +187,10 @@ def test_unstable_modes_are_counted_over_the_whole_spectrum(rate):
     s, negative = _dense_spectrum(beam, rate)
     reference = _modes(s, 30)
     assert np.count_nonzero(np.isnan(reference)) == 17 < negative
-    found = rsm_linear.frequencies(beam, rate, 30)
+    found = rsm_linear.frequencies(beam, 20, rate, 30)
     np.testing.assert_array_equal(np.isnan(found), np.isnan(reference))
     np.testing.assert_allclose(found[17:], reference[17:], rtol=1e-8)
-    assert np.all(np.isnan(rsm_linear.frequencies(beam, rate, 3)))
+    assert np.all(np.isnan(rsm_linear.frequencies(beam, 20, rate, 3)))
 
 
 @pytest.mark.parametrize("segments", [20, 50])
@@ -198,11 +198,11 @@ def test_below_the_critical_speed_every_mode_is_stable(segments):
     """Below theta'_cr K_W is positive definite and the lowest |s| give the frequencies: 40
     of them as the dense spectrum has them (an Arnoldi eigenvalue's real part is round-off
     there, up to 1e-9 |s| at n = 50; taken for growth it dropped modes)."""
-    beam = BeamParameters(segments=segments)
-    rate = 0.9 * rsm_linear.critical_speed(beam)
-    reference = _modes(_dense_spectrum(beam, rate)[0], 40)
+    beam = BeamParameters()
+    rate = 0.9 * rsm_linear.critical_speed(beam, segments)
+    reference = _modes(_dense_spectrum(beam, rate, segments=segments)[0], 40)
     assert np.all(np.isfinite(reference))
-    np.testing.assert_allclose(rsm_linear.frequencies(beam, rate, 40), reference, rtol=1e-8)
+    np.testing.assert_allclose(rsm_linear.frequencies(beam, segments, rate, 40), reference, rtol=1e-8)
 
 
 def test_campbell_probe_reports_no_unstable_mode_as_stable(capsys):
@@ -214,7 +214,7 @@ def test_campbell_probe_reports_no_unstable_mode_as_stable(capsys):
 def test_a_spectrum_too_large_to_count_is_refused():
     """Past theta'_cr the count takes the dense spectrum, refused past DENSE_SEGMENTS; below
     theta'_cr such a model is still solved (sparse)."""
-    beam = BeamParameters(segments=rsm_linear.DENSE_SEGMENTS + 1)
+    beam, n = BeamParameters(), rsm_linear.DENSE_SEGMENTS + 1
     with pytest.raises(ValueError, match=f"segments = {rsm_linear.DENSE_SEGMENTS + 1} at the hub rate 5000 rad/s"):
-        rsm_linear.frequencies(beam, 5000.0)
-    assert np.all(np.isfinite(rsm_linear.frequencies(beam, 1.0)))
+        rsm_linear.frequencies(beam, n, 5000.0)
+    assert np.all(np.isfinite(rsm_linear.frequencies(beam, n, 1.0)))

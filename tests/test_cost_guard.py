@@ -23,10 +23,10 @@ from validation.pipeline.store import ResultStore, content_key
 
 @pytest.mark.parametrize("tables, key", [
     ({"run": {"end_time": 1e9, "output_step": 1e3}}, "run.end_time"),
-    ({"beam": {"segments": 100000}}, "beam.segments"),
-    ({"beam": {"elements": 1000000}}, "beam.elements"),
+    ({"discretisation": {"segments": 100000}}, "discretisation.segments"),
+    ({"discretisation": {"elements": 1000000}}, "discretisation.elements"),
     ({"hub": {"final_rate": 1e5}}, "hub.final_rate"),
-    ({"run": {"step": 1e-9}}, "run.step"),
+    ({"discretisation": {"step": 1e-9}}, "discretisation.step"),
 ])
 def test_expensive_scene_is_refused_within_a_second_naming_its_key(tmp_path, capsys, tables, key):
     path = write_scene(tmp_path, models_list=("rsm", "chain", "ancf"), **tables)
@@ -68,7 +68,7 @@ def test_estimate_counts_the_steps_of_a_fixed_step_run(tmp_path):
 def _probe(tmp_path, name: str, **tables) -> Scene:
     """The paper's beam (n = 20) run by rsm with ``tables`` merged into its [hub] and [run]."""
     run = {"end_time": 30.0, "output_step": 0.01, "models": ["rsm"], "verify": False} | tables.get("run", {})
-    return load_scene(write_scene(tmp_path, name, beam={"segments": 20}, hub=tables.get("hub", {}), run=run))
+    return load_scene(write_scene(tmp_path, name, discretisation={"segments": 20}, hub=tables.get("hub", {}), run=run))
 
 
 @pytest.mark.parametrize("name, tables", [
@@ -151,4 +151,4 @@ def test_a_run_the_estimate_misjudges_ends_failed_through_the_command(tmp_path, 
 def test_max_steps_is_an_integer_of_at_least_one(model):
     for bad in (0, 2.5, True):
         with pytest.raises(ValueError, match=rf"^simulate.max_steps = {bad!r}: must be an integer >= 1$"):
-            models.simulate(model, BeamParameters(segments=4), SpinUp(2.0, 1.0), 0.1, max_steps=bad)
+            models.simulate(model, BeamParameters(), SpinUp(2.0, 1.0), 0.1, segments=4, max_steps=bad)

@@ -29,7 +29,7 @@ def test_cli_json_keys_and_values(capsys):
     assert rows[0]["paper"] == 1.94 and rows[1]["paper"] is None
     assert rows[0]["n"] == 10
     assert rows[0]["critical_speed"] == pytest.approx(
-        rsm_linear.critical_speed(BeamParameters(tip_mass=0.5, segments=10)), rel=1e-12
+        rsm_linear.critical_speed(BeamParameters(tip_mass=0.5), 10), rel=1e-12
     )
 
 
@@ -50,7 +50,7 @@ def test_critical_rate_converges_to_continuum_at_second_order(tip_mass):
     exact = continuum.critical_speed(BeamParameters(tip_mass=tip_mass))
     ns = [10, 20, 40, 80, 160]
     errors = np.array(
-        [rsm_linear.critical_speed(BeamParameters(tip_mass=tip_mass, segments=n)) - exact for n in ns]
+        [rsm_linear.critical_speed(BeamParameters(tip_mass=tip_mass), n) - exact for n in ns]
     )
     assert np.all(errors > 0)  # the discrete chain is stiffer
     assert np.all(np.diff(errors) < 0)
@@ -60,16 +60,16 @@ def test_critical_rate_converges_to_continuum_at_second_order(tip_mass):
 
 
 def test_critical_rate_independent_of_hub_radius():
-    a = rsm_linear.critical_speed(BeamParameters(hub_radius=0.0))
-    b = rsm_linear.critical_speed(BeamParameters(hub_radius=3.0))
+    a = rsm_linear.critical_speed(BeamParameters(hub_radius=0.0), 20)
+    b = rsm_linear.critical_speed(BeamParameters(hub_radius=3.0), 20)
     assert a == pytest.approx(b, rel=1e-10)
 
 
 def test_large_n_is_practical():
     """n = 1000: K stays banded (nonzeros linear in n) and the eigenproblem solves."""
-    small = rsm_matrices.assemble(BeamParameters(segments=100)).stiffness.nnz
-    large = rsm_matrices.assemble(BeamParameters(segments=1000)).stiffness.nnz
+    small = rsm_matrices.assemble(BeamParameters(), 100).stiffness.nnz
+    large = rsm_matrices.assemble(BeamParameters(), 1000).stiffness.nnz
     assert large < 10.1 * small
-    assert rsm_linear.critical_speed(BeamParameters(segments=1000)) == pytest.approx(
+    assert rsm_linear.critical_speed(BeamParameters(), 1000) == pytest.approx(
         continuum.critical_speed(BeamParameters()), rel=1e-6
     )

@@ -22,7 +22,7 @@ from validation.pipeline.store import ResultStore
 
 #: The small sweep of the cluster tests: 4 points x (rsm, chain), a tenth of a second or so each.
 SWEEP = {"hub.final_rate": [0.5, 1.5, 2.5, 3.5]}
-TABLES = {"beam": {"segments": 4}, "run": {"end_time": 5.0, "models": ["rsm", "chain"]}}
+TABLES = {"discretisation": {"segments": 4}, "run": {"end_time": 5.0, "models": ["rsm", "chain"]}}
 #: What may differ between two computations of the same rows: the measured time and where they came from.
 MEASURED = ["wall_time_s", "source"]
 

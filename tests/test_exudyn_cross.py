@@ -41,7 +41,7 @@ SUBCRITICAL = ["fig4_wf2", "fig6", "fig7"]
 @lru_cache(maxsize=None)
 def run(model: str, scene: str, damping: float = 0.0):
     setup = SCENES[scene]
-    beam = BeamParameters(segments=20, tip_mass=setup.tip_mass)
+    beam = BeamParameters(tip_mass=setup.tip_mass)  # the chain's default n = 20
     return MODELS[model].simulate(beam, setup.hub, setup.end_time, damping=damping)
 
 
@@ -85,7 +85,7 @@ def centrifugal_stretch(beam: BeamParameters, rate: float) -> float:
 @pytest.mark.parametrize("model", list(MODELS))
 @pytest.mark.parametrize("tip_mass", [0.0, 0.5])
 def test_constant_rate_gives_the_static_centrifugal_stretch(model, tip_mass):
-    beam = BeamParameters(segments=20, tip_mass=tip_mass)
+    beam = BeamParameters(tip_mass=tip_mass)
     result = MODELS[model].simulate(beam, ConstantRate(1.0), 3.0)
     # The step load's axial vibration is damped numerically within 1 s; average the rest.
     settled = result.tip_axial[result.time >= 2.0].mean()
@@ -124,8 +124,8 @@ def test_damping_reduces_the_free_vibration_after_the_ramp(model):
 def test_prints_nothing_and_warns_nothing(model, capfd):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        beam = BeamParameters(segments=4, tip_mass=0.1)
-        result = MODELS[model].simulate(beam, SpinUp(2.0, 15.0), 1.0)
+        beam = BeamParameters(tip_mass=0.1)
+        result = MODELS[model].simulate(beam, SpinUp(2.0, 15.0), 1.0, **({"segments": 4} if model == "chain" else {}))
     captured = capfd.readouterr()
     assert result.status == "ok"
     assert captured.out == "" and captured.err == ""

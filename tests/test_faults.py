@@ -50,7 +50,7 @@ def _two_scenes(tmp_path: Path, model: str) -> list[Path]:
     end = 40.0 if model == "chain" else 120.0  # the chain refines, the linear model does not
     return [write_scene(tmp_path, "first", models_list=(model,), run={"end_time": 1.0}),
             write_scene(tmp_path, "second", models_list=(model,), run={"end_time": end, "verify": True},
-                        beam={"segments": 20})]
+                        discretisation={"segments": 20})]
 
 
 @pytest.mark.parametrize("model", ["rsm", "chain"])

@@ -59,10 +59,11 @@ def test_rest_in_rotating_frame_gives_minus_half_w2_io(name, tip_mass):
 
 
 def _chain_state(beam: BeamParameters, v: np.ndarray, vdot: np.ndarray, rate: float):
-    """Chain model at theta = 0 with the paper's coordinates v = [xi~_i, eta_i, phi_i] and
-    rates vdot relative to the frame turning at ``rate``, written into Exudyn's state."""
-    model = exudyn_chain.build(beam, ConstantRate(0.0))
-    mbs, data = model.mbs, segment_data(beam)
+    """Chain model (n = len(v) / 3) at theta = 0 with the paper's coordinates v = [xi~_i, eta_i,
+    phi_i] and rates vdot relative to the frame turning at ``rate``, written into Exudyn's state."""
+    n = v.size // 3
+    model = exudyn_chain.build(beam, n, ConstantRate(0.0))
+    mbs, data = model.mbs, segment_data(beam, n)
     q = mbs.systemData.GetODE2Coordinates()
     qdot = mbs.systemData.GetODE2Coordinates_t()
     for i, node in enumerate(model.energy_terms.nodes):
@@ -81,15 +82,14 @@ def test_chain_terms_equal_the_papers_energies_for_a_small_deformation():
     """T and L_z of eq. (16) exactly; V of the connectors equals Pi of eq. (21) up to the
     second-order geometric terms the linear Pi leaves out (relative size ~ the joint
     rotations, 1e-6 here)."""
-    beam = BeamParameters(segments=6, tip_mass=0.3)
+    beam, n = BeamParameters(tip_mass=0.3), 6
     rng = np.random.default_rng(1)
-    n = beam.segments
     v = 1e-6 * rng.standard_normal(3 * n)
     vdot = 1e-2 * rng.standard_normal(3 * n)
     rate = 0.7
     model = _chain_state(beam, v, vdot, rate)
     terms = model.energy_terms(model.mbs)
-    data = segment_data(beam)
+    data = segment_data(beam, n)
     assert terms.kinetic_energy == pytest.approx(energies.kinetic_energy(data, v, vdot, rate), rel=1e-12)
     assert terms.angular_momentum == pytest.approx(
         energies.angular_momentum(data, v, vdot, rate), rel=1e-12
@@ -104,7 +104,7 @@ def test_chain_terms_equal_the_papers_energies_for_a_small_deformation():
 def test_chain_spring_forces_equal_the_connector_force_outputs():
     """Zero damping: (f, m) = k (Delta p, theta) is the connector's ForceLocal/TorqueLocal,
     so V = 1/2 sum f . Delta p + m . theta of the connectors' outputs."""
-    beam = BeamParameters(segments=5)
+    beam = BeamParameters()  # n = 5: 15 coordinates
     rng = np.random.default_rng(2)
     model = _chain_state(beam, 1e-3 * rng.standard_normal(15), np.zeros(15), 0.0)
     mbs, terms = model.mbs, model.energy_terms
@@ -201,8 +201,8 @@ def test_recorder_samples_both_neighbours_of_output_times_off_the_step_grid(name
     recorder = EnergyRecorder()
     step = 0.007
     module = {"chain": exudyn_chain, "ancf": exudyn_ancf}[name]
-    result = module.simulate(BeamParameters(segments=4), SpinUp(1.0, 1.0), 1.0, 0.05,
-                             step=step, energy_recorder=recorder)
+    result = module.simulate(BeamParameters(), SpinUp(1.0, 1.0), 1.0, 0.05, step=step, energy_recorder=recorder,
+                             **({"segments": 4} if name == "chain" else {}))
     assert result.status == "ok"
     samples = recorder.sample_times
     assert len(samples) <= 2 * len(result.time)
@@ -289,7 +289,7 @@ def test_heavy_and_very_light_tip_mass_run_and_agree(tip_mass):
     and 0.052 % of its peak (1.56 m, 0.348 m), axial 0.14 % and 0.047 %; asserted with
     a margin of about 4: 0.2 % and 0.5 %."""
     beam = BeamParameters(tip_mass=tip_mass)
-    hub = SpinUp(0.8 * rsm_linear.critical_speed(beam), 15.0)
+    hub = SpinUp(0.8 * rsm_linear.critical_speed(beam, 20), 15.0)
     chain = simulate("chain", beam, hub, 30.0)
     ancf = simulate("ancf", beam, hub, 30.0)
     for result in (chain, ancf):
@@ -314,7 +314,7 @@ def test_fine_discretisation_runs_and_converges():
     hub = SpinUp(2.0, 15.0)
     coarse_chain = simulate("chain", BeamParameters(), hub, FINE_WINDOW)
     coarse_ancf = simulate("ancf", BeamParameters(), hub, FINE_WINDOW)
-    fine_chain = simulate("chain", BeamParameters(segments=320), hub, FINE_WINDOW)
+    fine_chain = simulate("chain", BeamParameters(), hub, FINE_WINDOW, segments=320)
     fine_ancf = simulate("ancf", BeamParameters(), hub, FINE_WINDOW, elements=64)
     for result in (coarse_chain, coarse_ancf, fine_chain, fine_ancf):
         assert result.status == "ok", f"{result.model}: {result.message}"

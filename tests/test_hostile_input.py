@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -55,18 +56,21 @@ CASES = [
     ("modulus-tiny", "[beam]\nyoungs_modulus = 1e-40\n", "beam.youngs_modulus"),
     ("second-moment-array", "[beam]\nsecond_moment = [1.0]\n", "beam.second_moment"),
     ("hub-radius-negative", "[beam]\nhub_radius = -0.5\n", "beam.hub_radius"),
-    ("segments-int64-max", "[beam]\nsegments = 9223372036854775807\n", "beam.segments"),
-    ("segments-100000", "[beam]\nsegments = 100000\n", "beam.segments"),
-    ("segments-zero", "[beam]\nsegments = 0\n", "beam.segments"),
-    ("segments-float", "[beam]\nsegments = 20.0\n", "beam.segments"),
-    ("elements-1e9", "[beam]\nelements = 1000000000\n", "beam.elements"),
-    ("elements-float", "[beam]\nelements = 1e9\n", "beam.elements"),
+    ("segments-int64-max", "[discretisation]\nsegments = 9223372036854775807\n", "discretisation.segments"),
+    ("segments-100000", "[discretisation]\nsegments = 100000\n", "discretisation.segments"),
+    ("segments-zero", "[discretisation]\nsegments = 0\n", "discretisation.segments"),
+    ("segments-float", "[discretisation]\nsegments = 20.0\n", "discretisation.segments"),
+    ("elements-1e9", "[discretisation]\nelements = 1000000000\n", "discretisation.elements"),
+    ("elements-float", "[discretisation]\nelements = 1e9\n", "discretisation.elements"),
     ("end-time-1e9", "[run]\nend_time = 1e9\noutput_step = 1e3\n", "run.end_time"),
     ("end-time-negative", "[run]\nend_time = -30.0\n", "run.end_time"),
     ("output-step-tiny", "[run]\noutput_step = 1e-12\n", "run.output_step"),
     ("output-step-longer-than-run", "[run]\nend_time = 1.0\noutput_step = 2.0\n", "run.output_step"),
-    ("step-tiny", "[run]\nstep = 1e-12\n", "run.step"),
-    ("step-negative", "[run]\nstep = -0.01\n", "run.step"),
+    ("step-tiny", "[discretisation]\nstep = 1e-12\n", "discretisation.step"),
+    ("step-negative", "[discretisation]\nstep = -0.01\n", "discretisation.step"),
+    ("discretisation-as-value", "discretisation = 3\n", "discretisation"),
+    ("segments-in-both-spellings", "[beam]\nsegments = 4\n[discretisation]\nsegments = 4\n",
+     "beam.segments = 4: discretisation.segments is given too"),
     ("tolerance-one", "[run]\ntolerance = 1.0\n", "run.tolerance"),
     ("tolerance-below-round-off", "[run]\ntolerance = 1e-29\n", "run.tolerance"),
     ("verify-bound-below-round-off", "[run]\nverify_bound = 1e-12\n", "run.verify_bound"),
@@ -83,14 +87,17 @@ CASES = [
     ("not-toml", "[beam\nlength = \n", "not valid TOML"),
     # issue 17
     ("length-400-digits", "[beam]\nlength = 1" + "0" * 400 + "\n", "beam.length = <an integer of 401 digits>"),
-    ("segments-400-digits", "[beam]\nsegments = 1" + "0" * 400 + "\n", "beam.segments = <an integer of 401 digits>"),
-    ("elements-huge", "[beam]\nelements = 10000000\n", "beam.elements = 10000000: must be an integer in 1..1000000"),
+    ("segments-400-digits", "[discretisation]\nsegments = 1" + "0" * 400 + "\n",
+     "discretisation.segments = <an integer of 401 digits>"),
+    ("elements-huge", "[discretisation]\nelements = 10000000\n",
+     "discretisation.elements = 10000000: must be an integer in 1..1000000"),
     ("integer-5000-digits", "[beam]\nlength = 1" + "0" * 5000 + "\n", "(4300 digits)"),
     ("inline-dotted-keys", "a = {" + ".".join(["k1"] * 3000) + " = 1}\n", "nested 3000 levels deep"),
     ("inline-spaced-dotted-keys", "a = {" + " . ".join(["k"] * 3000) + " = 1}\n", "nested 3000 levels deep"),
     ("inline-quoted-dotted-keys", "a = {" + ".".join(['"k"'] * 3000) + " = 1}\n", "nested 3000 levels deep"),
     ("end-time-tiny", "[run]\nend_time = 1e-29\n", "run.end_time = 1e-29: must be at least 0.01 s"),
-    ("step-longer-than-run", "[run]\nend_time = 1.0\nstep = 2.0\n", "run.step = 2.0: must be at most run.end_time"),
+    ("step-longer-than-run", "[run]\nend_time = 1.0\n[discretisation]\nstep = 2.0\n",
+     "discretisation.step = 2.0: must be at most run.end_time"),
     ("max-cost-tiny", "[run]\nmax_cost = 1e-300\n", "run.max_cost = 1e-300: must be at least"),
 ]
 
@@ -117,7 +124,7 @@ def test_a_run_lasts_at_least_one_time_step_of_the_models(tmp_path, capsys):
     assert step == 0.01
     store, out = str(tmp_path / "store"), str(tmp_path / "out")
     short = write_scene(tmp_path, "short", models_list=("rsm", "chain"), run={"end_time": step, "output_step": None},
-                        beam={"segments": 20})
+                        discretisation={"segments": 20})
     assert main(["run", str(short), "--store", store, "--out", out]) == 0
     shorter = write_scene(tmp_path, "shorter", run={"end_time": 0.99 * step, "output_step": None})
     assert main(["run", str(shorter), "--store", store, "--out", out]) == EXIT_USAGE
@@ -149,8 +156,9 @@ SWEEP_CASES = [
      "sweep.hub.final_rate.num = 1000000000: must be at most 10000"),
     ("string-in-list", '"hub.final_rate" = [1.0, "fast", true]', "sweep.hub.final_rate[1] = 'fast': must be a number"),
     ("bool-in-list", '"hub.final_rate" = [1.0, true]', "sweep.hub.final_rate[1] = True: must be a number, not bool"),
-    ("segments-400-digits", '"beam.segments" = [4, 1' + "0" * 400 + "]",
-     "sweep point 1 (beam.segments = <an integer of 401 digits>): beam.segments = <an integer of 401 digits>"),
+    ("segments-400-digits", '"discretisation.segments" = [4, 1' + "0" * 400 + "]",
+     "sweep point 1 (discretisation.segments = <an integer of 401 digits>): discretisation.segments = <an integer of "
+     "401 digits>"),
     ("same-value-twice", '"hub.final_rate" = [1, 2.0, 1.0]', "sweep.hub.final_rate = [1, 2.0, 1.0]: lists 1.0 twice"),
     ("long-list-repeat", '"beam.tip_mass" = [' + ", ".join(["0.5"] * 5000) + "]",
      "<25000 characters>: lists 0.5 twice"),
@@ -201,7 +209,7 @@ def test_a_scene_of_numpy_integers_and_sane_extremes_runs(tmp_path):
     """Values at the ends of what is allowed that make sense run: a 1e-6 kg tip mass, a hub at
     rest, a beam 1000 times the paper's stiffness."""
     path = tmp_path / "fine.toml"
-    path.write_text(NAME + "[beam]\ntip_mass = 1e-6\nsegments = 4\nyoungs_modulus = 6.9e13\n"
+    path.write_text(NAME + "[beam]\ntip_mass = 1e-6\nyoungs_modulus = 6.9e13\n[discretisation]\nsegments = 4\n"
                     "[hub]\nprofile = \"constant\"\nfinal_rate = 0.0\n[run]\nend_time = 1.0\nmodels = [\"rsm\"]\n")
     assert main(["run", str(path), "--store", str(tmp_path / "store"), "--out", str(tmp_path / "out")]) == 0
 
@@ -209,12 +217,14 @@ def test_a_scene_of_numpy_integers_and_sane_extremes_runs(tmp_path):
 # --- any TOML document, any value: a scene or the one-line error ---------------------------
 
 _KEYS = {
-    "": ["name", "description", "outputs", "beam", "hub", "run", "other"],
+    "": ["name", "description", "outputs", "beam", "hub", "run", "discretisation", "other"],
+    # segments, elements (beam) and step (run): the old spellings, still read
     "beam": ["length", "density", "area", "youngs_modulus", "second_moment", "hub_radius", "tip_mass",
              "segments", "elements", "other"],
     "hub": ["profile", "final_rate", "ramp_time", "other"],
     "run": ["end_time", "output_step", "models", "tolerance", "outputs", "step", "newton_tolerance", "verify",
             "verify_bound", "max_cost", "other"],
+    "discretisation": ["segments", "elements", "step", "other"],
 }
 _SCALARS = (st.integers(min_value=-(2**70), max_value=2**70) | st.floats(allow_nan=True, allow_infinity=True)
             | st.booleans() | st.text(max_size=12) | st.sampled_from(["rsm", "chain", "ancf", "tip_axial",
@@ -232,15 +242,19 @@ _DOCUMENTS = st.fixed_dictionaries({}, optional={
     "name": st.text(max_size=30) | st.just("ok-name") | _VALUES,
     "description": _VALUES, "outputs": _VALUES,
     "beam": _table("beam") | _VALUES, "hub": _table("hub") | _VALUES, "run": _table("run") | _VALUES,
+    "discretisation": _table("discretisation") | _VALUES,
 })
 
 
 def _loads_or_refuses(load) -> None:
     try:
-        scene = load()
+        with warnings.catch_warnings(record=True) as caught:  # an old key's deprecation: one line each
+            warnings.simplefilter("always")
+            scene = load()
     except ValueError as error:
         assert "\n" not in str(error) and str(error)
         return
+    assert all("\n" not in str(w.message) and issubclass(w.category, DeprecationWarning) for w in caught)
     # a scene that loads has finite physics and a cost the guard can judge
     assert math.isfinite(scene.run.output_step) and scene.run.output_step > 0
     try:
@@ -265,7 +279,8 @@ def test_any_text_is_a_scene_or_a_one_line_error(tmp_path, text):
 
 
 _FRAGMENTS = st.lists(st.sampled_from([
-    'name = "frag"\n', "[beam]\n", "[hub]\n", "[run]\n", "[sweep]\n", "length = ", "segments = ", "elements = ",
+    'name = "frag"\n', "[beam]\n", "[hub]\n", "[run]\n", "[sweep]\n", "[discretisation]\n", "length = ",
+    "segments = ", "elements = ", "step = ",
     "final_rate = ", "ramp_time = ", "end_time = ", "output_step = ", "tip_mass = ", "models = ", "outputs = ",
     "profile = ", "verify = ", "1e300\n", "-1\n", "0\n", "3\n", "1e-300\n", "nan\n", "inf\n", "2.5\n", '"rsm"\n',
     '["rsm", "chain"]\n', '[["x"]]\n', "{ a = 1 }\n", "true\n", '"constant"\n', "1979-05-27T07:32:00Z\n",

@@ -26,8 +26,6 @@ from models.hub import ConstantRate, SpinUp
         ("hub_radius", -0.1, "0 or in [1e-30, 1e+30] m"),
         ("tip_mass", -0.5, "0 or in [1e-30, 1e+30] kg"),
         ("tip_mass", math.nan, "finite"),
-        ("segments", 0, "integer >= 1"),
-        ("segments", 2.5, "integer >= 1"),
         ("length", "8", "finite real number"),
     ],
 )
@@ -39,6 +37,26 @@ def test_beam_parameter_errors(field, value, allowed):
         f"BeamParameters.{field} = {float(value)!r}"
     ), text
     assert allowed in text
+
+
+def test_the_discretisation_is_no_beam_parameter():
+    with pytest.raises(TypeError, match="segments"):
+        BeamParameters(segments=20)
+
+
+@pytest.mark.parametrize("model", ["rsm", "rsm-stiffened", "chain"])
+@pytest.mark.parametrize("value", [0, -3, 2.5, True, "4"])
+def test_segments_option_errors(model, value):
+    with pytest.raises(ValueError) as error:
+        models.simulate(model, BeamParameters(), SpinUp(1.0, 15.0), 0.1, segments=value)
+    assert str(error.value) == f"simulate.segments = {value!r}: must be an integer >= 1"
+
+
+def test_segments_option_sets_n():
+    """``segments`` is n of the segment data the model is built from (3n coordinates)."""
+    result = models.simulate("rsm", BeamParameters(), SpinUp(1.0, 15.0), 0.1, segments=3, method="rk4")
+    assert result.solver_stats["step_size"] == pytest.approx(rsm_linear.rk4_step(BeamParameters(), 3))
+    assert rsm_linear.rk4_step(BeamParameters(), 3) > 2 * rsm_linear.rk4_step(BeamParameters(), 20)
 
 
 def test_hub_radius_zero_is_allowed():
@@ -74,20 +92,20 @@ def test_hub_parameter_errors(make, field, allowed):
 )
 def test_simulate_argument_errors(kwargs, field):
     with pytest.raises(ValueError, match=f"simulate.{field}"):
-        rsm_linear.simulate(BeamParameters(segments=2), SpinUp(1.0, 15.0), **kwargs)
+        rsm_linear.simulate(BeamParameters(), SpinUp(1.0, 15.0), segments=2, **kwargs)
 
 
 def test_unknown_option_is_an_error_naming_the_allowed_ones():
-    with pytest.raises(ValueError, match=r"simulate\('rsm'\): unknown option 'stepp'; rsm takes: method, rtol"):
-        models.simulate("rsm", BeamParameters(segments=2), SpinUp(1.0, 15.0), 1.0, stepp=0.1)
+    with pytest.raises(ValueError, match=r"simulate\('rsm'\): unknown option 'stepp'; rsm takes: segments, method, rtol"):
+        models.simulate("rsm", BeamParameters(), SpinUp(1.0, 15.0), 1.0, segments=2, stepp=0.1)
     with pytest.raises(ValueError, match=r"unknown option 'modes'; chain takes: .*step, spectral_radius"):
-        models.simulate("chain", BeamParameters(segments=2), SpinUp(1.0, 15.0), 1.0, modes=4)
+        models.simulate("chain", BeamParameters(), SpinUp(1.0, 15.0), 1.0, segments=2, modes=4)
 
 
 @pytest.mark.parametrize("method, option", [("rk4", {"rtol": 1e-6}), ("radau", {"rk4_safety": 0.5})])
 def test_an_option_the_method_does_not_use_is_warned_about(method, option):
     with pytest.warns(UserWarning, match=f"{next(iter(option))} has no effect with method='{method}'"):
-        rsm_linear.simulate(BeamParameters(segments=2), SpinUp(1.0, 15.0), 0.1, method=method, **option)
+        rsm_linear.simulate(BeamParameters(), SpinUp(1.0, 15.0), 0.1, segments=2, method=method, **option)
 
 
 def test_rk4_warns_about_extraneous_arguments_as_scipy_solvers_do():

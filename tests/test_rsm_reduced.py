@@ -59,24 +59,24 @@ def test_full_basis_reproduces_full_model_to_round_off():
     """modes = 3n is eq. (28) in modal coordinates, a linear change of variables; RK4 at the
     same step is covariant under it, so only round-off separates the two (measured 8.6e-12 and
     1.1e-11 of the peaks after 15 000 steps)."""
-    beam = BeamParameters(segments=6)
+    beam = BeamParameters()
     hub = SpinUp(2.0, 1.0)
-    full = rsm_linear.simulate(beam, hub, 1.5, method="rk4")
-    reduced = rsm_linear.simulate(beam, hub, 1.5, method="rk4", modes=18)
+    full = rsm_linear.simulate(beam, hub, 1.5, segments=6, method="rk4")
+    reduced = rsm_linear.simulate(beam, hub, 1.5, segments=6, method="rk4", modes=18)
     assert reduced.solver_stats["basis_size"] == 18  # every correction is in the span
     assert reduced.solver_stats["step_size"] == pytest.approx(full.solver_stats["step_size"], rel=1e-9)
     for name in ("tip_transverse", "tip_axial"):
         a, b = getattr(full, name), getattr(reduced, name)
         assert np.abs(a - b).max() < 1e-10 * np.abs(a).max(), name
     # Radau controls the error in other coordinates, so only to its tolerance
-    radau = rsm_linear.simulate(beam, hub, 1.5, modes=18)
+    radau = rsm_linear.simulate(beam, hub, 1.5, segments=6, modes=18)
     assert np.abs(radau.tip_transverse - full.tip_transverse).max() < 1e-5 * np.abs(full.tip_transverse).max()
 
 
 def test_basis_is_built_from_the_assembled_model():
-    beam = BeamParameters(segments=8)
-    rsm = rsm_matrices.assemble(beam)
-    red = reduce(beam, 3, rsm_linear.DEFAULT_TERMS)
+    beam = BeamParameters()
+    rsm = rsm_matrices.assemble(beam, 8)
+    red = reduce(beam, 8, 3, rsm_linear.DEFAULT_TERMS)
     B = red.basis
     M, K = np.diag(rsm.mass), rsm.stiffness.toarray()
     assert np.allclose(B.T @ M @ B, np.eye(red.basis_size), atol=1e-10)
@@ -94,12 +94,12 @@ def test_full_state_maps_back_to_eq_28():
     """The reduced problem's state map gives v, v' that satisfy eq. (28)'s kinematics: the tip
     rows of v equal the sampled outputs."""
     beam = BeamParameters()
-    problem = rsm_linear.ode_problem(beam, FIG4, 2.0, modes=4)
+    problem = rsm_linear.ode_problem(beam, 20, FIG4, 2.0, modes=4)
     for solver in solvers(problem):
         while solver.status == "running":
             solver.step()
     v, vd = problem.state(solver.y)
-    rsm = rsm_matrices.assemble(beam)
+    rsm = rsm_matrices.assemble(beam, 20)
     eta, xi = problem.outputs(solver.y)
     assert rsm.tip_transverse_row @ v == pytest.approx(eta, rel=1e-12)
     assert rsm.tip_axial_row @ v == pytest.approx(xi, rel=1e-12)
@@ -113,9 +113,9 @@ def test_bad_modes_raise_naming_the_field(bad):
 
 
 def test_modes_none_is_the_full_model_unchanged():
-    beam = BeamParameters(segments=4)
-    a = rsm_linear.simulate(beam, FIG4, 2.0)
-    b = rsm_linear.simulate(beam, FIG4, 2.0, modes=None)
+    beam = BeamParameters()
+    a = rsm_linear.simulate(beam, FIG4, 2.0, segments=4)
+    b = rsm_linear.simulate(beam, FIG4, 2.0, segments=4, modes=None)
     assert np.array_equal(a.tip_transverse, b.tip_transverse) and np.array_equal(a.tip_axial, b.tip_axial)
     assert "modes" not in b.solver_stats
 
@@ -142,14 +142,14 @@ def test_sparse_and_dense_reductions_agree(monkeypatch):
 
     from models import rsm_reduced
 
-    beam = BeamParameters(segments=240)  # 720 coordinates: above DENSE_SIZE (300)
+    beam, n = BeamParameters(), 240  # 720 coordinates: above DENSE_SIZE (300)
     rsm_reduced.reduce.cache_clear()
-    sparse = rsm_reduced.reduce(beam, 4, rsm_linear.DEFAULT_TERMS)
+    sparse = rsm_reduced.reduce(beam, n, 4, rsm_linear.DEFAULT_TERMS)
     monkeypatch.setattr(rsm_reduced, "DENSE_SIZE", 10**6)
     rsm_reduced.reduce.cache_clear()
-    dense = rsm_reduced.reduce(beam, 4, rsm_linear.DEFAULT_TERMS)
+    dense = rsm_reduced.reduce(beam, n, 4, rsm_linear.DEFAULT_TERMS)
     rsm_reduced.reduce.cache_clear()
-    rsm = rsm_matrices.assemble(beam)
+    rsm = rsm_matrices.assemble(beam, n)
     inverse = splu(rsm.stiffness.tocsc()).solve(rsm.mass[:, None] * sparse.modal_basis)
     expected = sparse.modal_basis / sparse.frequencies**2
     assert np.abs(inverse - expected).max() < 1e-10 * np.abs(expected).max()

@@ -28,7 +28,7 @@ def test_fig4_bounded_below_critical_and_diverged_above(final_rate, status):
         assert np.abs(result.tip_transverse).max() < 0.1 * beam.length
     else:
         # growth starts once the hub rate passes theta'_cr (at t = 9.29 s)
-        crossing = crosses_critical_at(SpinUp(final_rate, 15.0), rsm_linear.critical_speed(beam), 30.0)
+        crossing = crosses_critical_at(SpinUp(final_rate, 15.0), rsm_linear.critical_speed(beam, 20), 30.0)
         assert crossing < result.diverged_at < 15.0
         assert result.time[-1] <= result.diverged_at < result.time[-1] + 0.01
 
@@ -48,7 +48,7 @@ def test_rk4_agrees_with_radau():
     fast = rsm_linear.simulate(beam, hub, 2.0, rtol=1e-10)
     rk4 = rsm_linear.simulate(beam, hub, 2.0, method="rk4")
     assert rk4.status == "ok"
-    assert rk4.solver_stats["step_size"] == pytest.approx(rsm_linear.rk4_step(beam))
+    assert rk4.solver_stats["step_size"] == pytest.approx(rsm_linear.rk4_step(beam, 20))
     peak = np.abs(fast.tip_transverse).max()
     assert np.abs(rk4.tip_transverse - fast.tip_transverse).max() < 1e-6 * peak
     assert np.abs(rk4.tip_axial - fast.tip_axial).max() < 1e-6 * np.abs(fast.tip_axial).max()
@@ -67,10 +67,10 @@ def test_rk4_and_radau_diverge_at_the_same_time():
 def test_rk4_step_is_its_stability_limit():
     """Just below 2 sqrt(2)/omega_max RK4 stays bounded on the free vibration; just above it
     the highest mode blows up."""
-    beam = BeamParameters(segments=4)
-    limit = rsm_linear.rk4_step(beam, safety=1.0)
-    rsm = rsm_matrices.assemble(beam)
-    fun = next(solvers(rsm_linear.ode_problem(beam, ConstantRate(0.0), 1.0, method="rk4"))).fun
+    beam, n = BeamParameters(), 4
+    limit = rsm_linear.rk4_step(beam, n, safety=1.0)
+    rsm = rsm_matrices.assemble(beam, n)
+    fun = next(solvers(rsm_linear.ode_problem(beam, n, ConstantRate(0.0), 1.0, method="rk4"))).fun
     N = rsm.size
 
     def energy(y):  # T + Pi of the free vibration, J
@@ -87,7 +87,7 @@ def test_rk4_step_is_its_stability_limit():
 
 
 def test_tip_response_before_any_load_is_zero():
-    result = rsm_linear.simulate(BeamParameters(segments=3), SpinUp(2.0, 15.0), 0.05, output_step=0.01)
+    result = rsm_linear.simulate(BeamParameters(), SpinUp(2.0, 15.0), 0.05, output_step=0.01, segments=3)
     assert result.tip_transverse[0] == 0.0 and result.tip_axial[0] == 0.0
 
 
@@ -96,9 +96,9 @@ def test_static_centrifugal_stretch_matches_rotating_bar():
     stretches the tip by the closed form of a bar clamped at radius R,
     u(L) = rho w^2 L^2 (R/2 + L/3)/E (up to O(1/n^2) and the centrifugal softening,
     rho w^2 L^2/E ~ 1e-5)."""
-    beam = BeamParameters(segments=40)
+    beam = BeamParameters()
     w = 2.0
-    rsm = rsm_matrices.assemble(beam)
+    rsm = rsm_matrices.assemble(beam, 40)
     A = (rsm.stiffness - w**2 * sp.diags_array(rsm.centrifugal_mass)).tocsc()
     v = spsolve(A, w**2 * rsm.centrifugal_load)
     exact = beam.density * w**2 * beam.length**2 * (beam.hub_radius / 2 + beam.length / 3) / beam.youngs_modulus
@@ -111,10 +111,11 @@ def test_a_ramp_of_any_length_is_integrated():
     rate jump is not stepped over. The response equals that of a 1e-9 s ramp (the impulsive
     limit; a step there took the hub's whole spin-up as a point, peak 4.7e-5 m instead of
     5.7 m), with both integrators."""
-    beam = BeamParameters(segments=10)
+    beam = BeamParameters()
     peaks = {}
     for method, end in (("rk4", 0.3), ("radau", 0.02)):
-        runs = [rsm_linear.simulate(beam, SpinUp(2.0, ramp), end, end / 30, method=method, divergence_threshold=100.0)
+        runs = [rsm_linear.simulate(beam, SpinUp(2.0, ramp), end, end / 30, segments=10, method=method,
+                                    divergence_threshold=100.0)
                 for ramp in (1e-14, 1e-9)]
         for run in runs:
             assert run.status == "ok"

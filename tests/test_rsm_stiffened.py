@@ -21,8 +21,8 @@ def spin_up(model: str, final_rate: float, terms: tuple[str, ...] | None = None)
     return models.simulate(model, BeamParameters(), SpinUp(final_rate, 15.0), 30.0, 0.01, **options)
 
 
-def _smallest_eigenvalue(beam: BeamParameters, rate: float, terms) -> float:
-    eq = rsm_matrices.equations(beam, frozenset(terms))
+def _smallest_eigenvalue(beam: BeamParameters, rate: float, terms, segments: int = 20) -> float:
+    eq = rsm_matrices.equations(beam, segments, frozenset(terms))
     return float(sl.eigvalsh(eq.effective_stiffness(rate).toarray(), np.diag(eq.rsm.mass), subset_by_index=[0, 0])[0])
 
 
@@ -32,8 +32,8 @@ def test_stiffened_model_has_no_critical_rate(tip_mass):
     paper's K - theta'^2 M_m turns indefinite just past theta'_cr; rsm-stiffened's
     critical_speed is None."""
     beam = BeamParameters(tip_mass=tip_mass)
-    critical = rsm_linear.critical_speed(beam)
-    assert rsm_linear.critical_speed(beam, ALL) is None
+    critical = rsm_linear.critical_speed(beam, 20)
+    assert rsm_linear.critical_speed(beam, 20, ALL) is None
     for factor in (0.5, 1.01, 2.0, 5.0, 10.0, 20.0):
         assert _smallest_eigenvalue(beam, factor * critical, ALL) > 0.0, factor
     assert _smallest_eigenvalue(beam, 1.01 * critical, rsm_linear.DEFAULT_TERMS) < 0.0 < \
@@ -45,12 +45,11 @@ def test_the_stiffened_models_own_limit_is_a_discretisation_artefact():
     (S10: the tension acting through the transverse joint spring); the rate grows with n,
     about doubling with n, so the continuum limit has none."""
     def limit(n: int) -> float:
-        beam = BeamParameters(segments=n)
         rates = np.geomspace(10.0, 400.0, 200)
-        return float(rates[np.argmax([_smallest_eigenvalue(beam, w, ALL) < 0.0 for w in rates])])
+        return float(rates[np.argmax([_smallest_eigenvalue(BeamParameters(), w, ALL, n) < 0.0 for w in rates])])
 
     coarse, fine = limit(10), limit(20)
-    assert coarse > 10 * rsm_linear.critical_speed(BeamParameters(segments=10))
+    assert coarse > 10 * rsm_linear.critical_speed(BeamParameters(), 10)
     assert 1.8 < fine / coarse < 2.2
 
 
@@ -61,7 +60,7 @@ def test_stiffened_frequencies_converge_to_the_continuum_at_second_order(tip_mas
     (without the Coriolis coupling the continuum leaves out) from n = 40 on."""
     for rate, terms, counts in ((2.0, None, (10, 20, 40)), (10.0, NO_CORIOLIS, (20, 40, 80))):
         exact = rotating_continuum.frequencies(BeamParameters(tip_mass=tip_mass), rate, 3, elements=96)
-        errors = np.array([rsm_stiffened.frequencies(BeamParameters(segments=n, tip_mass=tip_mass), rate, 3,
+        errors = np.array([rsm_stiffened.frequencies(BeamParameters(tip_mass=tip_mass), n, rate, 3,
                                                      terms=terms) / exact - 1 for n in counts])
         assert np.all(np.abs(errors[1:]) < np.abs(errors[:-1]))
         order = np.log2(np.abs(errors[-2] / errors[-1]))
@@ -75,7 +74,8 @@ def test_the_coriolis_coupling_the_continuum_leaves_out_is_below_a_thousandth():
     (2e-4 for mode 1 at 10 rad/s), far below the 1 % of the cross-checks."""
     beam = BeamParameters()
     for rate in (2.0, 10.0):
-        change = rsm_stiffened.frequencies(beam, rate, 3) / rsm_stiffened.frequencies(beam, rate, 3, terms=NO_CORIOLIS) - 1
+        change = (rsm_stiffened.frequencies(beam, 20, rate, 3)
+                  / rsm_stiffened.frequencies(beam, 20, rate, 3, terms=NO_CORIOLIS) - 1)
         assert np.all((-1e-3 < change) & (change < 0.0)), change
 
 
@@ -101,8 +101,8 @@ def test_without_stiffening_the_stiffened_model_is_the_papers():
 def test_without_softening_the_paper_model_has_no_critical_rate():
     terms = ["coriolis", "hub_acceleration"]
     beam = BeamParameters()
-    assert rsm_linear.critical_speed(beam, terms) is None
-    frequencies = rsm_linear.frequencies(beam, 3 * rsm_linear.critical_speed(beam), 3, terms=terms)
+    assert rsm_linear.critical_speed(beam, 20, terms) is None
+    frequencies = rsm_linear.frequencies(beam, 20, 3 * rsm_linear.critical_speed(beam, 20), 3, terms=terms)
     assert np.all(np.isfinite(frequencies))
     assert spin_up("rsm", 4.0, tuple(terms)).status == "ok"
 
@@ -110,11 +110,11 @@ def test_without_softening_the_paper_model_has_no_critical_rate():
 def test_without_coriolis_the_eigenproblem_is_symmetric():
     """With G = 0 the quadratic eigenproblem is M s^2 + K_eff = 0: omega^2 are the eigenvalues
     of (K - W^2 M_c, M)."""
-    beam, rate = BeamParameters(segments=8), 3.0
-    eq = rsm_matrices.equations(beam, frozenset(NO_CORIOLIS))
+    beam, n, rate = BeamParameters(), 8, 3.0
+    eq = rsm_matrices.equations(beam, n, frozenset(NO_CORIOLIS))
     symmetric = np.sqrt(sl.eigvalsh(eq.effective_stiffness(rate).toarray(), np.diag(eq.rsm.mass))[:3])
-    np.testing.assert_allclose(rsm_stiffened.frequencies(beam, rate, 3, terms=NO_CORIOLIS), symmetric, rtol=1e-9)
-    assert not np.allclose(rsm_stiffened.frequencies(beam, rate, 3), symmetric, rtol=1e-9)
+    np.testing.assert_allclose(rsm_stiffened.frequencies(beam, n, rate, 3, terms=NO_CORIOLIS), symmetric, rtol=1e-9)
+    assert not np.allclose(rsm_stiffened.frequencies(beam, n, rate, 3), symmetric, rtol=1e-9)
 
 
 def test_without_hub_acceleration_a_spin_up_hardly_bends_the_beam():
@@ -129,7 +129,7 @@ def test_without_hub_acceleration_a_spin_up_hardly_bends_the_beam():
 def test_unknown_term_is_a_one_line_error(model):
     with pytest.raises(ValueError, match=r"simulate.terms = \['stiff'\]: must name terms out of softening, coriolis, "
                                          r"stiffening, hub_acceleration; 'stiff' is not one"):
-        models.simulate(model, BeamParameters(segments=2), SpinUp(1.0, 1.0), 0.1, terms=["stiff"])
+        models.simulate(model, BeamParameters(), SpinUp(1.0, 1.0), 0.1, segments=2, terms=["stiff"])
 
 
 @pytest.mark.parametrize("modes", [None, 6])

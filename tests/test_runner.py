@@ -39,7 +39,7 @@ def test_hand_written_scene_runs_from_python_and_equals_the_model(tmp_path):
     path = write_scene(tmp_path, "mine", beam={"tip_mass": 0.2})
     results = run_scene(path)
     assert list(results) == ["rsm"]
-    direct = rsm_linear.simulate(models.BeamParameters(segments=6, tip_mass=0.2), SpinUp(2.0, 15.0), 3.0)
+    direct = rsm_linear.simulate(models.BeamParameters(tip_mass=0.2), SpinUp(2.0, 15.0), 3.0, segments=6)
     got = results["rsm"]
     assert got.status == "ok" and got.time[-1] == pytest.approx(3.0) and got.time.size == 301
     np.testing.assert_allclose(got.tip_transverse, direct.tip_transverse, rtol=0, atol=1e-12)
@@ -101,7 +101,7 @@ def test_run_command_writes_timeseries_and_summary(tmp_path, capsys):
 
     summary = json.loads((out / "mine" / "summary.json").read_text())
     assert summary["scene"] == load_scene(path).to_dict()
-    critical = rsm_linear.critical_speed(models.BeamParameters(segments=6))
+    critical = rsm_linear.critical_speed(models.BeamParameters(), 6)
     assert summary["critical_speed"] == pytest.approx(critical, rel=1e-12)
     # w_f = 4 rad/s over t_f = 15 s reaches theta'_cr (about 2.9 rad/s) only after the 3 s run
     assert summary["crosses_critical_at"] is None
@@ -141,7 +141,7 @@ def test_summary_critical_speed_is_that_of_the_terms_kept(tmp_path, capsys, term
     assert main(["run", str(path), "--out", str(out)]) == 0
     summary = json.loads((out / "terms" / "summary.json").read_text())
     beam = load_scene(path).beam
-    critical = rsm_linear.critical_speed(beam, terms)
+    critical = rsm_linear.critical_speed(beam, 6, terms)
     # theta'_cr exists only with the softening and without the stiffening (docs/stiffened-model.md, S10)
     assert summary["critical_speed"] == critical
     assert (critical is None) == ("softening" not in terms or "stiffening" in terms)

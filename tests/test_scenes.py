@@ -14,10 +14,13 @@ import models
 from models import BeamParameters
 from models.hub import ConstantRate, SpinUp
 from models import continuum, scales
-from models.run_options import ANCF_DEFAULT_ELEMENTS
+from models.run_options import ANCF_DEFAULT_ELEMENTS, DEFAULT_SEGMENTS
 from validation import load_scene
 from validation.cli import main
-from validation.pipeline.scene import SHAPE_POINTS, HubSpec, RunSpec, Scene, bundled_names, bundled_scenes, parse_scene
+from validation.pipeline.runner import result_content
+from validation.pipeline.scene import (
+    RENAMED_KEYS, SHAPE_POINTS, Discretisation, HubSpec, RunSpec, Scene, bundled_names, bundled_scenes, parse_scene,
+)
 
 BUNDLED = {
     # name: (m_T kg, w_f rad/s, t_f s, end s)
@@ -48,7 +51,7 @@ def test_bundled_scenes_are_the_papers():
         assert scene.hub.motion() == SpinUp(final_rate, ramp_time)
         assert (scene.run.end_time, scene.run.output_step) == (end_time, 0.01)
         assert scene.run.models == ("rsm", "rsm-stiffened", "chain", "ancf")
-        assert scene.elements == ANCF_DEFAULT_ELEMENTS
+        assert scene.discretisation == Discretisation(DEFAULT_SEGMENTS, ANCF_DEFAULT_ELEMENTS, None)
         assert scene.run.tolerance is None and scene.outputs == ("tip_transverse", "tip_axial")
     for name, paper in TOLERANCE.items():
         scene, original = scenes[name], scenes[paper]
@@ -86,15 +89,16 @@ def test_minimal_scene_takes_paper_defaults(tmp_path):
 def test_to_dict_round_trips_and_ints_are_accepted_for_floats(tmp_path):
     path = tmp_path / "mine.toml"
     path.write_text(
-        'name = "mine"\n[beam]\nlength = 6\nsegments = 8\nelements = 4\n'
+        'name = "mine"\n[beam]\nlength = 6\n[discretisation]\nsegments = 8\nelements = 4\n'
         '[hub]\nprofile = "constant"\nfinal_rate = 1\n[run]\nend_time = 2\nmodels = ["rsm"]\n'
     )
     scene = load_scene(path)
     assert scene.beam.length == 6.0 and isinstance(scene.beam.length, float)
     assert scene.hub.motion() == ConstantRate(1.0) and scene.hub.ramp_time is None
     data = scene.to_dict()
-    assert set(data) == {"name", "description", "beam", "hub", "run", "outputs"}
-    assert set(data["beam"]) == {f.name for f in dataclasses.fields(BeamParameters)} | {"elements"}
+    assert set(data) == {"name", "description", "beam", "hub", "run", "discretisation", "outputs"}
+    assert set(data["beam"]) == {f.name for f in dataclasses.fields(BeamParameters)}
+    assert data["discretisation"] == {"segments": 8, "elements": 4, "step": None}
     assert parse_scene(data, "again") == scene
 
 
@@ -138,11 +142,15 @@ BAD = {
     "unknown run key": ("[run]\nend = 3.0\n", ["run.end = 3.0", "unknown key", "end_time"]),
     "wrong type: string for a number": ("[beam]\nlength = '8'\n", ["beam.length = '8'", "must be a number"]),
     "wrong type: bool is not a number": ("[hub]\nfinal_rate = true\n", ["hub.final_rate = True", "must be a number"]),
-    "wrong type: float segments": ("[beam]\nsegments = 20.0\n", ["beam.segments = 20.0", "must be an integer"]),
+    "wrong type: float segments": ("[discretisation]\nsegments = 20.0\n",
+                                   ["discretisation.segments = 20.0", "must be an integer"]),
     "wrong type: table": ("beam = 3\n", ["beam = 3", "must be a table"]),
     "negative length": ("[beam]\nlength = -8.0\n", ["beam.length = -8.0", "must be in [1e-30, 1e+30] m"]),
-    "zero segments": ("[beam]\nsegments = 0\n", ["beam.segments = 0", "must be an integer >= 1"]),
-    "zero elements": ("[beam]\nelements = 0\n", ["beam.elements = 0", "must be an integer >= 1"]),
+    "zero segments": ("[discretisation]\nsegments = 0\n", ["discretisation.segments = 0", "must be an integer >= 1"]),
+    "zero elements": ("[discretisation]\nelements = 0\n", ["discretisation.elements = 0", "must be an integer >= 1"]),
+    "zero step": ("[discretisation]\nstep = 0.0\n", ["discretisation.step = 0.0", "must be > 0 s"]),
+    "unknown discretisation key": ("[discretisation]\nmodes = 4\n",
+                                   ["discretisation.modes = 4", "unknown key", "segments, elements, step"]),
     "negative tip mass": ("[beam]\ntip_mass = -0.1\n", ["beam.tip_mass = -0.1", "must be 0 or in [1e-30, 1e+30] kg"]),
     "nan density": ("[beam]\ndensity = nan\n", ["beam.density = nan", "finite"]),
     "end time 0": ("[run]\nend_time = 0\n", ["run.end_time = 0.0", "must be > 0 s"]),
@@ -208,13 +216,13 @@ def test_bad_scene_on_the_command_line_runs_nothing_and_writes_nothing(tmp_path,
         raise AssertionError("a model ran although a scene was bad")
 
     monkeypatch.setattr(models, "simulate", must_not_run)
-    bad = _write(tmp_path, "[beam]\nsegments = 0\n")
+    bad = _write(tmp_path, "[discretisation]\nsegments = 0\n")
     store, out = tmp_path / "store", tmp_path / "out"
     # The good scene comes first: it must not run either, since every scene is checked first.
     code = main(["run", "fig4-wf1", str(bad), "--store", str(store), "--out", str(out)])
     assert code == 2
     err = capsys.readouterr().err
-    assert err.startswith(f"error: {bad}: beam.segments = 0: must be an integer >= 1")
+    assert err.startswith(f"error: {bad}: discretisation.segments = 0: must be an integer >= 1")
     assert not store.exists() and not out.exists()
 
 
@@ -250,7 +258,82 @@ def test_import_validation_does_not_import_exudyn():
 
 
 def test_scene_dataclass_checks_itself():
-    with pytest.raises(ValueError, match=r"beam.elements = 0: must be an integer >= 1"):
-        Scene(name="x", elements=0)
+    with pytest.raises(ValueError, match=r"^discretisation.elements = 0: must be an integer >= 1$"):
+        Scene(name="x", discretisation=Discretisation(elements=0))
+    with pytest.raises(ValueError, match=r"^discretisation.segments = 1000001: must be an integer in 1..1000000$"):
+        Discretisation(segments=1_000_001)
+    with pytest.raises(ValueError, match=r"^discretisation.step = -0.01: must be > 0 s$"):
+        Discretisation(step=-0.01)
     with pytest.raises(ValueError, match=r"run.end_time = -1.0: must be > 0 s"):
         RunSpec(end_time=-1.0)
+
+
+# --- [discretisation] and the old spelling of its keys ----------------------------------------
+
+#: Old key -> (its table's TOML, the new table's TOML, the Discretisation it gives).
+OLD_SPELLINGS = {
+    "beam.segments": ("[beam]\nsegments = 8\n", "[discretisation]\nsegments = 8\n", Discretisation(segments=8)),
+    "beam.elements": ("[beam]\nelements = 4\n", "[discretisation]\nelements = 4\n", Discretisation(elements=4)),
+    "run.step": ("[run]\nstep = 0.005\n", "[discretisation]\nstep = 0.005\n", Discretisation(step=0.005)),
+}
+
+
+def test_the_discretisation_table_is_read(tmp_path):
+    scene = load_scene(_write(tmp_path, "[discretisation]\nsegments = 8\nelements = 4\nstep = 0.005\n"))
+    assert scene.discretisation == Discretisation(segments=8, elements=4, step=0.005)
+    assert scene.beam == BeamParameters()  # the physics untouched
+    assert parse_scene(scene.to_dict(), "again") == scene
+
+
+@pytest.mark.parametrize("old", OLD_SPELLINGS)
+def test_an_old_key_loads_with_one_deprecation_line(tmp_path, old):
+    old_text, new_text, expected = OLD_SPELLINGS[old]
+    table, key = old.split(".")
+    path = _write(tmp_path, old_text)
+    with pytest.warns(DeprecationWarning) as caught:
+        scene = load_scene(path)
+    assert [str(w.message) for w in caught] == [f"{path}: {old} is deprecated: write [discretisation] {key}"]
+    assert scene.discretisation == expected
+    assert scene == load_scene(_write(tmp_path, new_text))
+    assert RENAMED_KEYS[old] == f"discretisation.{key}"
+
+
+@pytest.mark.parametrize("old", OLD_SPELLINGS)
+def test_an_old_and_a_new_key_for_the_same_thing_is_a_one_line_error(tmp_path, old):
+    old_text, new_text, _ = OLD_SPELLINGS[old]
+    key = old.split(".")[1]
+    path = _write(tmp_path, old_text + new_text)
+    with pytest.raises(ValueError) as error:
+        load_scene(path)
+    value = tomllib.loads(old_text)[old.split(".")[0]][key]
+    assert str(error.value) == (f"{path}: {old} = {value!r}: discretisation.{key} is given too; give it once, as "
+                                f"[discretisation] {key}")
+
+
+def test_errors_of_an_old_key_name_the_new_one(tmp_path):
+    with pytest.warns(DeprecationWarning), pytest.raises(ValueError, match=r"discretisation.segments = 0: must be an"):
+        load_scene(_write(tmp_path, "[beam]\nsegments = 0\n"))
+
+
+def test_a_bundled_scene_has_the_same_store_key_content_in_either_spelling(tmp_path):
+    """fig4-wf2 with its discretisation written out in the old keys and in [discretisation]: the
+    same scene, and the same content for every model's store key, whose options name n."""
+    from importlib import resources
+
+    text = resources.files("validation").joinpath("scenes", "fig4-wf2.toml").read_text()
+    assert "[discretisation]" not in text and text.count("[beam]\n") == text.count("[run]\n") == 1
+    new = tmp_path / "new.toml"
+    new.write_text(text + "\n[discretisation]\nsegments = 20\nelements = 8\nstep = 0.01\n")
+    old = tmp_path / "old.toml"
+    old.write_text(text.replace("[run]\n", "[run]\nstep = 0.01\n").replace("[beam]\n", "[beam]\nsegments = 20\n"
+                                                                             "elements = 8\n"))
+    with pytest.warns(DeprecationWarning):
+        old_scene = load_scene(old)
+    new_scene = load_scene(new)
+    assert old_scene == new_scene
+    for model in models.MODEL_MODULES:
+        content = result_content(new_scene, model)
+        assert content == result_content(old_scene, model) == result_content(load_scene("fig4-wf2"), model)
+        assert "segments" not in content["beam"]
+        if model != "ancf":
+            assert content["options"]["segments"] == 20

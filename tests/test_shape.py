@@ -15,13 +15,18 @@ from validation.cli import main
 from validation.pipeline.runner import result_content, run_models
 from validation.pipeline.store import content_key
 
-BEAM = BeamParameters(segments=10, tip_mass=0.2)
+BEAM = BeamParameters(tip_mass=0.2)
 HUB = SpinUp(2.0, 15.0)
+
+
+def _n(model: str) -> dict:
+    """n = 10 for the segment models (the ANCF beam keeps its 8 elements)."""
+    return {} if model == "ancf" else {"segments": 10}
 
 
 @lru_cache(maxsize=None)
 def shaped(model: str, points: int = 11):
-    return models.simulate(model, BEAM, HUB, 8.0, 0.05, shape_points=points)
+    return models.simulate(model, BEAM, HUB, 8.0, 0.05, shape_points=points, **_n(model))
 
 
 @pytest.mark.parametrize("model", list(models.MODEL_MODULES))
@@ -32,7 +37,7 @@ def test_centre_line_runs_from_the_clamp_to_the_tip(model):
     np.testing.assert_allclose(result.shape[:, 0], [[BEAM.hub_radius, 0.0]] * result.time.size, atol=1e-7)
     np.testing.assert_allclose(result.shape[:, -1, 1], result.tip_transverse, atol=1e-9)
     np.testing.assert_allclose(result.shape[:, -1, 0] - BEAM.hub_radius - BEAM.length, result.tip_axial, atol=1e-9)
-    assert models.simulate(model, BEAM, HUB, 0.1, 0.05).shape is None
+    assert models.simulate(model, BEAM, HUB, 0.1, 0.05, **_n(model)).shape is None
 
 
 @pytest.mark.parametrize("model", ["rsm-stiffened", "chain"])

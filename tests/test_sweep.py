@@ -28,15 +28,16 @@ NEAR = 0.03
 
 def test_points_are_the_product_of_the_values_in_the_order_given(tmp_path):
     path = write_sweep_spec(tmp_path, "grid", {"hub.final_rate": {"start": 1.0, "stop": 2.0, "num": 3},
-                                               "beam.segments": [4, 6]})
+                                               "discretisation.segments": [4, 6]})
     spec = load_sweep(path)
-    assert spec.keys == ("hub.final_rate", "beam.segments")
+    assert spec.keys == ("hub.final_rate", "discretisation.segments")
     assert [tuple(p.values.values()) for p in spec.points] == [
         (1.0, 4), (1.0, 6), (1.5, 4), (1.5, 6), (2.0, 4), (2.0, 6)]
     assert [p.scene.name for p in spec.points] == [f"grid-{k}" for k in range(6)]
     last = spec.points[-1].scene
-    assert (last.hub.final_rate, last.beam.segments, last.run.end_time, last.run.verify) == (2.0, 6, 3.0, False)
-    assert spec.to_dict()["sweep"] == {"hub.final_rate": [1.0, 1.5, 2.0], "beam.segments": [4, 6]}
+    assert (last.hub.final_rate, last.discretisation.segments, last.run.end_time, last.run.verify) == (2.0, 6, 3.0,
+                                                                                                         False)
+    assert spec.to_dict()["sweep"] == {"hub.final_rate": [1.0, 1.5, 2.0], "discretisation.segments": [4, 6]}
 
 
 def test_the_documented_example_spec_loads():
@@ -46,23 +47,57 @@ def test_the_documented_example_spec_loads():
 
 def test_dotted_toml_keys_integer_ranges_and_padded_names(tmp_path):
     path = write_scene(tmp_path, "dotted")
-    path.write_text(path.read_text() + "[sweep]\nbeam.segments = {start = 4, stop = 8, num = 3}\n"
+    path.write_text(path.read_text() + "[sweep]\ndiscretisation.segments = {start = 4, stop = 8, num = 3}\n"
                     "beam.tip_mass = [0.0, 0.1, 0.2, 0.3]\n")
     spec = load_sweep(path)
-    assert spec.axes == (("beam.segments", (4, 6, 8)), ("beam.tip_mass", (0.0, 0.1, 0.2, 0.3)))
-    assert all(isinstance(p.scene.beam.segments, int) for p in spec.points)
+    assert spec.axes == (("discretisation.segments", (4, 6, 8)), ("beam.tip_mass", (0.0, 0.1, 0.2, 0.3)))
+    assert all(isinstance(p.scene.discretisation.segments, int) for p in spec.points)
     assert spec.points[0].scene.name == "dotted-00" and spec.points[-1].scene.name == "dotted-11"
+
+
+@pytest.mark.parametrize("spelling", ["quoted", "dotted"])
+def test_the_old_names_of_the_discretisation_keys_still_sweep(tmp_path, spelling):
+    """``beam.segments``, ``beam.elements``, ``run.step``: one DeprecationWarning each, the same
+    scenes as the new names, and the axes (sweep.csv's columns) as the spec spells them."""
+    old = {"beam.segments": [4, 6], "beam.elements": [2, 3], "run.step": [0.01, 0.02]}
+    new = {f"discretisation.{key.split('.')[1]}": values for key, values in old.items()}
+    path = write_scene(tmp_path, "old")
+    if spelling == "quoted":
+        path = write_sweep_spec(tmp_path, "old", old)
+    else:
+        path.write_text(path.read_text() + "[sweep]\n" + "".join(f"{k} = {v}\n" for k, v in old.items()))
+    with pytest.warns(DeprecationWarning) as caught:
+        spec = load_sweep(path)
+    assert [str(w.message) for w in caught] == [f"sweep.{key} is deprecated: write {renamed}"
+                                                for key, renamed in zip(old, new)]
+    assert spec.keys == tuple(old)
+    renamed = load_sweep(write_sweep_spec(tmp_path, "new", new))
+    assert [p.scene.discretisation for p in spec.points] == [p.scene.discretisation for p in renamed.points]
+    assert spec.points[-1].scene.discretisation.segments == 6 and spec.points[-1].scene.discretisation.step == 0.02
+
+
+def test_an_old_key_in_the_swept_scene_warns_once(tmp_path):
+    path = write_sweep_spec(tmp_path, "base", {"hub.final_rate": [1.0, 1.5, 2.0]}, discretisation={"segments": None},
+                            beam={"segments": 5})
+    with pytest.warns(DeprecationWarning) as caught:
+        spec = load_sweep(path)
+    assert [str(w.message) for w in caught] == [f"{path}: beam.segments is deprecated: write [discretisation] segments"]
+    assert {p.scene.discretisation.segments for p in spec.points} == {5}
 
 
 @pytest.mark.parametrize("lines, expected", [
     ('hub.final_rte = [1.0]', ["sweep.hub.final_rte = [1.0]: unknown key", "hub.final_rate"]),
-    ('"name" = ["a", "b"]', ["sweep.name = ['a', 'b']: not a scene key", "beam., hub. or run."]),
+    ('"name" = ["a", "b"]', ["sweep.name = ['a', 'b']: not a scene key", "beam., hub., run. or discretisation."]),
     ('"hub.final_rate" = 2.0', ["sweep.hub.final_rate = 2.0: must be a list of values or a range {start, stop, num}"]),
     ('"hub.final_rate" = []', ["sweep.hub.final_rate = []: must list at least one value"]),
     ('"hub.final_rate" = {start = 1.0, stop = 2.0, num = 0}', ["sweep.hub.final_rate.num = 0: must be an integer >= 1"]),
     ('"hub.final_rate" = {start = 1.0, stop = 2.0}', ["sweep.hub.final_rate = ", "(missing: num)"]),
     ('"hub.final_rate" = [1.0, 1.0]', ["sweep.hub.final_rate = [1.0, 1.0]: lists 1.0 twice"]),
-    ('"beam.segments" = [4, 0]', ["sweep point 1 (beam.segments = 0): beam.segments = 0: must be an integer >= 1"]),
+    ('"discretisation.segments" = [4, 0]',
+     ["sweep point 1 (discretisation.segments = 0): discretisation.segments = 0: must be an integer >= 1"]),
+    ('"discretisation.elements" = [4, 2.5]', ["sweep.discretisation.elements[1] = 2.5: must be an integer"]),
+    ('"beam.segments" = [4]\n"discretisation.segments" = [6]',
+     ["sweep.beam.segments = [4]: sweep.discretisation.segments is given too; give it once, as discretisation.segments"]),
     ('"beam.tip_mass" = [0.0, -0.5]', ["sweep point 1 (beam.tip_mass = -0.5): beam.tip_mass = -0.5: must be"]),
     ("", ["[sweep]: missing"]),
 ])
@@ -116,13 +151,13 @@ def test_linear_model_diverges_exactly_where_the_rate_exceeds_its_critical_rate(
     # so a rate past theta'_cr diverges within the 1.5 s run.
     path = write_sweep_spec(
         tmp_path, "map", {"hub.final_rate": {"start": 28.0, "stop": 52.0, "num": 4}, "beam.tip_mass": [0.0, 0.02, 0.08]},
-        beam={"length": 2.0, "segments": 5}, hub={"ramp_time": 1.0}, run={"end_time": 1.5},
+        beam={"length": 2.0}, discretisation={"segments": 5}, hub={"ramp_time": 1.0}, run={"end_time": 1.5},
     )
     spec = load_sweep(path)
     rows = sweep_rows(spec, run_sweep(spec, tmp_path / "store", execution=Execution(workers=1)))
     checked, near = 0, 0
     for row in rows:
-        critical = rsm_linear.critical_speed(BeamParameters(length=2.0, segments=5, tip_mass=row["beam.tip_mass"]))
+        critical = rsm_linear.critical_speed(BeamParameters(length=2.0, tip_mass=row["beam.tip_mass"]), 5)
         assert row["critical_speed"] == pytest.approx(critical, rel=1e-12)
         margin = row["hub.final_rate"] / critical - 1.0
         if abs(margin) < NEAR:
@@ -172,11 +207,11 @@ def test_the_output_folder_and_the_cost_are_checked_before_anything_runs(tmp_pat
     assert main(["sweep", str(spec), "--workers", "1", "--store", str(tmp_path / "store"), "--out", str(out)]) == 2
     assert "sweep.csv" in capsys.readouterr().err
     assert (out / "owned" / "sweep.csv").read_text() == "a user's file\n"
-    costly = write_sweep_spec(tmp_path, "costly", {"beam.segments": [6, 400]}, models_list=("chain",),
+    costly = write_sweep_spec(tmp_path, "costly", {"discretisation.segments": [6, 400]}, models_list=("chain",),
                               run={"max_cost": 1.0})
     assert main(["sweep", str(costly), "--workers", "1", "--store", str(tmp_path / "store"),
                  "--out", str(tmp_path / "other")]) == 2
-    assert "beam.segments = 400" in capsys.readouterr().err
+    assert "discretisation.segments = 400" in capsys.readouterr().err
     assert calls == [] and not (tmp_path / "other").exists()
 
 

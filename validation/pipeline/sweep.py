@@ -134,8 +134,9 @@ def parse_sweep(data: dict[str, Any], source: str = "<sweep>") -> SweepSpec:
     if not isinstance(table, dict) or not table:
         raise ValueError(f"{source}: sweep = {table!r}: must be a table of at least one dotted scene key")
     try:
-        axes = tuple((key, _values(key, value)) for key, value in _flatten(table).items())
-        _check_renamed(axes)
+        flat = _flatten(table)
+        _check_renamed(flat)
+        axes = tuple((key, _values(key, value)) for key, value in flat.items())
         _check_size(axes)
     except ValueError as error:
         raise ValueError(f"{source}: {error}") from None
@@ -255,12 +256,11 @@ def _values(key: str, value: Any) -> tuple[Any, ...]:
     return values
 
 
-def _check_renamed(axes: tuple[tuple[str, tuple[Any, ...]], ...]) -> None:
+def _check_renamed(flat: dict[str, Any]) -> None:
     """ValueError if a key is swept under its old name (``RENAMED_KEYS``) and its new one."""
-    keys = dict(axes)
     for old, new in RENAMED_KEYS.items():
-        if old in keys and new in keys:
-            raise ValueError(f"sweep.{old} = {shown(list(keys[old]))}: sweep.{new} is given too; give it once, as {new}")
+        if old in flat and new in flat:
+            raise ValueError(f"sweep.{old} = {shown(flat[old])}: sweep.{new} is given too; give it once, as {new}")
 
 
 def _identity(value: Any) -> Any:
