@@ -35,14 +35,7 @@ from exudyn.itemInterface import (
 from models._checks import require_int, require_range
 from models.beam import BeamParameters
 from models.exudyn_common import (
-    ExudynModel,
-    InitialMotion,
-    SOLVER_OPTIONS,
-    add_driven_hub,
-    axial_marker,
-    finish_model,
-    initial_motion,
-    new_system,
+    SOLVER_OPTIONS, ExudynModel, InitialMotion, add_driven_hub, axial_marker, finish_model, initial_motion, new_system,
     simulate_model,
 )
 from models.exudyn_energy import AncfEnergy

@@ -32,14 +32,7 @@ from exudyn.itemInterface import (
 from models._checks import require_range
 from models.beam import BeamParameters
 from models.exudyn_common import (
-    ExudynModel,
-    SOLVER_OPTIONS,
-    add_driven_hub,
-    axial_marker,
-    finish_model,
-    initial_motion,
-    new_system,
-    simulate_model,
+    SOLVER_OPTIONS, ExudynModel, add_driven_hub, axial_marker, finish_model, initial_motion, new_system, simulate_model,
 )
 from models.exudyn_energy import ChainEnergy
 from models.hub import HubProfile

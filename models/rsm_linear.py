@@ -63,8 +63,8 @@ def critical_speed(beam: BeamParameters, segments: int, terms=None) -> float | N
 
     M_m is only semidefinite (zero for the rotations), so the problem is solved in the
     form M_m x = mu K x with the positive definite K on the right, and
-    theta'_cr = 1/sqrt(mu_max) (errata 5), for the model of n = ``segments`` segments. mu_max is well separated from the next
-    eigenvalue (ratio about (omega_2/omega_1)^2 = 39), so Lanczos converges in a few steps.
+    theta'_cr = 1/sqrt(mu_max) (errata 5), for the model of n = ``segments`` segments. mu_max is
+    well separated from the next eigenvalue (ratio about (omega_2/omega_1)^2 = 39), so Lanczos converges in a few steps.
 
     ``terms`` (default: the paper's model's): None is returned where the kept terms have no
     such rate, without the softening (K alone) and with the stiffening, whose bending

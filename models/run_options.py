@@ -1,4 +1,4 @@
-"""Checks and defaults shared by every model's ``simulate``: discretisation, output grid, divergence bound, step budget."""
+"""Checks and defaults shared by every model's ``simulate``: segments, output grid, divergence bound, step budget."""
 
 from __future__ import annotations
 

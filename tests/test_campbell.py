@@ -69,7 +69,8 @@ def test_identification_of_a_simulated_free_vibration_matches_its_eigenvalues(ti
     result = simulate_configuration(tap, Configuration("rsm-stiffened"))
     free = result.time >= tap.hub.ramp_time - 1e-9
     found = campbell.identify(result.tip_transverse[free], tap.run.output_step, 3)
-    np.testing.assert_allclose(found, rsm_stiffened.frequencies(scene.beam, scene.discretisation.segments, rate, 3), rtol=1e-5)
+    expected = rsm_stiffened.frequencies(scene.beam, scene.discretisation.segments, rate, 3)
+    np.testing.assert_allclose(found, expected, rtol=1e-5)
 
 
 @pytest.fixture(scope="module")

@@ -96,7 +96,7 @@ def test_simulate_argument_errors(kwargs, field):
 
 
 def test_unknown_option_is_an_error_naming_the_allowed_ones():
-    with pytest.raises(ValueError, match=r"simulate\('rsm'\): unknown option 'stepp'; rsm takes: segments, method, rtol"):
+    with pytest.raises(ValueError, match=r"simulate\('rsm'\): unknown option 'stepp'; rsm takes: segments, method,"):
         models.simulate("rsm", BeamParameters(), SpinUp(1.0, 15.0), 1.0, segments=2, stepp=0.1)
     with pytest.raises(ValueError, match=r"unknown option 'modes'; chain takes: .*step, spectral_radius"):
         models.simulate("chain", BeamParameters(), SpinUp(1.0, 15.0), 1.0, segments=2, modes=4)

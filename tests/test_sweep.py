@@ -97,7 +97,8 @@ def test_an_old_key_in_the_swept_scene_warns_once(tmp_path):
      ["sweep point 1 (discretisation.segments = 0): discretisation.segments = 0: must be an integer >= 1"]),
     ('"discretisation.elements" = [4, 2.5]', ["sweep.discretisation.elements[1] = 2.5: must be an integer"]),
     ('"beam.segments" = [4]\n"discretisation.segments" = [6]',
-     ["sweep.beam.segments = [4]: sweep.discretisation.segments is given too; give it once, as discretisation.segments"]),
+     ["sweep.beam.segments = [4]: sweep.discretisation.segments is given too; give it once, as "
+      "discretisation.segments"]),
     ('"beam.tip_mass" = [0.0, -0.5]', ["sweep point 1 (beam.tip_mass = -0.5): beam.tip_mass = -0.5: must be"]),
     ("", ["[sweep]: missing"]),
 ])

@@ -151,8 +151,9 @@ def run(args: argparse.Namespace) -> int:
     southwell = campbell.southwell(points, omega_1)
     omega_s = scales.omega_s(scene.beam) if args.dimensionless else None
     scale, unit = (omega_s, "/ omega_s") if omega_s else (1.0, "[rad/s]")
-    title = (f"Campbell diagram of {scene.name}: m_T = {scene.beam.tip_mass:g} kg, n = {scene.discretisation.segments}, "
-             f"{scene.discretisation.elements} ANCF elements, omega_s = {scales.omega_s(scene.beam):.4f} rad/s")
+    grid = scene.discretisation
+    title = (f"Campbell diagram of {scene.name}: m_T = {scene.beam.tip_mass:g} kg, n = {grid.segments}, "
+             f"{grid.elements} ANCF elements, omega_s = {scales.omega_s(scene.beam):.4f} rad/s")
     if args.json:
         print(to_json(records))
     else:

@@ -403,7 +403,8 @@ RENAMED_KEYS = {"beam.segments": "discretisation.segments", "beam.elements": "di
 _TOP_KEYS = {"name": _STR, "description": _STR, "outputs": _OUTPUT_LIST} | {
     table: "a table" for table in _LAYOUT
 }
-#: Every key of ``[beam]``, ``[hub]``, ``[run]`` and ``[discretisation]``, dotted (``hub.final_rate``), and what it must be.
+#: Every key of ``[beam]``, ``[hub]``, ``[run]`` and ``[discretisation]``, dotted (``hub.final_rate``), and what
+#: it must be.
 TABLE_KEYS = {f"{table}.{key}": kind for table, keys in _LAYOUT.items() for key, kind in keys.items()}
 #: The kind of an integer key in ``TABLE_KEYS``.
 INTEGER = _INT
@@ -469,7 +470,8 @@ def modernised(data: dict[str, Any], source: str = "<scene>") -> dict[str, Any]:
     for old, new in RENAMED_KEYS.items():
         table, key = old.split(".")
         new_table, new_key = new.split(".")
-        if not isinstance(out.get(table), dict) or key not in out[table] or not isinstance(out.get(new_table, {}), dict):
+        both_tables = isinstance(out.get(table), dict) and isinstance(out.get(new_table, {}), dict)
+        if not both_tables or key not in out[table]:
             continue
         values = dict(out[table])
         value = values.pop(key)
@@ -566,8 +568,8 @@ def _check_one_step(scene: Scene) -> None:
     if end >= step * (1 - 1e-9):
         return
     if given is not None:
-        raise ValueError(f"discretisation.step = {given!r}: must be at most run.end_time = {end!r} s (a run takes at least one "
-                         "step)")
+        raise ValueError(f"discretisation.step = {given!r}: must be at most run.end_time = {end!r} s (a run takes at "
+                         "least one step)")
     raise ValueError(
         f"run.end_time = {end!r}: must be at least {step:.3g} s, one time step of the models on this beam and hub "
         "(models.scales.exudyn_step: at most 1/200 of the first bending period); a shorter run takes no step"
