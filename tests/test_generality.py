@@ -47,7 +47,7 @@ def test_the_design_spans_three_decades():
 
 @pytest.mark.parametrize("name, beam", beams())
 def test_linear_critical_rate_is_the_continuum_one(name, beam):
-    assert rsm_linear.critical_speed(beam) == pytest.approx(continuum.critical_speed(beam), rel=5e-3)
+    assert rsm_linear.critical_speed(beam, 20) == pytest.approx(continuum.critical_speed(beam), rel=5e-3)
 
 
 @pytest.mark.parametrize("scene", SCENES, ids=[s.name for s in SCENES])

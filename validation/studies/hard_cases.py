@@ -25,7 +25,7 @@ n >= 80 and Radau at 1e-8; Exudyn steps h / 4), itself compared with one twice a
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
