@@ -40,7 +40,8 @@ def small(tmp_path):
 
 @pytest.fixture
 def result(small):
-    return models.simulate("rsm", small.beam, small.hub.motion(), small.run.end_time, small.run.output_step)
+    return models.simulate("rsm", small.beam, small.hub.motion(), small.run.end_time, small.run.output_step,
+                           segments=small.discretisation.segments)
 
 
 def assert_same_series(a, b):
@@ -422,7 +423,8 @@ def _forging_call(path, runner):
     level, so a worker can import it)."""
     scene = load_scene(path)
     content = result_content(scene, "rsm")
-    real = models.simulate("rsm", scene.beam, scene.hub.motion(), scene.run.end_time, scene.run.output_step)
+    real = models.simulate("rsm", scene.beam, scene.hub.motion(), scene.run.end_time, scene.run.output_step,
+                           segments=scene.discretisation.segments)
     runner.store.put(content_key(content), dataclasses.replace(real, status="diverged", diverged_at=0.7), content)
 
 
@@ -481,7 +483,7 @@ def test_killed_run_keeps_what_was_stored_and_the_next_run_computes_only_the_res
     assert row["model"] == "rsm"
     stored = store.get(row["key"])
     scene = load_scene(path)
-    fresh = models.simulate("rsm", scene.beam, scene.hub.motion(), 1.0, 0.01)
+    fresh = models.simulate("rsm", scene.beam, scene.hub.motion(), 1.0, 0.01, segments=scene.discretisation.segments)
     np.testing.assert_array_equal(stored.tip_transverse, fresh.tip_transverse)
     assert not [p for p in (folder / "arrays").iterdir() if p.suffix != ".npz"]  # no temporary files
     assert not out.exists()  # outputs are written once a scene is complete, never in part
@@ -505,8 +507,9 @@ def test_key_is_the_physics_and_code_not_the_label(tmp_path):
     run = dataclasses.replace(scene.run, models=("rsm", "chain"))
     assert content_key(result_content(dataclasses.replace(scene, run=run), "rsm")) == key
     # ANCF elements matter to ancf only
-    assert content_key(result_content(dataclasses.replace(scene, elements=3), "rsm")) == key
-    assert content_key(result_content(dataclasses.replace(scene, elements=3), "ancf")) != content_key(
+    three = dataclasses.replace(scene, discretisation=dataclasses.replace(scene.discretisation, elements=3))
+    assert content_key(result_content(three, "rsm")) == key
+    assert content_key(result_content(three, "ancf")) != content_key(
         result_content(scene, "ancf")
     )
     changed = [

@@ -11,16 +11,17 @@ from validation.pipeline.scene import Scene
 
 
 def critical_rate(scene: Scene, model: str) -> float | None:
-    """theta'_cr (rad/s) of ``model`` on ``scene``, with the terms of eq. (28) the model keeps
+    """theta'_cr (rad/s) of ``model`` on ``scene`` at its n, with the terms of eq. (28) the model keeps
     there (``run.terms``, else its own); None for a model without one (the Exudyn models, and
     a linear model keeping the stiffening or not the softening; ``rsm_linear.critical_speed``).
     """
     if model not in LINEAR_MODELS:
         return None
-    return _critical_rate(scene.beam, models.default_terms(model) if scene.run.terms is None else scene.run.terms)
+    terms = models.default_terms(model) if scene.run.terms is None else scene.run.terms
+    return _critical_rate(scene.beam, scene.discretisation.segments, terms)
 
 
 @functools.lru_cache(maxsize=4096)
-def _critical_rate(beam: BeamParameters, terms: Collection[str]) -> float | None:
+def _critical_rate(beam: BeamParameters, segments: int, terms: Collection[str]) -> float | None:
     # the points of a rate sweep, and the models of a scene, share their beam: one eigenproblem
-    return rsm_linear.critical_speed(beam, terms)
+    return rsm_linear.critical_speed(beam, segments, terms)

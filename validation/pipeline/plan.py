@@ -80,10 +80,11 @@ def plan(scene: Scene, model: str) -> Plan:
     """The plan of ``model`` on ``scene``; ValueError naming the key that makes its default run
     cost more than ``run.max_cost`` (``cost.check``), before anything runs."""
     default = scene_configuration(model, scene)
+    estimate = cost.check(scene, default)  # first: a refused run computes nothing more
     config = resolved(default, scene)
     return Plan(
         scene=scene, model=model, configuration=config, hub=scene.hub.motion(),
-        critical_rate=critical_rate(scene, model), cost=cost.check(scene, default),
+        critical_rate=critical_rate(scene, model), cost=estimate,
         companions=verification.planned_companions(config),
         refinements=MAX_REFINEMENTS if model in NONLINEAR_MODELS else 0,
         budget=accuracy.SEARCH_BUDGET * scene.run.max_cost,

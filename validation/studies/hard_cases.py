@@ -25,7 +25,7 @@ n >= 80 and Radau at 1e-8; Exudyn steps h / 4), itself compared with one twice a
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -34,7 +34,7 @@ from validation.pipeline.accuracy import relative_error
 from validation.pipeline.configuration import Configuration
 from validation.pipeline.plan import plan
 from validation.pipeline.runner import Runner
-from validation.pipeline.scene import HubSpec, RunSpec, Scene
+from validation.pipeline.scene import Discretisation, HubSpec, RunSpec, Scene
 from validation.support.jsonio import finite_or_none
 
 SEED = 2026
@@ -63,10 +63,10 @@ def design(count: int, seed: int = SEED, models: tuple[str, ...] = MODELS) -> li
         beam = _beam(rng, 2.0 if kind == "heavy-tip" else 0.0)
         critical = continuum.critical_speed(beam)
         period = 2 * math.pi / critical
-        hub, end, elements = HubSpec("spin-up", 0.5 * critical, 2 * period), 3 * period, 8
+        hub, end, grid = HubSpec("spin-up", 0.5 * critical, 2 * period), 3 * period, Discretisation()
         names = models
         if kind == "one-segment":
-            beam, elements = replace(beam, segments=1), 1
+            grid = Discretisation(segments=1, elements=1)
         elif kind == "ramp-in-step":
             step = scales.exudyn_step(beam, HubSpec("constant", 0.5 * critical).motion())  # all modes excited
             hub, end = HubSpec("spin-up", 0.5 * critical, step / 10), 2 * period
@@ -80,7 +80,7 @@ def design(count: int, seed: int = SEED, models: tuple[str, ...] = MODELS) -> li
             hub, end = HubSpec("spin-up", 0.8 * critical, 2 * period), 4 * period
         elif kind == "far-past":
             hub, end = HubSpec("spin-up", 3.0 * critical, 2 * period), 4 * period
-        out.append(Scene(name=f"h{k:02d}-{kind}", beam=beam, hub=hub, elements=elements,
+        out.append(Scene(name=f"h{k:02d}-{kind}", beam=beam, hub=hub, discretisation=grid,
                          run=RunSpec(end_time=end, models=names)))
     return out
 

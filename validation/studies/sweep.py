@@ -158,7 +158,7 @@ def critical_curve(spec: SweepSpec, rates: list, others: tuple[str, list]) -> tu
     key, values = others
     if numeric(values) and len(values) > 1:
         values = list(np.linspace(min(values), max(values), CURVE_POINTS))
-        if key in ("beam.segments", "beam.elements"):
+        if key in ("beam.segments", "beam.elements", "discretisation.segments", "discretisation.elements"):
             values = sorted({round(v) for v in values})
     base = {RATE: rates[0]}
     speeds = [critical_rate(spec.scene_at(base | {key: value}), "rsm") for value in values]
