@@ -35,8 +35,11 @@ Figures printed by the project's own commands are not repeated here:
 from __future__ import annotations
 
 import argparse
+import contextlib
 import datetime
 import hashlib
+import io
+import json
 import math
 import os
 import platform
@@ -49,6 +52,7 @@ from pathlib import Path
 
 import numpy as np
 
+import fragments
 from models import BeamParameters, SpinUp, rsm_stiffened, scales, simulate
 from validation.pipeline.accuracy import relative_error
 from validation.pipeline.scene import Scene
@@ -135,9 +139,16 @@ def fmt_error(value: float, status: str = "ok") -> str:
     return "inf" if value == float("inf") else f"{value:.1e}"
 
 
+#: The tables the running subcommand printed, in order, for ``--write`` (docs/data/<command>.json).
+TABLES: list[dict] = []
+
+
 def table(headers: list[str], rows: list[list], note: str = "") -> None:
-    """Print a plain-text table, columns right-aligned."""
+    """Print a plain-text table, columns right-aligned, and keep it in ``TABLES``."""
     cells = [[str(c) for c in row] for row in rows]
+    if not TABLES or "headers" in TABLES[-1]:
+        TABLES.append({"title": ""})
+    TABLES[-1].update(headers=list(headers), rows=cells, note=note)
     widths = [max(len(h), *(len(r[k]) for r in cells)) if cells else len(h)
               for k, h in enumerate(headers)]
     line = "  ".join(h.rjust(w) for h, w in zip(headers, widths))
@@ -151,6 +162,7 @@ def table(headers: list[str], rows: list[list], note: str = "") -> None:
 
 
 def heading(title: str) -> None:
+    TABLES.append({"title": title})
     print(title)
     print("=" * len(title))
 
@@ -580,6 +592,9 @@ def main(argv: list[str] | None = None) -> int:
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument("--repeat", type=int, default=3,
                         help="runs per timed configuration, the median is printed (default 3)")
+    common.add_argument("--write", action="store_true",
+                        help="also write the tables to docs/data/<subcommand>.json, the source of the "
+                        "docs' generated blocks (then run the fragments subcommand)")
     sub = parser.add_subparsers(dest="command", required=True, metavar="SUBCOMMAND")
     p = sub.add_parser("exudyn-settings", parents=[common],
                        help="generalized-alpha spectral radius, step and Newton tolerance of "
@@ -618,21 +633,46 @@ def main(argv: list[str] | None = None) -> int:
     p = sub.add_parser("all", parents=[common], help="every subcommand above, in order (about 31 min)")
     p.set_defaults(cases=12, store=None, section=None, full_window=3.0, window=(1.0, 3.0), long_run=True,
                    abrupt_window=1.5)
+    p = sub.add_parser("fragments", help="rewrite every generated block of docs/*.md and README.md from "
+                       "the committed sources (reports/, docs/data/)")
+    p.add_argument("--check", action="store_true", help="change nothing; exit 1 naming each stale block")
     args = parser.parse_args(argv)
+    if args.command == "fragments":
+        return fragments.main(args.check)
     if args.repeat < 1:
         parser.error("--repeat must be >= 1")
     if args.command in ("axial-ringing", "all") and not 0 < args.window[0] < args.window[1]:
         parser.error("--window: need 0 < T1 < T2")
 
+    if args.write and getattr(args, "section", None):
+        parser.error("--write: a data file holds every table of its subcommand; drop --section")
+
     commands = list(COMMANDS) if args.command == "all" else [args.command]
     for command in commands:
-        start = time.perf_counter()
-        header(command)
-        COMMANDS[command](args)
-        print(f"# {command}: {time.perf_counter() - start:.0f} s")
-        print()
-        sys.stdout.flush()
+        run_command(command, args)
     return 0
+
+
+def run_command(command: str, args: argparse.Namespace) -> None:
+    """Print one subcommand's tables; with ``--write`` also keep them in docs/data/<command>.json."""
+    start = time.perf_counter()
+    TABLES.clear()
+    provenance = io.StringIO()
+    with contextlib.redirect_stdout(provenance):
+        header(command)
+    print(provenance.getvalue(), end="")
+    COMMANDS[command](args)
+    print(f"# {command}: {time.perf_counter() - start:.0f} s")
+    print()
+    sys.stdout.flush()
+    if args.write:
+        path = fragments.DATA / f"{command}.json"
+        path.parent.mkdir(exist_ok=True)
+        data = {"command": command, "arguments": sys.argv[1:],
+                "provenance": [line for line in provenance.getvalue().splitlines() if line],
+                "tables": TABLES}
+        path.write_text(json.dumps(data, indent=1, ensure_ascii=False) + "\n")
+        print(f"# wrote {path.relative_to(ROOT)}")
 
 
 if __name__ == "__main__":
