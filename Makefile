@@ -22,6 +22,7 @@ $(STAMP): pyproject.toml
 report: $(STAMP)
 	$(PY) -m validation report --out reports --bench reports/bench/bench.json
 	$(PY) -m validation lesson --out reports/lesson
+	$(PY) docs/measurements.py fragments
 
 test: $(STAMP)
 	$(PYTEST)
@@ -31,11 +32,11 @@ test-fast: $(STAMP)
 	$(PYTEST) -m "not slow"
 
 # Full work-precision benchmark (several minutes, by hand); writes reports/bench/ for the report;
-# then the full hard-case design of the error estimate (about 20 minutes; printed, and quoted
-# in docs/design.md section 7).
+# then the full hard-case design of the error estimate (printed, and written to
+# docs/data/hard-cases.json for docs/design.md section 7; `make report` refreshes the docs).
 bench: $(STAMP)
 	$(PY) -m validation bench --out reports/bench
-	$(PY) docs/measurements.py hard-cases
+	$(PY) docs/measurements.py hard-cases --write
 
 # The quick form CI runs after the tests, in a scratch folder that is removed afterwards.
 bench-quick: $(STAMP)

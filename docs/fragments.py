@@ -7,7 +7,8 @@ rewrites every block in place; ``--check`` only names the stale ones (tests/test
 does the same). The sources are committed files: ``reports/bench/bench.json``, the report's
 CSV files under ``reports/``, and ``docs/data/<subcommand>.json`` written by
 ``docs/measurements.py <subcommand> --write``; only ``first-run`` computes (one linear-model
-run, about a second), in a scratch folder.
+run, about a second), in a scratch folder. A block whose source is missing is left as it is
+and named on stderr (exit 2).
 """
 
 from __future__ import annotations
@@ -117,8 +118,7 @@ def measured(command: str, index: str = "0") -> str:
         raise ValueError(f"docs/data/{command}.json has {len(tables)} tables, not table {index}")
     t = tables[int(index)]
     note = " ".join(t["note"].split())
-    source = (f"`docs/measurements.py {' '.join(data['arguments'])}` "
-              f"({_provenance(data['provenance'])})")
+    source = measured_source(data)
     return "\n".join([f"*{t['title']}*", "", markdown_table(t["headers"], t["rows"]), "",
                       f"{note + ' ' if note else ''}Source: {source}."])
 
@@ -200,7 +200,9 @@ def hard_cases() -> str:
 
 
 def measured_source(data: dict) -> str:
-    return f"`docs/measurements.py {' '.join(data['arguments'])}` ({_provenance(data['provenance'])})"
+    """The command that wrote a docs/data file (without ``--write``) and its provenance."""
+    command = " ".join(a for a in data["arguments"] if a != "--write")
+    return f"`docs/measurements.py {command}` ({_provenance(data['provenance'])})"
 
 
 # --------------------------------------------------------------------------- README tables
@@ -390,7 +392,10 @@ def render(spec: str) -> str:
     name, *args = shlex.split(spec)
     if name not in FRAGMENTS:
         raise ValueError(f"generated: {name!r} is not a fragment; one of {', '.join(FRAGMENTS)}")
-    return FRAGMENTS[name](*args)
+    try:
+        return FRAGMENTS[name](*args)
+    except (ValueError, KeyError, IndexError, TypeError) as error:
+        raise ValueError(f"block <!-- generated: {spec} -->: {error}") from None
 
 
 def refreshed(text: str) -> str:
@@ -410,14 +415,18 @@ def stale(text: str) -> list[str]:
 
 def main(check: bool = False) -> int:
     """Rewrite every generated block of ``documents()`` (``check``: only print the stale ones, exit 1)."""
-    found = False
+    found, failed = False, False
     for path in documents():
         text = path.read_text()
-        if check:
-            for spec in stale(text):
-                print(f"{path.relative_to(ROOT)}: stale block <!-- generated: {spec} -->")
-                found = True
-        elif (new := refreshed(text)) != text:
-            path.write_text(new)
-            print(f"rewrote {path.relative_to(ROOT)}")
-    return int(found)
+        try:
+            if check:
+                for spec in stale(text):
+                    print(f"{path.relative_to(ROOT)}: stale block <!-- generated: {spec} -->")
+                    found = True
+            elif (new := refreshed(text)) != text:
+                path.write_text(new)
+                print(f"rewrote {path.relative_to(ROOT)}")
+        except ValueError as error:  # a missing source: name it, go on with the other documents
+            print(f"error: {path.relative_to(ROOT)}: {error}", file=sys.stderr)
+            failed = True
+    return 2 if failed else int(found)

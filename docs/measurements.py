@@ -67,6 +67,8 @@ SEGMENTS = 20
 ELEMENTS = 8
 #: Fine generalized-alpha step of the Exudyn reference runs, s.
 FINE_STEP = 0.00125
+#: Simulated time of the long free vibration with the reduced basis (axial-ringing), s.
+LONG_RUN_END = 600.5
 
 
 # --------------------------------------------------------------------------- runs
@@ -417,7 +419,7 @@ def cmd_axial_ringing(args) -> None:
           f"pi/(2L) sqrt(E/rho) = {axial:.1f} rad/s).\nSingle runs; ms/step is illustrative.")
 
     if args.long_run:
-        end = 600.5
+        end = LONG_RUN_END
         heading(f"Long free vibration with the reduced basis: SpinUp(0.5, 0.5), {end:g} s, 4 modes, "
                 "Radau rtol 1e-7")
         run = Run("rsm", b, SpinUp(*ABRUPT), end, 1, **rsm_options(b, method="radau", modes=4, rtol=1e-7))
@@ -584,7 +586,8 @@ COMMANDS = {
 }
 
 
-def main(argv: list[str] | None = None) -> int:
+def build_parser() -> argparse.ArgumentParser:
+    """The command line: one subparser per table, plus ``all`` and ``fragments``."""
     parser = argparse.ArgumentParser(
         prog=".venv/bin/python docs/measurements.py",
         description=__doc__.splitlines()[0],
@@ -617,7 +620,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--window", type=float, nargs=2, default=(1.0, 3.0), metavar=("T1", "T2"),
                    help="count the steps between T1 and T2, s (default 1 3)")
     p.add_argument("--no-long-run", dest="long_run", action="store_false",
-                   help="skip the 600.5 s run with 4 modes")
+                   help=f"skip the {LONG_RUN_END:g} s run with 4 modes")
     sub.add_parser("stiffened", parents=[common],
                    help="peak eta_B of the four models on spin-ups to 2, 4 and 10 rad/s (about 20 s)")
     sub.add_parser("identification", parents=[common],
@@ -636,6 +639,11 @@ def main(argv: list[str] | None = None) -> int:
     p = sub.add_parser("fragments", help="rewrite every generated block of docs/*.md and README.md from "
                        "the committed sources (reports/, docs/data/)")
     p.add_argument("--check", action="store_true", help="change nothing; exit 1 naming each stale block")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
     args = parser.parse_args(argv)
     if args.command == "fragments":
         return fragments.main(args.check)
