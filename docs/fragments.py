@@ -377,6 +377,7 @@ FRAGMENTS: dict[str, Callable[..., str]] = {
     "bench-targets": bench_targets,
     "bench-scaling": bench_scaling,
     "bench-verification": bench_verification,
+    "bench-provenance": bench_provenance,
     "report-csv": report_csv,
     "measured": measured,
     "measured-cell": measured_cell,
@@ -398,10 +399,17 @@ def render(spec: str) -> str:
         raise ValueError(f"block <!-- generated: {spec} -->: {error}") from None
 
 
-def refreshed(text: str) -> str:
-    """``text`` with every generated block rendered afresh."""
+def refreshed(text: str, errors: list[str] | None = None) -> str:
+    """``text`` with every generated block rendered afresh. A block that cannot be rendered
+    raises ValueError, or, given ``errors``, is kept as it is and its error appended there."""
     def block(match: re.Match) -> str:
-        body = render(match["spec"])
+        try:
+            body = render(match["spec"])
+        except ValueError as error:
+            if errors is None:
+                raise
+            errors.append(str(error))
+            return match[0]
         if match["body"].startswith("\n"):
             body = f"\n{body}\n"
         return f"<!-- generated: {match['spec']} -->{body}<!-- /generated -->"
@@ -414,19 +422,19 @@ def stale(text: str) -> list[str]:
 
 
 def main(check: bool = False) -> int:
-    """Rewrite every generated block of ``documents()`` (``check``: only print the stale ones, exit 1)."""
-    found, failed = False, False
+    """Rewrite every generated block of ``documents()`` (``check``: only print the stale ones,
+    exit 1); a block whose source is missing is named on stderr and kept (exit 2)."""
+    found, errors = False, []
     for path in documents():
-        text = path.read_text()
-        try:
-            if check:
-                for spec in stale(text):
-                    print(f"{path.relative_to(ROOT)}: stale block <!-- generated: {spec} -->")
-                    found = True
-            elif (new := refreshed(text)) != text:
-                path.write_text(new)
-                print(f"rewrote {path.relative_to(ROOT)}")
-        except ValueError as error:  # a missing source: name it, go on with the other documents
-            print(f"error: {path.relative_to(ROOT)}: {error}", file=sys.stderr)
-            failed = True
-    return 2 if failed else int(found)
+        text, failed = path.read_text(), []
+        if check:
+            for spec in stale(text):
+                print(f"{path.relative_to(ROOT)}: stale block <!-- generated: {spec} -->")
+                found = True
+        elif (new := refreshed(text, failed)) != text:
+            path.write_text(new)
+            print(f"rewrote {path.relative_to(ROOT)}")
+        errors += [f"{path.relative_to(ROOT)}: {error}" for error in failed]
+    for error in errors:
+        print(f"error: {error}", file=sys.stderr)
+    return 2 if errors else int(found)

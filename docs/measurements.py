@@ -1,4 +1,4 @@
-"""Reproduces the measured figures quoted in docs/design.md and docs/stiffened-model.md, one subcommand per table.
+"""Measures the figures of docs/design.md and docs/stiffened-model.md, one subcommand per table (``--write``: docs/data/).
 
 Run from the repository root with the project's environment, for example
 
@@ -12,9 +12,12 @@ Run from the repository root with the project's environment, for example
     .venv/bin/python docs/measurements.py generality
     .venv/bin/python docs/measurements.py hard-cases
     .venv/bin/python docs/measurements.py all
+    .venv/bin/python docs/measurements.py fragments
 
 Every table is plain text on stdout, headed by the date, the command, the machine's load
-and the code version (commit and a hash of models/*.py). Only the public API is used (``models.simulate``, ``models.BeamParameters``, the hub
+and the code version (commit and a hash of models/*.py); with ``--write`` the tables and
+that header also go to docs/data/<subcommand>.json, from which ``fragments`` (docs/fragments.py)
+renders the generated blocks of docs/*.md and README.md. Only the public API is used (``models.simulate``, ``models.BeamParameters``, the hub
 profiles and ``validation.pipeline.accuracy.relative_error``), and every solver setting
 is passed explicitly, so that a change of a default does not change a figure silently. The
 exceptions are ``scale-invariance`` and ``generality``, whose subject is the defaults
@@ -601,39 +604,38 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="SUBCOMMAND")
     p = sub.add_parser("exudyn-settings", parents=[common],
                        help="generalized-alpha spectral radius, step and Newton tolerance of "
-                       "the chain and ANCF models (about 2 min)")
+                       "the chain and ANCF models")
     p.add_argument("--section", action="append", choices=list(SECTIONS),
                    help="only this table (repeatable; default: all three)")
     p = sub.add_parser("references", parents=[common],
-                       help="the linear model's references: Radau at rtol 1e-10 against RK4 "
-                       "(about 1.5 min)")
+                       help="the linear model's references: Radau at rtol 1e-10 against RK4")
     p.add_argument("--abrupt-window", type=float, default=1.5, metavar="T",
                    help="simulated time of the abrupt spin-up comparison, s (default 1.5)")
     p = sub.add_parser("reduced-basis", parents=[common],
                        help="modes m of the reduced linear model on Fig. 4 and on the abrupt "
-                       "spin-up (about 2.5 min)")
+                       "spin-up")
     p.add_argument("--full-window", type=float, default=3.0, metavar="T",
                    help="simulated time of the full Radau run on the abrupt spin-up, s (default 3)")
     p = sub.add_parser("axial-ringing", parents=[common],
                        help="Radau steps per second of the full linear model after an abrupt "
-                       "start, against 4 modes (about 1 min)")
+                       "start, against 4 modes")
     p.add_argument("--window", type=float, nargs=2, default=(1.0, 3.0), metavar=("T1", "T2"),
                    help="count the steps between T1 and T2, s (default 1 3)")
     p.add_argument("--no-long-run", dest="long_run", action="store_false",
                    help=f"skip the {LONG_RUN_END:g} s run with 4 modes")
     sub.add_parser("stiffened", parents=[common],
-                   help="peak eta_B of the four models on spin-ups to 2, 4 and 10 rad/s (about 20 s)")
+                   help="peak eta_B of the four models on spin-ups to 2, 4 and 10 rad/s")
     sub.add_parser("identification", parents=[common],
-                   help="accuracy of the Campbell diagram's identified frequencies (about 1 min)")
+                   help="accuracy of the Campbell diagram's identified frequencies")
     sub.add_parser("scale-invariance", parents=[common],
-                   help="the paper's beam against a copy ten times smaller, every model at its defaults (about 10 s)")
+                   help="the paper's beam against a copy ten times smaller, every model at its defaults")
     sub.add_parser("generality", parents=[common],
-                   help="the generality design through the runner at default settings (about 1.5 min)")
+                   help="the generality design through the runner at default settings")
     p = sub.add_parser("hard-cases", parents=[common],
-                       help="the hard-case design of the error estimate, every model (about 20 min for 12 cases)")
+                       help="the hard-case design of the error estimate, every model")
     p.add_argument("--cases", type=int, default=12, help="scenes of the design (default 12, two of each kind)")
     p.add_argument("--store", help="results store to reuse (default: a scratch store, removed afterwards)")
-    p = sub.add_parser("all", parents=[common], help="every subcommand above, in order (about 31 min)")
+    p = sub.add_parser("all", parents=[common], help="every subcommand above, in order")
     p.set_defaults(cases=12, store=None, section=None, full_window=3.0, window=(1.0, 3.0), long_run=True,
                    abrupt_window=1.5)
     p = sub.add_parser("fragments", help="rewrite every generated block of docs/*.md and README.md from "
