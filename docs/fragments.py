@@ -196,12 +196,20 @@ def hard_cases() -> str:
                      "-" if largest is None else number(largest, ".2g")])
     return "\n".join([markdown_table(["kind", "runs", "verified", "verified runs over the bound",
                                       "largest actual error of a verified run"], rows), "",
-                      f"Every run: {measured_source(data)}."])
+                      f"Every run: `docs/data/hard-cases.json`, from {measured_source(data)}."])
 
 
 def measured_source(data: dict) -> str:
-    """The command that wrote a docs/data file (without ``--write``) and its provenance."""
-    command = " ".join(a for a in data["arguments"] if a != "--write")
+    """The command that wrote a docs/data file and its provenance; without ``--write`` and
+    ``--store DIR``, which change where results go, not what they are."""
+    arguments, kept = list(data["arguments"]), []
+    while arguments:
+        argument = arguments.pop(0)
+        if argument == "--store":
+            arguments.pop(0)
+        elif argument != "--write" and not argument.startswith("--store="):
+            kept.append(argument)
+    command = " ".join(kept)
     return f"`docs/measurements.py {command}` ({_provenance(data['provenance'])})"
 
 
