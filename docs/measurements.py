@@ -1,4 +1,4 @@
-"""Reproduces the measured figures quoted in docs/design.md and docs/stiffened-model.md, one subcommand per table.
+"""Measures the figures of docs/design.md and docs/stiffened-model.md, one subcommand per table (``--write``: docs/data/).
 
 Run from the repository root with the project's environment, for example
 
@@ -12,9 +12,12 @@ Run from the repository root with the project's environment, for example
     .venv/bin/python docs/measurements.py generality
     .venv/bin/python docs/measurements.py hard-cases
     .venv/bin/python docs/measurements.py all
+    .venv/bin/python docs/measurements.py fragments
 
 Every table is plain text on stdout, headed by the date, the command, the machine's load
-and the code version (commit and a hash of models/*.py). Only the public API is used (``models.simulate``, ``models.BeamParameters``, the hub
+and the code version (commit and a hash of models/*.py); with ``--write`` the tables and
+that header also go to docs/data/<subcommand>.json, from which ``fragments`` (docs/fragments.py)
+renders the generated blocks of docs/*.md and README.md. Only the public API is used (``models.simulate``, ``models.BeamParameters``, the hub
 profiles and ``validation.pipeline.accuracy.relative_error``), and every solver setting
 is passed explicitly, so that a change of a default does not change a figure silently. The
 exceptions are ``scale-invariance`` and ``generality``, whose subject is the defaults
@@ -35,7 +38,10 @@ Figures printed by the project's own commands are not repeated here:
 from __future__ import annotations
 
 import argparse
+import contextlib
 import datetime
+import io
+import json
 import math
 import os
 import statistics
@@ -45,6 +51,7 @@ from pathlib import Path
 
 import numpy as np
 
+import fragments
 from models import BeamParameters, SpinUp, rsm_stiffened, scales, simulate
 from validation.pipeline.accuracy import relative_error
 from validation.pipeline.scene import Scene
@@ -60,6 +67,8 @@ SEGMENTS = 20
 ELEMENTS = 8
 #: Fine generalized-alpha step of the Exudyn reference runs, s.
 FINE_STEP = 0.00125
+#: Simulated time of the long free vibration with the reduced basis (axial-ringing), s.
+LONG_RUN_END = 600.5
 
 
 # --------------------------------------------------------------------------- runs
@@ -134,9 +143,16 @@ def fmt_error(value: float, status: str = "ok") -> str:
     return "inf" if value == float("inf") else f"{value:.1e}"
 
 
+#: The tables the running subcommand printed, in order, for ``--write`` (docs/data/<command>.json).
+TABLES: list[dict] = []
+
+
 def table(headers: list[str], rows: list[list], note: str = "") -> None:
-    """Print a plain-text table, columns right-aligned."""
+    """Print a plain-text table, columns right-aligned, and keep it in ``TABLES``."""
     cells = [[str(c) for c in row] for row in rows]
+    if not TABLES or "headers" in TABLES[-1]:
+        TABLES.append({"title": ""})
+    TABLES[-1].update(headers=list(headers), rows=cells, note=note)
     widths = [max(len(h), *(len(r[k]) for r in cells)) if cells else len(h)
               for k, h in enumerate(headers)]
     line = "  ".join(h.rjust(w) for h, w in zip(headers, widths))
@@ -150,6 +166,7 @@ def table(headers: list[str], rows: list[list], note: str = "") -> None:
 
 
 def heading(title: str) -> None:
+    TABLES.append({"title": title})
     print(title)
     print("=" * len(title))
 
@@ -389,7 +406,7 @@ def cmd_axial_ringing(args) -> None:
           f"pi/(2L) sqrt(E/rho) = {axial:.1f} rad/s).\nSingle runs; ms/step is illustrative.")
 
     if args.long_run:
-        end = 600.5
+        end = LONG_RUN_END
         heading(f"Long free vibration with the reduced basis: SpinUp(0.5, 0.5), {end:g} s, 4 modes, "
                 "Radau rtol 1e-7")
         run = Run("rsm", b, SpinUp(*ABRUPT), end, 1, **rsm_options(b, method="radau", modes=4, rtol=1e-7))
@@ -561,7 +578,8 @@ COMMANDS = {
 }
 
 
-def main(argv: list[str] | None = None) -> int:
+def build_parser() -> argparse.ArgumentParser:
+    """The command line: one subparser per table, plus ``all`` and ``fragments``."""
     parser = argparse.ArgumentParser(
         prog=".venv/bin/python docs/measurements.py",
         description=__doc__.splitlines()[0],
@@ -569,59 +587,91 @@ def main(argv: list[str] | None = None) -> int:
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument("--repeat", type=int, default=3,
                         help="runs per timed configuration, the median is printed (default 3)")
+    common.add_argument("--write", action="store_true",
+                        help="also write the tables to docs/data/<subcommand>.json, the source of the "
+                        "docs' generated blocks (then run the fragments subcommand)")
     sub = parser.add_subparsers(dest="command", required=True, metavar="SUBCOMMAND")
     p = sub.add_parser("exudyn-settings", parents=[common],
                        help="generalized-alpha spectral radius, step and Newton tolerance of "
-                       "the chain and ANCF models (about 2 min)")
+                       "the chain and ANCF models")
     p.add_argument("--section", action="append", choices=list(SECTIONS),
                    help="only this table (repeatable; default: all three)")
     p = sub.add_parser("references", parents=[common],
-                       help="the linear model's references: Radau at rtol 1e-10 against RK4 "
-                       "(about 1.5 min)")
+                       help="the linear model's references: Radau at rtol 1e-10 against RK4")
     p.add_argument("--abrupt-window", type=float, default=1.5, metavar="T",
                    help="simulated time of the abrupt spin-up comparison, s (default 1.5)")
     p = sub.add_parser("reduced-basis", parents=[common],
                        help="modes m of the reduced linear model on Fig. 4 and on the abrupt "
-                       "spin-up (about 2.5 min)")
+                       "spin-up")
     p.add_argument("--full-window", type=float, default=3.0, metavar="T",
                    help="simulated time of the full Radau run on the abrupt spin-up, s (default 3)")
     p = sub.add_parser("axial-ringing", parents=[common],
                        help="Radau steps per second of the full linear model after an abrupt "
-                       "start, against 4 modes (about 1 min)")
+                       "start, against 4 modes")
     p.add_argument("--window", type=float, nargs=2, default=(1.0, 3.0), metavar=("T1", "T2"),
                    help="count the steps between T1 and T2, s (default 1 3)")
     p.add_argument("--no-long-run", dest="long_run", action="store_false",
-                   help="skip the 600.5 s run with 4 modes")
+                   help=f"skip the {LONG_RUN_END:g} s run with 4 modes")
     sub.add_parser("stiffened", parents=[common],
-                   help="peak eta_B of the four models on spin-ups to 2, 4 and 10 rad/s (about 20 s)")
+                   help="peak eta_B of the four models on spin-ups to 2, 4 and 10 rad/s")
     sub.add_parser("identification", parents=[common],
-                   help="accuracy of the Campbell diagram's identified frequencies (about 1 min)")
+                   help="accuracy of the Campbell diagram's identified frequencies")
     sub.add_parser("scale-invariance", parents=[common],
-                   help="the paper's beam against a copy ten times smaller, every model at its defaults (about 10 s)")
+                   help="the paper's beam against a copy ten times smaller, every model at its defaults")
     sub.add_parser("generality", parents=[common],
-                   help="the generality design through the runner at default settings (about 1.5 min)")
+                   help="the generality design through the runner at default settings")
     p = sub.add_parser("hard-cases", parents=[common],
-                       help="the hard-case design of the error estimate, every model (about 20 min for 12 cases)")
+                       help="the hard-case design of the error estimate, every model")
     p.add_argument("--cases", type=int, default=12, help="scenes of the design (default 12, two of each kind)")
     p.add_argument("--store", help="results store to reuse (default: a scratch store, removed afterwards)")
-    p = sub.add_parser("all", parents=[common], help="every subcommand above, in order (about 31 min)")
+    p = sub.add_parser("all", parents=[common], help="every subcommand above, in order")
     p.set_defaults(cases=12, store=None, section=None, full_window=3.0, window=(1.0, 3.0), long_run=True,
                    abrupt_window=1.5)
+    p = sub.add_parser("fragments", help="rewrite every generated block of docs/*.md and README.md from "
+                       "the committed sources (reports/, docs/data/)")
+    p.add_argument("--check", action="store_true", help="change nothing; exit 1 naming each stale block")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
     args = parser.parse_args(argv)
+    if args.command == "fragments":
+        return fragments.main(args.check)
     if args.repeat < 1:
         parser.error("--repeat must be >= 1")
     if args.command in ("axial-ringing", "all") and not 0 < args.window[0] < args.window[1]:
         parser.error("--window: need 0 < T1 < T2")
 
+    if args.write and getattr(args, "section", None):
+        parser.error("--write: a data file holds every table of its subcommand; drop --section")
+
     commands = list(COMMANDS) if args.command == "all" else [args.command]
     for command in commands:
-        start = time.perf_counter()
-        header(command)
-        COMMANDS[command](args)
-        print(f"# {command}: {time.perf_counter() - start:.0f} s")
-        print()
-        sys.stdout.flush()
+        run_command(command, args)
     return 0
+
+
+def run_command(command: str, args: argparse.Namespace) -> None:
+    """Print one subcommand's tables; with ``--write`` also keep them in docs/data/<command>.json."""
+    start = time.perf_counter()
+    TABLES.clear()
+    provenance = io.StringIO()
+    with contextlib.redirect_stdout(provenance):
+        header(command)
+    print(provenance.getvalue(), end="")
+    COMMANDS[command](args)
+    print(f"# {command}: {time.perf_counter() - start:.0f} s")
+    print()
+    sys.stdout.flush()
+    if args.write:
+        path = fragments.DATA / f"{command}.json"
+        path.parent.mkdir(exist_ok=True)
+        data = {"command": command, "arguments": sys.argv[1:],
+                "provenance": [line for line in provenance.getvalue().splitlines() if line],
+                "tables": TABLES}
+        path.write_text(json.dumps(data, indent=1, ensure_ascii=False) + "\n")
+        print(f"# wrote {path.relative_to(ROOT)}")
 
 
 if __name__ == "__main__":
