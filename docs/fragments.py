@@ -304,8 +304,8 @@ def scene_keys() -> str:
 #: What each subcommand does, in the README's words (its usage comes from its argparse parser).
 COMMANDS = {
     "critical": "Table 1: θ̇_cr of the linear model beside the paper and the continuum; JSON list of "
-                "`{tip_mass, n, critical_speed, paper, continuum}` (kg, -, rad/s); `--check`: exit 1 if a row is "
-                "off the paper's two printed decimals (CI)",
+                "`{tip_mass, n, critical_rate, paper, continuum}` (kg, -, rad/s; `critical_speed`: its former "
+                "name); `--check`: exit 1 if a row is off the paper's two printed decimals (CI)",
     "campbell": "frequencies against hub rate per model and the continuum (at most {MAX_MODES} modes), Southwell "
                 "coefficients; JSON list of `{model, rate, mode, frequency, method}` (rad/s; null: unstable; "
                 "`eigen` or `identified`)",

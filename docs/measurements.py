@@ -485,7 +485,7 @@ def cmd_generality(args) -> None:
             (runs,) = runner.scenes([scene])
             for name, run in runs.items():
                 reference = runner.result(scene, refined(run.configuration))
-                rows.append([scene.name, f"{b.length:.3g}", f"{continuum.critical_speed(b) / (2 * math.pi):.3g}",
+                rows.append([scene.name, f"{b.length:.3g}", f"{continuum.critical_rate(b) / (2 * math.pi):.3g}",
                              f"{b.tip_mass / b.beam_mass:.3g}", name, run.configuration.label(),
                              len(run.refinements), run.result.status, run.verified,
                              f"{max(run.estimated_error.values()):.2g}",

@@ -39,7 +39,7 @@ def first_eigenvalue(mass_ratio: float) -> float:
     return float(brentq(frequency_equation, 1e-3, 2.0, args=(mass_ratio,), xtol=1e-14))
 
 
-def critical_speed(beam: BeamParameters) -> float:
+def critical_rate(beam: BeamParameters) -> float:
     """Continuum critical hub rate theta'_cr = omega_1 of the non-rotating beam, rad/s."""
     lam = first_eigenvalue(beam.tip_mass / beam.beam_mass)
     return lam**2 * float(np.sqrt(beam.bending_stiffness / (beam.mass_per_length * beam.length**4)))

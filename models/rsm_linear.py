@@ -58,7 +58,7 @@ OPTIONS = ("segments", "method", "rtol", "rk4_safety", "modes", "terms", "initia
            "divergence_threshold", "max_steps")
 
 
-def critical_speed(beam: BeamParameters, segments: int, terms=None) -> float | None:
+def critical_rate(beam: BeamParameters, segments: int, terms=None) -> float | None:
     """Critical hub rate theta'_cr in rad/s where K - theta'^2 M_m is singular (eq. 33 bis).
 
     M_m is only semidefinite (zero for the rotations), so the problem is solved in the

@@ -56,7 +56,7 @@ def scenes(models=("chain", "ancf")) -> list[Scene]:
     """Every beam of the design spun up below and past its theta'_cr, at default settings."""
     out = []
     for name, beam in beams():
-        critical = continuum.critical_speed(beam)
+        critical = continuum.critical_rate(beam)
         period = 2 * math.pi / critical
         for label, factor in RATES.items():
             out.append(Scene(

@@ -236,7 +236,7 @@ def test_the_heaviest_tip_gives_the_spring_mass_rate_in_both_columns():
     heaviest = MAX_TIP_RATIO * beam.beam_mass
     (row,) = critical_table([heaviest])
     spring_mass = math.sqrt(3 * beam.bending_stiffness / (beam.length**3 * heaviest))
-    assert row.critical_speed == pytest.approx(spring_mass, rel=1e-9)
+    assert row.critical_rate == pytest.approx(spring_mass, rel=1e-9)
     assert row.continuum == pytest.approx(spring_mass, rel=1e-9)
     with pytest.raises(ValueError, match=r"tip_mass = 1e\+29: must be 0 or in \[1e-30, 1.62e\+12\] kg"):
         critical_table([1e29])

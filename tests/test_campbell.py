@@ -28,11 +28,11 @@ def _with_tip_mass(tip_mass: float):
 
 
 @pytest.mark.parametrize("tip_mass", [0.0, 0.5])
-def test_linear_branch_reaches_zero_at_the_critical_speed(tip_mass):
+def test_linear_branch_reaches_zero_at_the_critical_rate(tip_mass):
     """Mode 1 of the paper's model: omega^2 falls linearly in W^2 and reaches zero at
-    rsm_linear.critical_speed (eq. 33 bis); past it the mode is unstable (null), mode 2 not."""
+    rsm_linear.critical_rate (eq. 33 bis); past it the mode is unstable (null), mode 2 not."""
     beam = BeamParameters(tip_mass=tip_mass)
-    critical = rsm_linear.critical_speed(beam, 20)
+    critical = rsm_linear.critical_rate(beam, 20)
     rates = critical * np.array([0.99, 0.995])
     squared = np.array([rsm_linear.frequencies(beam, 20, w, 1)[0] ** 2 for w in rates])
     slope, intercept = np.polyfit(rates**2, squared, 1)
@@ -166,7 +166,7 @@ def test_the_record_reads_back_from_its_json_and_its_files(tmp_path):
     points = campbell.campbell(PAPER, [0.0, 0.5, 4.0], ("chain", "rsm"), 2, runner=Runner.open(tmp_path / "store"))
     record = campbell.campbell_record(PAPER, points)
     assert (record.rates, record.models, record.modes) == ((0.0, 0.5, 4.0), ("rsm", "chain"), 2)
-    assert record.critical_speeds == {"rsm": pytest.approx(rsm_linear.critical_speed(PAPER.beam, PAPER.discretisation.segments), rel=1e-12)}
+    assert record.critical_rates == {"rsm": pytest.approx(rsm_linear.critical_rate(PAPER.beam, PAPER.discretisation.segments), rel=1e-12)}
     assert [p for p in record.points if p.frequency is None] == [campbell.Point("rsm", 4.0, 1, None, "eigen")]
     assert {p.method for p in record.points if p.model == "chain"} == {"identified"}
     assert [(fit.model, fit.mode, fit.rates) for fit in record.southwell] == [
@@ -225,12 +225,12 @@ def test_unstable_modes_are_counted_over_the_whole_spectrum(rate):
 
 
 @pytest.mark.parametrize("segments", [20, 50])
-def test_below_the_critical_speed_every_mode_is_stable(segments):
+def test_below_the_critical_rate_every_mode_is_stable(segments):
     """Below theta'_cr K_W is positive definite and the lowest |s| give the frequencies: 40
     of them as the dense spectrum has them (an Arnoldi eigenvalue's real part is round-off
     there, up to 1e-9 |s| at n = 50; taken for growth it dropped modes)."""
     beam = BeamParameters()
-    rate = 0.9 * rsm_linear.critical_speed(beam, segments)
+    rate = 0.9 * rsm_linear.critical_rate(beam, segments)
     reference = _modes(_dense_spectrum(beam, rate, segments=segments)[0], 40)
     assert np.all(np.isfinite(reference))
     np.testing.assert_allclose(rsm_linear.frequencies(beam, segments, rate, 40), reference, rtol=1e-8)

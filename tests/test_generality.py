@@ -39,7 +39,7 @@ def worst(result, reference, outputs):
 def test_the_design_spans_three_decades():
     design = [beam for _, beam in beams()]
     lengths = [b.length for b in design]
-    frequencies = [continuum.critical_speed(b) for b in design]
+    frequencies = [continuum.critical_rate(b) for b in design]
     ratios = [b.tip_mass / b.beam_mass for b in design]
     for values in (lengths, frequencies, ratios):
         assert max(values) / min(values) > 100, values
@@ -48,7 +48,7 @@ def test_the_design_spans_three_decades():
 
 @pytest.mark.parametrize("name, beam", beams())
 def test_linear_critical_rate_is_the_continuum_one(name, beam):
-    assert rsm_linear.critical_speed(beam, 20) == pytest.approx(continuum.critical_speed(beam), rel=5e-3)
+    assert rsm_linear.critical_rate(beam, 20) == pytest.approx(continuum.critical_rate(beam), rel=5e-3)
 
 
 @pytest.mark.parametrize("scene", SCENES, ids=[s.name for s in SCENES])

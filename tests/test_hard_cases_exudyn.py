@@ -289,7 +289,7 @@ def test_heavy_and_very_light_tip_mass_run_and_agree(tip_mass):
     and 0.052 % of its peak (1.56 m, 0.348 m), axial 0.14 % and 0.047 %; asserted with
     a margin of about 4: 0.2 % and 0.5 %."""
     beam = BeamParameters(tip_mass=tip_mass)
-    hub = SpinUp(0.8 * rsm_linear.critical_speed(beam, 20), 15.0)
+    hub = SpinUp(0.8 * rsm_linear.critical_rate(beam, 20), 15.0)
     chain = simulate("chain", beam, hub, 30.0)
     ancf = simulate("ancf", beam, hub, 30.0)
     for result in (chain, ancf):

@@ -28,7 +28,7 @@ def test_near_critical_bounded_below_diverged_above(tip_mass):
     run, no need for the reduced basis). Measured diverged_at, m_T = 0: 14.943, 13.556,
     12.455 s; m_T = 0.5 kg: 15.420, 13.892, 12.715 s."""
     beam = BeamParameters(tip_mass=tip_mass)
-    critical = rsm_linear.critical_speed(beam, 20)
+    critical = rsm_linear.critical_rate(beam, 20)
     below = rsm_linear.simulate(beam, SpinUp(0.98 * critical, 15.0), NEAR_CRITICAL_END)
     assert below.status == "ok" and below.time[-1] == pytest.approx(NEAR_CRITICAL_END)
     assert np.abs(below.tip_transverse).max() < 0.3 * beam.length
@@ -123,12 +123,12 @@ def test_abrupt_spin_up_long_run_has_no_step_size_collapse(long_run):
 TIP_MASSES = (1e-6, 0.1, 0.5, 5.0)
 
 
-def test_critical_speed_follows_continuum_for_extreme_tip_masses():
+def test_critical_rate_follows_continuum_for_extreme_tip_masses():
     """theta'_cr at n = 20 against the clamped-free continuum with a tip mass. Measured
     relative differences +5.6e-4, +4.7e-4, +2.7e-4, +4.7e-5 for 1e-6, 0.1, 0.5, 5 kg (the
     segment model's O(1/n^2) error shrinks as the tip mass dominates the beam's 1.6 kg)."""
-    rsm = [rsm_linear.critical_speed(BeamParameters(tip_mass=m), 20) for m in TIP_MASSES]
-    cont = [continuum.critical_speed(BeamParameters(tip_mass=m)) for m in TIP_MASSES]
+    rsm = [rsm_linear.critical_rate(BeamParameters(tip_mass=m), 20) for m in TIP_MASSES]
+    cont = [continuum.critical_rate(BeamParameters(tip_mass=m)) for m in TIP_MASSES]
     for mass, a, c in zip(TIP_MASSES, rsm, cont):
         assert a == pytest.approx(c, rel=1e-3), mass
     assert all(x > y for x, y in zip(rsm, rsm[1:])), rsm
@@ -141,7 +141,7 @@ def test_extreme_tip_mass_runs_ok_below_critical(tip_mass):
     with 5 kg that is 2 pi / 0.79 = 8 s, and a 5 s ramp drives the linear model past L
     (measured: diverged). Measured peaks |eta_B|: 0.24 m (1e-6 kg), 0.80 m (5 kg)."""
     beam = BeamParameters(tip_mass=tip_mass)
-    critical = rsm_linear.critical_speed(beam, 20)
+    critical = rsm_linear.critical_rate(beam, 20)
     result = rsm_linear.simulate(beam, SpinUp(0.8 * critical, 30.0), 45.0)
     assert result.status == "ok" and result.time[-1] == pytest.approx(45.0)
     peak = np.abs(result.tip_transverse).max()

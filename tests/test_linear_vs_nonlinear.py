@@ -42,7 +42,7 @@ def test_linear_model_is_the_small_rate_limit_of_the_chain():
 def test_linear_model_diverges_beyond_critical_rate(final_rate):
     beam = BeamParameters()
     result = rsm_linear.simulate(beam, SpinUp(final_rate, 15.0), 30.0)
-    crossing = rsm_linear.critical_speed(beam, 20)
+    crossing = rsm_linear.critical_rate(beam, 20)
     assert final_rate > crossing
     assert result.status == "diverged"
     assert np.isfinite(result.tip_transverse).all()

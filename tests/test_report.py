@@ -65,7 +65,7 @@ def test_markdown_links_every_png(report):
 
 def test_report_data_are_the_runs(report):
     table = pd.read_csv(report / "table1.csv")
-    assert (abs(table["critical_speed"] - table["paper"]) < 0.005).all()
+    assert (abs(table["critical_rate"] - table["paper"]) < 0.005).all()
     series = pd.read_csv(report / "fig4-wf4_timeseries.csv")
     assert list(series.columns) == ["model", "time", "tip_transverse", "tip_axial"]
     direct = models.simulate("rsm", models.BeamParameters(), models.hub.SpinUp(4.0, 15.0), 30.0, 0.01)

@@ -28,7 +28,7 @@ def test_fig4_bounded_below_critical_and_diverged_above(final_rate, status):
         assert np.abs(result.tip_transverse).max() < 0.1 * beam.length
     else:
         # growth starts once the hub rate passes theta'_cr (at t = 9.29 s)
-        crossing = crosses_critical_at(SpinUp(final_rate, 15.0), rsm_linear.critical_speed(beam, 20), 30.0)
+        crossing = crosses_critical_at(SpinUp(final_rate, 15.0), rsm_linear.critical_rate(beam, 20), 30.0)
         assert crossing < result.diverged_at < 15.0
         assert result.time[-1] <= result.diverged_at < result.time[-1] + 0.01
 

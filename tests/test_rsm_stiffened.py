@@ -30,10 +30,10 @@ def _smallest_eigenvalue(beam: BeamParameters, rate: float, terms, segments: int
 def test_stiffened_model_has_no_critical_rate(tip_mass):
     """K + theta'^2 (K_G - M_m) stays positive definite up to 20 theta'_cr (n = 20) while the
     paper's K - theta'^2 M_m turns indefinite just past theta'_cr; rsm-stiffened's
-    critical_speed is None."""
+    critical_rate is None."""
     beam = BeamParameters(tip_mass=tip_mass)
-    critical = rsm_linear.critical_speed(beam, 20)
-    assert rsm_linear.critical_speed(beam, 20, ALL) is None
+    critical = rsm_linear.critical_rate(beam, 20)
+    assert rsm_linear.critical_rate(beam, 20, ALL) is None
     for factor in (0.5, 1.01, 2.0, 5.0, 10.0, 20.0):
         assert _smallest_eigenvalue(beam, factor * critical, ALL) > 0.0, factor
     assert _smallest_eigenvalue(beam, 1.01 * critical, rsm_linear.DEFAULT_TERMS) < 0.0 < \
@@ -49,7 +49,7 @@ def test_the_stiffened_models_own_limit_is_a_discretisation_artefact():
         return float(rates[np.argmax([_smallest_eigenvalue(BeamParameters(), w, ALL, n) < 0.0 for w in rates])])
 
     coarse, fine = limit(10), limit(20)
-    assert coarse > 10 * rsm_linear.critical_speed(BeamParameters(), 10)
+    assert coarse > 10 * rsm_linear.critical_rate(BeamParameters(), 10)
     assert 1.8 < fine / coarse < 2.2
 
 
@@ -101,8 +101,8 @@ def test_without_stiffening_the_stiffened_model_is_the_papers():
 def test_without_softening_the_paper_model_has_no_critical_rate():
     terms = ["coriolis", "hub_acceleration"]
     beam = BeamParameters()
-    assert rsm_linear.critical_speed(beam, 20, terms) is None
-    frequencies = rsm_linear.frequencies(beam, 20, 3 * rsm_linear.critical_speed(beam, 20), 3, terms=terms)
+    assert rsm_linear.critical_rate(beam, 20, terms) is None
+    frequencies = rsm_linear.frequencies(beam, 20, 3 * rsm_linear.critical_rate(beam, 20), 3, terms=terms)
     assert np.all(np.isfinite(frequencies))
     assert spin_up("rsm", 4.0, tuple(terms)).status == "ok"
 

@@ -101,8 +101,8 @@ def test_run_command_writes_timeseries_and_summary(tmp_path, capsys):
 
     summary = json.loads((out / "mine" / "summary.json").read_text())
     assert summary["scene"] == load_scene(path).to_dict()
-    critical = rsm_linear.critical_speed(models.BeamParameters(), 6)
-    assert summary["critical_speed"] == pytest.approx(critical, rel=1e-12)
+    critical = rsm_linear.critical_rate(models.BeamParameters(), 6)
+    assert summary["critical_rate"] == pytest.approx(critical, rel=1e-12)
     # w_f = 4 rad/s over t_f = 15 s reaches theta'_cr (about 2.9 rad/s) only after the 3 s run
     assert summary["crosses_critical_at"] is None
     rsm = summary["models"]["rsm"]
@@ -125,7 +125,7 @@ def test_summary_of_a_diverging_scene(tmp_path):
     summary = json.loads((out / "fig4-wf4" / "summary.json").read_text())
     crossing, rsm = summary["crosses_critical_at"], summary["models"]["rsm"]
     hub = SpinUp(4.0, 15.0)
-    assert float(hub.angular_velocity(crossing)) == pytest.approx(summary["critical_speed"], rel=1e-10)
+    assert float(hub.angular_velocity(crossing)) == pytest.approx(summary["critical_rate"], rel=1e-10)
     assert 9.0 < crossing < 10.0  # Fig. 4, w_f = 4: theta_dot reaches 2.91 rad/s near 9.6 s
     assert rsm["status"] == "diverged" and crossing < rsm["diverged_at"] < 15.0
     assert rsm["max_abs_tip_transverse"] > 1.0  # grew to the divergence bound L = 8 m
@@ -135,15 +135,15 @@ def test_summary_of_a_diverging_scene(tmp_path):
 
 @pytest.mark.parametrize("terms", [["softening", "coriolis", "hub_acceleration"], ["coriolis", "hub_acceleration"],
                                    ["softening", "stiffening"]])
-def test_summary_critical_speed_is_that_of_the_terms_kept(tmp_path, capsys, terms):
+def test_summary_critical_rate_is_that_of_the_terms_kept(tmp_path, capsys, terms):
     path = write_scene(tmp_path, "terms", models_list=("rsm-stiffened",), run={"end_time": 0.5, "terms": terms})
     out = tmp_path / "out"
     assert main(["run", str(path), "--out", str(out)]) == 0
     summary = json.loads((out / "terms" / "summary.json").read_text())
     beam = load_scene(path).beam
-    critical = rsm_linear.critical_speed(beam, 6, terms)
+    critical = rsm_linear.critical_rate(beam, 6, terms)
     # theta'_cr exists only with the softening and without the stiffening (docs/stiffened-model.md, S10)
-    assert summary["critical_speed"] == critical
+    assert summary["critical_rate"] == critical
     assert (critical is None) == ("softening" not in terms or "stiffening" in terms)
     assert summary["crosses_critical_at"] is None
     assert ("have no theta'_cr" in capsys.readouterr().out) == (critical is None)
@@ -173,7 +173,7 @@ def test_constant_rate_scene_above_critical_crosses_at_zero(tmp_path):
     assert main(["run", str(path), "--out", str(out), "--json"]) == 0
     summary = json.loads((out / "const" / "summary.json").read_text())
     assert summary["scene"]["hub"] == {"profile": "constant", "final_rate": 3.5, "ramp_time": None, "initial_rate": None}
-    assert summary["crosses_critical_at"] == 0.0 < summary["critical_speed"] < 3.5
+    assert summary["crosses_critical_at"] == 0.0 < summary["critical_rate"] < 3.5
     assert summary["models"]["rsm"]["status"] == "ok"
 
 

@@ -13,7 +13,7 @@ from models import BeamParameters, ConstantRate, SpinUp, continuum, rotating_con
 @pytest.mark.parametrize("tip_mass", [0.0, 0.5])
 def test_non_rotating_frequency_is_the_closed_form(tip_mass):
     beam = BeamParameters(tip_mass=tip_mass)
-    assert rotating_continuum.frequencies(beam, 0.0, 1)[0] == pytest.approx(continuum.critical_speed(beam), rel=1e-7)
+    assert rotating_continuum.frequencies(beam, 0.0, 1)[0] == pytest.approx(continuum.critical_rate(beam), rel=1e-7)
 
 
 def test_zero_order_branch_softens_as_omega_squared_minus_rate_squared():

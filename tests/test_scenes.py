@@ -62,7 +62,7 @@ def test_bundled_scenes_are_the_papers():
         assert scene.description.startswith("Non-paper beam:")
         assert scene.beam.length == length and scene.hub.motion() == SpinUp(final_rate, ramp_time)
         assert scene.run.output_step == scales.output_step(scene.beam, scene.hub.motion(), scene.run.end_time)
-        assert scene.hub.final_rate > continuum.critical_speed(scene.beam)  # past theta'_cr
+        assert scene.hub.final_rate > continuum.critical_rate(scene.beam)  # past theta'_cr
 
 
 def test_bundled_scenes_are_package_data():

@@ -23,7 +23,7 @@ from validation.studies.sweep import DEPRECATED_COLUMNS, SweepRecord, run_sweep,
 
 ISSUE_COLUMNS = ["model", "status", "diverged_at", "max_abs_tip_transverse", "max_abs_tip_axial", "critical_speed",
                  "estimated_error", "wall_time_s", "source"]
-UNIT_COLUMNS = ["diverged_at_s", "max_abs_tip_transverse_m", "max_abs_tip_axial_m", "critical_speed_rad_s"]
+UNIT_COLUMNS = ["diverged_at_s", "max_abs_tip_transverse_m", "max_abs_tip_axial_m", "critical_rate_rad_s"]
 #: A point counts as near theta'_cr, and is left out of the exact check, within 3 % of it: on
 #: the short run below a rate 1 % above it already diverges, but that margin is not the claim.
 NEAR = 0.03
@@ -163,8 +163,8 @@ def test_linear_model_diverges_exactly_where_the_rate_exceeds_its_critical_rate(
     record = sweep_record(spec, run_sweep(spec, Runner.open(tmp_path / "store", execution=Execution(workers=1))))
     checked, near = 0, 0
     for row in record.rows:
-        critical = rsm_linear.critical_speed(BeamParameters(length=2.0, tip_mass=row.values["beam.tip_mass"]), 5)
-        assert row.critical_speed_rad_s == pytest.approx(critical, rel=1e-12)
+        critical = rsm_linear.critical_rate(BeamParameters(length=2.0, tip_mass=row.values["beam.tip_mass"]), 5)
+        assert row.critical_rate_rad_s == pytest.approx(critical, rel=1e-12)
         margin = row.values["hub.final_rate"] / critical - 1.0
         if abs(margin) < NEAR:
             near += 1
@@ -253,6 +253,6 @@ def test_the_record_reads_back_from_its_json_and_its_files(tmp_path):
         assert (line["hub.final_rate"], line["discretisation.segments"]) == (row.values["hub.final_rate"], row.values["discretisation.segments"])
         assert (line["model"], line["status"], line["source"]) == (row.model, row.status, row.source)
         assert line["max_abs_tip_transverse_m"] == line["max_abs_tip_transverse"] == row.max_abs_tip_transverse_m
-        assert line["critical_speed_rad_s"] == row.critical_speed_rad_s
+        assert line["critical_rate_rad_s"] == row.critical_rate_rad_s
         assert (pd.isna(line["diverged_at_s"]) and row.diverged_at_s is None) or line["diverged_at_s"] == row.diverged_at_s
         assert pd.isna(line["max_abs_tip_axial_m"]) and pd.isna(line["max_abs_tip_axial"])

@@ -175,7 +175,7 @@ def test_an_abrupt_spin_up_of_a_slender_beam_is_flagged_then_refined(tmp_path):
     smaller than that error, so the run is not verified, and the runner refines the elements
     until it is, within a bound of its error."""
     beam = dict(beams())["b02"]
-    critical = continuum.critical_speed(beam)
+    critical = continuum.critical_rate(beam)
     period = 2 * math.pi / critical
     scene = Scene(name="abrupt", beam=beam, hub=HubSpec("spin-up", 1.5 * critical, 1.5 * period),
                   run=RunSpec(end_time=3 * period, models=("ancf",)))

@@ -152,7 +152,7 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(points_json(record))
     else:
-        print(_format(title(record), points_frame(record.points), record.critical_speeds, record.southwell,
+        print(_format(title(record), points_frame(record.points), record.critical_rates, record.southwell,
                       campbell.SOUTHWELL_RATES * record.omega_1, scale, unit))
     if out is not None:
         write_campbell(out, record, args.dimensionless)

@@ -49,11 +49,13 @@ def run(args: argparse.Namespace) -> int:
     from validation.support.jsonio import to_json
 
     rows = critical_table(args.tip_mass, args.n)
-    print(to_json([asdict(row) for row in rows]) if args.json else format_table(rows))
+    # critical_speed: the former name of critical_rate, kept for the scripts that read it
+    print(to_json([asdict(row) | {"critical_speed": row.critical_rate} for row in rows]) if args.json
+          else format_table(rows))
     if args.check:
-        off = [row for row in rows if row.paper is not None and abs(row.critical_speed - row.paper) > CHECK_TOLERANCE]
+        off = [row for row in rows if row.paper is not None and abs(row.critical_rate - row.paper) > CHECK_TOLERANCE]
         for row in off:
-            print(f"check: m_T = {row.tip_mass:g} kg: suite {row.critical_speed:.4f} rad/s, paper {row.paper:.2f} rad/s",
+            print(f"check: m_T = {row.tip_mass:g} kg: suite {row.critical_rate:.4f} rad/s, paper {row.paper:.2f} rad/s",
                   file=sys.stderr)
         return 1 if off else 0
     return 0

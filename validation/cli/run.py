@@ -33,7 +33,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def _format(summary: dict, folder: Path, files: tuple[str, ...]) -> str:
     """A few lines for people: theta'_cr, the crossing and one row per model."""
-    crossing, critical = summary["crosses_critical_at"], summary["critical_speed"]
+    crossing, critical = summary["crosses_critical_at"], summary["critical_rate"]
     lines = [
         f"{summary['scene']['name']}: "
         + ("the linear model's terms have no theta'_cr" if critical is None else

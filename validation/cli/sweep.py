@@ -69,7 +69,7 @@ def summary_text(record: SweepRecord, where: str, folder: Path, files: list[Path
         for row in rows:
             lines.append("  " + "  ".join(f"{str(row.values[key]):>{width}}" for key in spec.keys)
                          + f"  {row.model:13s} {row.status:9s} {number(row.max_abs_tip_transverse_m, '14.6g')}"
-                         f" {number(row.critical_speed_rad_s, '16.4f'):>16} {row.wall_time_s:8.3f}  {row.source}")
+                         f" {number(row.critical_rate_rad_s, '16.4f'):>16} {row.wall_time_s:8.3f}  {row.source}")
     return "\n".join(lines)
 
 

@@ -13,7 +13,7 @@ from validation.pipeline.scene import Scene
 def critical_rate(scene: Scene, model: str) -> float | None:
     """theta'_cr (rad/s) of ``model`` on ``scene`` at its n, with the terms of eq. (28) the model keeps
     there (``run.terms``, else its own); None for a model without one (the Exudyn models, and
-    a linear model keeping the stiffening or not the softening; ``rsm_linear.critical_speed``).
+    a linear model keeping the stiffening or not the softening; ``rsm_linear.critical_rate``).
     """
     if model not in LINEAR_MODELS:
         return None
@@ -24,4 +24,4 @@ def critical_rate(scene: Scene, model: str) -> float | None:
 @functools.lru_cache(maxsize=4096)
 def _critical_rate(beam: BeamParameters, segments: int, terms: Collection[str]) -> float | None:
     # the points of a rate sweep, and the models of a scene, share their beam: one eigenproblem
-    return rsm_linear.critical_speed(beam, segments, terms)
+    return rsm_linear.critical_rate(beam, segments, terms)

@@ -4,8 +4,9 @@
 ``model, time`` and the scene's outputs ``tip_transverse, tip_axial`` (time in s, eta_B and
 xi_B - xi_B(0) in m).
 
-``summary.json``: the scene as loaded (every key, defaults filled in), ``critical_speed``
-theta'_cr of the linear model at the scene's n, tip mass and ``run.terms`` (rad/s; null where those terms have none),
+``summary.json``: the scene as loaded (every key, defaults filled in), ``critical_rate``
+theta'_cr of the linear model at the scene's n, tip mass and ``run.terms`` (rad/s; null where those terms have none;
+also under its former name ``critical_speed``),
 ``crosses_critical_at`` (first time the hub rate exceeds it, s, or null), and per model
 ``status``, ``diverged_at`` (s or null), ``divergence`` (``physical``: the linear model past
 its theta'_cr; ``numerical``; or null), ``max_abs_tip_transverse`` and
@@ -60,8 +61,8 @@ class SceneResults:
     summary: dict[str, Any]
 
 
-def crosses_critical_at(hub: HubProfile, critical_speed: float, end_time: float) -> float | None:
-    """First time t in [0, end_time] (s) at which |theta_dot(t)| exceeds ``critical_speed``
+def crosses_critical_at(hub: HubProfile, critical_rate: float, end_time: float) -> float | None:
+    """First time t in [0, end_time] (s) at which |theta_dot(t)| exceeds ``critical_rate``
     (rad/s), or None if it does not within the run.
 
     ``SpinUp``: theta_dot runs monotonically from w_0 to w_f over [0, t_f] (its derivative
@@ -70,15 +71,15 @@ def crosses_critical_at(hub: HubProfile, critical_speed: float, end_time: float)
     first falls to 0), found by Brent's method; 0 if |w_0| already exceeds it.
     ``ConstantRate``: 0 if |rate| exceeds it, else None.
     """
-    if hub.max_rate <= critical_speed:
+    if hub.max_rate <= critical_rate:
         return None
     if isinstance(hub, ConstantRate):
         return 0.0
     if isinstance(hub, SpinUp):
-        if abs(hub.initial_rate) > critical_speed:
+        if abs(hub.initial_rate) > critical_rate:
             return 0.0
         ramp = hub.ramp_time
-        t = brentq(lambda s: abs(float(hub.angular_velocity(float(s)))) - critical_speed, 0.0, ramp, xtol=1e-12)
+        t = brentq(lambda s: abs(float(hub.angular_velocity(float(s)))) - critical_rate, 0.0, ramp, xtol=1e-12)
         return float(t) if t <= end_time else None
     raise TypeError(f"crosses_critical_at: no rule for hub profile {type(hub).__name__}")
 
@@ -124,7 +125,8 @@ def scene_summary(scene: Scene, runs: dict[str, ModelRun]) -> dict[str, Any]:
     return {
         "scene": scene.to_dict(),
         "scene_source": scene.source,
-        "critical_speed": critical,
+        "critical_rate": critical,
+        "critical_speed": critical,  # its name before the suite said "critical rate" everywhere
         "crosses_critical_at": None if critical is None else crosses_critical_at(scene.hub.motion(), critical,
                                                                                   scene.run.end_time),
         "models": {name: model_summary(run, scene.tip_outputs) for name, run in runs.items()},

@@ -469,17 +469,17 @@ def refine_until(
         config = finer
 
 
-def divergence(result: SimulationResult, model: str, critical_speed: float | None, hub) -> str | None:
+def divergence(result: SimulationResult, model: str, critical_rate: float | None, hub) -> str | None:
     """``physical``, ``numerical`` or None (the run did not diverge); see the module docstring.
-    ``critical_speed`` (rad/s) is the model's theta'_cr, None where it has none."""
+    ``critical_rate`` (rad/s) is the model's theta'_cr, None where it has none."""
     if result.status != "diverged":
         return None
-    if (model in LINEAR_MODELS and critical_speed is not None
-            and abs(float(hub.angular_velocity(result.diverged_at))) > critical_speed):
+    if (model in LINEAR_MODELS and critical_rate is not None
+            and abs(float(hub.angular_velocity(result.diverged_at))) > critical_rate):
         return "physical"
     return "numerical"
 
 
-def numerical_trouble(result: SimulationResult, model: str, critical_speed: float | None, hub) -> bool:
+def numerical_trouble(result: SimulationResult, model: str, critical_rate: float | None, hub) -> bool:
     """True if the run failed or diverged numerically: refining its step may mend it."""
-    return result.status == "failed" or divergence(result, model, critical_speed, hub) == "numerical"
+    return result.status == "failed" or divergence(result, model, critical_rate, hub) == "numerical"

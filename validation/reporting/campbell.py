@@ -52,7 +52,7 @@ def write_campbell(out: OutputFolder | str | os.PathLike, record: CampbellRecord
         out = OutputFolder(out)
         out.claim(CAMPBELL_FILES)
     frame = points_frame(record.points)
-    figure = campbell_diagram(title(record), frame, record.critical_speeds,
+    figure = campbell_diagram(title(record), frame, record.critical_rates,
                               record.omega_s if dimensionless else None)
     written = [out.write("campbell.png", png(figure)),
                out.write("campbell.csv", frame.to_csv(index=False)),

@@ -50,11 +50,11 @@ _CLIP_MARGIN = 1.6
 def critical_rate_curve(curve: pd.DataFrame, table: pd.DataFrame) -> Figure:
     """Paper Fig. 5: theta'_cr against m_T.
 
-    ``curve`` has columns tip_mass (kg), critical_speed and continuum (rad/s); ``table``
+    ``curve`` has columns tip_mass (kg), critical_rate and continuum (rad/s); ``table``
     has tip_mass and paper (rad/s), the Table 1 points.
     """
     fig, ax = plt.subplots(figsize=(6.4, 4.2), layout="constrained")
-    ax.plot(curve["tip_mass"], curve["critical_speed"], color="tab:red", label="linear RSM, n = 20")
+    ax.plot(curve["tip_mass"], curve["critical_rate"], color="tab:red", label="linear RSM, n = 20")
     ax.plot(curve["tip_mass"], curve["continuum"], color="black", linestyle="--", linewidth=1,
             label="continuum (clamped-free beam with tip mass)")
     ax.plot(table["tip_mass"], table["paper"], "o", color="tab:blue", label="paper, Table 1")
@@ -70,13 +70,13 @@ def tip_response(
     title: str,
     results: dict[str, SimulationResult],
     hub: HubProfile,
-    critical_speed: float | None,
+    critical_rate: float | None,
     crosses_critical_at: float | None,
     outputs: tuple[str, ...] = OUTPUTS,
 ) -> Figure:
     """Paper Figs. 4, 6, 7 re-made: eta_B and xi_B - xi_B(0) (the scene's ``outputs``) of
     every model, hub rate on a second axis, the crossing of theta'_cr and the divergence of
-    the linear model marked (``critical_speed`` None: the terms kept have no theta'_cr).
+    the linear model marked (``critical_rate`` None: the terms kept have no theta'_cr).
 
     A diverging curve is clipped to the range of the bounded ones, so it cannot squash them.
     A run without samples (lost with its worker) is not drawn.
@@ -113,11 +113,11 @@ def tip_response(
         t = np.linspace(0.0, end_time, 400)
         rate_ax.plot(t, hub.angular_velocity(t), color="gray", linewidth=0.8,
                      label=r"hub rate $\dot\theta$")
-        if critical_speed is not None:
-            rate_ax.axhline(critical_speed, color="gray", linestyle="-.", linewidth=0.8,
-                            label=rf"$\dot\theta_{{cr}}$ = {critical_speed:.3f} rad/s")
+        if critical_rate is not None:
+            rate_ax.axhline(critical_rate, color="gray", linestyle="-.", linewidth=0.8,
+                            label=rf"$\dot\theta_{{cr}}$ = {critical_rate:.3f} rad/s")
         rate_ax.set_ylabel(r"hub rate $\dot\theta$ [rad/s]", color="gray")
-        rate_ax.set_ylim(0.0, 1.15 * max(hub.max_rate, critical_speed or 0.0))
+        rate_ax.set_ylim(0.0, 1.15 * max(hub.max_rate, critical_rate or 0.0))
     handles, labels = axes[0].get_legend_handles_labels()
     rate_handles, rate_labels = rate_ax.get_legend_handles_labels()
     fig.legend(handles + rate_handles, labels + rate_labels, fontsize=8, ncols=3,
@@ -209,13 +209,13 @@ def _positions(values) -> tuple[np.ndarray, list[str]]:
     return np.arange(len(values), dtype=float), [str(v) for v in values]
 
 
-def sweep_peaks(title: str, axis: tuple[str, list], rows: pd.DataFrame, critical_speed: float | None = None
+def sweep_peaks(title: str, axis: tuple[str, list], rows: pd.DataFrame, critical_rate: float | None = None
                 ) -> Figure:
     """1-D sweep: the peaks against the swept value, a line per model.
 
     ``axis``: (dotted key, its values); ``rows``: the sweep rows (columns key, model, status
     and the ``max_abs_*_m`` peaks in m). Crosses mark diverged runs (the peak before the bound
-    was passed); failed runs are left out. ``critical_speed`` (rad/s): theta'_cr drawn as a
+    was passed); failed runs are left out. ``critical_rate`` (rad/s): theta'_cr drawn as a
     vertical line (a rate sweep).
     """
     key, values = axis
@@ -233,9 +233,9 @@ def sweep_peaks(title: str, axis: tuple[str, list], rows: pd.DataFrame, critical
             ax.plot(x[order], drawn[column].to_numpy()[order], marker="o", markersize=4, **style)
             crossed = drawn["status"].to_numpy() == "diverged"
             ax.plot(x[crossed], drawn[column].to_numpy()[crossed], "x", color=style.get("color"), markersize=9)
-        if critical_speed is not None:
-            ax.axvline(critical_speed, color="gray", linestyle="-.", linewidth=0.8,
-                       label=rf"$\dot\theta_{{cr}}$ = {critical_speed:.3f} rad/s")
+        if critical_rate is not None:
+            ax.axvline(critical_rate, color="gray", linestyle="-.", linewidth=0.8,
+                       label=rf"$\dot\theta_{{cr}}$ = {critical_rate:.3f} rad/s")
         if (rows[column].dropna() > 0).all():
             ax.set_yscale("log")
         ax.set_ylabel(_PEAK_LABELS[column])
@@ -416,7 +416,7 @@ def tension_profile(title: str, continuum: dict[str, tuple[np.ndarray, np.ndarra
 
 
 def beam_animation(title: str, results: dict[str, SimulationResult], hub: HubProfile,
-                   critical_speed: float | None, frames: np.ndarray, extent: float) -> bytes:
+                   critical_rate: float | None, frames: np.ndarray, extent: float) -> bytes:
     """GIF of the centre lines (``SimulationResult.shape``) in the rotating frame at the times
     ``frames`` (s), true to scale; a run that stopped early is named with its status from
     then on; eta is drawn within +-``extent`` m."""
@@ -450,8 +450,8 @@ def beam_animation(title: str, results: dict[str, SimulationResult], hub: HubPro
                 gone.append(f"{name}: {result.status} at t = {result.time[-1]:.2f} s")
         ended.set_text("\n".join(gone))
         rate = float(hub.angular_velocity(t))
-        versus = ("" if critical_speed is None else ("> " if rate > critical_speed else "< ")
-                  + rf"$\dot\theta_{{cr}}$ = {critical_speed:.2f} rad/s")
+        versus = ("" if critical_rate is None else ("> " if rate > critical_rate else "< ")
+                  + rf"$\dot\theta_{{cr}}$ = {critical_rate:.2f} rad/s")
         label.set_text(f"{title}\nt = {t:5.1f} s, hub rate {rate:.2f} rad/s " + versus)
         return [*lines.values(), ended]
 

@@ -136,7 +136,7 @@ def _campbell_sections(scenes: dict[str, Scene], study: Study, runner: Runner
         points = campbell.campbell(scene, rates, campbell.MODEL_NAMES, study.campbell_modes, runner=runner)
         record = campbell.campbell_record(scene, points)
         frame = points_frame(record.points)
-        omega_s, critical = record.omega_s, record.critical_speeds
+        omega_s, critical = record.omega_s, record.critical_rates
         name = f"campbell_{k}.png"
         pngs[name] = figures.png(figures.campbell_diagram(
             f"Campbell diagram, {label}: in-plane bending frequencies against hub rate, both divided by "
@@ -179,7 +179,7 @@ def _spin_up_sections(item: SceneResults) -> tuple[list[Section], dict[str, byte
     scene, runs, summary = item.scene, item.runs, item.summary
     results = {name: run.result for name, run in runs.items()}
     pngs = {"spin_up.png": figures.png(figures.tip_response(
-        f"{scene.name}: {scene.description}", results, scene.hub.motion(), summary["critical_speed"],
+        f"{scene.name}: {scene.description}", results, scene.hub.motion(), summary["critical_rate"],
         summary["crosses_critical_at"], scene.tip_outputs))}
     paper, stiffened = results["rsm"], results["rsm-stiffened"]
     nonlinear = [name for name in ("chain", "ancf") if name in results]
@@ -196,7 +196,7 @@ def _spin_up_sections(item: SceneResults) -> tuple[list[Section], dict[str, byte
                           f"({_peak(stiffened) / _peak(results[name]) - 1:+.1e})" for name in nonlinear)
     text = (
         f"Exercise `{SPIN_UP}`: the paper's Fig. 4 spin-up to {scene.hub.final_rate:g} rad/s in "
-        f"{scene.hub.ramp_time:g} s. The hub passes θ̇_cr = {summary['critical_speed']:.3f} rad/s "
+        f"{scene.hub.ramp_time:g} s. The hub passes θ̇_cr = {summary['critical_rate']:.3f} rad/s "
         + (f"at t = {crossing:.2f} s" if crossing is not None else "never in this window")
         + f". {leaves}, and {fate}. The first-order model stays bounded and close to the nonlinear pair: "
         f"{agreement}."
@@ -288,7 +288,7 @@ def _terms_sections(results: dict[str, SceneResults], study: Study, runner: Runn
     scene = base.scene
     pngs = {"terms_response.png": figures.png(figures.tip_response(
         "rsm-stiffened on the spin-up to 4 rad/s with one term of eq. (28) left out at a time", series,
-        scene.hub.motion(), base.summary["critical_speed"], base.summary["crosses_critical_at"], ("tip_transverse",)))}
+        scene.hub.motion(), base.summary["critical_rate"], base.summary["crosses_critical_at"], ("tip_transverse",)))}
     rates = campbell.default_rates(scene, study.campbell_rates)
     points, critical = [], {}
     for label, terms in sets.items():
@@ -333,7 +333,7 @@ def _animation_section(item: SceneResults, study: Study) -> tuple[list[Section],
         "accelerates and swinging about the straight line after the ramp. "
         f"One frame every {study.frame_step:g} s."
     )
-    gif = figures.beam_animation(scene.name, shown, scene.hub.motion(), summary["critical_speed"], frames, extent)
+    gif = figures.beam_animation(scene.name, shown, scene.hub.motion(), summary["critical_rate"], frames, extent)
     return [Section("Animation: linear against nonlinear", text, image="spin_up.gif")], {"spin_up.gif": gif}, {}
 
 

@@ -163,7 +163,7 @@ def provenance(results: list[SceneResults], report_time_s: float) -> dict:
 
 #: Column headers of the report's tables, in words with units (the CSV files keep the names).
 _HEADERS = {
-    "tip_mass": "tip mass m_T [kg]", "n": "segments n", "critical_speed": "θ̇_cr, suite [rad/s]",
+    "tip_mass": "tip mass m_T [kg]", "n": "segments n", "critical_rate": "θ̇_cr, suite [rad/s]",
     "paper": "θ̇_cr, paper [rad/s]", "continuum": "θ̇_cr, continuum [rad/s]",
     "suite_minus_paper": "suite − paper [rad/s]", "suite_minus_continuum": "suite − continuum [rad/s]",
     "scene": "scene", "model": "model", "status": "status", "diverged_at_s": "diverged at [s]",
@@ -205,8 +205,8 @@ def _sections(results: list[SceneResults], convergence: dict[str, pd.DataFrame],
 def _critical_sections() -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
     """Table 1 and the critical rate against tip mass (Fig. 5)."""
     table = pd.DataFrame([asdict(row) for row in critical_table()])
-    table["suite_minus_paper"] = table["critical_speed"] - table["paper"]
-    table["suite_minus_continuum"] = table["critical_speed"] - table["continuum"]
+    table["suite_minus_paper"] = table["critical_rate"] - table["paper"]
+    table["suite_minus_continuum"] = table["critical_rate"] - table["continuum"]
     curve = pd.DataFrame([asdict(row) for row in critical_table(list(np.linspace(0.0, 1.0, 41)))])
     sections = [
         Section(
@@ -220,7 +220,9 @@ def _critical_sections() -> tuple[list[Section], dict[str, bytes], dict[str, str
                 image="fig5_critical_rate.png"),
     ]
     pngs = {"fig5_critical_rate.png": figures.png(figures.critical_rate_curve(curve, table))}
-    return sections, pngs, {"table1.csv": table.to_csv(index=False), "fig5_critical_rate.csv": curve.to_csv(index=False)}
+    # critical_speed: the former name of the column critical_rate, kept for the scripts that read it
+    return sections, pngs, {name: frame.assign(critical_speed=frame["critical_rate"]).to_csv(index=False)
+                            for name, frame in (("table1.csv", table), ("fig5_critical_rate.csv", curve))}
 
 
 def _scene_sections(item: SceneResults) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
@@ -231,16 +233,16 @@ def _scene_sections(item: SceneResults) -> tuple[list[Section], dict[str, bytes]
     files = _scene_files(name)
     pngs = {files["response"]: figures.png(figures.tip_response(
         f"{name}: {scene.description}", series, scene.hub.motion(),
-        summary["critical_speed"], summary["crosses_critical_at"], scene.tip_outputs,
+        summary["critical_rate"], summary["crosses_critical_at"], scene.tip_outputs,
     ))}
     diffs = differences_frame(item.runs)
     csvs = {files["timeseries"]: timeseries_frame(item.runs, scene.tip_outputs).to_csv(index=False),
             files["differences"]: diffs.to_csv(index=False)}
     crossing = summary["crosses_critical_at"]
     crossing_text = (
-        f"the hub rate passes θ̇_cr = {summary['critical_speed']:.3f} rad/s at t = {crossing:.2f} s"
+        f"the hub rate passes θ̇_cr = {summary['critical_rate']:.3f} rad/s at t = {crossing:.2f} s"
         if crossing is not None else
-        f"the hub rate stays below θ̇_cr = {summary['critical_speed']:.3f} rad/s"
+        f"the hub rate stays below θ̇_cr = {summary['critical_rate']:.3f} rad/s"
     )
     sections = [Section(
         f"Scene `{name}`",

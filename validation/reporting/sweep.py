@@ -89,7 +89,7 @@ def sweep_figures(record: SweepRecord) -> dict[str, bytes]:
     names = figure_names(spec)
     if names == ("peaks.png",):
         key = spec.keys[0]
-        speeds = frame["critical_speed_rad_s"]
+        speeds = frame["critical_rate_rad_s"]
         critical = speeds.iloc[0] if key == RATE and speeds.nunique() == 1 else None
         return {"peaks.png": figures.png(figures.sweep_peaks(f"{spec.name}: peaks against {key}",
                                                              (key, _sorted(spec.axes[0][1])), frame, critical))}

@@ -119,8 +119,8 @@ class CampbellRecord:
         sqrt(EI/(rho A L^4)) and omega_1(0) of the continuum, rad/s.
     points : tuple of Point
         Every frequency (``campbell``).
-    critical_speeds : dict
-        theta'_cr (rad/s) of each model that has one (``critical_speeds``).
+    critical_rates : dict
+        theta'_cr (rad/s) of each model that has one (``critical_rates``).
     southwell : tuple of SouthwellFit
         The Southwell coefficients per model and mode (``southwell``).
     """
@@ -135,7 +135,7 @@ class CampbellRecord:
     omega_s: float
     omega_1: float
     points: tuple[Point, ...]
-    critical_speeds: dict[str, float]
+    critical_rates: dict[str, float]
     southwell: tuple[SouthwellFit, ...]
 
     def to_json(self) -> str:
@@ -211,9 +211,9 @@ def terms_of(scene: Scene, model: str) -> frozenset[str]:
     return default_terms(model) if scene.run.terms is None else frozenset(scene.run.terms)
 
 
-def critical_speeds(scene: Scene, models: Sequence[str]) -> dict[str, float]:
+def critical_rates(scene: Scene, models: Sequence[str]) -> dict[str, float]:
     """theta'_cr (rad/s) of each model in ``models`` that has one with its terms on ``scene``
-    (``validation.pipeline.runner.critical_speed``): where its mode 1 reaches zero."""
+    (``validation.pipeline.runner.critical_rate``): where its mode 1 reaches zero."""
     speeds = {name: critical_rate(scene, name) for name in models}
     return {name: speed for name, speed in speeds.items() if speed is not None}
 
@@ -303,5 +303,5 @@ def campbell_record(scene: Scene, points: Sequence[Point]) -> CampbellRecord:
         modes=max(point.mode for point in points), tip_mass=float(scene.beam.tip_mass),
         segments=scene.discretisation.segments, elements=scene.discretisation.elements, omega_s=float(scales.omega_s(scene.beam)),
         omega_1=omega_1, points=tuple(points),
-        critical_speeds={name: float(speed) for name, speed in critical_speeds(scene, names).items()},
+        critical_rates={name: float(speed) for name, speed in critical_rates(scene, names).items()},
         southwell=tuple(southwell(points, omega_1)))

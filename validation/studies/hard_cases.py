@@ -61,7 +61,7 @@ def design(count: int, seed: int = SEED, models: tuple[str, ...] = MODELS) -> li
     for k in range(count):
         kind = KINDS[k % len(KINDS)]
         beam = _beam(rng, 2.0 if kind == "heavy-tip" else 0.0)
-        critical = continuum.critical_speed(beam)
+        critical = continuum.critical_rate(beam)
         period = 2 * math.pi / critical
         hub, end, grid = HubSpec("spin-up", 0.5 * critical, 2 * period), 3 * period, Discretisation()
         names = models

@@ -17,7 +17,7 @@ A row (``SweepRow``) is one point and model; ``sweep.csv`` has one per line. Its
 * ``max_abs_tip_transverse_m``, ``max_abs_tip_axial_m``: peak |eta_B| and |xi_B - xi_B(0)| in m
   (empty for an output the scene leaves out). For a diverged run these are the peaks before
   the divergence bound was passed: its series end there;
-* ``critical_speed_rad_s``: theta'_cr of the linear model at the point's n, tip mass and
+* ``critical_rate_rad_s``: theta'_cr of the linear model at the point's n, tip mass and
   ``run.terms``, rad/s (empty where those terms have none);
 * ``estimated_error``: the largest over the scene's outputs of the run's estimated error
   (relative to the peak; ``ModelRun.estimated_error``); empty where the run carries none
@@ -30,7 +30,7 @@ A row (``SweepRow``) is one point and model; ``sweep.csv`` has one per line. Its
   message, or why the run was lost).
 
 Deprecated (``DEPRECATED_COLUMNS``): ``diverged_at``, ``max_abs_tip_transverse``,
-``max_abs_tip_axial`` and ``critical_speed`` repeat the columns named with their units (as
+``max_abs_tip_axial`` and ``critical_rate`` repeat the columns named with their units (as
 summary.csv names its columns), which come last; the old names keep their places for the
 scripts that read them for one release, then go. ``sweep.json``
 (``SweepRecord.to_json``) holds the spec, the column names, the rows (by column, null for
@@ -56,7 +56,7 @@ from validation.support.progress import Progress
 
 #: Deprecated column -> the unit-named column of the same values (one release beside it).
 DEPRECATED_COLUMNS = {"diverged_at": "diverged_at_s", "max_abs_tip_transverse": "max_abs_tip_transverse_m",
-                      "max_abs_tip_axial": "max_abs_tip_axial_m", "critical_speed": "critical_speed_rad_s"}
+                      "max_abs_tip_axial": "max_abs_tip_axial_m", "critical_speed": "critical_rate_rad_s"}
 #: Columns after the swept keys, in order: the nine the sweep was first written with, the five
 #: added beside them, then the unit-named ones (each deprecated name keeps its place).
 COLUMNS = ("model", "status", "diverged_at", "max_abs_tip_transverse", "max_abs_tip_axial", "critical_speed",
@@ -80,7 +80,7 @@ class SweepRow:
     diverged_at_s: float | None
     max_abs_tip_transverse_m: float | None
     max_abs_tip_axial_m: float | None
-    critical_speed_rad_s: float | None
+    critical_rate_rad_s: float | None
     estimated_error: float | None
     wall_time_s: float
     source: str
@@ -144,7 +144,7 @@ def sweep_record(spec: SweepSpec, runs: list[dict[str, ModelRun]]) -> SweepRecor
                 point=point.index, scene=point.scene.name, values={key: point.values[key] for key in spec.keys},
                 model=name, status=run.result.status, diverged_at_s=run.result.diverged_at,
                 max_abs_tip_transverse_m=summary.get("max_abs_tip_transverse"),
-                max_abs_tip_axial_m=summary.get("max_abs_tip_axial"), critical_speed_rad_s=critical,
+                max_abs_tip_axial_m=summary.get("max_abs_tip_axial"), critical_rate_rad_s=critical,
                 estimated_error=finite_or_none(largest_estimate(run)),
                 wall_time_s=run.result.wall_time_s,
                 source="lost" if run.lost else ("store" if run.cached else "computed"),

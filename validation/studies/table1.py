@@ -23,7 +23,7 @@ class CriticalRow:
 
     tip_mass: float
     n: int
-    critical_speed: float
+    critical_rate: float
     paper: float | None
     continuum: float
 
@@ -72,9 +72,9 @@ def critical_table(
             CriticalRow(
                 tip_mass=b.tip_mass,
                 n=n,
-                critical_speed=rsm_linear.critical_speed(b, n),
+                critical_rate=rsm_linear.critical_rate(b, n),
                 paper=TABLE_1.get(b.tip_mass),
-                continuum=continuum.critical_speed(b),
+                continuum=continuum.critical_rate(b),
             )
         )
     return rows
@@ -89,9 +89,9 @@ def format_table(rows: list[CriticalRow]) -> str:
     ]
     for row in rows:
         paper = f"{row.paper:7.2f}" if row.paper is not None else f"{'-':>7}"
-        diff = f"{row.critical_speed - row.paper:+12.4f}" if row.paper is not None else f"{'-':>12}"
+        diff = f"{row.critical_rate - row.paper:+12.4f}" if row.paper is not None else f"{'-':>12}"
         lines.append(
-            f"{row.tip_mass:9.3g} {row.n:5d} {paper} {row.critical_speed:9.4f} "
-            f"{row.continuum:10.4f} {diff} {row.critical_speed - row.continuum:+12.4f}"
+            f"{row.tip_mass:9.3g} {row.n:5d} {paper} {row.critical_rate:9.4f} "
+            f"{row.continuum:10.4f} {diff} {row.critical_rate - row.continuum:+12.4f}"
         )
     return "\n".join(lines)
