@@ -50,8 +50,8 @@ DEFAULT_RTOL = 1e-7
 DEFAULT_RK4_SAFETY = 0.9
 #: Terms the paper's model keeps: it has no geometric stiffness.
 DEFAULT_TERMS = frozenset({"softening", "coriolis", "hub_acceleration"})
-#: Largest n whose full spectrum ``frequencies`` computes (6n first-order states, dense):
-#: about 1 s on two cores at 200.
+#: Largest n whose full spectrum ``frequencies`` computes (6n first-order states, a dense
+#: eigenproblem whose cost grows as n^3).
 DENSE_SEGMENTS = 200
 #: Options of ``simulate`` (documented on ``models.simulate``).
 OPTIONS = ("segments", "method", "rtol", "rk4_safety", "modes", "terms", "initial_state", "shape_points",

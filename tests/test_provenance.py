@@ -1,9 +1,7 @@
-"""Provenance: the store's code digest unchanged by the move, git read-only, one record of what ran."""
+"""Provenance: the store's code digest, git read-only, one record of what ran."""
 
 from __future__ import annotations
 
-import ast
-import hashlib
 import math
 import os
 import platform
@@ -25,44 +23,21 @@ from validation.support.jsonio import finite_or_none, finite_values, to_json
 needs_git = pytest.mark.skipif(shutil.which("git") is None, reason="git is not installed")
 
 
-def _previous_without_docstrings(tree: ast.AST) -> ast.AST:
-    # verbatim from validation/pipeline/store.py before the digest moved (commit 7d96b47)
-    for node in ast.walk(tree):
-        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)):
-            body = node.body
-            if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant) \
-                    and isinstance(body[0].value.value, str):
-                node.body = body[1:] or [ast.Pass()]
-    return tree
-
-
-def _previous_code_digest(paths: list[Path]) -> str:
-    # verbatim from validation/pipeline/store.py before the digest moved (commit 7d96b47)
-    digest = hashlib.sha256()
-    for path in paths:
-        tree = _previous_without_docstrings(ast.parse(path.read_text(encoding="utf-8"), filename=str(path)))
-        digest.update(path.name.encode() + b"\0" + ast.dump(tree).encode() + b"\0")
-    return digest.hexdigest()
-
-
 def _hashed_files() -> list[Path]:
-    """The files the store's key hashed before the move: models/**/*.py, then the configuration mapping."""
+    """The files a store key hashes: models/**/*.py, then the configuration mapping."""
     root = Path(models.__file__).parent
     return sorted(root.rglob("*.py")) + [Path(store.__file__).with_name("configuration.py")]
 
 
-def test_code_digest_is_the_store_digest_it_replaces():
-    """Same files, same string: every stored result keeps its key."""
+def test_the_store_key_carries_the_digest_of_the_model_code():
+    """models/ and the configuration mapping, nothing else: a key of real content carries their
+    digest, and a digest of other files differs (the check can fail)."""
     paths = _hashed_files()
     assert len(paths) > 10
-    previous = _previous_code_digest(paths)
-    assert provenance.code_digest(paths) == previous
-    assert provenance.code_versions.__wrapped__()["models_source"] == previous
-    # a key of real content carries exactly that digest
-    content = result_content(load_scene("fig4-wf2"), "rsm")
-    assert content["versions"]["models_source"] == previous
-    # and a different file list is a different digest (the check can fail)
-    assert provenance.code_digest(paths[:-1]) != previous
+    digest = provenance.code_digest(paths)
+    assert provenance.code_versions.__wrapped__()["models_source"] == digest
+    assert result_content(load_scene("fig4-wf2"), "rsm")["versions"]["models_source"] == digest
+    assert provenance.code_digest(paths[:-1]) != digest
 
 
 def test_store_reexports_code_versions():

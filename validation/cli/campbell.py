@@ -15,8 +15,7 @@ from validation.cli.common import add_store_argument, folder_argument, runner, s
 DEFAULT_SCENE = "fig4-wf2"
 DEFAULT_MODES = 3
 #: Most modes a diagram takes: the continuum reference takes 8 elements a mode, a dense
-#: eigenproblem of 16 K unknowns at every rate (0.1 s for 50 modes here), and a diagram reads
-#: the lowest few.
+#: eigenproblem of 16 K unknowns at every rate, and a diagram reads the lowest few.
 MAX_MODES = 50
 #: Most rates one diagram takes (each is an eigenproblem per linear model and a run per Exudyn model).
 MAX_RATES = 1000

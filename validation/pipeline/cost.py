@@ -55,7 +55,7 @@ SECONDS_PER_STEP, SECONDS_PER_STEP_UNKNOWN = _calibration(CALIBRATION)
 RADAU_STEPS_PER_PERIOD = 15
 #: Beyond this n the full-basis Radau's absolute tolerances fall below the round-off floor of
 #: its Newton iteration and its steps collapse (measured: 2.5 times the steps at n = 320,
-#: a hundred times at 640; docs/design.md): steps grow as (n / SEGMENTS_FLOOR)^4 beyond.
+#: a hundred times at 640): steps grow as (n / SEGMENTS_FLOOR)^4 beyond.
 SEGMENTS_FLOOR = 160
 #: Radau follows an axial mode's undamped ringing while its amplitude is above this fraction
 #: of its absolute tolerance (``ringing_frequency``; measured, n = 6 to 40, spin-ups of 0.001
