@@ -103,7 +103,6 @@ def result_content(scene: Scene, config: Configuration | str) -> dict[str, Any]:
     }
 
 
-
 def stored_result(scene: Scene, config: Configuration, store: Store, force: bool = False
                   ) -> tuple[SimulationResult, bool, str]:
     """The result of ``config`` on ``scene`` from ``store``, computed and stored if absent (or
