@@ -310,11 +310,13 @@ COMMANDS = {
                 "coefficients; JSON list of `{model, rate, mode, frequency, method}` (rad/s; null: unstable; "
                 "`eigen` or `identified`)",
     "lesson": "the lesson on geometric stiffening (default `reports/lesson/`)",
-    "run": "run scenes through the results store; writes `DIR/<scene>/timeseries.csv` (`model, time, "
+    "run": "run scenes through the results store, on every core (`--workers N`); writes "
+           "`DIR/<scene>/timeseries.csv` (`model, time, "
            "tip_transverse, tip_axial`: s, m, m), `summary.json` and, with the `shape` output, `shape.npz`; "
            "default `DIR` is `results/`",
     "scenes": "the bundled scenes",
-    "sweep": "a parameter sweep: a scene TOML plus `[sweep]` (dotted `beam.`/`hub.`/`run.` keys to lists or "
+    "sweep": "a parameter sweep: a scene TOML plus `[sweep]` (dotted `beam.`/`hub.`/`run.`/`discretisation.` "
+             "keys to lists or "
              "`{start, stop, num}`, as `numpy.linspace`; at most {MAX_POINTS:,} points; example "
              "`docs/rate-tipmass.toml`); refused before anything runs if the estimated seconds of its runs the "
              "store lacks, summed, exceed `--max-cost` (default {SWEEP_MAX_COST}; `validation/pipeline/cost.py`); "
@@ -323,8 +325,9 @@ COMMANDS = {
              "`DIR/<name>/sweep.csv` (columns: `validation/studies/sweep.py`), `sweep.json` and maps; default "
              "`DIR` is `results/sweeps/`",
     "report": "the validation report (default `reports/`)",
-    "bench": "work-precision benchmark: `bench.json`, `bench.csv`, `scaling.csv`; the full form judges the "
-             "speed targets (exit 1 on a miss)",
+    "bench": "work-precision benchmark: `bench.json`, `bench.csv`, `scaling.csv`, `calibration.json` (the cost "
+             "estimate's seconds per step; `make bench` ships it); the full form judges the speed targets (exit 1 "
+             "on a miss)",
     "convergence": "peak η_B against ANCF elements and chain segments on `fig4-wf2`",
     "integrators": "Fig. 4 with the paper's RK4 and the adaptive Radau integrator",
 }

@@ -42,3 +42,14 @@ def _toml(value) -> str:
     if isinstance(value, dict):
         return "{" + ", ".join(f"{key} = {_toml(item)}" for key, item in value.items()) + "}"
     return repr(value).replace("'", '"')
+
+
+def chain_cost(folder: Path, segments: int) -> float:
+    """The cost guard's estimate (s) of ``write_scene``'s chain run at n = ``segments``: a budget
+    below it is one the run is over, whatever the machine's calibration."""
+    from validation.pipeline import cost
+    from validation.pipeline.configuration import Configuration
+    from validation.pipeline.scene import load_scene
+
+    scene = load_scene(write_scene(folder, "estimated", models_list=("chain",), discretisation={"segments": segments}))
+    return cost.estimate(scene, Configuration("chain")).seconds

@@ -150,7 +150,8 @@ def test_report_draws_the_bench(measured, tmp_path):
     base = load_scene("fig4-wf2")
     scene = replace(base, run=replace(base.run, end_time=1.0, models=("rsm",)))
     window = replace(scene, name="window", run=replace(scene.run, end_time=0.5))
-    report = write_report(tmp_path / "report", scenes=[scene], runner=Runner.open(tmp_path / "store"), bench=out / "bench.json",
+    report = write_report(tmp_path / "report", scenes=[scene],
+                          runner=Runner.open(tmp_path / "store"), bench=out / "bench.json",
                           convergence_scene=window)
     text = (report / "README.md").read_text()
     assert "Pareto front per model on `fig4-wf2`" in text and "rsm_speedup_over_rk4" in text
@@ -161,4 +162,5 @@ def test_report_draws_the_bench(measured, tmp_path):
     for png in ("bench_fig4-wf2_work_precision.png", "bench_scaling.png"):
         assert (report / png).stat().st_size > 0 and f"]({png})" in text
     with pytest.raises(ValueError, match="no such file"):
-        write_report(tmp_path / "again", scenes=[scene], runner=Runner.open(tmp_path / "store"), bench=tmp_path / "missing.json")
+        write_report(tmp_path / "again", scenes=[scene],
+                     runner=Runner.open(tmp_path / "store"), bench=tmp_path / "missing.json")

@@ -33,8 +33,11 @@ def test_the_committed_bench_json_reads_and_writes_back_unchanged(committed):
     rk4 = next(row for row in record.rows if row.scene == "fig4-wf2" and row.configuration.method == "rk4")
     assert rk4.configuration == Configuration("rsm", method="rk4") and rk4.series == "rsm RK4 (paper)"
     assert [t.name for t in record.targets] == list(committed["targets"])
+    assert record.reference_change == committed["reference_change"]
+    assert record.calibration.to_json()["seconds_per_step"] == committed["calibration"]["seconds_per_step"]
     # an older bench.json has no recorded reference change and no calibration: they stay absent
-    assert record.reference_change is None and record.calibration is None
+    older = BenchRecord.from_json({k: v for k, v in committed.items() if k not in ("reference_change", "calibration")})
+    assert older.reference_change is None and older.calibration is None
 
 
 def test_a_row_whose_label_is_not_that_of_its_knobs_is_refused(committed):
@@ -54,7 +57,8 @@ def test_the_report_prints_the_reference_change_the_bench_recorded(committed):
     record = BenchRecord.from_json(committed)
     assert "less than 1e-05 of its peak" in _reference_text(replace(record, reference_change=1e-5))
     assert "less than 1e-06 of its peak" in _reference_text(replace(record, reference_change=1e-6))
-    assert "a fraction of its peak that this older bench.json does not record" in _reference_text(record)
+    older = replace(record, reference_change=None)
+    assert "a fraction of its peak that this older bench.json does not record" in _reference_text(older)
     assert "Radau, rtol=1e-10" in _reference_text(record)  # the linear references' own configuration
 
 

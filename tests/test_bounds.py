@@ -19,7 +19,7 @@ from distributed import Client
 import models
 from models import BeamParameters, rotating_continuum, scales
 from cli_errors import one_line_error
-from scene_files import write_sweep_spec
+from scene_files import chain_cost, write_sweep_spec
 from validation.cli import EXIT_USAGE, main
 from validation.pipeline import cost, sweep, verification
 from validation.pipeline.configuration import resolved, scene_configuration
@@ -113,7 +113,7 @@ def test_a_sweep_over_its_budget_is_refused_before_anything_runs_and_stored_runs
 
 def test_a_run_over_its_own_budget_is_refused_naming_the_point(tmp_path, capsys):
     path = write_sweep_spec(tmp_path, "costly", {"discretisation.segments": [6, 400]}, models_list=("chain",),
-                            run={"max_cost": 1.0})
+                            run={"max_cost": chain_cost(tmp_path, 400) / 4})
     assert main(["sweep", str(path), "--store", str(tmp_path / "store"), "--out", str(tmp_path / "out")]) == EXIT_USAGE
     err = one_line_error(capsys)
     assert ("sweep point 1 (discretisation.segments = 400): discretisation.segments = 400: the chain run would take"

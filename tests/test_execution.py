@@ -124,3 +124,15 @@ def test_an_interrupted_sweep_ends_at_once_keeps_what_finished_and_leaves_no_wor
     assert [e["status"] for e in entries] == ["ok", "ok"]
     assert all('"profile":"spin-up"' in e["content"] and store.get(e["key"]) is not None for e in entries)
     assert not (tmp_path / "out").exists()  # the sweep's files are written only when it ends
+
+
+def test_a_script_that_runs_models_unguarded_gets_one_line_saying_so(tmp_path):
+    """Spawned workers import the main module: a script that runs models at its top level runs
+    them again in each worker, which dies starting. One line says why, not failed results."""
+    script = tmp_path / "script.py"
+    script.write_text("from validation import run_scene\n"
+                      f"run_scene('fig4-wf1', ['rsm', 'rsm-stiffened'], store={str(tmp_path / 'store')!r})\n")
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert done.returncode != 0
+    last = done.stderr.strip().splitlines()[-1]
+    assert "local worker processes die while starting" in last and 'if __name__ == "__main__":' in last

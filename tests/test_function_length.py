@@ -12,7 +12,7 @@ LONGEST = 80
 
 def test_no_function_is_longer_than_80_lines():
     long = []
-    for path in sorted([*ROOT.glob("models/**/*.py"), *ROOT.glob("validation/**/*.py"), ROOT / "docs/measurements.py"]):
+    for path in sorted([*ROOT.glob("models/**/*.py"), *ROOT.glob("validation/**/*.py"), *ROOT.glob("docs/*.py")]):
         for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
             if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
                 lines = node.end_lineno - node.lineno + 1

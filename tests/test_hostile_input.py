@@ -19,7 +19,7 @@ from cli_errors import one_line_error
 from scene_files import write_scene, write_sweep_spec
 from validation import load_scene
 from validation.cli import EXIT_USAGE, main
-from validation.pipeline.cost import SECONDS_PER_STEP
+from validation.pipeline.cost import cheapest_step
 from validation.pipeline.plan import plans
 from validation.pipeline.scene import parse_scene
 
@@ -136,12 +136,12 @@ def test_a_budget_below_one_step_is_refused_naming_run_max_cost(tmp_path, capsys
     """run.max_cost below one step of the costliest model of the scene: no key could bring the run
     under it, so the budget itself is named; a budget a cheaper model's step fits is judged
     by the cost guard."""
-    budget = 0.5 * SECONDS_PER_STEP["rsm"]
+    budget = 0.5 * cheapest_step("rsm")
     linear = write_scene(tmp_path, "linear", run={"max_cost": budget})
     assert main(["run", str(linear), "--store", str(tmp_path / "store")]) == EXIT_USAGE
-    assert (f"run.max_cost = {budget!r}: must be at least {SECONDS_PER_STEP['rsm']:g} s, the cost of one step of rsm"
+    assert (f"run.max_cost = {budget!r}: must be at least {cheapest_step('rsm'):g} s, the cost of one step of rsm"
             in one_line_error(capsys))
-    assert SECONDS_PER_STEP["chain"] < budget
+    assert cheapest_step("chain") < budget
     chain = write_scene(tmp_path, "chain", models_list=("chain",), run={"max_cost": budget})
     assert main(["run", str(chain), "--store", str(tmp_path / "store")]) == EXIT_USAGE
     err = one_line_error(capsys)

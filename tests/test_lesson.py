@@ -65,7 +65,7 @@ def test_a_run_lost_with_its_worker_is_refused_in_one_line_and_nothing_is_writte
     from validation.pipeline.runner import failed_result
     from validation.support.faults import EnvironmentFault
 
-    real = lesson.gather
+    real = lesson.gather_with_progress
 
     def losing(*args, **kwargs):
         gathered = real(*args, **kwargs)
@@ -73,7 +73,7 @@ def test_a_run_lost_with_its_worker_is_refused_in_one_line_and_nothing_is_writte
         first.runs["ancf"] = replace(first.runs["ancf"], result=failed_result("ancf", "lost with its worker"), lost=True)
         return gathered
 
-    monkeypatch.setattr(lesson, "gather", losing)
+    monkeypatch.setattr(lesson, "gather_with_progress", losing)
     out = tmp_path / "lesson"
     with pytest.raises(EnvironmentFault, match=r"the ancf run of exercise .* concluded nothing \(lost with its worker\)"):
         lesson.write_lesson(out, study=QUICK, runner=store)

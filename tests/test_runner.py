@@ -20,7 +20,9 @@ from validation import load_scene, run_scene
 from validation.support import progress as progress_module
 from validation.cli import main
 from validation.support.progress import Progress, on_terminal
-from runs import run_models
+from runs import run_models, serial
+from validation.pipeline.runner import Runner
+from validation.pipeline.store import ResultStore
 from validation.pipeline.summary import TIMESERIES_COLUMNS, crosses_critical_at
 
 
@@ -244,3 +246,34 @@ def test_run_command_progress_on_a_terminal_but_not_with_json(tmp_path, monkeypa
     assert main(["run", str(path), "--out", str(tmp_path / "o"), "--json"]) == 0
     captured = capsys.readouterr()
     assert captured.err == "" and json.loads(captured.out)["scene"]["name"] == "small"
+
+
+def test_each_scene_comes_as_its_last_run_does_and_a_lost_run_stands_in_failed(tmp_path, monkeypatch):
+    """``Runner.planned`` hands each scene over once all its runs are in (a stored scene before a
+    computed one), in argument order in what it returns; a run lost with its worker is a failed
+    stand-in, stored nowhere."""
+    from validation.pipeline import runner as runner_module
+    from validation.pipeline.execution import Lost
+    from validation.pipeline.plan import plans
+
+    first, second = (load_scene(write_scene(tmp_path, name, models_list=("rsm", "rsm-stiffened"),
+                                            hub={"final_rate": rate}))
+                     for name, rate in (("first", 1.5), ("second", 2.0)))
+    store = tmp_path / "store"
+    serial(store).scenes([second])  # second is stored, first is not
+    came = []
+    runs = serial(store).planned([plans(first), plans(second)], on_scene=lambda index, scene_runs: came.append(
+        (index, sorted(scene_runs))))
+    assert came == [(1, ["rsm", "rsm-stiffened"]), (0, ["rsm", "rsm-stiffened"])]
+    assert [sorted(r) for r in runs] == [["rsm", "rsm-stiffened"]] * 2 and runs[1]["rsm"].cached
+    assert not runs[0]["rsm"].cached
+
+    def lose(function, tasks, execution=None, *, on_done=None, progress=None, labels=None):
+        return [Lost("its worker process died while running it, 2 times")] * len(tasks)
+
+    monkeypatch.setattr(runner_module, "run_tasks", lose)
+    third = load_scene(write_scene(tmp_path, "third"))
+    (lost,) = Runner.open(tmp_path / "other").planned([plans(third)])
+    assert lost["rsm"].lost and lost["rsm"].result.status == "failed"
+    assert lost["rsm"].result.message == "its worker process died while running it, 2 times"
+    assert ResultStore(tmp_path / "other").entries() == []

@@ -10,7 +10,7 @@ import pytest
 
 import models
 from models import BeamParameters, rsm_linear
-from scene_files import write_scene, write_sweep_spec
+from scene_files import chain_cost, write_scene, write_sweep_spec
 from validation import load_scene
 from validation.cli import main
 from validation.pipeline import runner
@@ -214,7 +214,7 @@ def test_the_output_folder_and_the_cost_are_checked_before_anything_runs(tmp_pat
     assert "sweep.csv" in capsys.readouterr().err
     assert (out / "owned" / "sweep.csv").read_text() == "a user's file\n"
     costly = write_sweep_spec(tmp_path, "costly", {"discretisation.segments": [6, 400]}, models_list=("chain",),
-                              run={"max_cost": 1.0})
+                              run={"max_cost": chain_cost(tmp_path, 400) / 4})
     assert main(["sweep", str(costly), "--workers", "1", "--store", str(tmp_path / "store"),
                  "--out", str(tmp_path / "other")]) == 2
     assert "discretisation.segments = 400" in capsys.readouterr().err

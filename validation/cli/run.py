@@ -82,13 +82,15 @@ def run(args: argparse.Namespace) -> int:
     scene_runner = runner(args)
     progress = Progress(sum(map(len, planned)), enabled=not args.json and on_terminal())
     summaries: dict[int, dict] = {}
+    shown = [0]  # scenes printed: in the order given, each once it and those before it are done
 
     def write(index: int, runs: dict) -> None:  # as each scene's last run comes
-        scene = scenes[index]
-        summaries[index] = write_scene_outputs(out, scene, runs)
+        summaries[index] = write_scene_outputs(out, scenes[index], runs)
         out.finish()
-        if not args.json:
-            progress.write(_format(summaries[index], args.out / scene.name, scene_files(scene)))
+        while not args.json and shown[0] in summaries:
+            scene = scenes[shown[0]]
+            progress.write(_format(summaries[shown[0]], args.out / scene.name, scene_files(scene)))
+            shown[0] += 1
 
     try:
         with stdout_to_stderr() if args.json else contextlib.nullcontext():

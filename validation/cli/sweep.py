@@ -36,7 +36,7 @@ def _seconds(text: str) -> float:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("spec", metavar="SPEC",
-                        help="a scene TOML with a [sweep] table mapping dotted scene keys (beam., hub., run.) to a "
+                        help="a scene TOML with a [sweep] table mapping dotted scene keys (beam., hub., run., discretisation.) to a "
                         "list of values or to {start, stop, num} (numpy.linspace); the points are their product")
     parser.add_argument("--scheduler", metavar="ADDRESS",
                         help="send every run to this Dask distributed scheduler (tcp://HOST:PORT; docs/cluster.md); "
@@ -75,7 +75,7 @@ def summary_text(record: SweepRecord, where: str, folder: Path, files: list[Path
 
 def run(args: argparse.Namespace) -> int:
     from validation.pipeline.execution import Execution, timeout_for
-    from validation.pipeline.store import ResultStore, default_store_folder
+    from validation.pipeline.runner import stored_keys
     from validation.pipeline.sweep import load_sweep, run_costs
     from validation.reporting.sweep import sweep_files, write_sweep
     from validation.studies.sweep import run_sweep, sweep_record
@@ -90,8 +90,7 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as error:  # Execution's fields are the options
         raise ValueError(f"--{error}") from None
     # read only (a missing store stays missing until it is prepared below)
-    stored = frozenset() if args.force else frozenset(
-        entry["key"] for entry in ResultStore(args.store or default_store_folder()).entries())
+    stored = frozenset() if args.force else stored_keys(args.store)
     costs = [seconds for point in run_costs(spec, stored) for seconds in point.values()]
     if sum(costs) > args.max_cost:
         raise ValueError(f"{spec.source}: the sweep's {len(costs)} runs would take about {sum(costs):.3g} s on this "

@@ -187,6 +187,13 @@ def seconds_per_step(config: Configuration) -> float:
     return SECONDS_PER_STEP[config.model] + SECONDS_PER_STEP_UNKNOWN[config.model] * unknowns(config)
 
 
+def cheapest_step(model: str) -> float:
+    """Estimated seconds of one step of ``model`` in its smallest configuration (one segment, or
+    one ANCF element): no run of it costs less."""
+    smallest = Configuration(model, elements=1) if model == "ancf" else Configuration(model, segments=1)
+    return seconds_per_step(smallest)
+
+
 def step_budget(scene, config: Configuration) -> int:
     """The most steps a run of ``config`` on ``scene`` may take (option ``max_steps``):
     ``BUDGET_FACTOR`` times the steps ``run.max_cost`` buys at ``seconds_per_step``."""

@@ -44,6 +44,7 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import Any, TypeVar
 
+from validation.support.faults import EnvironmentFault
 from validation.support.progress import Progress
 
 T = TypeVar("T")
@@ -66,6 +67,11 @@ TIMEOUT_FLOOR_S = 30.0
 #: How often the client looks for finished Dask tasks, s.
 POLL_S = 0.05
 _PR_SET_PDEATHSIG = 1
+#: Why no local worker can start, almost always: a spawned worker imports the main module, and a
+#: script that runs models at its top level runs them again there.
+START_FAILURE = ("local worker processes die while starting: a script that runs models on several processes must "
+                 "keep that code under `if __name__ == \"__main__\":` (each worker imports the script), or run on one "
+                 "process (Execution(workers=1), --workers 1)")
 
 
 @dataclass(frozen=True)
@@ -161,8 +167,8 @@ def run_tasks(
     progress : Progress, optional
         Started with a label, advanced once per task.
     labels : sequence of str, optional
-        What each task is (such as ``scene / model``), for the progress line: the task running
-        in this process, or the last one finished.
+        What each task is (such as ``scene / model``), for the progress line of local
+        processes: the task running in this process, or the last one finished.
 
     Returns
     -------
@@ -175,6 +181,10 @@ def run_tasks(
     if not tasks:
         return values
 
+    local = execution.scheduler is None
+    processes = execution.local_processes(len(tasks)) if local else 0
+    header = f"{len(tasks)} runs on {processes} process{'es' if processes > 1 else ''}"
+
     def finish(index: int, value: Any) -> None:
         values[index] = value
         if on_done is not None and not isinstance(value, Lost):
@@ -184,12 +194,9 @@ def run_tasks(
             if labels is not None and processes > 1:
                 progress.start(f"{header}; finished {labels[index]}")
 
-    if execution.scheduler is not None:
-        processes = 0  # the cluster's
+    if not local:
         _on_dask(function, tasks, execution, finish, progress)
         return values
-    processes = execution.local_processes(len(tasks))
-    header = f"{len(tasks)} runs on {processes} process{'es' if processes > 1 else ''}"
     if progress is not None:
         progress.start(header)
     if processes == 1:
@@ -241,6 +248,16 @@ class _Worker:
         except (concurrent.futures.TimeoutError, BrokenProcessPool):
             return None  # not started in time (it dies with this process), or it died first
 
+    def died_starting(self) -> bool:
+        """The process died before it ran anything (its start, such as importing the main module, failed)."""
+        try:
+            self.pid.result(timeout=START_TIMEOUT_S)
+        except BrokenProcessPool:
+            return True
+        except concurrent.futures.TimeoutError:
+            return False
+        return False
+
     def kill(self) -> None:
         """End the live process at once, whatever it is running."""
         pid = self.process_id()
@@ -271,6 +288,8 @@ def _on_processes(function: Callable, tasks: list, processes: int, finish: Calla
                 except BrokenProcessPool:
                     # the process is gone (its pid may be reused): close the pool, do not kill
                     worker.pool.shutdown(wait=False, cancel_futures=True)
+                    if worker.died_starting():  # every worker would: no task can run
+                        raise EnvironmentFault(START_FAILURE) from None
                     losses[index] += 1
                     if losses[index] <= RETRIES:
                         queue.appendleft(index)

@@ -60,7 +60,7 @@ class ModelRun:
         Configurations run before this one and given up for numerical trouble or for not
         being verified (default settings of a nonlinear model, up to ``plan.MAX_REFINEMENTS``).
     lost : bool
-        The run was lost with its worker after its retry (``Runner.scenes``): ``result`` is a
+        The run was lost with its worker after its retry (``Runner.planned``): ``result`` is a
         ``failed`` stand-in with the reason as its message, and nothing was stored.
     """
 
@@ -193,6 +193,12 @@ def open_store(store: Store | str | os.PathLike | None) -> Store:
     return opened
 
 
+def stored_keys(folder: str | os.PathLike | None) -> frozenset[str]:
+    """The keys in the store at ``folder`` (None: the default one), read only: a missing store
+    stays missing (for a command's cost check before it prepares anything)."""
+    return frozenset(entry["key"] for entry in ResultStore(default_store_folder() if folder is None else folder).entries())
+
+
 @dataclass(frozen=True)
 class Runner:
     """Runs scenes and configurations through one results store, where ``execution`` says.
@@ -241,7 +247,8 @@ class Runner:
         first made on the client against the store, read-only: if everything it asks for is
         stored it is answered there. Otherwise it runs on a worker (``execution.run_tasks``;
         ``labels`` name the calls on the progress line). ``on_value(index, value)`` is called
-        on the client as each value comes, after its results are stored.
+        on the client as each value comes, after its results are stored; for a task lost with
+        its worker (a ``Lost`` value), once every task has ended.
 
         Returns
         -------
@@ -307,6 +314,9 @@ class Runner:
         runs)`` is called as each scene's last run comes. A run lost with its worker is a
         ``failed`` ModelRun with the reason as its message (not stored)."""
         flat = [(group, plan) for group, plans_of in enumerate(scene_plans) for plan in plans_of.values()]
+        members: list[list[int]] = [[] for _ in scene_plans]
+        for index, (group, _) in enumerate(flat):
+            members[group].append(index)
         runs: dict[int, ModelRun] = {}
         left = [len(plans_of) for plans_of in scene_plans]
         out: list[dict[str, ModelRun]] = [{} for _ in scene_plans]
@@ -319,7 +329,7 @@ class Runner:
                 lost=True)
             left[group] -= 1
             if left[group] == 0:
-                out[group] = {p.model: runs[i] for i, (g, p) in enumerate(flat) if g == group}
+                out[group] = {flat[i][1].model: runs[i] for i in members[group]}
                 if on_scene is not None:
                     on_scene(group, out[group])
 

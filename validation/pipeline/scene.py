@@ -39,7 +39,7 @@ from models._checks import require_int, require_range
 from models.hub import ConstantRate, HubProfile, SpinUp
 from models.rsm_matrices import check_terms
 from models.run_options import ANCF_DEFAULT_ELEMENTS, DEFAULT_SEGMENTS, INITIAL_STATES, output_times
-from validation.pipeline.cost import SECONDS_PER_STEP
+from validation.pipeline.cost import cheapest_step
 from validation.pipeline.verification import ROUNDOFF
 
 #: Tip series a scene can ask for: eta_B and xi_B - xi_B(0) of ``SimulationResult``, m.
@@ -269,10 +269,10 @@ class RunSpec:
             object.__setattr__(self, "tolerance", tol)
         object.__setattr__(self, "end_time", float(end))
         object.__setattr__(self, "models", parse_models(self.models))
-        costliest = max(self.models, key=SECONDS_PER_STEP.get)
-        if self.max_cost < SECONDS_PER_STEP[costliest]:
+        costliest = max(self.models, key=cheapest_step)
+        if self.max_cost < cheapest_step(costliest):
             raise ValueError(
-                f"run.max_cost = {self.max_cost!r}: must be at least {SECONDS_PER_STEP[costliest]:g} s, the cost of "
+                f"run.max_cost = {self.max_cost!r}: must be at least {cheapest_step(costliest):g} s, the cost of "
                 f"one step of {costliest} (estimated seconds on this machine, validation/pipeline/cost.py): no run "
                 "fits a smaller budget"
             )

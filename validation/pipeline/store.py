@@ -288,7 +288,7 @@ class ResultStore:
 @dataclass
 class MemoryStore:
     """A store in memory: what a worker computes, handed back to the client, which alone
-    writes the ``ResultStore`` (``validation.pipeline.runner.run_through_store``).
+    writes the ``ResultStore`` (``validation.pipeline.runner.Runner.map``).
 
     Parameters
     ----------

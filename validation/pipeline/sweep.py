@@ -41,8 +41,8 @@ from typing import Any
 import numpy as np
 
 from models import BeamParameters
-from validation.pipeline import cost, verification
-from validation.pipeline.configuration import Configuration, resolved, scene_configuration
+from validation.pipeline.configuration import Configuration
+from validation.pipeline.plan import plans
 from validation.pipeline.runner import result_content
 from validation.pipeline.scene import (
     INTEGER, RENAMED_KEYS, TABLE_KEYS, Scene, modernised, parse_scene, read_toml, shown, typed,
@@ -181,7 +181,7 @@ def _at_point(source: str, index: int, values: dict[str, Any], error: ValueError
 def run_costs(spec: SweepSpec, stored: Container[str] = frozenset()) -> list[dict[str, float]]:
     """The estimated seconds of every point's runs on this machine (validation/pipeline/cost.py),
     ``{model: seconds}`` per point: the run of each of the point's models as the runner starts it
-    (``scene_configuration``), with its verification companions when ``run.verify``, less the
+    (its ``plan.Plan``), with its verification companions when ``run.verify``, less the
     runs whose store key (``runner.result_content``) is in ``stored``. Not counted:
     refinements, which run only for a run in trouble, each within ``run.max_cost``
     (validation/pipeline/runner.py), and, with ``run.tolerance``, the accuracy search's rungs
@@ -203,15 +203,14 @@ def run_costs(spec: SweepSpec, stored: Container[str] = frozenset()) -> list[dic
     for group in by_beam.values():
         for point in group:
             scene = point.scene
-            for name in scene.run.models:
-                config = scene_configuration(name, scene)
-                try:
-                    seconds = missing(scene, config, cost.check(scene, config).seconds)
-                except ValueError as error:
-                    raise _at_point(spec.source, point.index, point.values, error) from None
+            try:
+                planned = plans(scene)
+            except ValueError as error:
+                raise _at_point(spec.source, point.index, point.values, error) from None
+            for name, run in planned.items():
+                seconds = missing(scene, run.configuration, run.cost.seconds)
                 if scene.run.verify and scene.run.tolerance is None:
-                    for part in verification.planned_companions(resolved(config, scene)):
-                        seconds += missing(scene, part, cost.estimate(scene, part).seconds)
+                    seconds += sum(missing(scene, part, run.seconds(part)) for part in run.companions)
                 costs[point.index][name] = seconds
     return costs
 

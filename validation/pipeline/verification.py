@@ -41,7 +41,7 @@ within the bound. The same estimate serves the default runs, the refinement loop
 Numerical trouble is told apart from physics: a run that ``diverged`` is ``physical`` when
 it is a linear model past its theta'_cr (the hub rate at the stop exceeds it), else
 ``numerical`` (the nonlinear beam cannot leave the divergence bound of L, and
-rsm-stiffened has no theta'_cr: its critical speed is None).
+rsm-stiffened has no theta'_cr: its critical rate is None).
 """
 
 from __future__ import annotations

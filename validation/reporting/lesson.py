@@ -6,7 +6,7 @@ axial force P(x), foreshortening, what each term of eq. (28) does, an animation 
 centre line in the rotating frame, and exercises (the scene files of
 validation/scenes/lesson/, each with what a student should see). Every run comes from the
 runner: the scenes through ``Runner.gather`` (cached in the results store),
-the identified frequencies through the Campbell study's ``run_configurations``; the page
+the identified frequencies through the Campbell study's ``Runner.configurations``; the page
 runs no solver itself. It writes ``index.html`` (self-contained, figures and the animation
 inline), ``README.md`` with the PNG and GIF files beside it, and the data as CSV.
 Background and the teacher's notes: docs/lesson.md.
@@ -31,7 +31,7 @@ from validation.pipeline.summary import SceneResults, timeseries_frame
 from validation.reporting import figures
 from validation.reporting.campbell import points_frame
 from validation.reporting.render import Section, file_link, html_page, markdown, significant
-from validation.reporting.report import gather, provenance
+from validation.reporting.report import gather_with_progress, provenance
 from validation.studies import campbell
 from validation.support.faults import EnvironmentFault
 from validation.support.outputs import OutputFolder
@@ -297,9 +297,9 @@ def _terms_sections(results: dict[str, SceneResults], study: Study, runner: Runn
                                        runner=runner):
             if point.model == "rsm-stiffened":
                 points.append(replace(point, model=label))
-        speed = critical_rate(switched, "rsm-stiffened")
-        if speed is not None:
-            critical[label] = speed
+        rate = critical_rate(switched, "rsm-stiffened")
+        if rate is not None:
+            critical[label] = rate
     frame = points_frame(points)
     pngs["terms_frequencies.png"] = figures.png(figures.campbell_diagram(
         "rsm-stiffened's modes 1 and 2 against the hub rate with one term left out at a time", frame, critical))
@@ -390,7 +390,7 @@ def write_lesson(out: str | Path, *, study: Study = FULL, runner: Runner | None 
     folder.claim(LESSON_FILES)
     scenes = lesson_scenes(study)
     runner = Runner.open() if runner is None else runner
-    gathered = gather(runner, list(scenes.values()), show_progress)
+    gathered = gather_with_progress(runner, list(scenes.values()), show_progress)
     results = dict(zip(scenes, gathered))
     _require_concluded(results)
     sections = [_models_section()]

@@ -70,7 +70,7 @@ LESSON = (
 )
 
 
-def gather(runner: Runner, scenes: list[Scene], show_progress: bool = False) -> list[SceneResults]:
+def gather_with_progress(runner: Runner, scenes: list[Scene], show_progress: bool = False) -> list[SceneResults]:
     """``runner.gather(scenes)`` with a progress line on the terminal when ``show_progress``."""
     progress = Progress(sum(len(s.run.models) for s in scenes), enabled=show_progress)
     try:
@@ -220,9 +220,11 @@ def _critical_sections() -> tuple[list[Section], dict[str, bytes], dict[str, str
                 image="fig5_critical_rate.png"),
     ]
     pngs = {"fig5_critical_rate.png": figures.png(figures.critical_rate_curve(curve, table))}
-    # critical_speed: the former name of the column critical_rate, kept for the scripts that read it
-    return sections, pngs, {name: frame.assign(critical_speed=frame["critical_rate"]).to_csv(index=False)
-                            for name, frame in (("table1.csv", table), ("fig5_critical_rate.csv", curve))}
+    # as sweep.csv: the former name critical_speed keeps its place for the scripts that read it,
+    # critical_rate (the same values) comes last
+    return sections, pngs, {
+        name: frame.rename(columns={"critical_rate": "critical_speed"}).assign(critical_rate=frame["critical_rate"])
+        .to_csv(index=False) for name, frame in (("table1.csv", table), ("fig5_critical_rate.csv", curve))}
 
 
 def _scene_sections(item: SceneResults) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
@@ -445,7 +447,7 @@ def write_report(out: str | os.PathLike, *, scenes: list[Scene] | None = None,
     folder = OutputFolder(out)
     folder.claim(report_files(scenes, bench_data))
     runner = Runner.open() if runner is None else runner
-    results = gather(runner, scenes, show_progress)
+    results = gather_with_progress(runner, scenes, show_progress)
     convergence = convergence_tables(runner, scene=convergence_scene)
     sections, pngs, csvs = _sections(results, convergence, (convergence_scene.name if convergence_scene else CONVERGENCE_SCENE))
     link_folder = os.path.relpath(bench_path.parent, out) if bench_path is not None else ""

@@ -213,9 +213,9 @@ def terms_of(scene: Scene, model: str) -> frozenset[str]:
 
 def critical_rates(scene: Scene, models: Sequence[str]) -> dict[str, float]:
     """theta'_cr (rad/s) of each model in ``models`` that has one with its terms on ``scene``
-    (``validation.pipeline.runner.critical_rate``): where its mode 1 reaches zero."""
-    speeds = {name: critical_rate(scene, name) for name in models}
-    return {name: speed for name, speed in speeds.items() if speed is not None}
+    (``validation.pipeline.critical_rate``): where its mode 1 reaches zero."""
+    rates = {name: critical_rate(scene, name) for name in models}
+    return {name: rate for name, rate in rates.items() if rate is not None}
 
 
 def southwell(points: Sequence[Point], omega_1: float) -> list[SouthwellFit]:
@@ -303,5 +303,5 @@ def campbell_record(scene: Scene, points: Sequence[Point]) -> CampbellRecord:
         modes=max(point.mode for point in points), tip_mass=float(scene.beam.tip_mass),
         segments=scene.discretisation.segments, elements=scene.discretisation.elements, omega_s=float(scales.omega_s(scene.beam)),
         omega_1=omega_1, points=tuple(points),
-        critical_rates={name: float(speed) for name, speed in critical_rates(scene, names).items()},
+        critical_rates={name: float(rate) for name, rate in critical_rates(scene, names).items()},
         southwell=tuple(southwell(points, omega_1)))

@@ -30,7 +30,7 @@ A row (``SweepRow``) is one point and model; ``sweep.csv`` has one per line. Its
   message, or why the run was lost).
 
 Deprecated (``DEPRECATED_COLUMNS``): ``diverged_at``, ``max_abs_tip_transverse``,
-``max_abs_tip_axial`` and ``critical_rate`` repeat the columns named with their units (as
+``max_abs_tip_axial`` and ``critical_speed`` repeat the columns named with their units (as
 summary.csv names its columns), which come last; the old names keep their places for the
 scripts that read them for one release, then go. ``sweep.json``
 (``SweepRecord.to_json``) holds the spec, the column names, the rows (by column, null for
@@ -161,5 +161,5 @@ def critical_curve(spec: SweepSpec, rates: list, others: tuple[str, list]) -> tu
         if key in ("beam.segments", "beam.elements", "discretisation.segments", "discretisation.elements"):
             values = sorted({round(v) for v in values})
     base = {RATE: rates[0]}
-    speeds = [critical_rate(spec.scene_at(base | {key: value}), "rsm") for value in values]
-    return np.asarray(values, dtype=float), np.asarray(speeds)
+    critical = [critical_rate(spec.scene_at(base | {key: value}), "rsm") for value in values]
+    return np.asarray(values, dtype=float), np.asarray(critical)

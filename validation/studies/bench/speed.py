@@ -6,8 +6,7 @@ import statistics
 import tempfile
 import time
 
-from validation.pipeline import verification
-from validation.pipeline.configuration import resolved, scene_configuration
+from validation.pipeline.plan import plan
 from validation.pipeline.execution import Execution, local_cluster
 from validation.pipeline.runner import Runner
 from validation.pipeline.scene import Scene, load_scene
@@ -23,12 +22,12 @@ CAMPBELL_TARGET_S = 30.0
 
 def verification_cost(scene: Scene, study: Study, log) -> dict[str, VerificationCost]:
     """Solve time of each model's default run on ``scene`` and of its verification companions
-    (``validation.pipeline.verification``), medians of ``study.repeats`` runs, side by side."""
+    (its ``plan.Plan``), medians of ``study.repeats`` runs, side by side."""
     out = {}
     for model in ("rsm", "chain", "ancf"):
-        config = resolved(scene_configuration(model, scene), scene)
+        planned = plan(scene, model)
+        config, companions = planned.configuration, planned.companions
         _, run_timing = timed(scene, config, study.repeats)
-        companions = verification.planned_companions(config)
         total = float(sum(timed(scene, part, study.repeats)[1].solve_time_s for part in companions))
         out[model] = VerificationCost(configuration=config.label(), solve_time_s=run_timing.solve_time_s,
                                       companions=tuple(part.label() for part in companions),
