@@ -21,61 +21,12 @@ from models.result import SimulationResult
 from validation.pipeline import accuracy, cost, verification
 from validation.pipeline.configuration import Configuration, resolved, scene_configuration, simulate_arguments
 from validation.pipeline.execution import Execution, Lost, run_tasks
+from validation.pipeline.model_run import ModelRun
 from validation.pipeline.plan import Plan, plans
 from validation.pipeline.scene import Scene, load_scene
 from validation.pipeline.store import MemoryStore, ResultStore, Store, code_versions, content_key, default_store_folder
 from validation.pipeline.summary import SceneResults, scene_summary
 from validation.support.progress import Progress
-
-
-@dataclass(frozen=True)
-class ModelRun:
-    """One model's result for a scene, where it came from and how far to trust it.
-
-    Attributes
-    ----------
-    model : str
-        Model name.
-    result : SimulationResult
-        The result; a cached one carries the wall time of the run that computed it.
-    cached : bool
-        True if it was read from the store instead of computed.
-    key : str
-        Its store key.
-    configuration : Configuration
-        How the model resolved the scene (n, elements, step, tolerance, basis), resolved.
-    choice : dict or None
-        With a scene tolerance: what the accuracy search chose and its estimated error
-        (``validation.pipeline.accuracy.Choice.summary``); None otherwise.
-    estimated_error : dict or None
-        Estimated relative error per output (from the search, or from the verification
-        companion); None with ``run.verify = false`` and no tolerance.
-    verified : bool or None
-        Every estimate within ``run.verify_bound``; None when not estimated.
-    divergence : {"physical", "numerical"} or None
-        Why a ``diverged`` run diverged (``validation.pipeline.verification.divergence``).
-    verification : dict or None
-        The companion run (``Verification.summary``), when one was run.
-    refinements : tuple of str
-        Configurations run before this one and given up for numerical trouble or for not
-        being verified (default settings of a nonlinear model, up to ``plan.MAX_REFINEMENTS``).
-    lost : bool
-        The run was lost with its worker after its retry (``Runner.planned``): ``result`` is a
-        ``failed`` stand-in with the reason as its message, and nothing was stored.
-    """
-
-    model: str
-    result: SimulationResult
-    cached: bool
-    key: str
-    configuration: Configuration
-    choice: dict[str, Any] | None = None
-    estimated_error: dict[str, float] | None = None
-    verified: bool | None = None
-    divergence: str | None = None
-    verification: dict[str, Any] | None = None
-    refinements: tuple[str, ...] = ()
-    lost: bool = False
 
 
 def result_content(scene: Scene, config: Configuration | str) -> dict[str, Any]:

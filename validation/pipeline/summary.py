@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import io
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from scipy.optimize import brentq
@@ -43,11 +43,9 @@ from models.run_options import shape_coordinates
 from validation.support.outputs import OutputFolder
 from validation.support.jsonio import finite_values, to_json
 from validation.pipeline.critical_rate import critical_rate
+from validation.pipeline.model_run import ModelRun
 from validation.pipeline.scene import OUTPUTS, Scene
 from validation.pipeline.store import code_versions
-
-if TYPE_CHECKING:  # the runner imports this module to summarise what it ran
-    from validation.pipeline.runner import ModelRun
 
 TIMESERIES_COLUMNS = ("model", "time", *OUTPUTS)
 
