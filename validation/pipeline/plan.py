@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import models
 from models import LINEAR_MODELS
 from models.hub import HubProfile
+from models.result import SimulationResult
 from validation.pipeline import accuracy, cost, verification
 from validation.pipeline.configuration import Configuration, resolved, scene_configuration
 from validation.pipeline.critical_rate import critical_rate
@@ -27,7 +28,9 @@ class Plan:
     Attributes
     ----------
     scene : Scene
+        The scene the plan resolves.
     model : str
+        The model's name (``models.MODEL_MODULES``).
     configuration : Configuration
         The scene's configuration of the model, every knob resolved (``configuration.resolved``).
     hub : HubProfile
@@ -67,11 +70,11 @@ class Plan:
         """``config`` is estimated within ``run.max_cost``."""
         return self.seconds(config) <= self.scene.run.max_cost
 
-    def trouble(self, result) -> bool:
+    def trouble(self, result: SimulationResult) -> bool:
         """``result`` failed or diverged numerically (``verification.numerical_trouble``)."""
         return verification.numerical_trouble(result, self.model, self.critical_rate, self.hub)
 
-    def divergence(self, result) -> str | None:
+    def divergence(self, result: SimulationResult) -> str | None:
         """Why ``result`` diverged (``verification.divergence``), None if it did not."""
         return verification.divergence(result, self.model, self.critical_rate, self.hub)
 
