@@ -139,10 +139,14 @@ def bench_targets() -> str:
     rows = []
     for name, t in data["targets"].items():
         target = (f"{t['target']:g} times faster than RK4" if "target" in t else f"{t['target_s']:g} s")
-        achieved = (f"{number(t['ratio'], '.0f')} times faster ({number(t['solve_time_s'], '.2f')} s "
-                    f"against RK4's {number(t['rk4_solve_time_s'], '.1f')} s)" if "ratio" in t
-                    else f"{number(t['solve_time_s'], '.2f')} s")
-        rows.append([name, number(t["error_bound"], "g"), t["fastest"], achieved, target,
+        if t.get("solve_time_s") is None:
+            achieved = "-"
+        elif "ratio" in t:
+            achieved = (f"{number(t['ratio'], '.0f')} times faster ({number(t['solve_time_s'], '.2f')} s "
+                        f"against RK4's {number(t['rk4_solve_time_s'], '.1f')} s)")
+        else:
+            achieved = f"{number(t['solve_time_s'], '.2f')} s"
+        rows.append([name, number(t["error_bound"], "g"), t["fastest"] or "none within the bound", achieved, target,
                      "yes" if t["met"] else "no"])
     campbell = data["campbell"]
     rows.append(["campbell", "-", f"{len(campbell['models'])} models, {campbell['rates']} rates, "

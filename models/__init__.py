@@ -89,12 +89,14 @@ def simulate(name: str, beam: BeamParameters, hub: HubProfile, end_time: float, 
 
         ``rsm`` and ``rsm-stiffened``:
 
-        * ``method``: ``"radau"`` (default; adaptive Radau IIA, exact sparse Jacobian) or
-          ``"rk4"`` (the paper's fixed-step RK4);
+        * ``method``: ``"exact"`` (default without ``modes``: every phase at a constant hub
+          rate propagated exactly, models/exact.py, the others by Radau), ``"radau"`` (adaptive Radau IIA,
+          exact sparse Jacobian, every phase) or ``"rk4"`` (the paper's fixed-step RK4);
         * ``rtol``: Radau's relative tolerance, 1e-13 < rtol < 1, default 1e-7;
         * ``rk4_safety``: RK4 step as a fraction of its stability limit, default 0.9;
         * ``modes``: None (full model, 3n coordinates) or m in 1..3n, the reduced basis of
-          rsm_reduced.py (m clamped modes plus quasi-static corrections);
+          rsm_reduced.py (m clamped modes plus quasi-static corrections; by ``radau``, the
+          default with ``modes``, or ``rk4``);
         * ``terms``: the terms of eq. (28) kept, a list out of ``"softening"`` (-theta'^2 M_m v),
           ``"coriolis"`` (2 theta' G v'), ``"stiffening"`` (K_G v) and
           ``"hub_acceleration"`` (theta'' (f_a - G v)); default the model's own set: ``rsm``

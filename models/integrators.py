@@ -17,6 +17,7 @@ import numpy as np
 from scipy.integrate import DenseOutput, OdeSolver
 from scipy.optimize import brentq
 
+from models.exact import ExactDense
 from models.run_options import max_steps_message
 
 #: The first outputs of every ``OdeProblem``: eta_B and xi_B - xi_B(0).
@@ -84,6 +85,16 @@ class RK4(OdeSolver):
 
 
 @dataclass(frozen=True, eq=False)
+class LinearOutputs:
+    """Outputs that are a linear map of the state, y -> ``rows`` @ y (rows: (m, size))."""
+
+    rows: np.ndarray
+
+    def __call__(self, y: np.ndarray) -> np.ndarray:
+        return self.rows @ y
+
+
+@dataclass(frozen=True, eq=False)
 class OdeProblem:
     """A prepared integration: how to make its solvers, what to observe, how to read its state.
 
@@ -101,7 +112,8 @@ class OdeProblem:
         (end time s, largest step s) of each phase, in order; the last ends at the end time.
     outputs : callable
         State y (or a (size, k) block of states) -> [eta_B, xi_B - xi_B(0), ...], m: the
-        tip's two outputs first (the divergence bound applies to them), then any others.
+        tip's two outputs first (the divergence bound applies to them), then any others;
+        a ``LinearOutputs`` lets an exact solver (``models.exact``) sample them without the states.
     state : callable
         State y -> (v, v') of eq. (28) (identity split for the full model).
     info : dict
@@ -174,21 +186,27 @@ def integrate(problem: OdeProblem, times: np.ndarray, bound: float, max_steps: i
     """Step ``problem``'s solvers to ``times[-1]``, sampling its outputs at ``times``.
 
     The run stops with status ``diverged`` when max |output| of the tip's two outputs first
-    exceeds ``bound``, at a time found by root finding on the step's dense output, and with
-    status ``failed`` (``max_steps_reached``) after ``max_steps`` steps (None: no budget).
+    exceeds ``bound``: at the first sample or step end past it, at a time found by root finding
+    on the step's dense output between it and the last point below; and with status ``failed``
+    (``max_steps_reached``) after ``max_steps`` steps (None: no budget).
     """
     observe = problem.outputs
 
     def tip(y: np.ndarray) -> np.ndarray:
         return observe(y)[:TIP_OUTPUTS]
 
-    sampled: list[np.ndarray] = [np.atleast_1d(observe(problem.start))]
+    def sample(dense: DenseOutput, t: np.ndarray) -> np.ndarray:
+        if isinstance(observe, LinearOutputs) and isinstance(dense, ExactDense):
+            return dense.project(t, observe.rows)
+        return np.atleast_2d(observe(dense(t))).T
+
+    sampled: list[np.ndarray] = [np.atleast_2d(observe(problem.start))]
     next_index = 1
     steps = 0
     counts = {"rhs_evaluations": 0, "jacobian_evaluations": 0, "lu_decompositions": 0}
 
     def finish(status: str, diverged_at: float | None, message: str, max_steps_reached: bool = False) -> Trajectory:
-        outputs = np.vstack([np.atleast_2d(s) for s in sampled])
+        outputs = np.vstack(sampled)
         return Trajectory(time=times[: outputs.shape[0]], outputs=outputs, status=status,
                           diverged_at=diverged_at, steps=steps, message=message, evaluations=counts,
                           max_steps_reached=max_steps_reached)
@@ -203,30 +221,42 @@ def integrate(problem: OdeProblem, times: np.ndarray, bound: float, max_steps: i
                 _count(counts, solver)
                 return finish("failed", None, str(message))
             steps += 1
-            if not np.all(np.isfinite(solver.y)):
-                _count(counts, solver)
-                return finish("failed", None, "state is not finite")
-            stop = np.searchsorted(times, solver.t, side="right")
-            excess = np.max(np.abs(tip(solver.y))) - bound
-            if excess > 0 or stop > next_index:
-                dense = solver.dense_output()
-            if excess > 0:
+            stop = int(np.searchsorted(times, solver.t, side="right"))
+            dense = solver.dense_output()
+            block = sample(dense, times[next_index:stop]) if stop > next_index else sampled[0][:0]
+            crossing = _first_crossing(block, times[next_index:stop], solver, tip, bound)
+            if crossing is not None:
+                lower, upper, count = crossing
+
                 def margin(t: float) -> float:
                     return float(np.max(np.abs(tip(dense(t))))) - bound
 
-                t_cross = brentq(margin, solver.t_old, solver.t, xtol=1e-12)
-                stop = np.searchsorted(times, t_cross, side="right")
-                if stop > next_index:
-                    sampled.append(np.atleast_2d(observe(dense(times[next_index:stop]))).T)
+                sampled.append(block[:count])
                 _count(counts, solver)
-                return finish("diverged", t_cross, "")
-            if stop > next_index:
-                sampled.append(np.atleast_2d(observe(dense(times[next_index:stop]))).T)
-                next_index = stop
+                return finish("diverged", brentq(margin, lower, upper, xtol=1e-12), "")
+            if not np.all(np.isfinite(solver.y)):
+                _count(counts, solver)
+                return finish("failed", None, "state is not finite")
+            sampled.append(block)
+            next_index = stop
         _count(counts, solver)
         if next_index >= times.size:
             break
     return finish("ok", None, "")
+
+
+def _first_crossing(block: np.ndarray, t: np.ndarray, solver: OdeSolver, tip, bound: float):
+    """(lower, upper, samples below) of the first passage of ``bound`` in a step: between the
+    first sample of ``block`` (at the times t) past it and the point before, or, with every
+    sample below, between the last one and the step's end; None if nothing passes it."""
+    over = np.flatnonzero(np.max(np.abs(block[:, :TIP_OUTPUTS]), axis=1, initial=0.0) > bound)
+    if over.size:
+        first = int(over[0])
+        return (solver.t_old if first == 0 else float(t[first - 1])), float(t[first]), first
+    end = tip(solver.y)
+    if np.all(np.isfinite(end)) and np.max(np.abs(end)) > bound:
+        return (float(t[-1]) if t.size else solver.t_old), solver.t, t.size
+    return None
 
 
 def _count(counts: dict[str, int], solver: OdeSolver) -> None:

@@ -37,7 +37,8 @@ from models import rsm_reduced, scales
 from models._checks import require_range
 from models.beam import BeamParameters
 from models.hub import HubProfile
-from models.integrators import RK4, OdeProblem, integrate, phases
+from models.exact import ExactLTI
+from models.integrators import RK4, LinearOutputs, OdeProblem, integrate, phases
 from models.result import SimulationResult
 from models.rsm_matrices import Equations, absolute_tolerance, assemble, check_terms, equations, shape_rows
 from models.run_options import (
@@ -45,7 +46,7 @@ from models.run_options import (
     sample_times, shape_coordinates, undeformed_shape,
 )
 
-METHODS = ("radau", "rk4")
+METHODS = ("exact", "radau", "rk4")
 DEFAULT_RTOL = 1e-7
 DEFAULT_RK4_SAFETY = 0.9
 #: Terms the paper's model keeps: it has no geometric stiffness.
@@ -206,7 +207,7 @@ def ode_problem(
     hub: HubProfile,
     end_time: float,
     *,
-    method: str = "radau",
+    method: str | None = None,
     rtol: float = DEFAULT_RTOL,
     rk4_safety: float = DEFAULT_RK4_SAFETY,
     modes: int | None = None,
@@ -224,6 +225,7 @@ def ode_problem(
     (m), the displacements of ``rsm_matrices.shape_rows``.
     A spin-up's ramp is a phase of its own with steps of at most t_f / ``scales.RAMP_STEPS``.
     """
+    method = default_method(modes) if method is None else method
     _check_method_and_tolerances(method, rtol, rk4_safety)
     check_initial_state(initial_state)
     rsm = assemble(beam, segments)
@@ -232,20 +234,28 @@ def ode_problem(
         rows = np.vstack([rows, shape_rows(rsm, points)])
     if modes is not None:
         modes = rsm_reduced.check_modes(modes, rsm.size)
+        if method == "exact":
+            raise ValueError(f"simulate.modes = {modes!r}: the reduced basis is integrated by method 'radau' or "
+                             "'rk4', not 'exact' (the full model's constant-rate phases are exact already)")
         return rsm_reduced.ode_problem(beam, segments, hub, end_time, modes, method=method, rtol=rtol,
                                        rk4_safety=rk4_safety, terms=terms, initial_state=initial_state, rows=rows)
     eq = equations(beam, segments, terms)
     rhs = _rhs(eq, hub)
-    if method == "radau":
+    info = {}
+    if method in ("exact", "radau"):
         atol = absolute_tolerance(beam, rsm, rtol, scales.linear_velocity_scale(beam, hub))
         jac = _jacobian(eq, hub)
 
         def new_solver(t0, y0, t_bound, max_step):
+            if method == "exact" and _constant_rate(hub, t0):
+                exact = ExactLTI(rhs, t0, y0, t_bound, matrix=jac(t0, y0).toarray(), load=rhs(t0, 0.0 * y0))
+                info["exact_condition"] = exact.condition
+                if exact.usable:
+                    return exact
             return Radau(rhs, t0, y0, t_bound, max_step=max_step, rtol=rtol, atol=atol, jac=jac)
-        info = {}
     else:
         step = rk4_step(beam, segments, rk4_safety)
-        info = {"step_size": step}  # outside a ramp; a ramp's phase caps it at t_f / RAMP_STEPS
+        info["step_size"] = step  # outside a ramp; a ramp's phase caps it at t_f / RAMP_STEPS
 
         def new_solver(t0, y0, t_bound, max_step):
             return RK4(rhs, t0, y0, t_bound, step=min(step, max_step))
@@ -257,10 +267,16 @@ def ode_problem(
         start=start,
         new_solver=new_solver,
         phases=phases(scales.ramp_time(hub), end_time, scales.RAMP_STEPS),
-        outputs=lambda y: rows @ y[:N],
+        outputs=LinearOutputs(np.hstack([rows, np.zeros_like(rows)])),
         state=lambda y: (y[:N], y[N:]),
         info=info,
     )
+
+
+def _constant_rate(hub: HubProfile, t0: float) -> bool:
+    """The hub rate is constant from t0 (s) on: a profile without a ramp, or past its ramp."""
+    ramp = scales.ramp_time(hub)
+    return ramp is None or t0 >= ramp
 
 
 def simulate(beam: BeamParameters, hub: HubProfile, end_time: float, output_step: float | None = None,
@@ -279,7 +295,7 @@ def simulate_linear(
     output_step: float | None = None,
     *,
     segments: int = DEFAULT_SEGMENTS,
-    method: str = "radau",
+    method: str | None = None,
     rtol: float | None = None,
     rk4_safety: float | None = None,
     modes: int | None = None,
@@ -291,15 +307,16 @@ def simulate_linear(
 ) -> SimulationResult:
     """Integrate eq. (28) keeping ``terms`` (default ``default_terms``); the result of ``model``.
 
-    Options as documented on ``models.simulate``: ``segments`` (n), ``method`` ("radau" or "rk4"), ``rtol``
-    (Radau, default 1e-7), ``rk4_safety`` (RK4, default 0.9), ``modes`` (reduced basis),
+    Options as documented on ``models.simulate``: ``segments`` (n), ``method`` ("exact", "radau" or
+    "rk4"; default ``default_method``), ``rtol`` (Radau, on every phase or a ramp's; default 1e-7), ``rk4_safety`` (RK4, default 0.9), ``modes`` (reduced basis),
     ``terms``, ``initial_state``, ``shape_points``, ``divergence_threshold`` and
     ``max_steps``. An option the chosen method does not use is warned about.
     """
+    method = default_method(modes) if method is None else method
     if method == "rk4" and rtol is not None:
         warnings.warn("simulate: rtol has no effect with method='rk4'", stacklevel=3)
-    if method == "radau" and rk4_safety is not None:
-        warnings.warn("simulate: rk4_safety has no effect with method='radau'", stacklevel=3)
+    if method in ("exact", "radau") and rk4_safety is not None:
+        warnings.warn(f"simulate: rk4_safety has no effect with method={method!r}", stacklevel=3)
     rtol = DEFAULT_RTOL if rtol is None else rtol
     rk4_safety = DEFAULT_RK4_SAFETY if rk4_safety is None else rk4_safety
     segments = check_segments(segments)
@@ -317,7 +334,7 @@ def simulate_linear(
     run = integrate(problem, times, bound, max_steps)
     wall = _time.perf_counter() - start
     stats = {"rhs_evaluations": run.evaluations["rhs_evaluations"], "terms": sorted(kept)} | problem.info
-    if method == "radau":
+    if method != "rk4":
         stats |= {k: run.evaluations[k] for k in ("jacobian_evaluations", "lu_decompositions")}
     if run.max_steps_reached:
         stats["max_steps_reached"] = True
@@ -338,6 +355,11 @@ def simulate_linear(
         solver_stats=stats,
         shape=shape,
     )
+
+
+def default_method(modes: int | None) -> str:
+    """The integrator of a run that names none: ``exact``, or ``radau`` for a reduced basis of ``modes``."""
+    return "exact" if modes is None else "radau"
 
 
 def _check_method_and_tolerances(method: str, rtol: float, rk4_safety: float) -> None:

@@ -84,7 +84,7 @@ def test_the_estimate_follows_the_ringing_a_sudden_load_excites(tmp_path, name, 
     """Within a factor 3 of the steps Radau takes (measured 1.7, 1.1 and 1.6 times them;
     before: 0.015, 0.002 and 1.6 times)."""
     scene = _probe(tmp_path, name, **tables)
-    config = Configuration("rsm")
+    config = Configuration("rsm", method="radau")
     result = simulate_configuration(scene, config)
     assert result.status == "ok"
     assert 1 / 3 < cost.estimate(scene, config).steps / result.steps < 3
@@ -97,7 +97,7 @@ def test_a_turning_hub_on_a_beam_at_rest_is_refused_naming_the_initial_state(tmp
     scene = _probe(tmp_path, "turning", hub={"initial_rate": 1.0})
     with pytest.raises(ValueError, match=r"run.initial_state = 'rest': the rsm run would take about .* s on this "
                                          r"machine \(1.\d+e\+06 steps x 60 unknowns\), more than run.max_cost = 600 s"):
-        cost.check(scene, Configuration("rsm"))
+        cost.check(scene, Configuration("rsm", method="radau"))
     steady = replace(scene, run=replace(scene.run, initial_state="steady"))
     assert cost.check(steady, Configuration("rsm")).steps < 1000
 

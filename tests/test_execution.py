@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -108,11 +109,9 @@ def test_a_run_lost_with_its_dask_worker_twice_is_failed_with_the_reason(tmp_pat
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL], ids=["ctrl-c", "kill-9"])
 def test_an_interrupted_sweep_ends_at_once_keeps_what_finished_and_leaves_no_worker(tmp_path, sig):
-    # Two quick spin-ups, then two constant-rate runs whose abrupt start rings the linear
-    # model's axial springs (tens of thousands of Radau steps): they are in flight when the
-    # signal comes.
-    spec = write_sweep_spec(tmp_path, "stop", {"hub.profile": ["spin-up", "constant"], "hub.final_rate": [1.0, 2.0]},
-                            hub={"ramp_time": None, "final_rate": None}, run={"end_time": 10.0})
+    # Two quick runs (n = 2 and 4), then two whose Radau ramp at n = 300 and 320 takes seconds
+    # (the full basis' steps collapse past n = 160): they are in flight when the signal comes.
+    spec = write_sweep_spec(tmp_path, "stop", {"discretisation.segments": [2, 4, 300, 320]}, run={"end_time": 10.0})
     store = ResultStore(tmp_path / "store")
     command = [sys.executable, "-m", "validation", "sweep", str(spec), "--workers", "2", "--store",
                str(store.folder), "--out", str(tmp_path / "out")]
@@ -122,7 +121,8 @@ def test_an_interrupted_sweep_ends_at_once_keeps_what_finished_and_leaves_no_wor
     assert len(store.entries()) == 2
     entries = store.entries()
     assert [e["status"] for e in entries] == ["ok", "ok"]
-    assert all('"profile":"spin-up"' in e["content"] and store.get(e["key"]) is not None for e in entries)
+    assert sorted(int(re.search(r'"segments":(\d+)', e["content"]).group(1)) for e in entries) == [2, 4]
+    assert all(store.get(e["key"]) is not None for e in entries)
     assert not (tmp_path / "out").exists()  # the sweep's files are written only when it ends
 
 

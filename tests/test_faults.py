@@ -76,8 +76,10 @@ def test_sigterm_ends_the_command_with_143(tmp_path):
     scenes = _two_scenes(tmp_path, "chain")
     cut = _run(scenes, tmp_path / "store", tmp_path / "out", signal_after=0.3, signum=signal.SIGTERM)
     assert cut.returncode == EXIT_TERMINATED and cut.stderr.startswith("terminated") and cut.stderr.count("\n") == 1
-    # the second scene (n = 20) was cut: nothing of it is stored
-    assert all('"segments":20' not in row["content"] for row in ResultStore(tmp_path / "store").entries())
+    # the second scene was cut: its files are not written; the store holds only runs that ended
+    # (its levels run as tasks of their own, each stored as it ends)
+    assert not (tmp_path / "out" / "second").exists()
+    assert all(row["status"] == "ok" for row in ResultStore(tmp_path / "store").entries())
 
 
 def _fault(tmp_path, capsys, store: Path, out: Path | None = None) -> str:

@@ -39,10 +39,12 @@ class Configuration:
         ANCF elements; None: the scene's ``discretisation.elements``.
     step : float, optional
         Generalized-alpha step h of the Exudyn models, s; None: the model's default.
-    method : {"radau", "rk4"}, optional
-        Integrator of the linear models; None: Radau.
+    method : {"exact", "radau", "rk4"}, optional
+        Integrator of the linear models; None: ``exact`` (constant-rate phases exact, ramps by
+        Radau), or Radau with a reduced basis.
     rtol : float, optional
-        Radau relative tolerance; None: the model's default (1e-7).
+        Radau relative tolerance (every phase, or the ramps of ``exact``); None: the model's
+        default (1e-7).
     modes : int, optional
         Size of the linear models' reduced modal basis; None: the full 3n coordinates.
     """
@@ -100,7 +102,7 @@ def scene_configuration(model: str, scene) -> Configuration:
 def resolved(config: Configuration, scene) -> Configuration:
     """``config`` with every knob of its model set to the value the run uses: the scene's n
     and elements, the physics step of the Exudyn models (``models.scales.exudyn_step``), the
-    linear model's Radau tolerance. Results are keyed and refined by resolved configurations."""
+    linear model's method and Radau tolerance. Results are keyed and refined by resolved configurations."""
     values = {knob: getattr(config, knob) for knob in KNOBS[config.model]}
     if "segments" in values and values["segments"] is None:
         values["segments"] = scene.discretisation.segments
@@ -109,8 +111,8 @@ def resolved(config: Configuration, scene) -> Configuration:
     if "step" in values and values["step"] is None:
         values["step"] = scales.exudyn_step(scene.beam, scene.hub.motion())
     if config.model in LINEAR_MODELS:
-        values["method"] = values["method"] or "radau"
-        if values["method"] == "radau" and values["rtol"] is None:
+        values["method"] = values["method"] or rsm_linear.default_method(values["modes"])
+        if values["method"] != "rk4" and values["rtol"] is None:
             values["rtol"] = rsm_linear.DEFAULT_RTOL
     return Configuration(config.model, **values)
 

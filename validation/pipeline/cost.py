@@ -1,7 +1,8 @@
 """Cost guard: a run's work estimated before it starts, from the same scales as its defaults, and its step budget.
 
 Work = steps x unknowns. The Exudyn models take ceil(T / h) steps of a size known before the
-run; the linear model's Radau adapts, and takes about ``RADAU_STEPS_PER_PERIOD`` steps per
+run; a linear model's constant-rate phase under ``method="exact"`` costs one eigen-decomposition
+of its 2 x 3n states and a product per output sample (``exact_seconds``); its Radau adapts, and takes about ``RADAU_STEPS_PER_PERIOD`` steps per
 period of the fastest mode it follows, plus ``scales.RAMP_STEPS`` in a ramp. It follows
 the fastest resolved bending mode (``models.scales``) and, after a sudden load, the
 undamped ringing of the stiff axial modes (``ringing_frequency``). Seconds per step and
@@ -67,6 +68,11 @@ RINGING_LEVEL = 0.01
 #: estimate holds to a factor 3, so no run its estimate describes is stopped, while one that
 #: it misjudges by more ends after a bounded work that does not depend on the machine.
 BUDGET_FACTOR = 4.0
+#: Seconds of the exact propagation (``models.exact``) per cubed state count (the
+#: eigen-decomposition) and per output sample and state, measured on this machine
+#: (rsm-stiffened at a constant rate, n = 10 to 80, medians of 3; issue 19's closing note).
+EXACT_SECONDS_PER_STATE_CUBED = 9e-9
+EXACT_SECONDS_PER_SAMPLE_STATE = 1.5e-7
 
 
 @dataclass(frozen=True)
@@ -173,13 +179,27 @@ def estimate(scene, config: Configuration) -> Cost:
         # the step follows the fastest mode that rings, during and after the ramp
         during = max(bending, ringing_frequency(scene, config, after_ramp=False))
         after = max(during, ringing_frequency(scene, config, after_ramp=True)) if end > ramp_time else during
-        steps = ramp + RADAU_STEPS_PER_PERIOD * (during * ramp_time + after * (end - ramp_time)) / (2 * math.pi)
+        exact = config.method == "exact" and end > ramp_time
+        radau_after = 0.0 if exact else after * (end - ramp_time)
+        steps = ramp + RADAU_STEPS_PER_PERIOD * (during * ramp_time + radau_after) / (2 * math.pi)
         if config.modes is None:
             steps *= max(1.0, config.segments / SEGMENTS_FLOOR) ** 4
+        if exact:
+            count = unknowns(config)
+            samples = (end - ramp_time) / scene.run.output_step
+            return Cost(steps=steps + 1, unknowns=count,
+                        seconds=steps * seconds_per_step(config) + exact_seconds(count, samples))
     else:
         steps = math.ceil(end / config.step)
     count = unknowns(config)
     return Cost(steps=steps, unknowns=count, seconds=steps * seconds_per_step(config))
+
+
+def exact_seconds(unknowns: int, samples: float) -> float:
+    """Estimated seconds of an exact constant-rate phase of a linear model with ``unknowns``
+    coordinates (2 x as many states) and ``samples`` output samples, on this machine."""
+    states = 2 * unknowns
+    return EXACT_SECONDS_PER_STATE_CUBED * states**3 + EXACT_SECONDS_PER_SAMPLE_STATE * states * samples
 
 
 def seconds_per_step(config: Configuration) -> float:

@@ -1,6 +1,7 @@
 """Calibration sub-study: the seconds per step of ``validation.pipeline.cost``, measured on this machine.
 
-Each model runs its default configuration (the scene's step and tolerance) at two sizes
+Each model runs its default configuration (the scene's step and tolerance; the linear models
+with Radau on every phase) at two sizes
 (``CALIBRATION_SIZES``) on ``fig4-wf2`` (the study's window), ``repeats`` times one after
 the other in this process; the median solve time over the steps, fitted as fixed + per
 unknown x unknowns (``records.fit``), gives ``cost.SECONDS_PER_STEP`` and ``cost.SECONDS_PER_STEP_UNKNOWN``.
@@ -9,6 +10,7 @@ unknown x unknowns (``records.fit``), gives ``cost.SECONDS_PER_STEP`` and ``cost
 
 from __future__ import annotations
 
+from models import LINEAR_MODELS
 from validation.pipeline import cost
 from validation.pipeline.configuration import Configuration, resolved, simulate_configuration
 from validation.studies.bench.records import CalibrationPoint, CalibrationRecord
@@ -38,7 +40,10 @@ def calibrate(study: Study, log=lambda text: None) -> CalibrationRecord:
         its JSON carries the fitted seconds per step. RuntimeError if a run does not end ``ok``.
     """
     scene = study_scene(CALIBRATION_SCENE, study)
-    configs = [(model, resolved(Configuration(model, **{knob: size}), scene))
+    # the linear models' Radau step is what the per-step fit describes (``cost.exact_seconds``
+    # prices their exact phases)
+    method = {model: {"method": "radau"} for model in LINEAR_MODELS}
+    configs = [(model, resolved(Configuration(model, **{knob: size}, **method.get(model, {})), scene))
                for model, knob, sizes in CALIBRATION_SIZES for size in sizes]
     times: list[list[float]] = [[] for _ in configs]
     steps = [0] * len(configs)

@@ -18,9 +18,9 @@ from validation.studies.bench.records import (
 from validation.studies.bench.study import Study, timed
 from validation.support.jsonio import finite_or_none as finite
 
-#: Targets of issue 5 (relative error of the peak; seconds of solve time).
-RSM_TARGET_ERROR = 1e-4
-RSM_TARGET_SPEEDUP = 100.0
+#: Targets of issues 5 and 19 (relative error of the peak; seconds of solve time).
+RSM_TARGET_ERROR = 1e-6
+RSM_TARGET_SPEEDUP = 1000.0
 NONLINEAR_TARGET_ERROR = 1e-3
 NONLINEAR_TARGET_SOLVE_S = 0.5
 #: Radau's relative tolerance of the linear references (every swept point has rtol >= 1e-8).
@@ -32,8 +32,9 @@ def _changes(a: SimulationResult, b: SimulationResult) -> float:
 
 
 def linear_reference(scene: Scene, runner: Runner, model: str = "rsm") -> tuple[SimulationResult, LinearReference]:
-    """The full linear model ``model`` at rtol ``LINEAR_REFERENCE_RTOL``, and how it was made."""
-    config = Configuration(model, rtol=LINEAR_REFERENCE_RTOL)
+    """The full linear model ``model`` by Radau on every phase at rtol ``LINEAR_REFERENCE_RTOL``
+    (independent of the exact propagation it judges), and how it was made."""
+    config = Configuration(model, method="radau", rtol=LINEAR_REFERENCE_RTOL)
     result = runner.result(scene, config)
     return result, LinearReference(configuration=config.label(), status=result.status)
 
@@ -135,12 +136,13 @@ def targets(rows: list[BenchRow]) -> tuple[Target, ...]:
     out: list[Target] = []
     rk4 = next((r for r in fig4 if r.model == "rsm" and r.configuration.method == "rk4"), None)
     best = fastest("rsm", RSM_TARGET_ERROR)
-    if rk4 is not None and best is not None:
-        ratio = rk4.solve_time_s / best.solve_time_s
+    if rk4 is not None:
+        ratio = rk4.solve_time_s / best.solve_time_s if best else None
         out.append(SpeedupTarget(
-            error_bound=RSM_TARGET_ERROR, fastest=best.label, solve_time_s=best.solve_time_s,
-            rk4_solve_time_s=rk4.solve_time_s, rk4_error=rk4.worst_error, ratio=ratio, target=RSM_TARGET_SPEEDUP,
-            met=ratio >= RSM_TARGET_SPEEDUP and rk4.worst_error <= RSM_TARGET_ERROR))
+            error_bound=RSM_TARGET_ERROR, fastest=best.label if best else None,
+            solve_time_s=best.solve_time_s if best else None, rk4_solve_time_s=rk4.solve_time_s,
+            rk4_error=rk4.worst_error, ratio=ratio, target=RSM_TARGET_SPEEDUP,
+            met=ratio is not None and ratio >= RSM_TARGET_SPEEDUP))
     for model in ("chain", "ancf"):
         hit = fastest(model, NONLINEAR_TARGET_ERROR)
         out.append(SolveTimeTarget(

@@ -87,6 +87,8 @@ def series_name(config: Configuration) -> str:
     if config.model in LINEAR_MODELS:
         if config.method == "rk4":
             return f"{config.model} RK4 (paper)"
+        if config.method == "exact":
+            return f"{config.model} exact phases, Radau ramp"
         return f"{config.model} Radau, {config.modes} modes" if config.modes else f"{config.model} Radau, full"
     if config.model == "chain":
         return f"chain n={config.segments}"
@@ -171,15 +173,16 @@ def _exponent(value: float) -> str:
 
 @dataclass(frozen=True, kw_only=True)
 class SpeedupTarget(_Record):
-    """The linear model's target: its fastest Radau point within ``error_bound`` (both outputs)
-    against the paper's RK4, at least ``target`` times faster (times in s)."""
+    """The linear model's target: its fastest point within ``error_bound`` (both outputs; any
+    method but the paper's RK4) at least ``target`` times faster than the paper's RK4 in the
+    same bench (times in s; ``rk4_error``: RK4's own); ``fastest`` None: no point meets the bound."""
 
     error_bound: float
-    fastest: str
-    solve_time_s: float
+    fastest: str | None
+    solve_time_s: float | None
     rk4_solve_time_s: float
     rk4_error: float
-    ratio: float
+    ratio: float | None
     target: float
     met: bool
 

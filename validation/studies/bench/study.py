@@ -63,6 +63,7 @@ class Study:
 
 def _sweep(rtols, modal, counts, steps, stiffened) -> dict[str, tuple[Configuration, ...]]:
     rsm = [Configuration("rsm", rtol=r) for r in rtols]
+    rsm += [Configuration("rsm", method="radau", rtol=r) for r in rtols]
     rsm += [Configuration("rsm", modes=m, rtol=r) for m in modal for r in rtols]
     rsm.append(Configuration("rsm", method="rk4"))
     return {
