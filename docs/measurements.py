@@ -11,6 +11,7 @@ Run from the repository root with the project's environment, for example
     .venv/bin/python docs/measurements.py scale-invariance
     .venv/bin/python docs/measurements.py generality
     .venv/bin/python docs/measurements.py hard-cases
+    .venv/bin/python docs/measurements.py exudyn-step
     .venv/bin/python docs/measurements.py all
     .venv/bin/python docs/measurements.py fragments
 
@@ -22,7 +23,10 @@ profiles and ``validation.pipeline.accuracy.relative_error``), and every solver 
 is passed explicitly, so that a change of a default does not change a figure silently. The
 exceptions are ``scale-invariance`` and ``generality``, whose subject is the defaults
 themselves: they run every model as a scene would (``simulate`` without options, and the
-runner with its verification, on the seeded design of tests/generality_design.py).
+runner with its verification, on the seeded design of tests/generality_design.py), and
+``exudyn-step``, whose subject is the Python call in each Exudyn step: it also solves the
+assembled models (``exudyn_chain.build``, ``exudyn_ancf.build``) with Exudyn's solver directly,
+without or with a trivial pre-step function.
 
 Error of a run: max_t |y - y_ref| / max_t |y_ref| on the common 0.01 s output grid, for
 y = eta_B ("eta") and y = xi_B - xi_B(0) ("xi"). Wall times are solve times
@@ -53,6 +57,7 @@ import numpy as np
 
 import fragments
 from models import BeamParameters, SpinUp, rsm_stiffened, scales, simulate
+from models.hub import NUMPY
 from validation.pipeline.accuracy import relative_error
 from validation.pipeline.scene import Scene
 from validation.studies.campbell import identify, tap_scene
@@ -531,6 +536,111 @@ def cmd_hard_cases(args) -> None:
           f"coarse; verified runs over the bound: {wrong}")
 
 
+# --------------------------------------------------------------------------- exudyn-step
+
+
+class PythonDriven(SpinUp):
+    """``SpinUp`` without its closed form (None blocks a protocol's method, so it is no
+    ``models.hub.ClosedFormAngle``): the Exudyn models then set the hub angle from Python at
+    every step, as they all did before the symbolic offset function."""
+
+    angle_expression = None
+
+    def angle(self, t):
+        return SpinUp.angle_expression(self, np.asarray(t, dtype=float), NUMPY)
+
+
+def bare_solve(name: str, b: BeamParameters, hub: SpinUp, step: float, tolerance: float,
+               pre_step) -> float:
+    """Solve time (s) of the assembled ``name`` model to ``FIG4_END`` with the models' settings,
+    Exudyn's solver called directly with ``pre_step`` (None: no pre-step function); the hub
+    angle is the symbolic offset function, so the motion is that of ``simulate``'s."""
+    import exudyn as exu
+
+    from models import exudyn_ancf, exudyn_chain
+    from models.exudyn_common import SolverOptions, simulation_settings
+
+    model = (exudyn_chain.build(b, SEGMENTS, hub) if name == "chain"
+             else exudyn_ancf.build(b, hub, elements=ELEMENTS))
+    if pre_step is not None:
+        model.mbs.SetPreStepUserFunction(pre_step)
+    settings = simulation_settings(SolverOptions(step=step, spectral_radius=0.7), FIG4_END, tolerance)
+    solver = exu.MainSolverImplicitSecondOrder()
+    start = time.perf_counter()
+    if not solver.SolveSystem(model.mbs, settings):
+        raise RuntimeError(f"exudyn-step: {name} without the project's pre-step function failed")
+    return time.perf_counter() - start
+
+
+def profiled(name: str, b: BeamParameters, hub, options: dict) -> tuple[int, float, float]:
+    """One ``simulate`` run under cProfile: the Exudyn pre-step calls, their cumulative time
+    per call (s) and its share of the solve (``SolveSystem``)."""
+    import cProfile
+    import pstats
+
+    profile = cProfile.Profile()
+    profile.runcall(simulate, name, b, hub, FIG4_END, OUTPUT_STEP, **options)
+    entries = pstats.Stats(profile).stats  # (file, line, function) -> (calls, _, tottime, cumtime, _)
+    # the function Exudyn calls is the guard around the pre-step function (exudyn_common._guarded)
+    calls, _, _, pre_step, _ = next(v for k, v in entries.items()
+                                    if k[2] == "user_function" and k[0].endswith("exudyn_common.py"))
+    solve = next(v[3] for k, v in entries.items() if "SolveSystem" in k[2])
+    return calls, pre_step / calls, pre_step / solve
+
+
+def cmd_exudyn_step(args) -> None:
+    """The Python pre-step function's share of an Exudyn step on Fig. 4, before and after the
+    hub angle moved into Exudyn's symbolic offset function."""
+    b, hub, repeat = beam(), SpinUp(2.0, FIG4_RAMP), args.repeat
+    step = scales.exudyn_step(b, hub)
+    steps = math.ceil(FIG4_END / step - 1e-9)
+    heading(f"The Python call in each Exudyn step: SpinUp(2, 15), {FIG4_END:g} s, step {step:g} s "
+            f"({steps} steps), chain n = {SEGMENTS}, ANCF {ELEMENTS} elements")
+    solves = 2 * 4 * repeat + 4
+    print(f"runs: 2 models x 4 variants x {repeat} repeats, interleaved, plus 2 x 2 under cProfile: {solves} "
+          f"solves of {steps} steps, 0.2 to 0.5 s each (about {0.35 * solves:.0f} s on the 2-core machine)\n")
+    sys.stdout.flush()
+    python, symbolic, trivial, bare = ("Python offset + check (before)", "symbolic offset + check (now)",
+                                       "symbolic offset, pre-step returns True", "symbolic offset, no pre-step")
+    rows, profile_rows, notes = [], [], []
+    python_driven = PythonDriven(hub.final_rate, hub.ramp_time)
+    for name in ("chain", "ancf"):
+        options = exudyn_options(name, b, step=step, spectral_radius=0.7)
+        walls: dict[str, list[float]] = {python: [], symbolic: [], trivial: [], bare: []}
+        results = {}
+        for _ in range(repeat):  # interleaved, so that a change of the machine's load hits every variant
+            for label, hub_of_run in ((python, python_driven), (symbolic, hub)):
+                results[label] = simulate(name, b, hub_of_run, FIG4_END, OUTPUT_STEP, **options)
+                walls[label].append(results[label].wall_time_s)
+            tolerance = results[symbolic].solver_stats["newton_tolerance"]
+            walls[trivial].append(bare_solve(name, b, hub, step, tolerance, lambda mbs, t: True))
+            walls[bare].append(bare_solve(name, b, hub, step, tolerance, None))
+        per_step = {label: statistics.median(w) / steps for label, w in walls.items()}
+        for label in walls:
+            python_part = per_step[label] - per_step[bare]
+            spread = (max(walls[label]) - min(walls[label])) / statistics.median(walls[label])
+            rows.append([name, label, f"{statistics.median(walls[label]):.3f}", f"{spread:.0%}",
+                         f"{per_step[label] * 1e6:.1f}", f"{python_part * 1e6:.1f}", f"{python_part / per_step[label]:.1%}"])
+        before, after = results[python], results[symbolic]
+        difference = max(float(np.abs(getattr(after, o) - getattr(before, o)).max() / np.abs(getattr(before, o)).max())
+                         for o in ("tip_transverse", "tip_axial"))
+        notes.append(f"{name}: {per_step[python] * 1e6:.1f} -> {per_step[symbolic] * 1e6:.1f} us per step "
+                     f"({per_step[symbolic] / per_step[python] - 1:+.1%}); now against before: max |diff| / peak "
+                     f"{difference:.1e}, steps {after.steps} / {before.steps}, Newton failures "
+                     f"{after.solver_stats['newton_failures']} / {before.solver_stats['newton_failures']}, solver_stats "
+                     f"{'equal' if after.solver_stats == before.solver_stats else 'differ'}")
+        for label, hub_of_run in ((python, python_driven), (symbolic, hub)):
+            calls, per_call, share = profiled(name, b, hub_of_run, options)
+            profile_rows.append([name, label, calls, f"{per_call * 1e6:.1f}", f"{share:.1%}"])
+    table(["model", "variant", "solve [s]", "spread", "per step [us]", "Python per step [us]", "share of step"],
+          rows, f"Solve time (build excluded), median of {repeat}; spread: (max - min) / median. Python per step "
+          "(= per call: one pre-step call per step without Newton failures): the variant's time per step\nless "
+          "the one without a pre-step function (same motion, same settings).\n" + "\n".join(notes))
+    table(["model", "variant", "pre-step calls", "per call [us]", "share of solve"], profile_rows,
+          "Under cProfile (single runs; it slows the Python side, so these overstate the share): the cumulative "
+          "time of the pre-step function Exudyn calls, per call and against SolveSystem.")
+
+
 # --------------------------------------------------------------------------- identification
 
 
@@ -575,6 +685,7 @@ COMMANDS = {
     "scale-invariance": cmd_scale_invariance,
     "generality": cmd_generality,
     "hard-cases": cmd_hard_cases,
+    "exudyn-step": cmd_exudyn_step,
 }
 
 
@@ -624,6 +735,8 @@ def build_parser() -> argparse.ArgumentParser:
                        help="the hard-case design of the error estimate, every model")
     p.add_argument("--cases", type=int, default=12, help="scenes of the design (default 12, two of each kind)")
     p.add_argument("--store", help="results store to reuse (default: a scratch store, removed afterwards)")
+    sub.add_parser("exudyn-step", parents=[common],
+                   help="the Python pre-step function's share of an Exudyn step, chain and ANCF, on Fig. 4")
     p = sub.add_parser("all", parents=[common], help="every subcommand above, in order")
     p.set_defaults(cases=12, store=None, section=None, full_window=3.0, window=(1.0, 3.0), long_run=True,
                    abrupt_window=1.5)
