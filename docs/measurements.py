@@ -550,11 +550,49 @@ class PythonDriven(SpinUp):
         return SpinUp.angle_expression(self, np.asarray(t, dtype=float), NUMPY)
 
 
-def bare_solve(name: str, b: BeamParameters, hub: SpinUp, step: float, tolerance: float,
-               pre_step) -> float:
-    """Solve time (s) of the assembled ``name`` model to ``FIG4_END`` with the models' settings,
-    Exudyn's solver called directly with ``pre_step`` (None: no pre-step function); the hub
-    angle is the symbolic offset function, so the motion is that of ``simulate``'s."""
+@contextlib.contextmanager
+def solve_cpu_times():
+    """Within the block, every Exudyn implicit solve (``models.simulate``'s too) appends to the
+    yielded list its CPU time, s, its main system and the pre-step function it ran with (None:
+    none): a subclass of the solver stands in for Exudyn's. CPU time of the solving thread, not
+    wall time: the 2-core machine is shared, and the differences measured here (microseconds
+    per step) drown in the waits of a loaded machine."""
+    import exudyn as exu
+
+    solver, solves = exu.MainSolverImplicitSecondOrder, []
+
+    class Timed(solver):
+        def SolveSystem(self, mbs, settings):  # noqa: N802 (Exudyn's name)
+            pre_step = mbs.GetPreStepUserFunction()
+            start = time.thread_time()
+            try:
+                return super().SolveSystem(mbs, settings)
+            finally:
+                solves.append((time.thread_time() - start, mbs, pre_step and pre_step["function"]))
+
+    exu.MainSolverImplicitSecondOrder = Timed
+    try:
+        yield solves
+    finally:
+        exu.MainSolverImplicitSecondOrder = solver
+
+
+def call_cost(mbs, pre_step, t: float, calls: int = 3000) -> float:
+    """CPU time (s) of one call of ``pre_step(mbs, t)`` from Python, on a finished run's system
+    (its counters and result are already taken); the median of 3 series of ``calls``."""
+    series = []
+    for _ in range(3):
+        start = time.thread_time()
+        for _ in range(calls):
+            pre_step(mbs, t)
+        series.append((time.thread_time() - start) / calls)
+    return statistics.median(series)
+
+
+def bare_solve(name: str, b: BeamParameters, hub: SpinUp, step: float, tolerance: float, pre_step) -> None:
+    """Solve the assembled ``name`` model to ``FIG4_END`` with the models' settings, Exudyn's
+    solver called directly with ``pre_step`` (None: no pre-step function); the hub angle is
+    the symbolic offset function, so the motion is that of ``simulate``'s."""
     import exudyn as exu
 
     from models import exudyn_ancf, exudyn_chain
@@ -565,11 +603,8 @@ def bare_solve(name: str, b: BeamParameters, hub: SpinUp, step: float, tolerance
     if pre_step is not None:
         model.mbs.SetPreStepUserFunction(pre_step)
     settings = simulation_settings(SolverOptions(step=step, spectral_radius=0.7), FIG4_END, tolerance)
-    solver = exu.MainSolverImplicitSecondOrder()
-    start = time.perf_counter()
-    if not solver.SolveSystem(model.mbs, settings):
+    if not exu.MainSolverImplicitSecondOrder().SolveSystem(model.mbs, settings):
         raise RuntimeError(f"exudyn-step: {name} without the project's pre-step function failed")
-    return time.perf_counter() - start
 
 
 def profiled(name: str, b: BeamParameters, hub, options: dict) -> tuple[int, float, float]:
@@ -588,6 +623,37 @@ def profiled(name: str, b: BeamParameters, hub, options: dict) -> tuple[int, flo
     return calls, pre_step / calls, pre_step / solve
 
 
+#: The variants of ``exudyn-step``: before, now, and two floors with the same motion.
+STEP_VARIANTS = ("Python offset + check (before)", "symbolic offset + check (now)",
+                 "symbolic offset, pre-step returns True", "symbolic offset, no pre-step")
+
+
+def step_times(name: str, b: BeamParameters, hub: SpinUp, repeat: int) -> tuple[dict, dict, dict]:
+    """CPU times (s) of the ``STEP_VARIANTS`` solves of ``name`` on ``hub`` to ``FIG4_END``,
+    ``repeat`` each, interleaved so that a change of the machine's load hits every variant; the
+    last ``simulate`` results of the first two and the CPU time (s) of one call of their pre-step
+    function (``call_cost``)."""
+    python, symbolic, trivial, bare = STEP_VARIANTS
+    options = exudyn_options(name, b, step=scales.exudyn_step(b, hub), spectral_radius=0.7)
+    python_driven = PythonDriven(hub.final_rate, hub.ramp_time)
+    times: dict[str, list[float]] = {label: [] for label in STEP_VARIANTS}
+    results, calls = {}, {}
+    for _ in range(repeat):
+        for label in STEP_VARIANTS:
+            with solve_cpu_times() as solves:
+                if label in (python, symbolic):
+                    results[label] = simulate(name, b, python_driven if label == python else hub, FIG4_END,
+                                              OUTPUT_STEP, **options)
+                else:
+                    bare_solve(name, b, hub, options["step"], results[symbolic].solver_stats["newton_tolerance"],
+                               (lambda mbs, t: True) if label == trivial else None)
+            (cpu, mbs, pre_step), = solves
+            times[label].append(cpu)
+            if label in (python, symbolic):
+                calls.setdefault(label, []).append(call_cost(mbs, pre_step, FIG4_END))
+    return times, results, {label: statistics.median(c) for label, c in calls.items()}
+
+
 def cmd_exudyn_step(args) -> None:
     """The Python pre-step function's share of an Exudyn step on Fig. 4, before and after the
     hub angle moved into Exudyn's symbolic offset function."""
@@ -596,31 +662,21 @@ def cmd_exudyn_step(args) -> None:
     steps = math.ceil(FIG4_END / step - 1e-9)
     heading(f"The Python call in each Exudyn step: SpinUp(2, 15), {FIG4_END:g} s, step {step:g} s "
             f"({steps} steps), chain n = {SEGMENTS}, ANCF {ELEMENTS} elements")
-    solves = 2 * 4 * repeat + 4
-    print(f"runs: 2 models x 4 variants x {repeat} repeats, interleaved, plus 2 x 2 under cProfile: {solves} "
-          f"solves of {steps} steps, 0.2 to 0.5 s each (about {0.35 * solves:.0f} s on the 2-core machine)\n")
+    solves = 2 * len(STEP_VARIANTS) * repeat + 4
+    print(f"runs: 2 models x {len(STEP_VARIANTS)} variants x {repeat} repeats, interleaved, plus 2 x 2 under "
+          f"cProfile: {solves} solves of {steps} steps, 0.2 to 0.5 s each (about {0.35 * solves:.0f} s on the "
+          "2-core machine)\n")
     sys.stdout.flush()
-    python, symbolic, trivial, bare = ("Python offset + check (before)", "symbolic offset + check (now)",
-                                       "symbolic offset, pre-step returns True", "symbolic offset, no pre-step")
+    python, symbolic, _, bare = STEP_VARIANTS
     rows, profile_rows, notes = [], [], []
-    python_driven = PythonDriven(hub.final_rate, hub.ramp_time)
     for name in ("chain", "ancf"):
-        options = exudyn_options(name, b, step=step, spectral_radius=0.7)
-        walls: dict[str, list[float]] = {python: [], symbolic: [], trivial: [], bare: []}
-        results = {}
-        for _ in range(repeat):  # interleaved, so that a change of the machine's load hits every variant
-            for label, hub_of_run in ((python, python_driven), (symbolic, hub)):
-                results[label] = simulate(name, b, hub_of_run, FIG4_END, OUTPUT_STEP, **options)
-                walls[label].append(results[label].wall_time_s)
-            tolerance = results[symbolic].solver_stats["newton_tolerance"]
-            walls[trivial].append(bare_solve(name, b, hub, step, tolerance, lambda mbs, t: True))
-            walls[bare].append(bare_solve(name, b, hub, step, tolerance, None))
-        per_step = {label: statistics.median(w) / steps for label, w in walls.items()}
-        for label in walls:
+        times, results, call = step_times(name, b, hub, repeat)
+        per_step = {label: statistics.median(t) / steps for label, t in times.items()}
+        for label, t in times.items():
             python_part = per_step[label] - per_step[bare]
-            spread = (max(walls[label]) - min(walls[label])) / statistics.median(walls[label])
-            rows.append([name, label, f"{statistics.median(walls[label]):.3f}", f"{spread:.0%}",
-                         f"{per_step[label] * 1e6:.1f}", f"{python_part * 1e6:.1f}", f"{python_part / per_step[label]:.1%}"])
+            rows.append([name, label, f"{statistics.median(t):.3f}", f"{(max(t) - min(t)) / statistics.median(t):.0%}",
+                         f"{per_step[label] * 1e6:.1f}", f"{python_part * 1e6:.1f}", f"{python_part / per_step[label]:.1%}",
+                         f"{call[label] * 1e6:.1f}" if label in call else "-"])
         before, after = results[python], results[symbolic]
         difference = max(float(np.abs(getattr(after, o) - getattr(before, o)).max() / np.abs(getattr(before, o)).max())
                          for o in ("tip_transverse", "tip_axial"))
@@ -629,16 +685,20 @@ def cmd_exudyn_step(args) -> None:
                      f"{difference:.1e}, steps {after.steps} / {before.steps}, Newton failures "
                      f"{after.solver_stats['newton_failures']} / {before.solver_stats['newton_failures']}, solver_stats "
                      f"{'equal' if after.solver_stats == before.solver_stats else 'differ'}")
-        for label, hub_of_run in ((python, python_driven), (symbolic, hub)):
-            calls, per_call, share = profiled(name, b, hub_of_run, options)
+        for label, hub_of_run in ((python, PythonDriven(hub.final_rate, hub.ramp_time)), (symbolic, hub)):
+            calls, per_call, share = profiled(name, b, hub_of_run, exudyn_options(name, b, step=step,
+                                                                                   spectral_radius=0.7))
             profile_rows.append([name, label, calls, f"{per_call * 1e6:.1f}", f"{share:.1%}"])
-    table(["model", "variant", "solve [s]", "spread", "per step [us]", "Python per step [us]", "share of step"],
-          rows, f"Solve time (build excluded), median of {repeat}; spread: (max - min) / median. Python per step "
-          "(= per call: one pre-step call per step without Newton failures): the variant's time per step\nless "
-          "the one without a pre-step function (same motion, same settings).\n" + "\n".join(notes))
+    table(["model", "variant", "solve CPU [s]", "spread", "per step [us]", "Python per step [us]", "share of step",
+           "call from Python [us]"],
+          rows, f"CPU time of the solve (build excluded), median of {repeat}; spread: (max - min) / median. Python "
+          "per step (= per call: one pre-step call per step without Newton failures): the variant's\ntime per step "
+          "less the one without a pre-step function (same motion, same settings). call from Python: the pre-step "
+          "function alone, called 3000 times\nfrom Python on the finished run (median of 3 series, then of the "
+          "repeats), without Exudyn's call into Python.\n" + "\n".join(notes))
     table(["model", "variant", "pre-step calls", "per call [us]", "share of solve"], profile_rows,
-          "Under cProfile (single runs; it slows the Python side, so these overstate the share): the cumulative "
-          "time of the pre-step function Exudyn calls, per call and against SolveSystem.")
+          "Under cProfile (single runs, wall time; it slows the Python side, so these overstate the share): the "
+          "cumulative time of the pre-step function Exudyn calls, per call and against SolveSystem.")
 
 
 # --------------------------------------------------------------------------- identification
