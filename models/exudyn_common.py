@@ -237,10 +237,11 @@ def add_driven_hub(mbs: exu.MainSystem, hub: HubProfile) -> HubDrive:
     constraints = []
     for k, offset in enumerate((0.0, 0.0, start.angle)):
         coordinate = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node, coordinate=k))
-        drive = {"offsetUserFunction": offset_function} if k == 2 and offset_function is not None else {}
         constraints.append(
-            mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[ground, coordinate], offset=offset, **drive))
+            mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[ground, coordinate], offset=offset))
         )
+    if offset_function is not None:
+        mbs.SetObjectParameter(constraints[2], "offsetUserFunction", offset_function)
     return HubDrive(node=node, body=body, angle_constraint=constraints[2], offset_function=offset_function)
 
 
