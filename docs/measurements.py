@@ -11,7 +11,6 @@ Run from the repository root with the project's environment, for example
     .venv/bin/python docs/measurements.py scale-invariance
     .venv/bin/python docs/measurements.py generality
     .venv/bin/python docs/measurements.py hard-cases
-    .venv/bin/python docs/measurements.py exudyn-step
     .venv/bin/python docs/measurements.py all
     .venv/bin/python docs/measurements.py fragments
 
@@ -23,10 +22,7 @@ profiles and ``validation.pipeline.accuracy.relative_error``), and every solver 
 is passed explicitly, so that a change of a default does not change a figure silently. The
 exceptions are ``scale-invariance`` and ``generality``, whose subject is the defaults
 themselves: they run every model as a scene would (``simulate`` without options, and the
-runner with its verification, on the seeded design of tests/generality_design.py), and
-``exudyn-step``, whose subject is the Python call in each Exudyn step: it also solves the
-assembled models (``exudyn_chain.build``, ``exudyn_ancf.build``) with Exudyn's solver directly,
-without or with a trivial pre-step function.
+runner with its verification, on the seeded design of tests/generality_design.py).
 
 Error of a run: max_t |y - y_ref| / max_t |y_ref| on the common 0.01 s output grid, for
 y = eta_B ("eta") and y = xi_B - xi_B(0) ("xi"). Wall times are solve times
@@ -57,7 +53,6 @@ import numpy as np
 
 import fragments
 from models import BeamParameters, SpinUp, rsm_stiffened, scales, simulate
-from models.hub import NUMPY
 from validation.pipeline.accuracy import relative_error
 from validation.pipeline.scene import Scene
 from validation.studies.campbell import identify, tap_scene
@@ -536,171 +531,6 @@ def cmd_hard_cases(args) -> None:
           f"coarse; verified runs over the bound: {wrong}")
 
 
-# --------------------------------------------------------------------------- exudyn-step
-
-
-class PythonDriven(SpinUp):
-    """``SpinUp`` without its closed form (None blocks a protocol's method, so it is no
-    ``models.hub.ClosedFormAngle``): the Exudyn models then set the hub angle from Python at
-    every step, as they all did before the symbolic offset function."""
-
-    angle_expression = None
-
-    def angle(self, t):
-        return SpinUp.angle_expression(self, np.asarray(t, dtype=float), NUMPY)
-
-
-@contextlib.contextmanager
-def solve_cpu_times():
-    """Within the block, every Exudyn implicit solve (``models.simulate``'s too) appends to the
-    yielded list its CPU time, s, its main system and the pre-step function it ran with (None:
-    none): a subclass of the solver stands in for Exudyn's. CPU time of the solving thread, not
-    wall time: the 2-core machine is shared, and the differences measured here (microseconds
-    per step) drown in the waits of a loaded machine."""
-    import exudyn as exu
-
-    solver, solves = exu.MainSolverImplicitSecondOrder, []
-
-    class Timed(solver):
-        def SolveSystem(self, mbs, settings):  # noqa: N802 (Exudyn's name)
-            pre_step = mbs.GetPreStepUserFunction()
-            start = time.thread_time()
-            try:
-                return super().SolveSystem(mbs, settings)
-            finally:
-                solves.append((time.thread_time() - start, mbs, pre_step and pre_step["function"]))
-
-    exu.MainSolverImplicitSecondOrder = Timed
-    try:
-        yield solves
-    finally:
-        exu.MainSolverImplicitSecondOrder = solver
-
-
-def call_cost(mbs, pre_step, t: float, calls: int = 3000) -> float:
-    """CPU time (s) of one call of ``pre_step(mbs, t)`` from Python, on a finished run's system
-    (its counters and result are already taken); the median of 3 series of ``calls``."""
-    series = []
-    for _ in range(3):
-        start = time.thread_time()
-        for _ in range(calls):
-            pre_step(mbs, t)
-        series.append((time.thread_time() - start) / calls)
-    return statistics.median(series)
-
-
-def bare_solve(name: str, b: BeamParameters, hub: SpinUp, step: float, tolerance: float, pre_step) -> None:
-    """Solve the assembled ``name`` model to ``FIG4_END`` with the models' settings, Exudyn's
-    solver called directly with ``pre_step`` (None: no pre-step function); the hub angle is
-    the symbolic offset function, so the motion is that of ``simulate``'s."""
-    import exudyn as exu
-
-    from models import exudyn_ancf, exudyn_chain
-    from models.exudyn_common import SolverOptions, simulation_settings
-
-    model = (exudyn_chain.build(b, SEGMENTS, hub) if name == "chain"
-             else exudyn_ancf.build(b, hub, elements=ELEMENTS))
-    if pre_step is not None:
-        model.mbs.SetPreStepUserFunction(pre_step)
-    settings = simulation_settings(SolverOptions(step=step, spectral_radius=0.7), FIG4_END, tolerance)
-    if not exu.MainSolverImplicitSecondOrder().SolveSystem(model.mbs, settings):
-        raise RuntimeError(f"exudyn-step: {name} without the project's pre-step function failed")
-
-
-def profiled(name: str, b: BeamParameters, hub, options: dict) -> tuple[int, float, float]:
-    """One ``simulate`` run under cProfile: the Exudyn pre-step calls, their cumulative time
-    per call (s) and its share of the solve (``SolveSystem``)."""
-    import cProfile
-    import pstats
-
-    profile = cProfile.Profile()
-    profile.runcall(simulate, name, b, hub, FIG4_END, OUTPUT_STEP, **options)
-    entries = pstats.Stats(profile).stats  # (file, line, function) -> (calls, _, tottime, cumtime, _)
-    # the function Exudyn calls is the guard around the pre-step function (exudyn_common._guarded)
-    calls, _, _, pre_step, _ = next(v for k, v in entries.items()
-                                    if k[2] == "user_function" and k[0].endswith("exudyn_common.py"))
-    solve = next(v[3] for k, v in entries.items() if "SolveSystem" in k[2])
-    return calls, pre_step / calls, pre_step / solve
-
-
-#: The variants of ``exudyn-step``: before, now, and two floors with the same motion.
-STEP_VARIANTS = ("Python offset + check (before)", "symbolic offset + check (now)",
-                 "symbolic offset, pre-step returns True", "symbolic offset, no pre-step")
-
-
-def step_times(name: str, b: BeamParameters, hub: SpinUp, repeat: int) -> tuple[dict, dict, dict]:
-    """CPU times (s) of the ``STEP_VARIANTS`` solves of ``name`` on ``hub`` to ``FIG4_END``,
-    ``repeat`` each, interleaved so that a change of the machine's load hits every variant; the
-    last ``simulate`` results of the first two and the CPU time (s) of one call of their pre-step
-    function (``call_cost``)."""
-    python, symbolic, trivial, bare = STEP_VARIANTS
-    options = exudyn_options(name, b, step=scales.exudyn_step(b, hub), spectral_radius=0.7)
-    python_driven = PythonDriven(hub.final_rate, hub.ramp_time)
-    times: dict[str, list[float]] = {label: [] for label in STEP_VARIANTS}
-    results, calls = {}, {}
-    for _ in range(repeat):
-        for label in STEP_VARIANTS:
-            with solve_cpu_times() as solves:
-                if label in (python, symbolic):
-                    results[label] = simulate(name, b, python_driven if label == python else hub, FIG4_END,
-                                              OUTPUT_STEP, **options)
-                else:
-                    bare_solve(name, b, hub, options["step"], results[symbolic].solver_stats["newton_tolerance"],
-                               (lambda mbs, t: True) if label == trivial else None)
-            (cpu, mbs, pre_step), = solves
-            times[label].append(cpu)
-            if label in (python, symbolic):
-                calls.setdefault(label, []).append(call_cost(mbs, pre_step, FIG4_END))
-    return times, results, {label: statistics.median(c) for label, c in calls.items()}
-
-
-def cmd_exudyn_step(args) -> None:
-    """The Python pre-step function's share of an Exudyn step on Fig. 4, before and after the
-    hub angle moved into Exudyn's symbolic offset function."""
-    b, hub, repeat = beam(), SpinUp(2.0, FIG4_RAMP), args.repeat
-    step = scales.exudyn_step(b, hub)
-    steps = math.ceil(FIG4_END / step - 1e-9)
-    heading(f"The Python call in each Exudyn step: SpinUp(2, 15), {FIG4_END:g} s, step {step:g} s "
-            f"({steps} steps), chain n = {SEGMENTS}, ANCF {ELEMENTS} elements")
-    solves = 2 * len(STEP_VARIANTS) * repeat + 4
-    print(f"runs: 2 models x {len(STEP_VARIANTS)} variants x {repeat} repeats, interleaved, plus 2 x 2 under "
-          f"cProfile: {solves} solves of {steps} steps, 0.2 to 0.5 s each (about {0.35 * solves:.0f} s on the "
-          "2-core machine)\n")
-    sys.stdout.flush()
-    python, symbolic, _, bare = STEP_VARIANTS
-    rows, profile_rows, notes = [], [], []
-    for name in ("chain", "ancf"):
-        times, results, call = step_times(name, b, hub, repeat)
-        per_step = {label: statistics.median(t) / steps for label, t in times.items()}
-        for label, t in times.items():
-            python_part = per_step[label] - per_step[bare]
-            rows.append([name, label, f"{statistics.median(t):.3f}", f"{(max(t) - min(t)) / statistics.median(t):.0%}",
-                         f"{per_step[label] * 1e6:.1f}", f"{python_part * 1e6:.1f}", f"{python_part / per_step[label]:.1%}",
-                         f"{call[label] * 1e6:.1f}" if label in call else "-"])
-        before, after = results[python], results[symbolic]
-        difference = max(float(np.abs(getattr(after, o) - getattr(before, o)).max() / np.abs(getattr(before, o)).max())
-                         for o in ("tip_transverse", "tip_axial"))
-        notes.append(f"{name}: {per_step[python] * 1e6:.1f} -> {per_step[symbolic] * 1e6:.1f} us per step "
-                     f"({per_step[symbolic] / per_step[python] - 1:+.1%}); now against before: max |diff| / peak "
-                     f"{difference:.1e}, steps {after.steps} / {before.steps}, Newton failures "
-                     f"{after.solver_stats['newton_failures']} / {before.solver_stats['newton_failures']}, solver_stats "
-                     f"{'equal' if after.solver_stats == before.solver_stats else 'differ'}")
-        for label, hub_of_run in ((python, PythonDriven(hub.final_rate, hub.ramp_time)), (symbolic, hub)):
-            calls, per_call, share = profiled(name, b, hub_of_run, exudyn_options(name, b, step=step,
-                                                                                   spectral_radius=0.7))
-            profile_rows.append([name, label, calls, f"{per_call * 1e6:.1f}", f"{share:.1%}"])
-    table(["model", "variant", "solve CPU [s]", "spread", "per step [us]", "Python per step [us]", "share of step",
-           "call from Python [us]"],
-          rows, f"CPU time of the solve (build excluded), median of {repeat}; spread: (max - min) / median. Python "
-          "per step (= per call: one pre-step call per step without Newton failures): the variant's\ntime per step "
-          "less the one without a pre-step function (same motion, same settings). call from Python: the pre-step "
-          "function alone, called 3000 times\nfrom Python on the finished run (median of 3 series, then of the "
-          "repeats), without Exudyn's call into Python.\n" + "\n".join(notes))
-    table(["model", "variant", "pre-step calls", "per call [us]", "share of solve"], profile_rows,
-          "Under cProfile (single runs, wall time; it slows the Python side, so these overstate the share): the "
-          "cumulative time of the pre-step function Exudyn calls, per call and against SolveSystem.")
-
-
 # --------------------------------------------------------------------------- identification
 
 
@@ -745,7 +575,6 @@ COMMANDS = {
     "scale-invariance": cmd_scale_invariance,
     "generality": cmd_generality,
     "hard-cases": cmd_hard_cases,
-    "exudyn-step": cmd_exudyn_step,
 }
 
 
@@ -795,8 +624,6 @@ def build_parser() -> argparse.ArgumentParser:
                        help="the hard-case design of the error estimate, every model")
     p.add_argument("--cases", type=int, default=12, help="scenes of the design (default 12, two of each kind)")
     p.add_argument("--store", help="results store to reuse (default: a scratch store, removed afterwards)")
-    sub.add_parser("exudyn-step", parents=[common],
-                   help="the Python pre-step function's share of an Exudyn step, chain and ANCF, on Fig. 4")
     p = sub.add_parser("all", parents=[common], help="every subcommand above, in order")
     p.set_defaults(cases=12, store=None, section=None, full_window=3.0, window=(1.0, 3.0), long_run=True,
                    abrupt_window=1.5)

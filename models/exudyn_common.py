@@ -25,15 +25,10 @@ with its reason; the measurements behind them are in docs/design.md:
 * a step budget (``max_steps``, step attempts) kept by the pre-step function, whose False
   ends the run after the step it starts: Exudyn's settings fix the steps only as end time
   over step, which the halvings exceed;
-* the hub angle is an index-3 ``ObjectConnectorCoordinate`` whose offset is theta(t). For a
-  profile with a closed form (``hub.ClosedFormAngle``) it is an Exudyn symbolic offset user
-  function recorded from ``angle_expression``, which the solver evaluates in C++ (no Python
-  per step for it); for any other profile the pre-step function sets it to theta(t_{n+1})
-  from ``HubProfile.angle`` (Exudyn passes the step's end time). Either way hub.py stays
-  the one source of theta(t). The divergence check and the step budget stay in the Python
-  pre-step function: Exudyn's symbolic functions see only their arguments, not the state
-  (sensors, nodes; Exudyn's src/Linalg/Symbolic.cpp lists that access as future work), and no
-  solver setting stops on a sensor's value or counts step attempts;
+* the hub angle is an index-3 ``ObjectConnectorCoordinate`` whose offset is set to
+  theta(t_{n+1}) in the pre-step function (Exudyn passes the step's end time), so
+  ``HubProfile.angle`` is called once per step, hub.py stays the one source of theta(t),
+  and the same call does the divergence check;
 * no solution file, no console output, one sensor (B) stored in memory, and one per
   material point of the centre line when ``shape_points`` asks for it; energy diagnostics
   (``exudyn_energy.simulate_with_energy``) add a post-step user function to that run only.
@@ -51,7 +46,6 @@ from dataclasses import dataclass, fields, replace
 
 import exudyn as exu
 import numpy as np
-from exudyn.advancedUtilities import CreateSymbolicUserFunction
 from exudyn.itemInterface import (
     MarkerBodyRigid,
     MarkerNodeCoordinate,
@@ -65,7 +59,7 @@ from exudyn.itemInterface import (
 from models import scales
 from models._checks import require_range
 from models.beam import BeamParameters
-from models.hub import ClosedFormAngle, HubProfile, Operations
+from models.hub import HubProfile
 from models.result import SimulationResult
 from models.run_options import (
     check_max_steps, divergence_threshold as threshold_of, max_steps_message, sample_times, shape_coordinates,
@@ -77,8 +71,6 @@ from models.run_options import (
 _LOAD_FRACTION = 1e-7
 _ROUNDOFF_MARGIN = 10.0
 _MAX_HALVINGS = 10
-#: Exudyn's symbolic functions for ``angle_expression``: its expression tree is evaluated in C++.
-_SYMBOLIC = Operations(cos=exu.symbolic.cos, minimum=exu.symbolic.min, where=exu.symbolic.IfThenElse)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -129,14 +121,11 @@ SOLVER_OPTIONS = tuple(f.name for f in fields(SolverOptions))
 
 @dataclass(frozen=True)
 class HubDrive:
-    """Items of the driven hub: node (x, y, theta), body, the angle constraint and its symbolic
-    offset user function (kept alive here as Exudyn requires; None: the pre-step function sets
-    the offset)."""
+    """Items of the driven hub: node (x, y, theta), body, and the angle constraint."""
 
     node: int
     body: int
     angle_constraint: int
-    offset_function: exu.symbolic.UserFunction | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -219,12 +208,10 @@ def axial_marker(mbs: exu.MainSystem, body: int, x: float) -> int:
 def add_driven_hub(mbs: exu.MainSystem, hub: HubProfile) -> HubDrive:
     """Add the hub: a rigid body at O with x = y = 0 and angle theta(t) prescribed.
 
-    Its mass and inertia (1 kg, 1 kg m^2) only change the constraint reactions. The angle
-    constraint's offset is theta(t) of a symbolic user function if ``hub`` has a closed form
-    (``hub_offset_function``), else set per step by ``simulate_model``.
+    Its mass and inertia (1 kg, 1 kg m^2) only change the constraint reactions.
+    The angle constraint's offset is set per step by ``simulate_model``.
     """
     start = initial_motion(hub)
-    offset_function = hub_offset_function(mbs, hub)
     node = mbs.AddNode(
         NodeRigidBody2D(
             initialCoordinates=[0.0, 0.0, start.angle], initialVelocities=[0.0, 0.0, start.rate]
@@ -240,23 +227,7 @@ def add_driven_hub(mbs: exu.MainSystem, hub: HubProfile) -> HubDrive:
         constraints.append(
             mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[ground, coordinate], offset=offset))
         )
-    if offset_function is not None:
-        mbs.SetObjectParameter(constraints[2], "offsetUserFunction", offset_function)
-    return HubDrive(node=node, body=body, angle_constraint=constraints[2], offset_function=offset_function)
-
-
-def hub_offset_function(mbs: exu.MainSystem, hub: HubProfile) -> exu.symbolic.UserFunction | None:
-    """Exudyn symbolic offset user function theta(t) (rad, t in s) of an
-    ``ObjectConnectorCoordinate``, recorded from ``hub.angle_expression``; None if ``hub``
-    has no closed form (``hub.ClosedFormAngle``)."""
-    if not isinstance(hub, ClosedFormAngle):
-        return None
-
-    def offset(mbs, t, item, stored_offset):  # Exudyn records it once, with symbolic t
-        return hub.angle_expression(t, _SYMBOLIC)
-
-    return CreateSymbolicUserFunction(mbs, offset, "offsetUserFunction",
-                                      itemTypeName="ObjectConnectorCoordinate")
+    return HubDrive(node=node, body=body, angle_constraint=constraints[2])
 
 
 def finish_model(
@@ -436,8 +407,7 @@ def _integrate(
 ) -> SimulationResult:
     """Integrate ``model`` to ``times[-1]`` (s) and return B in the rotating frame.
 
-    A pre-step function sets the hub angle theta(t_{n+1}) (unless the hub has a symbolic
-    offset function, ``HubDrive.offset_function``), counts step attempts (each
+    A pre-step function sets the hub angle theta(t_{n+1}), counts step attempts (each
     attempt beyond the accepted steps is a failed Newton solve, ``newton_failures``; all
     but a final one were retried with a halved step, ``step_reductions``) and stops the
     run once |eta_B| or |xi_B - xi_B(0)| exceeds ``threshold`` (m), or before the attempt
@@ -492,7 +462,6 @@ def _solve(model: ExudynModel, hub: HubProfile, end_time: float, threshold: floa
     """Run Exudyn's implicit solver on ``model`` to ``end_time`` (s) with the pre-step function
     of ``_integrate``; an exception a user function kept in ``caught`` is raised again."""
     mbs, drive = model.mbs, model.hub
-    drive_in_python = drive.offset_function is None
     attempts = 0
     budget_spent = False
     last_step_end = end_time * (1 - 1e-9)
@@ -500,8 +469,7 @@ def _solve(model: ExudynModel, hub: HubProfile, end_time: float, threshold: floa
     def pre_step(mbs: exu.MainSystem, t: float) -> bool:
         nonlocal attempts, budget_spent
         attempts += 1
-        if drive_in_python:
-            mbs.SetObjectParameter(drive.angle_constraint, "offset", float(hub.angle(t)))
+        mbs.SetObjectParameter(drive.angle_constraint, "offset", float(hub.angle(t)))
         # State at the start of the step: B and the hub angle reached so far.
         x, y = mbs.GetSensorValues(model.tip_sensor)[:2]
         theta = mbs.GetNodeOutput(drive.node, exu.OutputVariableType.Coordinates)[2]

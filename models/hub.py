@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Protocol, runtime_checkable
+from typing import Protocol, runtime_checkable
 
 import math
 
@@ -31,39 +30,6 @@ class HubProfile(Protocol):
 
     @property
     def max_rate(self) -> float: ...
-
-
-@dataclass(frozen=True)
-class Operations:
-    """The elementary functions a closed-form theta(t) is written with, so that one formula
-    serves numpy's arrays and another library's expressions (e.g. Exudyn's symbolic ``Real``).
-
-    Attributes
-    ----------
-    cos : callable
-        cos(x), x in rad.
-    minimum : callable
-        minimum(a, b), elementwise.
-    where : callable
-        where(condition, if_true, if_false), elementwise.
-    """
-
-    cos: Callable[[Any], Any]
-    minimum: Callable[[Any, Any], Any]
-    where: Callable[[Any, Any, Any], Any]
-
-
-#: numpy's: ``angle_expression(t, NUMPY)`` is ``angle(t)``.
-NUMPY = Operations(cos=np.cos, minimum=np.minimum, where=np.where)
-
-
-@runtime_checkable
-class ClosedFormAngle(Protocol):
-    """A hub profile whose theta(t) (rad) is one closed-form expression in t (s) written with
-    ``Operations``; a solver that evaluates such expressions itself (Exudyn's symbolic user
-    functions) can then drive the hub without calling Python at every step."""
-
-    def angle_expression(self, t: Any, ops: Operations) -> Any: ...
 
 
 @dataclass(frozen=True)
@@ -96,20 +62,13 @@ class SpinUp:
 
     def _phase(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         t = np.asarray(t, dtype=float)
-        return t, self._phase_expression(t, NUMPY)
-
-    def _phase_expression(self, t: Any, ops: Operations) -> Any:
-        return 2 * np.pi * ops.minimum(t, self.ramp_time) / self.ramp_time
+        return t, 2 * np.pi * np.minimum(t, self.ramp_time) / self.ramp_time
 
     def angle(self, t: ArrayLike) -> np.ndarray:
-        return self.angle_expression(np.asarray(t, dtype=float), NUMPY)
-
-    def angle_expression(self, t: Any, ops: Operations) -> Any:
-        """theta(t), rad, written with ``ops``: ``angle`` with numpy's; t in s (array or expression)."""
+        t, phase = self._phase(t)
         w0, change, tf = self.initial_rate, self.final_rate - self.initial_rate, self.ramp_time
-        phase = self._phase_expression(t, ops)
-        ramp = w0 * t + change * t**2 / (2 * tf) + change * tf / (4 * np.pi**2) * (ops.cos(phase) - 1)
-        return ops.where(t <= tf, ramp, self.final_rate * (t - tf / 2) + w0 * tf / 2)
+        ramp = w0 * t + change * t**2 / (2 * tf) + change * tf / (4 * np.pi**2) * (np.cos(phase) - 1)
+        return np.where(t <= tf, ramp, self.final_rate * (t - tf / 2) + w0 * tf / 2)
 
     def angular_velocity(self, t: ArrayLike) -> np.ndarray:
         w0, change, tf = self.initial_rate, self.final_rate - self.initial_rate, self.ramp_time
@@ -152,11 +111,7 @@ class ConstantRate:
                                                            zero=True, signed=True))
 
     def angle(self, t: ArrayLike) -> np.ndarray:
-        return self.angle_expression(np.asarray(t, dtype=float), NUMPY)
-
-    def angle_expression(self, t: Any, ops: Operations) -> Any:
-        """theta(t) = rate t, rad, for t in s (array or expression; ``ops`` unused)."""
-        return self.rate * t
+        return self.rate * np.asarray(t, dtype=float)
 
     def angular_velocity(self, t: ArrayLike) -> np.ndarray:
         return np.full_like(np.asarray(t, dtype=float), self.rate)
