@@ -148,6 +148,12 @@ def bench_targets() -> str:
             achieved = f"{number(t['solve_time_s'], '.2f')} s"
         rows.append([name, number(t["error_bound"], "g"), t["fastest"] or "none within the bound", achieved, target,
                      "yes" if t["met"] else "no"])
+    for name, key, what, value in (("short_ramp", "short_ramp", "configuration", "solve_time_s"),
+                                   ("large_sweep", "large_sweep", "points", "wall_time_s")):
+        if data.get(key):
+            t = data[key]
+            rows.append([name, "-", str(t[what]), f"{number(t[value], '.2f')} s", f"{t['target_s']:g} s",
+                         "yes" if t["met"] else "no"])
     campbell = data["campbell"]
     rows.append(["campbell", "-", f"{len(campbell['models'])} models, {campbell['rates']} rates, "
                  f"{campbell['modes']} modes", f"{number(campbell['wall_time_s'], '.1f')} s",

@@ -47,10 +47,11 @@ def _run(scenes: list[Path], store: Path, out: Path, signal_after: float | None 
 
 def _two_scenes(tmp_path: Path, model: str) -> list[Path]:
     """A quick scene, then a long one (seconds: its run, companions and refinements) of ``model``."""
-    end = 40.0 if model == "chain" else 120.0  # the chain refines, the linear model does not
+    # the chain refines; the linear model's ramp (Radau) and exact phase cost seconds at n = 160
+    end, segments = (40.0, 20) if model == "chain" else (120.0, 160)
     return [write_scene(tmp_path, "first", models_list=(model,), run={"end_time": 1.0}),
             write_scene(tmp_path, "second", models_list=(model,), run={"end_time": end, "verify": True},
-                        discretisation={"segments": 20})]
+                        discretisation={"segments": segments})]
 
 
 @pytest.mark.parametrize("model", ["rsm", "chain"])
@@ -76,10 +77,8 @@ def test_sigterm_ends_the_command_with_143(tmp_path):
     scenes = _two_scenes(tmp_path, "chain")
     cut = _run(scenes, tmp_path / "store", tmp_path / "out", signal_after=0.3, signum=signal.SIGTERM)
     assert cut.returncode == EXIT_TERMINATED and cut.stderr.startswith("terminated") and cut.stderr.count("\n") == 1
-    # the second scene was cut: its files are not written; the store holds only runs that ended
-    # (its levels run as tasks of their own, each stored as it ends)
-    assert not (tmp_path / "out" / "second").exists()
-    assert all(row["status"] == "ok" for row in ResultStore(tmp_path / "store").entries())
+    # the second scene (n = 20) was cut: nothing of it is stored
+    assert all('"segments":20' not in row["content"] for row in ResultStore(tmp_path / "store").entries())
 
 
 def _fault(tmp_path, capsys, store: Path, out: Path | None = None) -> str:

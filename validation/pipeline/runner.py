@@ -265,7 +265,6 @@ class Runner:
         runs)`` is called as each scene's last run comes. A run lost with its worker is a
         ``failed`` ModelRun with the reason as its message (not stored)."""
         flat = [(group, plan) for group, plans_of in enumerate(scene_plans) for plan in plans_of.values()]
-        self._levels_side_by_side([plan for _, plan in flat])
         members: list[list[int]] = [[] for _ in scene_plans]
         for index, (group, _) in enumerate(flat):
             members[group].append(index)
@@ -288,23 +287,6 @@ class Runner:
         self.map([functools.partial(_model_call, plan) for _, plan in flat], progress,
                  [f"{plan.scene.name} / {plan.model}" for _, plan in flat], arrived)
         return out
-
-    def _levels_side_by_side(self, plans_to_run: Sequence[Plan]) -> None:
-        """With several workers, run each verified plan's configuration and its planned
-        companions (``Plan.companions``, those within ``run.max_cost``) as tasks of their own
-        first, so a verified run takes about the wall time of its slowest level rather than the
-        sum; the plans then find them stored. Not with ``force`` (they would run twice)."""
-        execution = self.execution
-        if self.force or execution is None or (execution.scheduler is None and execution.local_processes(2) < 2):
-            return
-        pairs: dict[str, tuple[Scene, Configuration]] = {}
-        for plan in plans_to_run:
-            if plan.scene.run.verify and plan.scene.run.tolerance is None:
-                for config in (plan.configuration, *plan.companions):
-                    if plan.affordable(config):
-                        pairs.setdefault(content_key(result_content(plan.scene, config)), (plan.scene, config))
-        if len(pairs) > 1:
-            self.configurations(list(pairs.values()))
 
     def scenes(self, scenes: Sequence[Scene], models_to_run: Sequence[str] | None = None,
                progress: Progress | None = None) -> list[dict[str, ModelRun]]:

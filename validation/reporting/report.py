@@ -383,6 +383,13 @@ def _speed_sections(bench: BenchRecord) -> list[Section]:
         sections.append(Section("", "Cost of verification on `fig4-wf2`: each model's default run and its "
                                 "verification companions (validation/pipeline/verification.py), medians, "
                                 "side by side.", _words(significant(cost))))
+    for record, caption in ((bench.short_ramp, "The short ramp: the first-order model's default run against the "
+                             "paper's RK4 in the same bench (solve times, s)."),
+                            (bench.large_sweep, "A large sweep of the linear model over hub rate x tip mass, from an "
+                             "empty store on 2 local processes (wall time, s).")):
+        if record is not None:
+            table = pd.DataFrame([record.to_json() | {"met": "yes" if record.met else "NO"}])
+            sections.append(Section("", caption, _words(significant(table))))
     if bench.campbell is not None:
         c = bench.campbell
         verdict = "not judged in the quick form" if bench.quick else ("met" if c.met else "**not met**")

@@ -29,7 +29,11 @@ Sub-studies, one module each, each returning a typed record (``records``):
   ``CAMPBELL_TARGET_S``); the throughput of a hub rate x tip mass sweep of rsm and chain (40
   points; quick: 8) from an empty store on 1 and 2 local processes and on a 2-worker local
   Dask cluster (local times include starting the worker processes, as each ``sweep`` command
-  does; the Dask cluster is started and warmed up before).
+  does; the Dask cluster is started and warmed up before); the wall time of each model's run
+  verified (its levels side by side on 2 processes) against unverified (full form); the
+  first-order model's default run on the short-ramp scene against the paper's RK4 (target
+  ``SHORT_RAMP_TARGET_S``); a 1000-point sweep of rsm over hub rate x tip mass on ``fig4-wf2``
+  on 2 processes (quick: 4 points; target ``LARGE_SWEEP_TARGET_S``).
 * ``scaling``: solve time of each model's default integrator (and the linear model's 4-mode
   reduced basis) against n from 10 to 1280 on a short window of ``fig4-wf2``, with log-log
   slopes; a series whose next point would exceed ``SCALING_BUDGET_S`` stops there.
@@ -49,7 +53,7 @@ from validation.studies.bench.calibration import calibrate
 from validation.studies.bench.precision import measure_scene, pareto, references, targets
 from validation.studies.bench.records import BenchRecord, SceneInfo
 from validation.studies.bench.scaling import scaling
-from validation.studies.bench.speed import campbell_speed, throughput, verification_cost
+from validation.studies.bench.speed import campbell_speed, large_sweep, short_ramp, throughput, verification_cost
 from validation.studies.bench.study import FULL, QUICK, Study, provenance, study_scene
 
 __all__ = ["FULL", "QUICK", "BenchRecord", "Study", "run_bench"]
@@ -88,5 +92,7 @@ def run_bench(study: Study, runner: Runner, log=lambda text: None) -> BenchRecor
         scaling=scaling(study, log),
         throughput=throughput(study, log),
         calibration=calibrate(study, log),
+        short_ramp=short_ramp(study, log),
+        large_sweep=large_sweep(study, log),
         provenance=provenance(),
     )

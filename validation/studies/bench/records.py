@@ -290,13 +290,52 @@ class SceneReferences(_Record):
 
 @dataclass(frozen=True, kw_only=True)
 class VerificationCost(_Record):
-    """A default run's solve time and its verification companions' (s), side by side."""
+    """A default run's solve time and its verification companions' (s), side by side; and the
+    wall time (s) of the run verified, its levels side by side on 2 local processes, against
+    the run alone, each from an empty store (``wall_ratio``: the verification's share)."""
 
     configuration: str
     solve_time_s: float
     companions: tuple[str, ...]
     companion_solve_time_s: float
     ratio: float
+    verified_wall_time_s: float | None = _field(optional=True)
+    unverified_wall_time_s: float | None = _field(optional=True)
+    wall_ratio: float | None = _field(optional=True)
+
+
+@dataclass(frozen=True, kw_only=True)
+class ShortRamp(_Record):
+    """A linear model's default run on the short ramp (``scene``), its solve time (median, s),
+    steps, and the paper's RK4 on it in the same bench (s) with the largest difference between
+    the two relative to the peak (both outputs); met: solve time under ``target_s``."""
+
+    scene: str
+    end_time: float
+    configuration: str
+    solve_time_s: float
+    steps: int
+    rk4_solve_time_s: float
+    rk4_steps: int
+    difference_to_rk4: float
+    target_s: float
+    met: bool
+
+
+@dataclass(frozen=True, kw_only=True)
+class LargeSweep(_Record):
+    """The wall time (s) of a sweep of the linear model over hub rate x tip mass (``points``
+    points, from an empty store, ``workers`` local processes) against ``target_s``."""
+
+    scene: str
+    model: str
+    points: int
+    end_time: float
+    workers: int
+    wall_time_s: float
+    points_per_s: float
+    target_s: float
+    met: bool
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -450,6 +489,8 @@ class BenchRecord(_Record):
     scaling: Scaling = _field(Scaling)
     throughput: Throughput | None = _field(Throughput, optional=True)
     calibration: CalibrationRecord | None = _field(CalibrationRecord, optional=True)
+    short_ramp: ShortRamp | None = _field(ShortRamp, optional=True)
+    large_sweep: LargeSweep | None = _field(LargeSweep, optional=True)
     provenance: dict[str, Any]
 
     def to_json(self) -> dict[str, Any]:

@@ -1,10 +1,13 @@
-"""Workflow speed sub-studies: the cost of verification, the Campbell diagram's wall time, a sweep's throughput."""
+"""Workflow speed sub-studies: the cost of verification, the Campbell diagram, a sweep's throughput, the short ramp, a large sweep."""
 
 from __future__ import annotations
 
 import statistics
 import tempfile
 import time
+from dataclasses import replace
+
+import numpy as np
 
 from validation.pipeline.plan import plan
 from validation.pipeline.execution import Execution, local_cluster
@@ -12,12 +15,19 @@ from validation.pipeline.runner import Runner
 from validation.pipeline.scene import Scene, load_scene
 from validation.pipeline.sweep import SweepSpec, parse_sweep
 from validation.studies import campbell
-from validation.studies.bench.records import CampbellSpeed, Throughput, ThroughputRun, VerificationCost
+from validation.pipeline.configuration import Configuration
+from validation.studies.bench.records import (
+    CampbellSpeed, LargeSweep, ShortRamp, Throughput, ThroughputRun, VerificationCost,
+)
 from validation.studies.bench.study import Study, clear_model_caches, timed
 from validation.studies.sweep import run_sweep
 
 #: Campbell diagram of the four models at 25 rates (issue 11), s of wall time.
 CAMPBELL_TARGET_S = 30.0
+#: Issue 19: the short ramp's linear run, s of solve time; a 1000-point linear sweep, s of wall time.
+SHORT_RAMP_TARGET_S = 0.1
+LARGE_SWEEP_TARGET_S = 10.0
+SHORT_RAMP_MODEL = "rsm-stiffened"
 
 
 def verification_cost(scene: Scene, study: Study, log) -> dict[str, VerificationCost]:
@@ -29,12 +39,67 @@ def verification_cost(scene: Scene, study: Study, log) -> dict[str, Verification
         config, companions = planned.configuration, planned.companions
         _, run_timing = timed(scene, config, study.repeats)
         total = float(sum(timed(scene, part, study.repeats)[1].solve_time_s for part in companions))
+        walls = _verified_wall(scene, model, study) if study.verification_wall else {}
         out[model] = VerificationCost(configuration=config.label(), solve_time_s=run_timing.solve_time_s,
                                       companions=tuple(part.label() for part in companions),
-                                      companion_solve_time_s=total, ratio=total / run_timing.solve_time_s)
+                                      companion_solve_time_s=total, ratio=total / run_timing.solve_time_s, **walls)
         log(f"verification {scene.name:10s} {config.label():28s} run {run_timing.solve_time_s:.3f} s, "
-            f"companions {total:.3f} s ({total / run_timing.solve_time_s:.2f} of the run)")
+            f"companions {total:.3f} s ({total / run_timing.solve_time_s:.2f} of the run)"
+            + (f"; wall verified {walls['verified_wall_time_s']:.2f} s against {walls['unverified_wall_time_s']:.2f} s"
+               if walls else ""))
     return out
+
+
+def _verified_wall(scene: Scene, model: str, study: Study) -> dict[str, float]:
+    """Median wall times (s) of ``model``'s run on ``scene`` through ``Runner.scenes`` on 2 local
+    processes (worker start-up included, as the ``run`` command pays it), verified and not,
+    each from an empty store."""
+    walls = {}
+    for verify in (True, False):
+        case = replace(scene, run=replace(scene.run, verify=verify))
+        times = []
+        for _ in range(study.repeats):
+            with tempfile.TemporaryDirectory() as folder:
+                start = time.perf_counter()
+                Runner.open(folder, execution=Execution(workers=2)).scenes([case], [model])
+                times.append(time.perf_counter() - start)
+        walls[verify] = statistics.median(times)
+    return {"verified_wall_time_s": walls[True], "unverified_wall_time_s": walls[False],
+            "wall_ratio": (walls[True] - walls[False]) / walls[False]}
+
+
+def short_ramp(study: Study, log) -> ShortRamp:
+    """``SHORT_RAMP_MODEL``'s default run on the short-ramp scene (median of ``study.repeats``)
+    against the paper's RK4 on it (one run), in this process."""
+    scene = load_scene("short-ramp")
+    if study.short_ramp_end_time is not None:
+        scene = replace(scene, run=replace(scene.run, end_time=study.short_ramp_end_time))
+    result, timing = timed(scene, Configuration(SHORT_RAMP_MODEL), study.repeats)
+    rk4, rk4_timing = timed(scene, Configuration(SHORT_RAMP_MODEL, method="rk4"), 1)
+    difference = max(float(np.abs(getattr(result, out) - getattr(rk4, out)).max() / np.abs(getattr(rk4, out)).max())
+                     for out in ("tip_transverse", "tip_axial"))
+    log(f"short ramp {SHORT_RAMP_MODEL} {timing.solve_time_s:.3f} s ({result.steps} steps) against RK4 "
+        f"{rk4_timing.solve_time_s:.1f} s ({rk4.steps} steps), difference {difference:.1e}")
+    return ShortRamp(scene=scene.name, end_time=scene.run.end_time, configuration=SHORT_RAMP_MODEL,
+                     solve_time_s=timing.solve_time_s, steps=result.steps, rk4_solve_time_s=rk4_timing.solve_time_s,
+                     rk4_steps=rk4.steps, difference_to_rk4=difference, target_s=SHORT_RAMP_TARGET_S,
+                     met=timing.solve_time_s < SHORT_RAMP_TARGET_S)
+
+
+def large_sweep(study: Study, log) -> LargeSweep:
+    """Wall time of the sweep of rsm over ``study.large_sweep_rates`` hub rates (0.05 to 2 rad/s)
+    x ``study.large_sweep_tip_masses`` tip masses (0 to 0.24 kg) on fig4-wf2, unverified, on 2
+    local processes from an empty store (one sweep: it is long)."""
+    data = load_scene("fig4-wf2").to_dict() | {"name": "large-sweep"}
+    data["run"] = data["run"] | {"models": ["rsm"], "verify": False}
+    data["sweep"] = {"hub.final_rate": [float(x) for x in np.linspace(0.05, 2.0, study.large_sweep_rates)],
+                     "beam.tip_mass": [float(x) for x in np.linspace(0.0, 0.24, study.large_sweep_tip_masses)]}
+    spec = parse_sweep(data, "bench large sweep")
+    timing = _sweep_times(spec, "large sweep", Execution(workers=2), replace(study, repeats=1), log)
+    points = len(spec.points)
+    return LargeSweep(scene="fig4-wf2", model="rsm", points=points, end_time=float(data["run"]["end_time"]), workers=2,
+                      wall_time_s=timing.wall_time_s, points_per_s=timing.points_per_s,
+                      target_s=LARGE_SWEEP_TARGET_S, met=timing.wall_time_s < LARGE_SWEEP_TARGET_S)
 
 
 def campbell_speed(study: Study, log, execution: Execution | None = None) -> CampbellSpeed:

@@ -44,6 +44,12 @@ class Study:
         Simulated time of its runs, s.
     campbell_rates : int
         Rates of the Campbell diagram timed.
+    short_ramp_end_time : float or None
+        Window of the short-ramp scene, s (None: the whole scene).
+    large_sweep_rates, large_sweep_tip_masses : int
+        Hub rates and tip masses of the large linear sweep on ``fig4-wf2``.
+    verification_wall : bool
+        Time verified runs against unverified ones through worker processes.
     """
 
     scenes: tuple[str, ...]
@@ -59,6 +65,10 @@ class Study:
     throughput_tip_masses: tuple[float, ...]
     throughput_end_time: float
     campbell_rates: int
+    short_ramp_end_time: float | None
+    large_sweep_rates: int
+    large_sweep_tip_masses: int
+    verification_wall: bool
 
 
 def _sweep(rtols, modal, counts, steps, stiffened) -> dict[str, tuple[Configuration, ...]]:
@@ -92,6 +102,10 @@ FULL = Study(
     throughput_tip_masses=(0.0, 0.05, 0.1, 0.15, 0.2),
     throughput_end_time=10.0,
     campbell_rates=25,
+    short_ramp_end_time=None,
+    large_sweep_rates=40,
+    large_sweep_tip_masses=25,
+    verification_wall=True,
 )
 
 QUICK = Study(
@@ -108,6 +122,10 @@ QUICK = Study(
     throughput_tip_masses=(0.0, 0.1),
     throughput_end_time=2.0,
     campbell_rates=4,
+    short_ramp_end_time=0.5,
+    large_sweep_rates=2,
+    large_sweep_tip_masses=2,
+    verification_wall=False,
 )
 
 
