@@ -17,7 +17,7 @@ import numpy as np
 from scipy.integrate import DenseOutput, OdeSolver
 from scipy.optimize import brentq
 
-from models.exact import ExactDense
+from models.exact import ModalDense
 from models.run_options import max_steps_message
 
 #: The first outputs of every ``OdeProblem``: eta_B and xi_B - xi_B(0).
@@ -118,6 +118,9 @@ class OdeProblem:
         State y -> (v, v') of eq. (28) (identity split for the full model).
     info : dict
         Facts of the discretisation for ``solver_stats`` (reduced basis: modes, size, omega_m).
+    fallback : callable, optional
+        ``(t, y, t_bound, max_step) -> OdeSolver`` for the rest of a phase whose solver failed
+        (the exact method's Radau); its failure then ends the run.
     """
 
     start: np.ndarray
@@ -126,6 +129,7 @@ class OdeProblem:
     outputs: Callable[[np.ndarray], np.ndarray]
     state: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
     info: dict[str, Any] = field(default_factory=dict)
+    fallback: Callable[[float, np.ndarray, float, float], OdeSolver] | None = None
 
 
 def phases(ramp_time: float | None, end_time: float, ramp_steps: int) -> tuple[tuple[float, float], ...]:
@@ -170,6 +174,8 @@ class Trajectory:
         Right-hand side and Jacobian evaluations and LU decompositions, summed over phases.
     max_steps_reached : bool
         The run was stopped (``failed``) by its step budget.
+    fallbacks : tuple of str
+        Why a phase went on with ``OdeProblem.fallback``, one message per phase.
     """
 
     time: np.ndarray
@@ -180,6 +186,7 @@ class Trajectory:
     message: str
     evaluations: dict[str, int]
     max_steps_reached: bool = False
+    fallbacks: tuple[str, ...] = ()
 
 
 def integrate(problem: OdeProblem, times: np.ndarray, bound: float, max_steps: int | None = None) -> Trajectory:
@@ -196,7 +203,7 @@ def integrate(problem: OdeProblem, times: np.ndarray, bound: float, max_steps: i
         return observe(y)[:TIP_OUTPUTS]
 
     def sample(dense: DenseOutput, t: np.ndarray) -> np.ndarray:
-        if isinstance(observe, LinearOutputs) and isinstance(dense, ExactDense):
+        if isinstance(observe, LinearOutputs) and isinstance(dense, ModalDense):
             return dense.project(t, observe.rows)
         return np.atleast_2d(observe(dense(t))).T
 
@@ -205,18 +212,28 @@ def integrate(problem: OdeProblem, times: np.ndarray, bound: float, max_steps: i
     steps = 0
     counts = {"rhs_evaluations": 0, "jacobian_evaluations": 0, "lu_decompositions": 0}
 
+    fallbacks: list[str] = []
+
     def finish(status: str, diverged_at: float | None, message: str, max_steps_reached: bool = False) -> Trajectory:
         outputs = np.vstack(sampled)
         return Trajectory(time=times[: outputs.shape[0]], outputs=outputs, status=status,
                           diverged_at=diverged_at, steps=steps, message=message, evaluations=counts,
-                          max_steps_reached=max_steps_reached)
+                          max_steps_reached=max_steps_reached, fallbacks=tuple(fallbacks))
 
-    for solver in solvers(problem):
+    t_phase, y_phase = 0.0, problem.start
+    for end, max_step in problem.phases:
+        solver = problem.new_solver(t_phase, y_phase, end, max_step)
+        fell_back = False
         while solver.status == "running" and next_index < times.size:
             if steps == max_steps:
                 _count(counts, solver)
                 return finish("failed", None, max_steps_message(max_steps, solver.t, float(times[-1])), True)
             message = solver.step()
+            if solver.status == "failed" and problem.fallback is not None and not fell_back:
+                _count(counts, solver)
+                fallbacks.append(f"from t = {solver.t:g} s: {message}")
+                solver, fell_back = problem.fallback(solver.t, solver.y, end, max_step), True
+                continue
             if solver.status == "failed":
                 _count(counts, solver)
                 return finish("failed", None, str(message))
@@ -242,6 +259,7 @@ def integrate(problem: OdeProblem, times: np.ndarray, bound: float, max_steps: i
         _count(counts, solver)
         if next_index >= times.size:
             break
+        t_phase, y_phase = solver.t, solver.y
     return finish("ok", None, "")
 
 

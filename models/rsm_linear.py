@@ -35,9 +35,11 @@ from scipy.sparse.linalg import eigs, eigsh
 
 from models import rsm_reduced, scales
 from models._checks import require_range
+from models._threads import single_blas_thread
 from models.beam import BeamParameters
 from models.hub import HubProfile
-from models.exact import ExactLTI
+from models.collocation import ExponentialCollocation, LinearRemainder
+from models.exact import Decomposition, ExactLTI
 from models.integrators import RK4, LinearOutputs, OdeProblem, integrate, phases
 from models.result import SimulationResult
 from models.rsm_matrices import Equations, absolute_tolerance, assemble, check_terms, equations, shape_rows
@@ -56,7 +58,7 @@ DEFAULT_TERMS = frozenset({"softening", "coriolis", "hub_acceleration"})
 DENSE_SEGMENTS = 200
 #: Options of ``simulate`` (documented on ``models.simulate``).
 OPTIONS = ("segments", "method", "rtol", "rk4_safety", "modes", "terms", "initial_state", "shape_points",
-           "divergence_threshold", "max_steps")
+           "divergence_threshold", "max_steps", "step")
 
 
 def critical_rate(beam: BeamParameters, segments: int, terms=None) -> float | None:
@@ -214,6 +216,7 @@ def ode_problem(
     terms: frozenset[str] = DEFAULT_TERMS,
     initial_state: str = "rest",
     points: np.ndarray | None = None,
+    step: float | None = None,
 ) -> OdeProblem:
     """The integration of eq. (28) from t = 0 (arguments as in ``simulate``); step it with
     ``models.integrators.solvers`` or run it with ``integrate``.
@@ -223,7 +226,9 @@ def ode_problem(
     ``initial_state``: ``rest`` (v = 0) or ``steady`` (``Equations.steady_state`` at
     theta'(0)). The outputs are eta_B, xi_B - xi_B(0) and, at the material points ``points``
     (m), the displacements of ``rsm_matrices.shape_rows``.
-    A spin-up's ramp is a phase of its own with steps of at most t_f / ``scales.RAMP_STEPS``.
+    A spin-up's ramp is a phase of its own with steps of at most t_f / ``scales.RAMP_STEPS``;
+    ``step`` is the exponential collocation's step there (``exact``; None:
+    ``scales.collocation_step`` off any output grid).
     """
     method = default_method(modes) if method is None else method
     _check_method_and_tolerances(method, rtol, rk4_safety)
@@ -245,20 +250,23 @@ def ode_problem(
     if method in ("exact", "radau"):
         atol = absolute_tolerance(beam, rsm, rtol, scales.linear_velocity_scale(beam, hub))
         jac = _jacobian(eq, hub)
+        step = scales.collocation_step(beam, hub) if step is None else step
+        exact = _ExactPhases(eq, hub, jac, rhs, step, info) if method == "exact" else None
 
-        def new_solver(t0, y0, t_bound, max_step):
-            if method == "exact" and _constant_rate(hub, t0):
-                exact = ExactLTI(rhs, t0, y0, t_bound, matrix=jac(t0, y0).toarray(), load=rhs(t0, 0.0 * y0))
-                info["exact_condition"] = exact.condition
-                if exact.usable:
-                    return exact
+        def radau(t0, y0, t_bound, max_step):
             return Radau(rhs, t0, y0, t_bound, max_step=max_step, rtol=rtol, atol=atol, jac=jac)
-    else:
-        step = rk4_step(beam, segments, rk4_safety)
-        info["step_size"] = step  # outside a ramp; a ramp's phase caps it at t_f / RAMP_STEPS
 
         def new_solver(t0, y0, t_bound, max_step):
-            return RK4(rhs, t0, y0, t_bound, step=min(step, max_step))
+            solver = exact.solver(t0, y0, t_bound) if exact is not None else None
+            return solver or radau(t0, y0, t_bound, max_step)
+        fallback = radau if exact is not None else None
+    else:
+        rk4 = rk4_step(beam, segments, rk4_safety)
+        info["step_size"] = rk4  # outside a ramp; a ramp's phase caps it at t_f / RAMP_STEPS
+
+        def new_solver(t0, y0, t_bound, max_step):
+            return RK4(rhs, t0, y0, t_bound, step=min(rk4, max_step))
+        fallback = None
     N = rsm.size
     start = np.zeros(2 * N)
     if initial_state == "steady":
@@ -270,6 +278,7 @@ def ode_problem(
         outputs=LinearOutputs(np.hstack([rows, np.zeros_like(rows)])),
         state=lambda y: (y[:N], y[N:]),
         info=info,
+        fallback=fallback,
     )
 
 
@@ -277,6 +286,61 @@ def _constant_rate(hub: HubProfile, t0: float) -> bool:
     """The hub rate is constant from t0 (s) on: a profile without a ramp, or past its ramp."""
     ramp = scales.ramp_time(hub)
     return ramp is None or t0 >= ramp
+
+
+class _ExactPhases:
+    """The solvers of ``method="exact"``: each phase in the eigen-coordinates of A at the rate it
+    ends at (one decomposition per rate, shared by a ramp and the constant phase after it), or
+    None where that decomposition is too ill-conditioned (the caller's Radau then)."""
+
+    def __init__(self, eq: Equations, hub: HubProfile, jac, rhs, step: float | None, info: dict) -> None:
+        rsm = eq.rsm
+        Minv = sp.diags_array(1.0 / rsm.mass)
+        self._centrifugal, self._gyroscopic = sp.csr_array(Minv @ eq.centrifugal), sp.csr_array(Minv @ rsm.gyroscopic)
+        self._loads = (rsm.centrifugal_load / rsm.mass, eq.hub_acceleration * rsm.inertial_load / rsm.mass)
+        self._eq, self._hub, self._jac, self._rhs, self._step, self._info = eq, hub, jac, rhs, step, info
+        self._decompositions: dict[tuple[float, float], Decomposition] = {}
+
+    def _decomposition(self, t: float) -> Decomposition:
+        # rounded: the rate at a ramp's end and after it differ in the last bit
+        key = (round(float(self._hub.angular_velocity(t)), 12), round(float(self._hub.angular_acceleration(t)), 12))
+        if key not in self._decompositions:
+            self._decompositions[key] = Decomposition(self._jac(t, None).toarray())
+            self._info["exact_condition"] = self._decompositions[key].condition
+        return self._decompositions[key]
+
+    def solver(self, t0: float, y0: np.ndarray, t_bound: float):
+        decomposition = self._decomposition(t_bound)
+        if not decomposition.usable:
+            return None
+        if _constant_rate(self._hub, t0):
+            return ExactLTI(self._rhs, t0, y0, t_bound, decomposition, load=self._rhs(t0, 0.0 * y0))
+        self._info["collocation_step"] = self._step
+        return ExponentialCollocation(self._rhs, t0, y0, t_bound, decomposition, self._remainder(t_bound),
+                                      step=self._step)
+
+    def _remainder(self, t_ref: float) -> LinearRemainder:
+        """r = (A(t) - A(t_ref)) y + b(t) of eq. (28): the rate-dependent blocks and loads with
+        coefficients relative to the rate and acceleration at t_ref (s)."""
+        hub, eq = self._hub, self._eq
+        rate, accel = float(hub.angular_velocity(t_ref)), float(hub.angular_acceleration(t_ref))
+        N = eq.rsm.size
+
+        def block(lower: sp.csr_array, right: bool) -> sp.csr_array:
+            """``lower`` as the lower-left (positions) or lower-right (velocities) block of 2n x 2n."""
+            return sp.csr_array(sp.block_array([[sp.csr_array((N, N)), None], [None if right else lower,
+                                                 lower if right else sp.csr_array((N, N))]]))
+
+        steady, euler = self._loads
+        matrices = (block(self._centrifugal, False), block(-2.0 * eq.coriolis * self._gyroscopic, True),
+                    block(-eq.hub_acceleration * self._gyroscopic, False))
+        loads = (np.r_[np.zeros(N), steady], np.r_[np.zeros(N), euler])
+
+        def coefficients(t: np.ndarray) -> np.ndarray:
+            w, a = hub.angular_velocity(t), hub.angular_acceleration(t)
+            return np.stack([w**2 - rate**2, w - rate, a - accel, w**2, a])
+
+        return LinearRemainder(matrices, loads, coefficients)
 
 
 def simulate(beam: BeamParameters, hub: HubProfile, end_time: float, output_step: float | None = None,
@@ -304,6 +368,7 @@ def simulate_linear(
     shape_points: int | None = None,
     divergence_threshold: float | None = None,
     max_steps: int | None = None,
+    step: float | None = None,
 ) -> SimulationResult:
     """Integrate eq. (28) keeping ``terms`` (default ``default_terms``); the result of ``model``.
 
@@ -317,6 +382,8 @@ def simulate_linear(
         warnings.warn("simulate: rtol has no effect with method='rk4'", stacklevel=3)
     if method in ("exact", "radau") and rk4_safety is not None:
         warnings.warn(f"simulate: rk4_safety has no effect with method={method!r}", stacklevel=3)
+    if method != "exact" and step is not None:
+        warnings.warn(f"simulate: step has no effect with method={method!r}", stacklevel=3)
     rtol = DEFAULT_RTOL if rtol is None else rtol
     rk4_safety = DEFAULT_RK4_SAFETY if rk4_safety is None else rk4_safety
     segments = check_segments(segments)
@@ -325,19 +392,24 @@ def simulate_linear(
     bound = threshold_of(beam, divergence_threshold)
     max_steps = check_max_steps(max_steps)
     points = shape_coordinates(beam, shape_points)
-    start = _time.perf_counter()
-    problem = ode_problem(beam, segments, hub, times[-1], method=method, rtol=rtol, rk4_safety=rk4_safety, modes=modes,
-                          terms=kept, initial_state=initial_state, points=points)
-    build_time = _time.perf_counter() - start
-
-    start = _time.perf_counter()
-    run = integrate(problem, times, bound, max_steps)
-    wall = _time.perf_counter() - start
+    if method == "exact":
+        step = scales.collocation_step(beam, hub, float(times[1] - times[0])) if step is None else require_range(
+            "simulate", "step", step, low=0.0, low_inclusive=False, what="> 0 s")
+    with single_blas_thread():
+        start = _time.perf_counter()
+        problem = ode_problem(beam, segments, hub, times[-1], method=method, rtol=rtol, rk4_safety=rk4_safety,
+                              modes=modes, terms=kept, initial_state=initial_state, points=points, step=step)
+        build_time = _time.perf_counter() - start
+        start = _time.perf_counter()
+        run = integrate(problem, times, bound, max_steps)
+        wall = _time.perf_counter() - start
     stats = {"rhs_evaluations": run.evaluations["rhs_evaluations"], "terms": sorted(kept)} | problem.info
     if method != "rk4":
         stats |= {k: run.evaluations[k] for k in ("jacobian_evaluations", "lu_decompositions")}
     if run.max_steps_reached:
         stats["max_steps_reached"] = True
+    if run.fallbacks:
+        stats["radau_after_collocation"] = list(run.fallbacks)
     shape = None
     if points is not None:
         shape = undeformed_shape(beam, points) + run.outputs[:, 2:].reshape(-1, points.size, 2)

@@ -22,8 +22,11 @@ Rules:
 * Output step: the same rule rounded down to 1, 2, 5 x 10^k, at most end_time / 200 and at
   least end_time / ``MAX_DEFAULT_SAMPLES``.
 * Linear model: its largest step during a ramp is t_f / ``RAMP_STEPS`` (the ramp is
-  integrated on its own, so a ramp of any length is resolved); its velocity scale is
-  max(W_max, omega_1(0)).
+  integrated on its own, so a ramp of any length is resolved); its exponential collocation
+  (``method="exact"``) takes at most that and ``COLLOCATION_PERIOD_STEPS`` steps per period of
+  the fastest resolved mode, a whole multiple (or fraction) of the output step, so the samples
+  fall at the same places in every step and a halved step keeps them there; its velocity
+  scale is max(W_max, omega_1(0)).
 * Force scale (Newton tolerance): the larger of the centrifugal load (rho A L + m_T)
   W_max^2 (r + L) and the bending force EI / L^2.
 """
@@ -44,6 +47,7 @@ MODES = 3
 PERIOD_STEPS = 200
 HIGHER_MODE_STEPS = 40
 RAMP_STEPS = 8
+COLLOCATION_PERIOD_STEPS = 4
 EXCITATION_HZ_PER_INVERSE_RAMP = 4.0
 MAX_DEFAULT_SAMPLES = 100_000
 
@@ -143,6 +147,20 @@ def output_step(beam: BeamParameters, hub: HubProfile, end_time: float) -> float
     """Default output interval, s, for a run of ``end_time`` s."""
     step = round_down(min(scales(beam, hub).step_bound, end_time / 200.0), _R3)
     return max(step, end_time / MAX_DEFAULT_SAMPLES)
+
+
+def collocation_step(beam: BeamParameters, hub: HubProfile, output_step: float | None = None) -> float:
+    """Default step of the linear models' exponential collocation in a ramp, s: the rule in the
+    module docstring, aligned to ``output_step`` (s) when it is given."""
+    bound = 2 * math.pi / (COLLOCATION_PERIOD_STEPS * float(scales(beam, hub).resolved.max()))
+    ramp = ramp_time(hub)
+    if ramp is not None:
+        bound = min(bound, ramp / RAMP_STEPS)
+    if output_step is None:
+        return bound
+    if bound >= output_step:
+        return output_step * math.floor(bound / output_step * (1 + 1e-12))
+    return output_step / math.ceil(output_step / bound)
 
 
 def linear_velocity_scale(beam: BeamParameters, hub: HubProfile) -> float:

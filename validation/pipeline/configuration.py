@@ -20,7 +20,7 @@ from models._checks import require_int, require_range
 
 #: Knobs each model takes (None in a Configuration means "the model's or scene's default").
 KNOBS = {
-    **{name: ("segments", "method", "rtol", "modes") for name in LINEAR_MODELS},
+    **{name: ("segments", "method", "rtol", "modes", "step") for name in LINEAR_MODELS},
     "chain": ("segments", "step"),
     "ancf": ("elements", "step"),
 }
@@ -38,7 +38,8 @@ class Configuration:
     elements : int, optional
         ANCF elements; None: the scene's ``discretisation.elements``.
     step : float, optional
-        Generalized-alpha step h of the Exudyn models, s; None: the model's default.
+        Generalized-alpha step h of the Exudyn models, or the exponential collocation's step in a
+        linear model's ramps (``method="exact"``), s; None: the model's default.
     method : {"exact", "radau", "rk4"}, optional
         Integrator of the linear models; None: ``exact`` (constant-rate phases exact, ramps by
         Radau), or Radau with a reduced basis.
@@ -102,18 +103,22 @@ def scene_configuration(model: str, scene) -> Configuration:
 def resolved(config: Configuration, scene) -> Configuration:
     """``config`` with every knob of its model set to the value the run uses: the scene's n
     and elements, the physics step of the Exudyn models (``models.scales.exudyn_step``), the
-    linear model's method and Radau tolerance. Results are keyed and refined by resolved configurations."""
+    linear model's method, Radau tolerance and collocation step (``models.scales.collocation_step``). Results are keyed and refined by resolved configurations."""
     values = {knob: getattr(config, knob) for knob in KNOBS[config.model]}
     if "segments" in values and values["segments"] is None:
         values["segments"] = scene.discretisation.segments
     if "elements" in values and values["elements"] is None:
         values["elements"] = scene.discretisation.elements
-    if "step" in values and values["step"] is None:
-        values["step"] = scales.exudyn_step(scene.beam, scene.hub.motion())
     if config.model in LINEAR_MODELS:
         values["method"] = values["method"] or rsm_linear.default_method(values["modes"])
         if values["method"] != "rk4" and values["rtol"] is None:
             values["rtol"] = rsm_linear.DEFAULT_RTOL
+        if values["method"] != "exact":
+            values["step"] = None  # only the exact method's ramps take a step
+        elif values["step"] is None:
+            values["step"] = scales.collocation_step(scene.beam, scene.hub.motion(), scene.run.output_step)
+    elif values["step"] is None:
+        values["step"] = scales.exudyn_step(scene.beam, scene.hub.motion())
     return Configuration(config.model, **values)
 
 

@@ -1,8 +1,8 @@
 """Cost guard: a run's work estimated before it starts, from the same scales as its defaults, and its step budget.
 
 Work = steps x unknowns. The Exudyn models take ceil(T / h) steps of a size known before the
-run; a linear model's constant-rate phase under ``method="exact"`` costs one eigen-decomposition
-of its 2 x 3n states and a product per output sample (``exact_seconds``); its Radau adapts, and takes about ``RADAU_STEPS_PER_PERIOD`` steps per
+run; a linear model under ``method="exact"`` costs one eigen-decomposition of its 2 x 3n
+states, a product per output sample and its ramp's collocation steps (``exact_seconds``); its Radau adapts, and takes about ``RADAU_STEPS_PER_PERIOD`` steps per
 period of the fastest mode it follows, plus ``scales.RAMP_STEPS`` in a ramp. It follows
 the fastest resolved bending mode (``models.scales``) and, after a sudden load, the
 undamped ringing of the stiff axial modes (``ringing_frequency``). Seconds per step and
@@ -69,10 +69,13 @@ RINGING_LEVEL = 0.01
 #: it misjudges by more ends after a bounded work that does not depend on the machine.
 BUDGET_FACTOR = 4.0
 #: Seconds of the exact propagation (``models.exact``) per cubed state count (the
-#: eigen-decomposition) and per output sample and state, measured on this machine
-#: (rsm-stiffened at a constant rate, n = 10 to 80, medians of 3; issue 19's closing note).
+#: eigen-decomposition) and per output sample and state, measured on this machine with one
+#: BLAS thread (rsm-stiffened at a constant rate, n = 10 to 80, medians of 3).
 EXACT_SECONDS_PER_STATE_CUBED = 9e-9
 EXACT_SECONDS_PER_SAMPLE_STATE = 1.5e-7
+#: Seconds of one exponential collocation step (models/collocation.py, about 5 sweeps) per
+#: squared state count (Fig. 4's ramp at n = 20: 30 steps in 23 ms).
+COLLOCATION_SECONDS_PER_STEP_STATE_SQUARED = 5.3e-8
 
 
 @dataclass(frozen=True)
@@ -172,6 +175,12 @@ def estimate(scene, config: Configuration) -> Cost:
     end = scene.run.end_time
     if config.model in LINEAR_MODELS and config.method == "rk4":
         steps = end / rsm_linear.rk4_step(scene.beam, config.segments)
+    elif config.model in LINEAR_MODELS and config.method == "exact":
+        ramp_time = min(scales.ramp_time(hub) or 0.0, end)
+        count = unknowns(config)
+        steps = math.ceil(ramp_time / config.step) if ramp_time else 0
+        samples = end / scene.run.output_step
+        return Cost(steps=steps + 1, unknowns=count, seconds=exact_seconds(count, samples, steps))
     elif config.model in LINEAR_MODELS:
         bending = float(scales.scales(scene.beam, hub).resolved.max())
         ramp_time = min(scales.ramp_time(hub) or 0.0, end)
@@ -179,27 +188,22 @@ def estimate(scene, config: Configuration) -> Cost:
         # the step follows the fastest mode that rings, during and after the ramp
         during = max(bending, ringing_frequency(scene, config, after_ramp=False))
         after = max(during, ringing_frequency(scene, config, after_ramp=True)) if end > ramp_time else during
-        exact = config.method == "exact" and end > ramp_time
-        radau_after = 0.0 if exact else after * (end - ramp_time)
-        steps = ramp + RADAU_STEPS_PER_PERIOD * (during * ramp_time + radau_after) / (2 * math.pi)
+        steps = ramp + RADAU_STEPS_PER_PERIOD * (during * ramp_time + after * (end - ramp_time)) / (2 * math.pi)
         if config.modes is None:
             steps *= max(1.0, config.segments / SEGMENTS_FLOOR) ** 4
-        if exact:
-            count = unknowns(config)
-            samples = (end - ramp_time) / scene.run.output_step
-            return Cost(steps=steps + 1, unknowns=count,
-                        seconds=steps * seconds_per_step(config) + exact_seconds(count, samples))
     else:
         steps = math.ceil(end / config.step)
     count = unknowns(config)
     return Cost(steps=steps, unknowns=count, seconds=steps * seconds_per_step(config))
 
 
-def exact_seconds(unknowns: int, samples: float) -> float:
-    """Estimated seconds of an exact constant-rate phase of a linear model with ``unknowns``
-    coordinates (2 x as many states) and ``samples`` output samples, on this machine."""
+def exact_seconds(unknowns: int, samples: float, steps: int = 0) -> float:
+    """Estimated seconds of a linear model's ``method="exact"`` run with ``unknowns`` coordinates
+    (2 x as many states), ``samples`` output samples and ``steps`` collocation steps in its ramp,
+    on this machine: one eigen-decomposition, the samples, the steps."""
     states = 2 * unknowns
-    return EXACT_SECONDS_PER_STATE_CUBED * states**3 + EXACT_SECONDS_PER_SAMPLE_STATE * states * samples
+    return (EXACT_SECONDS_PER_STATE_CUBED * states**3 + EXACT_SECONDS_PER_SAMPLE_STATE * states * samples
+            + COLLOCATION_SECONDS_PER_STEP_STATE_SQUARED * states**2 * steps)
 
 
 def seconds_per_step(config: Configuration) -> float:

@@ -32,8 +32,9 @@ Knobs and formal orders: the Exudyn models' generalized-alpha step (p_f = 2), th
 segments n (p_f = 2) and the ANCF elements (cubic Hermite, p_f = 4), studied at the coarsest
 step of the step study (4 h by default: cheap, and one knob at a time, because space and time
 errors often have opposite signs); the linear models' segments n (p_f = 2) at the run's
-tolerance, Radau's tolerance (no formal order) and the reduced modal basis (no formal order)
-at the run's n. A run with the paper's RK4 has no step knob here and is not verified.
+tolerance, with ``method="exact"`` the ramps' collocation step (no single formal order, at
+most ``collocation.SAMPLE_ORDER`` used; the constant-rate phases are exact), else Radau's tolerance
+(no formal order), and the reduced modal basis (no formal order) at the run's n. A run with the paper's RK4 has no step knob here and is not verified.
 A run's estimate is the sum over knobs; it is ``verified`` when every output's estimate is
 within the bound. The same estimate serves the default runs, the refinement loop
 (``refine_until``) and the accuracy search (``validation.pipeline.accuracy``).
@@ -53,7 +54,7 @@ from typing import Any
 
 import numpy as np
 
-from models import LINEAR_MODELS, SimulationResult
+from models import LINEAR_MODELS, SimulationResult, collocation
 from validation.pipeline.configuration import Configuration
 # ``finite`` (infinity as null) is the name the records here and accuracy.py write JSON through.
 from validation.support.jsonio import finite_values as finite
@@ -75,17 +76,25 @@ RTOL_RANGE = (1e-12, 1e-2)
 @dataclass(frozen=True)
 class Knob:
     """A discretisation knob: the ``Configuration`` field, the ratio between levels and the
-    formal order of convergence (None: none is known)."""
+    formal order of convergence (None: none is known); ``highest_order``: for a knob without
+    one, an order the method cannot exceed (an observed order above ``ORDER_BAND``[1] times
+    it is no asymptotic range, and the estimate uses at most it)."""
 
     name: str
     ratio: float
     order: float | None
+    highest_order: float | None = None
 
 
 STEP = Knob("step", 2.0, 2.0)
 _SPATIAL = {"chain": Knob("segments", 2.0, 2.0), "ancf": Knob("elements", 2.0, 4.0)}
 _LINEAR_SEGMENTS = Knob("segments", 2.0, 2.0)
 _RTOL = Knob("rtol", 10.0, None)
+#: The collocation's order differs between outputs and scenes (measured 4.7 to 8.6: the samples
+#: inside a step converge at about s - 1, those at its ends at up to 2s - 2): no single formal
+#: order; its estimate uses at most the samples' order (on Fig. 4 an order of 7 observed at
+#: h, 2 h, 4 h would under-estimate the error of h by 3 times).
+_COLLOCATION_STEP = Knob("step", 2.0, None, float(collocation.SAMPLE_ORDER))
 _MODES = Knob("modes", 2.0, None)
 #: Offsets (positive: coarser) of the three levels, in the order tried.
 _TRIPLES = ((0, 1, 2), (-1, 0, 1), (-2, -1, 0))
@@ -95,7 +104,9 @@ def knobs(config: Configuration) -> tuple[Knob, ...]:
     """The knobs whose error a run of ``config`` (resolved) carries."""
     if config.model in LINEAR_MODELS:
         out = [_LINEAR_SEGMENTS]
-        if config.method != "rk4":
+        if config.method == "exact":
+            out.append(_COLLOCATION_STEP)
+        elif config.method != "rk4":
             out.append(_RTOL)
         if config.modes is not None:
             out.append(_MODES)
@@ -211,7 +222,10 @@ def study(
     else:
         if order < MIN_ORDER_NO_FORMAL:
             return math.inf, order, f"{knob.name} converges too slowly to estimate (observed order {order:.2f})"
-        used, safety = order, SAFETY_FACTOR_NO_ORDER
+        if knob.highest_order is not None and order > ORDER_BAND[1] * knob.highest_order:
+            return math.inf, order, (f"{knob.name} is outside the asymptotic range (observed order {order:.2f}, "
+                                     f"above the method's {knob.highest_order:g})")
+        used, safety = min(order, knob.highest_order or order), SAFETY_FACTOR_NO_ORDER
     growth = r**used
     return safety * e21 * growth**position / (growth - 1.0), order, ""
 
@@ -438,7 +452,8 @@ def refine_until(
             return Refined(config, result, unverifiable(outputs, bound, why) if estimate else None, tuple(given_up),
                            f"{why}: a finer configuration would cost more")
         if trouble(result):
-            knob, why = ("step" if config.model not in LINEAR_MODELS else "rtol"), "numerical trouble"
+            knob = "step" if config.model not in LINEAR_MODELS or config.method == "exact" else "rtol"
+            why = "numerical trouble"
             if estimate:
                 checked = unverifiable(outputs, bound, "the run failed" if result.status == "failed"
                                        else "the run diverged numerically")

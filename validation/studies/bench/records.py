@@ -88,7 +88,7 @@ def series_name(config: Configuration) -> str:
         if config.method == "rk4":
             return f"{config.model} RK4 (paper)"
         if config.method == "exact":
-            return f"{config.model} exact phases, Radau ramp"
+            return f"{config.model} exact phases, collocation ramp"
         return f"{config.model} Radau, {config.modes} modes" if config.modes else f"{config.model} Radau, full"
     if config.model == "chain":
         return f"chain n={config.segments}"

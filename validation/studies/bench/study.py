@@ -71,14 +71,15 @@ class Study:
     verification_wall: bool
 
 
-def _sweep(rtols, modal, counts, steps, stiffened) -> dict[str, tuple[Configuration, ...]]:
-    rsm = [Configuration("rsm", rtol=r) for r in rtols]
+def _sweep(rtols, modal, counts, steps, stiffened, exact_steps) -> dict[str, tuple[Configuration, ...]]:
+    rsm = [Configuration("rsm", step=h) for h in exact_steps]
     rsm += [Configuration("rsm", method="radau", rtol=r) for r in rtols]
     rsm += [Configuration("rsm", modes=m, rtol=r) for m in modal for r in rtols]
     rsm.append(Configuration("rsm", method="rk4"))
     return {
         "rsm": tuple(rsm),
-        "rsm-stiffened": tuple(Configuration("rsm-stiffened", modes=m, rtol=r) for m, r in stiffened),
+        "rsm-stiffened": tuple(Configuration("rsm-stiffened", modes=m, rtol=r, method=None if m else "radau")
+                               for m, r in stiffened),
         "chain": tuple(Configuration("chain", segments=n, step=h) for n in counts["chain"] for h in steps),
         "ancf": tuple(Configuration("ancf", elements=e, step=h) for e in counts["ancf"] for h in steps),
     }
@@ -92,6 +93,7 @@ FULL = Study(
         (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8), (4, 8, 16),
         {"chain": (5, 10, 20, 40), "ancf": (2, 4, 8, 16)}, (0.02, 0.01, 0.005),
         ((None, 1e-4), (None, 1e-6), (None, 1e-7), (None, 1e-8), (4, 1e-6), (4, 1e-8)),
+        (2.0, 1.0, 0.5, 0.25, 0.125),
     ),
     reference_change=1e-6,
     reference_start=Configuration("ancf", elements=16, step=0.0025),
@@ -112,7 +114,7 @@ QUICK = Study(
     scenes=("fig4-wf2", "fig6-wf2"),
     end_time=3.0,
     repeats=3,
-    sweep=_sweep((1e-4, 1e-6), (8,), {"chain": (5, 10), "ancf": (2, 4)}, (0.02, 0.01), ((None, 1e-7),)),
+    sweep=_sweep((1e-4, 1e-6), (8,), {"chain": (5, 10), "ancf": (2, 4)}, (0.02, 0.01), ((None, 1e-7),), (0.5, 0.25)),
     reference_change=1e-5,
     reference_start=Configuration("ancf", elements=8, step=0.0025),
     chain_check=Configuration("chain", segments=40),
