@@ -55,6 +55,8 @@ import fragments
 from models import BeamParameters, SpinUp, rsm_stiffened, scales, simulate
 from validation.pipeline.accuracy import relative_error
 from validation.pipeline.scene import Scene
+from validation.studies.bench.speed import large_sweep
+from validation.studies.bench.study import FULL
 from validation.studies.campbell import identify, tap_scene
 from validation.support.provenance import Provenance, describe
 
@@ -108,7 +110,7 @@ def rsm_options(b: BeamParameters, *, method: str, modes: int | None, rtol: floa
                 rk4_safety: float = 0.9) -> dict:
     """Every option of ``rsm`` the chosen method uses, given explicitly."""
     options = dict(segments=SEGMENTS, method=method, modes=modes, divergence_threshold=b.length)
-    if method == "radau":
+    if method in ("radau", "exact"):
         options["rtol"] = rtol
     else:
         options["rk4_safety"] = rk4_safety
@@ -565,6 +567,46 @@ def cmd_identification(args) -> None:
     table(["m_T", "W [rad/s]", "rsm-stiffened vs eigen (modes 1-3)", "chain h vs h/2", "ancf h vs h/2"], rows)
 
 
+# --------------------------------------------------------------------------- linear-speed
+
+#: Issue 19's scenes: (label, tip mass kg, model, hub, end time s).
+LINEAR_SPEED_SCENES = (
+    ("fig4-wf2", 0.0, "rsm", SpinUp(2.0, FIG4_RAMP), FIG4_END),
+    ("fig7-wf2", 0.5, "rsm", SpinUp(2.0, 30.0), 60.0),
+    ("short ramp", 0.0, "rsm-stiffened", SpinUp(2.0, 0.65), 20.0),
+)
+
+
+def cmd_linear_speed(args) -> None:
+    """The linear models before (Radau on every phase, the former default) and now (exact
+    phases, collocated ramps) against the paper's RK4 in the same run, then a 1000-point sweep."""
+    heading("The linear models: Radau (before) and the exact method (now) against the paper's RK4 (n = 20)")
+    rows = []
+    for label, tip_mass, model, hub, end in LINEAR_SPEED_SCENES:
+        b = beam(tip_mass)
+        rk4 = Run(model, b, hub, end, 1, **rsm_options(b, method="rk4", modes=None))
+        for method in ("radau", "exact"):
+            once = Run(model, b, hub, end, 1, **rsm_options(b, method=method, modes=None))
+            run = once if once.wall > 5.0 else Run(model, b, hub, end, args.repeat, **rsm_options(b, method=method,
+                                                                                                    modes=None))
+            eta, xi = run.errors(rk4.result)
+            divergence = (f"{abs(run.result.diverged_at - rk4.result.diverged_at):.1e}"
+                          if run.result.status == rk4.result.status == "diverged" else "-")
+            rows.append([label, model, method, run.result.status, run.result.steps, f"{run.wall:.4f}", run.repeat,
+                         f"{rk4.wall:.1f}", f"{rk4.wall / run.wall:.0f}", fmt_error(eta, "ok"), fmt_error(xi, "ok"),
+                         divergence])
+    table(["scene", "model", "method", "status", "steps", "solve [s]", "runs", "RK4 solve [s]", "RK4 / solve",
+           "diff eta", "diff xi", "|t_div - t_div RK4| [s]"], rows,
+          "diff: max_t |y - y_RK4| / max_t |y_RK4| (up to the divergence where there is one); radau: rtol 1e-7; "
+          "exact: its default collocation step (models.scales.collocation_step).\nsolve: median of 'runs' runs "
+          "(one where a run takes over 5 s); RK4 single run.")
+    heading("A 1000-point sweep of rsm over hub rate x tip mass on fig4-wf2 (2 local processes, empty store)")
+    record = large_sweep(FULL, log=lambda text: None)
+    table(["points", "end time [s]", "workers", "wall [s]", "points / s", "target [s]"],
+          [[record.points, f"{record.end_time:g}", record.workers, f"{record.wall_time_s:.1f}",
+            f"{record.points_per_s:.0f}", f"{record.target_s:g}"]], "Single sweep (workers start inside the time).")
+
+
 COMMANDS = {
     "exudyn-settings": cmd_exudyn_settings,
     "references": cmd_references,
@@ -575,6 +617,7 @@ COMMANDS = {
     "scale-invariance": cmd_scale_invariance,
     "generality": cmd_generality,
     "hard-cases": cmd_hard_cases,
+    "linear-speed": cmd_linear_speed,
 }
 
 
@@ -624,6 +667,9 @@ def build_parser() -> argparse.ArgumentParser:
                        help="the hard-case design of the error estimate, every model")
     p.add_argument("--cases", type=int, default=12, help="scenes of the design (default 12, two of each kind)")
     p.add_argument("--store", help="results store to reuse (default: a scratch store, removed afterwards)")
+    sub.add_parser("linear-speed", parents=[common],
+                   help="the linear models' Radau and exact method against RK4, and a 1000-point sweep "
+                   "(about 4 minutes)")
     p = sub.add_parser("all", parents=[common], help="every subcommand above, in order")
     p.set_defaults(cases=12, store=None, section=None, full_window=3.0, window=(1.0, 3.0), long_run=True,
                    abrupt_window=1.5)

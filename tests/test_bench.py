@@ -28,9 +28,9 @@ TINY = replace(
     end_time=2.0,
     repeats=1,
     sweep={
-        "rsm": (Configuration("rsm", rtol=1e-4), Configuration("rsm", rtol=1e-7),
-                Configuration("rsm", method="rk4")),
-        "rsm-stiffened": (Configuration("rsm-stiffened", rtol=1e-7),),
+        "rsm": (Configuration("rsm", method="radau", rtol=1e-4), Configuration("rsm", method="radau", rtol=1e-7),
+                Configuration("rsm", step=0.5), Configuration("rsm", step=0.25), Configuration("rsm", method="rk4")),
+        "rsm-stiffened": (Configuration("rsm-stiffened", method="radau", rtol=1e-7),),
         "chain": (Configuration("chain", segments=5, step=0.01), Configuration("chain", segments=10, step=0.01)),
         "ancf": (Configuration("ancf", elements=2, step=0.01), Configuration("ancf", elements=4, step=0.01)),
     },
@@ -40,6 +40,9 @@ TINY = replace(
     throughput_tip_masses=(0.0,),
     throughput_end_time=0.5,
     campbell_rates=2,
+    short_ramp_end_time=0.2,
+    large_sweep_rates=1,
+    large_sweep_tip_masses=1,
 )
 
 #: The bench computes references and a sweep (seconds): `make test-fast` leaves the tests that use it out.
@@ -61,7 +64,10 @@ def _row(data, label):
 @SLOW
 def test_errors_fall_with_refinement_and_rk4_checks_the_linear_reference(measured):
     _, data = measured
-    assert _row(data, "rsm rtol=1e-07").error_transverse < _row(data, "rsm rtol=0.0001").error_transverse
+    assert (_row(data, "rsm method=radau rtol=1e-07").error_transverse
+            < _row(data, "rsm method=radau rtol=0.0001").error_transverse)
+    # the exact method: its ramp (all of this window) collocated; its error falls with the step
+    assert _row(data, "rsm h=0.25").worst_error < _row(data, "rsm h=0.5").worst_error
     assert _row(data, "chain n=10 h=0.01").error_transverse < _row(data, "chain n=5 h=0.01").error_transverse
     assert _row(data, "ancf elements=4 h=0.01").error_transverse < _row(data, "ancf elements=2 h=0.01").error_transverse
     # Two independent integrators of the linear model agree far below every swept error.
@@ -82,7 +88,7 @@ def test_stiffened_row_and_the_campbell_figure(measured):
     real beam, its reference against the nonlinear one (the first-order model misses the
     foreshortening of xi_B); the Campbell block times every model."""
     _, data = measured
-    row = _row(data, "rsm-stiffened rtol=1e-07")
+    row = _row(data, "rsm-stiffened method=radau rtol=1e-07")
     assert row.series == "rsm-stiffened Radau, full" and row.error_transverse < 1e-5
     distance = data.references["fig4-wf2"].stiffened.distance_to_nonlinear
     assert distance["transverse"] < 1e-2 and distance["axial"] > 0.5

@@ -107,7 +107,7 @@ def test_a_run_past_its_step_budget_ends_failed_and_is_not_stored(tmp_path, mode
     """run.max_cost = 2 ms buys a few steps: the run stops there, says so and stays out of the
     store; with the default budget the same run concludes and is stored under the same key."""
     tight = load_scene(write_scene(tmp_path, "tight", models_list=(model,), run={"max_cost": 2e-3}))
-    config = Configuration(model)
+    config = Configuration(model, method="radau") if model == "rsm" else Configuration(model)
     budget = cost.step_budget(tight, config)
     assert budget == math.ceil(cost.BUDGET_FACTOR * 2e-3 / cost.seconds_per_step(resolved(config, tight)))
     store = ResultStore(tmp_path / "store")

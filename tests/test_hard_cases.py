@@ -50,7 +50,7 @@ def test_one_segment_is_never_verified_on_a_dropped_knob(runner):
     for model in ("rsm", "rsm-stiffened"):
         outcome = hard_cases.evaluate(scene, model, runner)
         assert outcome.actual > scene.run.verify_bound and not outcome.verified, outcome
-        assert "exceeds the bound" in outcome.reason
+        assert outcome.reason.startswith("not verified"), outcome
     outcome = hard_cases.evaluate(scene, "chain", runner)
     assert outcome.configuration != "chain n=1" and not outcome.configuration.startswith("chain n=1 ")
 

@@ -45,7 +45,7 @@ def test_response_grows_with_final_rate():
 def test_rk4_agrees_with_radau():
     beam = BeamParameters()
     hub = SpinUp(2.0, 15.0)
-    fast = rsm_linear.simulate(beam, hub, 2.0, rtol=1e-10)
+    fast = rsm_linear.simulate(beam, hub, 2.0, method="radau", rtol=1e-10)
     rk4 = rsm_linear.simulate(beam, hub, 2.0, method="rk4")
     assert rk4.status == "ok"
     assert rk4.solver_stats["step_size"] == pytest.approx(rsm_linear.rk4_step(beam, 20))

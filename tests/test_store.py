@@ -71,7 +71,7 @@ def test_round_trip_keeps_everything_the_summary_needs(tmp_path, small, result):
     assert store.get(key) is None and store.entries() == []  # an empty folder is a cold start
     store.put(key, result, content)
     assert_same(store.get(key), result)
-    assert result.solver_stats["rhs_evaluations"] > 0  # a real result, real statistics
+    assert result.steps > 0 and result.solver_stats["exact_condition"] > 1.0  # a real result, real statistics
     (row,) = store.entries()
     assert row["key"] == key and row["model"] == "rsm" and row["file"] == f"arrays/{key}.npz"
     assert json.loads(row["content"]) == json.loads(json.dumps(content))

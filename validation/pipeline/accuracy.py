@@ -66,7 +66,7 @@ def start(config: Configuration) -> Configuration:
         return replace(config, segments=10, step=2 * config.step)
     if config.model == "ancf":
         return replace(config, elements=4, step=2 * config.step)
-    return replace(config, method="radau", rtol=1e-5, modes=4)
+    return replace(config, method="radau", rtol=1e-5, modes=4, step=None)
 
 
 def within(config: Configuration, physics_step: float | None) -> bool:

@@ -439,7 +439,8 @@ def _known(prefix: str, table: dict[str, Any], allowed: dict[str, str]) -> dict[
     """
     out = {}
     for key, value in table.items():
-        dotted = f"{prefix}{key}"
+        # a key TOML quoted (any text, a line break too) is shown quoted, so the message stays one line
+        dotted = f"{prefix}{key}" if key.isidentifier() else f"{prefix}{shown(key)}"
         if key not in allowed:
             where = f"[{prefix[:-1]}]" if prefix else "the top level"
             raise ValueError(f"{dotted} = {shown(value)}: unknown key; allowed in {where}: {', '.join(allowed)}")

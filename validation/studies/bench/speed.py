@@ -28,6 +28,7 @@ CAMPBELL_TARGET_S = 30.0
 SHORT_RAMP_TARGET_S = 0.1
 LARGE_SWEEP_TARGET_S = 10.0
 SHORT_RAMP_MODEL = "rsm-stiffened"
+SHORT_RAMP_TIME, SHORT_RAMP_END_TIME = 0.65, 20.0
 
 
 def verification_cost(scene: Scene, study: Study, log) -> dict[str, VerificationCost]:
@@ -68,12 +69,19 @@ def _verified_wall(scene: Scene, model: str, study: Study) -> dict[str, float]:
             "wall_ratio": (walls[True] - walls[False]) / walls[False]}
 
 
+def short_ramp_scene(end_time: float = SHORT_RAMP_END_TIME) -> Scene:
+    """Issue 19's probe: the paper's beam (m_T = 0) spun up to 2 rad/s in ``SHORT_RAMP_TIME``
+    (a third of its first period), ``end_time`` s simulated, ``SHORT_RAMP_MODEL`` run."""
+    base = load_scene("fig4-wf2")
+    return replace(base, name="short-ramp", description="fig4-wf2's beam spun up in 0.65 s",
+                   hub=replace(base.hub, ramp_time=SHORT_RAMP_TIME),
+                   run=replace(base.run, end_time=end_time, models=(SHORT_RAMP_MODEL,)))
+
+
 def short_ramp(study: Study, log) -> ShortRamp:
-    """``SHORT_RAMP_MODEL``'s default run on the short-ramp scene (median of ``study.repeats``)
+    """``SHORT_RAMP_MODEL``'s default run on ``short_ramp_scene`` (median of ``study.repeats``)
     against the paper's RK4 on it (one run), in this process."""
-    scene = load_scene("short-ramp")
-    if study.short_ramp_end_time is not None:
-        scene = replace(scene, run=replace(scene.run, end_time=study.short_ramp_end_time))
+    scene = short_ramp_scene(study.short_ramp_end_time or SHORT_RAMP_END_TIME)
     result, timing = timed(scene, Configuration(SHORT_RAMP_MODEL), study.repeats)
     rk4, rk4_timing = timed(scene, Configuration(SHORT_RAMP_MODEL, method="rk4"), 1)
     difference = max(float(np.abs(getattr(result, out) - getattr(rk4, out)).max() / np.abs(getattr(rk4, out)).max())
