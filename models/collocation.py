@@ -32,9 +32,10 @@ from scipy.integrate import OdeSolver
 from models.exact import Decomposition, ModalDense
 
 #: Lobatto points per step s; the order at the samples inside a step, s - 1 (measured 4.7 to
-#: 5.0 where the samples fall inside the steps; up to 2s - 2 at the step ends).
+#: 5.0 where the samples fall inside the steps), and at the step ends, 2s - 2.
 NODES = 6
 SAMPLE_ORDER = NODES - 1
+END_ORDER = 2 * NODES - 2
 #: Fixed-point sweeps per step at most, and the relative change of the stage values below which
 #: the sweeps stop: 1e-10, or ten times the round-off eps cond(V) of the eigen-coordinates.
 MAX_SWEEPS = 30

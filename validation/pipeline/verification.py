@@ -33,7 +33,8 @@ segments n (p_f = 2) and the ANCF elements (cubic Hermite, p_f = 4), studied at 
 step of the step study (4 h by default: cheap, and one knob at a time, because space and time
 errors often have opposite signs); the linear models' segments n (p_f = 2) at the run's
 tolerance, with ``method="exact"`` the ramps' collocation step (no single formal order, at
-most ``collocation.SAMPLE_ORDER`` used; the constant-rate phases are exact), else Radau's tolerance
+most ``collocation.SAMPLE_ORDER`` used, a level that fell back to Radau moved past like a
+failed one; the constant-rate phases are exact), else Radau's tolerance
 (no formal order), and the reduced modal basis (no formal order) at the run's n. A run with the paper's RK4 has no step knob here and is not verified.
 A run's estimate is the sum over knobs; it is ``verified`` when every output's estimate is
 within the bound. The same estimate serves the default runs, the refinement loop
@@ -76,14 +77,16 @@ RTOL_RANGE = (1e-12, 1e-2)
 @dataclass(frozen=True)
 class Knob:
     """A discretisation knob: the ``Configuration`` field, the ratio between levels and the
-    formal order of convergence (None: none is known); ``highest_order``: for a knob without
-    one, an order the method cannot exceed (an observed order above ``ORDER_BAND``[1] times
-    it is no asymptotic range, and the estimate uses at most it)."""
+    formal order of convergence (None: none is known). For a knob without one:
+    ``highest_order``, an order the method cannot exceed (an observed order above
+    ``ORDER_BAND``[1] times it is no asymptotic range), and ``estimate_order``, the most
+    order its estimate uses."""
 
     name: str
     ratio: float
     order: float | None
     highest_order: float | None = None
+    estimate_order: float | None = None
 
 
 STEP = Knob("step", 2.0, 2.0)
@@ -94,7 +97,8 @@ _RTOL = Knob("rtol", 10.0, None)
 #: inside a step converge at about s - 1, those at its ends at up to 2s - 2): no single formal
 #: order; its estimate uses at most the samples' order (on Fig. 4 an order of 7 observed at
 #: h, 2 h, 4 h would under-estimate the error of h by 3 times).
-_COLLOCATION_STEP = Knob("step", 2.0, None, float(collocation.SAMPLE_ORDER))
+_COLLOCATION_STEP = Knob("step", 2.0, None, highest_order=float(collocation.END_ORDER),
+                         estimate_order=float(collocation.SAMPLE_ORDER))
 _MODES = Knob("modes", 2.0, None)
 #: Offsets (positive: coarser) of the three levels, in the order tried.
 _TRIPLES = ((0, 1, 2), (-1, 0, 1), (-2, -1, 0))
@@ -225,7 +229,7 @@ def study(
         if knob.highest_order is not None and order > ORDER_BAND[1] * knob.highest_order:
             return math.inf, order, (f"{knob.name} is outside the asymptotic range (observed order {order:.2f}, "
                                      f"above the method's {knob.highest_order:g})")
-        used, safety = min(order, knob.highest_order or order), SAFETY_FACTOR_NO_ORDER
+        used, safety = min(order, knob.estimate_order or order), SAFETY_FACTOR_NO_ORDER
     growth = r**used
     return safety * e21 * growth**position / (growth - 1.0), order, ""
 
@@ -327,9 +331,11 @@ def _knob_study(
             why = "its finer levels are over run.max_cost"
             continue
         results = [own[1] if c == own[0] else runs(c) for c in configs]
-        troubled = [c.label() for c, r in zip(configs, results) if trouble(r)]
+        # a level that went on with another integrator is no level of this knob
+        troubled = [c.label() for c, r in zip(configs, results)
+                    if trouble(r) or r.solver_stats.get("radau_after_collocation")]
         if troubled:
-            why = f"{', '.join(troubled)} failed or diverged numerically"
+            why = f"{', '.join(troubled)} failed, diverged numerically or left the collocation"
             continue
         position = triple.index(0)
         estimates = {out: study(knob, results, position, peaks[out], out) for out in outputs}
