@@ -13,8 +13,7 @@ def _controller() -> ThreadpoolController:
 
 
 def single_blas_thread():
-    """Context manager: BLAS on one thread inside it. On the 2-core machine a second BLAS thread
-    made the exponential collocation's 120 x 120 products 30 times slower (1.4 s against 0.04 s
-    for the Fig. 4 ramp) whenever another process shared the cores; the matrices are too small
-    to gain from threads."""
+    """Context manager: BLAS on one thread inside it. The matrices are too small to gain from
+    threads, and a second BLAS thread slowed the exponential collocation's products down many
+    times whenever another process shared the cores (the suite runs processes side by side)."""
     return _controller().limit(limits=1, user_api="blas")
