@@ -93,6 +93,8 @@ def simulate(name: str, beam: BeamParameters, hub: HubProfile, end_time: float, 
           rate propagated exactly, models/exact.py, the others by Radau), ``"radau"`` (adaptive Radau IIA,
           exact sparse Jacobian, every phase) or ``"rk4"`` (the paper's fixed-step RK4);
         * ``rtol``: Radau's relative tolerance, 1e-13 < rtol < 1, default 1e-7;
+        * ``step``: the exponential collocation's step in a ramp (``exact``), s > 0; default
+          ``scales.collocation_step`` (a whole multiple of the output step);
         * ``rk4_safety``: RK4 step as a fraction of its stability limit, default 0.9;
         * ``modes``: None (full model, 3n coordinates) or m in 1..3n, the reduced basis of
           rsm_reduced.py (m clamped modes plus quasi-static corrections; by ``radau``, the

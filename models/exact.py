@@ -21,8 +21,8 @@ import numpy as np
 import scipy.linalg as sl
 from scipy.integrate import DenseOutput, OdeSolver
 
-#: Largest condition number of V accepted: the propagated state carries an error of about
-#: eps cond(V) of its scale (measured 3e-11 of the peak at cond(V) = 6.5e4, docs/design.md).
+#: Largest (1-norm) condition number of V accepted: the propagated state carries an error of
+#: about eps cond(V) of its scale (on the paper's beam, n = 20: cond(V) about 4e5).
 COND_LIMIT = 1e7
 #: Samples evaluated at once (bounds the memory of a long phase to a few MB per state entry).
 BLOCK = 2048
