@@ -80,11 +80,9 @@ def weights(lam: np.ndarray, h: float, theta: np.ndarray) -> tuple[np.ndarray, n
     """exp(theta h lambda), (k, size), and W_j(theta), (k, s, size), at the fractions theta (k,) of a step h (s)."""
     theta = np.asarray(theta, dtype=float)
     phi = phi_functions(theta[:, None] * h * lam[None, :], NODES)
-    W = np.zeros((theta.size, NODES, lam.size), dtype=complex)
-    for j in range(NODES):
-        for m in range(NODES):
-            W[:, j] += _LAGRANGE[j, m] * factorial(m) * theta[:, None] ** (m + 1) * phi[m + 1]
-    return phi[0], h * W
+    # P[m] = m! theta^(m+1) phi_(m+1), then W_j = h sum_m a_jm P[m]
+    P = np.stack([factorial(m) * theta[:, None] ** (m + 1) * phi[m + 1] for m in range(NODES)])
+    return phi[0], h * np.einsum("jm,mkn->kjn", _LAGRANGE, P)
 
 
 @dataclass(frozen=True, eq=False)
@@ -144,7 +142,8 @@ class ExponentialCollocation(OdeSolver):
         self._tolerance = max(SWEEP_TOLERANCE, 10 * np.finfo(float).eps * decomposition.condition)
 
     def _weights(self, h: float, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        key = (h, np.round(theta, 12).tobytes())
+        # rounded: the step starts are sums of steps, so the same fractions differ in the last bits
+        key = (h, np.round(theta, 10).tobytes())
         if key not in self._cache:
             self._cache[key] = weights(self._decomposition.lam, h, theta)
         return self._cache[key]
