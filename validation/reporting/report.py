@@ -309,7 +309,7 @@ def _integrator_section(bench: BenchRecord) -> Section:
 def _linear_reference(bench: BenchRecord) -> str:
     """How the bench's linear references were made, as it recorded them."""
     configurations = sorted({ref.linear.configuration for ref in bench.references.values()})
-    return "Radau, " + ", ".join(c.removeprefix("rsm ") for c in configurations)
+    return "Radau, " + ", ".join(c.removeprefix("rsm ").replace("method=radau ", "") for c in configurations)
 
 
 def _reference_text(bench: BenchRecord) -> str:
