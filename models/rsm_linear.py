@@ -250,8 +250,9 @@ def ode_problem(
     if method in ("exact", "radau"):
         atol = absolute_tolerance(beam, rsm, rtol, scales.linear_velocity_scale(beam, hub))
         jac = _jacobian(eq, hub)
-        step = scales.collocation_step(beam, hub) if step is None else step
-        exact = _ExactPhases(eq, hub, jac, rhs, step, info) if method == "exact" else None
+        exact = None
+        if method == "exact":
+            exact = _ExactPhases(eq, hub, jac, rhs, scales.collocation_step(beam, hub) if step is None else step, info)
 
         def radau(t0, y0, t_bound, max_step):
             return Radau(rhs, t0, y0, t_bound, max_step=max_step, rtol=rtol, atol=atol, jac=jac)
@@ -293,7 +294,7 @@ class _ExactPhases:
     ends at (one decomposition per rate, shared by a ramp and the constant phase after it), or
     None where that decomposition is too ill-conditioned (the caller's Radau then)."""
 
-    def __init__(self, eq: Equations, hub: HubProfile, jac, rhs, step: float | None, info: dict) -> None:
+    def __init__(self, eq: Equations, hub: HubProfile, jac, rhs, step: float, info: dict) -> None:
         rsm = eq.rsm
         Minv = sp.diags_array(1.0 / rsm.mass)
         self._centrifugal, self._gyroscopic = sp.csr_array(Minv @ eq.centrifugal), sp.csr_array(Minv @ rsm.gyroscopic)
@@ -373,8 +374,9 @@ def simulate_linear(
     """Integrate eq. (28) keeping ``terms`` (default ``default_terms``); the result of ``model``.
 
     Options as documented on ``models.simulate``: ``segments`` (n), ``method`` ("exact", "radau" or
-    "rk4"; default ``default_method``), ``rtol`` (Radau, on every phase or a ramp's; default 1e-7), ``rk4_safety`` (RK4, default 0.9), ``modes`` (reduced basis),
-    ``terms``, ``initial_state``, ``shape_points``, ``divergence_threshold`` and
+    "rk4"; default ``default_method``), ``rtol`` (Radau, default 1e-7), ``step`` (the exact
+    method's collocation step in a ramp), ``rk4_safety`` (RK4, default 0.9), ``modes`` (reduced
+    basis), ``terms``, ``initial_state``, ``shape_points``, ``divergence_threshold`` and
     ``max_steps``. An option the chosen method does not use is warned about.
     """
     method = default_method(modes) if method is None else method
