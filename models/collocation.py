@@ -20,6 +20,7 @@ samples inside a step, up to 2s - 2 at the step ends (measured 4.7 to 8.6 over o
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 from math import factorial
@@ -58,20 +59,28 @@ _LAGRANGE = np.linalg.inv(np.vander(_NODES, increasing=True)).T
 _EXTRAPOLATE = np.array([[np.polyval(_LAGRANGE[j][::-1], 1.0 + c) for j in range(NODES)] for c in _NODES])
 
 
+@functools.cache
+def _series_coefficients(count: int) -> np.ndarray:
+    """1 / (j + k)!, (count + 1, terms): row k times the powers x^j is the series of phi_k."""
+    return np.array([[1.0 / factorial(j + k) for j in range(_SERIES_TERMS)] for k in range(count + 1)])
+
+
 def phi_functions(x: np.ndarray, count: int) -> list[np.ndarray]:
     """phi_0(x) = e^x, ..., phi_count(x) for a complex array x (phi_(k+1)(x) = (phi_k(x) - 1/k!) / x)."""
     x = np.asarray(x, dtype=complex)
     small = np.abs(x) < _SERIES_RADIUS
     safe = np.where(small, 1.0, x)
-    near = x[small]
-    powers = [near**j for j in range(_SERIES_TERMS)]
+    # the series of every phi_k at once: sum_j x^j / (j + k)!, one product with the powers
+    powers = np.cumprod(np.vstack([np.ones(small.sum()), np.repeat(x[small][None], _SERIES_TERMS - 1, axis=0)]),
+                        axis=0)
+    series = _series_coefficients(count) @ powers
     with np.errstate(over="ignore", invalid="ignore"):
         out = [np.exp(x)]
         direct = out[0]
         for k in range(1, count + 1):
             direct = (direct - 1.0 / factorial(k - 1)) / safe
             value = direct.copy()
-            value[small] = sum(p / factorial(j + k) for j, p in enumerate(powers))
+            value[small] = series[k]
             out.append(value)
     return out
 
@@ -129,7 +138,9 @@ class ExponentialCollocation(OdeSolver):
         for f in remainder.loads:
             filled |= f != 0
         self._filled = np.flatnonzero(filled)
-        self._matrices = [sp.csr_array(D)[self._filled] for D in remainder.matrices]
+        # one sparse product per evaluation: the D_k's filled rows stacked, (count filled, size)
+        self._count = len(remainder.matrices)
+        self._stacked = sp.csr_array(sp.vstack([sp.csr_array(D)[self._filled] for D in remainder.matrices]))
         self._loads = np.stack([f[self._filled] for f in remainder.loads], axis=1)
         self._inverse = decomposition.inverse[:, self._filled]
         self._coefficients = remainder.coefficients
@@ -148,23 +159,22 @@ class ExponentialCollocation(OdeSolver):
             self._cache[key] = weights(self._decomposition.lam, h, theta)
         return self._cache[key]
 
-    def _g(self, t: np.ndarray, Z: np.ndarray) -> np.ndarray:
-        """g = V^-1 r at the times t (k,) for the carried coordinates Z (half, k)."""
-        coefficients = self._coefficients(t)
-        count = len(self._matrices)
+    def _g(self, coefficients: np.ndarray, Z: np.ndarray) -> np.ndarray:
+        """g = V^-1 r for the carried coordinates Z (half, k) at k times with the remainder's
+        ``coefficients`` there, (count + loads, k)."""
+        count = self._count
         Y = (self._decomposition.basis @ Z).real
-        r = self._loads @ coefficients[count:]
-        for D, a in zip(self._matrices, coefficients[:count]):
-            r += (D @ Y) * a
+        products = (self._stacked @ Y).reshape(count, -1, Y.shape[1])
+        r = self._loads @ coefficients[count:] + np.einsum("cfk,ck->fk", products, coefficients[:count])
         return self._inverse @ r
 
     def _step_impl(self):
         t, z = self.t, self._z
         h = min(self.h, self.t_bound - t)
         E, W = self._weights(h, _NODES)
-        times = t + _NODES * h
+        coefficients = self._coefficients(t + _NODES * h)
         if self._stages is None:
-            stages = np.repeat(self._g(times[:1], z[:, None]), NODES, axis=1)
+            stages = np.repeat(self._g(coefficients[:, :1], z[:, None]), NODES, axis=1)
         elif h == self._last_h:
             stages = self._stages @ _EXTRAPOLATE.T
             stages[:, 0] = self._stages[:, -1]
@@ -174,7 +184,7 @@ class ExponentialCollocation(OdeSolver):
         for _ in range(MAX_SWEEPS):
             self.nsweeps += 1
             Z = E[1:].T * z[:, None] + np.einsum("kij,kj->ki", inner, stages)
-            new = self._g(times[1:], Z)
+            new = self._g(coefficients[:, 1:], Z)
             change = float(np.abs(new - stages[:, 1:]).max())
             stages[:, 1:] = new
             if change <= self._tolerance * max(float(np.abs(stages).max()), 1e-300):

@@ -15,6 +15,7 @@ propagated this way (``Decomposition.usable``) and the caller integrates it inst
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -24,6 +25,8 @@ from scipy.integrate import DenseOutput, OdeSolver
 #: Largest (1-norm) condition number of V accepted: the propagated state carries an error of
 #: about eps cond(V) of its scale (on the paper's beam, n = 20: cond(V) about 4e5).
 COND_LIMIT = 1e7
+#: Smallest block of samples whose exponentials ``exponentials`` factors (below it, direct).
+_FACTORED_WIDTH = 8
 #: Samples evaluated at once (bounds the memory of a long phase to a few MB per state entry).
 BLOCK = 2048
 
@@ -37,7 +40,7 @@ class Decomposition:
     """
 
     def __init__(self, matrix: np.ndarray) -> None:
-        lam, V = sl.eig(np.asarray(matrix, dtype=float))
+        lam, V = sl.eig(np.array(matrix, dtype=float), overwrite_a=True, check_finite=False)
         inverse = np.linalg.inv(V)
         # the 1-norm condition number: the inverse is at hand, an SVD would cost as much again
         self.condition = float(np.abs(V).sum(axis=0).max() * np.abs(inverse).sum(axis=0).max())
@@ -65,12 +68,17 @@ def states(decomposition: Decomposition, coordinates: Callable[[np.ndarray], np.
 
 
 class ModalDense(DenseOutput):
-    """A dense output evaluated in eigen-coordinates: states, or linear outputs without the states."""
+    """A dense output evaluated in eigen-coordinates: states, or linear outputs without the states.
+
+    ``outputs(mapped, t)``, where given, is Re(mapped z(t)), (m, k), for ``mapped`` = rows V
+    (m, half) without forming z(t) (``_Modal.outputs``); else z(t) is formed block by block.
+    """
 
     def __init__(self, t_old: float, t: float, decomposition: Decomposition,
-                 coordinates: Callable[[np.ndarray], np.ndarray]) -> None:
+                 coordinates: Callable[[np.ndarray], np.ndarray],
+                 outputs: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None) -> None:
         super().__init__(t_old, t)
-        self._decomposition, self._coordinates = decomposition, coordinates
+        self._decomposition, self._coordinates, self._outputs = decomposition, coordinates, outputs
 
     def _call_impl(self, t):
         return states(self._decomposition, self._coordinates, t)
@@ -80,31 +88,94 @@ class ModalDense(DenseOutput):
         mapped = rows @ self._decomposition.basis
         t = np.atleast_1d(t)
         with np.errstate(over="ignore", invalid="ignore"):
+            if self._outputs is not None:
+                return self._outputs(mapped, t).T
             blocks = [(mapped @ self._coordinates(t[i: i + BLOCK])).real.T for i in range(0, t.size, BLOCK)]
         return np.vstack(blocks) if blocks else np.empty((0, rows.shape[0]))
 
 
+def _uniform_blocks(tau: np.ndarray) -> tuple[float, int, int] | None:
+    """(spacing, width w, blocks) where tau (k,) is equally spaced to round-off (as output samples
+    are) and long enough to split into blocks of w = sqrt(k) samples, else None."""
+    k = tau.size
+    width = math.isqrt(k)
+    if width < _FACTORED_WIDTH:
+        return None
+    spacing = (tau[-1] - tau[0]) / (k - 1)
+    if np.abs(tau - (tau[0] + spacing * np.arange(k))).max() > 8 * np.finfo(float).eps * np.abs(tau).max():
+        return None
+    return spacing, width, -(-k // width)
+
+
+def _factors(lam: np.ndarray, tau0: float, spacing: float, width: int, blocks: int) -> tuple[np.ndarray, np.ndarray]:
+    """exp(lambda T_b), (m, blocks), and exp(lambda j dt), (m, w): their products are
+    exp(lambda tau) at tau = T_b + j dt, each within a few eps of the direct value."""
+    outer = np.exp(lam[:, None] * (tau0 + spacing * width * np.arange(blocks)))
+    inner = np.exp(lam[:, None] * (spacing * np.arange(width)))
+    return outer, inner
+
+
+def exponentials(lam: np.ndarray, tau: np.ndarray) -> np.ndarray:
+    """exp(lambda tau), (m, k), for eigenvalues lambda (m,) and times tau (k,), s: on an equally
+    spaced tau by blocks (``_factors``), 2 sqrt(k) exponentials per eigenvalue instead of k."""
+    grid = _uniform_blocks(tau)
+    if grid is None:
+        return np.exp(lam[:, None] * tau)
+    outer, inner = _factors(lam, tau[0], *grid)
+    return (outer[:, :, None] * inner[:, None, :]).reshape(lam.size, -1)[:, :tau.size]
+
+
 class _Modal:
-    """The phase in eigen-coordinates: c = V^-1 y0, g = V^-1 b, from t0."""
+    """The phase in eigen-coordinates: c = V^-1 y0, g = V^-1 b, from t0.
+
+    z(tau) = e^x c + (e^x - 1) g / lambda, x = lambda tau, is written e^x (c + s) - s with
+    s = g / lambda (0 where lambda = 0); where e^x - 1 would cancel (|x| < 0.5, and lambda = 0,
+    where the forced part is tau g) the entries are corrected with expm1 (``_near``).
+    """
 
     def __init__(self, decomposition: Decomposition, load: np.ndarray, t0: float, y0: np.ndarray) -> None:
         self.lam = decomposition.lam
         self.c = decomposition.coordinates(y0)
         self.g = decomposition.coordinates(load)
         self.t0 = t0
+        zero = self.lam == 0
+        self.s = np.where(zero, 0.0, self.g) / np.where(zero, 1.0, self.lam)
+
+    def _near(self, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(modes, samples, correction) of the entries with |lambda tau| < 0.5: the exact z minus e^x (c + s) - s."""
+        rows, cols = np.nonzero(np.abs(self.lam)[:, None] * tau < 0.5)
+        lam, t = self.lam[rows], tau[cols]
+        x = lam * t
+        forced = np.where(x == 0, t, np.expm1(x) / np.where(x == 0, 1.0, lam))
+        return rows, cols, forced * self.g[rows] - np.expm1(x) * self.s[rows]
 
     def coordinates(self, t: np.ndarray) -> np.ndarray:
-        """(size, k) eigen-coordinates at the times t (s), k = t.size."""
-        tau = np.asarray(t, dtype=float).reshape(1, -1) - self.t0
-        x = self.lam[:, None] * tau
-        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            grow = np.exp(x)
-            # tau phi1(lambda tau) = (e^x - 1) / lambda; expm1 where e^x - 1 would cancel, tau at lambda = 0
-            forced = (grow - 1.0) / self.lam[:, None]
-            near = np.abs(x) < 0.5
-            forced[near] = np.where(x[near] == 0, np.broadcast_to(tau, x.shape)[near],
-                                    np.expm1(x[near]) / np.broadcast_to(self.lam[:, None], x.shape)[near])
-            return grow * self.c[:, None] + forced * self.g[:, None]
+        """(half, k) eigen-coordinates at the times t (s), k = t.size."""
+        tau = np.asarray(t, dtype=float).reshape(-1) - self.t0
+        with np.errstate(over="ignore", invalid="ignore"):
+            out = exponentials(self.lam, tau) * (self.c + self.s)[:, None] - self.s[:, None]
+            rows, cols, correction = self._near(tau)
+            out[rows, cols] += correction
+        return out
+
+    def outputs(self, mapped: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """Re(mapped z(t)), (m, k), for ``mapped`` (m, half): on an equally spaced t by the
+        factors of ``_factors``, m (half) k products and no (half, k) array."""
+        tau = np.asarray(t, dtype=float).reshape(-1) - self.t0
+        grid = _uniform_blocks(tau)
+        weighted = mapped * (self.c + self.s)
+        with np.errstate(over="ignore", invalid="ignore"):
+            if grid is None:
+                values = weighted @ np.exp(self.lam[:, None] * tau)
+            else:
+                outer, inner = _factors(self.lam, tau[0], *grid)
+                # sum_m a_rm outer_mb inner_mj, as (r, b, m) @ (m, w)
+                values = ((weighted[:, None, :] * outer.T[None]) @ inner).reshape(mapped.shape[0], -1)[:, :tau.size]
+            values = values - (mapped @ self.s)[:, None]
+            rows, cols, correction = self._near(tau)
+            if rows.size:
+                np.add.at(values, (slice(None), cols), mapped[:, rows] * correction)
+        return values.real
 
 
 class ExactLTI(OdeSolver):
@@ -135,4 +206,4 @@ class ExactLTI(OdeSolver):
         return True, None
 
     def _dense_output_impl(self):
-        return ModalDense(self.t_old, self.t, self._decomposition, self._modal.coordinates)
+        return ModalDense(self.t_old, self.t, self._decomposition, self._modal.coordinates, self._modal.outputs)

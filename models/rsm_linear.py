@@ -186,21 +186,35 @@ def _rhs(eq: Equations, hub: HubProfile) -> Callable[[float, np.ndarray], np.nda
     return rhs
 
 
-def _jacobian(eq: Equations, hub: HubProfile) -> Callable[[float, np.ndarray], sp.csc_array]:
-    """Exact sparse Jacobian d y'/d y of ``_rhs`` (it depends on t only)."""
+def _first_order(eq: Equations) -> Callable[[float, float], sp.csc_array]:
+    """A(rate, accel), the sparse first-order matrix of eq. (28) (1/s) at hub rate theta' (rad/s)
+    and acceleration theta'' (rad/s^2)."""
     rsm = eq.rsm
     N = rsm.size
     Minv = sp.diags_array(1.0 / rsm.mass)
     eye = sp.eye_array(N)
     MinvK, MinvMc, MinvG = Minv @ rsm.stiffness, Minv @ eq.centrifugal, Minv @ rsm.gyroscopic
 
-    def jac(t: float, y: np.ndarray) -> sp.csc_array:
-        rate = float(hub.angular_velocity(t))
-        accel = eq.hub_acceleration * float(hub.angular_acceleration(t))
-        lower_left = rate**2 * MinvMc - MinvK - accel * MinvG
+    def matrix(rate: float, accel: float) -> sp.csc_array:
+        lower_left = rate**2 * MinvMc - MinvK - eq.hub_acceleration * accel * MinvG
         return sp.csc_array(sp.block_array([[None, eye], [lower_left, -2.0 * eq.coriolis * rate * MinvG]]))
 
-    return jac
+    return matrix
+
+
+def _jacobian(eq: Equations, hub: HubProfile) -> Callable[[float, np.ndarray], sp.csc_array]:
+    """Exact sparse Jacobian d y'/d y of ``_rhs`` (it depends on t only)."""
+    matrix = _first_order(eq)
+    return lambda t, y: matrix(float(hub.angular_velocity(t)), float(hub.angular_acceleration(t)))
+
+
+@lru_cache(maxsize=4)
+def decomposition(beam: BeamParameters, segments: int, terms: frozenset[str], rate: float,
+                  accel: float) -> Decomposition:
+    """The eigen-decomposition of A(rate, accel) (``_first_order``) of the model with ``terms``;
+    kept for the runs of one beam that share it (a verification's collocation-step companions
+    differ in the step only)."""
+    return Decomposition(_first_order(equations(beam, segments, terms))(rate, accel).toarray())
 
 
 def ode_problem(
@@ -252,7 +266,8 @@ def ode_problem(
         jac = _jacobian(eq, hub)
         exact = None
         if method == "exact":
-            exact = _ExactPhases(eq, hub, jac, rhs, scales.collocation_step(beam, hub) if step is None else step, info)
+            exact = _ExactPhases(beam, segments, terms, hub, rhs,
+                                 scales.collocation_step(beam, hub) if step is None else step, info)
 
         def radau(t0, y0, t_bound, max_step):
             return Radau(rhs, t0, y0, t_bound, max_step=max_step, rtol=rtol, atol=atol, jac=jac)
@@ -294,30 +309,33 @@ class _ExactPhases:
     ends at (one decomposition per rate, shared by a ramp and the constant phase after it), or
     None where that decomposition is too ill-conditioned (the caller's Radau then)."""
 
-    def __init__(self, eq: Equations, hub: HubProfile, jac, rhs, step: float, info: dict) -> None:
+    def __init__(self, beam: BeamParameters, segments: int, terms: frozenset[str], hub: HubProfile, rhs, step: float,
+                 info: dict) -> None:
+        eq = equations(beam, segments, terms)
         rsm = eq.rsm
         Minv = sp.diags_array(1.0 / rsm.mass)
         self._centrifugal, self._gyroscopic = sp.csr_array(Minv @ eq.centrifugal), sp.csr_array(Minv @ rsm.gyroscopic)
         self._loads = (rsm.centrifugal_load / rsm.mass, eq.hub_acceleration * rsm.inertial_load / rsm.mass)
-        self._eq, self._hub, self._jac, self._rhs, self._step, self._info = eq, hub, jac, rhs, step, info
-        self._decompositions: dict[tuple[float, float], Decomposition] = {}
+        self._beam, self._segments, self._terms = beam, segments, terms
+        self._eq, self._hub, self._rhs, self._step, self._info = eq, hub, rhs, step, info
 
     def _decomposition(self, t: float) -> Decomposition:
-        # rounded: the rate at a ramp's end and after it differ in the last bit
-        key = (round(float(self._hub.angular_velocity(t)), 12), round(float(self._hub.angular_acceleration(t)), 12))
-        if key not in self._decompositions:
-            self._decompositions[key] = Decomposition(self._jac(t, None).toarray())
-            self._info["exact_condition"] = self._decompositions[key].condition
-        return self._decompositions[key]
+        found = decomposition(self._beam, self._segments, self._terms, float(self._hub.angular_velocity(t)),
+                              float(self._hub.angular_acceleration(t)))
+        self._info["exact_condition"] = found.condition
+        return found
 
     def solver(self, t0: float, y0: np.ndarray, t_bound: float):
-        decomposition = self._decomposition(t_bound)
+        # a phase that ends where the rate turns constant takes the constant rate's matrix (the
+        # ramp's formula at its end differs in the last bits): one decomposition for both phases
+        t_ref = np.nextafter(t_bound, np.inf) if _constant_rate(self._hub, t_bound) else t_bound
+        decomposition = self._decomposition(t_ref)
         if not decomposition.usable:
             return None
         if _constant_rate(self._hub, t0):
             return ExactLTI(self._rhs, t0, y0, t_bound, decomposition, load=self._rhs(t0, 0.0 * y0))
         self._info["collocation_step"] = self._step
-        return ExponentialCollocation(self._rhs, t0, y0, t_bound, decomposition, self._remainder(t_bound),
+        return ExponentialCollocation(self._rhs, t0, y0, t_bound, decomposition, self._remainder(t_ref),
                                       step=self._step)
 
     def _remainder(self, t_ref: float) -> LinearRemainder:

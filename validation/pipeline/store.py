@@ -1,4 +1,4 @@
-"""Results store: a SQLite catalogue plus one compressed array file per result.
+"""Results store: a SQLite catalogue plus one array file per result.
 
 Layout of a store folder (default ``.store/`` in the working directory, or the folder in
 the environment variable ``ROTBEAM_STORE``; every command takes ``--store DIR``)::
@@ -8,7 +8,9 @@ the environment variable ``ROTBEAM_STORE``; every command takes ``--store DIR``)
                             (JSON), the hashed content (JSON), the array file's name and
                             sha256, the time it was written, and a digest of all of these
     arrays/<key>.npz        time, tip_transverse, tip_axial, and shape when the result has
-                            one (np.savez_compressed)
+                            one (np.savez: uncompressed, the client writes every
+                            result a sweep computes and zlib cost 14 times the write for
+                            a quarter of the bytes; files written compressed still read)
 
 A key is the sha256 of the canonical JSON of everything a result depends on (see
 ``validation.pipeline.runner.result_content``). Writes are atomic and ordered: the array file
@@ -247,7 +249,7 @@ class ResultStore:
         _refuse_unchecked(key, result, content)
         buffer = io.BytesIO()
         arrays = {name: getattr(result, name) for name in (*_ARRAYS, *_OPTIONAL_ARRAYS)}
-        np.savez_compressed(buffer, **{name: np.asarray(a, dtype=float) for name, a in arrays.items() if a is not None})
+        np.savez(buffer, **{name: np.asarray(a, dtype=float) for name, a in arrays.items() if a is not None})
         data = buffer.getvalue()
         relative = _file_name(key)
         # File first, row second: a row never points at a file that is not complete.

@@ -8,7 +8,6 @@ from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
 import numpy as np
-from scipy.optimize import nnls
 
 from models import LINEAR_MODELS
 from validation.pipeline.configuration import Configuration
@@ -434,10 +433,25 @@ def fit(points: tuple[CalibrationPoint, ...]) -> tuple[dict[str, float], dict[st
     fixed, per_unknown = {}, {}
     for model in dict.fromkeys(p.model for p in points):
         mine = [p for p in points if p.model == model]
-        design = np.array([[1.0, p.unknowns] for p in mine])
-        (intercept, slope), _ = nnls(design, np.array([p.seconds_per_step for p in mine]))
-        fixed[model], per_unknown[model] = float(intercept), float(slope)
+        fixed[model], per_unknown[model] = _line(tuple(float(p.unknowns) for p in mine),
+                                                 tuple(p.seconds_per_step for p in mine))
     return fixed, per_unknown
+
+
+def _line(x: tuple[float, ...], y: tuple[float, ...]) -> tuple[float, float]:
+    """(intercept, slope) of the least-squares line through (x, y), neither negative: the
+    non-negative least squares of two unknowns in closed form, in Python floats, so that the
+    same timings give the same bits on every machine (bench.json is read back and compared)."""
+    n, mean_x, mean_y = len(x), sum(x) / len(x), sum(y) / len(y)
+    spread = sum((a - mean_x) ** 2 for a in x)
+    if n > 1 and spread > 0:
+        slope = sum((a - mean_x) * (b - mean_y) for a, b in zip(x, y)) / spread
+        if slope >= 0.0 and mean_y - slope * mean_x >= 0.0:
+            return mean_y - slope * mean_x, slope
+    # the minimum is on a face: a constant, or a line through the origin (whichever fits better)
+    squares = sum(a * a for a in x)
+    candidates = [(max(mean_y, 0.0), 0.0), (0.0, max(sum(a * b for a, b in zip(x, y)) / squares, 0.0) if squares else 0.0)]
+    return min(candidates, key=lambda c: sum((c[0] + c[1] * a - b) ** 2 for a, b in zip(x, y)))
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -135,6 +135,7 @@ def clear_model_caches() -> None:
     """Forget assembled models so every timed run pays its own build."""
     rsm_matrices.assemble.cache_clear()
     rsm_linear.highest_frequency.cache_clear()
+    rsm_linear.decomposition.cache_clear()
     rsm_reduced.reduce.cache_clear()
     segments.segment_data.cache_clear()
 
