@@ -25,10 +25,13 @@ with its reason; the measurements behind them are in docs/design.md:
 * a step budget (``max_steps``, step attempts) kept by the pre-step function, whose False
   ends the run after the step it starts: Exudyn's settings fix the steps only as end time
   over step, which the halvings exceed;
-* the hub angle is an index-3 ``ObjectConnectorCoordinate`` whose offset is set to
-  theta(t_{n+1}) in the pre-step function (Exudyn passes the step's end time), so
-  ``HubProfile.angle`` is called once per step, hub.py stays the one source of theta(t),
-  and the same call does the divergence check;
+* the hub angle is an index-3 ``ObjectConnectorCoordinate`` whose offset is theta(t) as an
+  Exudyn symbolic user function recorded from the profile's own formula
+  (``HubProfile.angle_with`` over ``MathOps``: hub.py stays the one source of theta(t)), which
+  the solver evaluates without calling Python; for a profile without that formula the
+  pre-step function sets the offset to theta(t_{n+1}) (Exudyn passes the step's end time);
+* the pre-step function counts the step attempts and checks the divergence at each step
+  (a symbolic function cannot read a sensor, and Exudyn has no stop on a sensor's value);
 * no solution file, no console output, one sensor (B) stored in memory, and one per
   material point of the centre line when ``shape_points`` asks for it; energy diagnostics
   (``exudyn_energy.simulate_with_energy``) add a post-step user function to that run only.
@@ -40,12 +43,15 @@ theta'(0) (straight and stretched, moving with the hub) instead of undeformed.
 from __future__ import annotations
 
 import math
+import signal
+import threading
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, fields, replace
 
 import exudyn as exu
 import numpy as np
+from exudyn.advancedUtilities import CreateSymbolicUserFunction
 from exudyn.itemInterface import (
     MarkerBodyRigid,
     MarkerNodeCoordinate,
@@ -59,7 +65,7 @@ from exudyn.itemInterface import (
 from models import scales
 from models._checks import require_range
 from models.beam import BeamParameters
-from models.hub import HubProfile
+from models.hub import HubProfile, MathOps
 from models.result import SimulationResult
 from models.run_options import (
     check_max_steps, divergence_threshold as threshold_of, max_steps_message, sample_times, shape_coordinates,
@@ -121,11 +127,14 @@ SOLVER_OPTIONS = tuple(f.name for f in fields(SolverOptions))
 
 @dataclass(frozen=True)
 class HubDrive:
-    """Items of the driven hub: node (x, y, theta), body, and the angle constraint."""
+    """Items of the driven hub: node (x, y, theta), body, and the angle constraint; ``symbolic``:
+    the constraint's offset is theta(t) as Exudyn's symbolic function (``prescribe_angle``),
+    else the pre-step function sets it."""
 
     node: int
     body: int
     angle_constraint: int
+    symbolic: bool
 
 
 @dataclass(frozen=True, eq=False)
@@ -209,7 +218,7 @@ def add_driven_hub(mbs: exu.MainSystem, hub: HubProfile) -> HubDrive:
     """Add the hub: a rigid body at O with x = y = 0 and angle theta(t) prescribed.
 
     Its mass and inertia (1 kg, 1 kg m^2) only change the constraint reactions.
-    The angle constraint's offset is set per step by ``simulate_model``.
+    Its angle constraint's offset is theta(t) (``prescribe_angle``).
     """
     start = initial_motion(hub)
     node = mbs.AddNode(
@@ -227,7 +236,28 @@ def add_driven_hub(mbs: exu.MainSystem, hub: HubProfile) -> HubDrive:
         constraints.append(
             mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[ground, coordinate], offset=offset))
         )
-    return HubDrive(node=node, body=body, angle_constraint=constraints[2])
+    return HubDrive(node=node, body=body, angle_constraint=constraints[2],
+                    symbolic=prescribe_angle(mbs, constraints[2], hub))
+
+
+#: Exudyn's symbolic functions, for a profile's formulas (``HubProfile.angle_with``).
+SYMBOLIC = MathOps(exu.symbolic.cos, exu.symbolic.sin, exu.symbolic.min, exu.symbolic.IfThenElse)
+
+
+def prescribe_angle(mbs: exu.MainSystem, constraint: int, hub: HubProfile) -> bool:
+    """Give the angle ``constraint`` theta(t) of ``hub`` as a symbolic offset, which the solver
+    evaluates without calling Python; False for a profile without ``angle_with`` (its offset is
+    then set by the pre-step function)."""
+    formula = getattr(hub, "angle_with", None)
+    if formula is None:
+        return False
+
+    def offset(mbs, t, itemNumber, lOffset):  # Exudyn's signature of offsetUserFunction
+        return formula(t, SYMBOLIC)
+
+    mbs.SetObjectParameter(constraint, "offsetUserFunction",
+                           CreateSymbolicUserFunction(mbs, offset, "offsetUserFunction", constraint))
+    return True
 
 
 def finish_model(
@@ -352,20 +382,61 @@ def simulate_model(
     return _integrate(model, hub, times, bound, tolerance, options, build_time, caught)
 
 
-def _guarded(function: Callable[[exu.MainSystem, float], bool], caught: list[BaseException]):
+def _guarded(function: Callable[[exu.MainSystem, float], bool], caught: list[BaseException],
+             signals: _DeferredSignals | None = None):
     """``function`` as an Exudyn user function that stops the run on any exception and keeps
     it in ``caught``, so that the caller raises it again once Exudyn has returned: Exudyn
-    itself would swallow it (a Ctrl-C would end the run as 'failed' and be stored)."""
+    itself would swallow it (a Ctrl-C would end the run as 'failed' and be stored). A signal
+    ``signals`` noted is delivered here first (its handler raises)."""
     def user_function(mbs: exu.MainSystem, t: float) -> bool:
         if caught:
             return False
         try:
+            if signals is not None:
+                signals.deliver()
             return function(mbs, t)
         except BaseException as error:  # KeyboardInterrupt and termination included
             caught.append(error)
             return False
 
     return user_function
+
+
+class _DeferredSignals:
+    """While Exudyn solves, SIGINT and SIGTERM (where Python handles them) only note themselves;
+    ``deliver`` calls the handler that was in place, from the pre-step function's own Python code.
+
+    Exudyn runs Python's signal handlers wherever its C++ loop calls into Python, and an
+    exception raised there is swallowed and the run goes on (seen with the symbolic hub offset:
+    a Ctrl-C that never stopped the run); a handler that only notes the signal cannot be lost.
+    """
+
+    NUMBERS = (signal.SIGINT, signal.SIGTERM)
+
+    def __init__(self) -> None:
+        self.pending: list[int] = []
+        self.previous: dict[int, Callable] = {}
+
+    def __enter__(self) -> _DeferredSignals:
+        if threading.current_thread() is threading.main_thread():  # handlers: main thread only
+            for number in self.NUMBERS:
+                handler = signal.getsignal(number)
+                if callable(handler):  # SIG_IGN (a worker's SIGINT) and SIG_DFL stay as they are
+                    self.previous[number] = handler
+                    signal.signal(number, lambda signum, frame: self.pending.append(signum))
+        return self
+
+    def deliver(self) -> None:
+        """Call the handler of the first noted signal (it raises, as the interrupt it stands for)."""
+        if self.pending:
+            number = self.pending.pop(0)
+            self.previous[number](number, None)
+
+    def __exit__(self, *exc) -> None:
+        for number, handler in self.previous.items():
+            signal.signal(number, handler)
+        if exc[0] is None:
+            self.deliver()  # a signal after the last step: raised now, as it would have been
 
 
 def _resample(times: np.ndarray, t: np.ndarray, values: np.ndarray) -> np.ndarray:
@@ -425,14 +496,20 @@ def _integrate(
     axial, eta = _rotating_frame(theta, data[:, 1], data[:, 2])
     axial -= model.tip_position
 
+    last_step = end_time - 0.5 * end_time / run.settings.timeIntegration.numberOfSteps
     exceeded = np.flatnonzero((np.abs(eta) > threshold) | (np.abs(axial) > threshold))
     diverged_at = float(t[exceeded[0]]) if exceeded.size else None
     if diverged_at is not None:
         status = "diverged"
         message = f"|eta_B| or |xi_B - xi_B(0)| > {threshold:g} m at t = {diverged_at:g} s"
         t, eta, axial = t[: exceeded[0] + 1], eta[: exceeded[0] + 1], axial[: exceeded[0] + 1]
-    elif run.solved and not run.solver.output.simulationStoppedByUserFunction:
+    elif run.solved and not run.solver.output.simulationStoppedByUserFunction and len(t) and t[-1] >= last_step:
         status = "ok"
+    elif run.solved and not run.solver.output.simulationStoppedByUserFunction:
+        # a solve that reports success short of the end (an interrupt Exudyn caught itself) is no result
+        status = "failed"
+        message = (f"Exudyn's solver returned at t = {t[-1] if len(t) else 0.0:g} s, before the end time "
+                   f"{end_time:g} s, without an error")
     else:
         status = "failed"
         stop = run.solver.it.currentTime
@@ -469,7 +546,8 @@ def _solve(model: ExudynModel, hub: HubProfile, end_time: float, threshold: floa
     def pre_step(mbs: exu.MainSystem, t: float) -> bool:
         nonlocal attempts, budget_spent
         attempts += 1
-        mbs.SetObjectParameter(drive.angle_constraint, "offset", float(hub.angle(t)))
+        if not drive.symbolic:
+            mbs.SetObjectParameter(drive.angle_constraint, "offset", float(hub.angle(t)))
         # State at the start of the step: B and the hub angle reached so far.
         x, y = mbs.GetSensorValues(model.tip_sensor)[:2]
         theta = mbs.GetNodeOutput(drive.node, exu.OutputVariableType.Coordinates)[2]
@@ -480,17 +558,18 @@ def _solve(model: ExudynModel, hub: HubProfile, end_time: float, threshold: floa
         budget_spent = options.max_steps is not None and attempts >= options.max_steps and t < last_step_end
         return abs(eta) <= threshold and abs(axial) <= threshold and not budget_spent
 
-    mbs.SetPreStepUserFunction(_guarded(pre_step, caught))
     settings = simulation_settings(options, end_time, tolerance)
     solver = exu.MainSolverImplicitSecondOrder()
     start = time.perf_counter()
-    try:
-        solved = solver.SolveSystem(mbs, settings)
-        message = "" if solved else solver.GetErrorString()
-    except exu.ExudynError as error:
-        solved, message = False, str(error)
-    if caught:
-        raise caught[0]
+    with _DeferredSignals() as signals:
+        mbs.SetPreStepUserFunction(_guarded(pre_step, caught, signals))
+        try:
+            solved = solver.SolveSystem(mbs, settings)
+            message = "" if solved else solver.GetErrorString()
+        except exu.ExudynError as error:
+            solved, message = False, str(error)
+        if caught:
+            raise caught[0]
     wall_time = time.perf_counter() - start
     return _Solve(solver, settings, solved, message, attempts, budget_spent, wall_time)
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
@@ -13,13 +14,39 @@ from numpy.typing import ArrayLike
 from models._checks import require_magnitude
 
 
+@dataclass(frozen=True)
+class MathOps:
+    """The functions a profile's formulas are written in, so that each is written once: NumPy's
+    for arrays, Python's for a float (integrators call per stage), or another set with the same
+    meaning (Exudyn's symbolic functions, models/exudyn_common.py). ``where(c, a, b)``: a where
+    c holds, else b."""
+
+    cos: Callable
+    sin: Callable
+    minimum: Callable
+    where: Callable
+
+
+NUMPY = MathOps(np.cos, np.sin, np.minimum, np.where)
+SCALAR = MathOps(math.cos, math.sin, min, lambda condition, a, b: a if condition else b)
+
+
+def _evaluate(formula: Callable, t: ArrayLike):
+    """``formula(t, ops)`` at a float (Python's functions: skips NumPy's overhead) or an array."""
+    if isinstance(t, float):
+        return formula(t, SCALAR)
+    return formula(np.asarray(t, dtype=float), NUMPY)
+
+
 @runtime_checkable
 class HubProfile(Protocol):
     """Hub angle theta (rad), angular velocity theta_dot (rad/s), angular acceleration
     theta_ddot (rad/s^2) of a prescribed hub motion starting at t = 0.
 
     Each method takes a time t in s (scalar or array) and returns the same shape.
-    ``max_rate`` is the largest |theta_dot| over all t >= 0, rad/s.
+    ``max_rate`` is the largest |theta_dot| over all t >= 0, rad/s. A profile may also give
+    ``angle_with(t, ops)``, theta(t) in the functions of a ``MathOps``: the Exudyn models then
+    hand its formula to the solver (a symbolic offset) instead of setting it every step.
     """
 
     def angle(self, t: ArrayLike) -> np.ndarray: ...
@@ -60,31 +87,31 @@ class SpinUp:
                                                               zero=True, signed=True))
         object.__setattr__(self, "ramp_time", require_magnitude("SpinUp", "ramp_time", self.ramp_time, "s"))
 
-    def _phase(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-        t = np.asarray(t, dtype=float)
-        return t, 2 * np.pi * np.minimum(t, self.ramp_time) / self.ramp_time
-
     def angle(self, t: ArrayLike) -> np.ndarray:
-        t, phase = self._phase(t)
-        w0, change, tf = self.initial_rate, self.final_rate - self.initial_rate, self.ramp_time
-        ramp = w0 * t + change * t**2 / (2 * tf) + change * tf / (4 * np.pi**2) * (np.cos(phase) - 1)
-        return np.where(t <= tf, ramp, self.final_rate * (t - tf / 2) + w0 * tf / 2)
+        return _evaluate(self.angle_with, t)
 
     def angular_velocity(self, t: ArrayLike) -> np.ndarray:
-        w0, change, tf = self.initial_rate, self.final_rate - self.initial_rate, self.ramp_time
-        if isinstance(t, float):  # integrators call this per stage: skip numpy's overhead
-            if t > tf:
-                return self.final_rate
-            return w0 + change * (t / tf - math.sin(2 * math.pi * t / tf) / (2 * math.pi))
-        t, phase = self._phase(t)
-        return np.where(t <= tf, w0 + change * t / tf - change / (2 * np.pi) * np.sin(phase), self.final_rate)
+        return _evaluate(self.angular_velocity_with, t)
 
     def angular_acceleration(self, t: ArrayLike) -> np.ndarray:
+        return _evaluate(self.angular_acceleration_with, t)
+
+    def angle_with(self, t, ops: MathOps):
+        """theta(t), rad, in the functions ``ops`` (``NUMPY``, ``SCALAR`` or a symbolic set)."""
+        w0, change, tf = self.initial_rate, self.final_rate - self.initial_rate, self.ramp_time
+        phase = 2 * math.pi * ops.minimum(t, tf) / tf
+        ramp = w0 * t + change * t * t / (2 * tf) + change * tf / (4 * math.pi**2) * (ops.cos(phase) - 1)
+        return ops.where(t <= tf, ramp, self.final_rate * (t - tf / 2) + w0 * tf / 2)
+
+    def angular_velocity_with(self, t, ops: MathOps):
+        w0, change, tf = self.initial_rate, self.final_rate - self.initial_rate, self.ramp_time
+        phase = 2 * math.pi * ops.minimum(t, tf) / tf
+        return ops.where(t <= tf, w0 + change * (t / tf - ops.sin(phase) / (2 * math.pi)), self.final_rate)
+
+    def angular_acceleration_with(self, t, ops: MathOps):
         change, tf = self.final_rate - self.initial_rate, self.ramp_time
-        if isinstance(t, float):
-            return 0.0 if t > tf else change / tf * (1 - math.cos(2 * math.pi * t / tf))
-        t, phase = self._phase(t)
-        return np.where(t <= tf, change / tf * (1 - np.cos(phase)), 0.0)
+        phase = 2 * math.pi * ops.minimum(t, tf) / tf
+        return ops.where(t <= tf, change / tf * (1 - ops.cos(phase)), 0.0 * t)
 
     @property
     def max_rate(self) -> float:
@@ -111,7 +138,11 @@ class ConstantRate:
                                                            zero=True, signed=True))
 
     def angle(self, t: ArrayLike) -> np.ndarray:
-        return self.rate * np.asarray(t, dtype=float)
+        return _evaluate(self.angle_with, t)
+
+    def angle_with(self, t, ops: MathOps):
+        """theta(t) = rate t, rad (``ops`` unused: the formula needs none)."""
+        return self.rate * t
 
     def angular_velocity(self, t: ArrayLike) -> np.ndarray:
         return np.full_like(np.asarray(t, dtype=float), self.rate)
