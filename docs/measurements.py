@@ -607,6 +607,61 @@ def cmd_linear_speed(args) -> None:
             f"{record.points_per_s:.0f}", f"{record.target_s:g}"]], "Single sweep (workers start inside the time).")
 
 
+# --------------------------------------------------------------------------- exudyn-step
+
+#: How the hub and the checks reach an Exudyn step: (variant, symbolic offset, pre-step function,
+#: steps between readings of B). The variants without the checks are measurements only (no
+#: divergence stop, no budget).
+EXUDYN_STEP_VARIANTS = (
+    ("before: offset set per step, B read every step", False, "full", 1),
+    ("symbolic offset, B read every step", True, "full", 1),
+    ("now: symbolic offset, B read every check interval", True, "full", None),
+    ("symbolic offset, empty pre-step function", True, "empty", None),
+    ("symbolic offset, no pre-step function", True, "none", None),
+)
+
+
+def cmd_exudyn_step(args) -> None:
+    """The share of an Exudyn step spent in Python: the chain and ANCF on Fig. 4 (w_f = 2 rad/s,
+    30 s) with the hub offset set by the pre-step function or given as a symbolic function, B
+    read every step or every ``DIVERGENCE_CHECK_INTERVAL``, and with the pre-step function
+    emptied or left out (internals patched for the measurement)."""
+    from models import exudyn_common
+
+    heading("The Exudyn step's Python: hub offset and pre-step checks (fig4-wf2, 30 s, default settings)")
+    prescribe, guarded, interval = (exudyn_common.prescribe_angle, exudyn_common._guarded,
+                                    exudyn_common.DIVERGENCE_CHECK_INTERVAL)
+    pre_steps = {"full": guarded, "empty": lambda function, caught, signals=None: (lambda mbs, t: True),
+                 "none": lambda function, caught, signals=None: 0}
+    rows = []
+    try:
+        for model in ("chain", "ancf"):
+            walls: dict[str, list[float]] = {variant[0]: [] for variant in EXUDYN_STEP_VARIANTS}
+            steps = {}
+            for _ in range(args.repeat):  # interleaved: the machine's drift falls on every variant alike
+                for name, symbolic, pre_step, every in EXUDYN_STEP_VARIANTS:
+                    exudyn_common.prescribe_angle = prescribe if symbolic else (lambda mbs, constraint, hub: False)
+                    exudyn_common._guarded = pre_steps[pre_step]
+                    exudyn_common.DIVERGENCE_CHECK_INTERVAL = every or interval
+                    result = simulate(model, beam(0.0), SpinUp(2.0, FIG4_RAMP), FIG4_END, OUTPUT_STEP)
+                    walls[name].append(result.wall_time_s)
+                    steps[name] = result.steps
+            before = statistics.median(walls[EXUDYN_STEP_VARIANTS[0][0]])
+            bare = statistics.median(walls[EXUDYN_STEP_VARIANTS[-1][0]])
+            for name, *_ in EXUDYN_STEP_VARIANTS:
+                median = statistics.median(walls[name])
+                rows.append([model, name, steps[name], f"{median:.3f}", f"{min(walls[name]):.3f}",
+                             f"{max(walls[name]):.3f}", f"{median / before:.2f}",
+                             f"{1e6 * (median - bare) / steps[name]:.1f}"])
+    finally:
+        exudyn_common.prescribe_angle, exudyn_common._guarded = prescribe, guarded
+        exudyn_common.DIVERGENCE_CHECK_INTERVAL = interval
+    table(["model", "hub offset and pre-step", "steps", "solve [s]", "min [s]", "max [s]", "of before",
+           "us per step over none"], rows,
+          f"solve: median of {args.repeat} runs of each variant, interleaved; 'over none': (solve - solve without a "
+          f"pre-step function) / steps; check interval: {interval} step attempts.")
+
+
 COMMANDS = {
     "exudyn-settings": cmd_exudyn_settings,
     "references": cmd_references,
@@ -618,6 +673,7 @@ COMMANDS = {
     "generality": cmd_generality,
     "hard-cases": cmd_hard_cases,
     "linear-speed": cmd_linear_speed,
+    "exudyn-step": cmd_exudyn_step,
 }
 
 
@@ -670,6 +726,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("linear-speed", parents=[common],
                    help="the linear models' Radau and exact method against RK4, and a 1000-point sweep "
                    "(about 4 minutes)")
+    sub.add_parser("exudyn-step", parents=[common],
+                   help="the Exudyn step's Python share: hub offset in the pre-step or symbolic, checks or none "
+                   "(about 2 minutes at --repeat 9)")
     p = sub.add_parser("all", parents=[common], help="every subcommand above, in order")
     p.set_defaults(cases=12, store=None, section=None, full_window=3.0, window=(1.0, 3.0), long_run=True,
                    abrupt_window=1.5)

@@ -30,8 +30,9 @@ with its reason; the measurements behind them are in docs/design.md:
   (``HubProfile.angle_with`` over ``MathOps``: hub.py stays the one source of theta(t)), which
   the solver evaluates without calling Python; for a profile without that formula the
   pre-step function sets the offset to theta(t_{n+1}) (Exudyn passes the step's end time);
-* the pre-step function counts the step attempts and checks the divergence at each step
-  (a symbolic function cannot read a sensor, and Exudyn has no stop on a sensor's value);
+* the pre-step function counts the step attempts and checks the divergence every
+  ``DIVERGENCE_CHECK_INTERVAL`` attempts (a symbolic function cannot read a sensor, and Exudyn
+  has no stop on a sensor's value); the divergence time comes from the stored samples;
 * no solution file, no console output, one sensor (B) stored in memory, and one per
   material point of the centre line when ``shape_points`` asks for it; energy diagnostics
   (``exudyn_energy.simulate_with_energy``) add a post-step user function to that run only.
@@ -548,15 +549,19 @@ def _solve(model: ExudynModel, hub: HubProfile, end_time: float, threshold: floa
         attempts += 1
         if not drive.symbolic:
             mbs.SetObjectParameter(drive.angle_constraint, "offset", float(hub.angle(t)))
+        # Exudyn stops after the step whose pre-step function returns False (t is its end), so
+        # the budget's last attempt still runs; one that ends the run is no stop
+        budget_spent = options.max_steps is not None and attempts >= options.max_steps and t < last_step_end
+        if budget_spent:
+            return False
+        if attempts % DIVERGENCE_CHECK_INTERVAL:
+            return True
         # State at the start of the step: B and the hub angle reached so far.
         x, y = mbs.GetSensorValues(model.tip_sensor)[:2]
         theta = mbs.GetNodeOutput(drive.node, exu.OutputVariableType.Coordinates)[2]
         c, s = math.cos(theta), math.sin(theta)
         eta, axial = c * y - s * x, c * x + s * y - model.tip_position
-        # Exudyn stops after the step whose pre-step function returns False (t is its end), so
-        # the budget's last attempt still runs; one that ends the run is no stop
-        budget_spent = options.max_steps is not None and attempts >= options.max_steps and t < last_step_end
-        return abs(eta) <= threshold and abs(axial) <= threshold and not budget_spent
+        return abs(eta) <= threshold and abs(axial) <= threshold
 
     settings = simulation_settings(options, end_time, tolerance)
     solver = exu.MainSolverImplicitSecondOrder()
@@ -572,6 +577,13 @@ def _solve(model: ExudynModel, hub: HubProfile, end_time: float, threshold: floa
             raise caught[0]
     wall_time = time.perf_counter() - start
     return _Solve(solver, settings, solved, message, attempts, budget_spent, wall_time)
+
+
+#: The pre-step function reads B every this many step attempts: the reading costs about as much
+#: as the rest of a step's Python (docs/design.md section 3, `docs/measurements.py exudyn-step`),
+#: and a divergence seen that many steps late only runs those steps more (its time comes from
+#: the stored samples, exactly).
+DIVERGENCE_CHECK_INTERVAL = 8
 
 
 def _stored_samples(model: ExudynModel, message: str) -> tuple[np.ndarray, np.ndarray | None, str]:

@@ -7,8 +7,6 @@ import statistics
 from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
-import numpy as np
-
 from models import LINEAR_MODELS
 from validation.pipeline.configuration import Configuration
 
