@@ -262,9 +262,13 @@ class _Worker:
         return False
 
     def kill(self) -> None:
-        """End the live process at once, whatever it is running."""
-        pid = self.process_id()
-        if pid is not None:
+        """End the process at once, whatever it is running, also while it is still starting."""
+        # the pool's own table has the pid from the spawn on; the pid future only once the
+        # imports are done, and a process left to finish them holds up the interpreter's exit
+        pids = set(getattr(self.pool, "_processes", None) or ())
+        if self.pid.done() and self.pid.exception() is None:
+            pids.add(self.pid.result())
+        for pid in pids:
             with contextlib.suppress(ProcessLookupError):
                 os.kill(pid, signal.SIGKILL)
         self.pool.shutdown(wait=False, cancel_futures=True)
@@ -302,9 +306,9 @@ def start_workers(execution: Execution | None, tasks: int) -> None:
 
 
 def close_workers() -> None:
-    """End the warm local workers (their processes exit after their imports, if still starting)."""
+    """End the warm local workers at once (they are idle, or still starting)."""
     while _WARM:
-        _WARM.pop().pool.shutdown(wait=False, cancel_futures=True)
+        _WARM.pop().kill()
 
 
 atexit.register(close_workers)
