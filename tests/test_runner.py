@@ -277,25 +277,3 @@ def test_each_scene_comes_as_its_last_run_does_and_a_lost_run_stands_in_failed(t
     assert lost["rsm"].lost and lost["rsm"].result.status == "failed"
     assert lost["rsm"].result.message == "its worker process died while running it, 2 times"
     assert ResultStore(tmp_path / "other").entries() == []
-
-
-def test_companions_run_as_tasks_of_their_own_give_the_verification_of_one_task(tmp_path, monkeypatch):
-    """A plan whose companions are worth tasks of their own (``concurrent_companions``) runs the
-    run and each companion as a task; the client then verifies from the store: the same result,
-    estimate and verdict as the one task that runs everything in order, and every part stored."""
-    from validation.pipeline import runner as runner_module
-    from validation.pipeline.execution import Execution
-    from validation.pipeline.plan import plans
-
-    scene = load_scene(write_scene(tmp_path, "parts", models_list=("rsm",), run={"end_time": 2.0, "verify": True}))
-    (whole,) = serial(tmp_path / "whole").scenes([scene])
-    monkeypatch.setattr(runner_module, "CONCURRENT_COMPANIONS_S", 0.0)
-    (plan,) = plans(scene).values()
-    assert runner_module.concurrent_companions(plan) and len(plan.companions) == 4
-    bar = Progress(1, enabled=False)
-    (split,) = Runner.open(tmp_path / "split", execution=Execution(workers=2)).planned([plans(scene)], bar)
-    assert bar.total == 1 + len(plan.companions)  # one task per part
-    for name in ("estimated_error", "by_knob", "verified", "reason", "companions", "companion_status"):
-        assert split["rsm"].verification[name] == whole["rsm"].verification[name], name
-    np.testing.assert_array_equal(split["rsm"].result.tip_transverse, whole["rsm"].result.tip_transverse)
-    assert len(ResultStore(tmp_path / "split").entries()) == 1 + len(plan.companions)

@@ -265,14 +265,7 @@ class Runner:
         """The runs of every plan (``{model: Plan}`` per scene, ``plan.plans``), each (scene,
         model) one task so the slowest runs do not queue behind each other; ``on_scene(index,
         runs)`` is called as each scene's last run comes. A run lost with its worker is a
-        ``failed`` ModelRun with the reason as its message (not stored).
-
-        A plan whose companions are estimated at ``CONCURRENT_COMPANIONS_S`` or more
-        (``concurrent_companions``) is run as tasks of its own, the run and each companion,
-        beside the other tasks on the free workers; its verification is then made on the
-        client from the store, and goes to a worker only if it needs more (a finer level, a
-        refinement).
-        """
+        ``failed`` ModelRun with the reason as its message (not stored)."""
         flat = [(group, plan) for group, plans_of in enumerate(scene_plans) for plan in plans_of.values()]
         members: list[list[int]] = [[] for _ in scene_plans]
         for index, (group, _) in enumerate(flat):
@@ -293,46 +286,8 @@ class Runner:
                 if on_scene is not None:
                     on_scene(group, out[group])
 
-        split = self.execution is None or self.execution.scheduler is not None or (self.execution.workers or 2) > 1
-        calls: list[Callable[[Runner], Any]] = []
-        labels: list[str] = []
-        owners: list[tuple[int, bool]] = []  # per call: its plan's index, and whether it runs one part of it
-        pending: dict[int, int] = {}
-        for index, (_, plan) in enumerate(flat):
-            label = f"{plan.scene.name} / {plan.model}"
-            parts = (plan.configuration, *plan.companions) if split and concurrent_companions(plan) else ()
-            if parts:
-                pending[index] = len(parts)
-                calls += [functools.partial(_result_call, plan.scene, part) for part in parts]
-                labels += [label if part == plan.configuration else f"{label} ({part.label()})" for part in parts]
-                owners += [(index, True)] * len(parts)
-            else:
-                calls.append(functools.partial(_model_call, plan))
-                labels.append(label)
-                owners.append((index, False))
-        later: list[int] = []
-
-        def came(position: int, value: Any) -> None:
-            index, part = owners[position]
-            if not part:
-                arrived(index, value)
-                return
-            pending[index] -= 1
-            if pending[index] == 0:  # every part stored (or lost): verified on the client if nothing is missing
-                try:
-                    arrived(index, _model_call(flat[index][1], Runner(_Probe(self.store), _HERE)))
-                except _Missing:
-                    later.append(index)
-
-        if progress is not None:
-            progress.add(len(calls) - len(flat))
-        self.map(calls, progress, labels, came)
-        if later:
-            if progress is not None:
-                progress.add(len(later))
-            self.map([functools.partial(_model_call, flat[i][1]) for i in later], progress,
-                     [f"{flat[i][1].scene.name} / {flat[i][1].model}" for i in later],
-                     lambda position, value: arrived(later[position], value))
+        self.map([functools.partial(_model_call, plan) for _, plan in flat], progress,
+                 [f"{plan.scene.name} / {plan.model}" for _, plan in flat], arrived)
         return out
 
     def scenes(self, scenes: Sequence[Scene], models_to_run: Sequence[str] | None = None,
@@ -347,19 +302,6 @@ class Runner:
         runs = self.scenes(scenes, progress=progress)
         return [SceneResults(scene, scene_runs, scene_summary(scene, scene_runs))
                 for scene, scene_runs in zip(scenes, runs)]
-
-
-#: Estimated seconds of a plan's companions from which ``Runner.planned`` runs them as tasks of
-#: their own beside the run: below it, starting a worker process (its imports, about a second
-#: here) costs more than running them after the run in the run's own task.
-CONCURRENT_COMPANIONS_S = 2.0
-
-
-def concurrent_companions(plan: Plan) -> bool:
-    """The plan is verified by companions estimated at ``CONCURRENT_COMPANIONS_S`` or more."""
-    run = plan.scene.run
-    return (run.verify and run.tolerance is None and bool(plan.companions)
-            and sum(plan.seconds(c) for c in plan.companions) >= CONCURRENT_COMPANIONS_S)
 
 
 #: Where a worker's own runner computes: in its process.

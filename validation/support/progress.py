@@ -61,12 +61,6 @@ class Progress:
             self._label, self._since = label, time.monotonic()
         self._draw()
 
-    def add(self, steps: int) -> None:
-        """``steps`` more steps than the total said (work found on the way)."""
-        with self._lock:
-            self.total += steps
-        self._draw()
-
     def advance(self) -> None:
         with self._lock:
             self._done = min(self._done + 1, self.total)
