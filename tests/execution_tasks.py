@@ -21,3 +21,7 @@ def call(job: tuple) -> object:
     """``function(argument)`` for a (function, argument) pair: several kinds of task in one call."""
     function, argument = job
     return function(argument)
+
+
+def process_id(_: object) -> int:
+    return os.getpid()

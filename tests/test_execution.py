@@ -136,3 +136,24 @@ def test_a_script_that_runs_models_unguarded_gets_one_line_saying_so(tmp_path):
     assert done.returncode != 0
     last = done.stderr.strip().splitlines()[-1]
     assert "local worker processes die while starting" in last and 'if __name__ == "__main__":' in last
+
+
+def test_local_workers_stay_warm_across_calls_and_one_that_died_idle_costs_no_task():
+    """``start_workers`` starts the workers a call will use, and a call leaves them warm for the
+    next (the same processes run it); a warm worker that died while idle is replaced, and no
+    task is charged for it (it is not Lost, it is not retried)."""
+    from validation.pipeline.execution import _WARM, close_workers, start_workers
+
+    two = Execution(workers=2)
+    close_workers()
+    start_workers(two, 4)
+    started = {worker.pid.result(timeout=60) for worker in _WARM}
+    first = set(run_tasks(tasks.process_id, list(range(4)), two))
+    second = set(run_tasks(tasks.process_id, list(range(4)), two))
+    assert first == second == started and len(started) == 2 and os.getpid() not in started
+    os.kill(_WARM[0].pid.result(), signal.SIGKILL)
+    time.sleep(0.5)
+    third = run_tasks(tasks.process_id, list(range(4)), two)
+    assert not any(isinstance(value, Lost) for value in third) and len(set(third) - started) == 1
+    close_workers()
+    assert not _WARM

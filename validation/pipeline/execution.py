@@ -8,7 +8,9 @@ computed where ``execution`` says:
   forked), so a process that dies loses exactly the task it was running. One worker runs
   the tasks in this process. A worker process dies with its parent, also on ``kill -9``
   (Linux: ``prctl(PR_SET_PDEATHSIG)``; elsewhere a watchdog thread that exits when the
-  parent changes), and ignores SIGINT: the client ends its workers itself.
+  parent changes), and ignores SIGINT: the client ends its workers itself. Workers a call leaves
+  idle stay warm for the next call in this process (``start_workers`` starts them ahead, so
+  their imports overlap the client's own work; ``close_workers`` ends them).
 * ``scheduler``: every task goes to the Dask distributed scheduler at that address
   (``distributed.Client(address)``); its workers need only the project installed.
 
@@ -28,6 +30,7 @@ killed, Dask futures cancelled.
 
 from __future__ import annotations
 
+import atexit
 import concurrent.futures
 import contextlib
 import ctypes
@@ -271,19 +274,72 @@ class _Worker:
         self.pool.shutdown(wait=False, cancel_futures=True)
 
 
+    def alive(self) -> bool:
+        """The process is starting or runs (without waiting for a start)."""
+        if not self.pid.done():
+            return True
+        if self.pid.exception() is not None:
+            return False  # it died before it ran anything
+        try:
+            os.kill(self.pid.result(), 0)
+        except ProcessLookupError:
+            return False
+        return True
+
+
+#: Local workers left idle by the last ``run_tasks`` (or started by ``start_workers``), kept warm
+#: for the next one in this process; ended with the process (``close_workers`` at exit).
+_WARM: list[_Worker] = []
+
+
+def start_workers(execution: Execution | None, tasks: int) -> None:
+    """Start the local workers ``run_tasks`` would use for ``tasks`` tasks now, so that their start
+    (a spawn and the imports, about a second) overlaps what the client does before it sends them;
+    nothing for one worker (this process) or a Dask cluster."""
+    execution = execution or Execution()
+    if execution.scheduler is not None:
+        return
+    wanted = execution.local_processes(tasks)
+    if wanted > 1:
+        context = multiprocessing.get_context("spawn")
+        _WARM.extend(_Worker.start(context) for _ in range(wanted - len(_WARM)))
+
+
+def close_workers() -> None:
+    """End the warm local workers at once (they are idle, or still starting)."""
+    while _WARM:
+        _WARM.pop().kill()
+
+
+atexit.register(close_workers)
+
+
 def _on_processes(function: Callable, tasks: list, processes: int, finish: Callable[[int, Any], None]) -> None:
     context = multiprocessing.get_context("spawn")
     queue = deque(range(len(tasks)))
     losses = [0] * len(tasks)
-    idle: list[_Worker] = []
+    # warm workers first (a worker that died idle is dropped: no task is charged for it)
+    idle: list[_Worker] = [worker for worker in _WARM[:processes] if worker.alive()]
+    for worker in _WARM[:processes]:
+        if worker not in idle:
+            worker.pool.shutdown(wait=False, cancel_futures=True)
+    del _WARM[:processes]
     running: dict[concurrent.futures.Future, tuple[int, _Worker]] = {}
+    finished: list[tuple[int, Any]] = []
     try:
-        while queue or running:
+        while queue or running or finished:
             while queue and len(running) < processes:
                 # started when needed (not blocking), so a lost process is replaced only if work is left
                 worker = idle.pop() if idle else _Worker.start(context)
                 index = queue.popleft()
                 running[worker.pool.submit(function, tasks[index])] = (index, worker)
+            # the values the last wait brought are handed on (the client stores them) only once
+            # their workers have their next tasks: a worker does not wait for the client
+            for index, value in finished:
+                finish(index, value)
+            finished.clear()
+            if not running:
+                continue
             done, _ = concurrent.futures.wait(running, return_when=concurrent.futures.FIRST_COMPLETED)
             for future in done:
                 index, worker = running.pop(future)
@@ -302,13 +358,13 @@ def _on_processes(function: Callable, tasks: list, processes: int, finish: Calla
                                            f"running it, {losses[index]} times (retried {RETRIES})"))
                     continue
                 idle.append(worker)
-                finish(index, value)
+                finished.append((index, value))
     except BaseException:
-        for worker in idle + [worker for _, worker in running.values()]:
+        for worker in idle + [worker for _, worker in running.values()] + _WARM:
             worker.kill()
+        _WARM.clear()
         raise
-    for worker in idle:
-        worker.pool.shutdown(wait=True)
+    _WARM.extend(idle)
 
 
 # --- Dask distributed ------------------------------------------------------------------------

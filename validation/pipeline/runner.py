@@ -20,7 +20,7 @@ import models
 from models.result import SimulationResult
 from validation.pipeline import accuracy, cost, verification
 from validation.pipeline.configuration import Configuration, resolved, scene_configuration, simulate_arguments
-from validation.pipeline.execution import Execution, Lost, run_tasks
+from validation.pipeline.execution import Execution, Lost, run_tasks, start_workers
 from validation.pipeline.model_run import ModelRun
 from validation.pipeline.plan import Plan, plans
 from validation.pipeline.scene import Scene, load_scene
@@ -234,6 +234,8 @@ class Runner:
                         progress.advance()
                     arrived(index, value)
                     continue
+            if not sent:  # the first call a worker must make: its workers start while the rest are looked up
+                start_workers(self.execution, len(calls) - index)
             sent.append((index, _StoredCall(call, found, self.force)))
 
         def keep(position: int, outcome: tuple[Any, list, dict[str, str]]) -> None:

@@ -10,7 +10,7 @@ from dataclasses import replace
 import numpy as np
 
 from validation.pipeline.plan import plan
-from validation.pipeline.execution import Execution, local_cluster
+from validation.pipeline.execution import Execution, close_workers, local_cluster
 from validation.pipeline.runner import Runner
 from validation.pipeline.scene import Scene, load_scene
 from validation.pipeline.sweep import SweepSpec, parse_sweep
@@ -60,6 +60,7 @@ def _verified_wall(scene: Scene, model: str, study: Study) -> dict[str, float]:
         case = replace(scene, run=replace(scene.run, verify=verify))
         times = []
         for _ in range(study.repeats):
+            close_workers()
             with tempfile.TemporaryDirectory() as folder:
                 start = time.perf_counter()
                 Runner.open(folder, execution=Execution(workers=2)).scenes([case], [model])
@@ -146,6 +147,7 @@ def _sweep_times(spec: SweepSpec, name: str, execution: Execution, study: Study,
     times = []
     for _ in range(study.repeats):
         clear_model_caches()  # the in-process runs pay their builds like fresh workers do
+        close_workers()  # and each sweep starts its workers, as a sweep command does
         with tempfile.TemporaryDirectory() as folder:
             start = time.perf_counter()
             runs = run_sweep(spec, Runner.open(folder, execution=execution))
