@@ -273,7 +273,6 @@ class _Worker:
                 os.kill(pid, signal.SIGKILL)
         self.pool.shutdown(wait=False, cancel_futures=True)
 
-
     def alive(self) -> bool:
         """The process is starting or runs (without waiting for a start)."""
         if not self.pid.done():
