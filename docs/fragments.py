@@ -254,6 +254,8 @@ SCENE_KEYS: list[tuple[tuple[str, ...], str, str]] = [
     (("beam.density", "beam.area", "beam.youngs_modulus", "beam.second_moment"), "kg/m³, m², N/m², m⁴",
      "ρ, cross-section A, E, I_z"),
     (("beam.hub_radius", "beam.tip_mass"), "m, kg", "r; m_T at the free end B"),
+    (("beam.poisson_ratio", "beam.shear_coefficient"), "-", "ν (shear modulus E / (2 (1 + ν))) and κ of the "
+     "shear stiffness κ G A of `beam2d`; the Euler-Bernoulli models use neither"),
     (("hub.profile",), "-", '`"spin-up"` (eq. 45) or `"constant"` (rate from t = 0)'),
     (("hub.final_rate", "hub.initial_rate"), "rad/s",
      'w_f (the constant rate for `"constant"`); the rate the spin-up starts from'),
@@ -264,14 +266,16 @@ SCENE_KEYS: list[tuple[tuple[str, ...], str, str]] = [
     (("run.terms",), "-", "terms of eq. (28) the linear models keep: `softening`, `coriolis`, `stiffening`, "
      "`hub_acceleration`"),
     (("run.initial_state",), "-", '`"rest"` or `"steady"` (the relative equilibrium at the initial rate)'),
-    (("run.newton_tolerance",), "N", "Newton residual tolerance of `chain` and `ancf`"),
+    (("run.newton_tolerance",), "N", "Newton residual tolerance of the Exudyn models"),
     (("run.tolerance",), "-", "build each model to this error of the peak (accuracy search, "
      "`validation/pipeline/accuracy.py`)"),
     (("run.verify", "run.verify_bound"), "-", "estimate each run's error from its companions; `verified` when "
      "the estimate is within the bound, relative to the peak"),
-    (("discretisation.segments", "discretisation.elements"), "-", "n of `rsm`, `rsm-stiffened` and `chain`; "
-     "ANCF elements of `ancf` (formerly `beam.segments`, `beam.elements`: still read, with a warning)"),
-    (("discretisation.step",), "s", "time step of `chain` and `ancf` (formerly `run.step`)"),
+    (("discretisation.segments", "discretisation.elements", "discretisation.beam2d_elements",
+      "discretisation.ffrf_modes"), "-", "n of `rsm`, `rsm-stiffened` and `chain`; ANCF elements of `ancf` "
+     "(formerly `beam.segments`, `beam.elements`: still read, with a warning); quadratic elements of `beam2d`; "
+     "clamped modes of `ffrf` and `ffrf-stiffened`"),
+    (("discretisation.step",), "s", "time step of the Exudyn models (formerly `run.step`)"),
     (("run.max_cost",), "s", "budget of one model run (estimated seconds on a 2-core machine); a run past "
      "{BUDGET_FACTOR} times the steps it buys ends `failed` and is not stored; an accuracy search or "
      "refinement stops within {SEARCH_BUDGET} times it"),
@@ -280,7 +284,7 @@ SCENE_KEYS: list[tuple[tuple[str, ...], str, str]] = [
 DEFAULT_TEXT = {"name": "required", "run.output_step": "from the physics", "discretisation.step": "from the physics",
                 "run.newton_tolerance": "from the force scale", "run.terms": "each model's own",
                 "run.tolerance": "none", "run.models": "every model", "run.outputs": "both tip series",
-                "outputs": "both tip series"}
+                "outputs": "both tip series", "discretisation.ffrf_modes": "from the physics"}
 
 
 def _default(value) -> str:

@@ -21,10 +21,16 @@ MODEL_MODULES = {
     "rsm-stiffened": "models.rsm_stiffened",
     "chain": "models.exudyn_chain",
     "ancf": "models.exudyn_ancf",
+    "beam2d": "models.exudyn_beam2d",
+    "ffrf": "models.exudyn_ffrf",
+    "ffrf-stiffened": "models.ffrf_stiffened",
 }
 #: The models written by hand in the rotating frame (rsm_linear.py): eq. (28) with the terms
 #: each keeps, its integrators and reduced basis; the others are Exudyn's, nonlinear.
 LINEAR_MODELS = ("rsm", "rsm-stiffened")
+#: The floating frame of reference in Exudyn (exudyn_ffrf.py): linear modes, with and without
+#: the geometric stiffness.
+FFRF_MODELS = ("ffrf", "ffrf-stiffened")
 
 
 def model_options(name: str) -> tuple[str, ...]:
@@ -142,6 +148,7 @@ __all__ = [
     "BeamParameters",
     "ConstantRate",
     "HubProfile",
+    "FFRF_MODELS",
     "LINEAR_MODELS",
     "MODEL_MODULES",
     "SegmentData",

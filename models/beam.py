@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from models._checks import require_magnitude
+from models._checks import require_finite, require_magnitude
 
 _UNITS = {"length": "m", "density": "kg/m^3", "area": "m^2", "youngs_modulus": "N/m^2",
           "second_moment": "m^4", "hub_radius": "m", "tip_mass": "kg"}
@@ -37,6 +37,13 @@ class BeamParameters:
         Hub radius r (R in eqs. 2, 5, 7), m (>= 0).
     tip_mass : float
         Point mass m_T at the free end B, kg (>= 0).
+    poisson_ratio : float
+        Poisson's ratio nu, -1 < nu <= 0.5; sets the shear modulus G = E / (2 (1 + nu)) of the
+        models with shear (``beam2d``), default 0.33 (aluminium, the paper's material).
+    shear_coefficient : float
+        Timoshenko's shear coefficient kappa, 0 < kappa <= 1, default 5/6 (a rectangle). The
+        Euler-Bernoulli models (all but ``beam2d``) use neither; on the paper's slender beam
+        (L / sqrt(I / A) = 750) shear changes the first frequency by a few 1e-6.
     """
 
     length: float = 8.0
@@ -46,6 +53,8 @@ class BeamParameters:
     second_moment: float = 8.2189e-9
     hub_radius: float = 0.5
     tip_mass: float = 0.0
+    poisson_ratio: float = 0.33
+    shear_coefficient: float = 5.0 / 6.0
 
     def __post_init__(self) -> None:
         name = type(self).__name__
@@ -53,6 +62,14 @@ class BeamParameters:
             zero = field in ("hub_radius", "tip_mass")
             value = require_magnitude(name, field, getattr(self, field), _UNITS[field], zero=zero)
             object.__setattr__(self, field, value)
+        nu = require_finite(name, "poisson_ratio", self.poisson_ratio)
+        if not -1.0 < nu <= 0.5:
+            raise ValueError(f"{name}.poisson_ratio = {nu!r}: must be in (-1, 0.5]")
+        kappa = require_finite(name, "shear_coefficient", self.shear_coefficient)
+        if not 0.0 < kappa <= 1.0:
+            raise ValueError(f"{name}.shear_coefficient = {kappa!r}: must be in (0, 1]")
+        object.__setattr__(self, "poisson_ratio", nu)
+        object.__setattr__(self, "shear_coefficient", kappa)
 
     @property
     def mass_per_length(self) -> float:
@@ -68,6 +85,26 @@ class BeamParameters:
     def axial_stiffness(self) -> float:
         """E A, N."""
         return self.youngs_modulus * self.area
+
+    @property
+    def shear_modulus(self) -> float:
+        """G = E / (2 (1 + nu)), N/m^2."""
+        return self.youngs_modulus / (2.0 * (1.0 + self.poisson_ratio))
+
+    @property
+    def shear_stiffness(self) -> float:
+        """kappa G A, N."""
+        return self.shear_coefficient * self.shear_modulus * self.area
+
+    @property
+    def rotary_inertia(self) -> float:
+        """rho I_z, kg m (rotary inertia per length)."""
+        return self.density * self.second_moment
+
+    @property
+    def slenderness(self) -> float:
+        """L / k with the radius of gyration k = sqrt(I_z / A)."""
+        return self.length / (self.second_moment / self.area) ** 0.5
 
     @property
     def beam_mass(self) -> float:

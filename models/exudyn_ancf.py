@@ -25,17 +25,15 @@ import numpy as np
 from exudyn.itemInterface import (
     MarkerBodyPosition,
     MarkerNodePosition,
-    MarkerNodeRigid,
     NodePoint2DSlope1,
     ObjectANCFCable2D,
-    ObjectJointGeneric,
     ObjectMassPoint2D,
 )
 
 from models._checks import require_int, require_range
 from models.beam import BeamParameters
 from models.exudyn_common import (
-    SOLVER_OPTIONS, ExudynModel, InitialMotion, add_driven_hub, axial_marker, finish_model, initial_motion, new_system,
+    SOLVER_OPTIONS, ExudynModel, InitialMotion, add_driven_hub, clamp, finish_model, initial_motion, new_system,
     simulate_model,
 )
 from models.exudyn_energy import AncfEnergy
@@ -86,15 +84,7 @@ def build(
     cables = _add_cables(mbs, beam, nodes, element_length, beta)
     if beam.tip_mass > 0:
         mbs.AddObject(ObjectMassPoint2D(mass=beam.tip_mass, nodeNumber=nodes[-1]))
-    mbs.AddObject(
-        ObjectJointGeneric(
-            markerNumbers=[
-                axial_marker(mbs, drive.body, beam.hub_radius),
-                mbs.AddMarker(MarkerNodeRigid(nodeNumber=nodes[0])),
-            ],
-            constrainedAxes=[1, 1, 0, 0, 0, 1],
-        )
-    )
+    clamp(mbs, drive, nodes[0], beam.hub_radius)
     tip = mbs.AddMarker(MarkerNodePosition(nodeNumber=nodes[-1]))
     shape_markers = [] if points is None else _shape_markers(mbs, cables, element_length, points)
     stiffest = beam.axial_stiffness / element_length

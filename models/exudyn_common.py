@@ -18,7 +18,9 @@ with its reason; the measurements behind them are in docs/design.md:
   Exudyn's default 1e-10 N is below it;
 * modified Newton with one Jacobian per step: in inertial coordinates the tangent
   stiffness turns with the beam, so a Jacobian kept over several steps is off by about
-  c_p * delta theta, more than the transverse stiffness;
+  c_p * delta theta, more than the transverse stiffness (the floating frame's modal
+  coordinates live in the turning frame: its Jacobian is kept until Newton slows,
+  ``ExudynModel.jacobian_per_step``);
 * sparse LU with the analysed pattern reused (the pattern never changes);
 * adaptive step on, at most 10 halvings, so that a hopeless run fails soon instead of
   crawling; each failed Newton solve is counted (``solver_stats``);
@@ -56,9 +58,11 @@ from exudyn.advancedUtilities import CreateSymbolicUserFunction
 from exudyn.itemInterface import (
     MarkerBodyRigid,
     MarkerNodeCoordinate,
+    MarkerNodeRigid,
     NodePointGround,
     NodeRigidBody2D,
     ObjectConnectorCoordinate,
+    ObjectJointGeneric,
     ObjectRigidBody2D,
     SensorMarker,
 )
@@ -128,14 +132,15 @@ SOLVER_OPTIONS = tuple(f.name for f in fields(SolverOptions))
 
 @dataclass(frozen=True)
 class HubDrive:
-    """Items of the driven hub: node (x, y, theta), body, and the angle constraint; ``symbolic``:
-    the constraint's offset is theta(t) as Exudyn's symbolic function (``prescribe_angle``),
-    else the pre-step function sets it."""
+    """Items of the driven hub: node, body, and the angle constraint on the node's coordinate
+    ``angle_coordinate``; ``symbolic``: the constraint's offset is theta(t) as Exudyn's symbolic
+    function (``prescribe_angle``), else the pre-step function sets it."""
 
     node: int
     body: int
     angle_constraint: int
     symbolic: bool
+    angle_coordinate: int = 2
 
 
 @dataclass(frozen=True, eq=False)
@@ -165,6 +170,9 @@ class ExudynModel:
     energy_terms : callable or None
         ``terms(mbs) -> exudyn_energy.EnergyTerms`` of the current state (item numbers and
         data only; evaluated only when an ``EnergyRecorder`` is attached to the run).
+    jacobian_per_step : bool
+        Update the Newton Jacobian at every step (coordinates whose tangent stiffness turns
+        with the hub); False: only when Newton converges slowly (coordinates in the frame).
     """
 
     name: str
@@ -177,6 +185,7 @@ class ExudynModel:
     tip_position: float
     stiffest_spring: float
     energy_terms: Callable | None = None
+    jacobian_per_step: bool = True
 
 
 def new_system() -> tuple[exu.SystemContainer, exu.MainSystem]:
@@ -210,6 +219,15 @@ def initial_motion(hub: HubProfile) -> InitialMotion:
     )
 
 
+def clamp(mbs: exu.MainSystem, drive: HubDrive, node: int, radius: float) -> int:
+    """Clamp the rigid ``node`` (position and angle, or position and slope) at radius ``radius``
+    (m) on the hub: an ``ObjectJointGeneric`` on the two in-plane translations and the rotation
+    about z between a marker at [r, 0, 0] on the hub body and the node."""
+    return mbs.AddObject(ObjectJointGeneric(
+        markerNumbers=[axial_marker(mbs, drive.body, radius), mbs.AddMarker(MarkerNodeRigid(nodeNumber=node))],
+        constrainedAxes=[1, 1, 0, 0, 0, 1]))
+
+
 def axial_marker(mbs: exu.MainSystem, body: int, x: float) -> int:
     """Rigid-body marker (position and orientation) at the body-fixed point (x, 0), m."""
     return mbs.AddMarker(MarkerBodyRigid(bodyNumber=body, localPosition=[x, 0.0, 0.0]))
@@ -228,17 +246,24 @@ def add_driven_hub(mbs: exu.MainSystem, hub: HubProfile) -> HubDrive:
         )
     )
     body = mbs.AddObject(ObjectRigidBody2D(mass=1.0, inertia=1.0, nodeNumber=node))
-    ground = mbs.AddMarker(
-        MarkerNodeCoordinate(nodeNumber=mbs.AddNode(NodePointGround()), coordinate=0)
-    )
-    constraints = []
-    for k, offset in enumerate((0.0, 0.0, start.angle)):
-        coordinate = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node, coordinate=k))
-        constraints.append(
-            mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[ground, coordinate], offset=offset))
-        )
-    return HubDrive(node=node, body=body, angle_constraint=constraints[2],
-                    symbolic=prescribe_angle(mbs, constraints[2], hub))
+    return drive_node(mbs, node, body, hub, coordinates=3, angle_coordinate=2)
+
+
+def drive_node(mbs: exu.MainSystem, node: int, body: int, hub: HubProfile, *, coordinates: int,
+               angle_coordinate: int) -> HubDrive:
+    """Fix the first ``coordinates`` coordinates of ``node`` (of ``body``) at 0, but coordinate
+    ``angle_coordinate``, the rotation about z, at theta(t) (``prescribe_angle``): index-3
+    ``ObjectConnectorCoordinate`` constraints to ground."""
+    ground = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=mbs.AddNode(NodePointGround()), coordinate=0))
+    constraints = [
+        mbs.AddObject(ObjectConnectorCoordinate(
+            markerNumbers=[ground, mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node, coordinate=k))],
+            offset=float(hub.angle(0.0)) if k == angle_coordinate else 0.0))
+        for k in range(coordinates)
+    ]
+    angle = constraints[angle_coordinate]
+    return HubDrive(node=node, body=body, angle_constraint=angle, symbolic=prescribe_angle(mbs, angle, hub),
+                    angle_coordinate=angle_coordinate)
 
 
 #: Exudyn's symbolic functions, for a profile's formulas (``HubProfile.angle_with``).
@@ -271,6 +296,7 @@ def finish_model(
     stiffest_spring: float,
     energy_terms: Callable | None = None,
     shape_markers: Sequence[int] = (),
+    jacobian_per_step: bool = True,
 ) -> ExudynModel:
     """Add the sensors of B and of ``shape_markers`` (inertial positions, every step, in
     memory) and assemble.
@@ -286,7 +312,7 @@ def finish_model(
     return ExudynModel(
         name=name, system=system, mbs=mbs, hub=hub, tip_marker=tip_marker,
         tip_sensor=tip_sensor, shape_sensors=shape_sensors, tip_position=tip_position,
-        stiffest_spring=stiffest_spring, energy_terms=energy_terms,
+        stiffest_spring=stiffest_spring, energy_terms=energy_terms, jacobian_per_step=jacobian_per_step,
     )
 
 
@@ -306,9 +332,10 @@ def newton_tolerance(model: ExudynModel, beam: BeamParameters, hub: HubProfile) 
 
 
 def simulation_settings(
-    options: SolverOptions, end_time: float, tolerance: float
+    options: SolverOptions, end_time: float, tolerance: float, jacobian_per_step: bool = True
 ) -> exu.SimulationSettings:
-    """Exudyn settings for a silent generalized-alpha run to ``end_time`` (s)."""
+    """Exudyn settings for a silent generalized-alpha run to ``end_time`` (s); ``jacobian_per_step``
+    as ``ExudynModel``'s."""
     settings = exu.SimulationSettings()
     settings.solution.file.write = False
     settings.solution.sensors.writePeriod = 0.0  # B at every accepted step
@@ -328,7 +355,7 @@ def simulation_settings(
     newton = integration.newton
     newton.absoluteTolerance = tolerance
     newton.useModifiedNewton = True
-    newton.modifiedNewtonJacUpdatePerStep = True
+    newton.modifiedNewtonJacUpdatePerStep = jacobian_per_step
     return settings
 
 
@@ -558,12 +585,12 @@ def _solve(model: ExudynModel, hub: HubProfile, end_time: float, threshold: floa
             return True
         # State at the start of the step: B and the hub angle reached so far.
         x, y = mbs.GetSensorValues(model.tip_sensor)[:2]
-        theta = mbs.GetNodeOutput(drive.node, exu.OutputVariableType.Coordinates)[2]
+        theta = mbs.GetNodeOutput(drive.node, exu.OutputVariableType.Coordinates)[drive.angle_coordinate]
         c, s = math.cos(theta), math.sin(theta)
         eta, axial = c * y - s * x, c * x + s * y - model.tip_position
         return abs(eta) <= threshold and abs(axial) <= threshold
 
-    settings = simulation_settings(options, end_time, tolerance)
+    settings = simulation_settings(options, end_time, tolerance, model.jacobian_per_step)
     solver = exu.MainSolverImplicitSecondOrder()
     start = time.perf_counter()
     with _DeferredSignals() as signals:

@@ -1,4 +1,4 @@
-"""Energy diagnostics of the Exudyn models (chain, ancf), sampled at the output times of a run.
+"""Energy diagnostics of the Exudyn models (chain, ancf, beam2d), sampled at the output times of a run.
 
 For a hub turning at the constant rate W about the axis O z, the Jacobi integral of the beam
 
@@ -35,6 +35,11 @@ How each term is computed (the model's state at an accepted step, inertial coord
   forces (dV/dq = Q_e), so H is conserved by the discrete model as far as the time
   integrator conserves energy, not only up to a quadrature error. eps and K agree with the
   element's ``StrainLocal`` / ``CurvatureLocal`` outputs at the Gauss points (tested).
+* beam2d: T, L_z and I_O from the nodal positions, angles and their rates with the elements'
+  Lagrange shape functions (order + 1 Gauss points, exact for these polynomials), rho A for
+  the translations and rho I for the cross-section rotation (T adds 1/2 rho I phi_dot^2,
+  L_z adds rho I phi_dot, I_O adds rho I); the tip mass as for ancf. V is the sum of the
+  elements' own ``PotentialEnergy`` outputs (Exudyn's strain energy of the elastic forces).
 
 Sampling: a post-step user function (called by Exudyn after the initial state and after
 every accepted step, where the tip sensor stores its samples) evaluates the terms at the
@@ -59,7 +64,7 @@ _DISPLACEMENT = exu.OutputVariableType.DisplacementLocal
 _ROTATION = exu.OutputVariableType.Rotation
 
 #: Models with energy diagnostics, by name (as in ``models.MODEL_MODULES``).
-ENERGY_MODELS = {"chain": "models.exudyn_chain", "ancf": "models.exudyn_ancf"}
+ENERGY_MODELS = {"chain": "models.exudyn_chain", "ancf": "models.exudyn_ancf", "beam2d": "models.exudyn_beam2d"}
 
 
 @dataclass(frozen=True, eq=False)
@@ -262,12 +267,67 @@ class AncfEnergy:
             self.axial_stiffness * float(np.sum(self._axial_weights * strain**2))
             + self.bending_stiffness * float(np.sum(self._bending_weights * curvature**2))
         )
-        if self.tip_mass > 0:
-            (bx, by), (vx, vy) = position[-1, 0], velocity[-1, 0]
-            kinetic += 0.5 * self.tip_mass * (vx**2 + vy**2)
-            momentum += self.tip_mass * (bx * vy - by * vx)
-            inertia += self.tip_mass * (bx**2 + by**2)
-        return EnergyTerms(kinetic, momentum, inertia, elastic)
+        return _with_tip_mass(EnergyTerms(kinetic, momentum, inertia, elastic), self.tip_mass, position[-1, 0],
+                              velocity[-1, 0])
+
+
+class Beam2DEnergy:
+    """Energy terms of the geometrically exact beam (see the module docstring).
+
+    Parameters
+    ----------
+    nodes : list of int
+        ``NodeRigidBody2D`` from the clamp to the free end B.
+    order : int
+        Element order (nodes per element minus one).
+    element_length : float
+        Length of each element, m.
+    mass_per_length, rotary_inertia : float
+        rho A (kg/m), rho I (kg m).
+    elements : list of int
+        The ``ObjectBeamGeometricallyExact2D`` objects (their ``PotentialEnergy`` is V).
+    tip_mass : float
+        Point mass at the last node, kg.
+    """
+
+    def __init__(self, nodes, order, element_length, mass_per_length, rotary_inertia, elements, tip_mass) -> None:
+        self.nodes, self.order, self.elements = list(nodes), int(order), list(elements)
+        self.mass_per_length, self.rotary_inertia = float(mass_per_length), float(rotary_inertia)
+        self.element_length, self.tip_mass = float(element_length), float(tip_mass)
+        # Lagrange shape functions at order + 1 Gauss points: exact for the degree-2 order integrands
+        u, self._weights = _gauss(self.order + 1)
+        nodes_u = np.linspace(0.0, 1.0, self.order + 1)
+        self._shape = np.array([[np.prod([(g - nodes_u[m]) / (nodes_u[k] - nodes_u[m])
+                                          for m in range(self.order + 1) if m != k]) for k in range(self.order + 1)]
+                                for g in u])
+        self._index: np.ndarray | None = None
+
+    def __call__(self, mbs: exu.MainSystem) -> EnergyTerms:
+        if self._index is None:
+            first = np.array([mbs.GetNodeODE2Index(node) for node in self.nodes])
+            self._index = first[:, None] + np.arange(3)
+        q, v = (values[self._index] for values in _state(mbs))  # (nodes, [x, y, phi])
+        p = self.order
+        element_q = np.stack([q[k: q.shape[0] - p + k: p] for k in range(p + 1)], axis=1)  # (e, p + 1, 3)
+        element_v = np.stack([v[k: v.shape[0] - p + k: p] for k in range(p + 1)], axis=1)
+        r = np.einsum("gk,ekd->egd", self._shape, element_q)
+        rdot = np.einsum("gk,ekd->egd", self._shape, element_v)
+        weight = self.element_length * self._weights  # per point
+        mass, rotary = self.mass_per_length * weight, self.rotary_inertia * weight
+        kinetic = 0.5 * float(np.sum(mass * (rdot[..., 0] ** 2 + rdot[..., 1] ** 2) + rotary * rdot[..., 2] ** 2))
+        momentum = float(np.sum(mass * (r[..., 0] * rdot[..., 1] - r[..., 1] * rdot[..., 0]) + rotary * rdot[..., 2]))
+        inertia = float(np.sum(mass * (r[..., 0] ** 2 + r[..., 1] ** 2))) + self.rotary_inertia * self.element_length * len(self.elements)
+        elastic = float(sum(mbs.GetObjectOutputBody(e, exu.OutputVariableType.PotentialEnergy, [0.0, 0.0, 0.0])
+                            for e in self.elements))
+        return _with_tip_mass(EnergyTerms(kinetic, momentum, inertia, elastic), self.tip_mass, q[-1, :2], v[-1, :2])
+
+
+def _with_tip_mass(terms: EnergyTerms, mass: float, position: np.ndarray, velocity: np.ndarray) -> EnergyTerms:
+    """``terms`` plus those of the point mass ``mass`` (kg) at B, position and velocity (m, m/s)."""
+    (bx, by), (vx, vy) = position, velocity
+    return EnergyTerms(terms.kinetic_energy + 0.5 * mass * (vx**2 + vy**2),
+                       terms.angular_momentum + mass * (bx * vy - by * vx),
+                       terms.inertia + mass * (bx**2 + by**2), terms.elastic_energy)
 
 
 class EnergyRecorder:
@@ -384,22 +444,25 @@ def rest_jacobi_integral(name: str, beam, rate: float, *, segments: int = DEFAUL
     """H of the undeformed beam at rest in a frame turning at ``rate`` (rad/s):
     -W^2 I_O / 2, J, with I_O of the model's mass distribution (independent of Exudyn:
     ``segment_data`` of n = ``segments`` (the chain's option, default as ``simulate``'s) for
-    the chain, rho A and R, L and m_T for the ANCF beam)."""
+    the chain, rho A and R, L and m_T for the ANCF beam, and rho I L besides for ``beam2d``)."""
     if name == "chain":
         from models.segments import segment_data
 
         data = segment_data(beam, segments)
         inertia = float(data.mass @ data.com_position**2 + data.inertia.sum())
-    elif name == "ancf":
+    elif name in ("ancf", "beam2d"):
         R, L = beam.hub_radius, beam.length
         inertia = beam.mass_per_length * ((R + L) ** 3 - R**3) / 3 + beam.tip_mass * (R + L) ** 2
+        if name == "beam2d":  # the cross sections turn with the hub
+            inertia += beam.rotary_inertia * L
     else:
-        raise ValueError(f"rest_jacobi_integral.name = {name!r}: must be chain or ancf")
+        raise ValueError(f"rest_jacobi_integral.name = {name!r}: must be one of {', '.join(ENERGY_MODELS)}")
     return -0.5 * rate**2 * inertia
 
 
 __all__ = [
     "AncfEnergy",
+    "Beam2DEnergy",
     "ChainEnergy",
     "ENERGY_MODELS",
     "EnergyRecorder",

@@ -36,11 +36,13 @@ from models.beam import BeamParameters
 DEFAULT_ELEMENTS = 24
 ELEMENTS_PER_MODE = 8
 
-_GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(4)
+#: Gauss rule of the tension integral, exact for the quadratic tension times two slopes.
+GAUSS_X, GAUSS_W = np.polynomial.legendre.leggauss(4)
 
 
-def _element_matrices(length: float) -> tuple[np.ndarray, np.ndarray]:
-    """Consistent mass (per unit rho A) and bending stiffness (per unit EI) of one element."""
+def element_matrices(length: float) -> tuple[np.ndarray, np.ndarray]:
+    """Consistent mass (per unit rho A) and bending stiffness (per unit EI) of one Hermite
+    element of ``length`` (m), dofs [w_0, w'_0, w_1, w'_1]."""
     h = length
     mass = h / 420.0 * np.array([
         [156, 22 * h, 54, -13 * h],
@@ -57,7 +59,7 @@ def _element_matrices(length: float) -> tuple[np.ndarray, np.ndarray]:
     return mass, bending
 
 
-def _shape_slopes(s: np.ndarray, h: float) -> np.ndarray:
+def shape_slopes(s: np.ndarray, h: float) -> np.ndarray:
     """dN/dx of the four Hermite shape functions at local coordinates s in [0, 1], (k, 4)."""
     return np.stack([
         (-6 * s + 6 * s**2) / h,
@@ -79,17 +81,17 @@ def _assembled(beam: BeamParameters, elements: int) -> tuple[np.ndarray, np.ndar
     """Mass M (tip mass included), bending stiffness K and geometric stiffness per W^2, G,
     of the clamped beam, free dofs only (2 elements ... 2 per node, node 0 removed)."""
     h = beam.length / elements
-    me, ke = _element_matrices(h)
+    me, ke = element_matrices(h)
     size = 2 * (elements + 1)
     M, K, G = (np.zeros((size, size)) for _ in range(3))
     for e in range(elements):
         dofs = slice(2 * e, 2 * e + 4)
         M[dofs, dofs] += beam.mass_per_length * me
         K[dofs, dofs] += beam.bending_stiffness * ke
-        s = 0.5 * (_GAUSS_X + 1.0)
-        slopes = _shape_slopes(s, h)
+        s = 0.5 * (GAUSS_X + 1.0)
+        slopes = shape_slopes(s, h)
         tension = tension_per_rate_squared(beam, e * h + s * h)
-        G[dofs, dofs] += np.einsum("k,k,ki,kj->ij", 0.5 * h * _GAUSS_W, tension, slopes, slopes)
+        G[dofs, dofs] += np.einsum("k,k,ki,kj->ij", 0.5 * h * GAUSS_W, tension, slopes, slopes)
     M[-2, -2] += beam.tip_mass
     free = slice(2, None)
     for matrix in (M, K, G):

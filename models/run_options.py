@@ -19,6 +19,10 @@ DEFAULT_SEGMENTS = 20
 #: Kept here, free of Exudyn, so that loading a scene does not import it.
 ANCF_DEFAULT_ELEMENTS = 8
 
+#: Default element order and count of models/exudyn_beam2d.py (docs/beam-formulations.md).
+BEAM2D_DEFAULT_ORDER = 2
+BEAM2D_DEFAULT_ELEMENTS = 4
+
 #: Initial states of every model (option ``initial_state``): ``rest``, the undeformed beam at rest
 #: in the rotating frame; ``steady``, the relative equilibrium at the hub's initial rate
 #: theta'(0): the straight beam stretched by its centrifugal load, at rest in the rotating frame.

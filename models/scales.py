@@ -143,6 +143,12 @@ def exudyn_step(beam: BeamParameters, hub: HubProfile) -> float:
     return round_down(scales(beam, hub).step_bound)
 
 
+def ffrf_modes(beam: BeamParameters, hub: HubProfile) -> int:
+    """Default clamped modes of the floating frame (``ffrf``): twice the bending modes the step
+    resolves (mode 1 and the excited ones), so that the verification's halved basis still has them."""
+    return 2 * int(scales(beam, hub).resolved.size)
+
+
 def output_step(beam: BeamParameters, hub: HubProfile, end_time: float) -> float:
     """Default output interval, s, for a run of ``end_time`` s."""
     step = round_down(min(scales(beam, hub).step_bound, end_time / 200.0), _R3)

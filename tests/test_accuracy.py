@@ -31,6 +31,10 @@ REFERENCES = {
     "rsm-stiffened": Configuration("rsm-stiffened", segments=80, rtol=1e-8),
     "chain": Configuration("ancf", elements=16, step=0.00125),
     "ancf": Configuration("ancf", elements=16, step=0.00125),
+    # the formulations the chain and ANCF do not converge to (shear, linear modes): their own
+    "beam2d": Configuration("beam2d", elements=16, step=0.00125),
+    "ffrf": Configuration("ffrf", modes=16, step=0.00125),
+    "ffrf-stiffened": Configuration("ffrf-stiffened", modes=16, step=0.00125),
 }
 
 #: Each accuracy search runs several configurations (seconds): `make test-fast` leaves them out.

@@ -125,7 +125,8 @@ def test_files_are_written_and_hold_no_nan(measured):
                                               "ancf_solve_time_at_1e-3"]
     calibration = json.loads((out / "calibration.json").read_text())
     assert CalibrationRecord.from_json(calibration) == data.calibration
-    assert set(calibration["seconds_per_step"]) == {"rsm", "rsm-stiffened", "chain", "ancf"}
+    assert set(calibration["seconds_per_step"]) == {"rsm", "rsm-stiffened", "chain", "ancf", "beam2d", "ffrf",
+                                                    "ffrf-stiffened"}
 
 
 @SLOW

@@ -87,7 +87,7 @@ def test_the_shipped_calibration_is_a_measured_record_cost_reads():
     assert cost.SECONDS_PER_STEP_UNKNOWN == data["seconds_per_step_unknown"]
     assert record.repeats >= 3 and {"date", "machine", "python", "versions"} <= set(record.provenance)
     sizes = {(p.model, p.unknowns) for p in record.points}
-    assert {model for model, _, _ in CALIBRATION_SIZES} == {model for model, _ in sizes} and len(sizes) == 8
+    assert {model for model, _, _ in CALIBRATION_SIZES} == {model for model, _ in sizes} and len(sizes) == 2 * len(CALIBRATION_SIZES)
     for point in record.points:
         assert len(point.solve_times_s) == record.repeats and point.steps > 0
         assert point.seconds_per_step == statistics.median(point.solve_times_s) / point.steps

@@ -134,7 +134,10 @@ def test_a_script_that_runs_models_unguarded_gets_one_line_saying_so(tmp_path):
                       f"run_scene('fig4-wf1', ['rsm', 'rsm-stiffened'], store={str(tmp_path / 'store')!r})\n")
     done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120, cwd=tmp_path)
     assert done.returncode != 0
-    last = done.stderr.strip().splitlines()[-1]
+    # multiprocessing's resource tracker may warn at exit about the dead workers' semaphores
+    # (seen on a loaded machine): its two lines come after ours
+    ours = [line for line in done.stderr.strip().splitlines() if "resource_tracker" not in line]
+    last = ours[-1]
     assert "local worker processes die while starting" in last and 'if __name__ == "__main__":' in last
 
 

@@ -1,5 +1,6 @@
-"""Both Exudyn models: chain (n = 20) vs ANCF (default elements) on the paper's scenes,
-solver statistics, closed-form centrifugal stretch, failure handling, damping, silence."""
+"""The nonlinear Exudyn models: chain (n = 20), ANCF and beam2d (default elements) against each
+other on the paper's scenes, solver statistics, closed-form centrifugal stretch, failure
+handling, damping, silence."""
 
 from __future__ import annotations
 
@@ -10,11 +11,11 @@ from functools import lru_cache
 import numpy as np
 import pytest
 
-from models import exudyn_ancf, exudyn_chain, scales
+from models import exudyn_ancf, exudyn_beam2d, exudyn_chain, scales
 from models.beam import BeamParameters
 from models.hub import ConstantRate, HubProfile, SpinUp
 
-MODELS = {"chain": exudyn_chain, "ancf": exudyn_ancf}
+MODELS = {"chain": exudyn_chain, "ancf": exudyn_ancf, "beam2d": exudyn_beam2d}
 
 
 @dataclass(frozen=True)
@@ -57,6 +58,19 @@ def test_chain_and_ancf_agree(scene):
     setup = SCENES[scene]
     assert relative_difference(chain.tip_transverse, ancf.tip_transverse) < setup.eta_tolerance
     assert relative_difference(chain.tip_axial, ancf.tip_axial) < setup.axial_tolerance
+
+
+@pytest.mark.parametrize("scene", list(SCENES))
+def test_beam2d_agrees_with_ancf_and_the_chain(scene):
+    """The geometrically exact beam has shear, rotary inertia and its own elements, yet on the
+    paper's slender beam (L / k = 750) it follows ANCF to the chain-ANCF tolerance (measured
+    1.5e-4 to 1.0e-3 of the peak, Figs. 4 at w_f = 4 to 10)."""
+    beam2d, ancf, chain = run("beam2d", scene), run("ancf", scene), run("chain", scene)
+    assert beam2d.status == "ok"
+    setup = SCENES[scene]
+    for other in (ancf, chain):
+        assert relative_difference(beam2d.tip_transverse, other.tip_transverse) < setup.eta_tolerance
+        assert relative_difference(beam2d.tip_axial, other.tip_axial) < setup.axial_tolerance
 
 
 @pytest.mark.parametrize("model", list(MODELS))

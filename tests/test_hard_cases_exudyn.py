@@ -22,13 +22,13 @@ import numpy as np
 import pytest
 
 import energies
-from models import exudyn_ancf, exudyn_chain, rsm_linear, scales, simulate
+from models import exudyn_ancf, exudyn_beam2d, exudyn_chain, rsm_linear, scales, simulate
 from models.beam import BeamParameters
 from models.exudyn_energy import EnergyRecorder, rest_jacobi_integral, simulate_with_energy
 from models.hub import ConstantRate, SpinUp
 from models.segments import segment_data
 
-MODELS = ("chain", "ancf")
+MODELS = ("chain", "ancf", "beam2d")
 
 
 def relative_difference(a: np.ndarray, b: np.ndarray) -> float:
@@ -200,7 +200,7 @@ def test_recorder_samples_both_neighbours_of_output_times_off_the_step_grid(name
     steps at most one step apart, and no more than 2 steps per output time are evaluated."""
     recorder = EnergyRecorder()
     step = 0.007
-    module = {"chain": exudyn_chain, "ancf": exudyn_ancf}[name]
+    module = {"chain": exudyn_chain, "ancf": exudyn_ancf, "beam2d": exudyn_beam2d}[name]
     result = module.simulate(BeamParameters(), SpinUp(1.0, 1.0), 1.0, 0.05, step=step, energy_recorder=recorder,
                              **({"segments": 4} if name == "chain" else {}))
     assert result.status == "ok"

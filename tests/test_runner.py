@@ -131,7 +131,8 @@ def test_summary_of_a_diverging_scene(tmp_path):
     assert 9.0 < crossing < 10.0  # Fig. 4, w_f = 4: theta_dot reaches 2.91 rad/s near 9.6 s
     assert rsm["status"] == "diverged" and crossing < rsm["diverged_at"] < 15.0
     assert rsm["max_abs_tip_transverse"] > 1.0  # grew to the divergence bound L = 8 m
-    assert summary["scene"]["run"]["models"] == ["rsm", "rsm-stiffened", "chain", "ancf"]  # the scene as loaded
+    assert summary["scene"]["run"]["models"] == ["rsm", "rsm-stiffened", "chain", "ancf", "beam2d", "ffrf",
+                                                "ffrf-stiffened"]  # the scene as loaded
     assert list(summary["models"]) == ["rsm"]  # what ran
 
 

@@ -8,7 +8,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from models import BeamParameters, SpinUp, simulate
+from models import MODEL_MODULES, BeamParameters, SpinUp, simulate
 from models.scales import scales
 
 PAPER = BeamParameters(tip_mass=0.1)
@@ -25,7 +25,7 @@ def smaller(beam: BeamParameters, factor: float) -> BeamParameters:
                    tip_mass=beam.tip_mass / factor**3)
 
 
-@pytest.mark.parametrize("model", ["rsm", "rsm-stiffened", "chain", "ancf"])
+@pytest.mark.parametrize("model", list(MODEL_MODULES))
 def test_ten_times_smaller_beam_gives_the_same_dimensionless_response(model):
     """eta_B / L against t omega_s (omega_s = sqrt(EI / (rho A L^4))), lambda = rate / omega_s
     and t_f omega_s kept: the two runs agree within 1e-3 of the peak, because every default

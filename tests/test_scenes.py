@@ -17,6 +17,7 @@ from models import continuum, scales
 from models.run_options import ANCF_DEFAULT_ELEMENTS, DEFAULT_SEGMENTS
 from validation import load_scene
 from validation.cli import main
+from validation.pipeline.configuration import KNOBS
 from validation.pipeline.runner import result_content
 from validation.pipeline.scene import (
     RENAMED_KEYS, SHAPE_POINTS, Discretisation, HubSpec, RunSpec, Scene, bundled_names, bundled_scenes, parse_scene,
@@ -50,7 +51,7 @@ def test_bundled_scenes_are_the_papers():
         assert scene.beam == BeamParameters(tip_mass=tip_mass)
         assert scene.hub.motion() == SpinUp(final_rate, ramp_time)
         assert (scene.run.end_time, scene.run.output_step) == (end_time, 0.01)
-        assert scene.run.models == ("rsm", "rsm-stiffened", "chain", "ancf")
+        assert scene.run.models == ("rsm", "rsm-stiffened", "chain", "ancf", "beam2d", "ffrf", "ffrf-stiffened")
         assert scene.discretisation == Discretisation(DEFAULT_SEGMENTS, ANCF_DEFAULT_ELEMENTS, None)
         assert scene.run.tolerance is None and scene.outputs == ("tip_transverse", "tip_axial")
     for name, paper in TOLERANCE.items():
@@ -82,7 +83,8 @@ def test_minimal_scene_takes_paper_defaults(tmp_path):
     scene = load_scene(path)
     assert scene.beam == BeamParameters()  # defaults come from the dataclass itself
     assert scene.hub == HubSpec("spin-up", 2.0, 15.0)
-    assert scene.run == RunSpec(30.0, 0.01, ("rsm", "rsm-stiffened", "chain", "ancf"))
+    assert scene.run == RunSpec(30.0, 0.01, ("rsm", "rsm-stiffened", "chain", "ancf", "beam2d", "ffrf",
+                                             "ffrf-stiffened"))
     assert scene.description == "" and scene.source == str(path)
 
 
@@ -98,7 +100,8 @@ def test_to_dict_round_trips_and_ints_are_accepted_for_floats(tmp_path):
     data = scene.to_dict()
     assert set(data) == {"name", "description", "beam", "hub", "run", "discretisation", "outputs"}
     assert set(data["beam"]) == {f.name for f in dataclasses.fields(BeamParameters)}
-    assert data["discretisation"] == {"segments": 8, "elements": 4, "step": None}
+    assert data["discretisation"] == {"segments": 8, "elements": 4, "step": None, "beam2d_elements": 4,
+                                      "ffrf_modes": None}
     assert parse_scene(data, "again") == scene
 
 
@@ -150,7 +153,7 @@ BAD = {
     "zero elements": ("[discretisation]\nelements = 0\n", ["discretisation.elements = 0", "must be an integer >= 1"]),
     "zero step": ("[discretisation]\nstep = 0.0\n", ["discretisation.step = 0.0", "must be > 0 s"]),
     "unknown discretisation key": ("[discretisation]\nmodes = 4\n",
-                                   ["discretisation.modes = 4", "unknown key", "segments, elements, step"]),
+                                   ["discretisation.modes = 4", "unknown key", "segments, elements, step, beam2d_elements, ffrf_modes"]),
     "negative tip mass": ("[beam]\ntip_mass = -0.1\n", ["beam.tip_mass = -0.1", "must be 0 or in [1e-30, 1e+30] kg"]),
     "nan density": ("[beam]\ndensity = nan\n", ["beam.density = nan", "finite"]),
     "end time 0": ("[run]\nend_time = 0\n", ["run.end_time = 0.0", "must be > 0 s"]),
@@ -335,5 +338,5 @@ def test_a_bundled_scene_has_the_same_store_key_content_in_either_spelling(tmp_p
         content = result_content(new_scene, model)
         assert content == result_content(old_scene, model) == result_content(load_scene("fig4-wf2"), model)
         assert "segments" not in content["beam"]
-        if model != "ancf":
+        if "segments" in KNOBS[model]:
             assert content["options"]["segments"] == 20

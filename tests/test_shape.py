@@ -21,8 +21,8 @@ HUB = SpinUp(2.0, 15.0)
 
 
 def _n(model: str) -> dict:
-    """n = 10 for the segment models (the ANCF beam keeps its 8 elements)."""
-    return {} if model == "ancf" else {"segments": 10}
+    """n = 10 for the segment models (the continuum models keep their defaults)."""
+    return {"segments": 10} if "segments" in models.model_options(model) else {}
 
 
 @lru_cache(maxsize=None)

@@ -45,7 +45,8 @@ def test_points_are_the_product_of_the_values_in_the_order_given(tmp_path):
 
 def test_the_documented_example_spec_loads():
     spec = load_sweep(Path(__file__).parents[1] / "docs" / "rate-tipmass.toml")
-    assert len(spec.points) == 15 and spec.points[0].scene.run.models == ("rsm", "rsm-stiffened", "chain", "ancf")
+    assert len(spec.points) == 15 and spec.points[0].scene.run.models == ("rsm", "rsm-stiffened", "chain", "ancf", "beam2d",
+                                                                           "ffrf", "ffrf-stiffened")
 
 
 def test_dotted_toml_keys_integer_ranges_and_padded_names(tmp_path):

@@ -145,6 +145,8 @@ def test_divergence_is_physical_only_for_the_linear_model_past_its_critical_rate
     assert verification.divergence(diverged, "rsm", 2.91, hub) == "physical"
     assert verification.divergence(replace(diverged, diverged_at=5.0), "rsm", 2.91, hub) == "numerical"
     assert verification.divergence(diverged, "chain", 2.91, hub) == "numerical"
+    assert verification.divergence(diverged, "ffrf", 2.91, hub) == "physical"
+    assert verification.divergence(diverged, "ffrf-stiffened", None, hub) == "numerical"
     assert verification.divergence(_result([0.0, 1.0]), "rsm", 2.91, hub) is None
 
 

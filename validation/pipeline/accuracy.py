@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from models import LINEAR_MODELS, SimulationResult
+from models import FFRF_MODELS, LINEAR_MODELS, SimulationResult, ffrf_basis
 from validation.pipeline import verification
 from validation.pipeline.configuration import Configuration
 
@@ -60,12 +60,16 @@ def relative_error(result: SimulationResult, reference: SimulationResult, output
 
 def start(config: Configuration) -> Configuration:
     """Where the search starts for the resolved scene configuration ``config``: the chain at
-    n = 10 and ANCF at 4 elements with twice the physics step, the linear models at the
+    n = 10, ANCF at 4 and beam2d at 2 elements, the floating frame at one mode, with twice the physics step, the linear models at the
     scene's n with Radau at 1e-5 and 4 modes."""
     if config.model == "chain":
         return replace(config, segments=10, step=2 * config.step)
     if config.model == "ancf":
         return replace(config, elements=4, step=2 * config.step)
+    if config.model == "beam2d":
+        return replace(config, elements=2, step=2 * config.step)
+    if config.model in FFRF_MODELS:
+        return replace(config, modes=1, step=2 * config.step)
     return replace(config, method="radau", rtol=1e-5, modes=4, step=None)
 
 
@@ -75,7 +79,9 @@ def within(config: Configuration, physics_step: float | None) -> bool:
         return (config.rtol or 1.0) >= MIN_RTOL * (1 - 1e-9) and config.segments <= MAX_SEGMENTS
     if config.step < FINEST_STEP_FACTOR * physics_step * (1 - 1e-9):
         return False
-    return (config.segments or 0) <= MAX_SEGMENTS and (config.elements or 0) <= MAX_ELEMENTS
+    elements = ffrf_basis.MAX_ELEMENTS if config.model in FFRF_MODELS else MAX_ELEMENTS
+    return ((config.segments or 0) <= MAX_SEGMENTS and (config.elements or 0) <= elements
+            and (config.modes or 0) <= MAX_MODES)
 
 
 @dataclass(frozen=True)

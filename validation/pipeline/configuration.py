@@ -15,7 +15,7 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 import models
-from models import LINEAR_MODELS, BeamParameters, SimulationResult, rsm_linear, scales
+from models import FFRF_MODELS, LINEAR_MODELS, BeamParameters, SimulationResult, ffrf_basis, rsm_linear, scales
 from models._checks import require_int, require_range
 
 #: Knobs each model takes (None in a Configuration means "the model's or scene's default").
@@ -23,6 +23,8 @@ KNOBS = {
     **{name: ("segments", "method", "rtol", "modes", "step") for name in LINEAR_MODELS},
     "chain": ("segments", "step"),
     "ancf": ("elements", "step"),
+    "beam2d": ("elements", "step"),
+    **{name: ("modes", "elements", "step") for name in FFRF_MODELS},
 }
 
 
@@ -32,11 +34,14 @@ class Configuration:
 
     Parameters
     ----------
-    model : {"rsm", "rsm-stiffened", "chain", "ancf"}
+    model : str
+        A name of ``models.MODEL_MODULES``.
     segments : int, optional
         n of the rigid segment models; None: the scene's ``discretisation.segments``.
     elements : int, optional
-        ANCF elements; None: the scene's ``discretisation.elements``.
+        Elements of ``ancf`` or ``beam2d`` (None: the scene's ``discretisation.elements`` or
+        ``discretisation.beam2d_elements``), or of the floating frame's mesh (None:
+        ``models.ffrf_basis.DEFAULT_ELEMENTS``).
     step : float, optional
         Generalized-alpha step h of the Exudyn models, or the exponential collocation's step in a
         linear model's ramps (``method="exact"``), s; None: the model's default.
@@ -47,7 +52,9 @@ class Configuration:
         Radau relative tolerance (every phase, or the ramps of ``exact``); None: the model's
         default (1e-7).
     modes : int, optional
-        Size of the linear models' reduced modal basis; None: the full 3n coordinates.
+        Size of the linear models' reduced modal basis (None: the full 3n coordinates), or the
+        clamped modes of the floating frame (None: the scene's ``discretisation.ffrf_modes``,
+        else from the physics, ``models.scales.ffrf_modes``).
     """
 
     model: str
@@ -95,6 +102,10 @@ def scene_configuration(model: str, scene) -> Configuration:
     grid = scene.discretisation
     if model == "ancf":
         return Configuration(model, elements=grid.elements, step=grid.step)
+    if model == "beam2d":
+        return Configuration(model, elements=grid.beam2d_elements, step=grid.step)
+    if model in FFRF_MODELS:
+        return Configuration(model, modes=grid.ffrf_modes, step=grid.step)
     if model == "chain":
         return Configuration(model, step=grid.step)
     return Configuration(model)
@@ -107,8 +118,8 @@ def resolved(config: Configuration, scene) -> Configuration:
     values = {knob: getattr(config, knob) for knob in KNOBS[config.model]}
     if "segments" in values and values["segments"] is None:
         values["segments"] = scene.discretisation.segments
-    if "elements" in values and values["elements"] is None:
-        values["elements"] = scene.discretisation.elements
+    if "elements" in values and values["elements"] is None and config.model not in FFRF_MODELS:
+        values["elements"] = scene_configuration(config.model, scene).elements
     if config.model in LINEAR_MODELS:
         values["method"] = values["method"] or rsm_linear.default_method(values["modes"])
         if values["method"] != "rk4" and values["rtol"] is None:
@@ -117,8 +128,13 @@ def resolved(config: Configuration, scene) -> Configuration:
             values["step"] = None  # only the exact method's ramps take a step
         elif values["step"] is None:
             values["step"] = scales.collocation_step(scene.beam, scene.hub.motion(), scene.run.output_step)
-    elif values["step"] is None:
-        values["step"] = scales.exudyn_step(scene.beam, scene.hub.motion())
+    else:
+        if values["step"] is None:
+            values["step"] = scales.exudyn_step(scene.beam, scene.hub.motion())
+        if config.model in FFRF_MODELS:
+            values["modes"] = values["modes"] or scene.discretisation.ffrf_modes or scales.ffrf_modes(
+                scene.beam, scene.hub.motion())
+            values["elements"] = values["elements"] or ffrf_basis.DEFAULT_ELEMENTS
     return Configuration(config.model, **values)
 
 

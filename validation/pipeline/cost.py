@@ -28,11 +28,12 @@ from pathlib import Path
 from scipy.optimize import brentq
 
 from models import (
-    LINEAR_MODELS, BeamParameters, SimulationResult, default_terms, rotating_continuum, rsm_linear, rsm_reduced, scales,
+    FFRF_MODELS, LINEAR_MODELS, BeamParameters, SimulationResult, default_terms, rotating_continuum, rsm_linear, rsm_reduced, scales,
 )
 from models.hub import ConstantRate
 from models.rsm_matrices import axial_scale, tip_stretch
-from validation.pipeline.configuration import Configuration, resolved, scene_configuration
+from models.run_options import BEAM2D_DEFAULT_ELEMENTS, BEAM2D_DEFAULT_ORDER
+from validation.pipeline.configuration import KNOBS, Configuration, resolved, scene_configuration
 from validation.support.faults import EnvironmentFault, environment_fault
 
 #: The bench's calibration (``validation.studies.bench.calibration``; ``make bench`` refreshes it).
@@ -89,11 +90,16 @@ class Cost:
 
 def unknowns(config: Configuration) -> int:
     """Coordinates of the model: 3 per chain segment or linear-model segment (or the reduced
-    basis), 4 per ANCF node, plus the driven hub of the Exudyn models."""
+    basis), 4 per ANCF node, 3 per beam2d node, plus the driven hub of the Exudyn models; the
+    floating frame's modal coordinates and its frame."""
     if config.model == "chain":
         return 3 * config.segments + 3
     if config.model == "ancf":
         return 4 * (config.elements + 1) + 6
+    if config.model == "beam2d":
+        return 3 * (BEAM2D_DEFAULT_ORDER * config.elements + 1) + 6
+    if config.model in FFRF_MODELS:
+        return config.modes + 3 + 6  # ffrf_basis: modes, axial mode, two statics; the frame
     return 2 * config.modes + 1 if config.modes else 3 * config.segments
 
 
@@ -214,7 +220,7 @@ def seconds_per_step(config: Configuration) -> float:
 def cheapest_step(model: str) -> float:
     """Estimated seconds of one step of ``model`` in its smallest configuration (one segment, or
     one ANCF element): no run of it costs less."""
-    smallest = Configuration(model, elements=1) if model == "ancf" else Configuration(model, segments=1)
+    smallest = Configuration(model, **{k: 1 for k in ("segments", "elements", "modes") if k in KNOBS[model]})
     return seconds_per_step(smallest)
 
 
@@ -244,6 +250,9 @@ def _benign(scene, key: str):
         return replace(scene, discretisation=replace(grid, segments=min(grid.segments, 20)))
     if key == "discretisation.elements":
         return replace(scene, discretisation=replace(grid, elements=min(grid.elements, 8)))
+    if key == "discretisation.beam2d_elements":
+        return replace(scene, discretisation=replace(grid, beam2d_elements=min(grid.beam2d_elements,
+                                                                               BEAM2D_DEFAULT_ELEMENTS)))
     if key == "hub.final_rate":
         critical = float(rotating_continuum.frequencies(scene.beam, 0.0, 1)[0])
         rate = math.copysign(min(abs(scene.hub.final_rate), critical), scene.hub.final_rate or 1.0)
@@ -260,7 +269,8 @@ def _benign(scene, key: str):
     return scene
 
 
-_KEYS = ("run.end_time", "discretisation.segments", "discretisation.elements", "hub.final_rate", "hub.ramp_time",
+_KEYS = ("run.end_time", "discretisation.segments", "discretisation.elements", "discretisation.beam2d_elements",
+         "hub.final_rate", "hub.ramp_time",
          "discretisation.step", "run.initial_state", *(f"beam.{f.name}" for f in fields(BeamParameters)))
 
 

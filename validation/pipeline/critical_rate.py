@@ -1,4 +1,4 @@
-"""The critical rate theta'_cr of a scene: the hub rate past which a linear model is unstable."""
+"""The critical rate theta'_cr of a scene: the hub rate past which a linear model (rsm, ffrf) is unstable."""
 
 from __future__ import annotations
 
@@ -6,7 +6,8 @@ import functools
 from collections.abc import Collection
 
 import models
-from models import LINEAR_MODELS, BeamParameters, rsm_linear
+from models import LINEAR_MODELS, BeamParameters, ffrf_basis, rsm_linear
+from validation.pipeline.configuration import resolved, scene_configuration
 from validation.pipeline.scene import Scene
 
 
@@ -14,7 +15,11 @@ def critical_rate(scene: Scene, model: str) -> float | None:
     """theta'_cr (rad/s) of ``model`` on ``scene`` at its n, with the terms of eq. (28) the model keeps
     there (``run.terms``, else its own); None for a model without one (the Exudyn models, and
     a linear model keeping the stiffening or not the softening; ``rsm_linear.critical_rate``).
+    ``ffrf``: the first frequency of its basis at the scene's modes
+    (``ffrf_basis.ModalBeam.critical_rate``).
     """
+    if model == "ffrf":
+        return ffrf_basis.modal_beam(scene.beam, resolved(scene_configuration(model, scene), scene).modes).critical_rate
     if model not in LINEAR_MODELS:
         return None
     terms = models.default_terms(model) if scene.run.terms is None else scene.run.terms

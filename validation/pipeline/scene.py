@@ -5,7 +5,7 @@ run (``[run]``) and how finely the models resolve it (``[discretisation]``: segm
 elements, the Exudyn step); SI units. Every key but ``name`` is optional and defaults to the
 paper's values (Section 4, Fig. 4 w_f = 2): the beam defaults are those of ``BeamParameters``,
 the hub is the spin-up of eq. (45) with w_f = 2 rad/s and t_f = 15 s, the run lasts 30 s and
-uses all four models, n = 20 and 8 elements. Time and force defaults (output step, the Exudyn
+uses every model, n = 20, 8 ANCF elements and the beam2d default. Time and force defaults (output step, the Exudyn
 step, Newton tolerance) come from the physics of the scene (``models.scales``); a scene may set
 any of them. The discretisation's old keys (``RENAMED_KEYS``: ``beam.segments``,
 ``beam.elements``, ``run.step``) still load, with a FutureWarning (a deprecation shown to users).
@@ -38,7 +38,8 @@ from models import MODEL_MODULES, BeamParameters, scales
 from models._checks import require_int, require_range
 from models.hub import ConstantRate, HubProfile, SpinUp
 from models.rsm_matrices import check_terms
-from models.run_options import ANCF_DEFAULT_ELEMENTS, DEFAULT_SEGMENTS, INITIAL_STATES, output_times
+from models.ffrf_basis import MAX_MODES
+from models.run_options import ANCF_DEFAULT_ELEMENTS, BEAM2D_DEFAULT_ELEMENTS, DEFAULT_SEGMENTS, INITIAL_STATES, output_times
 from validation.pipeline.cost import cheapest_step
 from validation.pipeline.verification import ROUNDOFF
 
@@ -203,7 +204,7 @@ class RunSpec:
         Output interval, s (> 0, <= end_time); None: from the physics of the scene
         (``models.scales.output_step``), filled in by ``Scene``.
     models : tuple of str
-        Models to run, from ``rsm``, ``rsm-stiffened``, ``chain``, ``ancf``; default all four.
+        Models to run, from ``models.MODEL_MODULES``; default all.
     terms : tuple of str or None
         Terms of eq. (28) the linear models keep (``models.rsm_matrices.TERMS``); None
         (default): each model's own set. The Exudyn models are not affected.
@@ -293,20 +294,34 @@ class Discretisation:
     elements : int
         ANCF elements of ``ancf``, 1..``MAX_COUNT``, default 8.
     step : float or None
-        Time step of ``chain`` and ``ancf``, s (> 0); None: from the physics (``models.scales``).
+        Time step of the Exudyn models, s (> 0); None: from the physics (``models.scales``).
+    beam2d_elements : int
+        Elements of ``beam2d``, 1..``MAX_COUNT``, default ``run_options.BEAM2D_DEFAULT_ELEMENTS``.
+    ffrf_modes : int or None
+        Clamped modes of ``ffrf`` and ``ffrf-stiffened``, 1..``MAX_MODES``; None: from the
+        physics (``models.scales.ffrf_modes``).
     """
 
     segments: int = DEFAULT_SEGMENTS
     elements: int = ANCF_DEFAULT_ELEMENTS
     step: float | None = None
+    beam2d_elements: int = BEAM2D_DEFAULT_ELEMENTS
+    ffrf_modes: int | None = None
 
     def __post_init__(self) -> None:
-        for key in ("segments", "elements"):
+        for key in ("segments", "elements", "beam2d_elements"):
             count = getattr(self, key)
             count = _checked(f"discretisation.{key}", count, lambda: require_int("Discretisation", key, count, low=1))
             if count > MAX_COUNT:
                 raise ValueError(f"discretisation.{key} = {shown(count)}: must be an integer in 1..{MAX_COUNT}")
             object.__setattr__(self, key, count)
+        if self.ffrf_modes is not None:
+            modes = self.ffrf_modes
+            modes = _checked("discretisation.ffrf_modes", modes,
+                             lambda: require_int("Discretisation", "ffrf_modes", modes, low=1))
+            if modes > MAX_MODES:
+                raise ValueError(f"discretisation.ffrf_modes = {shown(modes)}: must be an integer in 1..{MAX_MODES}")
+            object.__setattr__(self, "ffrf_modes", modes)
         if self.step is not None:
             object.__setattr__(self, "step", _checked("discretisation.step", self.step, lambda: require_range(
                 "Discretisation", "step", self.step, low=0.0, low_inclusive=False, what="> 0 s")))
@@ -394,7 +409,8 @@ _LAYOUT: dict[str, dict[str, str]] = {
     "run": {"end_time": _FLOAT, "output_step": _FLOAT, "models": _LIST, "terms": _TERM_LIST,
             "initial_state": _STR, "tolerance": _FLOAT, "outputs": _OUTPUT_LIST,
             "newton_tolerance": _FLOAT, "verify": _BOOL, "verify_bound": _FLOAT, "max_cost": _FLOAT},
-    "discretisation": {"segments": _INT, "elements": _INT, "step": _FLOAT},
+    "discretisation": {"segments": _INT, "elements": _INT, "step": _FLOAT, "beam2d_elements": _INT,
+                       "ffrf_modes": _INT},
 }
 #: The discretisation's keys before it had a table of its own: old dotted key -> new one. The
 #: old spelling loads with a FutureWarning (a deprecation shown to users); giving both is an error.

@@ -41,9 +41,9 @@ within the bound. The same estimate serves the default runs, the refinement loop
 (``refine_until``) and the accuracy search (``validation.pipeline.accuracy``).
 
 Numerical trouble is told apart from physics: a run that ``diverged`` is ``physical`` when
-it is a linear model past its theta'_cr (the hub rate at the stop exceeds it), else
-``numerical`` (the nonlinear beam cannot leave the divergence bound of L, and
-rsm-stiffened has no theta'_cr: its critical rate is None).
+it is a model with a theta'_cr (``rsm``, and ``ffrf``: linear modes) past it (the hub rate at
+the stop exceeds it), else ``numerical`` (the nonlinear beam cannot leave the divergence
+bound of L, and the stiffened models have no theta'_cr: their critical rate is None).
 """
 
 from __future__ import annotations
@@ -55,7 +55,7 @@ from typing import Any
 
 import numpy as np
 
-from models import LINEAR_MODELS, SimulationResult, collocation
+from models import FFRF_MODELS, LINEAR_MODELS, SimulationResult, collocation
 from validation.pipeline.configuration import Configuration
 # ``finite`` (infinity as null) is the name the records here and accuracy.py write JSON through.
 from validation.support.jsonio import finite_values as finite
@@ -90,8 +90,12 @@ class Knob:
 
 
 STEP = Knob("step", 2.0, 2.0)
-_SPATIAL = {"chain": Knob("segments", 2.0, 2.0), "ancf": Knob("elements", 2.0, 4.0)}
+#: beam2d: quadratic elements, whose nodal values converge at order 4 (measured on Fig. 4).
+_SPATIAL = {"chain": Knob("segments", 2.0, 2.0), "ancf": Knob("elements", 2.0, 4.0),
+            "beam2d": Knob("elements", 2.0, 4.0)}
 _LINEAR_SEGMENTS = Knob("segments", 2.0, 2.0)
+#: The floating frame's mesh: its condensed mass makes the loads, and the tip, converge at order 2.
+_FFRF_MESH = Knob("elements", 2.0, 2.0)
 _RTOL = Knob("rtol", 10.0, None)
 #: The collocation's order differs between outputs and scenes (measured 4.7 to 8.6: the samples
 #: inside a step converge at about s - 1, those at its ends at up to 2s - 2): no single formal
@@ -115,13 +119,15 @@ def knobs(config: Configuration) -> tuple[Knob, ...]:
         if config.modes is not None:
             out.append(_MODES)
         return tuple(out)
+    if config.model in FFRF_MODELS:
+        return (STEP, _MODES, _FFRF_MESH)
     return (STEP, _SPATIAL[config.model])
 
 
 def level(config: Configuration, knob: Knob, offset: int) -> Configuration | None:
     """``config`` ``offset`` levels coarser (negative: finer) in ``knob``; None where that level
     does not exist (a count below 1 or not a whole number, a tolerance out of ``RTOL_RANGE``, a
-    reduced basis larger than the coarser chain's 3n coordinates)."""
+    reduced basis larger than the coarser chain's 3n coordinates or mesh's transverse ones)."""
     value = getattr(config, knob.name)
     if knob.name in ("step", "rtol"):
         new = value * knob.ratio**offset
@@ -134,6 +140,8 @@ def level(config: Configuration, knob: Knob, offset: int) -> Configuration | Non
     count = value // factor if offset >= 0 else value * factor
     if knob.name == "segments" and config.modes is not None and config.modes > 3 * count:
         return None  # a reduced basis larger than the 3n coordinates of the coarser chain
+    if knob.name == "elements" and config.model in FFRF_MODELS and config.modes > count:
+        return None  # more bending modes than the coarser mesh has
     return replace(config, **{knob.name: count})
 
 
@@ -144,7 +152,7 @@ def refine(config: Configuration, knob: str, max_modes: int | None = None) -> Co
     finer = None if found is None else level(config, found, -1)
     if finer is None:
         raise ValueError(f"refine: {config.label()} cannot be refined in {knob}")
-    if knob == "modes" and max_modes is not None and finer.modes > max_modes:
+    if knob == "modes" and max_modes is not None and finer.modes > max_modes and config.model in LINEAR_MODELS:
         return replace(config, modes=None)
     return finer
 
@@ -495,7 +503,7 @@ def divergence(result: SimulationResult, model: str, critical_rate: float | None
     ``critical_rate`` (rad/s) is the model's theta'_cr, None where it has none."""
     if result.status != "diverged":
         return None
-    if (model in LINEAR_MODELS and critical_rate is not None
+    if (model in (*LINEAR_MODELS, *FFRF_MODELS) and critical_rate is not None
             and abs(float(hub.angular_velocity(result.diverged_at))) > critical_rate):
         return "physical"
     return "numerical"

@@ -30,6 +30,10 @@ MODEL_STYLE = {
     "rsm-stiffened": {"label": "linear RSM + geometric stiffness", "color": "tab:orange", "linestyle": "-."},
     "chain": {"label": "Exudyn rigid segment chain", "color": "tab:blue", "linestyle": "--"},
     "ancf": {"label": "Exudyn ANCF beam", "color": "tab:green", "linestyle": ":"},
+    "beam2d": {"label": "Exudyn geometrically exact beam", "color": "tab:purple", "linestyle": (0, (5, 1))},
+    "ffrf": {"label": "Exudyn floating frame, linear modes", "color": "tab:brown", "linestyle": (0, (3, 1, 1, 1))},
+    "ffrf-stiffened": {"label": "Exudyn floating frame + geometric stiffness", "color": "tab:olive",
+                       "linestyle": (0, (1, 1))},
 }
 
 

@@ -33,7 +33,8 @@ from validation.support.outputs import OutputFolder
 from validation.support import provenance as _provenance
 from validation.support.progress import Progress
 
-_PAIRS = (("rsm", "chain"), ("rsm-stiffened", "chain"), ("chain", "ancf"))
+_PAIRS = (("rsm", "chain"), ("rsm-stiffened", "chain"), ("chain", "ancf"), ("beam2d", "ancf"), ("ffrf", "rsm"),
+          ("ffrf-stiffened", "rsm-stiffened"))
 
 EXPLANATION = """\
 **Why the linear model diverges and the nonlinear ones do not.** In the frame that turns with
@@ -80,8 +81,9 @@ def gather_with_progress(runner: Runner, scenes: list[Scene], show_progress: boo
 
 
 def differences_frame(runs: dict[str, ModelRun]) -> pd.DataFrame:
-    """eta_B differences (m) of the model pairs linear-chain, stiffened-chain and chain-ANCF over their
-    common output times (s); a diverged linear model ends its column early (NaN after)."""
+    """eta_B differences (m) of the model pairs ``_PAIRS`` (each linear model against its nonlinear
+    or its other-code twin, the continuum beams against each other) over their common output
+    times (s); a diverged model ends its column early (NaN after)."""
     times = max((run.result.time for run in runs.values()), key=len)
     frame = pd.DataFrame({"time": times})
     for a, b in _PAIRS:
@@ -249,7 +251,8 @@ def _scene_sections(item: SceneResults) -> tuple[list[Section], dict[str, bytes]
     sections = [Section(
         f"Scene `{name}`",
         f"{scene.description}; m_T = {scene.beam.tip_mass:g} kg, n = {scene.discretisation.segments}, "
-        f"{scene.discretisation.elements} ANCF elements; {crossing_text}.{not_verified(item.runs)} "
+        f"{scene.discretisation.elements} ANCF elements, {scene.discretisation.beam2d_elements} beam2d elements; "
+        f"{crossing_text}.{not_verified(item.runs)} "
         f"Data: {file_link(files['timeseries'])}, {file_link(files['differences'])}.",
         image=files["response"],
     )]

@@ -19,12 +19,16 @@ from validation.studies.bench.study import Study, clear_model_caches, provenance
 #: Scene of the calibration runs: the paper's spin-up, whose Newton iterations and Radau steps
 #: follow the loads the suite's scenes see (a window at rest would under-estimate them).
 CALIBRATION_SCENE = "fig4-wf2"
-#: Per model: the knob that sets its size and the two sizes run (bracketing the defaults n = 20, 8 elements).
+#: Per model: the knob that sets its size and the two sizes run (bracketing the defaults n = 20,
+#: 8 ANCF and 4 beam2d elements, 2 floating-frame modes on Fig. 4).
 CALIBRATION_SIZES = (
     ("rsm", "segments", (10, 40)),
     ("rsm-stiffened", "segments", (10, 40)),
     ("chain", "segments", (10, 40)),
     ("ancf", "elements", (4, 16)),
+    ("beam2d", "elements", (2, 8)),
+    ("ffrf", "modes", (2, 8)),
+    ("ffrf-stiffened", "modes", (2, 8)),
 )
 
 

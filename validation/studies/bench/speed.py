@@ -22,8 +22,10 @@ from validation.studies.bench.records import (
 from validation.studies.bench.study import Study, clear_model_caches, timed
 from validation.studies.sweep import run_sweep
 
-#: Campbell diagram of the four models at 25 rates (issue 11), s of wall time.
+#: Campbell diagram of the four models at 25 rates (issue 11), s of wall time; the target is
+#: kept on those four.
 CAMPBELL_TARGET_S = 30.0
+CAMPBELL_MODELS = ("rsm", "rsm-stiffened", "chain", "ancf")
 #: Issue 19: the short ramp's linear run, s of solve time; a 1000-point linear sweep, s of wall time.
 SHORT_RAMP_TARGET_S = 0.1
 LARGE_SWEEP_TARGET_S = 10.0
@@ -112,17 +114,17 @@ def large_sweep(study: Study, log) -> LargeSweep:
 
 
 def campbell_speed(study: Study, log, execution: Execution | None = None) -> CampbellSpeed:
-    """Wall time (s) of the Campbell diagram of every model at ``study.campbell_rates`` rates
+    """Wall time (s) of the Campbell diagram of ``CAMPBELL_MODELS`` at ``study.campbell_rates`` rates
     and 3 modes on fig4-wf2, from an empty store, run where ``execution`` says."""
     scene = load_scene("fig4-wf2")
     rates = campbell.default_rates(scene, study.campbell_rates)
     with tempfile.TemporaryDirectory() as folder:
         start = time.perf_counter()
-        points = campbell.campbell(scene, rates, campbell.MODEL_NAMES, 3, runner=Runner.open(folder, execution=execution))
+        points = campbell.campbell(scene, rates, CAMPBELL_MODELS, 3, runner=Runner.open(folder, execution=execution))
         wall = time.perf_counter() - start
     found = sum(p.frequency is not None for p in points if p.model != campbell.CONTINUUM)
-    log(f"campbell {len(campbell.MODEL_NAMES)} models x {rates.size} rates x 3 modes: {wall:.1f} s")
-    return CampbellSpeed(models=tuple(campbell.MODEL_NAMES), rates=int(rates.size), modes=3, wall_time_s=wall,
+    log(f"campbell {len(CAMPBELL_MODELS)} models x {rates.size} rates x 3 modes: {wall:.1f} s")
+    return CampbellSpeed(models=CAMPBELL_MODELS, rates=int(rates.size), modes=3, wall_time_s=wall,
                          frequencies=found, target_s=CAMPBELL_TARGET_S, met=wall < CAMPBELL_TARGET_S)
 
 
