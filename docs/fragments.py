@@ -138,9 +138,15 @@ def bench_targets() -> str:
     data = _load(BENCH)
     rows = []
     for name, t in data["targets"].items():
-        target = (f"{t['target']:g} times faster than RK4" if "target" in t else f"{t['target_s']:g} s")
+        other = t.get("other")
+        target = (f"{t['target']:g} times {other}'s time" if other else
+                  f"{t['target']:g} times faster than RK4" if "target" in t else f"{t['target_s']:g} s")
         if t.get("solve_time_s") is None:
             achieved = "-"
+        elif other:
+            achieved = (f"{number(t['solve_time_s'], '.2f')} s against {other}'s "
+                        + (f"{number(t['other_solve_time_s'], '.2f')} s ({number(t['ratio'], '.1f')})"
+                           if t.get("ratio") is not None else "none within the bound"))
         elif "ratio" in t:
             achieved = (f"{number(t['ratio'], '.0f')} times faster ({number(t['solve_time_s'], '.2f')} s "
                         f"against RK4's {number(t['rk4_solve_time_s'], '.1f')} s)")

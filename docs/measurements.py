@@ -662,6 +662,109 @@ def cmd_exudyn_step(args) -> None:
           f"pre-step function) / steps; check interval: {interval} step attempts.")
 
 
+# --------------------------------------------------------------------------- formulations
+
+#: The spin-ups of the formulations' table: Fig. 4's ramp to these w_f, rad/s.
+FORMULATION_RATES = (2.0, 4.0, 10.0)
+FORMULATION_MODELS = ("rsm", "rsm-stiffened", "chain", "ancf", "beam2d", "ffrf", "ffrf-stiffened")
+#: The window of the floating frame's convergence studies on Fig. 4, s.
+FFRF_WINDOW = 10.0
+
+
+def _formulation_peaks(args) -> None:
+    heading("Peak |eta_B| [m] of every model at its defaults on SpinUp(w_f, 15 s), 30 s, m_T = 0")
+    rows = []
+    for final_rate in FORMULATION_RATES:
+        hub, cells, solve = SpinUp(final_rate, FIG4_RAMP), [], []
+        for name in FORMULATION_MODELS:
+            walls = []
+            for _ in range(args.repeat):
+                result = simulate(name, beam(), hub, FIG4_END, OUTPUT_STEP)
+                walls.append(result.wall_time_s)
+            cells.append(f"{np.abs(result.tip_transverse).max():.4f}" if result.status == "ok"
+                         else f"{result.status} at {result.diverged_at:.2f} s")
+            solve.append(f"{statistics.median(walls):.3f}")
+        rows.append([f"{final_rate:g}", *cells])
+        rows.append([f"{final_rate:g} solve [s]", *solve])
+    table(["w_f", *FORMULATION_MODELS], rows, f"solve: median of {args.repeat} runs.")
+
+
+def _beam2d_elements(args) -> None:
+    heading("beam2d on fig4-wf2: peak |eta_B| against elements and order, against 32 quadratic elements")
+    reference = float(np.abs(simulate("beam2d", beam(), SpinUp(2.0, FIG4_RAMP), FIG4_END, OUTPUT_STEP,
+                                      elements=32, element_order=2).tip_transverse).max())
+    rows = []
+    for order, counts in ((1, (8, 16, 32, 64)), (2, (2, 4, 8, 16))):
+        for count in counts:
+            walls = []
+            for _ in range(args.repeat):
+                result = simulate("beam2d", beam(), SpinUp(2.0, FIG4_RAMP), FIG4_END, OUTPUT_STEP,
+                                  elements=count, element_order=order)
+                walls.append(result.wall_time_s)
+            peak = float(np.abs(result.tip_transverse).max())
+            rows.append([order, count, order * count + 1, f"{peak:.6f}", f"{peak / reference - 1:+.1e}",
+                         f"{statistics.median(walls):.3f}"])
+    table(["order", "elements", "nodes", "peak [m]", "to 32 quadratic", "solve [s]"], rows,
+          f"solve: median of {args.repeat} runs.")
+
+
+def _ffrf_critical(args) -> None:
+    from models import continuum, rsm_linear
+    from models.ffrf_basis import modal_beam
+
+    heading("ffrf: theta'_cr (its first frequency at rest) against the continuum and Table 1's rsm")
+    rows = []
+    for tip_mass in (0.0, 0.1, 0.5):
+        b = beam(tip_mass)
+        frame, exact = modal_beam(b, 2).critical_rate, continuum.critical_rate(b)
+        rows.append([f"{tip_mass:g}", f"{frame:.6f}", f"{exact:.6f}", f"{frame / exact - 1:+.1e}",
+                     f"{rsm_linear.critical_rate(b, SEGMENTS):.4f}", f"{rsm_linear.critical_rate(b, 160):.6f}"])
+    table(["m_T [kg]", "ffrf", "continuum", "ffrf/continuum-1", "rsm n = 20", "rsm n = 160"], rows)
+
+
+def _ffrf_convergence(args) -> None:
+    import models.ffrf_basis as basis
+
+    heading(f"ffrf on fig4-wf2 ({FFRF_WINDOW:g} s): change of eta_B and xi_B with the mesh, the modes and the "
+            "axial modes, relative to each peak")
+    hub = SpinUp(2.0, FIG4_RAMP)
+
+    def run(**options):
+        return simulate("ffrf", beam(), hub, FFRF_WINDOW, OUTPUT_STEP, **options)
+
+    def change(a, b) -> list[str]:
+        return [f"{np.abs(getattr(a, o) - getattr(b, o)).max() / np.abs(getattr(a, o)).max():.1e}"
+                for o in ("tip_transverse", "tip_axial")]
+
+    rows = []
+    meshes = {count: run(modes=2, elements=count) for count in (24, 48, 96, 192, 384)}
+    rows += [["elements", f"{count // 2} -> {count}", *change(meshes[count], meshes[count // 2])]
+             for count in (48, 96, 192, 384)]
+    bases = {m: run(modes=m) for m in (1, 2, 4, 8, 16)}
+    rows += [["modes", f"{m // 2} -> {m}", *change(bases[m], bases[m // 2])] for m in (2, 4, 8, 16)]
+    axial = basis.AXIAL_MODES
+    try:
+        for count in (2, 4, 8):
+            basis.AXIAL_MODES = count
+            basis.modal_beam.cache_clear()
+            rows.append(["axial modes", f"{axial} -> {count}", *change(run(modes=2), bases[2])])
+    finally:
+        basis.AXIAL_MODES = axial
+        basis.modal_beam.cache_clear()
+    table(["knob", "levels", "eta_B", "xi_B"], rows,
+          "max_t |y_finer - y_coarser| / max_t |y_finer|; defaults otherwise (96 elements, 2 modes, 1 axial mode, "
+          "the physics step).")
+
+
+def cmd_formulations(args) -> None:
+    """Every formulation on Fig. 4's spin-ups; beam2d's element order; ffrf's critical rate and its
+    convergence in mesh, modes and axial modes (docs/beam-formulations.md)."""
+    _formulation_peaks(args)
+    _beam2d_elements(args)
+    _ffrf_critical(args)
+    _ffrf_convergence(args)
+
+
 COMMANDS = {
     "exudyn-settings": cmd_exudyn_settings,
     "references": cmd_references,
@@ -674,6 +777,7 @@ COMMANDS = {
     "hard-cases": cmd_hard_cases,
     "linear-speed": cmd_linear_speed,
     "exudyn-step": cmd_exudyn_step,
+    "formulations": cmd_formulations,
 }
 
 
@@ -729,6 +833,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("exudyn-step", parents=[common],
                    help="the Exudyn step's Python share: hub offset in the pre-step or symbolic, checks or none "
                    "(about 2 minutes at --repeat 9)")
+    sub.add_parser("formulations", parents=[common],
+                   help="beam2d, ffrf and ffrf-stiffened beside the others: Fig. 4 peaks, element order, critical "
+                   "rates, convergence of the floating frame (about 2 minutes)")
     p = sub.add_parser("all", parents=[common], help="every subcommand above, in order")
     p.set_defaults(cases=12, store=None, section=None, full_window=3.0, window=(1.0, 3.0), long_run=True,
                    abrupt_window=1.5)

@@ -33,6 +33,9 @@ TINY = replace(
         "rsm-stiffened": (Configuration("rsm-stiffened", method="radau", rtol=1e-7),),
         "chain": (Configuration("chain", segments=5, step=0.01), Configuration("chain", segments=10, step=0.01)),
         "ancf": (Configuration("ancf", elements=2, step=0.01), Configuration("ancf", elements=4, step=0.01)),
+        "beam2d": (Configuration("beam2d", elements=1, step=0.01), Configuration("beam2d", elements=2, step=0.01)),
+        "ffrf": (Configuration("ffrf", modes=1, step=0.02), Configuration("ffrf", modes=1, step=0.01)),
+        "ffrf-stiffened": (Configuration("ffrf-stiffened", modes=1, step=0.01),),
     },
     scaling_counts=(10, 20),
     scaling_end_time=0.5,
@@ -99,6 +102,26 @@ def test_stiffened_row_and_the_campbell_figure(measured):
 
 
 @SLOW
+def test_formulations_against_their_own_references_and_the_ratio_targets(measured):
+    """beam2d and the floating frame are judged against fine runs of their own (their model form
+    is not ANCF's or the chain's), their errors fall with refinement, and each ratio target is
+    the other model's fastest time within the bound over the model's, both from this bench."""
+    _, data = measured
+    own = data.references["fig4-wf2"].own
+    assert set(own) == {"beam2d", "ffrf", "ffrf-stiffened"}
+    assert _row(data, "beam2d elements=2 h=0.01").worst_error < _row(data, "beam2d elements=1 h=0.01").worst_error
+    assert (_row(data, "ffrf h=0.01 modes=1").worst_error
+            < _row(data, "ffrf h=0.02 modes=1").worst_error)
+    targets = {t.name: t for t in data.targets}
+    for name, other in (("beam2d_against_chain_at_1e-3", "chain"), ("ffrf_against_ancf_at_1e-3", "ancf")):
+        target = targets[name]
+        assert target.other == other
+        if target.ratio is not None:
+            assert target.ratio == pytest.approx(target.other_solve_time_s / target.solve_time_s)
+            assert target.met == (target.ratio >= target.target)
+
+
+@SLOW
 def test_pareto_front_is_not_dominated(measured):
     _, data = measured
     rows = [r for r in data.rows if r.model == "chain"]
@@ -122,7 +145,8 @@ def test_files_are_written_and_hold_no_nan(measured):
     for model, slopes in data.scaling.slopes.items():
         assert math.isfinite(slopes.all), model
     assert [t.name for t in data.targets] == ["rsm_speedup_over_rk4", "chain_solve_time_at_1e-3",
-                                              "ancf_solve_time_at_1e-3"]
+                                              "ancf_solve_time_at_1e-3", "beam2d_against_chain_at_1e-3",
+                                              "ffrf_against_ancf_at_1e-3", "ffrf-stiffened_against_ancf_at_1e-3"]
     calibration = json.loads((out / "calibration.json").read_text())
     assert CalibrationRecord.from_json(calibration) == data.calibration
     assert set(calibration["seconds_per_step"]) == {"rsm", "rsm-stiffened", "chain", "ancf", "beam2d", "ffrf",

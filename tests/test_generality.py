@@ -1,10 +1,11 @@
 """Generality: beams far from the paper's one, at default settings (issue 9, tests/generality_design.py).
 
-For each of the 12 beams spun up below and past its theta'_cr: chain and ANCF are verified
-(their own estimated error within 1 % of the peak), within 1 % of the peak of a refined run of
-the same model (segments or elements and step both refined by 2; its own estimate is its
-difference to the default run over 3, Richardson), and within 1 % of each other; the linear
-model's theta'_cr is within 0.5 % of the continuum value.
+For each of the 12 beams spun up below and past its theta'_cr: chain, ANCF and the
+geometrically exact beam2d are verified (their own estimated error within 1 % of the peak),
+within 1 % of the peak of a refined run of the same model (segments or elements and step both
+refined by 2; its own estimate is its difference to the default run over 3, Richardson), and
+within 1 % of each other (beam2d's shear and rotary inertia included: slenderness 150 and up);
+the linear model's theta'_cr is within 0.5 % of the continuum value.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from validation.pipeline.accuracy import relative_error
 from runs import run_models
 from validation.pipeline.runner import open_store, stored_result
 
-SCENES = scenes()
+SCENES = scenes(("chain", "ancf", "beam2d"))
 
 
 @pytest.fixture(scope="module")
@@ -63,3 +64,4 @@ def test_nonlinear_models_are_verified_and_right_at_default_settings(scene, stor
         assert actual < 1e-2, (name, actual)
         assert actual / 3 < 5e-3  # the reference's own estimated error (Richardson)
     assert worst(runs["chain"].result, runs["ancf"].result, scene.outputs) < 1e-2
+    assert worst(runs["beam2d"].result, runs["ancf"].result, scene.outputs) < 1e-2

@@ -29,11 +29,13 @@ def page(tmp_path_factory, store):
 
 def test_every_section_and_file(page):
     text = (page / "README.md").read_text()
-    for title in ("Four models of one beam", "The Campbell diagram", "A spin-up past the critical rate",
+    for title in ("Seven models of one beam", "The Campbell diagram", "A spin-up past the critical rate",
+                  "The same divergence in a second code",
                   "The centrifugal axial force, and how it stiffens", "Foreshortening", "What each term does",
                   "Animation: linear against nonlinear", "Exercises"):
         assert f". {title}" in text, title
-    for name in ("campbell_0.png", "campbell_1.png", "spin_up.png", "tension.png", "foreshortening.png",
+    for name in ("campbell_0.png", "campbell_1.png", "spin_up.png", "floating_frame.png", "tension.png",
+                 "foreshortening.png",
                  "terms_response.png", "terms_frequencies.png", "spin_up.gif", "southwell.csv", "terms.csv"):
         assert (page / name).stat().st_size > 0, name
     assert (page / "spin_up.gif").read_bytes()[:6] == b"GIF89a"

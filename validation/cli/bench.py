@@ -26,7 +26,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def summary_text(bench: BenchRecord) -> str:
     """The references, targets and scaling slopes of a bench record as short tables."""
-    from validation.studies.bench.records import SpeedupTarget
+    from validation.studies.bench.records import RatioTarget, SpeedupTarget
 
     lines = ["references (estimated error of eta_B / xi_B where known)"]
     for name, refs in bench.references.items():
@@ -46,6 +46,8 @@ def summary_text(bench: BenchRecord) -> str:
         detail = number(target.solve_time_s)
         if isinstance(target, SpeedupTarget):
             detail += f" ({target.ratio:.0f}x RK4)"
+        elif isinstance(target, RatioTarget) and target.ratio is not None:
+            detail += f" ({target.other} {number(target.other_solve_time_s)}, {target.ratio:.1f})"
         lines.append(f"  {target.name:28s} {target.fastest or 'none':32s} {detail:>9} {met:>5}")
     if bench.quick:
         lines.append("  not judged in quick mode: " + ", ".join(t.name for t in bench.targets)

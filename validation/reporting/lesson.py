@@ -1,6 +1,6 @@
 """The lesson on geometric stiffening: ``python -m validation lesson``, one page built from the suite's own runs.
 
-It teaches with the four models of one beam what the centrifugal force does to a spinning
+It teaches with the models of one beam what the centrifugal force does to a spinning
 cantilever: the Campbell diagram, a spin-up past the paper model's theta'_cr, the centrifugal
 axial force P(x), foreshortening, what each term of eq. (28) does, an animation of the
 centre line in the rotating frame, and exercises (the scene files of
@@ -110,6 +110,13 @@ def _models_section() -> Section:
          "geometric stiffening": "yes (nonlinear)", "critical rate": "none"},
         {"model": "`ancf`", "what it is": "Exudyn ANCF cable elements, a geometrically exact continuum beam",
          "geometric stiffening": "yes (nonlinear)", "critical rate": "none"},
+        {"model": "`beam2d`", "what it is": "Exudyn's geometrically exact (Simo-Reissner) beam, with shear and "
+         "rotary inertia", "geometric stiffening": "yes (nonlinear)", "critical rate": "none"},
+        {"model": "`ffrf`", "what it is": "Exudyn's floating frame of reference: linear clamped modes in the "
+         "turning frame, as flexible bodies from an FE package enter a multibody code",
+         "geometric stiffening": "no (zero-order)", "critical rate": "yes, its first frequency"},
+        {"model": "`ffrf-stiffened`", "what it is": "the same plus the geometric stiffness of the centrifugal "
+         "tension in modal coordinates", "geometric stiffening": "yes (first-order)", "critical rate": "none"},
     ])
     text = (
         "A spinning beam feels the centrifugal force everywhere along it. Bent sideways by η, each piece "
@@ -119,11 +126,12 @@ def _models_section() -> Section:
         "tension can act on the bending keeps the softening and loses the stiffening: the *zero-order* "
         "model (Kane, Ryan and Banerjee 1987), here the paper's `rsm`, which turns unstable at a critical "
         "rate. Linearising about the stretched steady state instead keeps both (the *consistent* "
-        "linearisation of Padilla and von Flotow): the first-order model `rsm-stiffened`. The two Exudyn "
-        "models keep the exact geometry and need no linearisation. Every model below is the same beam "
-        "(the paper's, Section 4) from one source of segment data."
+        "linearisation of Padilla and von Flotow): the first-order model `rsm-stiffened`. The three "
+        "nonlinear Exudyn models keep the exact geometry and need no linearisation; Exudyn's floating frame "
+        "is the same pair of linear theories in a second, independent code. Every model below is the same "
+        "beam (the paper's, Section 4)."
     )
-    return Section("Four models of one beam", text, table)
+    return Section("Seven models of one beam", text, table)
 
 
 def _campbell_sections(scenes: dict[str, Scene], study: Study, runner: Runner
@@ -203,6 +211,41 @@ def _spin_up_sections(item: SceneResults) -> tuple[list[Section], dict[str, byte
     )
     return [Section("A spin-up past the critical rate", text, image="spin_up.png")], pngs, {
         "spin_up_timeseries.csv": timeseries_frame(item.runs, scene.tip_outputs).to_csv(index=False)}
+
+
+def _floating_frame_section(item: SceneResults) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
+    """The floating-frame pair on the spin-up: the same divergence in a second code, and its cure."""
+    scene, runs = item.scene, item.runs
+    pair = [name for name in ("rsm", "ffrf", "rsm-stiffened", "ffrf-stiffened", "ancf") if name in runs]
+    if not {"ffrf", "ffrf-stiffened"} <= set(pair):
+        return [], {}, {}
+    results = {name: runs[name].result for name in pair}
+    hub = scene.hub.motion()
+    floating, stiffened = results["ffrf"], results["ffrf-stiffened"]
+    frame_rate = critical_rate(scene, "ffrf")
+    pngs = {"floating_frame.png": figures.png(figures.tip_response(
+        f"{scene.name}: the floating frame of reference beside the rigid segment models", results, hub,
+        frame_rate, item.summary["crosses_critical_at"], ("tip_transverse",)))}
+    if floating.status == "diverged":
+        fate = (f"leaves at t = {floating.diverged_at:.2f} s, at {float(hub.angular_velocity(floating.diverged_at)):.3f} "
+                "rad/s" + (f", where the paper's model leaves at t = {results['rsm'].diverged_at:.2f} s"
+                           if results.get("rsm") is not None and results["rsm"].status == "diverged" else ""))
+    else:
+        fate = f"stays bounded in this window (peak {_peak(floating):.3f} m)"
+    others = "; ".join(f"{name} {_peak(results[name]):.4f} m" for name in ("rsm-stiffened", "ancf") if name in results)
+    text = (
+        "The floating frame of reference is how flexible bodies from a finite-element package enter a "
+        "multibody code: the beam's clamped modes ride on a frame that turns with the hub, and Exudyn adds "
+        "the centrifugal, Coriolis and Euler forces of that frame (`ffrf`). Nothing of the rigid segment "
+        "method is in it, yet with linear modes its first frequency is its critical rate, θ̇_cr = "
+        f"{frame_rate:.4f} rad/s here against the continuum's "
+        f"{float(rotating_continuum.frequencies(scene.beam, 0.0, 1)[0]):.4f} rad/s, and on this spin-up it "
+        f"{fate}: the divergence belongs to the linear theory, not to the rigid segments (Kane, Ryan and "
+        "Banerjee 1987 found it this way). Adding the geometric stiffness of the centrifugal tension in modal "
+        "coordinates, the fix of industrial codes (`ffrf-stiffened`), keeps it bounded: peak |η_B| "
+        f"{_peak(stiffened):.4f} m against {others}."
+    )
+    return [Section("The same divergence in a second code", text, image="floating_frame.png")], pngs, {}
 
 
 def _tension_section(scenes: dict[str, Scene]) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
@@ -355,6 +398,7 @@ LESSON_FILES = (
     "index.html", "README.md", "campbell_0.png", "campbell_1.png", "campbell_0.csv", "campbell_1.csv",
     "southwell.csv", "spin_up.png", "spin_up_timeseries.csv", "tension.png", "tension.csv", "foreshortening.png",
     "foreshortening.csv", "terms_response.png", "terms_frequencies.png", "terms.csv", "spin_up.gif",
+    "floating_frame.png",
 )
 
 
@@ -397,7 +441,7 @@ def write_lesson(out: str | Path, *, study: Study = FULL, runner: Runner | None 
     files: dict[str, bytes | str] = {}
     pngs: dict[str, bytes] = {}
     for made in (_campbell_sections(scenes, study, runner), _spin_up_sections(results[SPIN_UP]),
-                 _tension_section(scenes), _foreshortening_section(results[SPIN_UP]),
+                 _floating_frame_section(results[SPIN_UP]), _tension_section(scenes), _foreshortening_section(results[SPIN_UP]),
                  _terms_sections(results, study, runner), _animation_section(results[SPIN_UP], study)):
         sections += made[0]
         pngs |= made[1]

@@ -11,9 +11,10 @@ from validation.pipeline.accuracy import relative_error
 from validation.pipeline.configuration import Configuration
 from validation.pipeline.runner import Runner
 from validation.pipeline.scene import OUTPUTS, Scene
+from validation.pipeline.configuration import resolved, scene_configuration
 from validation.studies.bench.records import (
-    BenchRow, LinearReference, NonlinearReference, SceneReferences, SolveTimeTarget, SpeedupTarget, StiffenedReference,
-    Target,
+    BenchRow, LinearReference, NonlinearReference, RatioTarget, SceneReferences, SolveTimeTarget, SpeedupTarget,
+    StiffenedReference, Target,
 )
 from validation.studies.bench.study import Study, timed
 from validation.support.jsonio import finite_or_none as finite
@@ -23,6 +24,13 @@ RSM_TARGET_ERROR = 1e-6
 RSM_TARGET_SPEEDUP = 1000.0
 NONLINEAR_TARGET_ERROR = 1e-3
 NONLINEAR_TARGET_SOLVE_S = 0.5
+#: Issue 20, on fig4-wf2 within NONLINEAR_TARGET_ERROR: (model, other, least ratio of other's
+#: solve time to the model's): beam2d within the chain's budget, the floating frame 5 times ANCF.
+RATIO_TARGETS = (("beam2d", "chain", 1.0), ("ffrf", "ancf", 5.0), ("ffrf-stiffened", "ancf", 5.0))
+#: The formulations judged against a fine run of their own (their model form differs from the
+#: references above): the default configuration refined by these factors (the step divided).
+OWN_REFINEMENT = {"beam2d": {"elements": 8, "step": 8}, "ffrf": {"modes": 4, "elements": 4, "step": 8},
+                  "ffrf-stiffened": {"modes": 4, "elements": 4, "step": 8}}
 #: Radau's relative tolerance of the linear references (every swept point has rtol >= 1e-8).
 LINEAR_REFERENCE_RTOL = 1e-10
 
@@ -74,10 +82,23 @@ References = dict[str, tuple[SimulationResult, Any]]
 LINEAR_REFERENCES = {"rsm": "linear", "rsm-stiffened": "stiffened"}
 
 
+def own_reference(scene: Scene, runner: Runner, model: str) -> tuple[SimulationResult, str]:
+    """``model``'s default configuration on ``scene`` refined by ``OWN_REFINEMENT``: its result and label."""
+    config = resolved(scene_configuration(model, scene), scene)
+    factors = OWN_REFINEMENT[model]
+    config = replace(config, **{knob: (getattr(config, knob) / factor if knob == "step" else getattr(config, knob) * factor)
+                                for knob, factor in factors.items()})
+    return runner.result(scene, config), config.label()
+
+
 def references(scene: Scene, runner: Runner, study: Study) -> References:
     """The linear and the nonlinear reference of ``scene`` (each result and its record),
-    and the first-order model's own reference when the study sweeps it."""
+    the first-order model's own reference when the study sweeps it, and the own references of
+    the formulations of ``OWN_REFINEMENT`` it sweeps."""
     refs: References = {"linear": linear_reference(scene, runner), "nonlinear": nonlinear_reference(scene, runner, study)}
+    for model in OWN_REFINEMENT:
+        if model in study.sweep:
+            refs[model] = own_reference(scene, runner, model)
     if "rsm-stiffened" in study.sweep:
         stiffened, info = linear_reference(scene, runner, "rsm-stiffened")
         distance = {out.removeprefix("tip_"): finite(relative_error(stiffened, refs["nonlinear"][0], out))
@@ -92,7 +113,7 @@ def measure_scene(scene: Scene, study: Study, refs: References, log) -> tuple[li
     references' records."""
     rows = []
     for model, configs in study.sweep.items():
-        reference = refs[LINEAR_REFERENCES.get(model, "nonlinear")][0]
+        reference = refs[model][0] if model in OWN_REFINEMENT else refs[LINEAR_REFERENCES.get(model, "nonlinear")][0]
         for config in configs:
             result, timing = timed(scene, config, study.repeats)
             errors = {out: relative_error(result, reference, out) for out in OUTPUTS}
@@ -109,7 +130,8 @@ def measure_scene(scene: Scene, study: Study, refs: References, log) -> tuple[li
         rk4 = next(r for r in rows if r.model == "rsm" and r.configuration.method == "rk4")
         linear = replace(linear, distance_to_rk4={"transverse": rk4.error_transverse, "axial": rk4.error_axial})
     stiffened = refs["stiffened"][1] if "stiffened" in refs else None
-    return rows, SceneReferences(linear=linear, nonlinear=refs["nonlinear"][1], stiffened=stiffened)
+    own = {model: refs[model][1] for model in OWN_REFINEMENT if model in refs} or None
+    return rows, SceneReferences(linear=linear, nonlinear=refs["nonlinear"][1], stiffened=stiffened, own=own)
 
 
 def pareto(rows: list[BenchRow], error: str = "error_transverse") -> list[BenchRow]:
@@ -149,4 +171,14 @@ def targets(rows: list[BenchRow]) -> tuple[Target, ...]:
             model=model, error_bound=NONLINEAR_TARGET_ERROR, target_s=NONLINEAR_TARGET_SOLVE_S,
             fastest=hit.label if hit else None, solve_time_s=hit.solve_time_s if hit else None,
             met=bool(hit) and hit.solve_time_s < NONLINEAR_TARGET_SOLVE_S))
+    for model, other, least in RATIO_TARGETS:
+        if not any(r.model == model for r in fig4):
+            continue
+        hit, rival = fastest(model, NONLINEAR_TARGET_ERROR), fastest(other, NONLINEAR_TARGET_ERROR)
+        ratio = rival.solve_time_s / hit.solve_time_s if hit and rival else None
+        out.append(RatioTarget(
+            model=model, other=other, error_bound=NONLINEAR_TARGET_ERROR, fastest=hit.label if hit else None,
+            solve_time_s=hit.solve_time_s if hit else None, other_fastest=rival.label if rival else None,
+            other_solve_time_s=rival.solve_time_s if rival else None, ratio=ratio, target=least,
+            met=ratio is not None and ratio >= least))
     return tuple(out)

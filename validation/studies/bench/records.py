@@ -7,7 +7,7 @@ import statistics
 from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
-from models import LINEAR_MODELS
+from models import FFRF_MODELS, LINEAR_MODELS
 from validation.pipeline.configuration import Configuration
 
 #: Knobs of a configuration a bench row spells out, in the order of bench.json and bench.csv.
@@ -89,7 +89,9 @@ def series_name(config: Configuration) -> str:
         return f"{config.model} Radau, {config.modes} modes" if config.modes else f"{config.model} Radau, full"
     if config.model == "chain":
         return f"chain n={config.segments}"
-    return f"ancf {config.elements} elements"
+    if config.model in FFRF_MODELS:
+        return f"{config.model} {config.modes} modes"
+    return f"{config.model} {config.elements} elements"
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -209,7 +211,29 @@ class SolveTimeTarget(_Record):
         return {k: v for k, v in super().to_json().items() if k != "model"}
 
 
-Target = SpeedupTarget | SolveTimeTarget
+@dataclass(frozen=True, kw_only=True)
+class RatioTarget(_Record):
+    """A model's fastest point within ``error_bound`` against ``other``'s, both measured in the
+    same bench: ``ratio`` = other's solve time over the model's, at least ``target``; a
+    ``fastest`` None: that model has no point within the bound."""
+
+    model: str
+    other: str
+    error_bound: float
+    fastest: str | None
+    solve_time_s: float | None
+    other_fastest: str | None
+    other_solve_time_s: float | None
+    ratio: float | None
+    target: float
+    met: bool
+
+    @property
+    def name(self) -> str:
+        return f"{self.model}_against_{self.other}_at_{_exponent(self.error_bound)}"
+
+
+Target = SpeedupTarget | SolveTimeTarget | RatioTarget
 
 
 def targets_to_json(targets: tuple[Target, ...]) -> dict[str, Any]:
@@ -223,6 +247,8 @@ def targets_from_json(data: dict[str, Any]) -> tuple[Target, ...]:
     for name, value in data.items():
         if name == "rsm_speedup_over_rk4":
             target = SpeedupTarget.from_json(value)
+        elif "_against_" in name:
+            target = RatioTarget.from_json(value)
         else:
             target = SolveTimeTarget.from_json(value | {"model": name.partition("_solve_time_at_")[0]})
         if target.name != name:
@@ -283,6 +309,8 @@ class SceneReferences(_Record):
     linear: LinearReference = _field(LinearReference)
     nonlinear: NonlinearReference = _field(NonlinearReference)
     stiffened: StiffenedReference | None = _field(StiffenedReference, optional=True)
+    #: The formulations judged against a fine run of their own: model -> its configuration.
+    own: dict[str, str] | None = _field(optional=True)
 
 
 @dataclass(frozen=True, kw_only=True)

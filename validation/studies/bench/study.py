@@ -82,6 +82,9 @@ def _sweep(rtols, modal, counts, steps, stiffened, exact_steps) -> dict[str, tup
                                for m, r in stiffened),
         "chain": tuple(Configuration("chain", segments=n, step=h) for n in counts["chain"] for h in steps),
         "ancf": tuple(Configuration("ancf", elements=e, step=h) for e in counts["ancf"] for h in steps),
+        "beam2d": tuple(Configuration("beam2d", elements=e, step=h) for e in counts["beam2d"] for h in steps),
+        **{model: tuple(Configuration(model, modes=m, step=h) for m in counts["ffrf"] for h in steps)
+           for model in ("ffrf", "ffrf-stiffened")},
     }
 
 
@@ -91,7 +94,8 @@ FULL = Study(
     repeats=3,
     sweep=_sweep(
         (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8), (4, 8, 16),
-        {"chain": (5, 10, 20, 40), "ancf": (2, 4, 8, 16)}, (0.02, 0.01, 0.005),
+        {"chain": (5, 10, 20, 40), "ancf": (2, 4, 8, 16), "beam2d": (1, 2, 4, 8), "ffrf": (1, 2, 4)},
+        (0.02, 0.01, 0.005),
         ((None, 1e-4), (None, 1e-6), (None, 1e-7), (None, 1e-8), (4, 1e-6), (4, 1e-8)),
         (2.0, 1.0, 0.5, 0.25, 0.125),
     ),
@@ -114,7 +118,8 @@ QUICK = Study(
     scenes=("fig4-wf2", "fig6-wf2"),
     end_time=3.0,
     repeats=3,
-    sweep=_sweep((1e-4, 1e-6), (8,), {"chain": (5, 10), "ancf": (2, 4)}, (0.02, 0.01), ((None, 1e-7),), (0.5, 0.25)),
+    sweep=_sweep((1e-4, 1e-6), (8,), {"chain": (5, 10), "ancf": (2, 4), "beam2d": (2, 4), "ffrf": (1, 2)},
+                 (0.02, 0.01), ((None, 1e-7),), (0.5, 0.25)),
     reference_change=1e-5,
     reference_start=Configuration("ancf", elements=8, step=0.0025),
     chain_check=Configuration("chain", segments=40),
