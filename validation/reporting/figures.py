@@ -95,6 +95,7 @@ def tip_response(
     axes = axes[:, 0]
     bounded = [r for r in results.values() if r.status == "ok"] or list(results.values())
     end_time = max(r.time[-1] for r in results.values())
+    diverged = [name for name, r in results.items() if r.status == "diverged"]
     for ax, field in zip(axes, outputs):
         label = axis_labels[field]
         for name, result in results.items():
@@ -102,9 +103,10 @@ def tip_response(
             ax.plot(result.time, getattr(result, field), **style)
             if result.status == "diverged":
                 ax.axvline(result.diverged_at, color=style.get("color"), linewidth=0.8)
-                ax.annotate(f"{name} diverged\nt = {result.diverged_at:.2f} s",
+                # one above the other: two models can leave at the same time (rsm and ffrf)
+                ax.annotate(f"{name} diverged, t = {result.diverged_at:.2f} s",
                             xy=(result.diverged_at, 0.0), xycoords=("data", "axes fraction"),
-                            xytext=(4, 4), textcoords="offset points", fontsize=8,
+                            xytext=(4, 4 + 11 * diverged.index(name)), textcoords="offset points", fontsize=8,
                             color=style.get("color"))
         extent = max(float(np.abs(getattr(r, field)).max()) for r in bounded)
         if extent > 0:
@@ -124,7 +126,7 @@ def tip_response(
         rate_ax.set_ylim(0.0, 1.15 * max(hub.max_rate, critical_rate or 0.0))
     handles, labels = axes[0].get_legend_handles_labels()
     rate_handles, rate_labels = rate_ax.get_legend_handles_labels()
-    fig.legend(handles + rate_handles, labels + rate_labels, fontsize=8, ncols=3,
+    fig.legend(handles + rate_handles, labels + rate_labels, fontsize=8, ncols=2 if len(results) > 4 else 3,
                loc="outside lower center")
     axes[-1].set_xlabel("time t [s]")
     axes[-1].set_xlim(0.0, end_time)
