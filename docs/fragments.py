@@ -139,7 +139,8 @@ def bench_targets() -> str:
     rows = []
     for name, t in data["targets"].items():
         other = t.get("other")
-        target = (f"{t['target']:g} times {other}'s time" if other else
+        target = ((f"within {other}'s time" if t["target"] == 1 else f"{t['target']:g} times faster than {other}")
+                  if other else
                   f"{t['target']:g} times faster than RK4" if "target" in t else f"{t['target_s']:g} s")
         if t.get("solve_time_s") is None:
             achieved = "-"
