@@ -53,12 +53,9 @@ def simulate(name: str, beam: BeamParameters, hub: HubProfile, end_time: float, 
 
     Parameters
     ----------
-    name : {"rsm", "rsm-stiffened", "chain", "ancf"}
-        ``rsm``: the paper's linear rigid segment model, eq. (28) (rsm_linear.py);
-        ``rsm-stiffened``: the same plus the geometric stiffness of the centrifugal force, the
-        first-order model (rsm_stiffened.py, docs/stiffened-model.md);
-        ``chain``: the same segment chain as Exudyn rigid bodies and spring-dampers;
-        ``ancf``: Exudyn ANCF cable elements. Exudyn is imported only for the last two.
+    name : str
+        A key of ``MODEL_MODULES`` (each module says what its model is); Exudyn is imported
+        only for the Exudyn models (all but ``rsm`` and ``rsm-stiffened``).
     beam : BeamParameters
         Beam, hub radius r and tip mass m_T (the physics; the discretisation is an option).
     hub : HubProfile
@@ -75,8 +72,10 @@ def simulate(name: str, beam: BeamParameters, hub: HubProfile, end_time: float, 
 
         * ``segments`` (``rsm``, ``rsm-stiffened``, ``chain``): n of eq. (2), an integer >= 1,
           default 20: n + 1 rigid segments, segment 0 on the hub (``segments.segment_data``);
-        * ``elements`` (``ancf``): number of ANCF elements, default 8;
-        * ``step`` (``chain``, ``ancf``): time step h, s (default ``models.scales.exudyn_step``).
+        * ``elements``: ``ancf``'s, default 8; ``beam2d``'s (``run_options``), of ``element_order``
+          1 or 2 (default 2); the floating frame's mesh (``ffrf_basis.DEFAULT_ELEMENTS``);
+        * ``modes`` (floating frame): clamped bending modes, default ``scales.ffrf_modes``;
+        * ``step`` (the Exudyn models): time step h, s (default ``models.scales.exudyn_step``).
 
         Every model:
 
@@ -89,9 +88,8 @@ def simulate(name: str, beam: BeamParameters, hub: HubProfile, end_time: float, 
         * ``shape_points``: None (default) or K >= 2: also return the centre line
           ``SimulationResult.shape`` at K equally spaced material points from A to B;
         * ``max_steps``: None (default) or an integer >= 1, a step budget: past that many steps
-          (Radau and RK4: steps taken; ``chain`` and ``ancf``: step attempts, each a Newton
-          solve) the run ends ``failed`` with a message naming it and
-          ``solver_stats["max_steps_reached"]``: a bounded, machine-independent time.
+          (Radau and RK4: steps taken; the Exudyn models: step attempts, each a Newton solve)
+          the run ends ``failed`` (``solver_stats["max_steps_reached"]``): a bounded time.
 
         ``rsm`` and ``rsm-stiffened``:
 
@@ -110,14 +108,14 @@ def simulate(name: str, beam: BeamParameters, hub: HubProfile, end_time: float, 
           ``"hub_acceleration"`` (theta'' (f_a - G v)); default the model's own set: ``rsm``
           all but the stiffening, ``rsm-stiffened`` all four (rsm_matrices.TERMS).
 
-        ``chain`` and ``ancf`` (generalized-alpha, see exudyn_common.py):
+        The Exudyn models (generalized-alpha, see exudyn_common.py):
 
         * ``spectral_radius``: rho_inf in [0, 1), default 0.7;
         * ``newton_tolerance``: absolute Newton residual tolerance, N (default: scaled
           from the centrifugal load and the round-off of the stiffest spring);
         * ``adaptive_step``: halve the step after a failed Newton solve (default True);
-        * ``damping``: stiffness-proportional damping time beta, s (default 0);
-        * ``energy_recorder``: an ``exudyn_energy.EnergyRecorder`` to fill (diagnostics).
+        * ``damping``, ``energy_recorder`` (chain, ancf, beam2d): stiffness-proportional damping
+          time beta, s (default 0); an ``exudyn_energy.EnergyRecorder`` to fill (diagnostics).
 
     Returns
     -------

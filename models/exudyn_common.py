@@ -1,9 +1,10 @@
-"""Exudyn plumbing shared by the rigid segment chain (exudyn_chain.py) and the ANCF beam
-(exudyn_ancf.py): prescribed hub drive, tip sensor, solver settings, run and result.
+"""Exudyn plumbing shared by the Exudyn models (exudyn_chain.py, exudyn_ancf.py, exudyn_beam2d.py,
+exudyn_ffrf.py): prescribed hub drive, tip sensor, solver settings, run and result.
 
-Both models are geometrically nonlinear and written in inertial coordinates; the hub
-(segment 0 of the paper, or the clamp of the ANCF beam) is a rigid body whose rotation
-is prescribed to theta(t) of the ``HubProfile``. The tip point B is sampled at every
+The chain, ANCF and beam2d are geometrically nonlinear and written in inertial coordinates;
+the hub (segment 0 of the paper, or the clamp of the continuum beams) is a rigid body whose
+rotation is prescribed to theta(t) of the ``HubProfile`` (the floating frame's reference node
+is driven the same way, ``drive_node``). The tip point B is sampled at every
 accepted step and rotated by -theta(t) into the rotating frame O xi eta (eqs. 10, 11).
 
 Solver settings (``SolverOptions``, ``simulation_settings``, ``newton_tolerance``), each

@@ -17,7 +17,7 @@ class SimulationResult:
     Attributes
     ----------
     model : str
-        Model name (``rsm``, ``chain``, ``ancf``).
+        Model name (a key of ``models.MODEL_MODULES``).
     time : ndarray
         Output times, s; ends at the last output time reached.
     tip_transverse : ndarray

@@ -9,6 +9,7 @@ import sys
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
+from models import MODEL_MODULES
 from validation.cli.common import add_store_argument, folder_argument, runner, stdout_to_stderr
 
 #: The beam of the paper (Section 4, m_T = 0, n = 20).
@@ -34,7 +35,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="hub rates in rad/s: a comma-separated list, or START:STOP:STEP with STOP included "
                              "(default 25 rates from 0 to 3 omega_1(0))")
     parser.add_argument("--models", metavar="LIST",
-                        help="comma-separated models (default rsm,rsm-stiffened,chain,ancf)")
+                        help="comma-separated models (default every model: " + ",".join(MODEL_MODULES) + ")")
     parser.add_argument("--modes", type=_modes, default=DEFAULT_MODES, metavar="K",
                         help=f"bending modes per model, 1..{MAX_MODES} (default {DEFAULT_MODES})")
     parser.add_argument("--dimensionless", action="store_true",
@@ -98,8 +99,8 @@ def _format(title: str, frame: pd.DataFrame, critical: dict[str, float], southwe
 
     models = list(dict.fromkeys(frame["model"]))
     lines = [title, f"frequencies {unit} in the rotating frame; '-' = unstable (or not found); method: eigen (rsm, "
-                    "rsm-stiffened, continuum), identified (chain, ancf: matrix pencil on a free vibration after a tap "
-                    "of the hub)"]
+                    "rsm-stiffened, continuum), identified (the Exudyn models: matrix pencil on a free vibration after "
+                    "a tap of the hub)"]
     lines += [f"theta'_cr of {name}: {rate / scale:.4f} {unit} (where its mode 1 reaches zero)"
               for name, rate in critical.items()]
     lines.append(f"{'rate':>9} {'mode':>4} " + " ".join(f"{m:>14}" for m in models))

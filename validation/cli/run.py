@@ -6,6 +6,7 @@ import argparse
 import contextlib
 from pathlib import Path
 
+from models import MODEL_MODULES
 from validation.cli.common import (
     add_out_argument, add_store_argument, add_workers_argument, number, runner, stdout_to_stderr,
 )
@@ -21,7 +22,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--models", metavar="LIST",
-        help="comma-separated models to run instead of each scene's [run] models (rsm,rsm-stiffened,chain,ancf)",
+        help="comma-separated models to run instead of each scene's [run] models (" + ",".join(MODEL_MODULES) + ")",
     )
     add_out_argument(parser, DEFAULT_OUT, "output folder; writes DIR/<scene>/timeseries.csv, summary.json and, with "
                      "the shape output, shape.npz")

@@ -10,7 +10,8 @@ count first (mode 1 of the paper's model past theta'_cr).
 
 * ``rsm``, ``rsm-stiffened`` (method ``eigen``): the eigenproblem about the steady state of
   eq. (28), with the gyroscopic matrix (``models.rsm_linear.frequencies``).
-* ``chain``, ``ancf`` (method ``identified``): they are written in inertial coordinates, so a
+* the Exudyn models (method ``identified``): they are written in inertial coordinates (the
+  floating frame's modes on a turning frame), so a
   linearisation about the rotating steady state is not time-invariant in their
   coordinates. Instead each runs a small free vibration at the constant rate W and the
   frequencies of eta_B are identified (``identify``): the beam starts at its relative
