@@ -120,8 +120,9 @@ class ModalBeam:
 
 @lru_cache(maxsize=32)
 def modal_beam(beam: BeamParameters, modes: int, elements: int = DEFAULT_ELEMENTS) -> ModalBeam:
-    """The floating frame's model of ``beam`` with ``modes`` clamped modes (1..``MAX_MODES``, at
-    most the mesh's 2 x ``elements`` free coordinates) on ``elements`` elements (1..``MAX_ELEMENTS``)."""
+    """The floating frame's model of ``beam`` with ``modes`` clamped bending modes (1..``MAX_MODES``,
+    at most the mesh's ``elements`` free transverse coordinates) on ``elements`` elements
+    (1..``MAX_ELEMENTS``)."""
     modes = require_int("ffrf", "modes", modes, low=1)
     if modes > MAX_MODES:
         raise ValueError(f"ffrf.modes = {modes!r}: must be an integer in 1..{MAX_MODES}")
