@@ -102,11 +102,6 @@ class BeamParameters:
         return self.density * self.second_moment
 
     @property
-    def slenderness(self) -> float:
-        """L / k with the radius of gyration k = sqrt(I_z / A)."""
-        return self.length / (self.second_moment / self.area) ** 0.5
-
-    @property
     def beam_mass(self) -> float:
         """rho A L, kg (without the tip mass)."""
         return self.mass_per_length * self.length

@@ -12,7 +12,7 @@ clamped modes vanish at the root, so the beam is clamped at radius r. B is the l
 node (``MarkerSuperElementPosition``). Why this node: with linear constraints on the frame
 and the modal coordinates in it, the tangent stiffness does not turn with the hub, and the
 Jacobian is kept over steps (``ExudynModel.jacobian_per_step``); a hub body joined to an
-Euler-parameter frame needs one per step, and costs about twice as much per run.
+Euler-parameter frame needs one per step.
 
 * ``ffrf``: as Exudyn gives it. Linear modes feel the centrifugal softening and no
   stiffening: past ``ffrf_basis.ModalBeam.critical_rate`` the run diverges, as the paper's
@@ -91,7 +91,7 @@ def build(beam: BeamParameters, hub: HubProfile, *, modes: int, stiffening: bool
 
 def _stiffening_force(modal: ModalBeam, hub: HubProfile):
     """The object's ``forceUserFunction``: -theta'(t)^2 K_G,red q on the modal coordinates."""
-    geometric = np.asarray(modal.geometric)
+    geometric = modal.geometric
     out = np.zeros(_RIGID + geometric.shape[0])
 
     def force(mbs, t, itemNumber, q, q_t):  # Exudyn's signature; it copies the vector returned

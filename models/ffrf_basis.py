@@ -24,10 +24,9 @@ over those translations. A beam's bending needs the cross-section rotations too,
   its tip's axial motion would be zero however many modes it keeps. Each vector is scaled to
   a largest nodal displacement of 1, so the modal coordinates are in metres and their
   equations in newtons. The knob, the mesh and the step are what the verification studies;
-  the axial modes past the first are not (measured: they move the tip's axial motion by
-  1e-5 to 2e-5 of its peak, docs/beam-formulations.md; static corrections of the Coriolis
-  force of each mode, tried, made the axial motion converge in m at order 0.3, too slowly to
-  estimate).
+  the axial modes past the first are not (what they change is measured in
+  docs/beam-formulations.md; static corrections of the Coriolis force of each mode, tried,
+  made the axial motion converge in m too slowly to estimate).
 
 The linear floating frame feels the centrifugal softening -W^2 Psi^T M Psi (part of its
 inertia terms) and no stiffening, so it loses stability where W reaches its first frequency
@@ -61,8 +60,8 @@ MAX_MODES = 32
 MAX_ELEMENTS = 768
 #: Axial modes in every basis: the stretch's own dynamics; taken by frequency among the
 #: bending modes instead, the first axial mode would enter the basis only past some m (about
-#: 12 on the paper's beam) and change the tip's axial motion there by 1e-4 of its peak, a jump
-#: no study of coarser bases foresees.
+#: 12 on the paper's beam) and change the tip's axial motion there, a jump no study of coarser
+#: bases foresees.
 AXIAL_MODES = 1
 #: A static correction whose part outside the modes has less than this M-norm (relative) is dropped.
 DEPENDENT = 1e-10

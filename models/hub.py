@@ -106,7 +106,7 @@ class SpinUp:
     def angular_velocity_with(self, t, ops: MathOps):
         w0, change, tf = self.initial_rate, self.final_rate - self.initial_rate, self.ramp_time
         phase = 2 * math.pi * ops.minimum(t, tf) / tf
-        return ops.where(t <= tf, w0 + change * (t / tf - ops.sin(phase) / (2 * math.pi)), self.final_rate + 0.0 * t)
+        return ops.where(t <= tf, w0 + change * (t / tf - ops.sin(phase) / (2 * math.pi)), self.final_rate)
 
     def angular_acceleration_with(self, t, ops: MathOps):
         change, tf = self.final_rate - self.initial_rate, self.ramp_time
@@ -146,10 +146,6 @@ class ConstantRate:
 
     def angular_velocity(self, t: ArrayLike) -> np.ndarray:
         return np.full_like(np.asarray(t, dtype=float), self.rate)
-
-    def angular_velocity_with(self, t, ops: MathOps):
-        """theta_dot(t) = rate, rad/s, as an expression in t (``ops`` unused)."""
-        return self.rate + 0.0 * t
 
     def angular_acceleration(self, t: ArrayLike) -> np.ndarray:
         return np.zeros_like(np.asarray(t, dtype=float))

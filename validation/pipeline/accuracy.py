@@ -60,8 +60,8 @@ def relative_error(result: SimulationResult, reference: SimulationResult, output
 
 def start(config: Configuration) -> Configuration:
     """Where the search starts for the resolved scene configuration ``config``: the chain at
-    n = 10, ANCF at 4 and beam2d at 2 elements, the floating frame at one mode, with twice the physics step, the linear models at the
-    scene's n with Radau at 1e-5 and 4 modes."""
+    n = 10, ANCF at 4 and beam2d at 2 elements, the floating frame at one mode, each with twice
+    the physics step; the linear models at the scene's n with Radau at 1e-5 and 4 modes."""
     if config.model == "chain":
         return replace(config, segments=10, step=2 * config.step)
     if config.model == "ancf":

@@ -105,7 +105,7 @@ def scene_configuration(model: str, scene) -> Configuration:
     if model == "beam2d":
         return Configuration(model, elements=grid.beam2d_elements, step=grid.step)
     if model in FFRF_MODELS:
-        return Configuration(model, modes=grid.ffrf_modes, step=grid.step)
+        return Configuration(model, modes=grid.ffrf_modes, elements=ffrf_basis.DEFAULT_ELEMENTS, step=grid.step)
     if model == "chain":
         return Configuration(model, step=grid.step)
     return Configuration(model)
@@ -118,7 +118,7 @@ def resolved(config: Configuration, scene) -> Configuration:
     values = {knob: getattr(config, knob) for knob in KNOBS[config.model]}
     if "segments" in values and values["segments"] is None:
         values["segments"] = scene.discretisation.segments
-    if "elements" in values and values["elements"] is None and config.model not in FFRF_MODELS:
+    if "elements" in values and values["elements"] is None:
         values["elements"] = scene_configuration(config.model, scene).elements
     if config.model in LINEAR_MODELS:
         values["method"] = values["method"] or rsm_linear.default_method(values["modes"])
@@ -131,10 +131,8 @@ def resolved(config: Configuration, scene) -> Configuration:
     else:
         if values["step"] is None:
             values["step"] = scales.exudyn_step(scene.beam, scene.hub.motion())
-        if config.model in FFRF_MODELS:
-            values["modes"] = values["modes"] or scene.discretisation.ffrf_modes or scales.ffrf_modes(
-                scene.beam, scene.hub.motion())
-            values["elements"] = values["elements"] or ffrf_basis.DEFAULT_ELEMENTS
+        if config.model in FFRF_MODELS and values["modes"] is None:
+            values["modes"] = scene.discretisation.ffrf_modes or scales.ffrf_modes(scene.beam, scene.hub.motion())
     return Configuration(config.model, **values)
 
 

@@ -19,7 +19,8 @@ def critical_rate(scene: Scene, model: str) -> float | None:
     (``ffrf_basis.ModalBeam.critical_rate``).
     """
     if model == "ffrf":
-        return ffrf_basis.modal_beam(scene.beam, resolved(scene_configuration(model, scene), scene).modes).critical_rate
+        config = resolved(scene_configuration(model, scene), scene)
+        return ffrf_basis.modal_beam(scene.beam, config.modes, config.elements).critical_rate
     if model not in LINEAR_MODELS:
         return None
     terms = models.default_terms(model) if scene.run.terms is None else scene.run.terms
