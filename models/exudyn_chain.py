@@ -39,7 +39,7 @@ from models.hub import HubProfile
 from models.result import SimulationResult
 from models.rsm_matrices import TERMS, equations
 from models.run_options import DEFAULT_SEGMENTS, check_initial_state, check_segments
-from models.segments import material_points, segment_data
+from models.segments import hub_segment_inertia, material_points, segment_data
 
 
 def build(beam: BeamParameters, segments: int, hub: HubProfile, *, damping: float = 0.0,
@@ -65,7 +65,7 @@ def build(beam: BeamParameters, segments: int, hub: HubProfile, *, damping: floa
     beta = require_range("exudyn_chain", "damping", damping, low=0.0, what=">= 0 s")
     data = segment_data(beam, segments)
     system, mbs = new_system()
-    drive = add_driven_hub(mbs, hub)
+    drive = add_driven_hub(mbs, hub, carried_inertia=hub_segment_inertia(beam, segments))
     start = initial_motion(hub)
     stretch = np.zeros(data.n)
     if check_initial_state(initial_state) == "steady":

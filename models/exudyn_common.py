@@ -65,13 +65,17 @@ from exudyn.itemInterface import (
     ObjectConnectorCoordinate,
     ObjectJointGeneric,
     ObjectRigidBody2D,
+    LoadTorqueVector,
     SensorMarker,
+    SensorNode,
 )
 
 from models import scales
 from models._checks import require_range
 from models.beam import BeamParameters
 from models.hub import HubProfile, MathOps
+from models.exudyn_energy import EnergyRecorder
+from models.hub_torque import TorqueHub, balances
 from models.result import SimulationResult
 from models.run_options import (
     check_max_steps, divergence_threshold as threshold_of, max_steps_message, sample_times, shape_coordinates,
@@ -135,13 +139,17 @@ SOLVER_OPTIONS = tuple(f.name for f in fields(SolverOptions))
 class HubDrive:
     """Items of the driven hub: node, body, and the angle constraint on the node's coordinate
     ``angle_coordinate``; ``symbolic``: the constraint's offset is theta(t) as Exudyn's symbolic
-    function (``prescribe_angle``), else the pre-step function sets it."""
+    function (``prescribe_angle``), else the pre-step function sets it. A torque-driven hub has
+    no angle constraint but a ``torque_load`` (its value set by the pre-step function) and the
+    ``TorqueHub`` it stands for."""
 
     node: int
     body: int
-    angle_constraint: int
+    angle_constraint: int | None
     symbolic: bool
     angle_coordinate: int = 2
+    torque_load: int | None = None
+    torque_hub: TorqueHub | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -174,6 +182,9 @@ class ExudynModel:
     jacobian_per_step : bool
         Update the Newton Jacobian at every step (coordinates whose tangent stiffness turns
         with the hub); False: only when Newton converges slowly (coordinates in the frame).
+    hub_sensors : tuple of int
+        A torque-driven hub's node coordinates and velocities, stored at every step (empty
+        for a prescribed hub, whose angle and rate are the profile's).
     """
 
     name: str
@@ -187,6 +198,7 @@ class ExudynModel:
     stiffest_spring: float
     energy_terms: Callable | None = None
     jacobian_per_step: bool = True
+    hub_sensors: tuple[int, ...] = ()
 
 
 def new_system() -> tuple[exu.SystemContainer, exu.MainSystem]:
@@ -210,8 +222,10 @@ class InitialMotion:
         return [-self.rate * float(point[1]), self.rate * float(point[0])]
 
 
-def initial_motion(hub: HubProfile) -> InitialMotion:
-    """The hub state at t = 0 of ``hub``."""
+def initial_motion(hub: HubProfile | TorqueHub) -> InitialMotion:
+    """The hub state at t = 0 of ``hub`` (a torque-driven hub starts at angle 0)."""
+    if isinstance(hub, TorqueHub):
+        return InitialMotion(angle=0.0, direction=np.array([1.0, 0.0]), rate=hub.initial_rate)
     angle = float(hub.angle(0.0))
     return InitialMotion(
         angle=angle,
@@ -234,11 +248,14 @@ def axial_marker(mbs: exu.MainSystem, body: int, x: float) -> int:
     return mbs.AddMarker(MarkerBodyRigid(bodyNumber=body, localPosition=[x, 0.0, 0.0]))
 
 
-def add_driven_hub(mbs: exu.MainSystem, hub: HubProfile) -> HubDrive:
-    """Add the hub: a rigid body at O with x = y = 0 and angle theta(t) prescribed.
+def add_driven_hub(mbs: exu.MainSystem, hub: HubProfile | TorqueHub, carried_inertia: float = 0.0) -> HubDrive:
+    """Add the hub: a rigid body at O with x = y = 0 and angle theta(t) prescribed, or free
+    under the torque of a ``TorqueHub``.
 
-    Its mass and inertia (1 kg, 1 kg m^2) only change the constraint reactions.
-    Its angle constraint's offset is theta(t) (``prescribe_angle``).
+    Prescribed: its mass and inertia (1 kg, 1 kg m^2) only change the constraint reactions;
+    its angle constraint's offset is theta(t) (``prescribe_angle``). Torque-driven: its inertia
+    is J_hub plus ``carried_inertia`` (kg m^2, what the model fixes to the hub: the chain's
+    segment 0) and a ``LoadTorqueVector`` turns it (``torque_per_step``).
     """
     start = initial_motion(hub)
     node = mbs.AddNode(
@@ -246,8 +263,27 @@ def add_driven_hub(mbs: exu.MainSystem, hub: HubProfile) -> HubDrive:
             initialCoordinates=[0.0, 0.0, start.angle], initialVelocities=[0.0, 0.0, start.rate]
         )
     )
-    body = mbs.AddObject(ObjectRigidBody2D(mass=1.0, inertia=1.0, nodeNumber=node))
-    return drive_node(mbs, node, body, hub, coordinates=3, angle_coordinate=2)
+    if not isinstance(hub, TorqueHub):
+        body = mbs.AddObject(ObjectRigidBody2D(mass=1.0, inertia=1.0, nodeNumber=node))
+        return drive_node(mbs, node, body, hub, coordinates=3, angle_coordinate=2)
+    body = mbs.AddObject(ObjectRigidBody2D(mass=1.0, inertia=hub.inertia + carried_inertia, nodeNumber=node))
+    ground = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=mbs.AddNode(NodePointGround()), coordinate=0))
+    for k in range(2):
+        mbs.AddObject(ObjectConnectorCoordinate(
+            markerNumbers=[ground, mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node, coordinate=k))]))
+    # the first step's torque is in place before the solver computes the initial accelerations
+    load = mbs.AddLoad(LoadTorqueVector(markerNumber=axial_marker(mbs, body, 0.0),
+                                        loadVector=[0.0, 0.0, float(hub.torque_at(0.0))]))
+    return HubDrive(node=node, body=body, angle_constraint=None, symbolic=False, torque_load=load, torque_hub=hub)
+
+
+def torque_per_step(hub: TorqueHub, start: float, end: float) -> float:
+    """The torque of a step from ``start`` to ``end`` (s): its mean over the step, N m, so each
+    step gets the table's impulse exactly; a torque switched off inside a step still leaves
+    generalized-alpha's O(h) error in the hub's momentum (its acceleration carries over)."""
+    if end <= start:
+        return float(hub.torque_at(start))
+    return float(hub.impulse(end) - hub.impulse(start)) / (end - start)
 
 
 def drive_node(mbs: exu.MainSystem, node: int, body: int, hub: HubProfile, *, coordinates: int,
@@ -309,11 +345,17 @@ def finish_model(
 
     tip_sensor = sensor(tip_marker)
     shape_sensors = tuple(sensor(marker) for marker in shape_markers)
+    hub_sensors = ()
+    if hub.torque_load is not None:  # the angle is an unknown: sampled as B is
+        hub_sensors = tuple(mbs.AddSensor(SensorNode(nodeNumber=hub.node, outputVariableType=kind, writeToFile=False,
+                                                     storeInternal=True))
+                            for kind in (exu.OutputVariableType.Coordinates, exu.OutputVariableType.Coordinates_t))
     mbs.Assemble()
     return ExudynModel(
         name=name, system=system, mbs=mbs, hub=hub, tip_marker=tip_marker,
         tip_sensor=tip_sensor, shape_sensors=shape_sensors, tip_position=tip_position,
         stiffest_spring=stiffest_spring, energy_terms=energy_terms, jacobian_per_step=jacobian_per_step,
+        hub_sensors=hub_sensors,
     )
 
 
@@ -405,10 +447,19 @@ def simulate_model(
     build_time = time.perf_counter() - start
     tolerance = options.newton_tolerance or newton_tolerance(model, beam, hub)
     caught: list[BaseException] = []
-    if energy_recorder is not None:
-        energy_recorder.attach(model.mbs, model.energy_terms, hub, times, options.step,
-                               guard=lambda function: _guarded(function, caught))
-    return _integrate(model, hub, times, bound, tolerance, options, build_time, caught)
+    torque = isinstance(hub, TorqueHub) and model.energy_terms is not None
+    recorder = EnergyRecorder() if torque and energy_recorder is None else energy_recorder
+    if recorder is not None:
+        recorder.attach(model.mbs, model.energy_terms, hub, times, options.step,
+                        guard=lambda function: _guarded(function, caught))
+    result = _integrate(model, hub, times, bound, tolerance, options, build_time, caught)
+    if not torque or not len(recorder.sample_times):
+        return result
+    # the run's own checks: angular momentum and energy against the torque's impulse and work
+    inertia = float(model.mbs.GetObjectParameter(model.hub.body, "physicsInertia"))
+    momentum, energy = recorder.totals(result.time, result.hub_rate, inertia)
+    return replace(result, solver_stats=result.solver_stats | balances(hub, result.time, result.hub_rate, momentum,
+                                                                       energy))
 
 
 def _guarded(function: Callable[[exu.MainSystem, float], bool], caught: list[BaseException],
@@ -521,7 +572,12 @@ def _integrate(
     run = _solve(model, hub, end_time, threshold, tolerance, options, caught)
     data, points, message = _stored_samples(model, run.message)
     t = data[:, 0]
-    theta = hub.angle(t)
+    if model.hub_sensors:
+        angle, rate = (np.asarray(model.mbs.GetSensorStoredData(k), dtype=float).reshape(-1, 4)[: len(t), 3]
+                       for k in model.hub_sensors)
+        theta = angle
+    else:
+        theta = hub.angle(t)
     axial, eta = _rotating_frame(theta, data[:, 1], data[:, 2])
     axial -= model.tip_position
 
@@ -560,6 +616,8 @@ def _integrate(
         message=message,
         solver_stats=_solver_stats(run, accepted, tolerance, options, end_time),
         shape=None if points is None else _shape(times, t, theta, points),
+        hub_angle=_resample(times, t, theta) if model.hub_sensors else hub.angle(times),
+        hub_rate=_resample(times, t, rate) if model.hub_sensors else hub.angular_velocity(times),
     )
 
 
@@ -575,7 +633,10 @@ def _solve(model: ExudynModel, hub: HubProfile, end_time: float, threshold: floa
     def pre_step(mbs: exu.MainSystem, t: float) -> bool:
         nonlocal attempts, budget_spent
         attempts += 1
-        if not drive.symbolic:
+        if drive.torque_load is not None:
+            start = mbs.systemData.GetTime(exu.ConfigurationType.StartOfStep)
+            mbs.SetLoadParameter(drive.torque_load, "loadVector", [0.0, 0.0, torque_per_step(drive.torque_hub, start, t)])
+        elif not drive.symbolic:
             mbs.SetObjectParameter(drive.angle_constraint, "offset", float(hub.angle(t)))
         # Exudyn stops after the step whose pre-step function returns False (t is its end), so
         # the budget's last attempt still runs; one that ends the run is no stop

@@ -375,6 +375,15 @@ class EnergyRecorder:
 
         mbs.SetPostStepUserFunction(guard(post_step))
 
+    def totals(self, times: np.ndarray, rate: np.ndarray, hub_inertia: float) -> tuple[np.ndarray, np.ndarray]:
+        """The total angular momentum about O (kg m^2/s) and energy (J) at ``times`` (s) of a run
+        whose hub, of inertia ``hub_inertia`` (kg m^2), turns at ``rate`` (rad/s) there: the
+        recorded L_z, T, V, linear in between, plus the hub's own."""
+        t = self.sample_times
+        Lz, T, V = (np.interp(times, t, [getattr(e, name) for e in self._terms])
+                    for name in ("angular_momentum", "kinetic_energy", "elastic_energy"))
+        return hub_inertia * rate + Lz, 0.5 * hub_inertia * rate**2 + T + V
+
     @property
     def sample_times(self) -> np.ndarray:
         """Times of the evaluated steps, s."""

@@ -38,6 +38,7 @@ from models.exudyn_common import SOLVER_OPTIONS, ExudynModel, drive_node, finish
     simulate_model
 from models.ffrf_basis import DEFAULT_ELEMENTS, ModalBeam, modal_beam
 from models.hub import HubProfile
+from models.hub_torque import TorqueHub
 from models.result import SimulationResult
 from models.run_options import check_initial_state
 
@@ -133,6 +134,9 @@ def simulate_ffrf(stiffening: bool, beam: BeamParameters, hub: HubProfile, end_t
     (``ffrf-stiffened``); ``modes`` None: ``scales.ffrf_modes``; ``options``: those of
     ``exudyn_common.simulate_model``."""
     check_initial_state(initial_state)
+    if isinstance(hub, TorqueHub):
+        raise ValueError("simulate: a torque-driven hub (TorqueHub) is not modelled by the floating frame (its "
+                         "reference node's angle is prescribed); use chain, ancf, beam2d, rsm or rsm-stiffened")
     count = scales.ffrf_modes(beam, hub) if modes is None else modes
     modal_beam(beam, count, elements)  # a bad count is refused before Exudyn builds anything
     return simulate_model(

@@ -18,6 +18,7 @@ from scipy.integrate import DenseOutput, OdeSolver
 from scipy.optimize import brentq
 
 from models.exact import ModalDense
+from models.hub import HubProfile
 from models.run_options import max_steps_message
 
 #: The first outputs of every ``OdeProblem``: eta_B and xi_B - xi_B(0).
@@ -132,15 +133,17 @@ class OdeProblem:
     fallback: Callable[[float, np.ndarray, float, float], OdeSolver] | None = None
 
 
-def phases(ramp_time: float | None, end_time: float, ramp_steps: int) -> tuple[tuple[float, float], ...]:
-    """Phases of a run to ``end_time`` (s): the ramp [0, t_f] with steps of at most
-    t_f / ``ramp_steps``, then the rest with no bound; one phase without a ramp."""
-    if ramp_time is None:
-        return ((end_time, np.inf),)
-    bound = ramp_time / ramp_steps
-    if ramp_time >= end_time:
-        return ((end_time, bound),)
-    return ((ramp_time, bound), (end_time, np.inf))
+def phases(hub: HubProfile, end_time: float, ramp_steps: int) -> tuple[tuple[float, float], ...]:
+    """Phases of a run to ``end_time`` (s): one per piece of the profile (``hub.Piece``), a
+    varying piece of time scale t_f with steps of at most t_f / ``ramp_steps``, a constant
+    one with no bound; the last is cut at ``end_time``."""
+    out = []
+    for piece in hub.pieces:
+        bound = np.inf if piece.constant else piece.scale / ramp_steps
+        out.append((min(piece.end, end_time), bound))
+        if piece.end >= end_time:
+            break
+    return tuple(out)
 
 
 def solvers(problem: OdeProblem) -> Iterator[OdeSolver]:

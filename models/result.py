@@ -43,6 +43,10 @@ class SimulationResult:
         Centre line at the output times, (len(time), K, 2): xi and eta (m) in the rotating
         frame of K material points from the clamp A to the free end B (option
         ``shape_points``); None when not asked for.
+    hub_angle, hub_rate : ndarray or None
+        theta (rad) and theta_dot (rad/s) of the hub at the output times: the profile's for a
+        prescribed hub, the model's unknowns for a torque-driven one (``hub_torque``); None
+        only for a result made without them (an empty failure).
     """
 
     model: str
@@ -57,6 +61,8 @@ class SimulationResult:
     message: str = ""
     solver_stats: dict = field(default_factory=dict)
     shape: np.ndarray | None = None
+    hub_angle: np.ndarray | None = None
+    hub_rate: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         n = len(self.time)
@@ -64,7 +70,16 @@ class SimulationResult:
             raise ValueError("SimulationResult: time and tip series must have equal length")
         if self.shape is not None and (self.shape.ndim != 3 or self.shape.shape[0] != n or self.shape.shape[2] != 2):
             raise ValueError(f"SimulationResult.shape: must be (len(time), points, 2), not {self.shape.shape}")
-        for name in ("time", "tip_transverse", "tip_axial", "shape"):
+        for name in ("hub_angle", "hub_rate"):
+            value = getattr(self, name)
+            if value is None and n == 0:
+                value = np.zeros(0)
+            if value is not None:
+                value = np.asarray(value, dtype=float)
+                if value.shape != (n,):
+                    raise ValueError(f"SimulationResult.{name}: must have the {n} samples of time, not {value.shape}")
+                object.__setattr__(self, name, value)
+        for name in ("time", "tip_transverse", "tip_axial", "shape", "hub_angle", "hub_rate"):
             value = getattr(self, name)
             if value is not None and not np.all(np.isfinite(value)):
                 raise ValueError(f"SimulationResult.{name}: contains NaN or inf")

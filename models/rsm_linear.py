@@ -33,11 +33,12 @@ from scipy.integrate import Radau
 from scipy.linalg import eigvals_banded
 from scipy.sparse.linalg import eigs, eigsh
 
-from models import rsm_reduced, scales
+from models import rsm_free_hub, rsm_reduced, scales
 from models._checks import require_range
 from models._threads import single_blas_thread
 from models.beam import BeamParameters
-from models.hub import HubProfile
+from models.hub import HubProfile, piece_after
+from models.hub_torque import TorqueHub
 from models.collocation import ExponentialCollocation, LinearRemainder
 from models.exact import Decomposition, ExactLTI
 from models.integrators import RK4, LinearOutputs, OdeProblem, integrate, phases
@@ -240,24 +241,20 @@ def ode_problem(
     ``initial_state``: ``rest`` (v = 0) or ``steady`` (``Equations.steady_state`` at
     theta'(0)). The outputs are eta_B, xi_B - xi_B(0) and, at the material points ``points``
     (m), the displacements of ``rsm_matrices.shape_rows``.
-    A spin-up's ramp is a phase of its own with steps of at most t_f / ``scales.RAMP_STEPS``;
+    Each piece of the profile is a phase of its own, a varying one with steps of at most t_f / ``scales.RAMP_STEPS``;
     ``step`` is the exponential collocation's step there (``exact``; None:
     ``scales.collocation_step`` off any output grid).
     """
-    method = default_method(modes) if method is None else method
+    method = default_method(modes, hub) if method is None else method
     _check_method_and_tolerances(method, rtol, rk4_safety)
     check_initial_state(initial_state)
     rsm = assemble(beam, segments)
     rows = np.stack([rsm.tip_transverse_row, rsm.tip_axial_row])
     if points is not None:
         rows = np.vstack([rows, shape_rows(rsm, points)])
-    if modes is not None:
-        modes = rsm_reduced.check_modes(modes, rsm.size)
-        if method == "exact":
-            raise ValueError(f"simulate.modes = {modes!r}: the reduced basis is integrated by method 'radau' or "
-                             "'rk4', not 'exact' (the full model's constant-rate phases are exact already)")
-        return rsm_reduced.ode_problem(beam, segments, hub, end_time, modes, method=method, rtol=rtol,
-                                       rk4_safety=rk4_safety, terms=terms, initial_state=initial_state, rows=rows)
+    if isinstance(hub, TorqueHub) or modes is not None:
+        return _coupled_or_reduced(beam, segments, hub, end_time, method, rtol, rk4_safety, modes, terms,
+                                   initial_state, rows)
     eq = equations(beam, segments, terms)
     rhs = _rhs(eq, hub)
     info = {}
@@ -290,7 +287,7 @@ def ode_problem(
     return OdeProblem(
         start=start,
         new_solver=new_solver,
-        phases=phases(scales.ramp_time(hub), end_time, scales.RAMP_STEPS),
+        phases=phases(hub, end_time, scales.RAMP_STEPS),
         outputs=LinearOutputs(np.hstack([rows, np.zeros_like(rows)])),
         state=lambda y: (y[:N], y[N:]),
         info=info,
@@ -298,10 +295,40 @@ def ode_problem(
     )
 
 
+def _coupled_or_reduced(beam: BeamParameters, segments: int, hub: HubProfile | TorqueHub, end_time: float,
+                        method: str, rtol: float, rk4_safety: float, modes: int | None, terms: frozenset[str],
+                        initial_state: str, rows: np.ndarray) -> OdeProblem:
+    """``ode_problem`` on a torque-driven hub (``rsm_free_hub``, Radau, the full model) or of the
+    reduced basis (``rsm_reduced``, Radau or RK4)."""
+    if isinstance(hub, TorqueHub):
+        if method != "radau" or modes is not None:
+            raise ValueError(f"simulate.method = {method!r}: a torque-driven hub is integrated by method 'radau' "
+                             "on the full model (no modes)")
+        return rsm_free_hub.ode_problem(beam, segments, hub, end_time, rtol=rtol, terms=terms,
+                                        initial_state=initial_state, rows=rows)[0]
+    modes = rsm_reduced.check_modes(modes, assemble(beam, segments).size)
+    if method == "exact":
+        raise ValueError(f"simulate.modes = {modes!r}: the reduced basis is integrated by method 'radau' or "
+                         "'rk4', not 'exact' (the full model's constant-rate phases are exact already)")
+    return rsm_reduced.ode_problem(beam, segments, hub, end_time, modes, method=method, rtol=rtol,
+                                   rk4_safety=rk4_safety, terms=terms, initial_state=initial_state, rows=rows)
+
+
+def _hub_series(beam: BeamParameters, segments: int, terms: frozenset[str], hub: HubProfile | TorqueHub,
+                time: np.ndarray, outputs: np.ndarray, stats: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(tip and shape outputs, hub angle rad, hub rate rad/s) at the output ``time`` (s); a
+    torque-driven run's outputs end with its states, whose balances join ``stats``."""
+    if not isinstance(hub, TorqueHub):
+        return outputs, hub.angle(time), hub.angular_velocity(time)
+    free = rsm_free_hub.FreeHub(beam, equations(beam, segments, terms), hub)
+    states = outputs[:, -(2 * free.size + 2):]
+    stats |= rsm_free_hub.balances(free, time, states)
+    return outputs[:, :-(2 * free.size + 2)], states[:, -2], states[:, -1]
+
+
 def _constant_rate(hub: HubProfile, t0: float) -> bool:
-    """The hub rate is constant from t0 (s) on: a profile without a ramp, or past its ramp."""
-    ramp = scales.ramp_time(hub)
-    return ramp is None or t0 >= ramp
+    """The hub rate is constant just after t0 (s): t0 starts a constant piece of the profile."""
+    return piece_after(hub, t0).constant
 
 
 class _ExactPhases:
@@ -397,7 +424,7 @@ def simulate_linear(
     basis), ``terms``, ``initial_state``, ``shape_points``, ``divergence_threshold`` and
     ``max_steps``. An option the chosen method does not use is warned about.
     """
-    method = default_method(modes) if method is None else method
+    method = default_method(modes, hub) if method is None else method
     if method == "rk4" and rtol is not None:
         warnings.warn("simulate: rtol has no effect with method='rk4'", stacklevel=3)
     if method in ("exact", "radau") and rk4_safety is not None:
@@ -430,14 +457,13 @@ def simulate_linear(
         stats["max_steps_reached"] = True
     if run.fallbacks:
         stats["radau_after_collocation"] = list(run.fallbacks)
-    shape = None
-    if points is not None:
-        shape = undeformed_shape(beam, points) + run.outputs[:, 2:].reshape(-1, points.size, 2)
+    tip, hub_angle, hub_rate = _hub_series(beam, segments, kept, hub, run.time, run.outputs, stats)
+    shape = None if points is None else undeformed_shape(beam, points) + tip[:, 2:].reshape(-1, points.size, 2)
     return SimulationResult(
         model=model,
         time=run.time,
-        tip_transverse=run.outputs[:, 0],
-        tip_axial=run.outputs[:, 1],
+        tip_transverse=tip[:, 0],
+        tip_axial=tip[:, 1],
         status=run.status,
         diverged_at=run.diverged_at,
         wall_time_s=wall,
@@ -446,12 +472,15 @@ def simulate_linear(
         message=run.message or (f"|tip| exceeded {bound} m" if run.status == "diverged" else ""),
         solver_stats=stats,
         shape=shape,
+        hub_angle=hub_angle,
+        hub_rate=hub_rate,
     )
 
 
-def default_method(modes: int | None) -> str:
-    """The integrator of a run that names none: ``exact``, or ``radau`` for a reduced basis of ``modes``."""
-    return "exact" if modes is None else "radau"
+def default_method(modes: int | None, hub: HubProfile | TorqueHub | None = None) -> str:
+    """The integrator of a run that names none: ``exact``, or ``radau`` for a reduced basis of
+    ``modes`` or a torque-driven ``hub`` (its equations are nonlinear in theta')."""
+    return "exact" if modes is None and not isinstance(hub, TorqueHub) else "radau"
 
 
 def _check_method_and_tolerances(method: str, rtol: float, rk4_safety: float) -> None:

@@ -416,7 +416,7 @@ def ode_problem(
     return OdeProblem(
         start=start,
         new_solver=new_solver,
-        phases=phases(scales.ramp_time(hub), end_time, scales.RAMP_STEPS),
+        phases=phases(hub, end_time, scales.RAMP_STEPS),
         outputs=eq.outputs,
         state=eq.full_state,
         info={"modes": red.modes, "basis_size": red.basis_size,

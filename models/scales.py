@@ -6,9 +6,12 @@ profile of the run (SI units).
 * Frequencies: the first ``MODES`` in-plane bending frequencies omega_k of the real
   (stiffened) beam at the profile's largest rate W_max (``rotating_continuum``); the
   largest rate gives the highest frequencies, so the rules below hold over the whole run.
-* Excitation: a spin-up of ramp time t_f excites frequencies up to about 4 / t_f Hz
-  (the spectrum of its (1 - cos) acceleration pulse falls off as omega^-3 beyond);
-  a constant rate from t = 0 is a step load and excites every mode.
+* Excitation: a profile's varying piece of time scale t_f (a spin-up's ramp, a slew, a
+  table's row spacing, ``hub.Piece``) excites frequencies up to about 4 / t_f Hz (the
+  spectrum of eq. (45)'s (1 - cos) acceleration pulse falls off as omega^-3 beyond); a
+  constant rate from t = 0, or a torque switched on, is a step load and excites every mode.
+* A torque-driven hub (``hub_torque.TorqueHub``) takes the scales of its rigid-body motion
+  (``motion``): the rate it would reach if the beam did not bend.
 * Resolved modes: mode 1 always, and modes 2..``MODES`` whose omega_k lies below the
   excitation (the others respond quasi-statically).
 
@@ -21,7 +24,7 @@ Rules:
   units of its own periods.
 * Output step: the same rule rounded down to 1, 2, 5 x 10^k, at most end_time / 200 and at
   least end_time / ``MAX_DEFAULT_SAMPLES``.
-* Linear model: its largest step during a ramp is t_f / ``RAMP_STEPS`` (the ramp is
+* Linear model: its largest step in a varying piece is t_f / ``RAMP_STEPS`` (each piece is
   integrated on its own, so a ramp of any length is resolved); its exponential collocation
   (``method="exact"``) takes at most that and ``COLLOCATION_PERIOD_STEPS`` steps per period of
   the fastest resolved mode, a whole multiple (or fraction) of the output step, so the samples
@@ -41,7 +44,8 @@ import numpy as np
 
 from models import rotating_continuum
 from models.beam import BeamParameters
-from models.hub import ConstantRate, HubProfile, SpinUp
+from models.hub import HubProfile
+from models.hub_torque import TorqueHub
 
 MODES = 3
 PERIOD_STEPS = 200
@@ -65,18 +69,24 @@ def round_down(value: float, series: tuple[float, ...] = _R10) -> float:
     return series[-1] * 10.0 ** (exponent - 1)
 
 
-def ramp_time(hub: HubProfile) -> float | None:
-    """t_f of a spin-up (s); None for a profile without a ramp."""
-    return hub.ramp_time if isinstance(hub, SpinUp) else None
+def motion(beam: BeamParameters, hub: HubProfile | TorqueHub) -> HubProfile:
+    """The hub motion the scales build on: the profile itself, or a torque-driven hub's
+    rigid-body motion (``TorqueHub.rigid_motion``)."""
+    return hub.rigid_motion(beam) if isinstance(hub, TorqueHub) else hub
+
+
+def shortest_variation(hub: HubProfile) -> float | None:
+    """The smallest time scale of the profile's varying pieces, s; None if its rate never varies."""
+    varying = [piece.scale for piece in hub.pieces if not piece.constant]
+    return min(varying) if varying else None
 
 
 def excitation_frequency(hub: HubProfile) -> float:
     """Highest frequency the profile excites, rad/s (inf for a step such as ``ConstantRate``)."""
-    if isinstance(hub, SpinUp):
-        return 2 * math.pi * EXCITATION_HZ_PER_INVERSE_RAMP / hub.ramp_time
-    if isinstance(hub, ConstantRate):
+    shortest = shortest_variation(hub)
+    if hub.starts_with_step or (shortest is not None and not math.isfinite(shortest)):
         return math.inf
-    raise TypeError(f"scales: no excitation rule for hub profile {type(hub).__name__}")
+    return 0.0 if shortest is None else 2 * math.pi * EXCITATION_HZ_PER_INVERSE_RAMP / shortest
 
 
 def omega_s(beam: BeamParameters) -> float:
@@ -120,8 +130,9 @@ class Scales:
 
 
 @lru_cache(maxsize=256)
-def scales(beam: BeamParameters, hub: HubProfile) -> Scales:
+def scales(beam: BeamParameters, hub: HubProfile | TorqueHub) -> Scales:
     """The physical scales of ``beam`` driven by ``hub``."""
+    hub = motion(beam, hub)
     rate = hub.max_rate
     omega = rotating_continuum.frequencies(beam, rate, MODES, stiffening=True)
     excitation = excitation_frequency(hub)
@@ -159,9 +170,9 @@ def collocation_step(beam: BeamParameters, hub: HubProfile, output_step: float |
     """Default step of the linear models' exponential collocation in a ramp, s: the rule in the
     module docstring, aligned to ``output_step`` (s) when it is given."""
     bound = 2 * math.pi / (COLLOCATION_PERIOD_STEPS * float(scales(beam, hub).resolved.max()))
-    ramp = ramp_time(hub)
-    if ramp is not None:
-        bound = min(bound, ramp / RAMP_STEPS)
+    shortest = shortest_variation(motion(beam, hub))
+    if shortest is not None:
+        bound = min(bound, shortest / RAMP_STEPS)
     if output_step is None:
         return bound
     if bound >= output_step:
@@ -172,4 +183,4 @@ def collocation_step(beam: BeamParameters, hub: HubProfile, output_step: float |
 def linear_velocity_scale(beam: BeamParameters, hub: HubProfile) -> float:
     """max(W_max, omega_1(0)) in rad/s: the rate that turns the linear model's length and
     angle scales into velocity scales."""
-    return max(hub.max_rate, float(rotating_continuum.frequencies(beam, 0.0, 1)[0]))
+    return max(motion(beam, hub).max_rate, float(rotating_continuum.frequencies(beam, 0.0, 1)[0]))

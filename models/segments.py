@@ -146,3 +146,10 @@ def material_points(seg: SegmentData, x: np.ndarray) -> tuple[np.ndarray, np.nda
     index = np.searchsorted(seg.joint_position, position + tolerance, side="right") - 1
     offset = np.where(index >= 0, position - seg.com_position[np.maximum(index, 0)], position)
     return index, offset
+
+
+def hub_segment_inertia(beam: BeamParameters, segments: int) -> float:
+    """Moment of inertia about the hub axis of segment 0, the beam from r to l_0 = r + L/(2n)
+    fixed to the hub, kg m^2: rho A (l_0^3 - r^3) / 3 (what a free hub turns with it)."""
+    r, l0 = beam.hub_radius, beam.hub_radius + beam.length / (2 * segments)
+    return beam.mass_per_length * (l0**3 - r**3) / 3

@@ -175,7 +175,9 @@ def test_constant_rate_scene_above_critical_crosses_at_zero(tmp_path):
     out = tmp_path / "out"
     assert main(["run", str(path), "--out", str(out), "--json"]) == 0
     summary = json.loads((out / "const" / "summary.json").read_text())
-    assert summary["scene"]["hub"] == {"profile": "constant", "final_rate": 3.5, "ramp_time": None, "initial_rate": None}
+    hub = summary["scene"]["hub"]
+    assert {key: hub[key] for key in ("profile", "final_rate", "ramp_time", "initial_rate", "drive")} == {
+        "profile": "constant", "final_rate": 3.5, "ramp_time": None, "initial_rate": None, "drive": "prescribed"}
     assert summary["crosses_critical_at"] == 0.0 < summary["critical_rate"] < 3.5
     assert summary["models"]["rsm"]["status"] == "ok"
 
@@ -199,7 +201,9 @@ def test_json_prints_the_summary_and_nothing_else(tmp_path):
     summaries = json.loads(both.stdout)
     assert [s["scene"]["name"] for s in summaries] == ["a", "b"]
     assert summaries[0]["models"]["rsm"]["cached"] and not summaries[1]["models"]["rsm"]["cached"]
-    assert summaries[1]["scene"]["hub"] == {"profile": "spin-up", "final_rate": 1.0, "ramp_time": 15.0, "initial_rate": 0.0}
+    hub = summaries[1]["scene"]["hub"]
+    assert {key: hub[key] for key in ("profile", "final_rate", "ramp_time", "initial_rate")} == {
+        "profile": "spin-up", "final_rate": 1.0, "ramp_time": 15.0, "initial_rate": 0.0}
     assert "\r" not in both.stderr  # no progress bar off a terminal
 
 

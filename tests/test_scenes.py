@@ -163,7 +163,7 @@ BAD = {
     "no model": ("[run]\nmodels = []\n", ["run.models = []", "at least one"]),
     "bad profile": ("[hub]\nprofile = 'linear'\n", ["hub.profile = 'linear'", "'spin-up', 'constant'"]),
     "zero ramp time": ("[hub]\nramp_time = 0.0\n", ["hub.ramp_time = 0.0", "must be in [1e-30, 1e+30] s"]),
-    "ramp time with constant": ("[hub]\nprofile = 'constant'\nramp_time = 5.0\n", ["hub.ramp_time = 5.0", "only allowed with profile 'spin-up'"]),
+    "ramp time with constant": ("[hub]\nprofile = 'constant'\nramp_time = 5.0\n", ["hub.ramp_time = 5.0", "not allowed with profile 'constant'", "it takes final_rate"]),
     "tolerance 0": ("[run]\ntolerance = 0.0\n", ["run.tolerance = 0.0", "must be in (0, 1)"]),
     "tolerance 1": ("[run]\ntolerance = 1.0\n", ["run.tolerance = 1.0", "must be in [1e-09, 1)"]),
     "unknown output": ("outputs = ['tip_speed']\n", ["outputs = ['tip_speed']", "tip_transverse, tip_axial"]),
@@ -177,7 +177,7 @@ BAD = {
     "terms not a list": ("[run]\nterms = 'coriolis'\n", ["run.terms = 'coriolis'", "must be a list of term names"]),
     "bad initial state": ("[run]\ninitial_state = 'moving'\n", ["run.initial_state = 'moving'", "rest, steady"]),
     "initial rate with constant": ("[hub]\nprofile = 'constant'\ninitial_rate = 1.0\n",
-                                   ["hub.initial_rate = 1.0", "only allowed with profile 'spin-up'"]),
+                                   ["hub.initial_rate = 1.0", "not allowed with profile 'constant'"]),
     "infinite initial rate": ("[hub]\ninitial_rate = inf\n", ["hub.initial_rate = inf", "finite"]),
 }
 

@@ -399,7 +399,8 @@ def test_run_on_an_edited_store_recomputes_with_one_warning(tmp_path, cli_baseli
     (lambda r, c: (r, c | {"options": object()}), "content: does not hash to the key"),
     (lambda r, c: (dataclasses.replace(r, model="chain"), c), "model = 'chain'"),
     (lambda r, c: (dataclasses.replace(r, time=r.time[:10], tip_transverse=r.tip_transverse[:10],
-                                       tip_axial=r.tip_axial[:10]), c), "time: ends at 0.09 s, an ok run reaches"),
+                                       tip_axial=r.tip_axial[:10], hub_angle=r.hub_angle[:10],
+                                       hub_rate=r.hub_rate[:10]), c), "time: ends at 0.09 s, an ok run reaches"),
     (lambda r, c: (r, c | {"end_time": 30.0}), "content: does not hash to the key"),
 ], ids=["steps negative", "steps float", "diverged_at", "status", "wall time nan", "solver_stats",
         "solver_stats nan", "content not JSON", "model", "ok short of end_time", "content"])

@@ -121,7 +121,7 @@ def resolved(config: Configuration, scene) -> Configuration:
     if "elements" in values and values["elements"] is None:
         values["elements"] = scene_configuration(config.model, scene).elements
     if config.model in LINEAR_MODELS:
-        values["method"] = values["method"] or rsm_linear.default_method(values["modes"])
+        values["method"] = values["method"] or rsm_linear.default_method(values["modes"], scene.hub.motion())
         if values["method"] != "rk4" and values["rtol"] is None:
             values["rtol"] = rsm_linear.DEFAULT_RTOL
         if values["method"] != "exact":

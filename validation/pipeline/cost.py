@@ -30,7 +30,7 @@ from scipy.optimize import brentq
 from models import (
     FFRF_MODELS, LINEAR_MODELS, BeamParameters, SimulationResult, default_terms, rotating_continuum, rsm_linear, rsm_reduced, scales,
 )
-from models.hub import ConstantRate
+from models.hub import survey_times, varying_time
 from models.rsm_matrices import axial_scale, tip_stretch
 from models.run_options import BEAM2D_DEFAULT_ELEMENTS, BEAM2D_DEFAULT_ORDER
 from validation.pipeline.configuration import KNOBS, Configuration, resolved, scene_configuration
@@ -122,14 +122,13 @@ def first_axial_frequency(beam: BeamParameters) -> float:
 def _load_steps(scene) -> tuple[float, float]:
     """The sudden changes of the centrifugal load, as fractions of its largest value: the step at
     t = 0 (a hub already turning at a beam that starts at rest) and the ramp's change."""
-    hub = scene.hub.motion()
+    hub = scales.motion(scene.beam, scene.hub.motion())
     if scene.run.initial_state == "steady":
         start = 0.0
     else:
         start = (float(hub.angular_velocity(0.0)) / hub.max_rate) ** 2 if hub.max_rate else 0.0
-    if isinstance(hub, ConstantRate):
-        return start, 0.0
-    return start, (abs(hub.final_rate**2 - hub.initial_rate**2) / hub.max_rate**2 if hub.max_rate else 0.0)
+    squares = hub.angular_velocity(survey_times(hub, scene.run.end_time)) ** 2
+    return start, (float(squares.max() - squares.min()) / hub.max_rate**2 if hub.max_rate else 0.0)
 
 
 def ringing_frequency(scene, config: Configuration, after_ramp: bool) -> float:
@@ -149,9 +148,9 @@ def ringing_frequency(scene, config: Configuration, after_ramp: bool) -> float:
     and steps, where the rule was measured, both scale together, but a small tap from the
     steady state is over-estimated (the lesson's steady-tap, 2.97 to 3 rad/s: 20 to 45 times).
     """
-    hub = scene.hub.motion()
+    hub = scales.motion(scene.beam, scene.hub.motion())
     start, ramp = _load_steps(scene)
-    ramp_time = scales.ramp_time(hub)
+    ramp_time = scales.shortest_variation(hub)
     if start == ramp == 0.0:
         return 0.0
     lowest = first_axial_frequency(scene.beam)
@@ -182,15 +181,15 @@ def estimate(scene, config: Configuration) -> Cost:
     if config.model in LINEAR_MODELS and config.method == "rk4":
         steps = end / rsm_linear.rk4_step(scene.beam, config.segments)
     elif config.model in LINEAR_MODELS and config.method == "exact":
-        ramp_time = min(scales.ramp_time(hub) or 0.0, end)
+        ramp_time = varying_time(scales.motion(scene.beam, hub), end)[0]
         count = unknowns(config)
         steps = math.ceil(ramp_time / config.step) if ramp_time else 0
         samples = end / scene.run.output_step
         return Cost(steps=steps + 1, unknowns=count, seconds=exact_seconds(count, samples, steps))
     elif config.model in LINEAR_MODELS:
         bending = float(scales.scales(scene.beam, hub).resolved.max())
-        ramp_time = min(scales.ramp_time(hub) or 0.0, end)
-        ramp = scales.RAMP_STEPS if scales.ramp_time(hub) is not None else 0
+        ramp_time, pieces = varying_time(scales.motion(scene.beam, hub), end)
+        ramp = scales.RAMP_STEPS * pieces
         # the step follows the fastest mode that rings, during and after the ramp
         during = max(bending, ringing_frequency(scene, config, after_ramp=False))
         after = max(during, ringing_frequency(scene, config, after_ramp=True)) if end > ramp_time else during

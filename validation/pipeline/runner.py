@@ -45,7 +45,8 @@ def result_content(scene: Scene, config: Configuration | str) -> dict[str, Any]:
     beam, options = simulate_arguments(scene, config)
     return {
         "beam": asdict(beam),
-        "hub": asdict(scene.hub),
+        # the tables' rows, not their paths: a moved scene keeps its results, an edited table does not
+        "hub": {k: v for k, v in asdict(scene.hub).items() if k not in ("table", "torque_table")},
         "end_time": scene.run.end_time,
         "output_step": scene.run.output_step,
         "model": config.model,

@@ -36,7 +36,9 @@ from typing import Any
 
 from models import MODEL_MODULES, BeamParameters, scales
 from models._checks import require_int, require_range
-from models.hub import ConstantRate, HubProfile, SpinUp
+from models.hub import ConstantRate, HubProfile, Phase, Phases, Slew, SpinUp
+from models.hub_table import COLUMNS, TableProfile, check_rows, read_table
+from models.hub_torque import TorqueHub
 from models.rsm_matrices import check_terms
 from models.ffrf_basis import MAX_MODES
 from models.run_options import ANCF_DEFAULT_ELEMENTS, BEAM2D_DEFAULT_ELEMENTS, DEFAULT_SEGMENTS, INITIAL_STATES, output_times
@@ -50,8 +52,6 @@ OUTPUTS = ("tip_transverse", "tip_axial")
 SHAPE = "shape"
 SHAPE_POINTS = 21
 
-#: Hub profiles by scene name: ``spin-up`` is eq. (45), ``constant`` a constant rate.
-PROFILES = ("spin-up", "constant")
 
 #: Paper defaults of ``[hub]`` and ``[run]`` (Fig. 4, w_f = 2 rad/s); [beam] defaults
 #: come from ``BeamParameters``.
@@ -108,6 +108,15 @@ def _checked(key: str, value: Any, check: Callable[[], Any]) -> Any:
         raise ValueError(f"{key} = {shown(value)}: {reason(error)}") from None
 
 
+def _read(key: str, path: str, check: Callable[[], Any]) -> Any:
+    """Run ``check()`` on the table file ``path``; re-raise its ValueError as '<key> = <path>:
+    <what is wrong>' (the whole reason: the row and what it must be)."""
+    try:
+        return check()
+    except ValueError as error:
+        raise ValueError(f"{key} = {shown(path)}: {str(error).removeprefix(f'{path}: ')}") from None
+
+
 def parse_outputs(value: Any, key: str = "outputs") -> tuple[str, ...]:
     """Check a list of output names (each of ``OUTPUTS`` and ``SHAPE`` at most once, at least
     one tip series)."""
@@ -140,56 +149,217 @@ def parse_models(value: Any, key: str = "run.models") -> tuple[str, ...]:
     return tuple(names)
 
 
+#: The keys of ``[hub]`` each profile takes (``final_rate`` and ``initial_rate`` have defaults where
+#: the profile allows them), and those of a torque-driven hub (``drive = "torque"``).
+PROFILE_KEYS = {
+    "spin-up": ("final_rate", "ramp_time", "initial_rate"),
+    "constant": ("final_rate",),
+    "spin-down": ("initial_rate", "final_rate", "ramp_time"),
+    "slew": ("angle", "slew_time"),
+    "phases": ("phases", "initial_rate"),
+    "table": ("table",),
+}
+TORQUE_KEYS = ("inertia", "torque", "torque_time", "torque_table", "initial_rate")
+DRIVES = ("prescribed", "torque")
+#: The keys of one entry of ``hub.phases`` (rad/s, s, s).
+PHASE_KEYS = ("rate", "ramp", "hold")
+
+
 @dataclass(frozen=True)
 class HubSpec:
-    """Prescribed hub motion of a scene (``[hub]``).
+    """Hub motion of a scene (``[hub]``): a prescribed profile, or a hub driven by a torque.
 
     Parameters
     ----------
-    profile : {"spin-up", "constant"}
+    profile : {"spin-up", "constant", "spin-down", "slew", "phases", "table"}
         ``spin-up``: eq. (45), ``SpinUp(final_rate, ramp_time, initial_rate)``;
-        ``constant``: ``ConstantRate(final_rate)`` from t = 0.
-    final_rate : float
-        w_f, rad/s (finite).
+        ``constant``: ``ConstantRate(final_rate)`` from t = 0;
+        ``spin-down``: the mirror of eq. (45) from ``initial_rate`` down to ``final_rate``
+        (default 0) in ``ramp_time``; ``slew``: ``Slew(angle, slew_time)``, rest to rest;
+        ``phases``: ``Phases`` of ``{rate, ramp, hold}`` entries from ``initial_rate``;
+        ``table``: ``hub_table.TableProfile`` of the CSV file ``table`` (``time,rate`` or
+        ``time,angle``; a path relative to the scene file).
+    final_rate, initial_rate : float or None
+        w_f and w_0, rad/s (finite); defaults: w_f 2 rad/s (spin-up, constant), 0 (spin-down);
+        w_0 0 (spin-up, phases, torque).
     ramp_time : float or None
-        t_f, s (> 0); spin-up only, default 15 s; must be None for ``constant``.
-    initial_rate : float or None
-        w_0, rad/s (finite), the rate the spin-up starts from; spin-up only, default 0; must
-        be None for ``constant``.
+        t_f, s (> 0); spin-up and spin-down, default 15 s.
+    angle, slew_time : float or None
+        The slew's angle (rad) and duration (s, > 0), both required for ``slew``.
+    phases : tuple of (rate, ramp, hold) or None
+        The entries of ``phases``, rad/s, s (> 0), s (>= 0, default 0).
+    drive : {"prescribed", "torque"}
+        ``torque``: no profile; a hub of ``inertia`` (kg m^2, > 0) turned by ``torque`` (N m)
+        from t = 0 to ``torque_time`` (s) or by ``torque_table`` (CSV ``time,torque``, linear
+        between rows, zero after the last), from ``initial_rate`` (``hub_torque.TorqueHub``).
+    samples, torque_samples : tuple or None
+        The rows read from ``table`` and ``torque_table`` (filled in on loading: what the
+        results depend on, ``table`` only names them).
     """
 
-    profile: str = "spin-up"
-    final_rate: float = DEFAULT_FINAL_RATE
+    profile: str | None = None
+    final_rate: float | None = None
     ramp_time: float | None = None
     initial_rate: float | None = None
+    table: str | None = None
+    angle: float | None = None
+    slew_time: float | None = None
+    phases: tuple | None = None
+    drive: str = "prescribed"
+    inertia: float | None = None
+    torque: float | None = None
+    torque_time: float | None = None
+    torque_table: str | None = None
+    samples: tuple | None = None
+    torque_samples: tuple | None = None
 
     def __post_init__(self) -> None:
-        if self.profile not in PROFILES:
-            allowed = ", ".join(repr(p) for p in PROFILES)
-            raise ValueError(f"hub.profile = {self.profile!r}: must be one of {allowed}")
-        if self.profile == "spin-up":
-            ramp = DEFAULT_RAMP_TIME if self.ramp_time is None else self.ramp_time
-            rate = _checked("hub.final_rate", self.final_rate, lambda: SpinUp(self.final_rate, 1.0).final_rate)
-            ramp = _checked("hub.ramp_time", ramp, lambda: SpinUp(0.0, ramp).ramp_time)
-            start = 0.0 if self.initial_rate is None else self.initial_rate
-            start = _checked("hub.initial_rate", start, lambda: SpinUp(0.0, 1.0, initial_rate=start).initial_rate)
-            object.__setattr__(self, "ramp_time", ramp)
-            object.__setattr__(self, "initial_rate", start)
+        if self.drive not in DRIVES:
+            raise ValueError(f"hub.drive = {shown(self.drive)}: must be one of {', '.join(map(repr, DRIVES))}")
+        if self.drive == "torque":
+            self._only("drive = 'torque'", TORQUE_KEYS)
+            if self.profile is not None:
+                raise ValueError(f"hub.profile = {self.profile!r}: not with drive = 'torque' (the torque sets the "
+                                 "motion; remove it)")
+            self._torque()
         else:
-            for key in ("ramp_time", "initial_rate"):
-                if getattr(self, key) is not None:
-                    raise ValueError(
-                        f"hub.{key} = {getattr(self, key)!r}: only allowed with profile 'spin-up', "
-                        "not with 'constant' (remove it)"
-                    )
-            rate = _checked("hub.final_rate", self.final_rate, lambda: ConstantRate(self.final_rate).rate)
-        object.__setattr__(self, "final_rate", rate)
+            profile = "spin-up" if self.profile is None else self.profile
+            if profile not in PROFILE_KEYS:
+                allowed = ", ".join(repr(p) for p in PROFILE_KEYS)
+                raise ValueError(f"hub.profile = {shown(profile)}: must be one of {allowed}")
+            object.__setattr__(self, "profile", profile)
+            self._only(f"profile {profile!r}", PROFILE_KEYS[profile])
+            getattr(self, "_" + profile.replace("-", "_"))()
+        object.__setattr__(self, "_motion", self._build())
 
-    def motion(self) -> HubProfile:
-        """The hub profile object the models take."""
-        if self.profile == "spin-up":
+    def _only(self, what: str, allowed: tuple[str, ...]) -> None:
+        optional = ("final_rate", "ramp_time", "initial_rate", "table", "angle", "slew_time", "phases", "inertia",
+                    "torque", "torque_time", "torque_table")
+        for key in optional:
+            if key not in allowed and getattr(self, key) is not None:
+                raise ValueError(f"hub.{key} = {shown(getattr(self, key))}: not allowed with {what} "
+                                 f"(it takes {', '.join(allowed)}; remove it)")
+
+    def _set(self, key: str, value: Any) -> None:
+        object.__setattr__(self, key, value)
+
+    def _rates(self, final_default: float, initial_default: float) -> None:
+        final = final_default if self.final_rate is None else self.final_rate
+        self._set("final_rate", _checked("hub.final_rate", final, lambda: ConstantRate(final).rate))
+        start = initial_default if self.initial_rate is None else self.initial_rate
+        self._set("initial_rate", _checked("hub.initial_rate", start, lambda: ConstantRate(start).rate))
+        ramp = DEFAULT_RAMP_TIME if self.ramp_time is None else self.ramp_time
+        self._set("ramp_time", _checked("hub.ramp_time", ramp, lambda: SpinUp(0.0, ramp).ramp_time))
+
+    def _spin_up(self) -> None:
+        self._rates(DEFAULT_FINAL_RATE, 0.0)
+
+    def _constant(self) -> None:
+        rate = DEFAULT_FINAL_RATE if self.final_rate is None else self.final_rate
+        self._set("final_rate", _checked("hub.final_rate", rate, lambda: ConstantRate(rate).rate))
+
+    def _spin_down(self) -> None:
+        if self.initial_rate is None:
+            raise ValueError("hub.initial_rate: missing; a spin-down starts from it (rad/s, above hub.final_rate)")
+        self._rates(0.0, 0.0)
+        if not abs(self.final_rate) < abs(self.initial_rate):
+            raise ValueError(f"hub.final_rate = {self.final_rate!r}: a spin-down must end below |hub.initial_rate| = "
+                             f"{abs(self.initial_rate)!r} rad/s in magnitude (for a spin-up write profile = 'spin-up')")
+
+    def _slew(self) -> None:
+        for key in ("angle", "slew_time"):
+            if getattr(self, key) is None:
+                raise ValueError(f"hub.{key}: missing; a slew needs angle (rad) and slew_time (s)")
+        self._set("angle", _checked("hub.angle", self.angle, lambda: Slew(self.angle, 1.0).slew_angle))
+        self._set("slew_time", _checked("hub.slew_time", self.slew_time, lambda: Slew(0.0, self.slew_time).slew_time))
+
+    def _phases(self) -> None:
+        entries = self.phases
+        if entries is None or isinstance(entries, (str, dict)) or not entries:
+            raise ValueError(f"hub.phases = {shown(entries)}: must be a list of tables "
+                             "{rate = rad/s, ramp = s, hold = s}, at least one")
+        checked = []
+        for k, entry in enumerate(entries):
+            where = f"hub.phases[{k}]"
+            if isinstance(entry, dict):
+                unknown = sorted(set(entry) - set(PHASE_KEYS))
+                if unknown or "rate" not in entry or "ramp" not in entry:
+                    raise ValueError(f"{where} = {shown(entry)}: must give rate and ramp (and hold), "
+                                     f"keys of {', '.join(PHASE_KEYS)}")
+                entry = tuple(entry.get(key, 0.0) for key in PHASE_KEYS)
+            phase = _checked(where, entry, lambda: Phase(*entry))
+            checked.append((phase.rate, phase.ramp, phase.hold))
+        self._set("phases", tuple(checked))
+        start = 0.0 if self.initial_rate is None else self.initial_rate
+        self._set("initial_rate", _checked("hub.initial_rate", start, lambda: ConstantRate(start).rate))
+
+    def _table(self) -> None:
+        if self.table is None:
+            raise ValueError("hub.table: missing; profile 'table' needs a CSV file (header time,rate or time,angle)")
+        if self.samples is None:
+            column, t, values = _read("hub.table", self.table, lambda: read_table(self.table, COLUMNS))
+            _read("hub.table", self.table, lambda: check_rows(t, values, column, "table"))
+            self._set("samples", (column, tuple(t.tolist()), tuple(values.tolist())))
+
+    def _torque(self) -> None:
+        if self.inertia is None:
+            raise ValueError("hub.inertia: missing; a torque-driven hub needs its inertia (kg m^2, > 0)")
+        self._set("inertia", _checked("hub.inertia", self.inertia, lambda: TorqueHub.constant(
+            self.inertia, 0.0, 1.0).inertia))
+        start = 0.0 if self.initial_rate is None else self.initial_rate
+        self._set("initial_rate", _checked("hub.initial_rate", start, lambda: ConstantRate(start).rate))
+        if self.torque_table is not None:
+            for key in ("torque", "torque_time"):
+                if getattr(self, key) is not None:
+                    raise ValueError(f"hub.{key} = {shown(getattr(self, key))}: not with hub.torque_table (give "
+                                     "torque and torque_time, or a torque_table)")
+            if self.torque_samples is None:
+                _, t, tau = _read("hub.torque_table", self.torque_table,
+                                  lambda: read_table(self.torque_table, ("torque",)))
+                _read("hub.torque_table", self.torque_table, lambda: check_rows(t, tau, "torque", "table", 2))
+                self._set("torque_samples", (tuple(t.tolist()), tuple(tau.tolist())))
+            t, tau = self.torque_samples
+            return
+        for key in ("torque", "torque_time"):
+            if getattr(self, key) is None:
+                raise ValueError(f"hub.{key}: missing; a torque-driven hub needs torque (N m) and torque_time (s), "
+                                 "or a torque_table")
+        self._set("torque", _checked("hub.torque", self.torque, lambda: TorqueHub.constant(
+            1.0, self.torque, 1.0).torque[0]))
+        self._set("torque_time", _checked("hub.torque_time", self.torque_time, lambda: TorqueHub.constant(
+            1.0, 0.0, self.torque_time).end))
+
+    def _build(self):
+        if self.drive == "torque":
+            if self.torque_samples is not None:
+                return TorqueHub(self.inertia, *self.torque_samples, initial_rate=self.initial_rate)
+            return TorqueHub.constant(self.inertia, self.torque, self.torque_time, self.initial_rate)
+        if self.profile in ("spin-up", "spin-down"):
             return SpinUp(self.final_rate, self.ramp_time, initial_rate=self.initial_rate)
-        return ConstantRate(self.final_rate)
+        if self.profile == "constant":
+            return ConstantRate(self.final_rate)
+        if self.profile == "slew":
+            return Slew(self.angle, self.slew_time)
+        if self.profile == "phases":
+            return Phases(tuple(Phase(*entry) for entry in self.phases), self.initial_rate)
+        column, t, values = self.samples
+        return TableProfile(t, values, column)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``[hub]`` keys (not the rows read from its tables; the tables by their paths)."""
+        out = {key: value for key, value in asdict(self).items() if key not in ("samples", "torque_samples")}
+        if self.phases is not None:
+            out["phases"] = [dict(zip(PHASE_KEYS, entry)) for entry in self.phases]
+        return out
+
+    def motion(self) -> HubProfile | TorqueHub:
+        """The hub object the models take: a ``HubProfile``, or a ``TorqueHub``."""
+        return self._motion
+
+    @property
+    def torque_driven(self) -> bool:
+        """The hub's angle is an unknown (``drive = "torque"``)."""
+        return self.drive == "torque"
 
 
 @dataclass(frozen=True)
@@ -370,6 +540,7 @@ class Scene:
             )
         object.__setattr__(self, "outputs", parse_outputs(self.outputs))
         step = _derived_scales(self)
+        _warn_fast_table(self)
         if self.run.output_step is None:
             object.__setattr__(self, "run", replace(self.run, output_step=step))
 
@@ -391,7 +562,7 @@ class Scene:
             "name": self.name,
             "description": self.description,
             "beam": asdict(self.beam),
-            "hub": asdict(self.hub),
+            "hub": self.hub.to_dict(),
             "run": run,
             "discretisation": asdict(self.discretisation),
             "outputs": list(self.outputs),
@@ -402,10 +573,13 @@ class Scene:
 
 _FLOAT, _INT, _STR, _BOOL = "a number", "an integer", "a string", "true or false"
 _LIST, _OUTPUT_LIST, _TERM_LIST = "a list of model names", "a list of output names", "a list of term names"
+_PHASE_LIST = "a list of tables {rate, ramp, hold}"
 
 _LAYOUT: dict[str, dict[str, str]] = {
     "beam": {f.name: _FLOAT for f in fields(BeamParameters)},
-    "hub": {"profile": _STR, "final_rate": _FLOAT, "ramp_time": _FLOAT, "initial_rate": _FLOAT},
+    "hub": {"profile": _STR, "final_rate": _FLOAT, "ramp_time": _FLOAT, "initial_rate": _FLOAT, "table": _STR,
+            "angle": _FLOAT, "slew_time": _FLOAT, "phases": _PHASE_LIST, "drive": _STR, "inertia": _FLOAT,
+            "torque": _FLOAT, "torque_time": _FLOAT, "torque_table": _STR},
     "run": {"end_time": _FLOAT, "output_step": _FLOAT, "models": _LIST, "terms": _TERM_LIST,
             "initial_state": _STR, "tolerance": _FLOAT, "outputs": _OUTPUT_LIST,
             "newton_tolerance": _FLOAT, "verify": _BOOL, "verify_bound": _FLOAT, "max_cost": _FLOAT},
@@ -440,7 +614,7 @@ def typed(key: str, value: Any, kind: str) -> Any:
         return value
     if kind == _BOOL and isinstance(value, bool):
         return value
-    if kind in (_LIST, _OUTPUT_LIST, _TERM_LIST) and isinstance(value, list):
+    if kind in (_LIST, _OUTPUT_LIST, _TERM_LIST, _PHASE_LIST) and isinstance(value, list):
         return value
     if kind == "a table" and isinstance(value, dict):
         return value
@@ -465,8 +639,9 @@ def _known(prefix: str, table: dict[str, Any], allowed: dict[str, str]) -> dict[
     return out
 
 
-def parse_scene(data: dict[str, Any], source: str = "<scene>") -> Scene:
-    """Validate a scene given as a dict in the TOML layout (as ``tomllib`` returns it).
+def parse_scene(data: dict[str, Any], source: str = "<scene>", folder: str | os.PathLike | None = None) -> Scene:
+    """Validate a scene given as a dict in the TOML layout (as ``tomllib`` returns it); the
+    hub's table paths are relative to ``folder`` (None: the working directory).
 
     Raises
     ------
@@ -474,7 +649,7 @@ def parse_scene(data: dict[str, Any], source: str = "<scene>") -> Scene:
         '<source>: <key> = <value>: <what is allowed>' for the first bad key.
     """
     try:
-        return _parse(data, source)
+        return _parse(data, source, folder)
     except ValueError as error:
         raise ValueError(f"{source}: {error}") from None
 
@@ -504,11 +679,14 @@ def modernised(data: dict[str, Any], source: str = "<scene>") -> dict[str, Any]:
     return out
 
 
-def _parse(data: dict[str, Any], source: str) -> Scene:
+def _parse(data: dict[str, Any], source: str, folder: str | os.PathLike | None) -> Scene:
     top = _known("", modernised(data, source), _TOP_KEYS)
     if "name" not in top:
         raise ValueError("name: missing; every scene needs a name (a string)")
     tables = {t: _known(f"{t}.", top.get(t, {}), keys) for t, keys in _LAYOUT.items()}
+    for key in ("table", "torque_table"):
+        if key in tables["hub"] and folder is not None:
+            tables["hub"][key] = os.fspath(Path(folder) / tables["hub"][key])
 
     beam_values = dict(tables["beam"])
     for key, value in beam_values.items():
@@ -574,6 +752,27 @@ def _derived_scales(scene: Scene) -> float:
     return step
 
 
+#: A table whose steepest acceleration would cover its whole range of rates within this fraction of
+#: the beam's first period is, for the beam, a step (every mode excited): worth a warning.
+FAST_TABLE = 0.1
+
+
+def _warn_fast_table(scene: Scene) -> None:
+    """Warn (UserWarning) where a rate or angle table's acceleration changes the rate faster than
+    the beam's first period resolves: a step or noise in the table, not a manoeuvre."""
+    hub = scene.hub.motion()
+    if not isinstance(hub, TableProfile) or hub.max_acceleration == 0.0:
+        return
+    period = 2 * math.pi / float(scales.scales(scene.beam, hub).frequencies[0])
+    sweep = hub.rate_range() / hub.max_acceleration
+    if sweep < FAST_TABLE * period:
+        warnings.warn(
+            f"{scene.source or scene.name}: hub.table {scene.hub.table}: its steepest acceleration "
+            f"{hub.max_acceleration:.3g} rad/s^2 covers the table's range of rates ({hub.rate_range():.3g} rad/s) in "
+            f"{sweep:.3g} s, under {FAST_TABLE:g} of the beam's first period {period:.3g} s: the beam sees a step "
+            "(every mode excited); check the table for jumps or noise", UserWarning, stacklevel=2)
+
+
 def _check_one_step(scene: Scene) -> None:
     """ValueError unless a loaded scene's run lasts at least one time step of the models:
     ``discretisation.step``, else the physics step (``models.scales.exudyn_step``, at most 1/200 of the
@@ -598,7 +797,8 @@ def _farthest_from_default(scene: Scene) -> tuple[str, float]:
     defaults = BeamParameters()
     candidates = {f"beam.{f.name}": (getattr(scene.beam, f.name), getattr(defaults, f.name))
                   for f in fields(BeamParameters)}
-    candidates["hub.final_rate"] = (scene.hub.final_rate, DEFAULT_FINAL_RATE)
+    if scene.hub.final_rate is not None:
+        candidates["hub.final_rate"] = (scene.hub.final_rate, DEFAULT_FINAL_RATE)
     if scene.hub.ramp_time is not None:
         candidates["hub.ramp_time"] = (scene.hub.ramp_time, DEFAULT_RAMP_TIME)
 
@@ -643,13 +843,14 @@ def load_scene(name_or_path: str | os.PathLike) -> Scene:
     if not looks_like_path:
         bundled = _scene_folder().joinpath(f"{text}.toml")
         if bundled.is_file():
-            return _load_text(bundled.read_text(encoding="utf-8"), f"scene {text!r} (validation/scenes/{text}.toml)")
+            source = f"scene {text!r} (validation/scenes/{text}.toml)"
+            return parse_scene(_toml(bundled.read_text(encoding="utf-8"), source), source, Path(str(_scene_folder())))
     path = Path(text)
     if not path.is_file():
         raise ValueError(
             f"scene {text!r}: no such file, and not a bundled scene (bundled: {', '.join(bundled_names())})"
         )
-    return parse_scene(read_toml(path), str(path))
+    return parse_scene(read_toml(path), str(path), path.parent)
 
 
 def read_toml(path: Path, what: str = "scene") -> dict[str, Any]:
@@ -697,10 +898,6 @@ def _depth(data: dict[str, Any]) -> int:
         items = value.values() if isinstance(value, dict) else value
         todo.extend((item, depth + 1) for item in items if isinstance(item, (dict, list)))
     return deepest
-
-
-def _load_text(content: str, source: str) -> Scene:
-    return parse_scene(_toml(content, source), source)
 
 
 def _nesting(text: str) -> int:

@@ -7,7 +7,7 @@ the environment variable ``ROTBEAM_STORE``; every command takes ``--store DIR``)
                             wall_time_s, steps, build_time_s, message, solver_stats
                             (JSON), the hashed content (JSON), the array file's name and
                             sha256, the time it was written, and a digest of all of these
-    arrays/<key>.npz        time, tip_transverse, tip_axial, and shape when the result has
+    arrays/<key>.npz        time, tip_transverse, tip_axial, hub_angle, hub_rate, and shape when the result has
                             one (np.savez: uncompressed, the client writes every
                             result a sweep computes and zlib cost 14 times the write for
                             a quarter of the bytes; files written compressed still read)
@@ -62,7 +62,7 @@ STORE_ENV = "ROTBEAM_STORE"
 #: Default store folder, relative to the working directory (git-ignored).
 DEFAULT_STORE = ".store"
 
-_ARRAYS = ("time", "tip_transverse", "tip_axial")
+_ARRAYS = ("time", "tip_transverse", "tip_axial", "hub_angle", "hub_rate")
 #: Stored only when present; the key of such a result names ``shape_points`` among its options.
 _OPTIONAL_ARRAYS = ("shape",)
 _SCHEMA = """
@@ -321,7 +321,7 @@ def check_result(key: str, fields: Mapping[str, Any], content: Any) -> None:
     ranges: ``status`` one of ``models.result.Status``; ``diverged_at`` a finite time if and
     only if ``diverged``, else None; wall and build times finite and >= 0 s; ``steps`` an
     integer >= 0; ``message`` text; ``solver_stats`` an object whose ``newton_failures`` and
-    ``step_reductions``, where given, are integers >= 0; the three series 1-D, float, finite,
+    ``step_reductions``, where given, are integers >= 0; the five series 1-D, float, finite,
     of one length, time from 0 s increasing to at most the content's ``end_time``; ``shape``
     (len(time), K, 2), float and finite, present exactly when the options ask for K
     ``shape_points``. Against the content: an ``ok`` run reaches ``end_time``; a ``diverged``

@@ -38,7 +38,7 @@ from typing import Any
 import numpy as np
 from scipy.optimize import brentq
 
-from models.hub import ConstantRate, HubProfile, SpinUp
+from models.hub import HubProfile, survey_times
 from models.run_options import shape_coordinates
 from validation.support.outputs import OutputFolder
 from validation.support.jsonio import finite_values, to_json
@@ -63,23 +63,21 @@ def crosses_critical_at(hub: HubProfile, critical_rate: float, end_time: float) 
     """First time t in [0, end_time] (s) at which |theta_dot(t)| exceeds ``critical_rate``
     (rad/s), or None if it does not within the run.
 
-    ``SpinUp``: theta_dot runs monotonically from w_0 to w_f over [0, t_f] (its derivative
-    (w_f - w_0)/t_f (1 - cos 2 pi t/t_f) does not change sign), so |theta_dot| - theta'_cr
-    has at most one root there once it starts below zero (for w_0 < 0 < w_f |theta_dot|
-    first falls to 0), found by Brent's method; 0 if |w_0| already exceeds it.
-    ``ConstantRate``: 0 if |rate| exceeds it, else None.
+    |theta_dot| is surveyed on ``hub.survey_times`` (every piece's ends, 16 points per time
+    scale of a varying piece), and the first crossing refined by Brent's method between the
+    last point below and the first above; 0 if it already exceeds it at t = 0.
     """
     if hub.max_rate <= critical_rate:
         return None
-    if isinstance(hub, ConstantRate):
+    times = survey_times(hub, end_time)
+    above = np.flatnonzero(np.abs(hub.angular_velocity(times)) > critical_rate)
+    if not above.size:
+        return None
+    k = int(above[0])
+    if k == 0:
         return 0.0
-    if isinstance(hub, SpinUp):
-        if abs(hub.initial_rate) > critical_rate:
-            return 0.0
-        ramp = hub.ramp_time
-        t = brentq(lambda s: abs(float(hub.angular_velocity(float(s)))) - critical_rate, 0.0, ramp, xtol=1e-12)
-        return float(t) if t <= end_time else None
-    raise TypeError(f"crosses_critical_at: no rule for hub profile {type(hub).__name__}")
+    return float(brentq(lambda s: abs(float(hub.angular_velocity(float(s)))) - critical_rate, times[k - 1], times[k],
+                        xtol=1e-12))
 
 
 def model_summary(run: ModelRun, outputs: tuple[str, ...] = OUTPUTS) -> dict[str, Any]:
