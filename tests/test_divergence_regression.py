@@ -22,7 +22,8 @@ DIVERGED = {"fig4-wf4", "fig6-wf2.7", "fig7-wf2", "aluminium-strip-fast", "steel
 #: Largest |eta_B| / L of the nonlinear models: a few tenths of a metre on the paper's 8 m beam;
 #: the non-paper beams are spun up harder.
 BOUNDED = {"aluminium-strip-fast": 0.2, "steel-strip": 0.2}
-SCENES = bundled_names()
+#: The prescribed hubs (a torque-driven hub's rate is the models' own: tests/test_free_hub.py).
+SCENES = [name for name in bundled_names() if not load_scene(name).hub.torque_driven]
 
 
 def test_the_bundled_scenes_include_the_seven_of_the_paper():
@@ -34,8 +35,8 @@ def test_the_bundled_scenes_include_the_seven_of_the_paper():
 def test_linear_model_diverges_exactly_above_critical(name, tmp_path):
     scene = load_scene(name)
     critical = rsm_linear.critical_rate(scene.beam, scene.discretisation.segments)
-    above = scene.hub.final_rate > critical
-    assert above == (name in DIVERGED), f"w_f = {scene.hub.final_rate}, theta'_cr = {critical:.4f} rad/s"
+    above = scene.hub.motion().max_rate > critical
+    assert above == (name in DIVERGED), f"max rate {scene.hub.motion().max_rate}, theta'_cr = {critical:.4f} rad/s"
 
     result = run_scene(scene, ["rsm"], store=tmp_path)["rsm"]
     if above:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 import subprocess
 import sys
 import tomllib
@@ -12,7 +13,8 @@ import pytest
 
 import models
 from models import BeamParameters
-from models.hub import ConstantRate, SpinUp
+from models.hub import ConstantRate, Phase, Phases, Slew, SpinUp
+from models.hub_torque import TorqueHub
 from models import continuum, scales
 from models.run_options import ANCF_DEFAULT_ELEMENTS, DEFAULT_SEGMENTS
 from validation import load_scene
@@ -20,7 +22,8 @@ from validation.cli import main
 from validation.pipeline.configuration import KNOBS
 from validation.pipeline.runner import result_content
 from validation.pipeline.scene import (
-    RENAMED_KEYS, SHAPE_POINTS, Discretisation, HubSpec, RunSpec, Scene, bundled_names, bundled_scenes, parse_scene,
+    HUB_OUTPUTS, RENAMED_KEYS, SHAPE_POINTS, Discretisation, HubSpec, RunSpec, Scene, bundled_names, bundled_scenes,
+    parse_scene,
 )
 
 BUNDLED = {
@@ -39,7 +42,15 @@ TOLERANCE = {"fig4-wf2-tolerance": "fig4-wf2"}
 #: default comes from their own scales.
 NON_PAPER = {"aluminium-strip-fast": (0.2, 200.0, 0.4), "steel-strip": (2.0, 10.0, 4.0),
              "stocky-aluminium": (1.0, 727.4, 0.25)}
-ALL = sorted([*BUNDLED, *TOLERANCE, *NON_PAPER])
+#: Bundled hub motions beyond the spin-up (issue 21) on the paper's beam: name -> the hub object.
+HUB_MOTIONS = {
+    "spin-down": SpinUp(0.0, 15.0, initial_rate=2.0),
+    "slew": Slew(math.pi / 2, 10.0),
+    "step-test": Phases((Phase(0.5, 5.0, 10.0), Phase(1.0, 5.0, 10.0), Phase(2.0, 5.0, 10.0))),
+    "torque-spin-up": TorqueHub(20.0, (0.0, 3.0, 12.0, 15.0), (0.0, 8.2, 8.2, 0.0)),
+    "torque-past-critical": TorqueHub(20.0, (0.0, 3.0, 12.0, 15.0), (0.0, 23.0, 23.0, 0.0)),
+}
+ALL = sorted([*BUNDLED, *TOLERANCE, *NON_PAPER, *HUB_MOTIONS])
 
 
 def test_bundled_scenes_are_the_papers():
@@ -65,6 +76,10 @@ def test_bundled_scenes_are_the_papers():
         assert scene.beam.length == length and scene.hub.motion() == SpinUp(final_rate, ramp_time)
         assert scene.run.output_step == scales.output_step(scene.beam, scene.hub.motion(), scene.run.end_time)
         assert scene.hub.final_rate > continuum.critical_rate(scene.beam)  # past theta'_cr
+    for name, hub in HUB_MOTIONS.items():
+        scene = scenes[name]
+        assert scene.description.startswith("Hub motion:") and scene.hub.motion() == hub
+        assert scene.beam.length == BeamParameters().length and set(HUB_OUTPUTS) <= set(scene.outputs)
 
 
 def test_bundled_scenes_are_package_data():
@@ -75,6 +90,8 @@ def test_bundled_scenes_are_package_data():
     assert sorted(p.name for p in folder.iterdir() if p.name.endswith(".toml")) == sorted(
         f"{name}.toml" for name in ALL
     )
+    tables = {scene.hub.torque_table for scene in bundled_scenes().values() if scene.hub.torque_table}
+    assert {Path(path).name for path in tables} <= {p.name for p in folder.iterdir() if p.name.endswith(".csv")}
     assert bundled_names() == ALL
 
 
@@ -241,7 +258,7 @@ def test_scenes_command_lists_names_and_descriptions(capsys):
     assert main(["scenes"]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert [line.split()[0] for line in lines] == ALL
-    assert all("Fig. " in line or "Non-paper beam" in line for line in lines)
+    assert all("Fig. " in line or "Non-paper beam" in line or "Hub motion" in line for line in lines)
 
 
 def test_scene_files_state_the_physics_they_vary():

@@ -190,8 +190,11 @@ def estimate(scene, config: Configuration) -> Cost:
         bending = float(scales.scales(scene.beam, hub).resolved.max())
         ramp_time, pieces = varying_time(scales.motion(scene.beam, hub), end)
         ramp = scales.RAMP_STEPS * pieces
-        # the step follows the fastest mode that rings, during and after the ramp
-        during = max(bending, ringing_frequency(scene, config, after_ramp=False))
+        # the step follows the fastest mode that rings, during and after the ramp; on a free hub
+        # the hub's equation couples the axial modes to theta'' and Radau follows the first
+        # (measured on torque-spin-up: 31 000 steps in 30 s at omega_a1 = 980 rad/s)
+        floor = first_axial_frequency(scene.beam) if scene.hub.torque_driven else 0.0
+        during = max(bending, floor, ringing_frequency(scene, config, after_ramp=False))
         after = max(during, ringing_frequency(scene, config, after_ramp=True)) if end > ramp_time else during
         steps = ramp + RADAU_STEPS_PER_PERIOD * (during * ramp_time + after * (end - ramp_time)) / (2 * math.pi)
         if config.modes is None:

@@ -34,7 +34,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from models import MODEL_MODULES, BeamParameters, scales
+from models import FFRF_MODELS, MODEL_MODULES, BeamParameters, scales
 from models._checks import require_int, require_range
 from models.hub import ConstantRate, HubProfile, Phase, Phases, Slew, SpinUp
 from models.hub_table import COLUMNS, TableProfile, check_rows, read_table
@@ -47,6 +47,10 @@ from validation.pipeline.verification import ROUNDOFF
 
 #: Tip series a scene can ask for: eta_B and xi_B - xi_B(0) of ``SimulationResult``, m.
 OUTPUTS = ("tip_transverse", "tip_axial")
+#: The hub's angle theta (rad) and rate theta_dot (rad/s) at the output times
+#: (``SimulationResult.hub_angle``, ``hub_rate``): the profile's for a prescribed hub, each model's
+#: own for a torque-driven one; written as columns of timeseries.csv when a scene's outputs name them.
+HUB_OUTPUTS = ("hub_rate", "hub_angle")
 #: The centre line at the output times (``SimulationResult.shape``), computed only when a
 #: scene's outputs name it, at ``SHAPE_POINTS`` material points from the clamp to the tip.
 SHAPE = "shape"
@@ -118,15 +122,15 @@ def _read(key: str, path: str, check: Callable[[], Any]) -> Any:
 
 
 def parse_outputs(value: Any, key: str = "outputs") -> tuple[str, ...]:
-    """Check a list of output names (each of ``OUTPUTS`` and ``SHAPE`` at most once, at least
-    one tip series)."""
-    allowed = ", ".join((*OUTPUTS, SHAPE))
+    """Check a list of output names (each of ``OUTPUTS``, ``HUB_OUTPUTS`` and ``SHAPE`` at most
+    once, at least one tip series)."""
+    allowed = ", ".join((*OUTPUTS, *HUB_OUTPUTS, SHAPE))
     if isinstance(value, str) or not isinstance(value, Iterable):
         raise ValueError(f"{key} = {shown(value)}: must be a list of output names ({allowed})")
     names = list(value)
     if any(not isinstance(name, str) for name in names):
         raise ValueError(f"{key} = {shown(names)}: must be a list of output names (strings: {allowed})")
-    if (len(set(names)) != len(names) or any(name not in (*OUTPUTS, SHAPE) for name in names)
+    if (len(set(names)) != len(names) or any(name not in (*OUTPUTS, *HUB_OUTPUTS, SHAPE) for name in names)
             or not set(names) & set(OUTPUTS)):
         raise ValueError(f"{key} = {shown(names)}: must name each of {allowed} at most once, at least one of "
                          f"{', '.join(OUTPUTS)}")
@@ -539,6 +543,10 @@ class Scene:
                 "'.', '_', '-' starting with a letter or digit (it names the output folder and files)"
             )
         object.__setattr__(self, "outputs", parse_outputs(self.outputs))
+        if self.hub.torque_driven and set(self.run.models) & set(FFRF_MODELS):
+            left = ", ".join(m for m in self.run.models if m in FFRF_MODELS)
+            raise ValueError(f"run.models = {list(self.run.models)!r}: {left} cannot take hub.drive = 'torque' (the "
+                             "floating frame's reference angle is prescribed); list the others")
         step = _derived_scales(self)
         _warn_fast_table(self)
         if self.run.output_step is None:
@@ -548,6 +556,11 @@ class Scene:
     def tip_outputs(self) -> tuple[str, ...]:
         """The tip series of ``outputs`` (without ``shape``): what is judged and compared."""
         return tuple(out for out in self.outputs if out in OUTPUTS)
+
+    @property
+    def series_outputs(self) -> tuple[str, ...]:
+        """The series of ``outputs`` written per output time: the tip series, then the hub's."""
+        return self.tip_outputs + tuple(out for out in self.outputs if out in HUB_OUTPUTS)
 
     @property
     def shape_points(self) -> int | None:

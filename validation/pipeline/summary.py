@@ -2,12 +2,14 @@
 
 ``timeseries.csv``: long format, one row per model and output time, columns
 ``model, time`` and the scene's outputs ``tip_transverse, tip_axial`` (time in s, eta_B and
-xi_B - xi_B(0) in m).
+xi_B - xi_B(0) in m), then ``hub_rate, hub_angle`` where the outputs name them (rad/s, rad: the
+profile's, or each model's own on a torque-driven hub).
 
 ``summary.json``: the scene as loaded (every key, defaults filled in), ``critical_rate``
 theta'_cr of the linear model at the scene's n, tip mass and ``run.terms`` (rad/s; null where those terms have none;
 also under its former name ``critical_speed``),
-``crosses_critical_at`` (first time the hub rate exceeds it, s, or null), and per model
+``crosses_critical_at`` (first time the hub rate exceeds it, s, or null; on a torque-driven
+hub that of its rigid-body motion, each model's own rate being in its ``hub_rate``), and per model
 ``status``, ``diverged_at`` (s or null), ``divergence`` (``physical``: the linear model past
 its theta'_cr; ``numerical``; or null), ``max_abs_tip_transverse`` and
 ``max_abs_tip_axial`` (m; only the scene's ``outputs``; for a diverged run the peaks before
@@ -38,6 +40,7 @@ from typing import Any
 import numpy as np
 from scipy.optimize import brentq
 
+from models import scales
 from models.hub import HubProfile, survey_times
 from models.run_options import shape_coordinates
 from validation.support.outputs import OutputFolder
@@ -118,21 +121,22 @@ def largest_estimate(run: ModelRun) -> float | None:
 def scene_summary(scene: Scene, runs: dict[str, ModelRun]) -> dict[str, Any]:
     """The summary.json content of a scene's run (see the module docstring)."""
     critical = critical_rate(scene, "rsm")
+    motion = scales.motion(scene.beam, scene.hub.motion())
     return {
         "scene": scene.to_dict(),
         "scene_source": scene.source,
         "critical_rate": critical,
         "critical_speed": critical,  # its name before the suite said "critical rate" everywhere
-        "crosses_critical_at": None if critical is None else crosses_critical_at(scene.hub.motion(), critical,
+        "crosses_critical_at": None if critical is None else crosses_critical_at(motion, critical,
                                                                                   scene.run.end_time),
-        "models": {name: model_summary(run, scene.tip_outputs) for name, run in runs.items()},
+        "models": {name: model_summary(run, scene.series_outputs) for name, run in runs.items()},
         "versions": code_versions(),
     }
 
 
 def timeseries_frame(runs: dict[str, ModelRun], outputs: tuple[str, ...] = OUTPUTS):
-    """Long-format ``pandas.DataFrame`` of all models' tip series (SI units), with the
-    columns ``model``, ``time`` and the requested ``outputs``."""
+    """Long-format ``pandas.DataFrame`` of all models' series (SI units), with the columns
+    ``model``, ``time`` and the requested ``outputs`` (tip series, then hub_rate, hub_angle)."""
     import pandas as pd  # only the writers need pandas
 
     columns = ["model", "time", *outputs]
@@ -177,7 +181,7 @@ def write_scene_outputs(out: OutputFolder, scene: Scene, runs: dict[str, ModelRu
     """
     summary = scene_summary(scene, runs)
     timeseries, *shape, summary_file = scene_files(scene)
-    out.write(timeseries, timeseries_frame(runs, scene.tip_outputs).to_csv(index=False))
+    out.write(timeseries, timeseries_frame(runs, scene.series_outputs).to_csv(index=False))
     if shape:
         out.write(shape[0], shape_archive(scene, runs))
     out.write(summary_file, to_json(summary) + "\n")

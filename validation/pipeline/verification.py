@@ -514,9 +514,16 @@ def divergence(result: SimulationResult, model: str, critical_rate: float | None
     if result.status != "diverged":
         return None
     if (model in (*LINEAR_MODELS, *FFRF_MODELS) and critical_rate is not None
-            and abs(float(hub.angular_velocity(result.diverged_at))) > critical_rate):
+            and abs(_rate_at(result, hub, result.diverged_at)) > critical_rate):
         return "physical"
     return "numerical"
+
+
+def _rate_at(result: SimulationResult, hub, t: float) -> float:
+    """theta_dot at t (s): the prescribed profile's, or the run's own on a torque-driven hub."""
+    if hasattr(hub, "angular_velocity"):
+        return float(hub.angular_velocity(t))
+    return float(np.interp(t, result.time, result.hub_rate))
 
 
 def numerical_trouble(result: SimulationResult, model: str, critical_rate: float | None, hub) -> bool:

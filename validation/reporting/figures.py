@@ -117,14 +117,12 @@ def tip_response(
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
         rate_ax = ax.twinx()
-        t = np.linspace(0.0, end_time, 400)
-        rate_ax.plot(t, hub.angular_velocity(t), color="gray", linewidth=0.8,
-                     label=r"hub rate $\dot\theta$")
+        rates = _plot_hub_rate(rate_ax, hub, results, end_time)
         if critical_rate is not None:
             rate_ax.axhline(critical_rate, color="gray", linestyle="-.", linewidth=0.8,
                             label=rf"$\dot\theta_{{cr}}$ = {critical_rate:.3f} rad/s")
         rate_ax.set_ylabel(r"hub rate $\dot\theta$ [rad/s]", color="gray")
-        rate_ax.set_ylim(0.0, 1.15 * max(hub.max_rate, critical_rate or 0.0))
+        rate_ax.set_ylim(1.15 * min(rates.min(), 0.0), 1.15 * max(rates.max(), critical_rate or 0.0, 1e-300))
     handles, labels = axes[0].get_legend_handles_labels()
     rate_handles, rate_labels = rate_ax.get_legend_handles_labels()
     fig.legend(handles + rate_handles, labels + rate_labels, fontsize=8, ncols=2 if len(results) > 4 else 3,
@@ -422,6 +420,23 @@ def tension_profile(title: str, continuum: dict[str, tuple[np.ndarray, np.ndarra
     return fig
 
 
+def _plot_hub_rate(ax, hub, results: dict[str, SimulationResult], end_time: float) -> np.ndarray:
+    """The hub rate on ``ax``: the prescribed profile's, one gray line, or, on a torque-driven
+    hub, each model's own (its colour, dotted); returns the rates drawn (rad/s)."""
+    if isinstance(hub, HubProfile):
+        t = np.linspace(0.0, end_time, 400)
+        rate = np.asarray(hub.angular_velocity(t), dtype=float)
+        ax.plot(t, rate, color="gray", linewidth=0.8, label=r"hub rate $\dot\theta$")
+        return rate
+    drawn = [np.zeros(1)]
+    for name, result in results.items():
+        style = MODEL_STYLE.get(name, {})
+        ax.plot(result.time, result.hub_rate, color=style.get("color"), linestyle=":", linewidth=1.0,
+                label=rf"hub rate $\dot\theta$, {name}")
+        drawn.append(result.hub_rate)
+    return np.concatenate(drawn)
+
+
 def beam_animation(title: str, results: dict[str, SimulationResult], hub: HubProfile,
                    critical_rate: float | None, frames: np.ndarray, extent: float) -> bytes:
     """GIF of the centre lines (``SimulationResult.shape``) in the rotating frame at the times
@@ -456,7 +471,8 @@ def beam_animation(title: str, results: dict[str, SimulationResult], hub: HubPro
                 lines[name].set_data([], [])
                 gone.append(f"{name}: {result.status} at t = {result.time[-1]:.2f} s")
         ended.set_text("\n".join(gone))
-        rate = float(hub.angular_velocity(t))
+        rate = (float(hub.angular_velocity(t)) if isinstance(hub, HubProfile) else
+                float(np.interp(t, *next((r.time, r.hub_rate) for r in results.values()))))
         versus = ("" if critical_rate is None else ("> " if rate > critical_rate else "< ")
                   + rf"$\dot\theta_{{cr}}$ = {critical_rate:.2f} rad/s")
         label.set_text(f"{title}\nt = {t:5.1f} s, hub rate {rate:.2f} rad/s " + versus)

@@ -242,7 +242,7 @@ def _scene_sections(item: SceneResults) -> tuple[list[Section], dict[str, bytes]
         summary["critical_rate"], summary["crosses_critical_at"], scene.tip_outputs,
     ))}
     diffs = differences_frame(item.runs)
-    csvs = {files["timeseries"]: timeseries_frame(item.runs, scene.tip_outputs).to_csv(index=False),
+    csvs = {files["timeseries"]: timeseries_frame(item.runs, scene.series_outputs).to_csv(index=False),
             files["differences"]: diffs.to_csv(index=False)}
     crossing = summary["crosses_critical_at"]
     crossing_text = (
