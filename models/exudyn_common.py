@@ -456,7 +456,7 @@ def simulate_model(
     if not torque or not len(recorder.sample_times):
         return result
     # the run's own checks: angular momentum and energy against the torque's impulse and work
-    inertia = float(model.mbs.GetObjectParameter(model.hub.body, "physicsInertia"))
+    inertia = float(model.mbs.GetObjectParameter(model.hub.body, "inertia"))
     momentum, energy = recorder.totals(result.time, result.hub_rate, inertia)
     return replace(result, solver_stats=result.solver_stats | balances(hub, result.time, result.hub_rate, momentum,
                                                                        energy))

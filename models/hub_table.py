@@ -142,12 +142,13 @@ class TableProfile:
 
     starts_with_step = False
 
-    def rate_range(self) -> float:
-        """max - min of theta_dot over the table, rad/s."""
-        rate = self._splines[1]
-        candidates = np.r_[self.time[0], self.end, self._splines[2].roots(extrapolate=False)]
-        values = rate(candidates)
-        return float(values.max() - values.min())
+    def row_rates(self) -> tuple[np.ndarray, np.ndarray]:
+        """(times s, rates rad/s) the rows themselves give: the rates of a rate table, the angles'
+        differences at the mid-times of an angle table (no spline in between)."""
+        t, y = np.asarray(self.time), np.asarray(self.values)
+        if self.column == "rate":
+            return t, y
+        return 0.5 * (t[1:] + t[:-1]), np.diff(y) / np.diff(t)
 
 
 def read_table(path, columns: tuple[str, ...]) -> tuple[str, np.ndarray, np.ndarray]:

@@ -34,7 +34,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from models import FFRF_MODELS, MODEL_MODULES, BeamParameters, scales
+from models import FFRF_MODELS, MODEL_MODULES, BeamParameters, rotating_continuum, scales
 from models._checks import require_int, require_range
 from models.hub import ConstantRate, HubProfile, Phase, Phases, Slew, SpinUp
 from models.hub_table import COLUMNS, TableProfile, check_rows, read_table
@@ -765,25 +765,39 @@ def _derived_scales(scene: Scene) -> float:
     return step
 
 
-#: A table whose steepest acceleration would cover its whole range of rates within this fraction of
-#: the beam's first period is, for the beam, a step (every mode excited): worth a warning.
+#: A table whose steepest change of rate between rows would cover its whole range of rates
+#: within this fraction of the beam's first period is, for the beam, a step (every mode
+#: excited); a spline that leaves the rows' range of rates by more than this fraction of it
+#: overshoots. Either is worth a warning.
 FAST_TABLE = 0.1
+OVERSHOOT = 0.01
 
 
 def _warn_fast_table(scene: Scene) -> None:
-    """Warn (UserWarning) where a rate or angle table's acceleration changes the rate faster than
-    the beam's first period resolves: a step or noise in the table, not a manoeuvre."""
+    """Warn (UserWarning) where a rate or angle table changes the rate between two rows faster
+    than the beam's first period resolves, or where its spline overshoots the rows' rates: a
+    step or noise in the table, not a manoeuvre."""
     hub = scene.hub.motion()
-    if not isinstance(hub, TableProfile) or hub.max_acceleration == 0.0:
+    if not isinstance(hub, TableProfile):
         return
-    period = 2 * math.pi / float(scales.scales(scene.beam, hub).frequencies[0])
-    sweep = hub.rate_range() / hub.max_acceleration
+    t, rate = hub.row_rates()
+    spread = float(rate.max() - rate.min())
+    if spread == 0.0:
+        return
+    where = f"{scene.source or scene.name}: hub.table {scene.hub.table}"
+    steepest = float(np.abs(np.diff(rate) / np.diff(t)).max())
+    first = float(rotating_continuum.frequencies(scene.beam, float(np.abs(rate).max()), 1, stiffening=True)[0])
+    period, sweep = 2 * math.pi / first, spread / steepest
     if sweep < FAST_TABLE * period:
-        warnings.warn(
-            f"{scene.source or scene.name}: hub.table {scene.hub.table}: its steepest acceleration "
-            f"{hub.max_acceleration:.3g} rad/s^2 covers the table's range of rates ({hub.rate_range():.3g} rad/s) in "
-            f"{sweep:.3g} s, under {FAST_TABLE:g} of the beam's first period {period:.3g} s: the beam sees a step "
-            "(every mode excited); check the table for jumps or noise", UserWarning, stacklevel=2)
+        warnings.warn(f"{where}: its steepest change between rows covers the table's range of rates "
+                      f"({spread:.3g} rad/s) in {sweep:.3g} s, under {FAST_TABLE:g} of the beam's first period "
+                      f"{period:.3g} s: the beam sees a step (every mode excited); check the table for jumps or "
+                      "noise", UserWarning, stacklevel=2)
+    beyond = hub.max_rate - float(np.abs(rate).max())
+    if beyond > OVERSHOOT * spread:
+        warnings.warn(f"{where}: the interpolating spline reaches {hub.max_rate:.3g} rad/s, {beyond:.3g} rad/s beyond "
+                      "the rows' largest rate: it overshoots a jump in the table; give rows that resolve it",
+                      UserWarning, stacklevel=2)
 
 
 def _check_one_step(scene: Scene) -> None:
