@@ -32,11 +32,12 @@ def test_every_section_and_file(page):
     for title in ("Seven models of one beam", "The Campbell diagram", "A spin-up past the critical rate",
                   "The same divergence in a second code",
                   "The centrifugal axial force, and how it stiffens", "Foreshortening", "What each term does",
-                  "Animation: linear against nonlinear", "Exercises"):
+                  "Animation: linear against nonlinear", "A hub driven by a torque", "Exercises"):
         assert f". {title}" in text, title
     for name in ("campbell_0.png", "campbell_1.png", "spin_up.png", "floating_frame.png", "tension.png",
                  "foreshortening.png",
-                 "terms_response.png", "terms_frequencies.png", "spin_up.gif", "southwell.csv", "terms.csv"):
+                 "terms_response.png", "terms_frequencies.png", "spin_up.gif", "southwell.csv", "terms.csv",
+                 "free_hub.png", "free_hub.csv"):
         assert (page / name).stat().st_size > 0, name
     assert (page / "spin_up.gif").read_bytes()[:6] == b"GIF89a"
 

@@ -255,7 +255,7 @@ def _benign(scene, key: str):
     if key == "discretisation.beam2d_elements":
         return replace(scene, discretisation=replace(grid, beam2d_elements=min(grid.beam2d_elements,
                                                                                BEAM2D_DEFAULT_ELEMENTS)))
-    if key == "hub.final_rate":
+    if key == "hub.final_rate" and scene.hub.final_rate is not None:
         critical = float(rotating_continuum.frequencies(scene.beam, 0.0, 1)[0])
         rate = math.copysign(min(abs(scene.hub.final_rate), critical), scene.hub.final_rate or 1.0)
         return replace(scene, hub=replace(scene.hub, final_rate=rate))

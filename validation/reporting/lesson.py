@@ -3,7 +3,7 @@
 It teaches with the models of one beam what the centrifugal force does to a spinning
 cantilever: the Campbell diagram, a spin-up past the paper model's theta'_cr, the centrifugal
 axial force P(x), foreshortening, what each term of eq. (28) does, an animation of the
-centre line in the rotating frame, and exercises (the scene files of
+centre line in the rotating frame, a hub driven by a torque, and exercises (the scene files of
 validation/scenes/lesson/, each with what a student should see). Every run comes from the
 runner: the scenes through ``Runner.gather`` (cached in the results store),
 the identified frequencies through the Campbell study's ``Runner.configurations``; the page
@@ -41,12 +41,14 @@ COMMAND = "python -m validation lesson"
 
 #: The exercises in the order of the page (file names in validation/scenes/lesson/).
 EXERCISES = ("past-critical", "no-stiffening", "no-softening", "no-coriolis", "no-hub-acceleration",
-             "tip-mass", "steady-tap")
+             "tip-mass", "steady-tap", "free-hub-flexible", "free-hub-stiff")
 SPIN_UP = "past-critical"
 #: The term-switch exercises: file -> the term left out.
 TERM_SWITCHES = {"no-stiffening": "stiffening", "no-softening": "softening", "no-coriolis": "coriolis",
                  "no-hub-acceleration": "hub_acceleration"}
 TIP_MASS = "tip-mass"
+#: The free-hub exercise: the same torque on the flexible and on the stiff beam.
+FREE_HUB = ("free-hub-flexible", "free-hub-stiff")
 #: Where the exercises are, from the repository root.
 SCENE_FOLDER = "validation/scenes/lesson"
 
@@ -381,6 +383,52 @@ def _animation_section(item: SceneResults, study: Study) -> tuple[list[Section],
     return [Section("Animation: linear against nonlinear", text, image="spin_up.gif")], {"spin_up.gif": gif}, {}
 
 
+def _free_hub_section(results: dict[str, SceneResults]) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
+    """The same torque on the flexible and the stiff beam: the chain's hub rate against the rigid
+    body's, and the ripple left once the torque is off."""
+    series, rows, frames = {}, [], []
+    for name in FREE_HUB:
+        scene, result = results[name].scene, results[name].runs["chain"].result
+        hub = scene.hub.motion()
+        rigid = hub.rigid_motion(scene.beam).angular_velocity(result.time)
+        after = result.time >= hub.end
+        label = "flexible (the paper's beam)" if name == FREE_HUB[0] else "100 times stiffer"
+        series[f"{label}: chain"] = (result.time, result.hub_rate)
+        series[f"{label}: rigid body"] = (result.time, rigid)
+        ripple = float(np.ptp(result.hub_rate[after])) if after.sum() > 1 else None
+        rows.append({"beam": label, "peak |η_B| [m]": _peak(result),
+                     "largest lag behind the rigid body [rad/s]": float(np.max(rigid - result.hub_rate)),
+                     "ripple after the torque [rad/s]": ripple,
+                     "angular momentum drift": result.solver_stats.get("angular_momentum_drift")})
+        frames.append(pd.DataFrame({"beam": label, "time": result.time, "hub_rate": result.hub_rate,
+                                    "rigid_hub_rate": rigid}))
+    styles = {label: {"linestyle": "--" if "rigid" in label else "-",
+                      "color": "tab:blue" if label.startswith("flexible") else "tab:green"} for label in series}
+    table = pd.DataFrame(rows)
+    flexible, stiff = rows
+
+    def ripple(row: dict) -> str:
+        value = row["ripple after the torque [rad/s]"]
+        return "(the run ends before the torque does)" if value is None else f"{value:.3g} rad/s"
+
+    text = (
+        "A motor does not prescribe the hub's rate: it applies a torque, and the hub's angle becomes an unknown "
+        "(`[hub] drive = \"torque\"`, docs/free-hub.md). The same torque turns a hub of 20 kg m² with the "
+        "paper's beam and with one 100 times stiffer (same mass). The rigid body would follow "
+        "θ̈ = τ / (J_hub + J_beam) (dashed). The flexible beam bends back while the hub accelerates, so the hub "
+        f"lags by up to {flexible['largest lag behind the rigid body [rad/s]']:.3g} rad/s and, once the torque is off, "
+        f"its rate keeps rippling by {ripple(flexible)} as the beam swings and "
+        "trades angular momentum with it; the stiff beam's hub lags by "
+        f"{stiff['largest lag behind the rigid body [rad/s]']:.2g} rad/s and ripples by "
+        f"{ripple(stiff)}. A prescribed rate hides this coupling. Exercises "
+        f"`free-hub-flexible` and `free-hub-stiff`; data: {file_link('free_hub.csv')}."
+    )
+    png = figures.png(figures.curves("The chain's hub rate under the same torque, flexible and stiff beam", series,
+                                     "time t [s]", "hub rate θ̇ [rad/s]", styles))
+    return ([Section("A hub driven by a torque", text, significant(table, 3), image="free_hub.png")],
+            {"free_hub.png": png}, {"free_hub.csv": pd.concat(frames).to_csv(index=False)})
+
+
 def _exercises_section(scenes: dict[str, Scene]) -> Section:
     rows = [{"exercise": f"`{name}`", "run it": f"`python -m validation run {SCENE_FOLDER}/{name}.toml`",
              "what you should see": scenes[name].description} for name in EXERCISES]
@@ -399,7 +447,7 @@ LESSON_FILES = (
     "index.html", "README.md", "campbell_0.png", "campbell_1.png", "campbell_0.csv", "campbell_1.csv",
     "southwell.csv", "spin_up.png", "spin_up_timeseries.csv", "tension.png", "tension.csv", "foreshortening.png",
     "foreshortening.csv", "terms_response.png", "terms_frequencies.png", "terms.csv", "spin_up.gif",
-    "floating_frame.png",
+    "floating_frame.png", "free_hub.png", "free_hub.csv",
 )
 
 
@@ -443,7 +491,8 @@ def write_lesson(out: str | Path, *, study: Study = FULL, runner: Runner | None 
     pngs: dict[str, bytes] = {}
     for made in (_campbell_sections(scenes, study, runner), _spin_up_sections(results[SPIN_UP]),
                  _floating_frame_section(results[SPIN_UP]), _tension_section(scenes), _foreshortening_section(results[SPIN_UP]),
-                 _terms_sections(results, study, runner), _animation_section(results[SPIN_UP], study)):
+                 _terms_sections(results, study, runner), _animation_section(results[SPIN_UP], study),
+                 _free_hub_section(results)):
         sections += made[0]
         pngs |= made[1]
         files |= made[1] | made[2]
