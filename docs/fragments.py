@@ -256,17 +256,23 @@ SCENE_KEYS: list[tuple[tuple[str, ...], str, str]] = [
     (("name",), "-", "scene name and output folder (letters, digits, `.`, `_`, `-`)"),
     (("description",), "-", "one line for people"),
     (("outputs", "run.outputs"), "-", "outputs to write and judge: `tip_transverse` (η_B), `tip_axial` "
-     "(ξ_B − ξ_B(0)); `shape`: the centre line ({SHAPE_POINTS} points)"),
+     "(ξ_B − ξ_B(0)); written too: `hub_rate`, `hub_angle` (rad/s, rad), `shape` ({SHAPE_POINTS} points)"),
     (("beam.length",), "m", "beam length L"),
     (("beam.density", "beam.area", "beam.youngs_modulus", "beam.second_moment"), "kg/m³, m², N/m², m⁴",
      "ρ, cross-section A, E, I_z"),
     (("beam.hub_radius", "beam.tip_mass"), "m, kg", "r; m_T at the free end B"),
     (("beam.poisson_ratio", "beam.shear_coefficient"), "-", "ν (shear modulus E / (2 (1 + ν))) and κ of the "
      "shear stiffness κ G A of `beam2d`; the Euler-Bernoulli models use neither"),
-    (("hub.profile",), "-", '`"spin-up"` (eq. 45) or `"constant"` (rate from t = 0)'),
+    (("hub.profile",), "-", '`"spin-up"` (eq. 45), `"constant"` (from t = 0), `"spin-down"`, `"slew"`, '
+     '`"phases"`, `"table"` (`models/hub.py`, `hub_table.py`)'),
     (("hub.final_rate", "hub.initial_rate"), "rad/s",
-     'w_f (the constant rate for `"constant"`); the rate the spin-up starts from'),
-    (("hub.ramp_time",), "s", "t_f of the spin-up"),
+     'w_f (the constant rate for `"constant"`; 0 for a spin-down); the rate the profile starts from'),
+    (("hub.ramp_time",), "s", "t_f of the spin-up or spin-down"),
+    (("hub.angle", "hub.slew_time", "hub.phases", "hub.table"), "rad, s, -, -", "slew: rest to rest through "
+     "the angle; phases: `[{rate, ramp, hold}, ...]`; table: a CSV `time,rate` or `time,angle` beside the scene"),
+    (("hub.drive", "hub.inertia", "hub.torque", "hub.torque_time", "hub.torque_table"), "-, kg m², N m, s, -",
+     '`"torque"`: the hub\'s angle an unknown, J_hub turned by τ until t_τ or a CSV `time,torque` '
+     "([derivation](docs/free-hub.md))"),
     (("run.end_time",), "s", "simulated time"),
     (("run.output_step",), "s", "output interval"),
     (("run.models",), "-", "models to run"),
@@ -295,6 +301,8 @@ DEFAULT_TEXT = {"name": "required", "run.output_step": "from the physics", "disc
 
 
 def _default(value) -> str:
+    if value is None:
+        return "none"
     if isinstance(value, bool):
         return str(value).lower()
     if isinstance(value, str):
@@ -335,7 +343,7 @@ COMMANDS = {
     "lesson": "the lesson on geometric stiffening (default `reports/lesson/`)",
     "run": "run scenes through the results store, on every core (`--workers N`); writes "
            "`DIR/<scene>/timeseries.csv` (`model, time, "
-           "tip_transverse, tip_axial`: s, m, m), `summary.json` and, with the `shape` output, `shape.npz`; "
+           "tip_transverse, tip_axial`: s, m, m; `hub_rate, hub_angle` where asked), `summary.json` and, with the `shape` output, `shape.npz`; "
            "default `DIR` is `results/`",
     "scenes": "the bundled scenes",
     "sweep": "a parameter sweep: a scene TOML plus `[sweep]` (dotted `beam.`/`hub.`/`run.`/`discretisation.` "

@@ -850,6 +850,38 @@ def cmd_stocky(args) -> None:
     _partings()
 
 
+#: Torques of the free-hub table (N m) on the hub of torque-spin-up (J_hub = 20 kg m^2, the
+#: torque ramped on over 3 s, held to 12 s, off by 15 s), 30 s each: below, past and far past
+#: the linear model's theta'_cr for a rigid beam.
+FREE_HUB_TORQUES = (8.2, 16.9, 23.0)
+
+
+def cmd_free_hub(args) -> None:
+    """The zero-order model past theta'_cr on a free hub (docs/free-hub.md): the same torque
+    profile at three levels, rsm against rsm-stiffened and the chain."""
+    from models.hub_torque import TorqueHub
+    from models.rsm_linear import critical_rate
+
+    beam = BeamParameters()
+    critical = critical_rate(beam, 20)
+    heading(f"A free hub past theta'_cr = {critical:.3f} rad/s (n = 20): J_hub = 20 kg m^2, torque ramped on "
+            "0-3 s, held, off 12-15 s, 30 s, m_T = 0")
+    rows = []
+    for torque in FREE_HUB_TORQUES:
+        hub = TorqueHub(20.0, (0.0, 3.0, 12.0, 15.0), (0.0, torque, torque, 0.0))
+        rigid = float(hub.rigid_motion(beam).angular_velocity(30.0))
+        for model in ("rsm", "rsm-stiffened", "chain"):
+            r = simulate(model, beam, hub, 30.0, 0.01)
+            end = "-" if r.diverged_at is not None else f"{r.hub_rate[-1]:.3f}"
+            rows.append([f"{torque:g}", f"{rigid:.3f}", model, r.status,
+                         "-" if r.diverged_at is None else f"{r.diverged_at:.2f}", f"{np.abs(r.tip_transverse).max():.3f}",
+                         f"{r.hub_rate.max():.3f}", end, f"{r.solver_stats['angular_momentum_drift']:.1e}",
+                         f"{r.steps}"])
+    table(["torque [N m]", "rigid rate [rad/s]", "model", "status", "diverged at [s]", "peak |eta_B| [m]",
+           "largest hub rate [rad/s]", "hub rate at 30 s [rad/s]", "angular momentum drift", "steps"], rows,
+          "rigid rate: theta' at 30 s of the rigid beam, int tau dt / (J_hub + J_beam); divergence bound L = 8 m.")
+
+
 COMMANDS = {
     "exudyn-settings": cmd_exudyn_settings,
     "references": cmd_references,
@@ -864,6 +896,7 @@ COMMANDS = {
     "exudyn-step": cmd_exudyn_step,
     "formulations": cmd_formulations,
     "stocky": cmd_stocky,
+    "free-hub": cmd_free_hub,
 }
 
 
@@ -925,6 +958,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("stocky", parents=[common],
                    help="the stocky beam: the extensible continuum against Chung and Yoo's table, the identification's "
                    "step, where the formulations part (about a minute)")
+    sub.add_parser("free-hub", parents=[common],
+                   help="the zero-order model past theta'_cr on a torque-driven hub, against rsm-stiffened and the "
+                   "chain (about 10 minutes)")
     p = sub.add_parser("all", parents=[common], help="every subcommand above, in order")
     p.set_defaults(cases=12, store=None, section=None, full_window=3.0, window=(1.0, 3.0), long_run=True,
                    abrupt_window=1.5)

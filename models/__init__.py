@@ -1,7 +1,7 @@
 """Models of the rotating cantilever beam, all built from one segment data source.
 
 ``BeamParameters`` (beam.py) and n -> ``segment_data`` (segments.py) -> models; hub motions in
-hub.py; every model returns ``SimulationResult`` (result.py). ``simulate`` is the one entry
+hub.py (and hub_table.py), a torque-driven hub in hub_torque.py; every model returns ``SimulationResult`` (result.py). ``simulate`` is the one entry
 point and the one place its options are documented.
 """
 
@@ -11,7 +11,9 @@ import importlib
 from types import ModuleType
 
 from models.beam import BeamParameters
-from models.hub import ConstantRate, HubProfile, SpinUp
+from models.hub import ConstantRate, HubProfile, Phase, Phases, Slew, SpinUp
+from models.hub_table import TableProfile
+from models.hub_torque import TorqueHub
 from models.result import SimulationResult
 from models.segments import SegmentData, segment_data
 
@@ -58,9 +60,11 @@ def simulate(name: str, beam: BeamParameters, hub: HubProfile, end_time: float, 
         only for the Exudyn models (all but ``rsm`` and ``rsm-stiffened``).
     beam : BeamParameters
         Beam, hub radius r and tip mass m_T (the physics; the discretisation is an option).
-    hub : HubProfile
-        Prescribed hub motion theta(t) (``SpinUp``, eq. 45, from an initial rate w_0, or
-        ``ConstantRate``).
+    hub : HubProfile or TorqueHub
+        Prescribed hub motion theta(t) (``SpinUp``, eq. 45, from an initial rate w_0, also down
+        to a lower one; ``ConstantRate``; ``Slew``; ``Phases``; ``TableProfile``), or a hub of
+        inertia J_hub driven by a torque (``TorqueHub``: theta an unknown of the model; not the
+        floating frame's; the linear models by Radau, docs/free-hub.md).
     end_time, output_step : float
         Simulated time and output interval, s (0 < output_step <= end_time); output_step
         None: from the physics of the run (``models.scales``).
@@ -120,8 +124,9 @@ def simulate(name: str, beam: BeamParameters, hub: HubProfile, end_time: float, 
     Returns
     -------
     SimulationResult
-        eta_B and xi_B - xi_B(0) (m) of the free end B in the rotating frame, status
-        (``ok``, ``diverged``, ``failed``), cost and solver statistics.
+        eta_B and xi_B - xi_B(0) (m) of the free end B in the rotating frame, the hub's angle
+        and rate, status (``ok``, ``diverged``, ``failed``), cost and solver statistics (a
+        torque-driven run's angular-momentum and energy balances, ``hub_torque.balances``).
     """
     return _model_module(name, options).simulate(beam, hub, end_time, output_step, **options)
 
@@ -146,6 +151,11 @@ __all__ = [
     "BeamParameters",
     "ConstantRate",
     "HubProfile",
+    "Phase",
+    "Phases",
+    "Slew",
+    "TableProfile",
+    "TorqueHub",
     "FFRF_MODELS",
     "LINEAR_MODELS",
     "MODEL_MODULES",

@@ -255,7 +255,9 @@ def add_driven_hub(mbs: exu.MainSystem, hub: HubProfile | TorqueHub, carried_ine
     Prescribed: its mass and inertia (1 kg, 1 kg m^2) only change the constraint reactions;
     its angle constraint's offset is theta(t) (``prescribe_angle``). Torque-driven: its inertia
     is J_hub plus ``carried_inertia`` (kg m^2, what the model fixes to the hub: the chain's
-    segment 0) and a ``LoadTorqueVector`` turns it (``torque_per_step``).
+    segment 0) and a ``LoadTorqueVector`` turns it, set to tau(t_{n+1}) by the pre-step
+    function: generalized-alpha takes its forces at the step's end, and a torque at any other
+    time (the step's mean) shifts it by a fraction of h, a first-order error.
     """
     start = initial_motion(hub)
     node = mbs.AddNode(
@@ -275,15 +277,6 @@ def add_driven_hub(mbs: exu.MainSystem, hub: HubProfile | TorqueHub, carried_ine
     load = mbs.AddLoad(LoadTorqueVector(markerNumber=axial_marker(mbs, body, 0.0),
                                         loadVector=[0.0, 0.0, float(hub.torque_at(0.0))]))
     return HubDrive(node=node, body=body, angle_constraint=None, symbolic=False, torque_load=load, torque_hub=hub)
-
-
-def torque_per_step(hub: TorqueHub, start: float, end: float) -> float:
-    """The torque of a step from ``start`` to ``end`` (s): its mean over the step, N m, so each
-    step gets the table's impulse exactly; a torque switched off inside a step still leaves
-    generalized-alpha's O(h) error in the hub's momentum (its acceleration carries over)."""
-    if end <= start:
-        return float(hub.torque_at(start))
-    return float(hub.impulse(end) - hub.impulse(start)) / (end - start)
 
 
 def drive_node(mbs: exu.MainSystem, node: int, body: int, hub: HubProfile, *, coordinates: int,
@@ -634,8 +627,7 @@ def _solve(model: ExudynModel, hub: HubProfile, end_time: float, threshold: floa
         nonlocal attempts, budget_spent
         attempts += 1
         if drive.torque_load is not None:
-            start = mbs.systemData.GetTime(exu.ConfigurationType.StartOfStep)
-            mbs.SetLoadParameter(drive.torque_load, "loadVector", [0.0, 0.0, torque_per_step(drive.torque_hub, start, t)])
+            mbs.SetLoadParameter(drive.torque_load, "loadVector", [0.0, 0.0, float(drive.torque_hub.torque_at(t))])
         elif not drive.symbolic:
             mbs.SetObjectParameter(drive.angle_constraint, "offset", float(hub.angle(t)))
         # Exudyn stops after the step whose pre-step function returns False (t is its end), so

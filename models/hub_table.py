@@ -129,13 +129,6 @@ class TableProfile:
         return float(np.abs(rate(candidates)).max())
 
     @property
-    def max_acceleration(self) -> float:
-        """Largest |theta_ddot|, rad/s^2: at the rows and the zeros of its derivative."""
-        accel = self._splines[2]
-        candidates = np.r_[np.asarray(self.time), accel.derivative().roots(extrapolate=False)]
-        return float(np.abs(accel(candidates)).max())
-
-    @property
     def pieces(self) -> tuple[Piece, ...]:
         spacing = float(np.diff(self.time).min())
         return (Piece(self.end, False, spacing), Piece(math.inf, True))

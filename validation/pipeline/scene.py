@@ -237,8 +237,7 @@ class HubSpec:
         object.__setattr__(self, "_motion", self._build())
 
     def _only(self, what: str, allowed: tuple[str, ...]) -> None:
-        optional = ("final_rate", "ramp_time", "initial_rate", "table", "angle", "slew_time", "phases", "inertia",
-                    "torque", "torque_time", "torque_table")
+        optional = [f.name for f in fields(self) if f.name not in ("profile", "drive", "samples", "torque_samples")]
         for key in optional:
             if key not in allowed and getattr(self, key) is not None:
                 raise ValueError(f"hub.{key} = {shown(getattr(self, key))}: not allowed with {what} "
