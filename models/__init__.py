@@ -61,10 +61,9 @@ def simulate(name: str, beam: BeamParameters, hub: HubProfile, end_time: float, 
     beam : BeamParameters
         Beam, hub radius r and tip mass m_T (the physics; the discretisation is an option).
     hub : HubProfile or TorqueHub
-        Prescribed hub motion theta(t) (``SpinUp``, eq. 45, from an initial rate w_0, also down
-        to a lower one; ``ConstantRate``; ``Slew``; ``Phases``; ``TableProfile``), or a hub of
-        inertia J_hub driven by a torque (``TorqueHub``: theta an unknown of the model; not the
-        floating frame's; the linear models by Radau, docs/free-hub.md).
+        Prescribed theta(t) (``SpinUp``, eq. 45, up or down; ``ConstantRate``, ``Slew``, ``Phases``,
+        ``TableProfile``), or a hub of inertia J_hub driven by a torque (``TorqueHub``: theta an
+        unknown; not in the floating frame; the linear models by Radau, docs/free-hub.md).
     end_time, output_step : float
         Simulated time and output interval, s (0 < output_step <= end_time); output_step
         None: from the physics of the run (``models.scales``).

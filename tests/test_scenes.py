@@ -46,7 +46,7 @@ NON_PAPER = {"aluminium-strip-fast": (0.2, 200.0, 0.4), "steel-strip": (2.0, 10.
 HUB_MOTIONS = {
     "spin-down": SpinUp(0.0, 15.0, initial_rate=2.0),
     "slew": Slew(math.pi / 2, 10.0),
-    "step-test": Phases((Phase(0.5, 5.0, 10.0), Phase(1.0, 5.0, 10.0), Phase(2.0, 5.0, 10.0))),
+    "step-test": Phases((Phase(0.5, 10.0, 10.0), Phase(1.0, 10.0, 10.0), Phase(2.0, 10.0, 10.0))),
     "torque-spin-up": TorqueHub(20.0, (0.0, 3.0, 12.0, 15.0), (0.0, 8.2, 8.2, 0.0)),
     "torque-past-critical": TorqueHub(20.0, (0.0, 3.0, 12.0, 15.0), (0.0, 23.0, 23.0, 0.0)),
 }
