@@ -10,7 +10,7 @@ angles (``models.hub_table``).
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
 import math
@@ -314,6 +314,7 @@ class Phases:
 
     phases: tuple[Phase, ...]
     initial_rate: float = 0.0
+    _ramps: tuple = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if not isinstance(self.phases, (tuple, list)) or not self.phases or not all(
@@ -322,17 +323,15 @@ class Phases:
         object.__setattr__(self, "phases", tuple(self.phases))
         object.__setattr__(self, "initial_rate", require_magnitude("Phases", "initial_rate", self.initial_rate,
                                                                    "rad/s", zero=True, signed=True))
-
-    def _ramps(self) -> list[tuple[float, SpinUp, float]]:
-        """(start s, the ramp as a SpinUp from its start, angle at its start rad) of each phase."""
-        out, t, rate, angle = [], 0.0, self.initial_rate, 0.0
+        # (start s, the ramp as a SpinUp from its start, angle at its start rad) of each phase
+        ramps, t, rate, angle = [], 0.0, self.initial_rate, 0.0
         for phase in self.phases:
             ramp = SpinUp(phase.rate, phase.ramp, initial_rate=rate)
-            out.append((t, ramp, angle))
+            ramps.append((t, ramp, angle))
             span = phase.ramp + phase.hold
             angle += float(ramp.angle(span))
             t, rate = t + span, phase.rate
-        return out
+        object.__setattr__(self, "_ramps", tuple(ramps))
 
     @property
     def pieces(self) -> tuple[Piece, ...]:
@@ -354,7 +353,7 @@ class Phases:
         scalar = isinstance(t, float)
         t = np.asarray(t, dtype=float)
         out = np.zeros_like(t)
-        for start, ramp, angle in self._ramps():
+        for start, ramp, angle in self._ramps:
             here = t >= start
             out = np.where(here, part(ramp, np.maximum(t - start, 0.0), angle), out)
         return float(out) if scalar else out

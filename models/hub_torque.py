@@ -49,6 +49,7 @@ class TorqueHub:
     torque: tuple[float, ...]
     initial_rate: float = 0.0
     _impulse: PPoly = field(init=False, repr=False, compare=False)
+    _torque: PPoly = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "inertia", require_magnitude("TorqueHub", "inertia", self.inertia, "kg m^2"))
@@ -65,6 +66,7 @@ class TorqueHub:
         slope = np.diff(tau) / np.diff(t)
         coefficients = np.vstack([np.r_[slope, 0.0], np.r_[tau[:-1], 0.0]])
         torque = PPoly(coefficients, np.r_[t, t[-1] + 1.0])
+        object.__setattr__(self, "_torque", torque)
         object.__setattr__(self, "_impulse", torque.antiderivative())
 
     @classmethod
@@ -90,7 +92,7 @@ class TorqueHub:
 
     def torque_at(self, t: ArrayLike) -> np.ndarray:
         """tau(t), N m."""
-        return self._impulse.derivative()(np.maximum(np.asarray(t, dtype=float), 0.0))
+        return self._torque(np.maximum(np.asarray(t, dtype=float), 0.0))
 
     def impulse(self, t: ArrayLike) -> np.ndarray:
         """int_0^t tau, N m s (exact for the piecewise-linear torque)."""
