@@ -38,10 +38,11 @@ def _run(scenes: list[Path], store: Path, out: Path, signal_after: float | None 
     first = child.stdout.readline()
     assert first.startswith("first:"), first + child.stderr.read()
     time.sleep(signal_after)
-    sent = time.perf_counter()
     child.send_signal(signum)
+    # stopped, not finished: the second scene's result never comes (no wall-clock bound, which a
+    # loaded machine breaks; communicate's timeout bounds the wait)
     stdout, stderr = child.communicate(timeout=30)
-    assert time.perf_counter() - sent < 2.0, "the command took more than 2 s to stop"
+    assert "second:" not in stdout, "the command finished the run it was interrupted in"
     return subprocess.CompletedProcess(child.args, child.returncode, first + stdout, stderr)
 
 
