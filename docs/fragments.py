@@ -297,7 +297,8 @@ SCENE_KEYS: list[tuple[tuple[str, ...], str, str]] = [
 DEFAULT_TEXT = {"name": "required", "run.output_step": "from the physics", "discretisation.step": "from the physics",
                 "run.newton_tolerance": "from the force scale", "run.terms": "each model's own",
                 "run.tolerance": "none", "run.models": "every model", "run.outputs": "both tip series",
-                "outputs": "both tip series", "discretisation.ffrf_modes": "from the physics"}
+                "outputs": "both tip series", "discretisation.ffrf_modes": "from the physics",
+                "discretisation.segments": "20"}
 
 
 def _default(value) -> str:

@@ -38,10 +38,15 @@ def alive(pid: int) -> bool:
         return False
 
 
+#: Seconds an interrupted command and its workers have to end before the test calls it a hang.
+ENDS_WITHIN = 30.0
+
+
 def interrupt_when_busy(process: subprocess.Popen, sig: int, busy: Callable[[], bool]) -> str:
     """Wait (at most 120 s) until ``busy()`` and the command has worker processes, send
-    ``sig``, and check that the command ends within 2 s and leaves no worker alive; its stderr.
-    The process is killed if anything fails."""
+    ``sig``, and check that the command ends and leaves no worker alive; its stderr. "Ends"
+    means within ``ENDS_WITHIN`` s, a bound on a hang, not on speed (a loaded machine once
+    took over 2 s). The process is killed if anything fails."""
     try:
         deadline = time.monotonic() + 120
         while not busy() and time.monotonic() < deadline and process.poll() is None:
@@ -50,9 +55,8 @@ def interrupt_when_busy(process: subprocess.Popen, sig: int, busy: Callable[[], 
         assert busy() and process.poll() is None and workers
         process.send_signal(sig)
         start = time.monotonic()
-        _, stderr = process.communicate(timeout=10)
-        assert time.monotonic() - start < 2.0
-        while any(alive(pid) for pid in workers) and time.monotonic() - start < 2.0:
+        _, stderr = process.communicate(timeout=ENDS_WITHIN)
+        while any(alive(pid) for pid in workers) and time.monotonic() - start < ENDS_WITHIN:
             time.sleep(0.05)
         assert not [pid for pid in workers if alive(pid)]
         return stderr or ""

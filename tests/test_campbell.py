@@ -72,7 +72,7 @@ def test_identification_of_a_simulated_free_vibration_matches_its_eigenvalues(ti
     result = simulate_configuration(tap, Configuration("rsm-stiffened"))
     free = result.time >= tap.hub.ramp_time - 1e-9
     found = campbell.identify(result.tip_transverse[free], tap.run.output_step, 3)
-    expected = rsm_stiffened.frequencies(scene.beam, scene.discretisation.segments, rate, 3)
+    expected = rsm_stiffened.frequencies(scene.beam, scene.discretisation.segment_count, rate, 3)
     np.testing.assert_allclose(found, expected, rtol=1e-5)
 
 
@@ -170,7 +170,7 @@ def test_the_record_reads_back_from_its_json_and_its_files(tmp_path):
     points = campbell.campbell(PAPER, [0.0, 0.5, 4.0], ("chain", "rsm"), 2, runner=Runner.open(tmp_path / "store"))
     record = campbell.campbell_record(PAPER, points)
     assert (record.rates, record.models, record.modes) == ((0.0, 0.5, 4.0), ("rsm", "chain"), 2)
-    assert record.critical_rates == {"rsm": pytest.approx(rsm_linear.critical_rate(PAPER.beam, PAPER.discretisation.segments), rel=1e-12)}
+    assert record.critical_rates == {"rsm": pytest.approx(rsm_linear.critical_rate(PAPER.beam, PAPER.discretisation.segment_count), rel=1e-12)}
     assert [p for p in record.points if p.frequency is None] == [
         campbell.Point("rsm", 4.0, 1, None, "eigen", None, "", campbell.ERROR_OF["eigen"])]
     assert {p.method for p in record.points if p.model == "chain"} == {"identified"}

@@ -34,7 +34,7 @@ def test_the_bundled_scenes_include_the_seven_of_the_paper():
 @pytest.mark.parametrize("name", SCENES)
 def test_linear_model_diverges_exactly_above_critical(name, tmp_path):
     scene = load_scene(name)
-    critical = rsm_linear.critical_rate(scene.beam, scene.discretisation.segments)
+    critical = rsm_linear.critical_rate(scene.beam, scene.discretisation.segment_count)
     above = scene.hub.motion().max_rate > critical
     assert above == (name in DIVERGED), f"max rate {scene.hub.motion().max_rate}, theta'_cr = {critical:.4f} rad/s"
 

@@ -50,7 +50,7 @@ def _two_scenes(tmp_path: Path, model: str) -> list[Path]:
     """A quick scene, then a long one (seconds: its run, companions and refinements) of ``model``."""
     # the chain refines; the linear model's ramp (Radau) and exact phase cost seconds at n = 160
     end, segments = (40.0, 20) if model == "chain" else (120.0, 160)
-    return [write_scene(tmp_path, "first", models_list=(model,), run={"end_time": 1.0}),
+    return [write_scene(tmp_path, "first", models_list=(model,), hub={"ramp_time": 5.0}, run={"end_time": 1.0}),
             write_scene(tmp_path, "second", models_list=(model,), run={"end_time": end, "verify": True},
                         discretisation={"segments": segments})]
 
@@ -264,9 +264,9 @@ def test_critical_check_guards_table_1(capsys):
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL], ids=["ctrl-c", "kill-9"])
 def test_an_interrupted_report_ends_at_once_and_leaves_no_worker(tmp_path, sig):
-    """The report's runs are on every core; SIGINT ends it within 2 s with one line, kill -9
+    """The report's runs are on every core; SIGINT ends it at once with one line, kill -9
     takes its worker processes with it (they die with their parent), nothing half-written."""
-    quick = write_scene(tmp_path, "quick", run={"end_time": 1.0})
+    quick = write_scene(tmp_path, "quick", hub={"ramp_time": 5.0}, run={"end_time": 1.0})
     # a constant rate from t = 0 rings the linear model's axial springs: a long Radau run
     slow = [write_scene(tmp_path, f"slow{k}", hub={"profile": "constant", "ramp_time": None, "final_rate": 1.0 + k},
                         run={"end_time": 10.0}) for k in range(2)]

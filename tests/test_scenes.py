@@ -342,7 +342,9 @@ def test_a_bundled_scene_has_the_same_store_key_content_in_either_spelling(tmp_p
     from importlib import resources
 
     text = resources.files("validation").joinpath("scenes", "fig4-wf2.toml").read_text()
-    assert "[discretisation]" not in text and text.count("[beam]\n") == text.count("[run]\n") == 1
+    assert text.count("[discretisation]\nsegments = 20 ") == 1  # the paper's n, which the scene gives
+    text = text[: text.index("[discretisation]")]  # written out below in either spelling
+    assert text.count("[beam]\n") == text.count("[run]\n") == 1
     new = tmp_path / "new.toml"
     new.write_text(text + "\n[discretisation]\nsegments = 20\nelements = 8\nstep = 0.01\n")
     old = tmp_path / "old.toml"

@@ -41,7 +41,7 @@ def small(tmp_path):
 @pytest.fixture
 def result(small):
     return models.simulate("rsm", small.beam, small.hub.motion(), small.run.end_time, small.run.output_step,
-                           segments=small.discretisation.segments)
+                           segments=small.discretisation.segment_count)
 
 
 def assert_same_series(a, b):
@@ -425,7 +425,7 @@ def _forging_call(path, runner):
     scene = load_scene(path)
     content = result_content(scene, "rsm")
     real = models.simulate("rsm", scene.beam, scene.hub.motion(), scene.run.end_time, scene.run.output_step,
-                           segments=scene.discretisation.segments)
+                           segments=scene.discretisation.segment_count)
     runner.store.put(content_key(content), dataclasses.replace(real, status="diverged", diverged_at=0.7), content)
 
 
@@ -484,7 +484,7 @@ def test_killed_run_keeps_what_was_stored_and_the_next_run_computes_only_the_res
     assert row["model"] == "rsm"
     stored = store.get(row["key"])
     scene = load_scene(path)
-    fresh = models.simulate("rsm", scene.beam, scene.hub.motion(), 1.0, 0.01, segments=scene.discretisation.segments)
+    fresh = models.simulate("rsm", scene.beam, scene.hub.motion(), 1.0, 0.01, segments=scene.discretisation.segment_count)
     np.testing.assert_array_equal(stored.tip_transverse, fresh.tip_transverse)
     assert not [p for p in (folder / "arrays").iterdir() if p.suffix != ".npz"]  # no temporary files
     assert not out.exists()  # outputs are written once a scene is complete, never in part

@@ -32,36 +32,43 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_store_argument(parser)
 
 
+#: How a run table spells a missing estimate (the JSON's null), wherever it is shown.
+NO_ESTIMATE = "none"
+
+
 def _format(summary: dict, folder: Path, files: tuple[str, ...]) -> str:
-    """A few lines for people: theta'_cr, the crossing and one row per model."""
+    """A few lines for people: theta'_cr, the crossing, one row per model and, for each run
+    that is not verified, what dominates its estimate and what would meet the bound."""
     crossing, critical = summary["crosses_critical_at"], summary["critical_rate"]
+    refined = {name: m.get("refined_to") or "-" for name, m in summary["models"].items()}
+    wide = max(7, *map(len, refined.values()))
     lines = [
         f"{summary['scene']['name']}: "
         + ("the linear model's terms have no theta'_cr" if critical is None else
-           f"theta'_cr = {critical:.4f} rad/s, hub rate exceeds it "
-           + (f"at t = {crossing:.3f} s" if crossing is not None else "never"))
+           f"theta'_cr = {critical:.5g} rad/s, hub rate exceeds it "
+           + (f"at t = {crossing:.4g} s" if crossing is not None else "never"))
         + f"; wrote {folder}/{', '.join(Path(f).name for f in files)}",
-        f"  {'model':<13} {'status':<9} {'t_div [s]':>9} {'divergence':>10} {'max|eta_B| [m]':>14} "
-        f"{'max|xi_B| [m]':>13} {'est. error':>10} {'verified':>8} {'wall [s]':>9} {'steps':>7} "
+        f"  {'model':<14} {'status':<9} {'est. error':>10} {'verified':>8} {'refined':<{wide}} {'t_div [s]':>9} "
+        f"{'divergence':>10} {'max|eta_B| [m]':>14} {'max|xi_B| [m]':>13} {'wall [s]':>9} {'steps':>7} "
         f"{'Newton fail/red.':>16}  source",
     ]
     bad = []
     for name, m in summary["models"].items():
         errors = m["estimated_error"]
-        worst = "-" if not errors else ("no est." if None in errors.values() else number(max(errors.values()), "10.2g"))
+        worst = "-" if not errors else (NO_ESTIMATE if None in errors.values() else number(max(errors.values()), "10.2g"))
         verified = {True: "yes", False: "NO", None: "-"}[m["verified"]]
         if m["verified"] is False:
-            reason = (m["verification"] or {}).get("reason", "").removeprefix("not verified: ")
-            bad.append(f"{name}: {reason}" if reason else name)
+            bad.append(f"{name}: {m.get('advice') or (m['verification'] or {}).get('reason', '')}")
         newton = ("-" if m["newton_failures"] is None
                   else f"{m['newton_failures']} / {m['step_reductions']}")
         lines.append(
-            f"  {name:<13} {m['status']:<9} {number(m['diverged_at'], '9.3f'):>9} {m['divergence'] or '-':>10} "
-            f"{number(m.get('max_abs_tip_transverse'), '14.6f'):>14} {number(m.get('max_abs_tip_axial'), '13.6f'):>13} "
-            f"{worst:>10} {verified:>8} {m['wall_time_s']:9.3f} {m['steps']:7d} {newton:>16}  "
+            f"  {name:<14} {m['status']:<9} {worst:>10} {verified:>8} {refined[name]:<{wide}} "
+            f"{number(m['diverged_at'], '9.4g'):>9} {m['divergence'] or '-':>10} "
+            f"{number(m.get('max_abs_tip_transverse'), '14.6g'):>14} {number(m.get('max_abs_tip_axial'), '13.6g'):>13} "
+            f"{m['wall_time_s']:9.3g} {m['steps']:7d} {newton:>16}  "
             + ("store" if m["cached"] else "computed")
         )
-    lines += [f"  NOT VERIFIED, do not trust {line}" for line in bad]
+    lines += [f"  NOT VERIFIED: {line}; do not trust these results" for line in bad]
     return "\n".join(lines)
 
 

@@ -117,7 +117,7 @@ def resolved(config: Configuration, scene) -> Configuration:
     linear model's method, Radau tolerance and collocation step (``models.scales.collocation_step``). Results are keyed and refined by resolved configurations."""
     values = {knob: getattr(config, knob) for knob in KNOBS[config.model]}
     if "segments" in values and values["segments"] is None:
-        values["segments"] = scene.discretisation.segments
+        values["segments"] = scene.discretisation.segment_count
     if "elements" in values and values["elements"] is None:
         values["elements"] = scene_configuration(config.model, scene).elements
     if config.model in LINEAR_MODELS:
@@ -143,7 +143,7 @@ def simulate_arguments(scene, config: Configuration) -> tuple[BeamParameters, di
     the store key names them), and ``shape_points`` when the scene asks for the centre line."""
     knobs = config.knobs()
     if "segments" in KNOBS[config.model] and "segments" not in knobs:
-        knobs["segments"] = scene.discretisation.segments
+        knobs["segments"] = scene.discretisation.segment_count
     if config.model not in LINEAR_MODELS and scene.run.newton_tolerance is not None:
         knobs["newton_tolerance"] = scene.run.newton_tolerance
     if config.model in LINEAR_MODELS:

@@ -249,7 +249,7 @@ def _benign(scene, key: str):
         return replace(scene, run=replace(scene.run, end_time=end, output_step=min(scene.run.output_step, end)))
     grid = scene.discretisation
     if key == "discretisation.segments":
-        return replace(scene, discretisation=replace(grid, segments=min(grid.segments, 20)))
+        return replace(scene, discretisation=replace(grid, segments=min(grid.segment_count, 20)))
     if key == "discretisation.elements":
         return replace(scene, discretisation=replace(grid, elements=min(grid.elements, 8)))
     if key == "discretisation.beam2d_elements":

@@ -24,7 +24,7 @@ def critical_rate(scene: Scene, model: str) -> float | None:
     if model not in LINEAR_MODELS:
         return None
     terms = models.default_terms(model) if scene.run.terms is None else scene.run.terms
-    return _critical_rate(scene.beam, scene.discretisation.segments, terms)
+    return _critical_rate(scene.beam, scene.discretisation.segment_count, terms)
 
 
 @functools.lru_cache(maxsize=4096)

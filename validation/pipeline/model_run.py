@@ -40,6 +40,11 @@ class ModelRun:
     refinements : tuple of str
         Configurations run before this one and given up for numerical trouble or for not
         being verified (default settings of a nonlinear model, up to ``plan.MAX_REFINEMENTS``).
+    planned : Configuration or None
+        The configuration the plan started from (None: ``configuration`` itself).
+    advice : str
+        For a run that is not verified: the knob that dominates its estimate and the scene
+        key's value that would meet the bound (``validation.pipeline.advice.advise``); else "".
     lost : bool
         The run was lost with its worker after its retry (``Runner.planned``): ``result`` is a
         ``failed`` stand-in with the reason as its message, and nothing was stored.
@@ -56,4 +61,6 @@ class ModelRun:
     divergence: str | None = None
     verification: dict[str, Any] | None = None
     refinements: tuple[str, ...] = ()
+    planned: Configuration | None = None
+    advice: str = ""
     lost: bool = False

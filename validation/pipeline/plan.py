@@ -5,7 +5,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-import models
 from models import LINEAR_MODELS
 from models.hub import HubProfile
 from models.result import SimulationResult
@@ -14,10 +13,7 @@ from validation.pipeline.configuration import Configuration, resolved, scene_con
 from validation.pipeline.critical_rate import critical_rate
 from validation.pipeline.scene import Scene, parse_models
 
-#: Models whose divergence is never physical: their runs at default settings are refined on trouble.
-NONLINEAR_MODELS = tuple(name for name in models.MODEL_MODULES if name not in LINEAR_MODELS)
-#: Refinements a nonlinear run at default settings gets when it is in numerical trouble or
-#: not verified.
+#: Refinements a run at default settings gets when it is in numerical trouble or not verified.
 MAX_REFINEMENTS = 3
 
 
@@ -42,8 +38,7 @@ class Plan:
     companions : tuple of Configuration
         The coarser levels its verification runs when they all exist (``verification.planned_companions``).
     refinements : int
-        Refinements the runner may make (``MAX_REFINEMENTS`` for a nonlinear model, 0 for a
-        linear one: the paper's scenes pin its n = 20).
+        Refinements the runner may make (``MAX_REFINEMENTS``; ``refiner`` says in which knobs).
     budget : float
         Seconds the refinement loop or the accuracy search may spend over all its runs (``accuracy.SEARCH_BUDGET``).
     """
@@ -74,6 +69,15 @@ class Plan:
         """``result`` failed or diverged numerically (``verification.numerical_trouble``)."""
         return verification.numerical_trouble(result, self.model, self.critical_rate, self.hub)
 
+    def refiner(self, config: Configuration, knob: str) -> Configuration:
+        """``config`` one level finer in ``knob`` (``verification.refine``); ValueError for the
+        segments of a linear model on a scene that gives ``discretisation.segments``: that n is
+        the model the scene reproduces (the paper's scenes give its n = 20), not a knob."""
+        given = self.scene.discretisation.segments
+        if knob == "segments" and self.model in LINEAR_MODELS and given is not None:
+            raise ValueError(f"discretisation.segments = {given} is the scene's own n, which the linear models keep")
+        return verification.refine(config, knob)
+
     def divergence(self, result: SimulationResult) -> str | None:
         """Why ``result`` diverged (``verification.divergence``), None if it did not."""
         return verification.divergence(result, self.model, self.critical_rate, self.hub)
@@ -89,7 +93,7 @@ def plan(scene: Scene, model: str) -> Plan:
         scene=scene, model=model, configuration=config, hub=scene.hub.motion(),
         critical_rate=critical_rate(scene, model), cost=estimate,
         companions=verification.planned_companions(config),
-        refinements=MAX_REFINEMENTS if model in NONLINEAR_MODELS else 0,
+        refinements=MAX_REFINEMENTS,
         budget=accuracy.SEARCH_BUDGET * scene.run.max_cost,
     )
 

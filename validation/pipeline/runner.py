@@ -19,6 +19,7 @@ import numpy as np
 import models
 from models.result import SimulationResult
 from validation.pipeline import accuracy, cost, verification
+from validation.pipeline.advice import advise
 from validation.pipeline.configuration import Configuration, resolved, scene_configuration, simulate_arguments
 from validation.pipeline.execution import Execution, Lost, run_tasks, start_workers
 from validation.pipeline.model_run import ModelRun
@@ -87,9 +88,10 @@ def _model_run(plan: Plan, store: Store, force: bool) -> ModelRun:
 
     With ``run.tolerance`` set, ``accuracy.choose`` searches the model's ladder on the
     scene's outputs. Without, the plan's configuration runs and is verified unless
-    ``run.verify`` is false; a nonlinear model is refined while it fails, diverges
-    numerically or is not verified, at most ``plan.refinements`` times, within the cost of
-    one run and ``plan.budget`` over all (``verification.refine_until``).
+    ``run.verify`` is false; it is refined while it fails, diverges numerically, leaves its
+    integrator or is not verified, at most ``plan.refinements`` times, in the knobs
+    ``plan.refiner`` allows, within the cost of one run and ``plan.budget`` over all
+    (``verification.refine_until``).
     """
     scene, name = plan.scene, plan.model
     cached: dict[Configuration, bool] = {}
@@ -112,17 +114,20 @@ def _model_run(plan: Plan, store: Store, force: bool) -> ModelRun:
             configuration=choice.configuration, choice=choice.summary(),
             estimated_error=choice.estimated_error, verified=checked is not None and checked.verified,
             divergence=plan.divergence(choice.result), verification=checked.summary() if checked else None,
+            planned=plan.configuration, advice=advise(choice.configuration, checked, scene.run.verify_bound),
         )
     outcome = verification.refine_until(
         plan.configuration, run, scene.tip_outputs, scene.run.verify_bound, refinements=plan.refinements,
-        trouble=plan.trouble, affordable=plan.affordable, estimate=scene.run.verify, budget=plan.budget,
-        cost=plan.seconds)
+        trouble=plan.trouble, affordable=plan.affordable, refiner=plan.refiner, estimate=scene.run.verify,
+        budget=plan.budget, cost=plan.seconds)
     checked = outcome.verification
     return ModelRun(
         model=name, result=outcome.result, cached=cached[outcome.configuration], key=key(outcome.configuration),
         configuration=outcome.configuration, estimated_error=checked.estimated_error if checked else None,
         verified=checked.verified if checked else None, divergence=plan.divergence(outcome.result),
         verification=checked.summary() if checked else None, refinements=outcome.given_up,
+        planned=plan.configuration,
+        advice=advise(outcome.configuration, checked, scene.run.verify_bound, outcome.stopped),
     )
 
 

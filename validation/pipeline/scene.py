@@ -34,7 +34,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from models import FFRF_MODELS, MODEL_MODULES, BeamParameters, rotating_continuum, scales
+from models import FFRF_MODELS, MODEL_MODULES, BeamParameters, scales
 from models._checks import require_int, require_range
 from models.hub import ConstantRate, HubProfile, Phase, Phases, Slew, SpinUp
 from models.hub_table import COLUMNS, TableProfile, check_rows, read_table
@@ -42,6 +42,7 @@ from models.hub_torque import TorqueHub
 from models.rsm_matrices import check_terms
 from models.ffrf_basis import MAX_MODES
 from models.run_options import ANCF_DEFAULT_ELEMENTS, BEAM2D_DEFAULT_ELEMENTS, DEFAULT_SEGMENTS, INITIAL_STATES, output_times
+from validation.pipeline import plausibility
 from validation.pipeline.cost import cheapest_step
 from validation.pipeline.verification import ROUNDOFF
 
@@ -462,8 +463,10 @@ class Discretisation:
 
     Parameters
     ----------
-    segments : int
-        n of ``rsm``, ``rsm-stiffened`` and ``chain`` (eq. 2), 1..``MAX_COUNT``, default 20.
+    segments : int or None
+        n of ``rsm``, ``rsm-stiffened`` and ``chain`` (eq. 2), 1..``MAX_COUNT``; None: not
+        given, ``segment_count`` = 20 (the paper's), which the runner may refine for the
+        linear models too. A given n is where the linear models stay: the model they reproduce.
     elements : int
         ANCF elements of ``ancf``, 1..``MAX_COUNT``, default 8.
     step : float or None
@@ -475,7 +478,7 @@ class Discretisation:
         physics (``models.scales.ffrf_modes``).
     """
 
-    segments: int = DEFAULT_SEGMENTS
+    segments: int | None = None
     elements: int = ANCF_DEFAULT_ELEMENTS
     step: float | None = None
     beam2d_elements: int = BEAM2D_DEFAULT_ELEMENTS
@@ -484,6 +487,8 @@ class Discretisation:
     def __post_init__(self) -> None:
         for key in ("segments", "elements", "beam2d_elements"):
             count = getattr(self, key)
+            if count is None and key == "segments":
+                continue
             count = _checked(f"discretisation.{key}", count, lambda: require_int("Discretisation", key, count, low=1))
             if count > MAX_COUNT:
                 raise ValueError(f"discretisation.{key} = {shown(count)}: must be an integer in 1..{MAX_COUNT}")
@@ -498,6 +503,11 @@ class Discretisation:
         if self.step is not None:
             object.__setattr__(self, "step", _checked("discretisation.step", self.step, lambda: require_range(
                 "Discretisation", "step", self.step, low=0.0, low_inclusive=False, what="> 0 s")))
+
+    @property
+    def segment_count(self) -> int:
+        """n the rigid segment models start from: ``segments``, else the paper's 20."""
+        return DEFAULT_SEGMENTS if self.segments is None else self.segments
 
 
 @dataclass(frozen=True)
@@ -547,7 +557,6 @@ class Scene:
             raise ValueError(f"run.models = {list(self.run.models)!r}: {left} cannot take hub.drive = 'torque' (the "
                              "floating frame's reference angle is prescribed); list the others")
         step = _derived_scales(self)
-        _warn_fast_table(self)
         if self.run.output_step is None:
             object.__setattr__(self, "run", replace(self.run, output_step=step))
 
@@ -728,6 +737,7 @@ def _parse(data: dict[str, Any], source: str, folder: str | os.PathLike | None) 
         source=source,
     )
     _check_one_step(scene)
+    plausibility.warn(scene)
     return scene
 
 
@@ -762,41 +772,6 @@ def _derived_scales(scene: Scene) -> float:
             "paper's value or check the units (SI)"
         ) from None
     return step
-
-
-#: A table whose steepest change of rate between rows would cover its whole range of rates
-#: within this fraction of the beam's first period is, for the beam, a step (every mode
-#: excited); a spline that leaves the rows' range of rates by more than this fraction of it
-#: overshoots. Either is worth a warning.
-FAST_TABLE = 0.1
-OVERSHOOT = 0.01
-
-
-def _warn_fast_table(scene: Scene) -> None:
-    """Warn (UserWarning) where a rate or angle table changes the rate between two rows faster
-    than the beam's first period resolves, or where its spline overshoots the rows' rates: a
-    step or noise in the table, not a manoeuvre."""
-    hub = scene.hub.motion()
-    if not isinstance(hub, TableProfile):
-        return
-    t, rate = hub.row_rates()
-    spread = float(rate.max() - rate.min())
-    if spread == 0.0:
-        return
-    where = f"{scene.source or scene.name}: hub.table {scene.hub.table}"
-    steepest = float(np.abs(np.diff(rate) / np.diff(t)).max())
-    first = float(rotating_continuum.frequencies(scene.beam, float(np.abs(rate).max()), 1, stiffening=True)[0])
-    period, sweep = 2 * math.pi / first, spread / steepest
-    if sweep < FAST_TABLE * period:
-        warnings.warn(f"{where}: its steepest change between rows covers the table's range of rates "
-                      f"({spread:.3g} rad/s) in {sweep:.3g} s, under {FAST_TABLE:g} of the beam's first period "
-                      f"{period:.3g} s: the beam sees a step (every mode excited); check the table for jumps or "
-                      "noise", UserWarning, stacklevel=2)
-    beyond = hub.max_rate - float(np.abs(rate).max())
-    if beyond > OVERSHOOT * spread:
-        warnings.warn(f"{where}: the interpolating spline reaches {hub.max_rate:.3g} rad/s, {beyond:.3g} rad/s beyond "
-                      "the rows' largest rate: it overshoots a jump in the table; give rows that resolve it",
-                      UserWarning, stacklevel=2)
 
 
 def _check_one_step(scene: Scene) -> None:

@@ -17,7 +17,10 @@ the bound was passed), ``estimated_error`` (per output, relative to the peak; nu
 could not be estimated, or with ``run.verify = false``), ``verified`` (every estimate within
 ``run.verify_bound``), ``verification`` (the companion run), ``configuration`` (the resolved
 knobs of ``validation.pipeline.configuration.Configuration``), ``refinements``
-(configurations given up for numerical trouble), ``accuracy`` (with a scene tolerance: the
+(configurations given up for numerical trouble or for not being verified),
+``planned_configuration`` (the knobs the run started from), ``refined_to`` (the knobs that
+changed, ``n 20->80``; "" for none), ``advice`` (for a run that is not verified: the knob that
+dominates its estimate and the scene key's value that would meet the bound; else ""), ``accuracy`` (with a scene tolerance: the
 search's choice, estimated error per output and what it tried; else null),
 ``newton_failures`` and ``step_reductions`` (Exudyn models), ``wall_time_s``,
 ``build_time_s`` (s, of the run that computed the result), ``steps``, ``solver_stats``,
@@ -98,6 +101,9 @@ def model_summary(run: ModelRun, outputs: tuple[str, ...] = OUTPUTS) -> dict[str
         "verification": run.verification,
         "configuration": run.configuration.knobs() | {"model": run.configuration.model},
         "refinements": list(run.refinements),
+        "planned_configuration": (run.planned or run.configuration).knobs() | {"model": run.configuration.model},
+        "refined_to": refined_to(run),
+        "advice": run.advice,
         "accuracy": run.choice,
         "newton_failures": stats.get("newton_failures"),
         "step_reductions": stats.get("step_reductions"),
@@ -110,6 +116,20 @@ def model_summary(run: ModelRun, outputs: tuple[str, ...] = OUTPUTS) -> dict[str
         "cached": run.cached,
         "key": run.key,
     }
+
+
+def refined_to(run: ModelRun) -> str:
+    """The knobs a run was refined in, from the plan's value to the one it ended with
+    (``n 20->80, h 0.0025->0.00125``); "" where it ran as planned."""
+    planned = (run.planned or run.configuration).knobs()
+    ended = run.configuration.knobs()
+    short = {"segments": "n", "step": "h"}
+
+    def shown(value) -> str:
+        return f"{value:g}" if isinstance(value, (int, float)) else str(value)
+
+    return ", ".join(f"{short.get(k, k)} {shown(planned.get(k, '-'))}->{shown(v)}"
+                     for k, v in ended.items() if planned.get(k) != v)
 
 
 def largest_estimate(run: ModelRun) -> float | None:

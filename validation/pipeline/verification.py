@@ -12,6 +12,9 @@ index (GCI) and ASME V&V 20:
   middle, then the coarsest), i.e. it refines instead;
 * the observed order p = ln(e32 / e21) / ln r, with e21 = max_t |f2 - f1| and e32 = max_t
   |f3 - f2| relative to the run's peak;
+* a level in numerical trouble (failed, diverged numerically, or a linear model's
+  collocation that went on with Radau: its step is then no level of the step) is moved past
+  like an impossible one;
 * the solutions are in the asymptotic range when they converge (e21 < e32) and, for a knob
   with a formal order p_f, converge monotonically (d21 = f2 - f1 and d32 = f3 - f2 point the
   same way: their inner product over the series is positive; a sequence that alternates is
@@ -33,8 +36,7 @@ segments n (p_f = 2) and the ANCF elements (cubic Hermite, p_f = 4), studied at 
 step of the step study (4 h by default: cheap, and one knob at a time, because space and time
 errors often have opposite signs); the linear models' segments n (p_f = 2) at the run's
 tolerance, with ``method="exact"`` the ramps' collocation step (no single formal order, at
-most ``collocation.SAMPLE_ORDER`` used, a level that fell back to Radau moved past like a
-failed one; the constant-rate phases are exact), else Radau's tolerance
+most ``collocation.SAMPLE_ORDER`` used; the constant-rate phases are exact), else Radau's tolerance
 (no formal order), and the reduced modal basis (no formal order) at the run's n. A run with the paper's RK4 has no step knob here and is not verified.
 A run's estimate is the sum over knobs; it is ``verified`` when every output's estimate is
 within the bound. The same estimate serves the default runs, the refinement loop
@@ -349,11 +351,10 @@ def _knob_study(
             why = "its finer levels are over run.max_cost"
             continue
         results = [own[1] if c == own[0] else runs(c) for c in configs]
-        # a level that went on with another integrator is no level of this knob
-        troubled = [c.label() for c, r in zip(configs, results)
+        troubled = [f"{c.label()} {trouble_of(r)}" for c, r in zip(configs, results)
                     if trouble(r) or r.solver_stats.get("radau_after_collocation")]
         if troubled:
-            why = f"{', '.join(troubled)} failed, diverged numerically or left the collocation"
+            why = "; ".join(troubled)
             continue
         position = triple.index(0)
         estimates = {out: study(knob, results, position, peaks[out], out) for out in outputs}
@@ -479,8 +480,7 @@ def refine_until(
             knob = "step" if config.model not in LINEAR_MODELS or config.method == "exact" else "rtol"
             why = "numerical trouble"
             if estimate:
-                checked = unverifiable(outputs, bound, "the run failed" if result.status == "failed"
-                                       else "the run diverged numerically")
+                checked = unverifiable(outputs, bound, f"the run {trouble_of(result)}")
         else:
             if estimate:
                 checked = verify(config, result, run, outputs, bound, trouble, affordable)
@@ -495,8 +495,8 @@ def refine_until(
                            f"{why} after {len(given_up)} refinements (the most allowed)")
         try:
             finer = refiner(config, knob)
-        except ValueError:
-            return Refined(config, result, checked, tuple(given_up), f"{why}; {knob} cannot be refined")
+        except ValueError as error:
+            return Refined(config, result, checked, tuple(given_up), f"{why}; {knob} is not refined: {error}")
         if not within(finer):
             return Refined(config, result, checked, tuple(given_up), f"{why}; {finer.label()} is beyond the ladder")
         if not affordable(finer):
@@ -527,5 +527,18 @@ def _rate_at(result: SimulationResult, hub, t: float) -> float:
 
 
 def numerical_trouble(result: SimulationResult, model: str, critical_rate: float | None, hub) -> bool:
-    """True if the run failed or diverged numerically: refining its step may mend it."""
-    return result.status == "failed" or divergence(result, model, critical_rate, hub) == "numerical"
+    """True if the run failed, diverged numerically or left its integrator (a linear model's
+    collocation went on with Radau: that level is no level of the collocation's step, and of
+    no study mixing the two): refining its step may mend it."""
+    return (result.status == "failed" or divergence(result, model, critical_rate, hub) == "numerical"
+            or bool(result.solver_stats.get("radau_after_collocation")))
+
+
+def trouble_of(result: SimulationResult) -> str:
+    """What went wrong with a run ``numerical_trouble`` flags, in a few words."""
+    if result.status == "failed":
+        return "failed"
+    left = result.solver_stats.get("radau_after_collocation")
+    if left:  # first: a linear model past its theta'_cr diverges physically, and that is no trouble
+        return "left the collocation " + "; ".join(left)
+    return f"diverged at t = {result.diverged_at:.4g} s"

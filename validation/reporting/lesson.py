@@ -260,7 +260,7 @@ def _tension_section(scenes: dict[str, Scene]) -> tuple[list[Section], dict[str,
         label = f"m_T = {beam.tip_mass:g} kg"
         x = np.linspace(0.0, beam.length, 200)
         continuum[label] = (x, rotating_continuum.tension_per_rate_squared(beam, x))
-        rsm = assemble(beam, scene.discretisation.segments)
+        rsm = assemble(beam, scene.discretisation.segment_count)
         joints[label] = (rsm.segments.joint_position - beam.hub_radius, rsm.axial_force)
     beam = scenes[SPIN_UP].beam
     frequency["with the tension (the real beam)"] = (rates, np.array([rotating_continuum.frequencies(beam, w, 1)[0]

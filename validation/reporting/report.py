@@ -252,7 +252,7 @@ def _scene_sections(item: SceneResults) -> tuple[list[Section], dict[str, bytes]
     )
     sections = [Section(
         f"Scene `{name}`",
-        f"{scene.description}; m_T = {scene.beam.tip_mass:g} kg, n = {scene.discretisation.segments}, "
+        f"{scene.description}; m_T = {scene.beam.tip_mass:g} kg, n = {scene.discretisation.segment_count}, "
         f"{scene.discretisation.elements} ANCF elements, {scene.discretisation.beam2d_elements} beam2d elements; "
         f"{crossing_text}.{not_verified(item.runs)} "
         f"Data: {file_link(files['timeseries'])}, {file_link(files['differences'])}.",

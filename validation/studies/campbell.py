@@ -363,7 +363,7 @@ def spatial_levels(scene: Scene, model: str) -> list[Scene]:
     grid = scene.discretisation
     base = getattr(grid, field)
     if base is None:
-        base = resolved(scene_configuration(model, scene), scene).modes
+        base = grid.segment_count if field == "segments" else resolved(scene_configuration(model, scene), scene).modes
     return [replace(scene, discretisation=replace(grid, **{field: base * 2**k})) for k in range(3)]
 
 
@@ -416,7 +416,7 @@ def _model_points(scene: Scene, rates: Sequence[float], names: Sequence[str], co
     for name in (name for name in names if name in LINEAR_MODELS):
         terms = terms_of(scene, name)
         for rate in rates:
-            points += _points(name, rate, rsm_linear.frequencies(scene.beam, scene.discretisation.segments, rate, count,
+            points += _points(name, rate, rsm_linear.frequencies(scene.beam, scene.discretisation.segment_count, rate, count,
                                                            terms=terms), "eigen", error_of=ERROR_OF["eigen"])
     identified = [(name, float(rate)) for name in names if name not in LINEAR_MODELS for rate in rates]
     levels: dict[tuple[str, float], list[np.ndarray]] = {key: [] for key in identified}
@@ -461,7 +461,7 @@ def campbell_record(scene: Scene, points: Sequence[Point]) -> CampbellRecord:
     return CampbellRecord(
         scene=scene.name, rates=tuple(dict.fromkeys(point.rate for point in points)), models=names,
         modes=max(point.mode for point in points), tip_mass=float(scene.beam.tip_mass),
-        segments=scene.discretisation.segments, elements=scene.discretisation.elements, omega_s=float(scales.omega_s(scene.beam)),
+        segments=scene.discretisation.segment_count, elements=scene.discretisation.elements, omega_s=float(scales.omega_s(scene.beam)),
         omega_1=omega_1, points=tuple(points),
         critical_rates={name: float(rate) for name, rate in critical_rates(scene, names).items()},
         southwell=tuple(southwell(points, omega_1)))
