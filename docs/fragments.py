@@ -250,46 +250,47 @@ def _fill(template: str) -> str:
     return re.sub(r"\{(\w+)(?::([^}]*))?\}", lambda m: number(constants[m[1]], m[2] or "g"), template)
 
 
-#: The README's scene-key table: keys (every key of ``validation.pipeline.scene`` once), unit,
-#: meaning. Defaults come from ``Scene().to_dict()`` unless ``DEFAULT_TEXT`` names them.
-SCENE_KEYS: list[tuple[tuple[str, ...], str, str]] = [
-    (("name",), "-", "scene name and output folder (letters, digits, `.`, `_`, `-`)"),
-    (("description",), "-", "one line for people"),
-    (("outputs", "run.outputs"), "-", "outputs to write and judge: `tip_transverse` (η_B), `tip_axial` "
+#: The README's scene-key table: rows of keys (every key of ``validation.pipeline.scene`` once)
+#: and their meaning; units come from ``validation.pipeline.scene_keys.KEYS``, defaults from
+#: ``Scene().to_dict()`` unless ``DEFAULT_TEXT`` names them.
+SCENE_KEYS: list[tuple[tuple[str, ...], str]] = [
+    (("name",), "scene name and output folder (letters, digits, `.`, `_`, `-`)"),
+    (("description",), "one line for people"),
+    (("outputs", "run.outputs"), "outputs to write and judge: `tip_transverse` (η_B), `tip_axial` "
      "(ξ_B − ξ_B(0)); written too: `hub_rate`, `hub_angle` (rad/s, rad), `shape` ({SHAPE_POINTS} points)"),
-    (("beam.length",), "m", "beam length L"),
-    (("beam.density", "beam.area", "beam.youngs_modulus", "beam.second_moment"), "kg/m³, m², N/m², m⁴",
+    (("beam.length",), "beam length L"),
+    (("beam.density", "beam.area", "beam.youngs_modulus", "beam.second_moment"),
      "ρ, cross-section A, E, I_z"),
-    (("beam.hub_radius", "beam.tip_mass"), "m, kg", "r; m_T at the free end B"),
-    (("beam.poisson_ratio", "beam.shear_coefficient"), "-", "ν (shear modulus E / (2 (1 + ν))) and κ of the "
+    (("beam.hub_radius", "beam.tip_mass"), "r; m_T at the free end B"),
+    (("beam.poisson_ratio", "beam.shear_coefficient"), "ν (shear modulus E / (2 (1 + ν))) and κ of the "
      "shear stiffness κ G A of `beam2d`; the Euler-Bernoulli models use neither"),
-    (("hub.profile",), "-", '`"spin-up"` (eq. 45), `"constant"` (from t = 0), `"spin-down"`, `"slew"`, '
+    (("hub.profile",), '`"spin-up"` (eq. 45), `"constant"` (from t = 0), `"spin-down"`, `"slew"`, '
      '`"phases"`, `"table"` (`models/hub.py`, `hub_table.py`)'),
-    (("hub.final_rate", "hub.initial_rate"), "rad/s",
+    (("hub.final_rate", "hub.initial_rate"),
      'w_f (the constant rate for `"constant"`; 0 for a spin-down); the rate the profile starts from'),
-    (("hub.ramp_time",), "s", "t_f of the spin-up or spin-down"),
-    (("hub.angle", "hub.slew_time", "hub.phases", "hub.table"), "rad, s, -, -", "slew: rest to rest through "
+    (("hub.ramp_time",), "t_f of the spin-up or spin-down"),
+    (("hub.angle", "hub.slew_time", "hub.phases", "hub.table"), "slew: rest to rest through "
      "the angle; phases: `[{rate, ramp, hold}, ...]`; table: a CSV `time,rate` or `time,angle` beside the scene"),
-    (("hub.drive", "hub.inertia", "hub.torque", "hub.torque_time", "hub.torque_table"), "-, kg m², N m, s, -",
+    (("hub.drive", "hub.inertia", "hub.torque", "hub.torque_time", "hub.torque_table"),
      '`"torque"`: the hub\'s angle an unknown, J_hub turned by τ until t_τ or a CSV `time,torque` '
      "([derivation](docs/free-hub.md))"),
-    (("run.end_time",), "s", "simulated time"),
-    (("run.output_step",), "s", "output interval"),
-    (("run.models",), "-", "models to run"),
-    (("run.terms",), "-", "terms of eq. (28) the linear models keep: `softening`, `coriolis`, `stiffening`, "
+    (("run.end_time",), "simulated time"),
+    (("run.output_step",), "output interval"),
+    (("run.models",), "models to run"),
+    (("run.terms",), "terms of eq. (28) the linear models keep: `softening`, `coriolis`, `stiffening`, "
      "`hub_acceleration`"),
-    (("run.initial_state",), "-", '`"rest"` or `"steady"` (the relative equilibrium at the initial rate)'),
-    (("run.newton_tolerance",), "N", "Newton residual tolerance of the Exudyn models"),
-    (("run.tolerance",), "-", "build each model to this error of the peak (accuracy search, "
+    (("run.initial_state",), '`"rest"` or `"steady"` (the relative equilibrium at the initial rate)'),
+    (("run.newton_tolerance",), "Newton residual tolerance of the Exudyn models"),
+    (("run.tolerance",), "build each model to this error of the peak (accuracy search, "
      "`validation/pipeline/accuracy.py`)"),
-    (("run.verify", "run.verify_bound"), "-", "estimate each run's error from its companions; `verified` when "
+    (("run.verify", "run.verify_bound"), "estimate each run's error from its companions; `verified` when "
      "the estimate is within the bound, relative to the peak"),
     (("discretisation.segments", "discretisation.elements", "discretisation.beam2d_elements",
-      "discretisation.ffrf_modes"), "-", "n of `rsm`, `rsm-stiffened` and `chain`; ANCF elements of `ancf` "
+      "discretisation.ffrf_modes"), "n of `rsm`, `rsm-stiffened` and `chain`; ANCF elements of `ancf` "
      "(formerly `beam.segments`, `beam.elements`: still read, with a warning); quadratic elements of `beam2d`; "
      "clamped modes of `ffrf` and `ffrf-stiffened`"),
-    (("discretisation.step",), "s", "time step of the Exudyn models (formerly `run.step`)"),
-    (("run.max_cost",), "s", "budget of one model run (estimated seconds on a 2-core machine); a run past "
+    (("discretisation.step",), "time step of the Exudyn models (formerly `run.step`)"),
+    (("run.max_cost",), "budget of one model run (estimated seconds on a 2-core machine); a run past "
      "{BUDGET_FACTOR} times the steps it buys ends `failed` and is not stored; an accuracy search or "
      "refinement stops within {SEARCH_BUDGET} times it"),
 ]
@@ -314,18 +315,21 @@ def scene_keys() -> str:
     """The README's table of scene keys; fails naming a key of the code the table lacks, or one
     it lists that the code does not have."""
     from validation.pipeline.scene import TABLE_KEYS, Scene
+    from validation.pipeline.scene_keys import KEYS
 
     code = {"name", "description", "outputs", *TABLE_KEYS}
-    listed = [key for keys, _, _ in SCENE_KEYS for key in keys]
-    if sorted(listed) != sorted(code):
-        raise ValueError(f"docs/fragments.py SCENE_KEYS: missing {sorted(code - set(listed))}, "
-                         f"not scene keys {sorted(set(listed) - code)}")
+    listed = [key for keys, _ in SCENE_KEYS for key in keys]
+    for where, known in (("docs/fragments.py SCENE_KEYS", listed), ("validation/pipeline/scene_keys.py KEYS", KEYS)):
+        if sorted(known) != sorted(code):
+            raise ValueError(f"{where}: missing {sorted(code - set(known))}, not scene keys {sorted(set(known) - code)}")
     flat = {}
     for table, value in Scene(name="x").to_dict().items():
         flat |= {f"{table}.{k}": v for k, v in value.items()} if isinstance(value, dict) else {table: value}
     rows = []
-    for keys, unit, meaning in SCENE_KEYS:
+    for keys, meaning in SCENE_KEYS:
         defaults = dict.fromkeys(DEFAULT_TEXT.get(k) or _default(flat[k]) for k in keys)  # once each
+        units = [KEYS[k].unit for k in keys]
+        unit = units[0] if len(set(units)) == 1 else ", ".join(units)  # one unit for a row that shares it
         rows.append([", ".join(f"`{k}`" for k in keys), unit, ", ".join(defaults), _fill(meaning)])
     return markdown_table(["key", "unit", "default", "meaning"], rows)
 
