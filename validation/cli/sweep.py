@@ -6,9 +6,10 @@ import argparse
 import contextlib
 import math
 from collections import Counter
+from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from validation.cli.common import add_out_argument, add_store_argument, add_workers_argument, number, runner, stdout_to_stderr
 
@@ -19,9 +20,12 @@ MAX_ROWS_SHOWN = 60
 #: Default ``--max-cost``: an hour of estimated computation on this machine, summed over the
 #: runs (N workers take about 1/N of it).
 DEFAULT_MAX_COST = 3600.0
+#: A row's ``verified`` as the tables print it (as ``run`` does).
+VERIFIED = {True: "yes", False: "NO", None: "-"}
+CRITICAL = "theta'_cr [rad/s]"
 
 if TYPE_CHECKING:  # imported when the command runs: the command line starts at once
-    from validation.studies.sweep import SweepRecord
+    from validation.studies.sweep import SweepRecord, SweepRow
 
 
 def _seconds(text: str) -> float:
@@ -54,23 +58,65 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def summary_text(record: SweepRecord, where: str, folder: Path, files: list[Path]) -> str:
-    """Counts per source and per model and status, and the rows of a small sweep."""
+    """The sweep for people: what ran and what was written, the runs per model and status, a line
+    counting the runs not verified, failed and diverged, and a table of the rows (one per point
+    and model) when there are at most ``MAX_ROWS_SHOWN``."""
     spec, rows = record.spec, record.rows
     sources = Counter(row.source for row in rows)
     lines = [f"{spec.name}: {len(spec.points)} points, {len(rows)} runs on {where} ("
              + ", ".join(f"{count} {source}" for source, count in sorted(sources.items()))
              + f"); wrote {folder}/" + ", ".join(path.name for path in files)]
-    for model, count in Counter((row.model, row.status) for row in rows).items():
-        lines.append(f"  {model[0]:13s} {model[1]:9s} {count:5d}")
-    if len(rows) <= MAX_ROWS_SHOWN:
-        width = max(len(key) for key in spec.keys)
-        lines.append("  " + "  ".join(f"{key:>{width}}" for key in spec.keys)
-                     + f"  {'model':13s} {'status':9s} {'max|eta_B| [m]':>14} {'theta_cr [rad/s]':>16} {'wall [s]':>8}  source")
-        for row in rows:
-            lines.append("  " + "  ".join(f"{str(row.values[key]):>{width}}" for key in spec.keys)
-                         + f"  {row.model:13s} {row.status:9s} {number(row.max_abs_tip_transverse_m, '14.6g')}"
-                         f" {number(row.critical_rate_rad_s, '16.4f'):>16} {row.wall_time_s:8.3f}  {row.source}")
+    lines.append(f"  {'model':<13} {'runs':>5} {'ok':>5} {'diverged':>8} {'failed':>6} {'not verified':>12}")
+    for model in dict.fromkeys(row.model for row in rows):
+        of = [row for row in rows if row.model == model]
+        count = Counter(row.status for row in of)
+        lines.append(f"  {model:<13} {len(of):5d} {count['ok']:5d} {count['diverged']:8d} {count['failed']:6d} "
+                     f"{sum(row.verified is False for row in of):12d}")
+    lines.append(trust_line(rows))
+    if len(rows) > MAX_ROWS_SHOWN:
+        lines.append(f"  {len(rows)} rows, more than the {MAX_ROWS_SHOWN} printed: each point and model is a row of "
+                     "sweep.csv")
+        return "\n".join(lines)
+    values = {key: [_value(row.values[key]) for row in rows] for key in spec.keys}
+    widths = {key: max(len(key), *map(len, column)) for key, column in values.items()}
+    point = max(len("point"), len(str(max(row.point for row in rows))))
+    lines.append(f"  {'point':>{point}} " + " ".join(f"{key:>{widths[key]}}" for key in spec.keys)
+                 + f" {'model':<13} {'status':<9} {'t_div [s]':>9} {'divergence':>10} {'max|eta_B| [m]':>14} "
+                 f"{'max|xi_B| [m]':>13} {CRITICAL:>17} {'est. error':>10} {'verified':>8} "
+                 f"{'wall [s]':>8}  source")
+    for k, row in enumerate(rows):
+        estimate = ("no est." if row.verified is False else "-") if row.estimated_error is None else \
+            number(row.estimated_error, "10.3g")
+        lines.append(
+            f"  {row.point:>{point}d} " + " ".join(f"{values[key][k]:>{widths[key]}}" for key in spec.keys)
+            + f" {row.model:<13} {row.status:<9} {number(row.diverged_at_s, '9.3f'):>9} {row.divergence or '-':>10} "
+            f"{number(row.max_abs_tip_transverse_m, '14.6g'):>14} {number(row.max_abs_tip_axial_m, '13.6g'):>13} "
+            f"{number(row.critical_rate_rad_s, '17.4f'):>17} {estimate:>10} "
+            f"{VERIFIED[row.verified]:>8} {row.wall_time_s:8.3f}  {row.source}")
     return "\n".join(lines)
+
+
+def trust_line(rows: Sequence[SweepRow]) -> str:
+    """One line: how many of the runs are not verified (at how many points), not checked,
+    failed and diverged (how many of those the linear model past its theta'_cr)."""
+    bad = [row for row in rows if row.verified is False]
+    unchecked = sum(row.verified is None for row in rows)
+    diverged = [row for row in rows if row.status == "diverged"]
+    physical = sum(row.divergence == "physical" for row in diverged)
+    points = len({row.point for row in rows})
+    parts = [f"not verified: {len(bad)} of {len(rows)} runs"
+             + (f" at {len({row.point for row in bad})} of {points} points, do not trust them" if bad else "")]
+    if unchecked:
+        parts.append(f"not checked (run.verify = false): {unchecked}")
+    parts.append(f"failed: {sum(row.status == 'failed' for row in rows)}")
+    parts.append(f"diverged: {len(diverged)}"
+                 + (f" ({physical} of them the linear model past its theta'_cr)" if physical else ""))
+    return "  " + "; ".join(parts)
+
+
+def _value(value: Any) -> str:
+    """A swept value as the table prints it: a float to six significant digits."""
+    return format(value, ".6g") if isinstance(value, float) else str(value)
 
 
 def run(args: argparse.Namespace) -> int:

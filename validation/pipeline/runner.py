@@ -253,11 +253,12 @@ class Runner:
                 arrived(index, outcome)
         return values
 
-    def configurations(self, pairs: Sequence[tuple[Scene, Configuration]], progress: Progress | None = None
-                       ) -> list[SimulationResult]:
-        """The results of every (scene, configuration) pair, in order; a run lost with its
-        worker is a ``failed`` result (not stored)."""
-        results = self.map([functools.partial(_result_call, scene, config) for scene, config in pairs], progress)
+    def configurations(self, pairs: Sequence[tuple[Scene, Configuration]], progress: Progress | None = None,
+                       labels: Sequence[str] | None = None) -> list[SimulationResult]:
+        """The results of every (scene, configuration) pair, in order (``labels`` name them on the
+        progress line); a run lost with its worker is a ``failed`` result (not stored)."""
+        results = self.map([functools.partial(_result_call, scene, config) for scene, config in pairs], progress,
+                           labels)
         return [failed_result(config.model, r.reason) if isinstance(r, Lost) else r
                 for (_, config), r in zip(pairs, results)]
 

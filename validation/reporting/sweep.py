@@ -4,13 +4,15 @@
 (``validation.studies.sweep``: units and the deprecated names); ``sweep.json`` is
 ``SweepRecord.to_json``.
 
-Figures: a 1-D sweep gets ``peaks.png``, the peaks against the swept value with a line per
+Figures (``validation.reporting.sweep_plots``: axes in words and units, points not verified
+marked): a 1-D sweep gets ``peaks.png``, the peaks against the swept value with a line per
 model (crosses: diverged, the peak before the bound; failed points left out). A 2-D sweep
 (first key across, second up) gets maps: ``rsm_status.png``, the linear model's status with
 its theta'_cr curve (when ``hub.final_rate`` is one of the keys); ``rsm_peak_ratio.png``, its
-peak |eta_B| over the nonlinear model's (the chain, else ANCF) where both are ``ok``;
-``chain_ancf_difference.png``, (chain - ANCF) / ANCF of peak |eta_B| where both are ``ok``.
-A map is drawn when its models ran; sweeps of three keys or more get no figures.
+peak |eta_B| over the nonlinear model's (the chain, else ANCF) where both are ``ok``, centred
+on 1; ``chain_ancf_difference.png``, (chain - ANCF) / ANCF of peak |eta_B| in per cent where
+both are ``ok``. A cell is hatched where a model it shows is not verified. A map is drawn when
+its models ran; sweeps of three keys or more get no figures.
 
 The folder ``DIR/`` is the suite's (``validation.support.outputs.OutputFolder``): the files
 of ``sweep_files`` are claimed before anything runs, and a file there the suite did not write
@@ -26,8 +28,9 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from validation.pipeline.scene_keys import key_info
 from validation.pipeline.sweep import SweepSpec, numeric
-from validation.reporting import figures
+from validation.reporting import figures, sweep_plots
 from validation.studies.sweep import RATE, SweepRecord, critical_curve
 from validation.support.jsonio import to_json
 from validation.support.outputs import OutputFolder
@@ -61,6 +64,12 @@ def _bounded_peaks(frame: pd.DataFrame, x, y, model: str) -> np.ndarray:
     return np.where(status == "ok", peak, np.nan).astype(float)
 
 
+def _unverified(frame: pd.DataFrame, x, y, *models: str) -> np.ndarray:
+    """[j, i] booleans: a run of ``models`` at (x_i, y_j) is not verified (``verified`` false)."""
+    # elementwise: None (not checked, or no run there) is not False
+    return np.logical_or.reduce([_grid(frame, x, y, model, "verified") == False for model in models])  # noqa: E712
+
+
 def figure_names(spec: SweepSpec) -> tuple[str, ...]:
     """The figures ``sweep_figures`` draws for ``spec`` (see the module docstring)."""
     ran = {model for point in spec.points for model in point.scene.run.models}
@@ -91,8 +100,8 @@ def sweep_figures(record: SweepRecord) -> dict[str, bytes]:
         key = spec.keys[0]
         speeds = frame["critical_rate_rad_s"]
         critical = speeds.iloc[0] if key == RATE and speeds.nunique() == 1 else None
-        return {"peaks.png": figures.png(figures.sweep_peaks(f"{spec.name}: peaks against {key}",
-                                                             (key, _sorted(spec.axes[0][1])), frame, critical))}
+        return {"peaks.png": figures.png(sweep_plots.sweep_peaks(
+            f"{spec.name}: peaks against {key_info(key).label}", (key, _sorted(spec.axes[0][1])), frame, critical))}
     if not names:
         return {}
     (kx, vx), (ky, vy) = spec.axes
@@ -103,20 +112,23 @@ def sweep_figures(record: SweepRecord) -> dict[str, bytes]:
         curve = (speeds, others) if kx == RATE else (others, speeds)
     out = {}
     if "rsm_status.png" in names:
-        out["rsm_status.png"] = figures.png(figures.sweep_status_map(
-            f"{spec.name}: status of the linear model (rsm)", x, y, _grid(frame, x, y, "rsm", "status"), curve))
+        out["rsm_status.png"] = figures.png(sweep_plots.sweep_status_map(
+            f"{spec.name}: status of the linear model (rsm)", x, y, _grid(frame, x, y, "rsm", "status"), curve,
+            _unverified(frame, x, y, "rsm")))
     if "rsm_peak_ratio.png" in names:
         nonlinear = next(m for m in ("chain", "ancf") if m in set(frame["model"]))
         ratio = _bounded_peaks(frame, x, y, "rsm") / _bounded_peaks(frame, x, y, nonlinear)
-        out["rsm_peak_ratio.png"] = figures.png(figures.sweep_value_map(
-            f"{spec.name}: peak |eta_B| of the linear model over {nonlinear}'s, where both are ok",
-            x, y, ratio, f"rsm / {nonlinear} peak |eta_B|", curve))
+        out["rsm_peak_ratio.png"] = figures.png(sweep_plots.sweep_value_map(
+            f"{spec.name}: peak $|\\eta_B|$ of the linear model (rsm) over {nonlinear}'s, where both are ok",
+            x, y, ratio, f"rsm / {nonlinear} of peak $|\\eta_B|$ (1: equal)", curve, centre=1.0,
+            unverified=_unverified(frame, x, y, "rsm", nonlinear)))
     if "chain_ancf_difference.png" in names:
         ancf = _bounded_peaks(frame, x, y, "ancf")
         difference = (_bounded_peaks(frame, x, y, "chain") - ancf) / ancf
-        out["chain_ancf_difference.png"] = figures.png(figures.sweep_value_map(
-            f"{spec.name}: (chain - ANCF) / ANCF of peak |eta_B|, where both are ok", x, y, difference,
-            "relative difference of peak |eta_B|", curve, centre=0.0))
+        out["chain_ancf_difference.png"] = figures.png(sweep_plots.sweep_value_map(
+            f"{spec.name}: (chain - ANCF) / ANCF of peak $|\\eta_B|$, where both are ok", x, y, difference,
+            "(chain - ANCF) / ANCF of peak $|\\eta_B|$ [%]", curve, centre=0.0,
+            unverified=_unverified(frame, x, y, "chain", "ancf"), percent=True))
     return out
 
 

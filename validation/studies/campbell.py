@@ -47,7 +47,13 @@ Coriolis coupling to the stiff axial motion, which that step does not resolve, p
 chordwise frequency down (docs/beam-formulations.md measures it).
 
 Southwell coefficients (``southwell``): S_k of omega_k^2 = omega_k(0)^2 + S_k W^2, fitted by
-least squares over the rates up to ``SOUTHWELL_RATES`` omega_1(0) (``SouthwellFit``).
+least squares over the rates up to ``SOUTHWELL_RATES`` omega_1(0) (``SouthwellFit``). A grid
+with fewer than ``SOUTHWELL_POINTS`` rates there (a coarse one, or the default grid of a beam
+spun far past omega_1(0)) gets the low rates it lacks computed for the fit alone
+(``southwell_rates``, ``southwell_points``: the record's ``southwell_points``, not the diagram's).
+
+Progress: ``campbell`` advances a ``Progress`` once per eigenproblem, identification run and
+reference rate, growing its total as the step studies ask for more runs.
 """
 
 from __future__ import annotations
@@ -69,6 +75,7 @@ from validation.pipeline.runner import Runner
 from validation.pipeline.scene import HubSpec, Scene, parse_models
 from validation.pipeline.verification import ROUNDOFF, STEP, Knob, grid_convergence
 from validation.support.jsonio import finite_or_none, to_json
+from validation.support.progress import Progress
 
 #: Steps of the Exudyn models per period of the highest mode asked for at the coarsest level
 #: of the step study, and the fewest output samples per period of the mode above it (the
@@ -87,8 +94,13 @@ TAP = 1e-3
 SIGNAL_LEVEL = 1e-4
 MAX_DAMPING_RATIO = 0.01
 MIN_AMPLITUDE = 1e-4
-#: Largest rate of the Southwell fit, in units of omega_1(0) of the continuum.
+#: Largest rate of the Southwell fit, in units of omega_1(0) of the continuum, and the fewest
+#: distinct rates up to it that the fit takes from a grid before it computes its own.
 SOUTHWELL_RATES = 0.5
+SOUTHWELL_POINTS = 4
+#: The default grid reaches this many omega_1(0) of the continuum (past the paper's model's
+#: theta'_cr, which is about omega_1(0)), or the scene's largest hub rate if that is higher.
+DEFAULT_REACH = 3.0
 #: The step study of the identified frequencies: relative error asked for, and most halvings
 #: of the step of ``tap_scene``.
 TOLERANCE = 1e-3
@@ -178,6 +190,9 @@ class CampbellRecord:
         theta'_cr (rad/s) of each model that has one (``critical_rates``).
     southwell : tuple of SouthwellFit
         The Southwell coefficients per model and mode (``southwell``).
+    southwell_points : tuple of Point
+        The frequencies at the low rates the grid lacked, computed for the fit alone
+        (``southwell_points``; empty when the grid had enough).
     """
 
     scene: str
@@ -192,6 +207,7 @@ class CampbellRecord:
     points: tuple[Point, ...]
     critical_rates: dict[str, float]
     southwell: tuple[SouthwellFit, ...]
+    southwell_points: tuple[Point, ...] = ()
 
     def to_json(self) -> str:
         """The record as JSON text: its attributes by name (points and fits as objects, null for None)."""
@@ -203,13 +219,21 @@ class CampbellRecord:
         data: dict[str, Any] = json.loads(text)
         return cls(**{**data, "rates": tuple(data["rates"]), "models": tuple(data["models"]),
                       "points": tuple(Point(**point) for point in data["points"]),
-                      "southwell": tuple(SouthwellFit(**fit) for fit in data["southwell"])})
+                      "southwell": tuple(SouthwellFit(**fit) for fit in data["southwell"]),
+                      "southwell_points": tuple(Point(**point) for point in data.get("southwell_points", ()))})
+
+
+def first_frequency(scene: Scene) -> float:
+    """omega_1(0) of the continuum beam of ``scene``, rad/s: the diagram's rate scale."""
+    return float(rotating_continuum.frequencies(scene.beam, 0.0, 1)[0])
 
 
 def default_rates(scene: Scene, count: int = 25) -> np.ndarray:
-    """``count`` rates from 0 to 3 omega_1(0) of the scene's beam, rad/s (past the paper's
-    model's theta'_cr, which is about omega_1(0))."""
-    return np.linspace(0.0, 3.0 * float(rotating_continuum.frequencies(scene.beam, 0.0, 1)[0]), count)
+    """``count`` rates (rad/s) from 0 to the larger of ``DEFAULT_REACH`` omega_1(0) of the
+    scene's beam and the largest hub rate of its profile (of a torque-driven hub, its rigid-body
+    motion's: ``models.scales.motion``), so the diagram covers every rate the scene reaches."""
+    largest = scales.motion(scene.beam, scene.hub.motion()).max_rate
+    return np.linspace(0.0, max(DEFAULT_REACH * first_frequency(scene), float(largest)), count)
 
 
 def tap_scene(scene: Scene, rate: float, count: int, halvings: int = 0) -> Scene:
@@ -229,7 +253,7 @@ def tap_scene(scene: Scene, rate: float, count: int, halvings: int = 0) -> Scene
     sample = max(1, math.floor(above / SAMPLES_PER_PERIOD / step * (1 + 1e-9))) * step
     tap = math.ceil(0.5 * period / sample - 1e-9) * sample
     window = math.ceil(WINDOW_PERIODS * 2 * math.pi / float(omega[0]) / sample) * sample
-    delta = TAP * max(abs(rate), float(rotating_continuum.frequencies(scene.beam, 0.0, 1)[0]))
+    delta = TAP * max(abs(rate), first_frequency(scene))
     return replace(
         scene,
         name=f"{scene.name}-tap-{rate:g}" + (f"-h{halvings}" if halvings else ""),
@@ -274,6 +298,30 @@ def critical_rates(scene: Scene, models: Sequence[str]) -> dict[str, float]:
     (``validation.pipeline.critical_rate``): where its mode 1 reaches zero."""
     rates = {name: critical_rate(scene, name) for name in models}
     return {name: rate for name, rate in rates.items() if rate is not None}
+
+
+def southwell_rates(rates: Sequence[float], omega_1: float) -> np.ndarray:
+    """The rates (rad/s) the Southwell fit computes beyond ``rates``: none if ``rates`` has at
+    least ``SOUTHWELL_POINTS`` distinct |W| up to ``SOUTHWELL_RATES`` ``omega_1`` (rad/s,
+    omega_1(0)); else those of ``SOUTHWELL_POINTS`` rates evenly spaced from 0 to that bound
+    that ``rates`` lacks."""
+    top = SOUTHWELL_RATES * omega_1
+    low = {abs(float(rate)) for rate in rates if abs(rate) <= top}
+    if len(low) >= SOUTHWELL_POINTS:
+        return np.empty(0)
+    even = np.linspace(0.0, top, SOUTHWELL_POINTS)
+    return np.array([w for w in even if not any(math.isclose(w, r, rel_tol=1e-9, abs_tol=1e-12 * top) for r in low)])
+
+
+def southwell_points(scene: Scene, rates: Sequence[float], models: Sequence[str] = MODEL_NAMES, count: int = 3, *,
+                     runner: Runner, tolerance: float = TOLERANCE, progress: Progress | None = None) -> list[Point]:
+    """The points at the rates ``southwell_rates`` adds to ``rates`` (none: empty), as ``campbell``
+    computes them without a spatial study (the fit takes the frequencies, which are those of the
+    scene's discretisation either way)."""
+    extra = southwell_rates(rates, first_frequency(scene))
+    if not extra.size:
+        return []
+    return campbell(scene, extra, models, count, runner=runner, tolerance=tolerance, progress=progress)
 
 
 def southwell(points: Sequence[Point], omega_1: float) -> list[SouthwellFit]:
@@ -335,23 +383,30 @@ def _converged(levels: Sequence[np.ndarray], tolerance: float) -> bool:
     return bool(np.all(errors[found] <= tolerance * frequency[found]))
 
 
-def reference_points(scene: Scene, rates: Sequence[float], count: int) -> list[Point]:
+def reference_points(scene: Scene, rates: Sequence[float], count: int, progress: Progress | None = None
+                     ) -> list[Point]:
     """The ``REFERENCES``' ``count`` lowest bending frequencies at each rate (rad/s) on
-    ``scene``'s beam, with their element study (module docstring)."""
+    ``scene``'s beam, with their element study (module docstring); ``progress`` advanced per rate."""
     base = max(rotating_continuum.DEFAULT_ELEMENTS, rotating_continuum.ELEMENTS_PER_MODE * count)
     points: list[Point] = []
+    progress = progress or Progress(0, enabled=False)
+    progress.grow(len(REFERENCES) * len(rates))
     for name, axial in REFERENCES.items():
         if axial and count > MAX_COUPLED_MODES:
             note = (f"not computed: the reference with axial unknowns takes at most {MAX_COUPLED_MODES} modes "
                     "(a dense eigenproblem)")
             points += [Point(name, float(rate), k + 1, None, "eigen", None, note, ERROR_OF["reference"])
                        for rate in rates for k in range(count)]
+            for _ in rates:
+                progress.advance()
             continue
         for rate in rates:
+            progress.start(f"{name} at {rate:g} rad/s")
             levels = [rotating_continuum.frequencies(scene.beam, rate, count, axial=axial, elements=factor * base // 2)
                       for factor in REFERENCE_LEVELS]
             frequency, errors, notes = estimate(levels, _REFERENCE_ELEMENTS, REFERENCE_ROUNDOFF)
             points += _points(name, rate, frequency, "eigen", errors, notes, ERROR_OF["reference"])
+            progress.advance()
     return points
 
 
@@ -376,6 +431,7 @@ def campbell(
     runner: Runner,
     tolerance: float = TOLERANCE,
     spatial: bool = False,
+    progress: Progress | None = None,
 ) -> list[Point]:
     """The first ``count`` in-plane bending frequencies of every model in ``models`` at each
     rate (rad/s) on ``scene``'s beam (its n, ANCF elements and, for the linear models, its
@@ -386,17 +442,21 @@ def campbell(
     ``spatial``: also a spatial study of every model (``spatial_levels``, three times the
     runs and more); the frequency is the scene's level's, its error the step study's plus
     the spatial estimate there (an identified frequency's changes below ``tolerance`` are
-    taken as the step's noise).
+    taken as the step's noise). ``progress``: advanced per eigenproblem, run and reference
+    rate, its total grown as they become known (module docstring).
     """
     names = parse_models(models, "models")
     if isinstance(count, bool) or not isinstance(count, int) or count < 1:
         raise ValueError(f"campbell.modes = {count!r}: must be an integer >= 1")
+    progress = progress or Progress(0, enabled=False)
     if not spatial:
-        return _model_points(scene, rates, names, count, runner, tolerance) + reference_points(scene, rates, count)
+        return (_model_points(scene, rates, names, count, runner, tolerance, progress)
+                + reference_points(scene, rates, count, progress))
     points: list[Point] = []
     for name in names:
         field, order = SPATIAL[name]
-        studied = [_model_points(level, rates, (name,), count, runner, tolerance) for level in spatial_levels(scene, name)]
+        studied = [_model_points(level, rates, (name,), count, runner, tolerance, progress)
+                   for level in spatial_levels(scene, name)]
         for coarse, middle, fine in zip(*studied):
             found = [np.array([math.nan if p.frequency is None else p.frequency]) for p in (coarse, middle, fine)]
             noise = REFERENCE_ROUNDOFF if name in LINEAR_MODELS else tolerance  # exact eigenvalues, or the step's
@@ -406,18 +466,22 @@ def campbell(
             note = coarse.note or (f"spatial study: {reason[0]}" if reason[0] else "")
             points.append(replace(coarse, error=total if math.isfinite(total) and coarse.frequency is not None else None,
                                   note=note if coarse.frequency is not None else "", error_of=covers))
-    return points + reference_points(scene, rates, count)
+    return points + reference_points(scene, rates, count, progress)
 
 
 def _model_points(scene: Scene, rates: Sequence[float], names: Sequence[str], count: int, runner: Runner,
-                  tolerance: float) -> list[Point]:
+                  tolerance: float, progress: Progress) -> list[Point]:
     """``campbell``'s points of the models alone, at the scene's discretisation."""
     points: list[Point] = []
-    for name in (name for name in names if name in LINEAR_MODELS):
+    linear = [name for name in names if name in LINEAR_MODELS]
+    progress.grow(len(linear) * len(rates))
+    for name in linear:
         terms = terms_of(scene, name)
         for rate in rates:
+            progress.start(f"{name} at {rate:g} rad/s")
             points += _points(name, rate, rsm_linear.frequencies(scene.beam, scene.discretisation.segments, rate, count,
                                                            terms=terms), "eigen", error_of=ERROR_OF["eigen"])
+            progress.advance()
     identified = [(name, float(rate)) for name in names if name not in LINEAR_MODELS for rate in rates]
     levels: dict[tuple[str, float], list[np.ndarray]] = {key: [] for key in identified}
     stopped: dict[tuple[str, float], str] = {}
@@ -435,7 +499,10 @@ def _model_points(scene: Scene, rates: Sequence[float], names: Sequence[str], co
         stopped.update({key: f"the step study stopped at {len(levels[key]) - 1} halvings: the next would cost more "
                              f"than run.max_cost = {scene.run.max_cost:g} s" for key in over})
         runs = [(key, tap, config) for (key, tap), (_, config) in zip(jobs, pairs) if key not in over]
-        for (key, tap, _), result in zip(runs, runner.configurations([(tap, config) for _, tap, config in runs])):
+        progress.grow(len(runs))
+        labels = [f"{tap.name} / {key[0]}" for key, tap, _ in runs]  # as ``run`` names its runs
+        for (key, tap, _), result in zip(runs, runner.configurations([(tap, config) for _, tap, config in runs],
+                                                                      progress, labels)):
             free = result.time >= tap.hub.ramp_time - 1e-9 * tap.run.end_time
             levels[key].append(identify(result.tip_transverse[free], tap.run.output_step, count)
                                if result.status == "ok" else np.full(count, np.nan))
@@ -452,11 +519,12 @@ def _model_points(scene: Scene, rates: Sequence[float], names: Sequence[str], co
     return points
 
 
-def campbell_record(scene: Scene, points: Sequence[Point]) -> CampbellRecord:
+def campbell_record(scene: Scene, points: Sequence[Point], low: Sequence[Point] = ()) -> CampbellRecord:
     """The record of the diagram ``points`` that ``campbell`` computed on ``scene``: with theta'_cr
-    of each model that has one and the Southwell coefficients of every line; its rates, models
+    of each model that has one and the Southwell coefficients of every line, fitted over the
+    points and ``low`` (``southwell_points``: the low rates the grid lacked); its rates, models
     and modes are those of the points, in their order."""
-    omega_1 = float(rotating_continuum.frequencies(scene.beam, 0.0, 1)[0])
+    omega_1 = first_frequency(scene)
     names = tuple(dict.fromkeys(point.model for point in points if point.model not in REFERENCES))
     return CampbellRecord(
         scene=scene.name, rates=tuple(dict.fromkeys(point.rate for point in points)), models=names,
@@ -464,4 +532,4 @@ def campbell_record(scene: Scene, points: Sequence[Point]) -> CampbellRecord:
         segments=scene.discretisation.segments, elements=scene.discretisation.elements, omega_s=float(scales.omega_s(scene.beam)),
         omega_1=omega_1, points=tuple(points),
         critical_rates={name: float(rate) for name, rate in critical_rates(scene, names).items()},
-        southwell=tuple(southwell(points, omega_1)))
+        southwell=tuple(southwell([*points, *low], omega_1)), southwell_points=tuple(low))

@@ -35,14 +35,15 @@ def _isatty(stream: TextIO) -> bool:
 class Progress:
     """Progress over ``total`` steps, drawn on ``stream`` if ``enabled``.
 
-    Use ``start(label)`` when a step begins, ``advance()`` when it ends, ``write(text)``
-    to print a line to stdout without garbling the bar, ``close()`` at the end.
+    Use ``start(label)`` when a step begins, ``advance()`` when it ends, ``grow(count)`` when
+    a study finds it has more steps than it first counted, ``write(text)`` to print a line to
+    stdout without garbling the bar, ``close()`` at the end.
     """
 
     _WIDTH = 24  # bar cells
 
     def __init__(self, total: int, *, enabled: bool, stream: TextIO | None = None) -> None:
-        self.total = max(total, 1)
+        self.total = max(total, 0)
         self.enabled = enabled
         self.stream = stream if stream is not None else sys.stderr
         self._done = 0
@@ -59,6 +60,11 @@ class Progress:
     def start(self, label: str) -> None:
         with self._lock:
             self._label, self._since = label, time.monotonic()
+        self._draw()
+
+    def grow(self, count: int) -> None:
+        with self._lock:
+            self.total += max(count, 0)
         self._draw()
 
     def advance(self) -> None:
@@ -94,7 +100,7 @@ class Progress:
             return
         with self._lock:
             now = time.monotonic()
-            filled = round(self._WIDTH * self._done / self.total)
+            filled = round(self._WIDTH * self._done / self.total) if self.total else 0
             bar = "#" * filled + "-" * (self._WIDTH - filled)
             line = (
                 f"[{bar}] {self._done}/{self.total}  {self._label}  {now - self._since:5.1f} s"
