@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 from dataclasses import replace
 
 import numpy as np
@@ -309,3 +310,65 @@ def test_identified_frequency_of_the_stocky_beam_carries_an_honest_step_error(tm
     finest = next(h for h in range(campbell.MAX_HALVINGS + 1)
                   if identified(h) == point.frequency)
     assert abs(identified(finest + 3) - point.frequency) <= point.error
+
+
+#: A user's beam (a 1.5 m aluminium blade, 40 x 4 mm, r = 0.1 m) spun up to 60 rad/s in 2 s:
+#: omega_1(0) = 9.19 rad/s, so 3 omega_1(0) = 27.6 rad/s stops far short of the scene's rate.
+BLADE = {"length": 1.5, "density": 2700.0, "area": 1.6e-4, "youngs_modulus": 7.0e10, "second_moment": 2.1333e-10,
+         "hub_radius": 0.1}
+
+
+def _blade(folder):
+    return write_scene(folder, "blade", models_list=("rsm", "rsm-stiffened"), beam=BLADE, discretisation={"segments": 20},
+                       hub={"final_rate": 60.0, "ramp_time": 2.0}, run={"end_time": 4.0})
+
+
+def test_the_default_rates_reach_the_scenes_largest_hub_rate_and_help_states_the_rule(tmp_path, capsys):
+    blade = load_scene(_blade(tmp_path))
+    rates = campbell.default_rates(blade)
+    assert 3 * campbell.first_frequency(blade) == pytest.approx(27.57, abs=0.01)
+    assert (rates[0], rates[-1], len(rates)) == (0.0, 60.0, 25)
+    paper = campbell.default_rates(PAPER)  # spun to 2 rad/s: 3 omega_1(0) = 8.73 rad/s is the larger
+    assert paper[-1] == 3 * float(rotating_continuum.frequencies(PAPER.beam, 0.0, 1)[0]) and len(paper) == 25
+    assert main(["campbell", "--help"]) == 0
+    text = " ".join(capsys.readouterr().out.split())
+    assert (f"default 25 rates from 0 to the larger of {campbell.DEFAULT_REACH:g} omega_1(0)" in text
+            and "and the scene's largest hub rate" in text)
+    assert f"fewer than {campbell.SOUTHWELL_POINTS} up to {campbell.SOUTHWELL_RATES:g} omega_1(0)" in text
+
+
+def test_the_southwell_fit_computes_the_low_rates_a_coarse_grid_lacks_and_says_so(tmp_path, monkeypatch, capsys):
+    """--rates 0,60 on the blade has one rate up to 0.5 omega_1(0) = 4.59 rad/s: the fit computes
+    three more, and rsm-stiffened's coefficient is that of a fine low grid of its eigenvalues;
+    the progress line counts every eigenproblem and reference rate. The reference with axial
+    unknowns (a dense eigenproblem, seconds a rate) is left out: nothing here depends on it."""
+    path, out = _blade(tmp_path), tmp_path / "out"
+    monkeypatch.setattr("validation.support.progress.on_terminal", lambda: True)
+    monkeypatch.setattr(campbell, "REFERENCES", {campbell.CONTINUUM_INEXTENSIBLE: False})
+    assert main(["campbell", str(path), "--rates", "0,60", "--models", "rsm,rsm-stiffened", "--modes", "1",
+                 "--out", str(out), "--store", str(tmp_path / "store")]) == 0
+    printed = capsys.readouterr()
+    record = campbell.CampbellRecord.from_json((out / "campbell_record.json").read_text())
+    top = campbell.SOUTHWELL_RATES * record.omega_1
+    added = np.linspace(0.0, top, campbell.SOUTHWELL_POINTS)[1:]
+    assert record.rates == (0.0, 60.0)  # the diagram keeps the rates asked for
+    assert [p.rate for p in record.southwell_points if p.model == "rsm-stiffened"] == pytest.approx(list(added))
+    assert ("the diagram's rates have 1 there, fewer than 4, so the fit also computed "
+            + ", ".join(f"{w:.4g}" for w in added) + " [rad/s]") in printed.out
+    fits = {(fit.model, fit.mode): fit for fit in record.southwell}
+    assert {fit.rates for fit in fits.values()} == {4} and all(fit.southwell is not None for fit in fits.values())
+    blade = load_scene(path)
+    terms = campbell.terms_of(blade, "rsm-stiffened")
+
+    def fit(rates) -> float:  # rsm-stiffened's eigenvalues at these rates, fitted
+        points = [campbell.Point("rsm-stiffened", w, 1, float(f), "eigen") for w in rates
+                  for f in rsm_linear.frequencies(blade.beam, 20, w, 1, terms=terms)]
+        return campbell.southwell(points, record.omega_1)[0].southwell
+
+    assert fits["rsm-stiffened", 1].southwell == pytest.approx(fit([0.0, *added]), rel=1e-12)
+    # what the fit measures: n = 20 against the continuum, and the same on a fine grid of low rates
+    assert fits["rsm-stiffened", 1].southwell == pytest.approx(fits["continuum-inextensible", 1].southwell, rel=0.02)
+    assert fits["rsm-stiffened", 1].southwell == pytest.approx(fit(np.linspace(0.0, top, 9)), rel=2e-3)
+    steps = re.findall(r"\] (\d+)/(\d+)  ", printed.err)
+    assert steps[-1] == ("15", "15")  # 2 models and the reference at 2 rates, and again at the 3 added
+    assert "rsm-stiffened at 60 rad/s" in printed.err and f"continuum-inextensible at {added[0]:g} rad/s" in printed.err

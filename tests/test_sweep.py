@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
+import contextlib
+import io
 import json
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
+from matplotlib.colors import to_rgba
 
 import models
 from models import BeamParameters, rsm_linear
@@ -16,10 +20,13 @@ from validation.cli import main
 from validation.pipeline import runner
 from validation.pipeline.runner import Runner
 from validation.pipeline.execution import Execution, Lost
+from validation.pipeline import scene_keys
+from validation.pipeline.scene import TABLE_KEYS
 from validation.pipeline.store import ResultStore
 from validation.pipeline.sweep import load_sweep
-from validation.reporting.sweep import write_sweep
-from validation.studies.sweep import DEPRECATED_COLUMNS, SweepRecord, run_sweep, sweep_record
+from validation.reporting import figures, sweep_plots
+from validation.reporting.sweep import sweep_figures, write_sweep
+from validation.studies.sweep import DEPRECATED_COLUMNS, SweepRecord, critical_curve, run_sweep, sweep_record
 
 ISSUE_COLUMNS = ["model", "status", "diverged_at", "max_abs_tip_transverse", "max_abs_tip_axial", "critical_speed",
                  "estimated_error", "wall_time_s", "source"]
@@ -257,3 +264,116 @@ def test_the_record_reads_back_from_its_json_and_its_files(tmp_path):
         assert line["critical_rate_rad_s"] == row.critical_rate_rad_s
         assert (pd.isna(line["diverged_at_s"]) and row.diverged_at_s is None) or line["diverged_at_s"] == row.diverged_at_s
         assert pd.isna(line["max_abs_tip_axial_m"]) and pd.isna(line["max_abs_tip_axial"])
+
+
+# --- what a user reads: the table, the counts, the maps ---------------------------------------
+
+#: A short stiff beam (L = 2 m, n = 5: theta'_cr = 46.96 and 38.25 rad/s at the two tip
+#: masses) spun up in 1 s, verified to 1 % of the peak: at 1 rad/s both linear models are
+#: verified and agree within 0.2 %; at 30 rad/s n = 5 is too coarse for 1 % (not verified); past
+#: theta'_cr rsm diverges, and at 45 rad/s without a tip mass theta'_cr runs through the cell.
+TRUST_SWEEP = {"hub.final_rate": [1.0, 30.0, 45.0, 60.0], "beam.tip_mass": [0.0, 0.05]}
+
+
+@pytest.fixture(scope="module")
+def trust_sweep(tmp_path_factory):
+    """The CLI's stdout on ``TRUST_SWEEP`` and the record it wrote (sweep.json)."""
+    folder = tmp_path_factory.mktemp("trust")
+    path = write_sweep_spec(folder, "trust", TRUST_SWEEP, beam={"length": 2.0}, discretisation={"segments": 5},
+                            hub={"ramp_time": 1.0}, run={"end_time": 1.5, "models": ["rsm", "rsm-stiffened"],
+                                                          "verify": True, "verify_bound": 0.01})
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        assert main(["sweep", str(path), "--workers", "1", "--store", str(folder / "store"),
+                     "--out", str(folder / "out")]) == 0
+    return printed.getvalue(), SweepRecord.from_json((folder / "out" / "trust" / "sweep.json").read_text())
+
+
+def test_the_sweep_prints_a_table_with_a_header_and_counts_the_runs_not_verified(trust_sweep):
+    text, record = trust_sweep
+    lines = text.splitlines()
+    rows = record.rows
+    bad = [row for row in rows if row.verified is False]
+    assert {row.verified for row in rows} == {True, False} and {row.status for row in rows} == {"ok", "diverged"}
+    count = next(line for line in lines if line.startswith("  not verified:"))
+    assert count == (f"  not verified: {len(bad)} of 16 runs at {len({row.point for row in bad})} of 8 points, do not "
+                     f"trust them; failed: 0; diverged: 3 (3 of them the linear model past its theta'_cr)")
+    header = next(k for k, line in enumerate(lines) if line.split()[:3] == ["point", "hub.final_rate", "beam.tip_mass"])
+    for word in ("model", "status", "max|eta_B| [m]", "theta'_cr [rad/s]", "est. error", "verified", "source"):
+        assert word in lines[header], word
+    table = lines[header + 1:header + 1 + len(rows)]
+    assert len(table) == len(rows)
+    # right-aligned columns: each cell ends where its header does
+    ends = {word: lines[header].index(word) + len(word) for word in ("beam.tip_mass", "est. error", "verified")}
+    for line, row in zip(table, rows):
+        assert line[:ends["beam.tip_mass"]].split() == [str(row.point), f"{row.values['hub.final_rate']:g}",
+                                                        f"{row.values['beam.tip_mass']:g}"]
+        estimate = "no est." if row.estimated_error is None else f"{row.estimated_error:.3g}"
+        assert line[:ends["est. error"]].endswith(f" {estimate}")
+        assert line[:ends["verified"]].endswith(" " + {True: "yes", False: "NO"}[row.verified])
+        assert row.model in line.split() and row.status in line.split()
+
+
+def _figures(record: SweepRecord, monkeypatch) -> dict:
+    """The sweep's matplotlib figures by name, kept open (``figures.png`` captured)."""
+    drawn = []
+    monkeypatch.setattr(figures, "png", lambda fig: drawn.append(fig) or b"")
+    names = list(sweep_figures(record))
+    return dict(zip(names, drawn))
+
+
+def test_the_maps_label_their_axes_in_words_and_units_from_the_scene_key_table(trust_sweep, monkeypatch):
+    assert set(scene_keys.KEYS) == {"name", "description", "outputs", *TABLE_KEYS}
+    assert scene_keys.axis_label("beam.segments") == scene_keys.axis_label("discretisation.segments") == "segments n"
+    ax = _figures(trust_sweep[1], monkeypatch)["rsm_status.png"].axes[0]
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("final hub rate w_f [rad/s]", "tip mass m_T [kg]")
+
+
+def test_points_not_verified_are_hatched_on_the_map_and_the_legend_says_so(trust_sweep, monkeypatch):
+    record = trust_sweep[1]
+    fig = _figures(record, monkeypatch)["rsm_status.png"]
+    ax = fig.axes[0]
+    hatched = {(round(p.get_x() + 0.5), round(p.get_y() + 0.5)) for p in ax.patches if p.get_hatch()}
+    rates, masses = TRUST_SWEEP["hub.final_rate"], TRUST_SWEEP["beam.tip_mass"]
+    expected = {(rates.index(row.values["hub.final_rate"]), masses.index(row.values["beam.tip_mass"]))
+                for row in record.rows if row.model == "rsm" and row.verified is False}
+    assert hatched == expected and 0 < len(expected) < 8
+    assert sweep_plots.UNVERIFIED in [text.get_text() for text in fig.legends[0].get_texts()]
+
+
+def _luminance(rgba) -> float:
+    linear = [c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4 for c in rgba[:3]]
+    return 0.2126 * linear[0] + 0.7152 * linear[1] + 0.0722 * linear[2]
+
+
+def test_a_ratio_map_is_centred_on_one_and_its_labels_read_and_keep_clear_of_the_curve(trust_sweep):
+    """rsm-stiffened over rsm: within 0.2 % at 1 rad/s, a pale cell (not black against white);
+    every label in ink of WCAG contrast >= 4.5 on its cell and off the theta'_cr curve."""
+    record = trust_sweep[1]
+    rates, masses = TRUST_SWEEP["hub.final_rate"], TRUST_SWEEP["beam.tip_mass"]
+    peak = {(row.model, row.values["hub.final_rate"], row.values["beam.tip_mass"]): row.max_abs_tip_transverse_m
+            for row in record.rows if row.status == "ok"}
+    ratio = np.array([[peak[("rsm-stiffened", w, m)] / peak[("rsm", w, m)] if ("rsm", w, m) in peak else np.nan
+                       for w in rates] for m in masses])
+    assert np.all(np.abs(ratio[:, 0] - 1) < 2e-3) and np.all(np.abs(ratio[:, 1] - 1) > 0.1)
+    others, speeds = critical_curve(record.spec, rates, ("beam.tip_mass", masses))
+    fig = sweep_plots.sweep_value_map("ratio", ("hub.final_rate", rates), ("beam.tip_mass", masses), ratio,
+                                      "rsm-stiffened / rsm", (speeds, others), centre=1.0)
+    ax = fig.axes[0]
+    mesh = ax.collections[0]
+    span = max(np.nanmax(np.abs(ratio - 1)), sweep_plots.MIN_SPAN)
+    assert mesh.norm.vmin == pytest.approx(1 - span) and mesh.norm.vmax == pytest.approx(1 + span)
+    assert f"colour range {1 - span:.3g} to {1 + span:.3g}" in fig.axes[1].get_ylabel()
+    colours = mesh.cmap(mesh.norm(ratio))
+    assert all(_luminance(colours[j, 0]) > 0.8 for j in range(len(masses)))
+    (curve,) = [line for line in ax.lines if line.get_label().startswith(r"$\dot\theta")]
+    line = sweep_plots._dense(curve.get_data())
+    renderer = fig.canvas.get_renderer()
+    texts = [text for text in ax.texts if text.get_text()]
+    assert len(texts) == np.isfinite(ratio).sum() == 5
+    for text in texts:
+        i, j = (round(v) for v in text.get_position())
+        ink, cell = (_luminance(to_rgba(text.get_color())), _luminance(colours[j, i]))
+        assert (max(ink, cell) + 0.05) / (min(ink, cell) + 0.05) >= 4.5, text.get_text()
+        box = ax.transData.inverted().transform(text.get_window_extent(renderer))
+        assert sweep_plots._clearance(line, box) > 0.0, text.get_text()

@@ -6,7 +6,6 @@ import argparse
 import contextlib
 import math
 import sys
-from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 from models import MODEL_MODULES
@@ -24,7 +23,7 @@ MAX_RATES = 1000
 if TYPE_CHECKING:  # imported when the command runs: the command line starts at once
     import pandas as pd
 
-    from validation.studies.campbell import SouthwellFit
+    from validation.studies.campbell import CampbellRecord
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -33,7 +32,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              f"used (default {DEFAULT_SCENE}: the paper's beam)")
     parser.add_argument("--rates", metavar="LIST|START:STOP:STEP",
                         help="hub rates in rad/s: a comma-separated list, or START:STOP:STEP with STOP included "
-                             "(default 25 rates from 0 to 3 omega_1(0))")
+                             "(default 25 rates from 0 to the larger of 3 omega_1(0), omega_1(0) the continuum's "
+                             "first frequency at rest, about theta'_cr of the paper's model, and the scene's largest "
+                             "hub rate); the Southwell fit computes its own low rates where these have fewer than "
+                             "4 up to 0.5 omega_1(0)")
     parser.add_argument("--models", metavar="LIST",
                         help="comma-separated models (default every model: " + ",".join(MODEL_MODULES) + ")")
     parser.add_argument("--modes", type=_modes, default=DEFAULT_MODES, metavar="K",
@@ -100,10 +102,10 @@ def parse_rates(text: str):
     return rates
 
 
-def _format(title: str, frame: pd.DataFrame, critical: dict[str, float], southwell: Sequence[SouthwellFit], low: float,
-            scale: float, unit: str) -> str:
+def _format(title: str, frame: pd.DataFrame, record: CampbellRecord, low: float, scale: float, unit: str) -> str:
     import numpy as np
 
+    critical, southwell = record.critical_rates, record.southwell
     models = list(dict.fromkeys(frame["model"]))
     lines = [title, f"frequencies {unit} in the rotating frame; '-' = unstable (or not found); method: eigen (rsm, "
                     "rsm-stiffened, continuum, continuum-inextensible), identified (the Exudyn models: matrix pencil "
@@ -117,18 +119,32 @@ def _format(title: str, frame: pd.DataFrame, critical: dict[str, float], southwe
         values = dict(zip(group["model"], zip(group["frequency"], group["error"])))
         cells = [_cell(*values.get(m, (np.nan, np.nan)), scale) for m in models]
         lines.append(f"{rate / scale:9.4f} {mode:4d} " + " ".join(cells))
+    added = _added_rates(record, low, scale, unit)
     if all(fit.southwell is None for fit in southwell):
-        lines.append(f"Southwell coefficients: not fitted (fewer than two rates up to {low / scale:.4g} {unit})")
+        lines.append(f"Southwell coefficients: not fitted (fewer than two rates up to {low / scale:.4g} {unit}{added})")
         return "\n".join(lines)
     lines.append(f"Southwell coefficients S (omega_k^2 = omega_k(0)^2 + S W^2, fitted over the rates up to "
-                 f"{low / scale:.4g} {unit}):")
+                 f"{low / scale:.4g} {unit}{added}):")
     modes = sorted({fit.mode for fit in southwell})
-    lines.append(f"  {'model':14s} " + " ".join(f"{'mode ' + str(k):>9}" for k in modes))
+    width = max(len(model) for model in ["model", *models])
+    lines.append(f"  {'model':{width}s} " + " ".join(f"{'mode ' + str(k):>9}" for k in modes))
     for model in models:
         rows = {fit.mode: fit.southwell for fit in southwell if fit.model == model}
-        lines.append(f"  {model:14s} " + " ".join(f"{rows[k]:9.4f}" if rows.get(k) is not None else f"{'-':>9}"
+        lines.append(f"  {model:{width}s} " + " ".join(f"{rows[k]:9.4f}" if rows.get(k) is not None else f"{'-':>9}"
                                                    for k in modes))
     return "\n".join(lines)
+
+
+def _added_rates(record: CampbellRecord, low: float, scale: float, unit: str) -> str:
+    """The words on the low rates the Southwell fit computed itself (none: "")."""
+    from validation.studies.campbell import SOUTHWELL_POINTS
+
+    added = list(dict.fromkeys(point.rate for point in record.southwell_points))
+    if not added:
+        return ""
+    given = len({abs(rate) for rate in record.rates if abs(rate) <= low})
+    return (f"; the diagram's rates have {given} there, fewer than {SOUTHWELL_POINTS}, so the fit also computed "
+            + ", ".join(f"{rate / scale:.4g}" for rate in added) + f" {unit}")
 
 
 def _cell(frequency: float, error: float, scale: float) -> str:
@@ -146,6 +162,7 @@ def run(args: argparse.Namespace) -> int:
     from validation.reporting.campbell import CAMPBELL_FILES, points_frame, points_json, title, write_campbell
     from validation.studies import campbell
     from validation.support.outputs import OutputFolder
+    from validation.support.progress import Progress, on_terminal
 
     scene = load_scene(args.scene)
     models = (campbell.MODEL_NAMES if args.models is None
@@ -163,15 +180,22 @@ def run(args: argparse.Namespace) -> int:
     if args.out is not None:
         out = OutputFolder(args.out)
         out.claim(CAMPBELL_FILES)
-    with stdout_to_stderr() if args.json else contextlib.nullcontext():
-        points = campbell.campbell(scene, rates, models, args.modes, runner=runner(args), spatial=args.spatial)
-    record = campbell.campbell_record(scene, points)
+    diagram_runner = runner(args)
+    progress = Progress(0, enabled=not args.json and on_terminal())
+    try:
+        with stdout_to_stderr() if args.json else contextlib.nullcontext():
+            points = campbell.campbell(scene, rates, models, args.modes, runner=diagram_runner, spatial=args.spatial,
+                                       progress=progress)
+            low = campbell.southwell_points(scene, rates, models, args.modes, runner=diagram_runner, progress=progress)
+    finally:
+        progress.close()
+    record = campbell.campbell_record(scene, points, low)
     scale, unit = (record.omega_s, "/ omega_s") if args.dimensionless else (1.0, "[rad/s]")
     if args.json:
         print(points_json(record))
     else:
-        print(_format(title(record), points_frame(record.points), record.critical_rates, record.southwell,
-                      campbell.SOUTHWELL_RATES * record.omega_1, scale, unit))
+        print(_format(title(record), points_frame(record.points), record, campbell.SOUTHWELL_RATES * record.omega_1,
+                      scale, unit))
     if out is not None:
         write_campbell(out, record, args.dimensionless)
         print(f"wrote {args.out}/{', '.join(CAMPBELL_FILES)}", file=sys.stderr if args.json else sys.stdout)
