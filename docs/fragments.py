@@ -340,7 +340,9 @@ COMMANDS = {
                 "`{tip_mass, n, critical_rate, paper, continuum}` (kg, -, rad/s; `critical_speed`: its former "
                 "name); `--check`: exit 1 if a row is off the paper's two printed decimals (CI)",
     "campbell": "frequencies against hub rate per model and the continua `continuum` (axial motion and Coriolis "
-                "coupling) and `continuum-inextensible` (at most {MAX_MODES} modes), Southwell coefficients; JSON "
+                "coupling) and `continuum-inextensible` (at most {MAX_MODES} modes), Southwell coefficients (the fit "
+                "computes its own low rates where the grid has too few); by default the rates reach the scene's "
+                "largest hub rate; JSON "
                 "list of `{model, rate, mode, frequency, method, error, note, error_of}` (rad/s; null: unstable; `eigen` or "
                 "`identified`; `error`: the estimated numerical error of what `error_of` names, null with a `note` "
                 "where there is none; `--spatial`: each model's own discretisation too)",

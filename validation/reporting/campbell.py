@@ -4,8 +4,9 @@
 ``campbell.png`` (the diagram), ``campbell.csv`` and ``campbell.json`` (the points: ``model,
 rate, mode, frequency, method, error, note, error_of``; rad/s, an unstable mode's frequency
 and a missing estimate empty or null),
-``southwell.csv`` (``model, mode, southwell, rates``) and ``campbell_record.json``
-(``CampbellRecord.to_json``: the whole record, which ``CampbellRecord.from_json`` reads back).
+``southwell.csv`` (``model, mode, southwell, rates``: the rates fitted, those the Southwell fit
+computed itself included) and ``campbell_record.json`` (``CampbellRecord.to_json``: the whole
+record, with the points at those rates, which ``CampbellRecord.from_json`` reads back).
 """
 
 from __future__ import annotations
