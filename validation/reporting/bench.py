@@ -5,10 +5,13 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from validation.reporting import figures
-from validation.studies.bench.records import BenchRecord, CalibrationRecord
+from validation.studies.bench.records import (
+    BenchRecord, CalibrationRecord, LargeSweep, RatioTarget, ShortRamp, SolveTimeTarget, SpeedupTarget,
+)
 from validation.support.jsonio import to_json
 from validation.support.outputs import OutputFolder
 
@@ -90,3 +93,28 @@ def bench_figures(bench: BenchRecord) -> dict[str, bytes]:
     slopes = {series: slope.to_json() for series, slope in bench.scaling.slopes.items()}
     pngs[SCALING_FIGURE] = figures.png(figures.scaling(scaling_frame(bench), slopes))
     return pngs
+
+
+def _shown(value: float, target: float) -> str:
+    """``value`` with 3 significant digits, more where fewer would print it equal to ``target``
+    (a time of 0.5004 s against a 0.5 s target reads 0.5004, not 0.5)."""
+    for digits in range(3, 10):
+        text = np.format_float_positional(value, precision=digits, unique=False, fractional=False, trim="-")
+        if float(text) != target:
+            return text
+    return repr(value)
+
+
+def verdict(record: SpeedupTarget | SolveTimeTarget | RatioTarget | ShortRamp | LargeSweep) -> str:
+    """'yes', or 'NO' with why, from the bench's record: the value measured against the target
+    (``"NO: measured 3.30x, target >= 5x"``), or that no configuration met the error bound."""
+    if record.met:
+        return "yes"
+    if isinstance(record, (SpeedupTarget, RatioTarget)):
+        if record.ratio is None:
+            return f"NO: no configuration within the error bound {record.error_bound:g}"
+        return f"NO: measured {_shown(record.ratio, record.target)}x, target >= {record.target:g}x"
+    if isinstance(record, SolveTimeTarget) and record.solve_time_s is None:
+        return f"NO: no configuration within the error bound {record.error_bound:g}"
+    measured = record.wall_time_s if isinstance(record, LargeSweep) else record.solve_time_s
+    return f"NO: measured {_shown(measured, record.target_s)} s, target < {record.target_s:g} s"

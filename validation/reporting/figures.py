@@ -24,18 +24,8 @@ from models.hub import HubProfile  # noqa: E402
 from models.result import SimulationResult  # noqa: E402
 from validation.pipeline.scene import OUTPUTS  # noqa: E402
 from validation.pipeline.sweep import numeric  # noqa: E402
-
-MODEL_STYLE = {
-    "rsm": {"label": "linear RSM (paper)", "color": "tab:red", "linestyle": "-"},
-    "rsm-stiffened": {"label": "linear RSM + geometric stiffness", "color": "tab:orange", "linestyle": "-."},
-    "chain": {"label": "Exudyn rigid segment chain", "color": "tab:blue", "linestyle": "--"},
-    "ancf": {"label": "Exudyn ANCF beam", "color": "tab:green", "linestyle": ":"},
-    "beam2d": {"label": "Exudyn geometrically exact beam", "color": "tab:purple", "linestyle": (0, (5, 1))},
-    "ffrf": {"label": "Exudyn floating frame, linear modes", "color": "tab:brown", "linestyle": (0, (3, 1, 1, 1))},
-    "ffrf-stiffened": {"label": "Exudyn floating frame + geometric stiffness", "color": "tab:olive",
-                       "linestyle": (0, (1, 1))},
-}
-
+from validation.reporting import palette  # noqa: E402
+from validation.reporting.palette import CONTINUUM_STYLE, MODEL_STYLE  # noqa: E402
 
 def png(fig: Figure, dpi: int = 110) -> bytes:
     """The PNG file of ``fig``; the figure is closed."""
@@ -44,9 +34,6 @@ def png(fig: Figure, dpi: int = 110) -> bytes:
     plt.close(fig)
     return buffer.getvalue()
 
-
-CONTINUUM_STYLE = {"label": "continuum beam (reference)", "color": "black", "linestyle": "--"}
-INEXTENSIBLE_STYLE = {"label": "continuum beam, inextensible", "color": "0.55", "linestyle": ":"}
 
 # How far beyond the bounded models' range a diverging curve is drawn before it is clipped.
 _CLIP_MARGIN = 1.6
@@ -59,10 +46,11 @@ def critical_rate_curve(curve: pd.DataFrame, table: pd.DataFrame) -> Figure:
     has tip_mass and paper (rad/s), the Table 1 points.
     """
     fig, ax = plt.subplots(figsize=(6.4, 4.2), layout="constrained")
-    ax.plot(curve["tip_mass"], curve["critical_rate"], color="tab:red", label="linear RSM, n = 20")
-    ax.plot(curve["tip_mass"], curve["continuum"], color="black", linestyle="--", linewidth=1,
+    ax.plot(curve["tip_mass"], curve["critical_rate"], color=palette.model_colour("rsm"), label="linear RSM, n = 20")
+    ax.plot(curve["tip_mass"], curve["continuum"], color=CONTINUUM_STYLE["color"], linestyle="--", linewidth=1,
             label="continuum (clamped-free beam with tip mass)")
-    ax.plot(table["tip_mass"], table["paper"], "o", color="tab:blue", label="paper, Table 1")
+    ax.plot(table["tip_mass"], table["paper"], "o", color=palette.NEUTRAL[0], markerfacecolor="none",
+            label="paper, Table 1")
     ax.set_xlabel("tip mass $m_T$ [kg]")
     ax.set_ylabel(r"critical hub rate $\dot\theta_{cr}$ [rad/s]")
     ax.set_title("Critical hub rate of the linear model (paper Fig. 5)")
@@ -97,10 +85,11 @@ def tip_response(
     bounded = [r for r in results.values() if r.status == "ok"] or list(results.values())
     end_time = max(r.time[-1] for r in results.values())
     diverged = [name for name, r in results.items() if r.status == "diverged"]
+    styles = palette.styles(results)
     for ax, field in zip(axes, outputs):
         label = axis_labels[field]
         for name, result in results.items():
-            style = MODEL_STYLE.get(name, {"label": name})
+            style = styles[name]
             ax.plot(result.time, getattr(result, field), **style)
             if result.status == "diverged":
                 ax.axvline(result.diverged_at, color=style.get("color"), linewidth=0.8)
@@ -113,15 +102,15 @@ def tip_response(
         if extent > 0:
             ax.set_ylim(-_CLIP_MARGIN * extent, _CLIP_MARGIN * extent)
         if crosses_critical_at is not None:
-            ax.axvline(crosses_critical_at, color="gray", linestyle="-.", linewidth=0.8)
+            ax.axvline(crosses_critical_at, color=palette.HUB_COLOUR, linestyle="-.", linewidth=0.8)
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
         rate_ax = ax.twinx()
         rates = _plot_hub_rate(rate_ax, hub, results, end_time)
         if critical_rate is not None:
-            rate_ax.axhline(critical_rate, color="gray", linestyle="-.", linewidth=0.8,
+            rate_ax.axhline(critical_rate, color=palette.HUB_COLOUR, linestyle="-.", linewidth=0.8,
                             label=rf"$\dot\theta_{{cr}}$ = {critical_rate:.3f} rad/s")
-        rate_ax.set_ylabel(r"hub rate $\dot\theta$ [rad/s]", color="gray")
+        rate_ax.set_ylabel(r"hub rate $\dot\theta$ [rad/s]", color=palette.HUB_COLOUR)
         rate_ax.set_ylim(1.15 * min(rates.min(), 0.0), 1.15 * max(rates.max(), critical_rate or 0.0, 1e-300))
     handles, labels = axes[0].get_legend_handles_labels()
     rate_handles, rate_labels = rate_ax.get_legend_handles_labels()
@@ -137,18 +126,19 @@ def model_differences(title: str, differences: pd.DataFrame) -> Figure:
     """|eta_B| differences between models over time on a log scale, so that a small
     discretisation difference and an exponential divergence show on one axis.
 
-    ``differences`` has a column ``time`` (s) and one column per model pair, in m.
+    ``differences`` has a column ``time`` (s) and one column per model pair ``"A - B"``, in m,
+    drawn in A's colour with B's line style (``palette.difference_style``).
     """
     fig, ax = plt.subplots(figsize=(7.5, 3.6), layout="constrained")
     for column in differences.columns.drop("time"):
-        ax.semilogy(differences["time"], np.abs(differences[column]), label=column)
+        ax.semilogy(differences["time"], np.abs(differences[column]), **palette.difference_style(column))
     ax.set_xlabel("time t [s]")
     ax.set_ylabel(r"$|\Delta\eta_B|$ [m]")
     # below a nanometre the differences are round-off, not physics
     ax.set_ylim(bottom=1e-9)
     ax.set_title("\n".join(textwrap.wrap(title, 80)), fontsize=10)
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, title=palette.DIFFERENCE_RULE, title_fontsize=8)
     return fig
 
 
@@ -163,7 +153,7 @@ def work_precision(title: str, rows: pd.DataFrame, error: str = "error_transvers
     ok = rows[rows["status"].eq("ok") & rows[error].notna()]
     markers = "osD^v<>"
     for model, group in ok.groupby("model", sort=False):
-        color = MODEL_STYLE.get(model, {}).get("color")
+        color = palette.model_colour(model)
         for k, (series, line) in enumerate(group.groupby("series", sort=False)):
             line = line.sort_values("solve_time_s")
             ax.loglog(line[error], line["solve_time_s"], marker=markers[k % len(markers)],
@@ -186,7 +176,7 @@ def scaling(rows: pd.DataFrame, slopes: dict[str, dict[str, float]]) -> Figure:
     ran = rows[rows["status"].eq("ok")]
     for k, (series, group) in enumerate(ran.groupby("series", sort=False)):
         model = group["model"].iloc[0]
-        color = MODEL_STYLE.get(model, {}).get("color")
+        color = palette.model_colour(model)
         ax.loglog(group["count"], group["solve_time_s"], marker="os^D"[k % 4], color=color,
                   linestyle="-" if series == model else "--",  # a variant of the model
                   label=f"{series}: slope {slopes[series]['all']:.2f}")
@@ -334,11 +324,8 @@ def campbell_diagram(title: str, points: pd.DataFrame, critical: dict[str, float
     ``omega_s`` (rad/s) both axes are divided by it (dimensionless).
     """
     scale = 1.0 if omega_s is None else omega_s
-    # a line that is no model (a term set of the lesson) takes the next colour of the cycle
-    colours = iter(plt.rcParams["axes.prop_cycle"].by_key()["color"])
-    references = {"continuum": CONTINUUM_STYLE, "continuum-inextensible": INEXTENSIBLE_STYLE}
-    styles = {model: MODEL_STYLE.get(model) or references.get(model)
-              or {"label": model, "color": next(colours), "linestyle": "-"} for model in points["model"].unique()}
+    # a line that is no model (a term set of the lesson) takes the next neutral colour
+    styles = palette.styles(points["model"].unique())
     fig, ax = plt.subplots(figsize=(7.5, 5.2), layout="constrained")
     top = np.nanmax(points["frequency"]) / scale
     right = points["rate"].max() / scale
@@ -379,11 +366,10 @@ def curves(title: str, series: dict[str, tuple[np.ndarray, np.ndarray]], xlabel:
            styles: dict[str, dict] | None = None) -> Figure:
     """Line plot of ``series`` (label -> (x, y)), each in ``styles`` (label -> matplotlib
     keywords) or in the model's style when the label is a model."""
-    styles = styles or {}
+    styles = palette.styles(label for label in series if label not in (styles or {})) | (styles or {})
     fig, ax = plt.subplots(figsize=(7.5, 4.2), layout="constrained")
     for label, (x, y) in series.items():
-        style = styles.get(label) or MODEL_STYLE.get(label, {})
-        ax.plot(x, y, **({"label": label} | style))
+        ax.plot(x, y, **({"label": label} | styles[label]))
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.set_title("\n".join(textwrap.wrap(title, 80)), fontsize=10)
@@ -401,14 +387,14 @@ def tension_profile(title: str, continuum: dict[str, tuple[np.ndarray, np.ndarra
     without the tension (``frequency``: label -> (rates rad/s, omega_1 rad/s))."""
     fig, (left, right) = plt.subplots(1, 2, figsize=(9.5, 4.0), layout="constrained")
     for k, (label, (x, tension)) in enumerate(continuum.items()):
-        colour = f"C{k}"
+        colour = palette.NEUTRAL[k % len(palette.NEUTRAL)]
         left.plot(x, tension, color=colour, label=f"continuum, {label}")
         left.plot(*joints[label], "o", color=colour, markersize=3.5, label=f"rsm-stiffened joints, {label}")
     left.set_xlabel("distance from the clamp x [m]")
     left.set_ylabel(r"$P(x)\,/\,\dot\theta^2$ [kg m]")
     left.set_title("centrifugal axial force along the beam", fontsize=9)
-    for label, (rates, omega) in frequency.items():
-        right.plot(rates, omega, label=label)
+    for k, (label, (rates, omega)) in enumerate(frequency.items()):
+        right.plot(rates, omega, label=label, **palette.neutral(k))
     right.set_xlabel(r"hub rate $\dot\theta$ [rad/s]")
     right.set_ylabel(r"$\omega_1$ (rotating frame) [rad/s]")
     right.set_title("what the tension does to mode 1 (continuum)", fontsize=9)
@@ -426,12 +412,12 @@ def _plot_hub_rate(ax, hub, results: dict[str, SimulationResult], end_time: floa
     if isinstance(hub, HubProfile):
         t = np.linspace(0.0, end_time, 400)
         rate = np.asarray(hub.angular_velocity(t), dtype=float)
-        ax.plot(t, rate, color="gray", linewidth=0.8, label=r"hub rate $\dot\theta$")
+        ax.plot(t, rate, color=palette.HUB_COLOUR, linewidth=0.8, label=r"hub rate $\dot\theta$")
         return rate
     drawn = [np.zeros(1)]
+    styles = palette.styles(results)
     for name, result in results.items():
-        style = MODEL_STYLE.get(name, {})
-        ax.plot(result.time, result.hub_rate, color=style.get("color"), linestyle=":", linewidth=1.0,
+        ax.plot(result.time, result.hub_rate, color=styles[name]["color"], linestyle=":", linewidth=1.0,
                 label=rf"hub rate $\dot\theta$, {name}")
         drawn.append(result.hub_rate)
     return np.concatenate(drawn)
@@ -449,7 +435,8 @@ def beam_animation(title: str, results: dict[str, SimulationResult], hub: HubPro
 
     fig, ax = plt.subplots(figsize=(7.0, 3.0), layout="constrained")
     reach = max(float(result.shape[..., 0].max()) for result in results.values())
-    lines = {name: ax.plot([], [], linewidth=2, **MODEL_STYLE.get(name, {"label": name}))[0] for name in results}
+    styles = palette.styles(results)
+    lines = {name: ax.plot([], [], linewidth=2, **styles[name])[0] for name in results}
     ax.plot([0.0, reach], [0.0, 0.0], color="0.75", linewidth=0.8, zorder=0)
     ax.set_xlim(0.0, 1.05 * reach)
     ax.set_ylim(-extent, extent)

@@ -28,10 +28,11 @@ from validation.pipeline.critical_rate import critical_rate
 from validation.pipeline.runner import Runner
 from validation.pipeline.scene import Scene, load_scene
 from validation.pipeline.summary import SceneResults, timeseries_frame
-from validation.reporting import figures
+from validation.reporting import figures, palette
 from validation.reporting.campbell import points_frame
 from validation.reporting.render import Section, file_link, html_page, markdown, significant
 from validation.reporting.report import gather_with_progress, provenance
+from validation.reporting.timings import TIMINGS_FILE, timings_frame
 from validation.studies import campbell
 from validation.support.faults import EnvironmentFault
 from validation.support.outputs import OutputFolder
@@ -296,8 +297,9 @@ def _foreshortening_section(item: SceneResults) -> tuple[list[Section], dict[str
     series = {name: (runs[name].result.time, runs[name].result.tip_axial) for name in ("chain", "ancf", "rsm-stiffened")}
     series["−½∫w′² dx of ANCF's centre line"] = (ancf.time, short)
     series["−½∫w′² dx + rsm-stiffened's stretch"] = (ancf.time[:k], short[:k] + stiffened.tip_axial[:k])
-    styles = {"−½∫w′² dx of ANCF's centre line": {"color": "black", "linestyle": ":", "linewidth": 1.5},
-              "−½∫w′² dx + rsm-stiffened's stretch": {"color": "tab:purple", "linestyle": "--", "linewidth": 1.2}}
+    styles = {"−½∫w′² dx of ANCF's centre line": {"color": palette.NEUTRAL[0], "linestyle": ":", "linewidth": 1.5},
+              "−½∫w′² dx + rsm-stiffened's stretch": {"color": palette.NEUTRAL[1], "linestyle": "--",
+                                                       "linewidth": 1.2}}
     gap = float(np.abs(short[:k] + stiffened.tip_axial[:k] - ancf.tip_axial[:k]).max())
     text = (
         "A bent inextensible beam is shorter along ξ by ½ ∫ w′² dx (the arc keeps its length). The nonlinear "
@@ -403,7 +405,8 @@ def _free_hub_section(results: dict[str, SceneResults]) -> tuple[list[Section], 
         frames.append(pd.DataFrame({"beam": label, "time": result.time, "hub_rate": result.hub_rate,
                                     "rigid_hub_rate": rigid}))
     styles = {label: {"linestyle": "--" if "rigid" in label else "-",
-                      "color": "tab:blue" if label.startswith("flexible") else "tab:green"} for label in series}
+                      "color": palette.model_colour("chain") if label.startswith("flexible")
+                      else palette.variant_colour("chain")} for label in series}
     table = pd.DataFrame(rows)
     flexible, stiff = rows
 
@@ -447,7 +450,7 @@ LESSON_FILES = (
     "index.html", "README.md", "campbell_0.png", "campbell_1.png", "campbell_0.csv", "campbell_1.csv",
     "southwell.csv", "spin_up.png", "spin_up_timeseries.csv", "tension.png", "tension.csv", "foreshortening.png",
     "foreshortening.csv", "terms_response.png", "terms_frequencies.png", "terms.csv", "spin_up.gif",
-    "floating_frame.png", "free_hub.png", "free_hub.csv",
+    "floating_frame.png", "free_hub.png", "free_hub.csv", TIMINGS_FILE,
 )
 
 
@@ -479,7 +482,7 @@ def write_lesson(out: str | Path, *, study: Study = FULL, runner: Runner | None 
         Where the results come from (default ``Runner.open()``: the default store, every core).
     """
     start = time.perf_counter()
-    folder = OutputFolder(out)
+    folder = OutputFolder(out, volatile=[TIMINGS_FILE])
     folder.claim(LESSON_FILES)
     scenes = lesson_scenes(study)
     runner = Runner.open() if runner is None else runner
@@ -497,7 +500,8 @@ def write_lesson(out: str | Path, *, study: Study = FULL, runner: Runner | None 
         pngs |= made[1]
         files |= made[1] | made[2]
     sections.append(_exercises_section(scenes))
-    prov = provenance(gathered, time.perf_counter() - start)
+    prov = provenance()
+    files[TIMINGS_FILE] = timings_frame(gathered, time.perf_counter() - start).to_csv(index=False)
     files["README.md"] = markdown(sections, prov, TITLE, COMMAND)
     files["index.html"] = html_page(sections, pngs, prov, TITLE, COMMAND)
     if set(files) != set(LESSON_FILES):

@@ -9,7 +9,6 @@ benchmark section shows a bench.json measured by ``python -m validation bench``.
 
 from __future__ import annotations
 
-import datetime as _dt
 import os
 import time
 from dataclasses import asdict
@@ -21,12 +20,14 @@ import pandas as pd
 from validation.pipeline.runner import ModelRun, Runner
 from validation.pipeline.scene import Scene, bundled_names, check_unique_names, load_scene
 from validation.pipeline.summary import SceneResults, largest_estimate, timeseries_frame
-from validation.reporting import figures
+from validation.pipeline.verification import ORDER_BAND, SAFETY_FACTOR, SAFETY_FACTOR_NO_ORDER
+from validation.reporting import figures, palette
 from validation.reporting.parting import PARTING_FILE, parting_section
 from validation.reporting.bench import (
-    SCALING_FIGURE, bench_figures, figure_files, read_bench, rows_frame, work_precision_figure,
+    SCALING_FIGURE, bench_figures, figure_files, read_bench, rows_frame, verdict, work_precision_figure,
 )
 from validation.reporting.render import Section, file_link, html_page, markdown, significant
+from validation.reporting.timings import TIMINGS_FILE, timings_frame
 from validation.studies.bench.records import BenchRecord, Throughput
 from validation.studies.convergence import SCENE as CONVERGENCE_SCENE, convergence_tables
 from validation.studies.parting import SCENE as PARTING_SCENE, partings
@@ -60,6 +61,53 @@ spin-up (w_f ≪ θ̇_cr) does it agree with the others. The axial tip motion of
 dominated by the shortening of the bent beam (about −∫ w′²/2 dx), which the linear model,
 with only the centrifugal stretch, does not have.
 """
+
+
+#: What each model is, one line each (README.md's table of models says where its code is).
+MODELS = {
+    "rsm": "the paper's linear rigid segment model, eq. (28): n + 1 rigid segments and springs, linearised "
+           "in the turning frame; no geometric stiffening, so it turns unstable at θ̇_cr",
+    "rsm-stiffened": "the same plus the geometric stiffness of the centrifugal tension (first-order)",
+    "chain": "the same segment chain as Exudyn rigid bodies and spring-dampers, exact geometry (nonlinear)",
+    "ancf": "Exudyn ANCF cable elements, a geometrically exact continuum beam (nonlinear)",
+    "beam2d": "Exudyn's geometrically exact (Simo-Reissner) beam, with shear, rotary inertia and stretch",
+    "ffrf": "Exudyn's floating frame of reference with linear clamped modes (no geometric stiffening)",
+    "ffrf-stiffened": "the same plus the geometric stiffness of the tension in modal coordinates",
+}
+
+
+def _reading_sections() -> list[Section]:
+    """What the report compares and how to read its trust columns (the code's own constants)."""
+    models = pd.DataFrame([{"model": name, "colour in the figures": style["color"].removeprefix("tab:"),
+                            "what it is": MODELS[name]} for name, style in palette.MODEL_STYLE.items()])
+    low, high = ORDER_BAND
+    compared = (
+        "Every scene (a beam, a hub motion, a time span) is run by each of these models, and the runs are "
+        "compared with each other and, where there is one, with the closed-form continuum beam. A model keeps "
+        "its colour in every figure; a difference “A − B” of two models is drawn in A's colour with B's line "
+        "style."
+    )
+    trust = (
+        "Three things say how far to trust a number, and they are kept apart. **Estimated error**: the "
+        "numerical error of the run itself, relative to its peak (largest over the scene's outputs), from the "
+        "run's own companion runs, not from another model: each discretisation knob (time step, segments n, "
+        "ANCF elements, Radau tolerance, modal basis) is run at three levels a constant ratio r apart; in the "
+        "asymptotic range (the levels converge monotonically, the observed order p = ln(e32 / e21) / ln r "
+        f"within {low:g} to {high:g} times the knob's formal order) the error is Roache's grid convergence "
+        f"index F_s e21 / (r^p − 1), safety factor F_s = {SAFETY_FACTOR:g} ({SAFETY_FACTOR_NO_ORDER:g} for a "
+        "knob without a formal order), summed over the knobs (validation/pipeline/verification.py; with a "
+        "`run.tolerance`, from the accuracy search that chose the settings). Outside that range there is no "
+        "estimate, and the scene's text says why."
+        "\n\n**Verified**: *yes* when every output's estimated error is within the scene's "
+        "`run.verify_bound` of the peak; *NO* when it exceeds it or there is none (do not trust that run to "
+        "that bound); *not checked* when the scene asks for no estimate."
+        "\n\n**Model-form difference**: how far two formulations of the beam differ (the difference figures, "
+        "the column “largest |Δη_B| to another model”). It is not numerical error: where both runs are "
+        "verified, a difference well beyond their estimated errors is what the models assume (geometric "
+        "stiffening or not, shear, exact or linearised geometry); and two models that agree have not verified "
+        "each other (they may share a setting)."
+    )
+    return [Section("What is compared and how to read trust", compared, models), Section("", trust)]
 
 
 #: The lesson's folder relative to the report's (``python -m validation lesson`` writes it there).
@@ -100,7 +148,8 @@ def differences_frame(runs: dict[str, ModelRun]) -> pd.DataFrame:
 
 def summary_rows(results: list[SceneResults]) -> pd.DataFrame:
     """One row per scene and model: status, peak eta_B (m), largest difference to the
-    other models (m), wall time (s)."""
+    other models (m), the configuration run and its estimated error (the wall times are
+    ``timings.timings_frame``'s)."""
     rows = []
     for item in results:
         diffs = differences_frame(item.runs)
@@ -120,7 +169,6 @@ def summary_rows(results: list[SceneResults]) -> pd.DataFrame:
                     "max_abs_tip_transverse_m": model.get("max_abs_tip_transverse"),
                     "max_abs_tip_axial_m": model.get("max_abs_tip_axial"),
                     "largest_difference_m": max(pair_max.values()) if pair_max else None,
-                    "wall_time_s": model["wall_time_s"],
                     "steps": model["steps"],
                     "newton_failures": model["newton_failures"],
                     "step_reductions": model["step_reductions"],
@@ -145,23 +193,20 @@ def not_verified(runs: dict[str, ModelRun]) -> str:
     return f" **Not verified:** {'; '.join(bad)}." if bad else ""
 
 
-def provenance(results: list[SceneResults], report_time_s: float) -> dict:
-    """Suite commit, versions, machine, date, and the report's own wall time.
+def provenance() -> dict:
+    """What produced the page's results: the suite's version, the models' code digest (the
+    revision of what computes: it changes only where results can), Python and package versions.
 
-    The commit counts as changed only where the code is (``provenance.CODE_PATHS``): the
-    generated reports/ files are not a change to the code.
+    Nothing here changes from build to build while the results do not: the date, the machine,
+    the wall times and what came from the store are ``timings.timings_frame``'s (``TIMINGS_FILE``).
     """
     described = _provenance.describe()
-    computed = sum(1 for item in results for run in item.runs.values() if not run.cached)
     return {
-        "suite commit": described.revision.label(),
-        "date (UTC)": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M:%S"),
+        "suite version": described.code["suite"],
+        "models' code digest": described.code["models_source"][:16],
         "python": described.machine.python,
         **described.packages,
-        "machine": f"{described.machine.platform}, {described.machine.cpu_count} cores",
-        "scene model runs computed / taken from the store": f"{computed} / "
-        f"{sum(len(item.runs) for item in results) - computed}",
-        "report wall time [s]": f"{report_time_s:.1f}",
+        "wall times, machine, runs computed or from the store": f"{TIMINGS_FILE}, beside this page",
     }
 
 
@@ -196,8 +241,8 @@ def _sections(results: list[SceneResults], convergence: dict[str, pd.DataFrame],
     pngs: dict[str, bytes] = {}
     csvs: dict[str, str] = {}
     sections: list[Section] = []
-    for made in (_critical_sections(), *(_scene_sections(item) for item in results),
-                 _summary_and_convergence_sections(results, convergence, scene_name)):
+    for made in ((_reading_sections(), {}, {}), _summary_section(results), _critical_sections(),
+                 *(_scene_sections(item) for item in results), _convergence_sections(convergence, scene_name)):
         sections += made[0]
         pngs |= made[1]
         csvs |= made[2]
@@ -265,33 +310,42 @@ def _scene_sections(item: SceneResults) -> tuple[list[Section], dict[str, bytes]
     return sections, pngs, csvs
 
 
-def _summary_and_convergence_sections(results: list[SceneResults], convergence: dict[str, pd.DataFrame],
-                                      scene_name: str) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
-    """The table of every run, and the nonlinear models' convergence in their discretisation."""
+#: The summary table's columns as shown: what says how far to trust a run beside the scene and
+#: the model, so a page of common width shows them without scrolling; summary.csv keeps its order.
+SUMMARY_COLUMNS = ("scene", "model", "status", "verified", "estimated_error", "largest_difference_m",
+                   "divergence", "diverged_at_s", "max_abs_tip_transverse_m", "max_abs_tip_axial_m", "configuration",
+                   "steps", "newton_failures", "step_reductions")
+
+
+def _summary_section(results: list[SceneResults]) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
+    """The table of every run, its trust columns first."""
     rows = summary_rows(results)
-    csvs = {"summary.csv": rows.to_csv(index=False)}
-    sections = [Section(
+    section = Section(
         "Summary of all runs",
-        "Peak |η_B| and |ξ_B − ξ_B(0)|, the largest |η_B| difference to another model, status "
-        "(and for a divergence whether it is the linear model's physical instability or "
-        "numerical), solve wall time of the run that computed the result, Newton failures and "
-        "step reductions of the Exudyn models, the configuration run, and its estimated error "
-        "(relative to the peak, largest over the scene's outputs: from the run's own coarser "
-        "companion, or from the accuracy search for a scene with a tolerance). *Verified* means "
-        "the estimate is within the scene's `run.verify_bound`. "
-        f"Data: {file_link('summary.csv')}.",
-        _words(significant(rows, 6)),
-    )]
-    for model, frame in convergence.items():
-        csvs[f"convergence_{model}.csv"] = frame.to_csv(index=False)
-    sections.append(Section(
+        "Per scene and model: status (for a divergence whether it is the linear model's physical instability "
+        "or numerical), verified, the estimated error (relative to the peak, largest over the scene's outputs), "
+        "the largest |η_B| difference to another model (model-form, see above), peak |η_B| and "
+        "|ξ_B − ξ_B(0)|, the configuration run, steps, and the Exudyn models' Newton failures and step "
+        f"reductions. Data: {file_link('summary.csv')}. The solve wall times are in {file_link(TIMINGS_FILE)}, "
+        "written beside this page by each build: they change from build to build while the results do not.",
+        _words(significant(rows[list(SUMMARY_COLUMNS)], 6)),
+    )
+    return [section], {}, {"summary.csv": rows.to_csv(index=False)}
+
+
+def _convergence_sections(convergence: dict[str, pd.DataFrame], scene_name: str
+                          ) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
+    """The nonlinear models' convergence in their discretisation (the wall times: ``TIMINGS_FILE``)."""
+    tables = {model: frame.drop(columns="wall_time_s") for model, frame in convergence.items()}
+    csvs = {f"convergence_{model}.csv": frame.to_csv(index=False) for model, frame in tables.items()}
+    sections = [Section(
         "Convergence of the nonlinear models in their discretisation",
         f"Scene `{scene_name}`, default time step: peak |η_B| "
         "per ANCF element count and per chain segment count, and its relative difference to the "
         "finest (`python -m validation convergence`). Data: "
-        + ", ".join(file_link(f"convergence_{m}.csv") for m in convergence) + ".",
-    ))
-    for model, frame in convergence.items():
+        + ", ".join(file_link(f"convergence_{m}.csv") for m in tables) + ".",
+    )]
+    for model, frame in tables.items():
         sections.append(Section("", f"{'ANCF' if model == 'ancf' else 'Chain'}:", _words(significant(frame, 7))))
     return sections, {}, csvs
 
@@ -370,11 +424,16 @@ def _bench_sections(bench: BenchRecord | None, link_folder: str) -> tuple[list[S
         fronts = rows[(rows["scene"] == scene) & rows["pareto"]][
             ["model", "label", "solve_time_s", "build_time_s", "steps", "error_transverse", "error_axial"]]
         sections.append(Section("", f"Pareto front per model on `{scene}`.", _words(significant(fronts))))
-    targets = _words(significant(pd.DataFrame([{"target name": t.name} | t.to_json() | {"met": "yes" if t.met else "NO"}
+    targets = _words(significant(pd.DataFrame([{"target name": t.name, "met": verdict(t)} | _without_met(t)
                                                for t in bench.targets])))
     sections.append(Section("", "Targets on `fig4-wf2` (both outputs count).", targets))
     sections += _speed_sections(bench)
     return sections, pngs
+
+
+def _without_met(record) -> dict:
+    """A bench record's JSON without its ``met`` (the tables show ``verdict`` first instead)."""
+    return {k: v for k, v in record.to_json().items() if k != "met"}
 
 
 def _speed_sections(bench: BenchRecord) -> list[Section]:
@@ -393,14 +452,14 @@ def _speed_sections(bench: BenchRecord) -> list[Section]:
                             (bench.large_sweep, "A large sweep of the linear model over hub rate x tip mass, from an "
                              "empty store on 2 local processes (wall time, s).")):
         if record is not None:
-            table = pd.DataFrame([record.to_json() | {"met": "yes" if record.met else "NO"}])
+            table = pd.DataFrame([{"met": verdict(record)} | _without_met(record)])
             sections.append(Section("", caption, _words(significant(table))))
     if bench.campbell is not None:
         c = bench.campbell
-        verdict = "not judged in the quick form" if bench.quick else ("met" if c.met else "**not met**")
+        judged = "not judged in the quick form" if bench.quick else ("met" if c.met else "**not met**")
         sections.append(Section("", f"Campbell diagram (`python -m validation campbell`): {len(c.models)} models × "
                                 f"{c.rates} rates × {c.modes} modes in {c.wall_time_s:.1f} s from an empty "
-                                f"results store (target under {c.target_s:g} s: {verdict})."))
+                                f"results store (target under {c.target_s:g} s: {judged})."))
     slopes = bench.scaling.slopes
     sections.append(Section("", "Scaling: log-log slope of solve time against n (all points run / "
                             "last four / build plus solve, largest n run): " + "; ".join(
@@ -457,12 +516,13 @@ def write_report(out: str | os.PathLike, *, scenes: list[Scene] | None = None,
     bench_data = None if bench_path is None else read_bench(bench_path)
     scenes = scenes if scenes is not None else [load_scene(name) for name in bundled_names()]
     check_unique_names(scenes)
-    folder = OutputFolder(out)
+    folder = OutputFolder(out, volatile=[TIMINGS_FILE])
     folder.claim(report_files(scenes, bench_data))
     runner = Runner.open() if runner is None else runner
     results = gather_with_progress(runner, scenes, show_progress)
     convergence = convergence_tables(runner, scene=convergence_scene)
-    sections, pngs, csvs = _sections(results, convergence, (convergence_scene.name if convergence_scene else CONVERGENCE_SCENE))
+    scene_name = convergence_scene.name if convergence_scene else CONVERGENCE_SCENE
+    sections, pngs, csvs = _sections(results, convergence, scene_name)
     stocky = next((scene for scene in scenes if scene.name == PARTING_SCENE), None)
     if stocky is not None:
         parting, parting_csv = parting_section(stocky, partings(stocky, runner=runner))
@@ -472,18 +532,20 @@ def write_report(out: str | os.PathLike, *, scenes: list[Scene] | None = None,
     bench_sections, bench_pngs = _bench_sections(bench_data, Path(link_folder).as_posix())
     sections += bench_sections
     pngs |= bench_pngs
-    prov = provenance(results, time.perf_counter() - start)
+    prov = provenance()
     for name, data in (pngs | csvs).items():
         folder.write(name, data)
     folder.write("README.md", markdown(sections, prov))
     folder.write("index.html", html_page(sections, pngs, prov))
+    timings = timings_frame(results, time.perf_counter() - start, convergence, scene_name)
+    folder.write(TIMINGS_FILE, timings.to_csv(index=False))
     folder.finish(remove_stale=True)
     return out
 
 
 #: Files every report writes, besides those of its scenes (``_scene_files``) and its bench.
 _FIXED_FILES = ("README.md", "index.html", "table1.csv", "fig5_critical_rate.csv", "fig5_critical_rate.png",
-                "summary.csv", *(f"convergence_{model}.csv" for model in ("ancf", "chain")))
+                "summary.csv", TIMINGS_FILE, *(f"convergence_{model}.csv" for model in ("ancf", "chain")))
 
 
 def _scene_files(name: str) -> dict[str, str]:

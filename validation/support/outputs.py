@@ -1,7 +1,9 @@
 """Output folders a command owns: a manifest of its files, checked before it computes, merged under a lock.
 
 A command writes only files it owns. The folder's manifest (``MANIFEST``, JSON: file name ->
-sha256 of what was written) lists them; a file that exists in the folder and is not in the
+sha256 of what was written, or ``VOLATILE`` for a file whose content changes from run to run
+while the results do not, such as wall times, so the manifest changes only when results do)
+lists them; a file that exists in the folder and is not in the
 manifest was not written by this suite, and the command refuses, before computing
 anything, to overwrite it. A folder is also checked to be writable up front. Every file is
 written atomically, the manifest last, so an interrupted command leaves complete files that
@@ -32,6 +34,8 @@ from validation.support.faults import EnvironmentFault, environment_fault
 MANIFEST = ".rotbeam-manifest.json"
 #: The lock file beside it (empty; left in place: removing a lock file races with its next holder).
 LOCK = ".rotbeam-manifest.lock"
+#: The manifest's entry for a volatile file in place of its digest.
+VOLATILE = "volatile"
 
 
 def _refusal(name: str) -> str | None:
@@ -62,11 +66,15 @@ class OutputFolder:
         The folder (created when first written).
     option : str
         How the user named it (``--out``), for messages.
+    volatile : iterable of str
+        Files listed as ``VOLATILE``, without their digest (wall times: they change while
+        the results do not).
     """
 
-    def __init__(self, path: str | os.PathLike, option: str = "--out") -> None:
+    def __init__(self, path: str | os.PathLike, option: str = "--out", volatile: Iterable[str] = ()) -> None:
         self.path = Path(path)
         self.option = option
+        self.volatile = frozenset(volatile)
         self.owned: dict[str, str] = self._read_manifest()
         self.written: dict[str, str] = {}
 
@@ -149,7 +157,7 @@ class OutputFolder:
         self._check_name(name)  # again: a link may have appeared since the claim
         payload = data.encode("utf-8") if isinstance(data, str) else data
         path = self._atomic_write(self.path / name, payload)
-        self.written[name] = hashlib.sha256(payload).hexdigest()
+        self.written[name] = VOLATILE if name in self.volatile else hashlib.sha256(payload).hexdigest()
         return path
 
     def _atomic_write(self, path: Path, data: bytes | str) -> Path:
