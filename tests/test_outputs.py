@@ -161,6 +161,26 @@ def test_stale_removal_takes_only_what_this_command_owned_and_others_left_unchan
     assert sorted(p.name for p in (out / "g").iterdir()) == ["keep.csv", "new.png", "rewritten.png"]
 
 
+def test_a_volatile_file_is_listed_without_its_digest_and_still_owned(tmp_path):
+    """Wall times change while results do not: the manifest lists such a file as VOLATILE, so
+    two builds that differ only in it leave the same manifest; it stays owned and removable."""
+    out = tmp_path / "out"
+    manifests = []
+    for wall in ("1.0", "2.5"):
+        folder = OutputFolder(out, volatile=["timings.csv"])
+        folder.claim(["result.csv", "timings.csv"])
+        folder.write("result.csv", "same")
+        folder.write("timings.csv", wall)
+        folder.finish()
+        manifests.append((out / MANIFEST).read_bytes())
+    assert manifests[0] == manifests[1]
+    assert _listed(out) == {"result.csv": _digest("same"), "timings.csv": outputs.VOLATILE}
+    later = OutputFolder(out)  # a build that writes no timings any more removes the stale file
+    later.write("result.csv", "same")
+    later.finish(remove_stale=True)
+    assert not (out / "timings.csv").exists() and "timings.csv" not in _listed(out)
+
+
 def concurrent_writer(out: str, tag: str, rounds: int, barrier) -> None:
     """One command per round: claim, write ``<tag>/<k>.txt`` and finish, starting each round
     together with the other writer (spawned processes import this by name)."""

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import replace
+from pathlib import Path
 
 import pandas as pd
 import pytest
@@ -11,7 +12,11 @@ import pytest
 import models
 from validation import load_scene
 from validation.pipeline.runner import Runner
+from validation.reporting.bench import verdict
 from validation.reporting.report import write_report
+from validation.reporting.timings import TIMINGS_FILE
+from validation.studies.bench.records import LargeSweep, RatioTarget, SolveTimeTarget
+from validation.support.outputs import MANIFEST, VOLATILE
 
 
 @pytest.fixture(scope="module")
@@ -49,7 +54,7 @@ def test_html_renders_emphasis_links_and_boxes_its_tables(report):
         assert f'<a href="{name}"><code>{name}</code></a>' in page, name
         assert (report / name).is_file()
     assert page.count('<div class="table"><table>') == page.count("<table>")
-    assert "<th>max |η_B| [m]</th>" in page and "<th>solve wall time [s]</th>" in page
+    assert "<th>max |η_B| [m]</th>" in page and "<th>estimated error (of the peak)</th>" in page
 
 
 def test_report_links_the_lesson(report):
@@ -72,3 +77,73 @@ def test_report_data_are_the_runs(report):
     assert series["tip_transverse"].to_numpy() == pytest.approx(direct.tip_transverse, abs=1e-12)
     summary = pd.read_csv(report / "summary.csv")
     assert summary.loc[0, "status"] == "diverged"
+
+
+def test_report_opens_with_what_it_compares_and_how_to_read_trust(report):
+    page = (report / "index.html").read_text()
+    headings = re.findall(r"<h2>(.*?)</h2>", page)
+    assert headings[:2] == ["1. What is compared and how to read trust", "2. Summary of all runs"]
+    opening = page[page.index(headings[0]):page.index(headings[1])]
+    for words in ("<b>Estimated error</b>", "<b>Verified</b>", "<b>Model-form difference</b>",
+                  "<code>run.verify_bound</code>", "observed order", "asymptotic range", "safety factor F_s = 1.25"):
+        assert words in opening, words
+    for model in models.MODEL_MODULES:
+        assert f"<td>{model}</td>" in opening, model
+
+
+def _summary_headers(page: str) -> list[str]:
+    table = page[page.index("2. Summary of all runs"):]
+    return re.findall(r"<th>(.*?)</th>", table[:table.index("</thead>")])
+
+
+def test_summary_shows_the_trust_columns_beside_scene_and_model_and_no_wall_time(report):
+    headers = _summary_headers((report / "index.html").read_text())
+    assert headers[:5] == ["scene", "model", "status", "verified", "estimated error (of the peak)"]
+    assert not any("wall" in h for h in headers)
+    assert "wall_time_s" not in pd.read_csv(report / "summary.csv").columns
+    assert "wall_time_s" not in pd.read_csv(report / "convergence_ancf.csv").columns
+    timings = pd.read_csv(report / TIMINGS_FILE)
+    assert set(timings["part"]) == {"run", "study", "page"} and (timings["wall_time_s"] > 0).all()
+
+
+def test_a_target_missed_says_why():
+    slow = SolveTimeTarget(model="chain", error_bound=1e-3, target_s=0.5, fastest="chain n=20 h=0.01",
+                           solve_time_s=0.5004, met=False)
+    assert verdict(slow) == "NO: measured 0.5004 s, target < 0.5 s"  # not "0.5 s against 0.5 s"
+    ratio = RatioTarget(model="ffrf-stiffened", other="ancf", error_bound=1e-3, fastest="ffrf-stiffened h=0.02",
+                        solve_time_s=0.0847, other_fastest="ancf elements=8", other_solve_time_s=0.279,
+                        ratio=3.2979, target=5.0, met=False)
+    assert verdict(ratio) == "NO: measured 3.3x, target >= 5x"
+    assert verdict(replace(ratio, fastest=None, ratio=None)) == "NO: no configuration within the error bound 0.001"
+    assert verdict(replace(ratio, ratio=7.96, met=True)) == "yes"
+    sweep = LargeSweep(scene="fig4-wf2", model="rsm", points=1000, end_time=30.0, workers=2, wall_time_s=23.27,
+                       points_per_s=43.0, target_s=10.0, met=False)
+    assert verdict(sweep) == "NO: measured 23.3 s, target < 10 s"
+
+
+def _files(folder: Path) -> dict[str, bytes]:
+    return {p.relative_to(folder).as_posix(): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+def test_two_builds_of_the_same_results_differ_only_in_their_timings(tmp_path):
+    """`make report` on a fresh clone computes what the committed report took from the store:
+    computed, served and forced again, the same results give byte-identical files, manifest
+    included; only timings.csv (listed as volatile) differs."""
+    wf4, wf1 = load_scene("fig4-wf4"), load_scene("fig4-wf1")
+    scenes = [replace(wf4, run=replace(wf4.run, models=("rsm",))),
+              replace(wf1, run=replace(wf1.run, models=("rsm", "rsm-stiffened")))]
+    window = load_scene("fig4-wf2")
+    window = replace(window, name="fig4-wf2-window", run=replace(window.run, end_time=0.2))
+    store = tmp_path / "store"
+    builds = {}
+    for name, force in (("computed", False), ("served", False), ("forced", True)):
+        write_report(tmp_path / name, scenes=scenes, runner=Runner.open(store, force=force), convergence_scene=window)
+        builds[name] = _files(tmp_path / name)
+    computed, served, forced = builds.values()
+    assert set(computed) == set(served) == set(forced)
+    for name in computed:
+        if name != TIMINGS_FILE:
+            assert computed[name] == served[name] == forced[name], name
+    sources = {build: set(pd.read_csv(tmp_path / build / TIMINGS_FILE)["source"].dropna()) for build in builds}
+    assert sources == {"computed": {"computed"}, "served": {"store"}, "forced": {"computed"}}
+    assert f'"{TIMINGS_FILE}": "{VOLATILE}"' in computed[MANIFEST].decode()
