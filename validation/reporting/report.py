@@ -3,8 +3,10 @@
 It asks the runner for every scene's results and the studies' runs (the results store
 reuses what exists), draws the figures, and writes ``index.html`` (self-contained, figures
 inline), ``README.md`` (figures as PNG files beside it) and the data behind every figure as
-CSV. Every file is written atomically; the report never runs a solver itself, and the
-benchmark section shows a bench.json measured by ``python -m validation bench``.
+CSV, all byte-identical whenever the results are; the wall times, which are not, go to
+``timings.csv`` (``validation.reporting.timings``). Every file is written atomically; the
+report never runs a solver itself, and the benchmark section shows a bench.json measured by
+``python -m validation bench``.
 """
 
 from __future__ import annotations
@@ -200,12 +202,12 @@ def provenance() -> dict:
     Nothing here changes from build to build while the results do not: the date, the machine,
     the wall times and what came from the store are ``timings.timings_frame``'s (``TIMINGS_FILE``).
     """
-    described = _provenance.describe()
+    code = _provenance.code_versions()
     return {
-        "suite version": described.code["suite"],
-        "models' code digest": described.code["models_source"][:16],
-        "python": described.machine.python,
-        **described.packages,
+        "suite version": code["suite"],
+        "models' code digest": code["models_source"][:16],
+        "python": _provenance.machine().python,
+        **{name: _provenance.package_version(name) for name in _provenance.PACKAGES},
         "wall times, machine, runs computed or from the store": f"{TIMINGS_FILE}, beside this page",
     }
 
