@@ -49,7 +49,7 @@ def neutral(k: int) -> dict:
 def variant_colour(name: str, k: int = 1) -> str:
     """Model ``name``'s colour lightened for its ``k``-th variant (the same model on another beam),
     so the variant stays in its model's family and apart from every other model."""
-    mix = min(0.25 * k, 0.75)
+    mix = min(0.45 * k, 0.8)
     return to_hex(tuple(c + (1.0 - c) * mix for c in to_rgb(model_colour(name) or NEUTRAL[0])))
 
 
