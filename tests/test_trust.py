@@ -9,11 +9,11 @@ from dataclasses import replace
 import pytest
 
 from tests.runs import run_model, run_models
-from validation.cli.run import NO_ESTIMATE, _format
+from validation.cli.run import _format
 from validation.pipeline import plausibility
 from validation.pipeline.scene import bundled_scenes, load_scene, parse_scene
 from validation.pipeline.store import MemoryStore
-from validation.pipeline.summary import scene_summary
+from validation.pipeline.summary import NO_ESTIMATE, scene_summary
 
 #: Fig. 4 at w_f = 1 rad/s: rsm's estimate at n = 20 is dominated by n (order 2), a few 1e-4 of the peak.
 BOUND = 1e-4

@@ -10,6 +10,7 @@ from models import MODEL_MODULES
 from validation.cli.common import (
     add_out_argument, add_store_argument, add_workers_argument, number, runner, stdout_to_stderr,
 )
+from validation.pipeline.summary import NO_ESTIMATE
 
 #: Default output folder of ``run``, relative to the working directory (git-ignored).
 DEFAULT_OUT = Path("results")
@@ -30,10 +31,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--force", action="store_true", help="recompute and replace stored results")
     add_workers_argument(parser)
     add_store_argument(parser)
-
-
-#: How a run table spells a missing estimate (the JSON's null), wherever it is shown.
-NO_ESTIMATE = "none"
 
 
 def _format(summary: dict, folder: Path, files: tuple[str, ...]) -> str:

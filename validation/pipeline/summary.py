@@ -132,6 +132,11 @@ def refined_to(run: ModelRun) -> str:
                      for k, v in ended.items() if planned.get(k) != v)
 
 
+#: How every table people read spells a run that was checked but has no estimate (the JSON's
+#: null, an empty cell in CSV); a run not checked at all (``run.verify`` false) shows "-".
+NO_ESTIMATE = "none"
+
+
 def largest_estimate(run: ModelRun) -> float | None:
     """The largest estimated error over the scene's outputs (inf if one could not be made),
     or None where the run carries none."""

@@ -16,16 +16,14 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
-from matplotlib.colors import ListedColormap  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
-from matplotlib.patches import Patch  # noqa: E402
 
 from models.hub import HubProfile  # noqa: E402
 from models.result import SimulationResult  # noqa: E402
 from validation.pipeline.scene import OUTPUTS  # noqa: E402
-from validation.pipeline.sweep import numeric  # noqa: E402
 from validation.reporting import palette  # noqa: E402
-from validation.reporting.palette import CONTINUUM_STYLE, MODEL_STYLE  # noqa: E402
+from validation.reporting.palette import CONTINUUM_STYLE  # noqa: E402
+
 
 def png(fig: Figure, dpi: int = 110) -> bytes:
     """The PNG file of ``fig``; the figure is closed."""
@@ -189,128 +187,6 @@ def scaling(rows: pd.DataFrame, slopes: dict[str, dict[str, float]]) -> Figure:
 
 
 # --- sweeps -------------------------------------------------------------------------------
-
-#: Colours of a run's status on the sweep maps.
-STATUS_COLORS = {"ok": "tab:green", "diverged": "tab:red", "failed": "black"}
-_PEAK_LABELS = {"max_abs_tip_transverse_m": r"peak $|\eta_B|$ [m]",
-                "max_abs_tip_axial_m": r"peak $|\xi_B-\xi_B(0)|$ [m]"}
-
-
-def _positions(values) -> tuple[np.ndarray, list[str]]:
-    """Where a swept key's values sit on an axis: the values themselves if numbers, else 0, 1, ...
-    (with the values as tick labels)."""
-    if numeric(values):
-        return np.asarray(values, dtype=float), []
-    return np.arange(len(values), dtype=float), [str(v) for v in values]
-
-
-def sweep_peaks(title: str, axis: tuple[str, list], rows: pd.DataFrame, critical_rate: float | None = None
-                ) -> Figure:
-    """1-D sweep: the peaks against the swept value, a line per model.
-
-    ``axis``: (dotted key, its values); ``rows``: the sweep rows (columns key, model, status
-    and the ``max_abs_*_m`` peaks in m). Crosses mark diverged runs (the peak before the bound
-    was passed); failed runs are left out. ``critical_rate`` (rad/s): theta'_cr drawn as a
-    vertical line (a rate sweep).
-    """
-    key, values = axis
-    peaks = [c for c in _PEAK_LABELS if rows[c].notna().any()]
-    fig, axes = plt.subplots(len(peaks), 1, figsize=(7.0, 1.2 + 2.8 * len(peaks)), sharex=True,
-                             layout="constrained", squeeze=False)
-    position, labels = _positions(values)
-    where = dict(zip(map(repr, values), position))
-    for ax, column in zip(axes[:, 0], peaks):
-        for model, group in rows.groupby("model", sort=False):
-            style = MODEL_STYLE.get(model, {"label": model})
-            drawn = group[group["status"].isin(["ok", "diverged"])]
-            x = np.array([where[repr(v)] for v in drawn[key]])
-            order = np.argsort(x)
-            ax.plot(x[order], drawn[column].to_numpy()[order], marker="o", markersize=4, **style)
-            crossed = drawn["status"].to_numpy() == "diverged"
-            ax.plot(x[crossed], drawn[column].to_numpy()[crossed], "x", color=style.get("color"), markersize=9)
-        if critical_rate is not None:
-            ax.axvline(critical_rate, color="gray", linestyle="-.", linewidth=0.8,
-                       label=rf"$\dot\theta_{{cr}}$ = {critical_rate:.3f} rad/s")
-        if (rows[column].dropna() > 0).all():
-            ax.set_yscale("log")
-        ax.set_ylabel(_PEAK_LABELS[column])
-        ax.grid(True, which="both", alpha=0.3)
-    axes[0, 0].legend(fontsize=8)
-    if labels:
-        axes[-1, 0].set_xticks(position, labels)
-    axes[-1, 0].set_xlabel(f"{key}  (x: diverged, peak before the bound)")
-    fig.suptitle("\n".join(textwrap.wrap(title, 80)), fontsize=10)
-    return fig
-
-
-def _mesh(ax, values: np.ndarray, **style):
-    """Cells centred on the indices (i, j) of the sorted values; NaN cells left blank."""
-    rows, columns = values.shape
-    return ax.pcolormesh(np.arange(columns), np.arange(rows), np.ma.masked_invalid(values), shading="nearest",
-                         edgecolors="white", linewidth=0.5, **style)
-
-
-def _map_axes(ax, x: tuple[str, list], y: tuple[str, list]) -> None:
-    for axis, (key, values), ticks in ((ax.xaxis, x, ax.set_xticks), (ax.yaxis, y, ax.set_yticks)):
-        ticks(np.arange(len(values)), [f"{v:.4g}" if numeric([v]) else str(v) for v in values])
-        axis.set_label_text(key)
-
-
-def _draw_curve(ax, x: tuple[str, list], y: tuple[str, list], curve: tuple[np.ndarray, np.ndarray] | None) -> None:
-    """Draw ``curve`` (x values, y values) on a map whose cells sit at the indices of the sorted values."""
-    if curve is None:
-        return
-    cx, cy = (np.interp(c, np.asarray(values, float), np.arange(len(values)), left=np.nan, right=np.nan)
-              for c, (_, values) in zip(curve, (x, y)))
-    ax.plot(cx, cy, color="white", linewidth=3.0)
-    ax.plot(cx, cy, color="black", linewidth=1.4, linestyle="--", label=r"$\dot\theta_{cr}$ of the linear model")
-    ax.legend(fontsize=8, loc="upper left")
-
-
-def sweep_status_map(title: str, x: tuple[str, list], y: tuple[str, list], status: np.ndarray,
-                     curve: tuple[np.ndarray, np.ndarray] | None = None) -> Figure:
-    """2-D sweep: a model's status per point, with the theta'_cr curve.
-
-    ``x``, ``y``: (dotted key, sorted values); ``status[j, i]`` is the status at (x_i, y_j)
-    (None where the model did not run); ``curve``: x and y values of theta'_cr = hub rate.
-    """
-    names = list(STATUS_COLORS)
-    codes = np.array([[names.index(s) if s in names else np.nan for s in row] for row in status], dtype=float)
-    fig, ax = plt.subplots(figsize=(6.8, 4.8), layout="constrained")
-    cmap = ListedColormap([STATUS_COLORS[n] for n in names])
-    _mesh(ax, codes, cmap=cmap, vmin=-0.5, vmax=len(names) - 0.5)
-    _map_axes(ax, x, y)
-    handles = [Patch(color=STATUS_COLORS[n], label=n) for n in names if (status == n).any()]
-    _draw_curve(ax, x, y, curve)
-    fig.legend(handles=handles, fontsize=8, ncols=len(handles), loc="outside lower center")
-    ax.set_title("\n".join(textwrap.wrap(title, 70)), fontsize=10)
-    return fig
-
-
-def sweep_value_map(title: str, x: tuple[str, list], y: tuple[str, list], values: np.ndarray, label: str,
-                    curve: tuple[np.ndarray, np.ndarray] | None = None, centre: float | None = None) -> Figure:
-    """2-D sweep: a number per point (NaN: not defined there, left blank), annotated.
-
-    ``x``, ``y``, ``curve`` as for ``sweep_status_map``; ``values[j, i]`` at (x_i, y_j), with the
-    colour bar's ``label``. ``centre``: a diverging colour map symmetric about this value (a
-    difference); else sequential.
-    """
-    fig, ax = plt.subplots(figsize=(6.8, 4.8), layout="constrained")
-    if centre is None:
-        mesh = _mesh(ax, values, cmap="viridis")
-    else:
-        span = float(np.nanmax(np.abs(values - centre))) if np.isfinite(values).any() else 1.0
-        mesh = _mesh(ax, values, cmap="RdBu_r", vmin=centre - span, vmax=centre + span)
-    if values.size <= 144:
-        for (j, i), value in np.ndenumerate(values):
-            if np.isfinite(value):
-                ax.text(i, j, f"{value:.3g}", ha="center", va="center", fontsize=7)
-    _map_axes(ax, x, y)
-    _draw_curve(ax, x, y, curve)
-    fig.colorbar(mesh, ax=ax, label=label)
-    ax.set_title("\n".join(textwrap.wrap(title, 70)), fontsize=10)
-    return fig
-
 
 def campbell_diagram(title: str, points: pd.DataFrame, critical: dict[str, float], omega_s: float | None = None
                      ) -> Figure:

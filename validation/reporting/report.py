@@ -21,7 +21,7 @@ import pandas as pd
 
 from validation.pipeline.runner import ModelRun, Runner
 from validation.pipeline.scene import Scene, bundled_names, check_unique_names, load_scene
-from validation.pipeline.summary import SceneResults, largest_estimate, timeseries_frame
+from validation.pipeline.summary import NO_ESTIMATE, SceneResults, largest_estimate, timeseries_frame
 from validation.pipeline.verification import ORDER_BAND, SAFETY_FACTOR, SAFETY_FACTOR_NO_ORDER
 from validation.reporting import figures, palette
 from validation.reporting.parting import PARTING_FILE, parting_section
@@ -175,12 +175,17 @@ def summary_rows(results: list[SceneResults]) -> pd.DataFrame:
                     "newton_failures": model["newton_failures"],
                     "step_reductions": model["step_reductions"],
                     "configuration": run.configuration.label(),
-                    "estimated_error": largest_estimate(run),
+                    "refined_to": model["refined_to"],
+                    "estimated_error": _finite_or_none(largest_estimate(run)),
                     "verified": verified_text(run),
                     "divergence": run.divergence,
                 }
             )
     return pd.DataFrame(rows)
+
+
+def _finite_or_none(value: float | None) -> float | None:
+    return None if value is None or not np.isfinite(value) else value
 
 
 def verified_text(run: ModelRun) -> str:
@@ -189,8 +194,9 @@ def verified_text(run: ModelRun) -> str:
 
 
 def not_verified(runs: dict[str, ModelRun]) -> str:
-    """A sentence naming the runs that are not verified and why (``Verification.reason``), or ''."""
-    bad = [f"{name} ({(run.verification or {}).get('reason', '').removeprefix('not verified: ')})"
+    """A sentence naming the runs that are not verified, what dominates their estimate and
+    what would meet the bound (``ModelRun.advice``, else ``Verification.reason``), or ''."""
+    bad = [f"{name} ({run.advice or (run.verification or {}).get('reason', '').removeprefix('not verified: ')})"
            for name, run in runs.items() if run.verified is False]
     return f" **Not verified:** {'; '.join(bad)}." if bad else ""
 
@@ -316,7 +322,16 @@ def _scene_sections(item: SceneResults) -> tuple[list[Section], dict[str, bytes]
 #: the model, so a page of common width shows them without scrolling; summary.csv keeps its order.
 SUMMARY_COLUMNS = ("scene", "model", "status", "verified", "estimated_error", "largest_difference_m",
                    "divergence", "diverged_at_s", "max_abs_tip_transverse_m", "max_abs_tip_axial_m", "configuration",
-                   "steps", "newton_failures", "step_reductions")
+                   "refined_to", "steps", "newton_failures", "step_reductions")
+
+
+def _no_estimate(frame: pd.DataFrame) -> pd.DataFrame:
+    """``NO_ESTIMATE`` where a run was checked but has no estimate; "-" where it was not checked."""
+    shown = frame.copy()
+    missing = shown["estimated_error"].isna() & (shown["verified"] != "not checked")
+    shown["estimated_error"] = shown["estimated_error"].astype(object).where(~missing, NO_ESTIMATE)
+    shown["refined_to"] = shown["refined_to"].replace("", "-")
+    return shown
 
 
 def _summary_section(results: list[SceneResults]) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
@@ -327,10 +342,10 @@ def _summary_section(results: list[SceneResults]) -> tuple[list[Section], dict[s
         "Per scene and model: status (for a divergence whether it is the linear model's physical instability "
         "or numerical), verified, the estimated error (relative to the peak, largest over the scene's outputs), "
         "the largest |η_B| difference to another model (model-form, see above), peak |η_B| and "
-        "|ξ_B − ξ_B(0)|, the configuration run, steps, and the Exudyn models' Newton failures and step "
+        "|ξ_B − ξ_B(0)|, the configuration run and the knobs it was refined in from the plan's (`n 20->40`), steps, and the Exudyn models' Newton failures and step "
         f"reductions. Data: {file_link('summary.csv')}. The solve wall times are in {file_link(TIMINGS_FILE)}, "
         "written beside this page by each build: they change from build to build while the results do not.",
-        _words(significant(rows[list(SUMMARY_COLUMNS)], 6)),
+        _words(_no_estimate(significant(rows[list(SUMMARY_COLUMNS)], 6))),
     )
     return [section], {}, {"summary.csv": rows.to_csv(index=False)}
 

@@ -22,7 +22,7 @@ from matplotlib.patches import Patch, Rectangle
 
 from validation.pipeline.scene_keys import axis_label
 from validation.pipeline.sweep import numeric
-from validation.reporting.figures import MODEL_STYLE
+from validation.reporting.palette import MODEL_STYLE
 
 #: Colours of a run's status on the sweep maps.
 STATUS_COLORS = {"ok": "tab:green", "diverged": "tab:red", "failed": "black"}
