@@ -345,7 +345,7 @@ COMMANDS = {
            "`DIR/<scene>/timeseries.csv` (`model, time, "
            "tip_transverse, tip_axial`: s, m, m; `hub_rate, hub_angle` where asked), `summary.json` and, with the `shape` output, `shape.npz`; "
            "default `DIR` is `results/`",
-    "scenes": "the bundled scenes",
+    "scenes": "the bundled scenes, then the lesson's (`lesson-past-critical`, ...: `run` takes them by name); `--json` adds each scene's `group` (`suite`, `lesson`) and `file`",
     "sweep": "a parameter sweep: a scene TOML plus `[sweep]` (dotted `beam.`/`hub.`/`run.`/`discretisation.` "
              "keys to lists or "
              "`{start, stop, num}`, as `numpy.linspace`; at most {MAX_POINTS:,} points; example "

@@ -3,14 +3,18 @@
 from __future__ import annotations
 
 import re
+from html import unescape
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from validation.pipeline.runner import Runner
+from validation.pipeline.scene import load_scene
 from validation.reporting import lesson
 
+ROOT = Path(__file__).resolve().parents[1]
 #: A quick look: every scene cut to its first second, the Campbell diagrams at two rates.
 QUICK = lesson.Study(end_time=1.0, campbell_rates=2, campbell_modes=1, frame_step=0.5)
 
@@ -50,11 +54,63 @@ def test_html_is_self_contained_with_the_animation_inline(page):
     assert "Lesson: geometric stiffening" in html and "python -m validation lesson" in html
 
 
-def test_exercises_are_the_scene_files(page):
+def test_exercises_are_bundled_scenes_run_by_name(page):
     text = (page / "README.md").read_text()
     for name in lesson.EXERCISES:
-        assert lesson.scene_path(name).is_file()
-        assert f"validation/scenes/lesson/{name}.toml" in text
+        assert load_scene(name).name == name
+        assert f"`python -m validation run {name}`" in text
+    # every command the page gives takes the scene by name, so it runs from any folder
+    commands = re.findall(r"`python -m validation (?:run|campbell) ([^`]+)`", text)
+    assert commands and not [c for c in commands if ".toml" in c or "/" in c]
+
+
+def _outside_code(html: str) -> str:
+    """The page without its inline images and without what <code> and <pre> hold."""
+    html = re.sub(r'src="data:[^"]*"', 'src=""', html)
+    return re.sub(r"<(code|pre)>.*?</\1>", "", html, flags=re.S)
+
+
+def test_html_has_no_literal_markdown(page):
+    html = (page / "index.html").read_text()
+    rest = _outside_code(html)
+    for literal in ("`", "**", "]("):
+        at = rest.find(literal)
+        assert at < 0, f"literal {literal!r} in the HTML: ...{rest[max(0, at - 60):at + 60]}..."
+    assert not re.search(r"(?<![\w*])\*(?=\w)", rest), "a literal *emphasis* in the HTML"
+    # the table cells' Markdown became HTML: the models as code, the exercises' commands too
+    assert "<td><code>rsm-stiffened</code></td>" in html
+    assert "<td><code>python -m validation run lesson-past-critical</code></td>" in html
+
+
+def test_the_lesson_links_the_report_in_both_forms(page):
+    html, text = (page / "index.html").read_text(), (page / "README.md").read_text()
+    for link in lesson.REPORT_LINKS:
+        assert f'href="{link}"' in html and f"]({link})" in text
+        # the committed lesson sits beside the committed report
+        assert (ROOT / "reports" / "lesson" / link).resolve().is_file(), link
+
+
+def test_every_figure_has_an_alt_text_that_describes_it(page):
+    html, text = (page / "index.html").read_text(), (page / "README.md").read_text()
+    images = {name: alt.replace("\\[", "[").replace("\\]", "]")
+              for alt, name in re.findall(r"!\[((?:[^\]\\]|\\.)*)\]\(([^)]+)\)", text)}
+    assert set(images) == {name for name in lesson.LESSON_FILES if name.endswith((".png", ".gif"))}
+    # the same words in both forms, in the order of the page
+    assert [unescape(alt) for alt in re.findall(r'<img alt="([^"]*)"', html)] == list(images.values())
+    for name, alt in images.items():
+        assert name not in alt and len(alt) > 150 and "against" in alt, (name, alt)  # what is drawn against what
+    for name, word in {"campbell_0.png": "rsm-stiffened", "spin_up.png": "chain", "spin_up.gif": "ancf",
+                       "free_hub.png": "rigid body", "tension.png": "P(x)"}.items():
+        assert word in images[name], (name, images[name])
+
+
+def test_the_animation_is_drawn_to_the_width_of_the_page(page):
+    from PIL import Image
+
+    with Image.open(page / "spin_up.gif") as gif:
+        width, height = gif.size
+    # the page's text is about 960 px wide at 1280 px; the legend's 10 pt are then 15 px
+    assert 900 <= width <= 960 and height >= 380, gif.size
 
 
 def test_foreshortening_of_a_parabola():

@@ -22,9 +22,10 @@ from validation.cli import main
 from validation.pipeline.configuration import KNOBS
 from validation.pipeline.runner import result_content
 from validation.pipeline.scene import (
-    HUB_OUTPUTS, RENAMED_KEYS, SHAPE_POINTS, Discretisation, HubSpec, RunSpec, Scene, bundled_names, bundled_scenes,
-    parse_scene,
+    HUB_OUTPUTS, LESSON_PREFIX, RENAMED_KEYS, SHAPE_POINTS, Discretisation, HubSpec, RunSpec, Scene, bundled_file,
+    bundled_names, bundled_scenes, lesson_names, parse_scene,
 )
+from validation.support.jsonio import to_json
 
 BUNDLED = {
     # name: (m_T kg, w_f rad/s, t_f s, end s)
@@ -254,11 +255,70 @@ def test_unknown_model_on_the_command_line(tmp_path, capsys):
     assert not (tmp_path / "s").exists()
 
 
-def test_scenes_command_lists_names_and_descriptions(capsys):
+#: The lesson's scene files (validation/scenes/lesson/), bundled as ``lesson-<stem>``.
+LESSON = ["free-hub-flexible", "free-hub-stiff", "no-coriolis", "no-hub-acceleration", "no-softening",
+          "no-stiffening", "past-critical", "steady-tap", "tip-mass"]
+
+
+def test_scenes_command_lists_names_and_descriptions_then_the_lessons(capsys):
+    from validation.cli.scenes import LESSON_HEADING
+
     assert main(["scenes"]) == 0
-    lines = capsys.readouterr().out.splitlines()
+    suite, lesson = capsys.readouterr().out.split(f"\n\n{LESSON_HEADING}\n")
+    lines = suite.splitlines()
     assert [line.split()[0] for line in lines] == ALL
     assert all("Fig. " in line or "Non-paper beam" in line or "Hub motion" in line for line in lines)
+    lines = lesson.splitlines()
+    assert [line.split()[0] for line in lines] == [f"lesson-{stem}" for stem in LESSON]
+    assert [line.split(maxsplit=1)[1] for line in lines] == [load_scene(f"lesson-{s}").description for s in LESSON]
+
+
+def test_the_lessons_scenes_load_by_the_name_in_their_file():
+    from importlib import resources
+
+    folder = resources.files("validation").joinpath("scenes", "lesson")
+    assert sorted(p.name for p in folder.iterdir() if p.name.endswith(".toml")) == [f"{s}.toml" for s in LESSON]
+    assert lesson_names() == [f"lesson-{stem}" for stem in LESSON]
+    assert not [name for name in bundled_names() if name.startswith(LESSON_PREFIX)]  # one file for each name
+    for stem in LESSON:
+        path = Path(str(folder.joinpath(f"{stem}.toml")))
+        by_name = load_scene(f"lesson-{stem}")
+        assert by_name == load_scene(path) and by_name.name == f"lesson-{stem}"
+        assert bundled_file(f"lesson-{stem}") == path
+        assert by_name.source == f"scene 'lesson-{stem}' (validation/scenes/lesson/{stem}.toml)"
+    # a relative torque table resolves from the lesson's folder either way
+    assert Path(load_scene("lesson-free-hub-stiff").hub.torque_table).resolve() == Path(
+        str(resources.files("validation").joinpath("scenes", "torque-spin-up.csv")))
+    assert bundled_file("lesson-fig4-wf2") is None and bundled_file("past-critical") is None
+    with pytest.raises(ValueError, match=r"scene 'past-critical': no such file, .*; the lesson's: .*lesson-past-critical"):
+        load_scene("past-critical")
+
+
+def test_scenes_json_keeps_every_key_and_adds_group_and_file(capsys):
+    import json
+
+    assert main(["scenes", "--json"]) == 0
+    listed = json.loads(capsys.readouterr().out)
+    assert [s["name"] for s in listed] == ALL + [f"lesson-{stem}" for stem in LESSON]
+    for entry in listed:
+        scene = load_scene(entry["name"])
+        assert {k: v for k, v in entry.items() if k not in ("group", "file")} == json.loads(to_json(scene.to_dict()))
+        assert entry["group"] == ("lesson" if entry["name"].startswith("lesson-") else "suite")
+        assert load_scene(Path(entry["file"])) == scene
+
+
+def test_a_lesson_scene_runs_by_name_from_any_folder(tmp_path, monkeypatch, capsys):
+    import json
+
+    monkeypatch.chdir(tmp_path)  # no checkout here: the name alone finds the file
+    code = main(["run", "lesson-steady-tap", "--models", "rsm", "--json", "--out", "out", "--store", "store"])
+    assert code == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["scene"]["name"] == "lesson-steady-tap" and list(summary["models"]) == ["rsm"]
+    # the lesson's point: past theta'_cr the paper's model leaves its steady state
+    assert summary["models"]["rsm"]["status"] == "diverged"
+    assert summary["scene"]["hub"]["initial_rate"] == 2.97 > summary["critical_rate"]
+    assert (tmp_path / "out" / "lesson-steady-tap" / "timeseries.csv").stat().st_size > 0
 
 
 def test_scene_files_state_the_physics_they_vary():

@@ -31,7 +31,7 @@ SUBCOMMANDS = {
     "lesson": ("lesson", "the lesson on geometric stiffening: Campbell diagram, spin-up, tension, foreshortening, terms, animation, exercises"),
     "report": ("report", "the validation report: Table 1, Fig. 5, every bundled scene, studies, bench"),
     "run": ("run", "run scenes through the results store; write DIR/<scene>/timeseries.csv, summary.json (and shape.npz)"),
-    "scenes": ("scenes", "list the bundled scenes"),
+    "scenes": ("scenes", "list the bundled scenes and the lesson's"),
     "sweep": ("sweep", "parameter sweep of a scene (local processes or a Dask cluster): sweep.csv, sweep.json, maps"),
 }
 

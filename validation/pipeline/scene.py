@@ -838,13 +838,28 @@ def _farthest_from_default(scene: Scene) -> tuple[str, float]:
 
 # --- Files and bundled scenes -------------------------------------------------------------
 
+#: The lesson's scenes (validation/scenes/lesson/<stem>.toml) are bundled as ``lesson-<stem>``,
+#: the name in their file, so ``run lesson-past-critical`` writes results/lesson-past-critical/.
+LESSON_PREFIX = "lesson-"
+_LESSON_FOLDER = "lesson"
+
+
 def _scene_folder():
     return resources.files("validation").joinpath("scenes")
 
 
+def _stems(folder) -> list[str]:
+    return sorted(p.name[: -len(".toml")] for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
 def bundled_names() -> list[str]:
-    """Names of the scenes shipped in validation/scenes/, sorted."""
-    return sorted(p.name[: -len(".toml")] for p in _scene_folder().iterdir() if p.name.endswith(".toml"))
+    """Names of the scenes shipped in validation/scenes/, sorted (the lesson's are ``lesson_names``)."""
+    return _stems(_scene_folder())
+
+
+def lesson_names() -> list[str]:
+    """Names of the lesson's scenes shipped in validation/scenes/lesson/, sorted: ``lesson-<stem>``."""
+    return [LESSON_PREFIX + stem for stem in _stems(_scene_folder().joinpath(_LESSON_FOLDER))]
 
 
 def bundled_scenes() -> dict[str, Scene]:
@@ -852,8 +867,19 @@ def bundled_scenes() -> dict[str, Scene]:
     return {name: load_scene(name) for name in bundled_names()}
 
 
+def bundled_file(name: str) -> Path | None:
+    """The file of bundled scene ``name`` (validation/scenes/fig4-wf2.toml; for a lesson scene
+    ``lesson-past-critical`` validation/scenes/lesson/past-critical.toml); None if there is none."""
+    folder = Path(str(_scene_folder()))
+    candidates = [folder / f"{name}.toml"]
+    if name.startswith(LESSON_PREFIX):
+        candidates.append(folder / _LESSON_FOLDER / f"{name.removeprefix(LESSON_PREFIX)}.toml")
+    return next((path for path in candidates if path.is_file()), None)
+
+
 def load_scene(name_or_path: str | os.PathLike) -> Scene:
-    """Load and validate a scene: a bundled name (``fig4-wf2``) or a path to a TOML file.
+    """Load and validate a scene: a bundled name (``fig4-wf2``, or a lesson scene's
+    ``lesson-past-critical``) or a path to a TOML file.
 
     A string that ends in ``.toml`` or contains a path separator is a path; otherwise a
     bundled name is tried first, then a file of that name.
@@ -866,15 +892,15 @@ def load_scene(name_or_path: str | os.PathLike) -> Scene:
     """
     text = os.fspath(name_or_path)
     looks_like_path = isinstance(name_or_path, os.PathLike) or text.endswith(".toml") or os.sep in text or "/" in text
-    if not looks_like_path:
-        bundled = _scene_folder().joinpath(f"{text}.toml")
-        if bundled.is_file():
-            source = f"scene {text!r} (validation/scenes/{text}.toml)"
-            return parse_scene(_toml(bundled.read_text(encoding="utf-8"), source), source, Path(str(_scene_folder())))
+    bundled = None if looks_like_path else bundled_file(text)
+    if bundled is not None:
+        source = f"scene {text!r} (validation/{bundled.relative_to(Path(str(_scene_folder())).parent).as_posix()})"
+        return parse_scene(_toml(bundled.read_text(encoding="utf-8"), source), source, bundled.parent)
     path = Path(text)
     if not path.is_file():
         raise ValueError(
-            f"scene {text!r}: no such file, and not a bundled scene (bundled: {', '.join(bundled_names())})"
+            f"scene {text!r}: no such file, and not a bundled scene (bundled: {', '.join(bundled_names())}; "
+            f"the lesson's: {', '.join(lesson_names())})"
         )
     return parse_scene(read_toml(path), str(path), path.parent)
 

@@ -437,17 +437,22 @@ def _plot_hub_rate(ax, hub, results: dict[str, SimulationResult], end_time: floa
     return np.concatenate(drawn)
 
 
+#: Resolution of the animation: 110 dots an inch, as ``png``, fonts in points stay as legible.
+_ANIMATION_DPI = 110
+
+
 def beam_animation(title: str, results: dict[str, SimulationResult], hub: HubProfile,
                    critical_rate: float | None, frames: np.ndarray, extent: float) -> bytes:
     """GIF of the centre lines (``SimulationResult.shape``) in the rotating frame at the times
     ``frames`` (s), true to scale; a run that stopped early is named with its status from
-    then on; eta is drawn within +-``extent`` m."""
+    then on; eta is drawn within +-``extent`` m. Drawn about 950 px wide, the width of the page's
+    text, with the legend below the axes: it stays legible in a browser 1280 px wide."""
     import tempfile
     from pathlib import Path
 
     from matplotlib.animation import FuncAnimation, PillowWriter
 
-    fig, ax = plt.subplots(figsize=(7.0, 3.0), layout="constrained")
+    fig, ax = plt.subplots(figsize=(8.6, 4.2), layout="constrained")
     reach = max(float(result.shape[..., 0].max()) for result in results.values())
     lines = {name: ax.plot([], [], linewidth=2, **MODEL_STYLE.get(name, {"label": name}))[0] for name in results}
     ax.plot([0.0, reach], [0.0, 0.0], color="0.75", linewidth=0.8, zorder=0)
@@ -457,9 +462,9 @@ def beam_animation(title: str, results: dict[str, SimulationResult], hub: HubPro
     ax.set_xlabel(r"$\xi$ [m] (rotating frame)")
     ax.set_ylabel(r"$\eta$ [m]")
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7, loc="upper left")
-    label = ax.set_title("", fontsize=9)
-    ended = ax.text(0.99, 0.96, "", ha="right", va="top", transform=ax.transAxes, fontsize=8)
+    fig.legend(fontsize=10, ncols=len(results), loc="outside lower center")
+    label = ax.set_title("", fontsize=11)
+    ended = ax.text(0.99, 0.96, "", ha="right", va="top", transform=ax.transAxes, fontsize=10)
 
     def draw(t: float):
         gone = []
@@ -481,6 +486,6 @@ def beam_animation(title: str, results: dict[str, SimulationResult], hub: HubPro
     animation = FuncAnimation(fig, draw, frames=list(frames), blit=False)
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / "animation.gif"
-        animation.save(path, writer=PillowWriter(fps=12), dpi=80)
+        animation.save(path, writer=PillowWriter(fps=12), dpi=_ANIMATION_DPI)
         plt.close(fig)
         return path.read_bytes()

@@ -4,7 +4,8 @@ It teaches with the models of one beam what the centrifugal force does to a spin
 cantilever: the Campbell diagram, a spin-up past the paper model's theta'_cr, the centrifugal
 axial force P(x), foreshortening, what each term of eq. (28) does, an animation of the
 centre line in the rotating frame, a hub driven by a torque, and exercises (the scene files of
-validation/scenes/lesson/, each with what a student should see). Every run comes from the
+validation/scenes/lesson/, bundled as ``lesson-<stem>`` so that ``run lesson-past-critical`` takes one
+from any folder, each with what a student should see). Every run comes from the
 runner: the scenes through ``Runner.gather`` (cached in the results store),
 the identified frequencies through the Campbell study's ``Runner.configurations``; the page
 runs no solver itself. It writes ``index.html`` (self-contained, figures and the animation
@@ -16,7 +17,6 @@ from __future__ import annotations
 
 import time
 from dataclasses import asdict, dataclass, replace
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
@@ -39,18 +39,22 @@ from validation.support.outputs import OutputFolder
 TITLE = "Lesson: geometric stiffening of the rotating cantilever beam"
 COMMAND = "python -m validation lesson"
 
-#: The exercises in the order of the page (file names in validation/scenes/lesson/).
-EXERCISES = ("past-critical", "no-stiffening", "no-softening", "no-coriolis", "no-hub-acceleration",
-             "tip-mass", "steady-tap", "free-hub-flexible", "free-hub-stiff")
-SPIN_UP = "past-critical"
-#: The term-switch exercises: file -> the term left out.
-TERM_SWITCHES = {"no-stiffening": "stiffening", "no-softening": "softening", "no-coriolis": "coriolis",
-                 "no-hub-acceleration": "hub_acceleration"}
-TIP_MASS = "tip-mass"
+#: The exercises in the order of the page: their scene names, which ``run`` and ``campbell`` take
+#: from any folder (``lesson-<stem>`` is validation/scenes/lesson/<stem>.toml).
+EXERCISES = ("lesson-past-critical", "lesson-no-stiffening", "lesson-no-softening", "lesson-no-coriolis",
+             "lesson-no-hub-acceleration", "lesson-tip-mass", "lesson-steady-tap", "lesson-free-hub-flexible",
+             "lesson-free-hub-stiff")
+SPIN_UP = "lesson-past-critical"
+#: The term-switch exercises: scene -> the term left out.
+TERM_SWITCHES = {"lesson-no-stiffening": "stiffening", "lesson-no-softening": "softening",
+                 "lesson-no-coriolis": "coriolis", "lesson-no-hub-acceleration": "hub_acceleration"}
+TIP_MASS = "lesson-tip-mass"
 #: The free-hub exercise: the same torque on the flexible and on the stiff beam.
-FREE_HUB = ("free-hub-flexible", "free-hub-stiff")
-#: Where the exercises are, from the repository root.
+FREE_HUB = ("lesson-free-hub-flexible", "lesson-free-hub-stiff")
+#: Where the exercises' files are, from the repository root.
 SCENE_FOLDER = "validation/scenes/lesson"
+#: The validation report beside the lesson's folder (reports/ and reports/lesson/), in both forms.
+REPORT_LINKS = ("../index.html", "../README.md")
 
 
 @dataclass(frozen=True)
@@ -78,14 +82,9 @@ class Study:
 FULL = Study()
 
 
-def scene_path(name: str) -> Path:
-    """The file of exercise ``name`` (validation/scenes/lesson/<name>.toml)."""
-    return Path(str(resources.files("validation").joinpath("scenes", "lesson", f"{name}.toml")))
-
-
 def lesson_scenes(study: Study = FULL) -> dict[str, Scene]:
-    """The exercises' scenes by file name, shortened to ``study.end_time`` if it is set."""
-    scenes = {name: load_scene(scene_path(name)) for name in EXERCISES}
+    """The exercises' scenes by name, shortened to ``study.end_time`` if it is set."""
+    scenes = {name: load_scene(name) for name in EXERCISES}
     if study.end_time is None:
         return scenes
     return {name: replace(scene, run=replace(scene.run, end_time=min(study.end_time, scene.run.end_time),
@@ -99,6 +98,19 @@ def foreshortening(x: np.ndarray, shape: np.ndarray) -> np.ndarray:
     beam bent to eta(x) (slopes by central differences, trapezoidal rule)."""
     slope = np.gradient(shape[:, :, 1], x, axis=1)
     return -0.5 * np.trapezoid(slope**2, x, axis=1)
+
+
+def _introduction() -> Section:
+    """What the page is, beside the validation report (linked in both its forms)."""
+    page, readme = REPORT_LINKS
+    text = (
+        "This lesson teaches with the runs of the validation suite what the centrifugal force does to a spinning "
+        f"cantilever. The [validation report]({page}) ([its Markdown form]({readme})) compares the same models "
+        "on the paper's scenes and says how far each run can be trusted: whether it is verified and its estimated "
+        "error. The exercises at the end are scenes bundled with the suite: `python -m validation scenes` lists "
+        "them, and `python -m validation run NAME` runs one from any folder."
+    )
+    return Section("", text)
 
 
 def _models_section() -> Section:
@@ -151,10 +163,11 @@ def _campbell_sections(scenes: dict[str, Scene], study: Study, runner: Runner
         pngs[name] = figures.png(figures.campbell_diagram(
             f"Campbell diagram, {label}: in-plane bending frequencies against hub rate, both divided by "
             f"ω_s = sqrt(EI/(ρAL⁴)) = {omega_s:.4f} rad/s", frame, critical, omega_s))
+        alt = _campbell_alt(label, frame, critical, omega_s)
         csvs[f"campbell_{k}.csv"] = frame.assign(tip_mass=scene.beam.tip_mass).to_csv(index=False)
         rows += [{"beam": label} | asdict(fit) for fit in record.southwell]
         crossing = ", ".join(f"θ̇_cr = {w:.3f} rad/s = {w / omega_s:.3f} ω_s ({m})" for m, w in critical.items())
-        command = f"`python -m validation campbell {SCENE_FOLDER}/{SPIN_UP if k == 0 else TIP_MASS}.toml`"
+        command = f"`python -m validation campbell {SPIN_UP if k == 0 else TIP_MASS}`"
         sections.append(Section(
             "The Campbell diagram" if k == 0 else "",
             (f"The rotating-frame frequencies at each constant hub rate ({label}; {command}; "
@@ -168,7 +181,7 @@ def _campbell_sections(scenes: dict[str, Scene], study: Study, runner: Runner
              "excitations 1P, 2P, 3P a rotor engineer checks for resonance.") if k == 0 else
             (f"The same with a tip mass ({label}): every frequency is lower, and the linear branch reaches zero "
              f"at {crossing} ({command})."),
-            image=name))
+            image=name, alt=alt))
     southwell = pd.DataFrame(rows)
     csvs["southwell.csv"] = southwell.to_csv(index=False)
     table = southwell.pivot_table(index=["beam", "model"], columns="mode", values="southwell", sort=False)
@@ -180,6 +193,21 @@ def _campbell_sections(scenes: dict[str, Scene], study: Study, runner: Runner
         f"larger with the hub radius r = {scenes[SPIN_UP].beam.hub_radius:g} m. Data: {file_link('southwell.csv')}.",
         significant(table.reset_index(), 4)))
     return sections, pngs, csvs
+
+
+def _campbell_alt(label: str, frame: pd.DataFrame, critical: dict[str, float], omega_s: float) -> str:
+    """What a Campbell diagram of ``points_frame`` shows, in words."""
+    models = [m for m in frame["model"].unique() if not m.startswith("continuum")]
+    mode1 = frame[frame["mode"] == 1]
+    top = mode1[mode1["rate"] == mode1["rate"].max()].set_index("model")["frequency"]
+    rising = [m for m in models if m not in critical and np.isfinite(top.get(m, np.nan))]
+    falling = "; ".join(f"{m}'s mode 1 falls and reaches zero at θ̇_cr = {w / omega_s:.3f} ω_s" for m, w in critical.items())
+    return (f"Campbell diagram of the paper's beam with {label}: the rotating-frame in-plane bending frequencies of "
+            f"modes 1 to {frame['mode'].max()} against the hub rate from 0 to {frame['rate'].max() / omega_s:.2f} ω_s, "
+            f"both divided by ω_s = {omega_s:.4f} rad/s, for {', '.join(models)} (one line each, the Exudyn models' "
+            "identified points marked), the continuum beam (dashed) and the inextensible continuum (dotted), with "
+            f"the per-revolution lines 1P to 3P. {falling or 'No mode 1 reaches zero'}"
+            + (f"; the mode 1 of {', '.join(rising)} rises with the rate." if rising else "."))
 
 
 def _peak(result) -> float:
@@ -203,6 +231,13 @@ def _spin_up_sections(item: SceneResults) -> tuple[list[Section], dict[str, byte
               f"{paper.time[apart[0]]:.1f} s, at {float(scene.hub.motion().angular_velocity(paper.time[apart[0]])):.2f} "
               "rad/s, because its bending stiffness falls with θ̇² while the first-order model's rises")
     crossing = summary["crosses_critical_at"]
+    bounded = {name: _peak(result) for name, result in results.items() if result.status == "ok"}
+    alt = (f"Two panels against time t from 0 to {scene.run.end_time:g} s on the spin-up to {scene.hub.final_rate:g} "
+           "rad/s: the transverse tip deflection η_B (top) and the axial tip displacement ξ_B − ξ_B(0) (bottom) of "
+           f"{', '.join(results)}, with the hub rate on a second axis and θ̇_cr = {summary['critical_rate']:.3f} rad/s "
+           f"marked. The paper's model rsm {fate}"
+           + (f"; {', '.join(bounded)} stay bounded together, peak |η_B| from {min(bounded.values()):.3f} to "
+              f"{max(bounded.values()):.3f} m." if bounded else "."))
     agreement = "; ".join(f"its peak |η_B| {_peak(stiffened):.4f} m against {name}'s {_peak(results[name]):.4f} m "
                           f"({_peak(stiffened) / _peak(results[name]) - 1:+.1e})" for name in nonlinear)
     text = (
@@ -212,7 +247,7 @@ def _spin_up_sections(item: SceneResults) -> tuple[list[Section], dict[str, byte
         + f". {leaves}, and {fate}. The first-order model stays bounded and close to the nonlinear pair: "
         f"{agreement}."
     )
-    return [Section("A spin-up past the critical rate", text, image="spin_up.png")], pngs, {
+    return [Section("A spin-up past the critical rate", text, image="spin_up.png", alt=alt)], pngs, {
         "spin_up_timeseries.csv": timeseries_frame(item.runs, scene.tip_outputs).to_csv(index=False)}
 
 
@@ -248,7 +283,10 @@ def _floating_frame_section(item: SceneResults) -> tuple[list[Section], dict[str
         "coordinates, the fix of industrial codes (`ffrf-stiffened`), keeps it bounded: peak |η_B| "
         f"{_peak(stiffened):.4f} m against {others}."
     )
-    return [Section("The same divergence in a second code", text, image="floating_frame.png")], pngs, {}
+    alt = (f"The transverse tip deflection η_B against time t of {', '.join(pair)} on the spin-up to "
+           f"{scene.hub.final_rate:g} rad/s, with the hub rate and the floating frame's θ̇_cr = {frame_rate:.3f} rad/s "
+           f"marked: ffrf {fate}; ffrf-stiffened stays bounded (peak {_peak(stiffened):.3f} m) with the others.")
+    return [Section("The same divergence in a second code", text, image="floating_frame.png", alt=alt)], pngs, {}
 
 
 def _tension_section(scenes: dict[str, Scene]) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
@@ -281,8 +319,14 @@ def _tension_section(scenes: dict[str, Scene]) -> tuple[list[Section], dict[str,
     )
     data = pd.concat([pd.DataFrame({"tip_mass_label": label, "x": x, "tension_per_rate_squared": p})
                       for label, (x, p) in continuum.items()])
+    alt = ("Left: the steady centrifugal axial force per squared hub rate, P(x)/θ̇² in kg m, along the beam from the "
+           f"clamp to the tip, largest at the clamp ({root:.1f} kg m without a tip mass) and falling to the tip, as "
+           f"continuum lines for {' and '.join(continuum)} with rsm-stiffened's joint forces as points on them. Right: "
+           f"the continuum's mode 1 in rad/s against the hub rate from 0 to {rates[-1]:g} rad/s, rising with the tension "
+           f"and, without it, falling to zero at θ̇ = ω_1(0) = {frequency['without it (zero-order: softening only)'][1][0]:.3f} "
+           "rad/s.")
     return [Section("The centrifugal axial force, and how it stiffens", text + f" Data: {file_link('tension.csv')}.",
-                    image="tension.png")], {
+                    image="tension.png", alt=alt)], {
         "tension.png": figures.png(figures.tension_profile("Steady centrifugal tension and its effect on mode 1",
                                                            continuum, joints, frequency))}, {"tension.csv": data.to_csv(index=False)}
 
@@ -309,7 +353,12 @@ def _foreshortening_section(item: SceneResults) -> tuple[list[Section], dict[str
         f"{file_link('foreshortening.csv')}."
     )
     frame = pd.DataFrame({"time": ancf.time, "ancf_tip_axial": ancf.tip_axial, "foreshortening": short})
-    return [Section("Foreshortening", text, image="foreshortening.png")], {
+    alt = (f"The axial tip displacement ξ_B − ξ_B(0) in m against time t over {ancf.time[-1]:g} s of chain, ancf and "
+           "rsm-stiffened, with the foreshortening −½∫w′² dx of ANCF's centre line (dotted) and that plus "
+           f"rsm-stiffened's stretch (dashed): the nonlinear pair's tip moves inwards by up to "
+           f"{1e3 * abs(ancf.tip_axial.min()):.1f} mm, rsm-stiffened's only stretches by "
+           f"{1e3 * np.abs(stiffened.tip_axial).max():.3f} mm, and the sum lies on ANCF's curve to {1e3 * gap:.2f} mm.")
+    return [Section("Foreshortening", text, image="foreshortening.png", alt=alt)], {
         "foreshortening.png": figures.png(figures.curves(
             f"{scene.name}: axial tip motion ξ_B − ξ_B(0) and the foreshortening of the bent beam", series,
             "time t [s]", "axial displacement [m]", styles))}, {"foreshortening.csv": frame.to_csv(index=False)}
@@ -347,6 +396,7 @@ def _terms_sections(results: dict[str, SceneResults], study: Study, runner: Runn
         if rate is not None:
             critical[label] = rate
     frame = points_frame(points)
+    alts = _terms_alts(dict(zip(sets, rows)), frame, critical)
     pngs["terms_frequencies.png"] = figures.png(figures.campbell_diagram(
         "rsm-stiffened's modes 1 and 2 against the hub rate with one term left out at a time", frame, critical))
     table = pd.DataFrame(rows)
@@ -359,11 +409,29 @@ def _terms_sections(results: dict[str, SceneResults], study: Study, runner: Runn
         "acceleration nothing bends the beam during the ramp. The frequencies tell the same story (below): "
         "only the set without stiffening has a θ̇_cr, the one without softening rises fastest, and at a constant "
         "rate the hub acceleration does nothing and the Coriolis coupling hardly anything, so three lines lie on "
-        "top of each other. Exercises `no-stiffening`, `no-softening`, `no-coriolis`, "
-        f"`no-hub-acceleration`; data: {file_link('terms.csv')}."
+        f"top of each other. Exercises {', '.join(f'`{name}`' for name in TERM_SWITCHES)}; data: "
+        f"{file_link('terms.csv')}."
     )
-    return [Section("What each term does", text, significant(table, 4), image="terms_response.png"),
-            Section("", image="terms_frequencies.png")], pngs, {"terms.csv": table.to_csv(index=False)}
+    return [Section("What each term does", text, significant(table, 4), image="terms_response.png", alt=alts[0]),
+            Section("", image="terms_frequencies.png", alt=alts[1])], pngs, {"terms.csv": table.to_csv(index=False)}
+
+
+def _terms_alts(rows: dict[str, dict], frame: pd.DataFrame, critical: dict[str, float]) -> tuple[str, str]:
+    """What the two term-switch figures show, in words: each set's run (``rows`` by the set's label)
+    and its mode 1 at the top rate (NaN: unstable)."""
+    runs = "; ".join(f"{label}: {row['status']}" + (f", peak |η_B| {row['peak |η_B| [m]']:.3g} m"
+                                                   if row["status"] == "ok" else "") for label, row in rows.items())
+    response = ("The transverse tip deflection η_B against time t of rsm-stiffened on the spin-up to 4 rad/s with "
+                f"all four terms of eq. (28) and with one left out at a time, with the hub rate. {runs}.")
+    mode1 = frame[frame["mode"] == 1]
+    top = mode1[mode1["rate"] == mode1["rate"].max()]
+    ends = "; ".join(f"{line.model} " + (f"{line.frequency:.3g} rad/s" if np.isfinite(line.frequency) else "unstable")
+                     for line in top.itertuples())
+    zero = "; ".join(f"the set {label} reaches zero at θ̇_cr = {rate:.3f} rad/s" for label, rate in critical.items())
+    frequencies = ("Campbell diagram of rsm-stiffened's modes 1 and 2 in rad/s against the hub rate in rad/s, with all "
+                   f"four terms and with one left out at a time: {zero or 'no set reaches zero'}. Mode 1 at "
+                   f"{top['rate'].max():.3g} rad/s: {ends}.")
+    return response, frequencies
 
 
 def _animation_section(item: SceneResults, study: Study) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
@@ -380,7 +448,15 @@ def _animation_section(item: SceneResults, study: Study) -> tuple[list[Section],
         f"One frame every {study.frame_step:g} s."
     )
     gif = figures.beam_animation(scene.name, shown, scene.hub.motion(), summary["critical_rate"], frames, extent)
-    return [Section("Animation: linear against nonlinear", text, image="spin_up.gif")], {"spin_up.gif": gif}, {}
+    paper = shown["rsm"]
+    fate = (f"is gone after its divergence at t = {paper.diverged_at:.2f} s" if paper.status == "diverged"
+            else "stays bounded")
+    alt = (f"Animation, {frames.size} frames over {frames[-1]:g} s: the centre lines of {', '.join(shown)} as η "
+           "against ξ in m in the frame turning with the hub, true to scale, with the time and the hub rate against "
+           f"θ̇_cr = {summary['critical_rate']:.2f} rad/s above. The paper's model rsm bends back further as the hub "
+           f"nears θ̇_cr, runs away past it and {fate}; rsm-stiffened and ancf stay together, bent back during the "
+           "ramp and swinging about the straight line after it.")
+    return [Section("Animation: linear against nonlinear", text, image="spin_up.gif", alt=alt)], {"spin_up.gif": gif}, {}
 
 
 def _free_hub_section(results: dict[str, SceneResults]) -> tuple[list[Section], dict[str, bytes], dict[str, str]]:
@@ -421,23 +497,30 @@ def _free_hub_section(results: dict[str, SceneResults]) -> tuple[list[Section], 
         "trades angular momentum with it; the stiff beam's hub lags by "
         f"{stiff['largest lag behind the rigid body [rad/s]']:.2g} rad/s and ripples by "
         f"{ripple(stiff)}. A prescribed rate hides this coupling. Exercises "
-        f"`free-hub-flexible` and `free-hub-stiff`; data: {file_link('free_hub.csv')}."
+        f"`{FREE_HUB[0]}` and `{FREE_HUB[1]}`; data: {file_link('free_hub.csv')}."
     )
+    alt = ("The chain's hub rate θ̇ in rad/s against time t in s under the same torque, on the paper's beam and on "
+           "one 100 times stiffer, each beside the rigid body's rate (dashed): the flexible beam's hub lags by up to "
+           f"{flexible['largest lag behind the rigid body [rad/s]']:.3g} rad/s and ripples by {ripple(flexible)} "
+           f"after the torque; the stiff beam's lags by {stiff['largest lag behind the rigid body [rad/s]']:.2g} rad/s "
+           "and follows the rigid body.")
     png = figures.png(figures.curves("The chain's hub rate under the same torque, flexible and stiff beam", series,
                                      "time t [s]", "hub rate θ̇ [rad/s]", styles))
-    return ([Section("A hub driven by a torque", text, significant(table, 3), image="free_hub.png")],
+    return ([Section("A hub driven by a torque", text, significant(table, 3), image="free_hub.png", alt=alt)],
             {"free_hub.png": png}, {"free_hub.csv": pd.concat(frames).to_csv(index=False)})
 
 
 def _exercises_section(scenes: dict[str, Scene]) -> Section:
-    rows = [{"exercise": f"`{name}`", "run it": f"`python -m validation run {SCENE_FOLDER}/{name}.toml`",
+    rows = [{"exercise": f"`{name}`", "run it": f"`python -m validation run {name}`",
              "what you should see": scenes[name].description} for name in EXERCISES]
     text = (
-        f"Each exercise is a scene file in `{SCENE_FOLDER}/` (its comments say more). `run` writes "
-        "`results/<scene>/timeseries.csv` and `summary.json`, and `shape.npz` (the centre line) where the scene's "
-        "`outputs` ask for it; `python -m validation campbell SCENE` draws the Campbell diagram of a scene's beam. "
-        "Change a key (the tip mass, the final rate, the terms) and predict the result before you run it. "
-        "Teacher's notes: docs/lesson.md."
+        f"Each exercise is a scene bundled with the suite, the file `{SCENE_FOLDER}/<name without lesson->.toml` "
+        "(its comments say more); `python -m validation scenes` lists them and the run commands below work from "
+        "any folder. `run` writes `results/<scene>/timeseries.csv` and `summary.json` in the folder it runs in, and "
+        "`shape.npz` (the centre line) where the scene's `outputs` ask for it; `python -m validation campbell NAME` "
+        "draws the Campbell diagram of a scene's beam. Change a key (the tip mass, the final rate, the terms) in a "
+        "copy of the file (`python -m validation scenes --json` gives each scene's `file`) and predict the result "
+        "before you run it. Teacher's notes: docs/lesson.md."
     )
     return Section("Exercises", text, pd.DataFrame(rows))
 
@@ -486,7 +569,7 @@ def write_lesson(out: str | Path, *, study: Study = FULL, runner: Runner | None 
     gathered = gather_with_progress(runner, list(scenes.values()), show_progress)
     results = dict(zip(scenes, gathered))
     _require_concluded(results)
-    sections = [_models_section()]
+    sections = [_introduction(), _models_section()]
     files: dict[str, bytes | str] = {}
     pngs: dict[str, bytes] = {}
     for made in (_campbell_sections(scenes, study, runner), _spin_up_sections(results[SPIN_UP]),

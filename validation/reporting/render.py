@@ -23,13 +23,15 @@ MISSING = "-"
 class Section:
     """A report section: a title (numbered when rendered; empty continues the previous one),
     text with inline Markdown (``**bold**``, ``*italic*``, `` `code` ``, ``[text](link)``;
-    paragraphs split by a blank line), an optional table and an optional image file name
-    (PNG, or GIF for an animation)."""
+    paragraphs split by a blank line), an optional table (its cells may use the same inline
+    Markdown), an optional image file name (PNG, or GIF for an animation) and the image's
+    alternative text, plain text saying what it shows (empty: the file name)."""
 
     title: str
     text: str = ""
     table: pd.DataFrame | None = None
     image: str | None = None
+    alt: str = ""
 
 
 def significant(frame: pd.DataFrame, digits: int = 3) -> pd.DataFrame:
@@ -82,7 +84,8 @@ def markdown(sections: list[Section], provenance: dict, title: str = TITLE, comm
         if section.table is not None:
             parts += [_markdown_table(section.table), ""]
         if section.image:
-            parts += [f"![{section.image}]({section.image})", ""]
+            alt = (section.alt or section.image).replace("[", "\\[").replace("]", "\\]")
+            parts += [f"![{alt}]({section.image})", ""]
     table = pd.DataFrame({"item": list(provenance), "value": list(provenance.values())})
     parts += ["## Provenance", "", _markdown_table(table), ""]
     return "\n".join(parts)
@@ -104,7 +107,8 @@ def inline_html(text: str) -> str:
         return f"\0{len(codes) - 1}\0"
 
     escaped = _CODE.sub(keep_code, escaped)
-    escaped = _LINK.sub(lambda m: f'<a href="{html.escape(m.group(2))}">{m.group(1)}</a>', escaped)
+    # the target is escaped already but for its quotes
+    escaped = _LINK.sub(lambda m: f'<a href="{m.group(2).replace(chr(34), "&quot;")}">{m.group(1)}</a>', escaped)
     escaped = _BOLD.sub(r"<b>\1</b>", escaped)
     escaped = _ITALIC.sub(r"<i>\1</i>", escaped)
     return re.sub(r"\0(\d+)\0", lambda m: codes[int(m.group(1))], escaped)
@@ -113,7 +117,7 @@ def inline_html(text: str) -> str:
 def _html_table(frame: pd.DataFrame) -> str:
     head = "".join(f"<th>{inline_html(str(c))}</th>" for c in frame.columns)
     rows = "".join(
-        "<tr>" + "".join(f"<td>{html.escape(_cell(v))}</td>" for v in row) + "</tr>"
+        "<tr>" + "".join(f"<td>{inline_html(_cell(v))}</td>" for v in row) + "</tr>"
         for row in frame.itertuples(index=False)
     )
     # its own scroll box: a wide table never widens the page
@@ -145,7 +149,7 @@ def html_page(sections: list[Section], pngs: dict[str, bytes], provenance: dict,
         if section.image:
             data = base64.b64encode(pngs[section.image]).decode("ascii")
             mime = _MIME[section.image[section.image.rfind("."):]]
-            body.append(f'<img alt="{section.image}" src="data:{mime};base64,{data}">')
+            body.append(f'<img alt="{html.escape(section.alt or section.image)}" src="data:{mime};base64,{data}">')
     body.append("<h2>Provenance</h2>")
     body.append(_html_table(pd.DataFrame({"item": list(provenance), "value": list(provenance.values())})))
     return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
