@@ -452,7 +452,7 @@ def beam_animation(title: str, results: dict[str, SimulationResult], hub: HubPro
 
     from matplotlib.animation import FuncAnimation, PillowWriter
 
-    fig, ax = plt.subplots(figsize=(8.6, 4.2), layout="constrained")
+    fig, ax = plt.subplots(figsize=(8.6, 3.7), layout="constrained")
     reach = max(float(result.shape[..., 0].max()) for result in results.values())
     lines = {name: ax.plot([], [], linewidth=2, **MODEL_STYLE.get(name, {"label": name}))[0] for name in results}
     ax.plot([0.0, reach], [0.0, 0.0], color="0.75", linewidth=0.8, zorder=0)

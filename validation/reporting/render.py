@@ -131,6 +131,7 @@ _STYLE = (
     "td,th{padding:2px 8px;border-bottom:1px solid #ddd;text-align:left;vertical-align:top}"
     "th{background:#f4f4f4;white-space:normal;min-width:4em}"
     "img{max-width:100%}code{background:#f4f4f4;padding:0 2px}"
+    "td code{white-space:nowrap}"  # a name or command in a cell is not broken at its hyphens
 )
 
 
