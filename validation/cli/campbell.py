@@ -112,7 +112,7 @@ def _format(title: str, frame: pd.DataFrame, record: CampbellRecord, low: float,
                     "on a free vibration after a tap of the hub); +-: the estimated numerical error of the step of the "
                     "identified, the elements of the continua, and with --spatial of each model's own "
                     "discretisation too; '+-?' where none could be made"]
-    lines += [f"theta'_cr of {name}: {rate / scale:.4f} {unit} (where its mode 1 reaches zero)"
+    lines += [f"theta'_cr of {name}: {rate / scale:.5g} {unit} (where its mode 1 reaches zero)"
               for name, rate in critical.items()]
     lines.append(f"{'rate':>9} {'mode':>4} " + " ".join(f"{m:>22}" for m in models))
     for (rate, mode), group in frame.groupby(["rate", "mode"], sort=True):

@@ -55,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
     if args.check:
         off = [row for row in rows if row.paper is not None and abs(row.critical_rate - row.paper) > CHECK_TOLERANCE]
         for row in off:
-            print(f"check: m_T = {row.tip_mass:g} kg: suite {row.critical_rate:.4f} rad/s, paper {row.paper:.2f} rad/s",
+            print(f"check: m_T = {row.tip_mass:g} kg: suite {row.critical_rate:.5g} rad/s, paper {row.paper:.2f} rad/s",
                   file=sys.stderr)
         return 1 if off else 0
     return 0

@@ -42,7 +42,7 @@ def points_json(record: CampbellRecord) -> str:
 def title(record: CampbellRecord) -> str:
     """The diagram's title: the scene, its beam's m_T, n, ANCF elements and omega_s."""
     return (f"Campbell diagram of {record.scene}: m_T = {record.tip_mass:g} kg, n = {record.segments}, "
-            f"{record.elements} ANCF elements, omega_s = {record.omega_s:.4f} rad/s")
+            f"{record.elements} ANCF elements, omega_s = {record.omega_s:.5g} rad/s")
 
 
 def write_campbell(out: OutputFolder | str | os.PathLike, record: CampbellRecord, dimensionless: bool = False

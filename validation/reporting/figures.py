@@ -107,7 +107,7 @@ def tip_response(
         rates = _plot_hub_rate(rate_ax, hub, results, end_time)
         if critical_rate is not None:
             rate_ax.axhline(critical_rate, color=palette.HUB_COLOUR, linestyle="-.", linewidth=0.8,
-                            label=rf"$\dot\theta_{{cr}}$ = {critical_rate:.3f} rad/s")
+                            label=rf"$\dot\theta_{{cr}}$ = {critical_rate:.4g} rad/s")
         rate_ax.set_ylabel(r"hub rate $\dot\theta$ [rad/s]", color=palette.HUB_COLOUR)
         rate_ax.set_ylim(1.15 * min(rates.min(), 0.0), 1.15 * max(rates.max(), critical_rate or 0.0, 1e-300))
     handles, labels = axes[0].get_legend_handles_labels()
@@ -342,8 +342,8 @@ def beam_animation(title: str, results: dict[str, SimulationResult], hub: HubPro
         rate = (float(hub.angular_velocity(t)) if isinstance(hub, HubProfile) else
                 float(np.interp(t, *next((r.time, r.hub_rate) for r in results.values()))))
         versus = ("" if critical_rate is None else ("> " if rate > critical_rate else "< ")
-                  + rf"$\dot\theta_{{cr}}$ = {critical_rate:.2f} rad/s")
-        label.set_text(f"{title}\nt = {t:5.1f} s, hub rate {rate:.2f} rad/s " + versus)
+                  + rf"$\dot\theta_{{cr}}$ = {critical_rate:.3g} rad/s")
+        label.set_text(f"{title}\nt = {t:5.1f} s, hub rate {rate:.3g} rad/s " + versus)
         return [*lines.values(), ended]
 
     animation = FuncAnimation(fig, draw, frames=list(frames), blit=False)

@@ -163,11 +163,11 @@ def _campbell_sections(scenes: dict[str, Scene], study: Study, runner: Runner
         name = f"campbell_{k}.png"
         pngs[name] = figures.png(figures.campbell_diagram(
             f"Campbell diagram, {label}: in-plane bending frequencies against hub rate, both divided by "
-            f"ω_s = sqrt(EI/(ρAL⁴)) = {omega_s:.4f} rad/s", frame, critical, omega_s))
+            f"ω_s = sqrt(EI/(ρAL⁴)) = {omega_s:.5g} rad/s", frame, critical, omega_s))
         alt = _campbell_alt(label, frame, critical, omega_s)
         csvs[f"campbell_{k}.csv"] = frame.assign(tip_mass=scene.beam.tip_mass).to_csv(index=False)
         rows += [{"beam": label} | asdict(fit) for fit in record.southwell]
-        crossing = ", ".join(f"θ̇_cr = {w:.3f} rad/s = {w / omega_s:.3f} ω_s ({m})" for m, w in critical.items())
+        crossing = ", ".join(f"θ̇_cr = {w:.4g} rad/s = {w / omega_s:.3f} ω_s ({m})" for m, w in critical.items())
         command = f"`python -m validation campbell {SPIN_UP if k == 0 else TIP_MASS}`"
         sections.append(Section(
             "The Campbell diagram" if k == 0 else "",
@@ -205,7 +205,7 @@ def _campbell_alt(label: str, frame: pd.DataFrame, critical: dict[str, float], o
     falling = "; ".join(f"{m}'s mode 1 falls and reaches zero at θ̇_cr = {w / omega_s:.3f} ω_s" for m, w in critical.items())
     return (f"Campbell diagram of the paper's beam with {label}: the rotating-frame in-plane bending frequencies of "
             f"modes 1 to {frame['mode'].max()} against the hub rate from 0 to {frame['rate'].max() / omega_s:.2f} ω_s, "
-            f"both divided by ω_s = {omega_s:.4f} rad/s, for {', '.join(models)} (one line each, the Exudyn models' "
+            f"both divided by ω_s = {omega_s:.5g} rad/s, for {', '.join(models)} (one line each, the Exudyn models' "
             "identified points marked), the continuum beam (dashed) and the inextensible continuum (dotted), with "
             f"the per-revolution lines 1P to 3P. {falling or 'No mode 1 reaches zero'}"
             + (f"; the mode 1 of {', '.join(rising)} rises with the rate." if rising else "."))
@@ -235,7 +235,7 @@ def _spin_up_sections(item: SceneResults) -> tuple[list[Section], dict[str, byte
     bounded = {name: _peak(result) for name, result in results.items() if result.status == "ok"}
     alt = (f"Two panels against time t from 0 to {scene.run.end_time:g} s on the spin-up to {scene.hub.final_rate:g} "
            "rad/s: the transverse tip deflection η_B (top) and the axial tip displacement ξ_B − ξ_B(0) (bottom) of "
-           f"{', '.join(results)}, with the hub rate on a second axis and θ̇_cr = {summary['critical_rate']:.3f} rad/s "
+           f"{', '.join(results)}, with the hub rate on a second axis and θ̇_cr = {summary['critical_rate']:.4g} rad/s "
            f"marked. The paper's model rsm {fate}"
            + (f"; {', '.join(bounded)} stay bounded together, peak |η_B| from {min(bounded.values()):.3f} to "
               f"{max(bounded.values()):.3f} m." if bounded else "."))
@@ -243,7 +243,7 @@ def _spin_up_sections(item: SceneResults) -> tuple[list[Section], dict[str, byte
                           f"({_peak(stiffened) / _peak(results[name]) - 1:+.1e})" for name in nonlinear)
     text = (
         f"Exercise `{SPIN_UP}`: the paper's Fig. 4 spin-up to {scene.hub.final_rate:g} rad/s in "
-        f"{scene.hub.ramp_time:g} s. The hub passes θ̇_cr = {summary['critical_rate']:.3f} rad/s "
+        f"{scene.hub.ramp_time:g} s. The hub passes θ̇_cr = {summary['critical_rate']:.4g} rad/s "
         + (f"at t = {crossing:.2f} s" if crossing is not None else "never in this window")
         + f". {leaves}, and {fate}. The first-order model stays bounded and close to the nonlinear pair: "
         f"{agreement}."
@@ -277,15 +277,15 @@ def _floating_frame_section(item: SceneResults) -> tuple[list[Section], dict[str
         "multibody code: the beam's clamped modes ride on a frame that turns with the hub, and Exudyn adds "
         "the centrifugal, Coriolis and Euler forces of that frame (`ffrf`). Nothing of the rigid segment "
         "method is in it, yet with linear modes its first frequency is its critical rate, θ̇_cr = "
-        f"{frame_rate:.4f} rad/s here against the continuum's "
-        f"{float(rotating_continuum.frequencies(scene.beam, 0.0, 1)[0]):.4f} rad/s, and on this spin-up it "
+        f"{frame_rate:.5g} rad/s here against the continuum's "
+        f"{float(rotating_continuum.frequencies(scene.beam, 0.0, 1)[0]):.5g} rad/s, and on this spin-up it "
         f"{fate}: the divergence belongs to the linear theory, not to the rigid segments (Kane, Ryan and "
         "Banerjee 1987 found it this way). Adding the geometric stiffness of the centrifugal tension in modal "
         "coordinates, the fix of industrial codes (`ffrf-stiffened`), keeps it bounded: peak |η_B| "
         f"{_peak(stiffened):.4f} m against {others}."
     )
     alt = (f"The transverse tip deflection η_B against time t of {', '.join(pair)} on the spin-up to "
-           f"{scene.hub.final_rate:g} rad/s, with the hub rate and the floating frame's θ̇_cr = {frame_rate:.3f} rad/s "
+           f"{scene.hub.final_rate:g} rad/s, with the hub rate and the floating frame's θ̇_cr = {frame_rate:.4g} rad/s "
            f"marked: ffrf {fate}; ffrf-stiffened stays bounded (peak {_peak(stiffened):.3f} m) with the others.")
     return [Section("The same divergence in a second code", text, image="floating_frame.png", alt=alt)], pngs, {}
 
@@ -429,7 +429,7 @@ def _terms_alts(rows: dict[str, dict], frame: pd.DataFrame, critical: dict[str, 
     top = mode1[mode1["rate"] == mode1["rate"].max()]
     ends = "; ".join(f"{line.model} " + (f"{line.frequency:.3g} rad/s" if np.isfinite(line.frequency) else "unstable")
                      for line in top.itertuples())
-    zero = "; ".join(f"the set {label} reaches zero at θ̇_cr = {rate:.3f} rad/s" for label, rate in critical.items())
+    zero = "; ".join(f"the set {label} reaches zero at θ̇_cr = {rate:.4g} rad/s" for label, rate in critical.items())
     frequencies = ("Campbell diagram of rsm-stiffened's modes 1 and 2 in rad/s against the hub rate in rad/s, with all "
                    f"four terms and with one left out at a time: {zero or 'no set reaches zero'}. Mode 1 at "
                    f"{top['rate'].max():.3g} rad/s: {ends}.")
@@ -443,9 +443,10 @@ def _animation_section(item: SceneResults, study: Study) -> tuple[list[Section],
     extent = 2.0 * max(float(np.abs(runs["ancf"].result.shape[..., 1]).max()), 0.05 * scene.beam.length)
     text = (
         f"The centre line in the frame turning with the hub during exercise `{SPIN_UP}`, true to scale: the "
-        "zero-order model (red) bends back further and further as the hub approaches θ̇_cr, its stiffness "
-        "K − θ̇² M_m falling towards zero, runs away once the hub has passed it and stops at the divergence "
-        "bound; the first-order model (orange) and ANCF (green) stay together, bent back while the hub "
+        f"zero-order model ({palette.colour_word('rsm')}) bends back further and further as the hub approaches "
+        "θ̇_cr, its stiffness K − θ̇² M_m falling towards zero, runs away once the hub has passed it and stops at "
+        f"the divergence bound; the first-order model ({palette.colour_word('rsm-stiffened')}) and ANCF "
+        f"({palette.colour_word('ancf')}) stay together, bent back while the hub "
         "accelerates and swinging about the straight line after the ramp. "
         f"One frame every {study.frame_step:g} s."
     )
@@ -455,7 +456,7 @@ def _animation_section(item: SceneResults, study: Study) -> tuple[list[Section],
             else "stays bounded")
     alt = (f"Animation, {frames.size} frames over {frames[-1]:g} s: the centre lines of {', '.join(shown)} as η "
            "against ξ in m in the frame turning with the hub, true to scale, with the time and the hub rate against "
-           f"θ̇_cr = {summary['critical_rate']:.2f} rad/s above. The paper's model rsm bends back further as the hub "
+           f"θ̇_cr = {summary['critical_rate']:.3g} rad/s above. The paper's model rsm bends back further as the hub "
            f"nears θ̇_cr, runs away past it and {fate}; rsm-stiffened and ancf stay together, bent back during the "
            "ramp and swinging about the straight line after it.")
     return [Section("Animation: linear against nonlinear", text, image="spin_up.gif", alt=alt)], {"spin_up.gif": gif}, {}

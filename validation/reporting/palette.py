@@ -36,6 +36,11 @@ HUB_COLOUR = "gray"
 DIFFERENCE_RULE = "A − B: colour of A, line style of B"
 
 
+def colour_word(name: str) -> str:
+    """The colour of model ``name`` as prose names it (``tab:red`` -> ``red``)."""
+    return MODEL_STYLE[name]["color"].removeprefix("tab:")
+
+
 def model_colour(name: str) -> str | None:
     """The colour of model ``name`` (None for a name that is no model)."""
     return MODEL_STYLE.get(name, {}).get("color")

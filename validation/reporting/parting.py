@@ -75,7 +75,7 @@ def parting_section(scene: Scene, rows: Sequence[Parting]) -> tuple[list[Section
     parts = sorted({row.model for row in rows if row.parts and row.rate == high})
     text = (
         f"Scene `{scene.name}` ({scene.description}). Every model's lowest in-plane bending frequency ω_1 at "
-        f"constant hub rates of {', '.join(f'{w / omega_s:.3g}' for w in rates)} ω_s (ω_s = {omega_s:.4f} rad/s), "
+        f"constant hub rates of {', '.join(f'{w / omega_s:.3g}' for w in rates)} ω_s (ω_s = {omega_s:.5g} rad/s), "
         "taken as the Campbell diagram takes it, at the scene's discretisation. Its **numerical error** is the "
         "step study of the identified free vibration plus a spatial study (the model's segments, elements or "
         "modes doubled and doubled again; three-level estimate as in the verification of every run).\n\nThe "

@@ -299,9 +299,9 @@ def _scene_sections(item: SceneResults) -> tuple[list[Section], dict[str, bytes]
             files["differences"]: diffs.to_csv(index=False)}
     crossing = summary["crosses_critical_at"]
     crossing_text = (
-        f"the hub rate passes θ̇_cr = {summary['critical_rate']:.3f} rad/s at t = {crossing:.2f} s"
+        f"the hub rate passes θ̇_cr = {summary['critical_rate']:.4g} rad/s at t = {crossing:.2f} s"
         if crossing is not None else
-        f"the hub rate stays below θ̇_cr = {summary['critical_rate']:.3f} rad/s"
+        f"the hub rate stays below θ̇_cr = {summary['critical_rate']:.4g} rad/s"
     )
     sections = [Section(
         f"Scene `{name}`",
