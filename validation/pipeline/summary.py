@@ -125,11 +125,11 @@ def refined_to(run: ModelRun) -> str:
     ended = run.configuration.knobs()
     short = {"segments": "n", "step": "h"}
 
-    def shown(value) -> str:
-        return f"{value:g}" if isinstance(value, (int, float)) else str(value)
+    def shown(value) -> str:  # None: the model's own default (a full basis, no tolerance)
+        return "none" if value is None else f"{value:g}" if isinstance(value, (int, float)) else str(value)
 
-    return ", ".join(f"{short.get(k, k)} {shown(planned.get(k, '-'))}->{shown(v)}"
-                     for k, v in ended.items() if planned.get(k) != v)
+    return ", ".join(f"{short.get(k, k)} {shown(planned.get(k))}->{shown(ended.get(k))}"
+                     for k in dict.fromkeys([*planned, *ended]) if planned.get(k) != ended.get(k))
 
 
 #: How every table people read spells a run that was checked but has no estimate (the JSON's

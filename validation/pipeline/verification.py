@@ -149,7 +149,11 @@ def level(config: Configuration, knob: Knob, offset: int) -> Configuration | Non
 
 def refine(config: Configuration, knob: str, max_modes: int | None = None) -> Configuration:
     """``config`` one level finer in ``knob`` (step halved, a count doubled, rtol / 10); a
-    reduced basis past ``max_modes`` modes becomes the full model."""
+    reduced basis past ``max_modes`` modes becomes the full model; ``knob`` "method": a linear
+    model's collocation replaced by Radau over the whole run (what a run that left the
+    collocation went on with, so that every level of its studies is one integrator's)."""
+    if knob == "method" and config.model in LINEAR_MODELS and config.method == "exact":
+        return replace(config, method="radau", step=None)
     found = next((k for k in knobs(config) if k.name == knob), None)
     finer = None if found is None else level(config, found, -1)
     if finer is None:
@@ -460,7 +464,7 @@ def refine_until(
     budget: float = math.inf, cost: Callable[[Configuration], float] = lambda config: 0.0,
 ) -> Refined:
     """Run ``config`` and ``verify`` it within ``bound``; while it is in numerical trouble (its
-    step, or a linear model's tolerance, refined) or not verified (its worst knob refined),
+    step, or a linear model's tolerance, refined; a collocation left for Radau: Radau throughout) or not verified (its worst knob refined),
     refine it: at most ``refinements`` times, each configuration ``within`` the ladder and
     ``affordable``, and the estimated seconds (``cost``) of every run and companion so far
     within ``budget``. A physical divergence stops it: refining does not remove it.
@@ -477,7 +481,8 @@ def refine_until(
             return Refined(config, result, unverifiable(outputs, bound, why) if estimate else None, tuple(given_up),
                            f"{why}: a finer configuration would cost more")
         if trouble(result):
-            knob = "step" if config.model not in LINEAR_MODELS or config.method == "exact" else "rtol"
+            knob = ("method" if result.solver_stats.get("radau_after_collocation") else
+                    "step" if config.model not in LINEAR_MODELS or config.method == "exact" else "rtol")
             why = "numerical trouble"
             if estimate:
                 checked = unverifiable(outputs, bound, f"the run {trouble_of(result)}")
@@ -529,7 +534,7 @@ def _rate_at(result: SimulationResult, hub, t: float) -> float:
 def numerical_trouble(result: SimulationResult, model: str, critical_rate: float | None, hub) -> bool:
     """True if the run failed, diverged numerically or left its integrator (a linear model's
     collocation went on with Radau: that level is no level of the collocation's step, and of
-    no study mixing the two): refining its step may mend it."""
+    no study mixing the two): refining its step (or running Radau throughout) may mend it."""
     return (result.status == "failed" or divergence(result, model, critical_rate, hub) == "numerical"
             or bool(result.solver_stats.get("radau_after_collocation")))
 

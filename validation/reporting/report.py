@@ -226,7 +226,7 @@ _HEADERS = {
     "scene": "scene", "model": "model", "status": "status", "diverged_at_s": "diverged at [s]",
     "max_abs_tip_transverse_m": "max |η_B| [m]", "max_abs_tip_axial_m": "max |ξ_B − ξ_B(0)| [m]",
     "largest_difference_m": "largest |Δη_B| to another model [m]", "wall_time_s": "solve wall time [s]",
-    "steps": "steps", "configuration": "configuration", "estimated_error": "estimated error (of the peak)",
+    "steps": "steps", "configuration": "configuration", "refined_to": "refined (plan->run)", "estimated_error": "estimated error (of the peak)",
     "verified": "verified", "divergence": "divergence", "newton_failures": "Newton failures",
     "step_reductions": "step reductions",
     "elements": "ANCF elements", "segments": "chain segments n", "eta_peak_m": "max |η_B| [m]",
@@ -320,9 +320,9 @@ def _scene_sections(item: SceneResults) -> tuple[list[Section], dict[str, bytes]
 
 #: The summary table's columns as shown: what says how far to trust a run beside the scene and
 #: the model, so a page of common width shows them without scrolling; summary.csv keeps its order.
-SUMMARY_COLUMNS = ("scene", "model", "status", "verified", "estimated_error", "largest_difference_m",
+SUMMARY_COLUMNS = ("scene", "model", "status", "verified", "estimated_error", "largest_difference_m", "refined_to",
                    "divergence", "diverged_at_s", "max_abs_tip_transverse_m", "max_abs_tip_axial_m", "configuration",
-                   "refined_to", "steps", "newton_failures", "step_reductions")
+                   "steps", "newton_failures", "step_reductions")
 
 
 def _no_estimate(frame: pd.DataFrame) -> pd.DataFrame:

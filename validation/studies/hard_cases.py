@@ -16,7 +16,8 @@ period T_1 = 2 pi / theta'_cr and critical rate theta'_cr (``models.continuum``)
 * ``far-past``: spin-up to 3 theta'_cr in 2 T_1, 4 T_1.
 
 Every model runs at default settings through the runner (its own verification and
-refinements); its actual error is the distance to a converged run of the same model: at
+refinements), the linear models at the n the case gives (20, or 1: they keep a given n, so
+the estimate is judged at that n, and their converged reference stays affordable); its actual error is the distance to a converged run of the same model: at
 least 4 times finer in every knob (chain n >= 80, ANCF >= 16 elements, the linear models
 n >= 80 and Radau at 1e-8; Exudyn steps h / 4), itself compared with one twice as coarse
 (``reference_change``).
@@ -30,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from models import BeamParameters, LINEAR_MODELS, continuum, scales
+from models.run_options import DEFAULT_SEGMENTS
 from validation.pipeline.accuracy import relative_error
 from validation.pipeline.configuration import Configuration
 from validation.pipeline.plan import plan
@@ -63,7 +65,8 @@ def design(count: int, seed: int = SEED, models: tuple[str, ...] = MODELS) -> li
         beam = _beam(rng, 2.0 if kind == "heavy-tip" else 0.0)
         critical = continuum.critical_rate(beam)
         period = 2 * math.pi / critical
-        hub, end, grid = HubSpec("spin-up", 0.5 * critical, 2 * period), 3 * period, Discretisation()
+        grid = Discretisation(segments=DEFAULT_SEGMENTS)
+        hub, end = HubSpec("spin-up", 0.5 * critical, 2 * period), 3 * period
         names = models
         if kind == "one-segment":
             grid = Discretisation(segments=1, elements=1)
