@@ -71,10 +71,13 @@ def test_a_run_without_an_estimate_says_none_and_why_in_the_table(tmp_path):
     assert re.search(r"theta'_cr = 9\.19\d*e-06 rad/s", table), table
     record = summary["models"]["rsm"]
     row = next(line for line in table.splitlines() if line.strip().startswith("rsm "))
-    assert None in record["estimated_error"].values()  # the collocation is left at every step tried
+    # the collocation is left, so the run went on with Radau throughout; its n study is out of range
+    assert record["refined_to"].endswith("method exact->radau"), record["refined_to"]
+    assert None in record["estimated_error"].values()
     assert f" {NO_ESTIMATE} " in row and " NO " in row
     line = next(line for line in table.splitlines() if line.startswith("  NOT VERIFIED: rsm: "))
-    assert "left the collocation" in line and line.endswith("do not trust these results")
+    assert re.search(r": no error estimate: segments .*; try discretisation\.segments = 40; refinement stopped: ", line)
+    assert line.endswith("do not trust these results")
 
 
 def _blade(**changes) -> dict:
