@@ -23,6 +23,7 @@ from validation.pipeline.execution import Execution, Lost
 from validation.pipeline import scene_keys
 from validation.pipeline.scene import TABLE_KEYS
 from validation.pipeline.store import ResultStore
+from validation.pipeline.summary import NO_ESTIMATE
 from validation.pipeline.sweep import load_sweep
 from validation.reporting import figures, sweep_plots
 from validation.reporting.sweep import sweep_figures, write_sweep
@@ -308,7 +309,7 @@ def test_the_sweep_prints_a_table_with_a_header_and_counts_the_runs_not_verified
     for line, row in zip(table, rows):
         assert line[:ends["beam.tip_mass"]].split() == [str(row.point), f"{row.values['hub.final_rate']:g}",
                                                         f"{row.values['beam.tip_mass']:g}"]
-        estimate = "no est." if row.estimated_error is None else f"{row.estimated_error:.3g}"
+        estimate = NO_ESTIMATE if row.estimated_error is None else f"{row.estimated_error:.3g}"
         assert line[:ends["est. error"]].endswith(f" {estimate}")
         assert line[:ends["verified"]].endswith(" " + {True: "yes", False: "NO"}[row.verified])
         assert row.model in line.split() and row.status in line.split()

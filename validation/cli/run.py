@@ -10,7 +10,7 @@ from models import MODEL_MODULES
 from validation.cli.common import (
     add_out_argument, add_store_argument, add_workers_argument, number, runner, stdout_to_stderr,
 )
-from validation.pipeline.summary import NO_ESTIMATE
+
 
 #: Default output folder of ``run``, relative to the working directory (git-ignored).
 DEFAULT_OUT = Path("results")
@@ -36,6 +36,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def _format(summary: dict, folder: Path, files: tuple[str, ...]) -> str:
     """A few lines for people: theta'_cr, the crossing, one row per model and, for each run
     that is not verified, what dominates its estimate and what would meet the bound."""
+    from validation.pipeline.summary import NO_ESTIMATE
+
     crossing, critical = summary["crosses_critical_at"], summary["critical_rate"]
     refined = {name: m.get("refined_to") or "-" for name, m in summary["models"].items()}
     wide = max(7, *map(len, refined.values()))

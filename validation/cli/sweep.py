@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any
 
 from validation.cli.common import add_out_argument, add_store_argument, add_workers_argument, number, runner, stdout_to_stderr
 
+
 #: Default output folder, relative to the working directory (git-ignored).
 DEFAULT_OUT = Path("results") / "sweeps"
 #: Rows printed for people; a larger sweep prints counts only.
@@ -61,6 +62,8 @@ def summary_text(record: SweepRecord, where: str, folder: Path, files: list[Path
     """The sweep for people: what ran and what was written, the runs per model and status, a line
     counting the runs not verified, failed and diverged, and a table of the rows (one per point
     and model) when there are at most ``MAX_ROWS_SHOWN``."""
+    from validation.pipeline.summary import NO_ESTIMATE
+
     spec, rows = record.spec, record.rows
     sources = Counter(row.source for row in rows)
     lines = [f"{spec.name}: {len(spec.points)} points, {len(rows)} runs on {where} ("
@@ -85,7 +88,7 @@ def summary_text(record: SweepRecord, where: str, folder: Path, files: list[Path
                  f"{'max|xi_B| [m]':>13} {CRITICAL:>17} {'est. error':>10} {'verified':>8} "
                  f"{'wall [s]':>8}  source")
     for k, row in enumerate(rows):
-        estimate = ("no est." if row.verified is False else "-") if row.estimated_error is None else \
+        estimate = (NO_ESTIMATE if row.verified is False else "-") if row.estimated_error is None else \
             number(row.estimated_error, "10.3g")
         lines.append(
             f"  {row.point:>{point}d} " + " ".join(f"{values[key][k]:>{widths[key]}}" for key in spec.keys)
