@@ -39,7 +39,7 @@ class ModelRun:
         The companion run (``Verification.summary``), when one was run.
     refinements : tuple of str
         Configurations run before this one and given up for numerical trouble or for not
-        being verified (default settings of a nonlinear model, up to ``plan.MAX_REFINEMENTS``).
+        being verified (at default settings, up to ``plan.MAX_REFINEMENTS``).
     planned : Configuration or None
         The configuration the plan started from (None: ``configuration`` itself).
     advice : str
