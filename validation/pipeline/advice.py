@@ -9,8 +9,11 @@ from validation.pipeline.configuration import Configuration
 from validation.pipeline.verification import KnobEstimate, Verification, knobs, refine
 
 _UNITS = {"step": " s"}
-#: What a knob is called in a sentence.
-_WORDS = {"segments": "n", "elements": "elements", "step": "h", "modes": "modes", "rtol": "rtol"}
+
+
+def symbol(knob: str) -> str:
+    """``knob`` as ``Configuration.label`` writes it: n for the segments, h for the step."""
+    return {"segments": "n", "step": "h"}.get(knob, knob)
 
 
 def scene_key(model: str, knob: str) -> str | None:
@@ -53,7 +56,7 @@ def _key_text(model: str, knob: str, value: str, bound: float) -> str:
     key = scene_key(model, knob)
     if key is not None:
         return f"{key} = {value}"
-    return (f"{_WORDS.get(knob, knob)} = {value}{_UNITS.get(knob, '')} (no scene key sets it for {model}: "
+    return (f"{symbol(knob)} = {value}{_UNITS.get(knob, '')} (no scene key sets it for {model}: "
             f"run.tolerance = {bound:g} has the accuracy search choose it)")
 
 
@@ -74,7 +77,7 @@ def advise(config: Configuration, checked: Verification | None, bound: float, st
     dominant = max(errors, key=lambda name: errors[name])
     estimate, error = checked.knobs[dominant], errors[dominant]
     value = getattr(config, dominant, None)
-    at = dominant if value is None else f"{_WORDS.get(dominant, dominant)} = {value:g}{_UNITS.get(dominant, '')}"
+    at = dominant if value is None else f"{symbol(dominant)} = {value:g}{_UNITS.get(dominant, '')}"
     if not math.isfinite(error):
         head = f"{output}: no error estimate: {estimate.reason[output]}"
         try:

@@ -48,6 +48,7 @@ from models.hub import HubProfile, survey_times
 from models.run_options import shape_coordinates
 from validation.support.outputs import OutputFolder
 from validation.support.jsonio import finite_values, to_json
+from validation.pipeline.advice import symbol
 from validation.pipeline.critical_rate import critical_rate
 from validation.pipeline.model_run import ModelRun
 from validation.pipeline.scene import OUTPUTS, Scene
@@ -123,12 +124,11 @@ def refined_to(run: ModelRun) -> str:
     (``n 20->80, h 0.0025->0.00125``); "" where it ran as planned."""
     planned = (run.planned or run.configuration).knobs()
     ended = run.configuration.knobs()
-    short = {"segments": "n", "step": "h"}
 
     def shown(value) -> str:  # None: the model's own default (a full basis, no tolerance)
         return "none" if value is None else f"{value:g}" if isinstance(value, (int, float)) else str(value)
 
-    return ", ".join(f"{short.get(k, k)} {shown(planned.get(k))}->{shown(ended.get(k))}"
+    return ", ".join(f"{symbol(k)} {shown(planned.get(k))}->{shown(ended.get(k))}"
                      for k in dict.fromkeys([*planned, *ended]) if planned.get(k) != ended.get(k))
 
 

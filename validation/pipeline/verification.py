@@ -356,7 +356,7 @@ def _knob_study(
             continue
         results = [own[1] if c == own[0] else runs(c) for c in configs]
         troubled = [f"{c.label()} {trouble_of(r)}" for c, r in zip(configs, results)
-                    if trouble(r) or r.solver_stats.get("radau_after_collocation")]
+                    if trouble(r) or left_collocation(r)]
         if troubled:
             why = "; ".join(troubled)
             continue
@@ -464,8 +464,8 @@ def refine_until(
     budget: float = math.inf, cost: Callable[[Configuration], float] = lambda config: 0.0,
 ) -> Refined:
     """Run ``config`` and ``verify`` it within ``bound``; while it is in numerical trouble (its
-    step, or a linear model's tolerance, refined; a collocation left for Radau: Radau throughout) or not verified (its worst knob refined),
-    refine it: at most ``refinements`` times, each configuration ``within`` the ladder and
+    step, or a linear model's tolerance, refined; a collocation left for Radau: Radau
+    throughout) or not verified (its worst knob refined), refine it: at most ``refinements`` times, each configuration ``within`` the ladder and
     ``affordable``, and the estimated seconds (``cost``) of every run and companion so far
     within ``budget``. A physical divergence stops it: refining does not remove it.
     With ``estimate`` False no companion is run and only trouble is refined.
@@ -481,7 +481,7 @@ def refine_until(
             return Refined(config, result, unverifiable(outputs, bound, why) if estimate else None, tuple(given_up),
                            f"{why}: a finer configuration would cost more")
         if trouble(result):
-            knob = ("method" if result.solver_stats.get("radau_after_collocation") else
+            knob = ("method" if left_collocation(result) else
                     "step" if config.model not in LINEAR_MODELS or config.method == "exact" else "rtol")
             why = "numerical trouble"
             if estimate:
@@ -536,14 +536,19 @@ def numerical_trouble(result: SimulationResult, model: str, critical_rate: float
     collocation went on with Radau: that level is no level of the collocation's step, and of
     no study mixing the two): refining its step (or running Radau throughout) may mend it."""
     return (result.status == "failed" or divergence(result, model, critical_rate, hub) == "numerical"
-            or bool(result.solver_stats.get("radau_after_collocation")))
+            or bool(left_collocation(result)))
+
+
+def left_collocation(result: SimulationResult) -> tuple[str, ...]:
+    """Where and why a linear model's collocation went on with Radau (empty: it did not)."""
+    return tuple(result.solver_stats.get("radau_after_collocation", ()))
 
 
 def trouble_of(result: SimulationResult) -> str:
     """What went wrong with a run ``numerical_trouble`` flags, in a few words."""
     if result.status == "failed":
         return "failed"
-    left = result.solver_stats.get("radau_after_collocation")
+    left = left_collocation(result)
     if left:  # first: a linear model past its theta'_cr diverges physically, and that is no trouble
         return "left the collocation " + "; ".join(left)
     return f"diverged at t = {result.diverged_at:.4g} s"
