@@ -80,7 +80,10 @@ def test_table_interpolates_its_rows_with_continuous_acceleration(column):
     eps = 1e-9
     left, right = table.angular_acceleration(rows[1:] - eps), table.angular_acceleration(rows[1:] + eps)
     assert np.abs(left - right).max() < 1e-6
-    assert abs(float(table.angular_acceleration(0.0))) < 1e-12 and float(table.angular_acceleration(20.0)) == 0.0
+    # the acceleration at the first row from the rows (eq. 45's is zero: 1.2e-4 rad/s^2 of the
+    # angle table's quintic spline, 4e-4 of the peak 4/15), zero at and after the last row
+    assert abs(float(table.angular_acceleration(0.0))) < 1e-3 * 4 / 15 and float(table.angular_acceleration(20.0)) == 0.0
+    assert abs(float(table.angular_acceleration(15.0))) == 0.0
     # the spline's error on eq. (45), fourth order in the spacing of 0.5 s
     fine = np.linspace(0.0, 30.0, 3001)
     assert np.abs(table.angular_velocity(fine) - exact.angular_velocity(fine)).max() < 2e-5
@@ -163,4 +166,5 @@ def test_a_steep_table_is_warned_about(tmp_path):
         load_scene(path)
     messages = [str(w.message) for w in caught]
     assert any("under 0.1 of the beam's first period" in m for m in messages), messages
-    assert any("overshoots a jump" in m for m in messages), messages
+    # the interpolant keeps the rows' range: no overshoot of the jump (the old spline's 2.3 rad/s)
+    assert load_scene(path).hub.motion().max_rate == 2.0

@@ -118,8 +118,15 @@ def trust_line(rows: Sequence[SweepRow]) -> str:
 
 
 def _value(value: Any) -> str:
-    """A swept value as the table prints it: a float to six significant digits."""
-    return format(value, ".6g") if isinstance(value, float) else str(value)
+    """A swept value as the table prints it: a float to six significant digits, a list or a
+    table in TOML's inline form (``[{rate = 1, ramp = 1, hold = 0}]``)."""
+    if isinstance(value, float):
+        return format(value, ".6g")
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_value(item) for item in value) + "]"
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{key} = {_value(item)}" for key, item in value.items()) + "}"
+    return str(value)
 
 
 def run(args: argparse.Namespace) -> int:

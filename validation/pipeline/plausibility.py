@@ -17,12 +17,10 @@ SLENDERNESS = 20.0
 #: Centrifugal strain P(0) / (E A) at the root beyond which the small-strain models (the linear
 #: ones, the floating frame's linear modes, the cable's constitutive law) leave their domain.
 STRAIN = 0.02
-#: A table whose steepest change of rate between rows would cover its whole range of rates
-#: within this fraction of the beam's first period is, for the beam, a step (every mode
-#: excited); a spline that leaves the rows' range of rates by more than this fraction of it
-#: overshoots. Either is worth a warning.
+#: A table whose interpolated rate changes so fast that its steepest acceleration would cover
+#: the table's whole range of rates within this fraction of the beam's first period is, for
+#: the beam, a step (every mode excited): worth a warning.
 FAST_TABLE = 0.1
-OVERSHOOT = 0.01
 #: A run that ends before this fraction of its hub's manoeuvre (a ramp, a slew, the phases, a
 #: torque) has passed is implausible: part of a ramp is a fair study, a sliver of it a slip.
 MANOEUVRE_SEEN = 0.1
@@ -62,7 +60,7 @@ def concerns(scene) -> list[str]:
 
 
 def _profile_concerns(scene, where: str) -> list[str]:
-    """The run ends before the hub's manoeuvre (or torque) does; a table that is a step or overshoots."""
+    """The run ends before the hub's manoeuvre (or torque) does; a table that is a step."""
     hub, end = scene.hub, scene.run.end_time
     out = []
     if hub.torque_driven:
@@ -77,30 +75,26 @@ def _profile_concerns(scene, where: str) -> list[str]:
 
 
 def _table_concerns(scene, where: str) -> list[str]:
-    """A rate or angle table that changes the rate between two rows faster than the beam's
-    first period resolves, or whose spline overshoots the rows' rates: a step or noise in the
-    table, not a manoeuvre."""
+    """A rate or angle table whose interpolated rate (what the models see) changes faster than
+    the beam's first period resolves: a step or noise in the table, not a manoeuvre. The period
+    is the one at the table's slowest rate (the longest: the beam is softest there)."""
     hub = scene.hub.motion()
     if not isinstance(hub, TableProfile):
         return []
-    t, rate = hub.row_rates()
+    times = hub.interval_times()
+    rate = hub.angular_velocity(times)
     spread = float(rate.max() - rate.min())
     if spread == 0.0:
         return []
-    where = f"{where}: hub.table {scene.hub.table}"
-    out = []
-    steepest = float(np.abs(np.diff(rate) / np.diff(t)).max())
-    first = float(rotating_continuum.frequencies(scene.beam, float(np.abs(rate).max()), 1, stiffening=True)[0])
+    steepest = float(np.abs(hub.angular_acceleration(times)).max())
+    first = float(rotating_continuum.frequencies(scene.beam, float(np.abs(rate).min()), 1, stiffening=True)[0])
     period, sweep = 2 * math.pi / first, spread / steepest
-    if sweep < FAST_TABLE * period:
-        out.append(f"{where}: its steepest change between rows covers the table's range of rates "
-                   f"({spread:.3g} rad/s) in {sweep:.3g} s, under {FAST_TABLE:g} of the beam's first period "
-                   f"{period:.3g} s: the beam sees a step (every mode excited); check the table for jumps or noise")
-    beyond = hub.max_rate - float(np.abs(rate).max())
-    if beyond > OVERSHOOT * spread:
-        out.append(f"{where}: the interpolating spline reaches {hub.max_rate:.3g} rad/s, {beyond:.3g} rad/s beyond "
-                   "the rows' largest rate: it overshoots a jump in the table; give rows that resolve it")
-    return out
+    if sweep >= FAST_TABLE * period:
+        return []
+    return [f"{where}: hub.table {scene.hub.table}: its interpolated rate covers the table's range of rates "
+            f"({spread:.3g} rad/s) at its steepest acceleration ({steepest:.3g} rad/s^2) in {sweep:.3g} s, under "
+            f"{FAST_TABLE:g} of the beam's first period {period:.3g} s: the beam sees a step (every mode excited); "
+            "check the table for jumps or noise"]
 
 
 def warn(scene) -> None:

@@ -44,6 +44,7 @@ from models.ffrf_basis import MAX_MODES
 from models.run_options import ANCF_DEFAULT_ELEMENTS, BEAM2D_DEFAULT_ELEMENTS, DEFAULT_SEGMENTS, INITIAL_STATES, output_times
 from validation.pipeline import plausibility
 from validation.pipeline.cost import cheapest_step
+from validation.pipeline.scene_scales import DEFAULT_FINAL_RATE, DEFAULT_RAMP_TIME, derived_scales
 from validation.pipeline.verification import ROUNDOFF
 
 #: Tip series a scene can ask for: eta_B and xi_B - xi_B(0) of ``SimulationResult``, m.
@@ -60,8 +61,6 @@ SHAPE_POINTS = 21
 
 #: Paper defaults of ``[hub]`` and ``[run]`` (Fig. 4, w_f = 2 rad/s); [beam] defaults
 #: come from ``BeamParameters``.
-DEFAULT_FINAL_RATE = 2.0
-DEFAULT_RAMP_TIME = 15.0
 DEFAULT_END_TIME = 30.0
 #: A run counts as verified when its estimated error is within 1 % of the peak.
 DEFAULT_VERIFY_BOUND = 1e-2
@@ -556,7 +555,7 @@ class Scene:
             left = ", ".join(m for m in self.run.models if m in FFRF_MODELS)
             raise ValueError(f"run.models = {list(self.run.models)!r}: {left} cannot take hub.drive = 'torque' (the "
                              "floating frame's reference angle is prescribed); list the others")
-        step = _derived_scales(self)
+        step = derived_scales(self)
         if self.run.output_step is None:
             object.__setattr__(self, "run", replace(self.run, output_step=step))
 
@@ -753,27 +752,6 @@ def check_unique_names(scenes: Iterable[Scene]) -> None:
         seen[scene.name] = scene.source
 
 
-def _derived_scales(scene: Scene) -> float:
-    """The scene's physical scales (``models.scales``) computed once, so a scene whose
-    parameters overflow or underflow them in combination is refused here, naming the key
-    farthest from the paper's value; returns the physics output step, s."""
-    try:
-        with np.errstate(all="raise"):
-            found = scales.scales(scene.beam, scene.hub.motion())
-            values = [found.omega_s, found.force, *found.frequencies]
-            step = scales.output_step(scene.beam, scene.hub.motion(), scene.run.end_time)
-        if not all(np.isfinite(values)) or not np.isfinite(step) or step <= 0.0:
-            raise FloatingPointError("a scale is not finite")
-    except (ArithmeticError, ValueError, np.linalg.LinAlgError) as error:
-        key, value = _farthest_from_default(scene)
-        raise ValueError(
-            f"{key} = {value!r}: with the other keys it gives no finite physical scale "
-            f"(bending frequencies, centrifugal load: {type(error).__name__}); bring it nearer the "
-            "paper's value or check the units (SI)"
-        ) from None
-    return step
-
-
 def _check_one_step(scene: Scene) -> None:
     """ValueError unless a loaded scene's run lasts at least one time step of the models:
     ``discretisation.step``, else the physics step (``models.scales.exudyn_step``, at most 1/200 of the
@@ -791,24 +769,6 @@ def _check_one_step(scene: Scene) -> None:
         f"run.end_time = {end!r}: must be at least {step:.3g} s, one time step of the models on this beam and hub "
         "(models.scales.exudyn_step: at most 1/200 of the first bending period); a shorter run takes no step"
     )
-
-
-def _farthest_from_default(scene: Scene) -> tuple[str, float]:
-    """The beam or hub key whose value is farthest, in decades, from the paper's default."""
-    defaults = BeamParameters()
-    candidates = {f"beam.{f.name}": (getattr(scene.beam, f.name), getattr(defaults, f.name))
-                  for f in fields(BeamParameters)}
-    if scene.hub.final_rate is not None:
-        candidates["hub.final_rate"] = (scene.hub.final_rate, DEFAULT_FINAL_RATE)
-    if scene.hub.ramp_time is not None:
-        candidates["hub.ramp_time"] = (scene.hub.ramp_time, DEFAULT_RAMP_TIME)
-
-    def decades(pair: tuple[float, float]) -> float:
-        value, default = abs(pair[0]), abs(pair[1]) or 1.0
-        return abs(np.log10(value / default)) if value > 0 else 0.0
-
-    key = max(candidates, key=lambda k: decades(candidates[k]))
-    return key, candidates[key][0]
 
 
 # --- Files and bundled scenes -------------------------------------------------------------

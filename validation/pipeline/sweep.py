@@ -17,7 +17,10 @@ a FutureWarning, and name their columns as given.
 The points are the Cartesian product of the values, in the order the keys are given, the last
 key varying fastest; at most ``MAX_POINTS`` of them. Point k is the scene of the file (which
 must be valid by itself) with those values set, named ``<name>-<k>`` (k from 0, zero-padded to
-the same width), and is validated like any scene. Its results are shared through the store
+the same width), and is validated like any scene. The files the scene names (``hub.table``,
+``hub.torque_table``, swept or not) are read from beside the spec, wherever the command is
+started, as ``run`` reads a scene's. A value may be a list or a table (``hub.phases``): it is
+shown in the rows in TOML's inline form. Its results are shared through the store
 with identical scenes (the store key does not include the name).
 
 Loading checks everything before anything runs, in time linear in the points; an error is
@@ -81,6 +84,8 @@ class SweepSpec:
         The Cartesian product (the last key varying fastest).
     base : dict
         The scene's TOML table without ``[sweep]`` (what each point changes).
+    folder : str or None
+        The folder the scene's table files are relative to (the spec's; None: the working one).
     """
 
     name: str
@@ -88,6 +93,7 @@ class SweepSpec:
     axes: tuple[tuple[str, tuple[Any, ...]], ...]
     points: tuple[SweepPoint, ...]
     base: dict[str, Any] = field(repr=False)
+    folder: str | None = None
 
     @property
     def keys(self) -> tuple[str, ...]:
@@ -101,12 +107,13 @@ class SweepSpec:
             table, _, item = RENAMED_KEYS.get(key, key).partition(".")
             data.setdefault(table, {})[item] = value
         data["name"] = name or self.name
-        return parse_scene(data, self.source)
+        return parse_scene(data, self.source, self.folder)
 
     def to_dict(self) -> dict[str, Any]:
-        """The spec for sweep.json: name, source, the swept values, the scene as given."""
+        """The spec for sweep.json: name, source, the swept values, the scene as given, the folder
+        its files are read from."""
         return {"name": self.name, "source": self.source, "sweep": {key: list(values) for key, values in self.axes},
-                "scene": self.base}
+                "scene": self.base, "folder": self.folder}
 
 
 def numeric(values: Any) -> bool:
@@ -126,18 +133,19 @@ def load_sweep(path: str | os.PathLike) -> SweepSpec:
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"sweep spec {str(path)!r}: no such file")
-    return parse_sweep(read_toml(path, "sweep spec"), str(path))
+    return parse_sweep(read_toml(path, "sweep spec"), str(path), os.fspath(path.resolve().parent))
 
 
-def parse_sweep(data: dict[str, Any], source: str = "<sweep>") -> SweepSpec:
-    """Validate a sweep spec given as a dict in the TOML layout (as ``tomllib`` returns it)."""
+def parse_sweep(data: dict[str, Any], source: str = "<sweep>", folder: str | None = None) -> SweepSpec:
+    """Validate a sweep spec given as a dict in the TOML layout (as ``tomllib`` returns it); the
+    files it names are relative to ``folder`` (None: the working directory)."""
     base = dict(data)
     table = base.pop("sweep", None)
     try:  # the old keys warned about once here, not at every point
         base = modernised(base, source)
     except ValueError as error:
         raise ValueError(f"{source}: {error}") from None
-    scene = parse_scene(base, source)  # the scene part, valid by itself
+    scene = parse_scene(base, source, folder)  # the scene part, valid by itself
     if table is None:
         raise ValueError(f"{source}: [sweep]: missing; a sweep spec maps dotted scene keys to values, "
                          'such as [sweep] "hub.final_rate" = [1.0, 2.0]')
@@ -150,7 +158,7 @@ def parse_sweep(data: dict[str, Any], source: str = "<sweep>") -> SweepSpec:
         _check_size(axes)
     except ValueError as error:
         raise ValueError(f"{source}: {error}") from None
-    spec = SweepSpec(name=scene.name, source=source, axes=axes, points=(), base=base)
+    spec = SweepSpec(name=scene.name, source=source, axes=axes, points=(), base=base, folder=folder)
     shape = [len(values) for _, values in axes]
     count = math.prod(shape)
     width = len(str(count - 1))
@@ -169,7 +177,7 @@ def parse_sweep(data: dict[str, Any], source: str = "<sweep>") -> SweepSpec:
         except ValueError as error:
             raise _at_point(source, index, values, error) from None
         points[index] = SweepPoint(index, values, point)
-    return SweepSpec(name=scene.name, source=source, axes=axes, points=tuple(points), base=base)
+    return SweepSpec(name=scene.name, source=source, axes=axes, points=tuple(points), base=base, folder=folder)
 
 
 def _at_point(source: str, index: int, values: dict[str, Any], error: ValueError) -> ValueError:
@@ -276,6 +284,8 @@ def _identity(value: Any) -> Any:
     """A hashable stand-in for a typed value, equal for values that are the same scene value."""
     if isinstance(value, list):
         return tuple(_identity(item) for item in value)
+    if isinstance(value, dict):
+        return tuple(sorted((key, _identity(item)) for key, item in value.items()))
     return value + 0.0 if isinstance(value, float) else value  # -0.0 is 0.0
 
 

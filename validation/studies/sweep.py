@@ -124,7 +124,7 @@ class SweepRecord:
         """The record of ``to_json``'s text; the spec is validated again (``parse_sweep``)."""
         data = json.loads(text)
         given = data["spec"]
-        spec = parse_sweep({**given["scene"], "sweep": given["sweep"]}, given["source"])
+        spec = parse_sweep({**given["scene"], "sweep": given["sweep"]}, given["source"], given.get("folder"))
         return cls(spec, tuple(SweepRow.from_columns(row, spec.keys) for row in data["rows"]), data["versions"])
 
 
