@@ -73,7 +73,7 @@ def _limited(secants: np.ndarray, slopes: np.ndarray, factor: float = HYMAN) -> 
     ``secants`` turn or rest, else of their sign and at most ``factor`` times the smaller."""
     left, right = np.r_[secants[0], secants], np.r_[secants, secants[-1]]
     sign = np.sign(right)
-    same = (left * right) > 0
+    same = np.sign(left) * np.sign(right) > 0
     bound = np.inf if math.isinf(factor) else factor * np.minimum(np.abs(left), np.abs(right))
     return np.where(same, sign * np.minimum(np.maximum(sign * slopes, 0.0), bound), 0.0)
 
@@ -144,7 +144,7 @@ def _angle_table(t: np.ndarray, y: np.ndarray) -> tuple[PPoly, PPoly]:
     h0, h1 = t[1] - t[0], t[2] - t[1]
     slopes[0] = ((2 * h0 + h1) * secants[0] - h0 * secants[1]) / (h0 + h1)
     rate = _limited(secants, slopes, math.inf)  # _monotone bounds them
-    rest = np.r_[secants[0], secants] * np.r_[secants, secants[-1]] == 0.0
+    rest = (np.r_[secants[0], secants] == 0.0) | (np.r_[secants, secants[-1]] == 0.0)
     accel = np.where(rest, 0.0, spline.derivative(2)(t))
     # where the rate is zero at a turn (or a start from rest) the rate leaves zero with the sign
     # of the next difference, so its slope has that sign too
@@ -234,8 +234,11 @@ class TableProfile:
 
     @property
     def max_rate(self) -> float:
-        """Largest |theta_dot|: at the rows and the zeros of the acceleration between them (an
-        interval where the acceleration is identically zero has no root: scipy gives NaN)."""
+        """Largest |theta_dot|: the rows' (a rate table: monotone between rows), or at the rows
+        and the zeros of the acceleration between them (an interval where the acceleration is
+        identically zero, at rest, has no root: scipy gives NaN there)."""
+        if self.column == "rate":
+            return float(np.abs(self.values).max())
         roots = self._splines[2].roots(extrapolate=False)
         candidates = np.r_[np.asarray(self.time), roots[np.isfinite(roots)]]
         return float(np.abs(self._splines[1](candidates)).max())

@@ -166,5 +166,5 @@ def test_a_steep_table_is_warned_about(tmp_path):
         load_scene(path)
     messages = [str(w.message) for w in caught]
     assert any("under 0.1 of the beam's first period" in m for m in messages), messages
-    # the interpolant keeps the rows' range: no overshoot of the jump (the old spline's 2.3 rad/s)
+    # the interpolant keeps the rows' range: no overshoot of the jump (the former cubic spline reached 1187 rad/s)
     assert load_scene(path).hub.motion().max_rate == 2.0
