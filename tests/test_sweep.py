@@ -378,3 +378,49 @@ def test_a_ratio_map_is_centred_on_one_and_its_labels_read_and_keep_clear_of_the
         assert (max(ink, cell) + 0.05) / (min(ink, cell) + 0.05) >= 4.5, text.get_text()
         box = ax.transData.inverted().transform(text.get_window_extent(renderer))
         assert sweep_plots._clearance(line, box) > 0.0, text.get_text()
+
+
+def _rate_rows(folder: Path, name: str, top: float) -> None:
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / name).write_text(f"time,rate\n0,0\n1,{top / 2}\n2,{top}\n3,{top}\n")
+
+
+def test_a_sweep_reads_its_tables_from_beside_the_spec_wherever_it_is_started(tmp_path, monkeypatch):
+    """The same rows from the spec's folder and from another one that holds a decoy a.csv (the
+    working folder once won); the swept hub.table too is read from beside the spec."""
+    here, elsewhere = tmp_path / "spec", tmp_path / "elsewhere"
+    _rate_rows(here, "a.csv", 1.0)
+    _rate_rows(here, "b.csv", 0.5)
+    _rate_rows(elsewhere, "a.csv", 2.0)
+    hub = {"final_rate": None, "ramp_time": None, "profile": "table", "table": "a.csv"}
+    spec = write_sweep_spec(here, "tables", {"hub.table": ["a.csv", "b.csv"]}, hub=hub)
+    frames = []
+    for folder in (here, elsewhere):
+        monkeypatch.chdir(folder)
+        out = tmp_path / f"out-{folder.name}"
+        assert main(["sweep", str(spec), "--workers", "1", "--store", str(tmp_path / f"store-{folder.name}"),
+                     "--out", str(out)]) == 0
+        frames.append(pd.read_csv(out / "tables" / "sweep.csv"))
+    pd.testing.assert_series_equal(frames[0]["max_abs_tip_transverse_m"], frames[1]["max_abs_tip_transverse_m"])
+    assert list(frames[1]["hub.table"]) == ["a.csv", "b.csv"]
+    peaks = frames[0]["max_abs_tip_transverse_m"]
+    assert peaks[0] > 1.5 * peaks[1] > 0  # the two tables are two motions: the spec's, not the decoy
+    record = SweepRecord.from_json((tmp_path / "out-elsewhere" / "tables" / "sweep.json").read_text())
+    assert record.spec.points[1].scene.hub.samples[2][-1] == 0.5  # read back from beside the spec too
+
+
+def test_a_sweep_over_phases_runs_and_shows_them_in_its_rows(tmp_path, capsys):
+    phases = [[{"rate": 1.0, "ramp": 1.0, "hold": 0.0}], [{"rate": 0.5, "ramp": 1.0, "hold": 0.0}]]
+    hub = {"final_rate": None, "ramp_time": None, "profile": "phases", "phases": phases[0]}
+    spec = write_sweep_spec(tmp_path, "phased", {"hub.phases": phases}, hub=hub, run={"end_time": 2.0})
+    out = tmp_path / "out"
+    assert main(["sweep", str(spec), "--workers", "1", "--store", str(tmp_path / "store"), "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "[{rate = 1, ramp = 1, hold = 0}]" in printed and "[{rate = 0.5, ramp = 1, hold = 0}]" in printed
+    frame = pd.read_csv(out / "phased" / "sweep.csv")
+    assert [json.loads(value) for value in frame["hub.phases"]] == phases
+    assert list(frame["status"]) == ["ok", "ok"] and frame["max_abs_tip_transverse_m"][0] > frame[
+        "max_abs_tip_transverse_m"][1] > 0
+    same = write_sweep_spec(tmp_path, "twice", {"hub.phases": [phases[0], phases[0]]}, hub=hub)
+    with pytest.raises(ValueError, match=r"sweep\.hub\.phases = .*: lists .* twice; each value once"):
+        load_sweep(same)
