@@ -270,7 +270,7 @@ SCENE_KEYS: list[tuple[tuple[str, ...], str]] = [
      'w_f (the constant rate for `"constant"`; 0 for a spin-down); the rate the profile starts from'),
     (("hub.ramp_time",), "t_f of the spin-up or spin-down"),
     (("hub.angle", "hub.slew_time", "hub.phases", "hub.table"), "slew: rest to rest through "
-     "the angle; phases: `[{rate, ramp, hold}, ...]`; table: a CSV `time,rate` or `time,angle` beside the scene"),
+     "the angle; phases: `[{rate, ramp, hold}, ...]`; table: a CSV `time,rate` or `time,angle` beside the scene (shape-preserving, held after its last row)"),
     (("hub.drive", "hub.inertia", "hub.torque", "hub.torque_time", "hub.torque_table"),
      '`"torque"`: the hub\'s angle an unknown, J_hub turned by τ until t_τ or a CSV `time,torque` '
      "([derivation](docs/free-hub.md))"),

@@ -9,16 +9,18 @@ through the rows and its rate keeps the angle's monotonicity).
 * ``column="rate"``: theta_dot is the cubic Hermite interpolant of the rates whose slopes at
   the rows are the not-a-knot cubic spline's, limited as Hyman does (zero where the rows turn
   or rest, at most three times the neighbouring differences, so each interval is monotone):
-  fourth order in the row spacing where the rates are smooth and monotone, third near their
-  extrema; theta_dot is C1 (the acceleration continuous, piecewise quadratic) and theta its
-  exact antiderivative.
+  fourth order in the row spacing where the rates are smooth and monotone, lower near their
+  extrema (capped at the rows' values there); theta_dot is C1 (the acceleration continuous,
+  piecewise quadratic) and theta its exact antiderivative.
 * ``column="angle"``: theta is a quintic Hermite interpolant (C2: the acceleration
   continuous, piecewise cubic) whose rates and accelerations at the rows are the not-a-knot
-  quintic spline's, zero where the angles turn or rest, and reduced where needed until the
-  rate has the sign of the angle's change on every interval (``_monotone``).
+  quintic spline's (the first row's rate the one-sided three-point difference: zero for any
+  start from rest, theta ~ t^p with p >= 2), zero where the angles turn or rest, and reduced
+  where needed until the rate has the sign of the angle's change on every interval
+  (``_monotone``).
 
-End conditions come from the rows (the splines' own), except at the last row, whose
-acceleration is zero so that the hold after it is continuous: after the last row the hub
+End conditions come from the rows, except at the last row, whose acceleration is zero so that
+the hold after it is continuous: after the last row the hub
 keeps the last row's rate (a rate table) or the angle's rate there (an angle table: zero,
 at rest, when its last two rows are equal; the rate its last rows move at otherwise), at
 zero acceleration. The first row must be at t = 0. A table may hold features as short as
