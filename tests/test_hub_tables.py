@@ -159,3 +159,18 @@ def test_a_table_keeps_its_shape(table):
     if column == "rate":
         assert hub.max_rate == float(np.abs(y).max())
     assert math.isfinite(scales.scales(BeamParameters(), hub).step_bound)
+
+
+@pytest.mark.parametrize("command", [["run", "--models", "rsm"], ["campbell", "--rates", "0,1", "--models", "rsm",
+                                                                    "--modes", "1", "--json"]])
+def test_run_and_campbell_read_a_table_from_beside_the_scene(tmp_path, monkeypatch, command):
+    from validation.cli import main
+
+    here, elsewhere = tmp_path / "scene", tmp_path / "elsewhere"
+    here.mkdir(), elsewhere.mkdir()
+    (here / "a.csv").write_text("time,rate\n0,0\n1,0.5\n2,1\n3,1\n")
+    path = here / "s.toml"
+    path.write_text('name = "beside"\n[hub]\nprofile = "table"\ntable = "a.csv"\n[run]\nend_time = 2.0\nverify = false\n')
+    monkeypatch.chdir(elsewhere)  # no a.csv here
+    name, *options = command
+    assert main([name, str(path), *options, "--store", str(tmp_path / "store"), "--out", str(tmp_path / "out")]) == 0
