@@ -419,6 +419,8 @@ def test_a_sweep_over_phases_runs_and_shows_them_in_its_rows(tmp_path, capsys):
     assert "[{rate = 1, ramp = 1, hold = 0}]" in printed and "[{rate = 0.5, ramp = 1, hold = 0}]" in printed
     frame = pd.read_csv(out / "phased" / "sweep.csv")
     assert [json.loads(value) for value in frame["hub.phases"]] == phases
+    record = SweepRecord.from_json((out / "phased" / "sweep.json").read_text())
+    assert [point.values["hub.phases"] for point in record.spec.points] == phases
     assert list(frame["status"]) == ["ok", "ok"] and frame["max_abs_tip_transverse_m"][0] > frame[
         "max_abs_tip_transverse_m"][1] > 0
     same = write_sweep_spec(tmp_path, "twice", {"hub.phases": [phases[0], phases[0]]}, hub=hub)
