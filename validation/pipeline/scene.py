@@ -59,8 +59,8 @@ SHAPE = "shape"
 SHAPE_POINTS = 21
 
 
-#: Paper defaults of ``[hub]`` and ``[run]`` (Fig. 4, w_f = 2 rad/s); [beam] defaults
-#: come from ``BeamParameters``.
+#: Paper default of ``[run]`` (Fig. 4); [hub]'s are in ``scene_scales``, [beam]'s come from
+#: ``BeamParameters``.
 DEFAULT_END_TIME = 30.0
 #: A run counts as verified when its estimated error is within 1 % of the peak.
 DEFAULT_VERIFY_BOUND = 1e-2
