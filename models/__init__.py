@@ -127,6 +127,9 @@ def simulate(name: str, beam: BeamParameters, hub: HubProfile, end_time: float, 
         and rate, status (``ok``, ``diverged``, ``failed``), cost and solver statistics (a
         torque-driven run's angular-momentum and energy balances, ``hub_torque.balances``).
     """
+    # a beam built with the deprecated BeamParameters(segments=...) keeps its n for one release
+    allowed = model_options(name) if beam.legacy_options else ()
+    options = {k: v for k, v in beam.legacy_options.items() if k in allowed} | options
     return _model_module(name, options).simulate(beam, hub, end_time, output_step, **options)
 
 

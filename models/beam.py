@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import warnings
+from dataclasses import InitVar, dataclass
 
-from models._checks import require_finite, require_magnitude
+from models._checks import require_finite, require_int, require_magnitude
 
 _UNITS = {"length": "m", "density": "kg/m^3", "area": "m^2", "youngs_modulus": "N/m^2",
           "second_moment": "m^4", "hub_radius": "m", "tip_mass": "kg"}
@@ -44,6 +45,11 @@ class BeamParameters:
         Timoshenko's shear coefficient kappa, 0 < kappa <= 1, default 5/6 (a rectangle). The
         Euler-Bernoulli models (all but ``beam2d``) use neither; on the paper's slender beam
         (L / sqrt(I / A) = 750) shear changes the first frequency by a few 1e-6.
+    segments, elements : int, optional
+        Deprecated (removed without notice in a98f901; kept for one release with a
+        FutureWarning): the discretisation is an option of ``models.simulate``. A beam built
+        with them carries the value, and ``simulate`` uses it where its own option of that name
+        is not given and the model takes it (``legacy_options``); ``dataclasses.replace`` drops it.
     """
 
     length: float = 8.0
@@ -55,9 +61,21 @@ class BeamParameters:
     tip_mass: float = 0.0
     poisson_ratio: float = 0.33
     shear_coefficient: float = 5.0 / 6.0
+    segments: InitVar[int | None] = None
+    elements: InitVar[int | None] = None
 
-    def __post_init__(self) -> None:
+    def __post_init__(self, segments: int | None, elements: int | None) -> None:
         name = type(self).__name__
+        legacy = {}
+        for option, value in (("segments", segments), ("elements", elements)):
+            if value is not None:
+                legacy[option] = require_int(name, option, value, low=1)
+                warnings.warn(
+                    f"{name}({option}={value!r}) is deprecated and will be removed in the next release: pass "
+                    f"{option}={value!r} to models.simulate instead; until then simulate uses the beam's "
+                    f"{option} where its own {option} option is not given", FutureWarning, stacklevel=3)
+        # not a field: equality, hashing and asdict (the store's key) see the physics only
+        object.__setattr__(self, "_legacy_options", legacy)
         for field in ("length", "density", "area", "youngs_modulus", "second_moment", "hub_radius", "tip_mass"):
             zero = field in ("hub_radius", "tip_mass")
             value = require_magnitude(name, field, getattr(self, field), _UNITS[field], zero=zero)
@@ -100,6 +118,18 @@ class BeamParameters:
     def rotary_inertia(self) -> float:
         """rho I_z, kg m (rotary inertia per length)."""
         return self.density * self.second_moment
+
+    @property
+    def legacy_options(self) -> dict[str, int]:
+        """The deprecated ``segments`` and ``elements`` this beam was built with (option -> value)."""
+        return dict(self._legacy_options)
+
+    @property
+    def slenderness(self) -> float:
+        """Deprecated (removed without notice in 84c4667): L / sqrt(I_z / A), with a FutureWarning."""
+        warnings.warn("BeamParameters.slenderness is deprecated and will be removed in the next release: use "
+                      "beam.length / math.sqrt(beam.second_moment / beam.area)", FutureWarning, stacklevel=2)
+        return self.length / (self.second_moment / self.area) ** 0.5
 
     @property
     def beam_mass(self) -> float:

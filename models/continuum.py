@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import brentq
 
+from models._deprecated import renamed
 from models.beam import BeamParameters
 
 
@@ -43,3 +44,7 @@ def critical_rate(beam: BeamParameters) -> float:
     """Continuum critical hub rate theta'_cr = omega_1 of the non-rotating beam, rad/s."""
     lam = first_eigenvalue(beam.tip_mass / beam.beam_mass)
     return lam**2 * float(np.sqrt(beam.bending_stiffness / (beam.mass_per_length * beam.length**4)))
+
+
+#: The former name (before a0cc94b), kept for one release with a FutureWarning.
+critical_speed = renamed("models.continuum.critical_speed", critical_rate, "a0cc94b")

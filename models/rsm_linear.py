@@ -35,6 +35,7 @@ from scipy.sparse.linalg import eigs, eigsh
 
 from models import rsm_free_hub, rsm_reduced, scales
 from models._checks import require_range
+from models._deprecated import renamed
 from models._threads import single_blas_thread
 from models.beam import BeamParameters
 from models.hub import HubProfile, piece_after
@@ -495,3 +496,7 @@ def _check_fraction(field: str, value: float, *, low: float, high_inclusive: boo
     value = require_range("simulate", field, value, low=low, low_inclusive=False, what=allowed)
     if value > 1 or (value == 1 and not high_inclusive):
         raise ValueError(f"simulate.{field} = {value!r}: must be {allowed}")
+
+
+#: The former name (before a0cc94b), kept for one release with a FutureWarning.
+critical_speed = renamed("models.rsm_linear.critical_speed", critical_rate, "a0cc94b")
