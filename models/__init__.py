@@ -127,10 +127,17 @@ def simulate(name: str, beam: BeamParameters, hub: HubProfile, end_time: float, 
         and rate, status (``ok``, ``diverged``, ``failed``), cost and solver statistics (a
         torque-driven run's angular-momentum and energy balances, ``hub_torque.balances``).
     """
-    # a beam built with the deprecated BeamParameters(segments=...) keeps its n for one release
-    allowed = model_options(name) if beam.legacy_options else ()
-    options = {k: v for k, v in beam.legacy_options.items() if k in allowed} | options
+    options = _legacy_options(name, beam) | options
     return _model_module(name, options).simulate(beam, hub, end_time, output_step, **options)
+
+
+def _legacy_options(name: str, beam: BeamParameters) -> dict:
+    """The deprecated ``BeamParameters(segments=..., elements=...)`` that model ``name`` takes
+    (kept for one release: a beam built with them is simulated as before)."""
+    if not beam.legacy_options:
+        return {}
+    allowed = model_options(name)
+    return {option: value for option, value in beam.legacy_options.items() if option in allowed}
 
 
 def _model_module(name: str, options: dict) -> ModuleType:
