@@ -65,8 +65,7 @@ def simulate(name: str, beam: BeamParameters, hub: HubProfile, end_time: float, 
         ``TableProfile``), or a hub of inertia J_hub driven by a torque (``TorqueHub``: theta an
         unknown; not in the floating frame; the linear models by Radau, docs/free-hub.md).
     end_time, output_step : float
-        Simulated time and output interval, s (0 < output_step <= end_time); output_step
-        None: from the physics of the run (``models.scales``).
+        Simulated time and output interval, s (0 < output_step <= end_time); None: from the physics.
     **options
         Flat keywords, as ``scipy.integrate.solve_ivp`` takes them; an unknown one is a
         ValueError, one the chosen method does not use is warned about.
