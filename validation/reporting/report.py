@@ -4,7 +4,10 @@ It asks the runner for every scene's results and the studies' runs (the results 
 reuses what exists), draws the figures, and writes ``index.html`` (self-contained, figures
 inline), ``README.md`` (figures as PNG files beside it) and the data behind every figure as
 CSV, all byte-identical whenever the results are; the wall times, which are not, go to
-``timings.csv`` (``validation.reporting.timings``). Every file is written atomically; the
+``timings.csv`` (``validation.reporting.timings``). A file already in the folder whose numbers the
+regenerated one matches within tolerance is kept as it is (``validation.reporting.baseline``: the
+last digits of the linear models follow the processor's BLAS kernel); ``check`` compares only and
+names what moved. Every file is written atomically; the
 report never runs a solver itself, and the benchmark section shows a bench.json measured by
 ``python -m validation bench``.
 """
@@ -13,7 +16,7 @@ from __future__ import annotations
 
 import os
 import time
-from dataclasses import asdict
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
@@ -22,14 +25,15 @@ import pandas as pd
 from validation.pipeline.runner import ModelRun, Runner
 from validation.pipeline.scene import Scene, bundled_names, check_unique_names, load_scene
 from validation.pipeline.summary import NO_ESTIMATE, SceneResults, largest_estimate, timeseries_frame
-from validation.pipeline.verification import ORDER_BAND, SAFETY_FACTOR, SAFETY_FACTOR_NO_ORDER
-from validation.reporting import figures, palette
+from validation.reporting import figures
+from validation.reporting.baseline import Move, Tolerances, settle
 from validation.reporting.parting import PARTING_FILE, parting_section
 from validation.reporting.bench import (
     SCALING_FIGURE, bench_figures, figure_files, read_bench, rows_frame, verdict, work_precision_figure,
 )
 from validation.reporting.render import Section, file_link, html_page, markdown, significant
 from validation.reporting.timings import TIMINGS_FILE, timings_frame
+from validation.reporting.trust import reading_sections, trust_sections
 from validation.studies.bench.records import BenchRecord, Throughput
 from validation.studies.convergence import SCENE as CONVERGENCE_SCENE, convergence_tables
 from validation.studies.parting import SCENE as PARTING_SCENE, partings
@@ -63,53 +67,6 @@ spin-up (w_f ≪ θ̇_cr) does it agree with the others. The axial tip motion of
 dominated by the shortening of the bent beam (about −∫ w′²/2 dx), which the linear model,
 with only the centrifugal stretch, does not have.
 """
-
-
-#: What each model is, one line each (README.md's table of models says where its code is).
-MODELS = {
-    "rsm": "the paper's linear rigid segment model, eq. (28): n + 1 rigid segments and springs, linearised "
-           "in the turning frame; no geometric stiffening, so it turns unstable at θ̇_cr",
-    "rsm-stiffened": "the same plus the geometric stiffness of the centrifugal tension (first-order)",
-    "chain": "the same segment chain as Exudyn rigid bodies and spring-dampers, exact geometry (nonlinear)",
-    "ancf": "Exudyn ANCF cable elements, a geometrically exact continuum beam (nonlinear)",
-    "beam2d": "Exudyn's geometrically exact (Simo-Reissner) beam, with shear, rotary inertia and stretch",
-    "ffrf": "Exudyn's floating frame of reference with linear clamped modes (no geometric stiffening)",
-    "ffrf-stiffened": "the same plus the geometric stiffness of the tension in modal coordinates",
-}
-
-
-def _reading_sections() -> list[Section]:
-    """What the report compares and how to read its trust columns (the code's own constants)."""
-    models = pd.DataFrame([{"model": name, "colour in the figures": style["color"].removeprefix("tab:"),
-                            "what it is": MODELS[name]} for name, style in palette.MODEL_STYLE.items()])
-    low, high = ORDER_BAND
-    compared = (
-        "Every scene (a beam, a hub motion, a time span) is run by each of these models, and the runs are "
-        "compared with each other and, where there is one, with the closed-form continuum beam. A model keeps "
-        "its colour in every figure; a difference “A − B” of two models is drawn in A's colour with B's line "
-        "style."
-    )
-    trust = (
-        "Three things say how far to trust a number, and they are kept apart. **Estimated error**: the "
-        "numerical error of the run itself, relative to its peak (largest over the scene's outputs), from the "
-        "run's own companion runs, not from another model: each discretisation knob (time step, segments n, "
-        "ANCF elements, Radau tolerance, modal basis) is run at three levels a constant ratio r apart; in the "
-        "asymptotic range (the levels converge monotonically, the observed order p = ln(e32 / e21) / ln r "
-        f"within {low:g} to {high:g} times the knob's formal order) the error is Roache's grid convergence "
-        f"index F_s e21 / (r^p − 1), safety factor F_s = {SAFETY_FACTOR:g} ({SAFETY_FACTOR_NO_ORDER:g} for a "
-        "knob without a formal order), summed over the knobs (validation/pipeline/verification.py; with a "
-        "`run.tolerance`, from the accuracy search that chose the settings). Outside that range there is no "
-        "estimate, and the scene's text says why."
-        "\n\n**Verified**: *yes* when every output's estimated error is within the scene's "
-        "`run.verify_bound` of the peak; *NO* when it exceeds it or there is none (do not trust that run to "
-        "that bound); *not checked* when the scene asks for no estimate."
-        "\n\n**Model-form difference**: how far two formulations of the beam differ (the difference figures, "
-        "the column “largest |Δη_B| to another model”). It is not numerical error: where both runs are "
-        "verified, a difference well beyond their estimated errors is what the models assume (geometric "
-        "stiffening or not, shear, exact or linearised geometry); and two models that agree have not verified "
-        "each other (they may share a setting)."
-    )
-    return [Section("What is compared and how to read trust", compared, models), Section("", trust)]
 
 
 #: The lesson's folder relative to the report's (``python -m validation lesson`` writes it there).
@@ -168,6 +125,8 @@ def summary_rows(results: list[SceneResults]) -> pd.DataFrame:
                     "model": name,
                     "status": model["status"],
                     "diverged_at_s": model["diverged_at"],
+                    # added to summary.json by the divergence verification; None before it
+                    "diverged_at_error_s": model.get("diverged_at_error"),
                     "max_abs_tip_transverse_m": model.get("max_abs_tip_transverse"),
                     "max_abs_tip_axial_m": model.get("max_abs_tip_axial"),
                     "largest_difference_m": max(pair_max.values()) if pair_max else None,
@@ -224,6 +183,7 @@ _HEADERS = {
     "paper": "θ̇_cr, paper [rad/s]", "continuum": "θ̇_cr, continuum [rad/s]",
     "suite_minus_paper": "suite − paper [rad/s]", "suite_minus_continuum": "suite − continuum [rad/s]",
     "scene": "scene", "model": "model", "status": "status", "diverged_at_s": "diverged at [s]",
+    "diverged_at_error_s": "its estimated error [s]",
     "max_abs_tip_transverse_m": "max |η_B| [m]", "max_abs_tip_axial_m": "max |ξ_B − ξ_B(0)| [m]",
     "largest_difference_m": "largest |Δη_B| to another model [m]", "wall_time_s": "solve wall time [s]",
     "steps": "steps", "configuration": "configuration", "refined_to": "refined (plan->run)", "estimated_error": "estimated error (of the peak)",
@@ -249,7 +209,7 @@ def _sections(results: list[SceneResults], convergence: dict[str, pd.DataFrame],
     pngs: dict[str, bytes] = {}
     csvs: dict[str, str] = {}
     sections: list[Section] = []
-    for made in ((_reading_sections(), {}, {}), _summary_section(results), _critical_sections(),
+    for made in ((reading_sections(), {}, {}), (trust_sections(results), {}, {}), _summary_section(results), _critical_sections(),
                  *(_scene_sections(item) for item in results), _convergence_sections(convergence, scene_name)):
         sections += made[0]
         pngs |= made[1]
@@ -321,7 +281,7 @@ def _scene_sections(item: SceneResults) -> tuple[list[Section], dict[str, bytes]
 #: The summary table's columns as shown: what says how far to trust a run beside the scene and
 #: the model, so a page of common width shows them without scrolling; summary.csv keeps its order.
 SUMMARY_COLUMNS = ("scene", "model", "status", "verified", "estimated_error", "largest_difference_m", "refined_to",
-                   "divergence", "diverged_at_s", "max_abs_tip_transverse_m", "max_abs_tip_axial_m", "configuration",
+                   "divergence", "diverged_at_s", "diverged_at_error_s", "max_abs_tip_transverse_m", "max_abs_tip_axial_m", "configuration",
                    "steps", "newton_failures", "step_reductions")
 
 
@@ -340,7 +300,7 @@ def _summary_section(results: list[SceneResults]) -> tuple[list[Section], dict[s
     section = Section(
         "Summary of all runs",
         "Per scene and model: status (for a divergence whether it is the linear model's physical instability "
-        "or numerical), verified, the estimated error (relative to the peak, largest over the scene's outputs), "
+        "or numerical, with the divergence time and its estimated error), verified, the estimated error (relative to the peak, largest over the scene's outputs), "
         "the largest |η_B| difference to another model (model-form, see above), peak |η_B| and "
         "|ξ_B − ξ_B(0)|, the configuration run and the knobs it was refined in from the plan's (`n 20->40`), steps, and the Exudyn models' Newton failures and step "
         f"reductions. Data: {file_link('summary.csv')}. The solve wall times are in {file_link(TIMINGS_FILE)}, "
@@ -508,10 +468,25 @@ def _throughput_section(data: Throughput) -> Section:
     )
 
 
-def write_report(out: str | os.PathLike, *, scenes: list[Scene] | None = None,
-                 runner: Runner | None = None, show_progress: bool = False,
-                 bench: str | os.PathLike | None = None, convergence_scene: Scene | None = None) -> Path:
-    """Make the report in ``out`` from the runner's results; return the folder.
+@dataclass(frozen=True)
+class Report:
+    """A report built into ``path``: ``moves``, the files that moved beyond tolerance from the
+    report already there (``baseline.Move``; with ``check``, nothing was written)."""
+
+    path: Path
+    moves: tuple[Move, ...]
+
+
+def write_report(out: str | os.PathLike, **options) -> Path:
+    """``make_report(out, **options).path``."""
+    return make_report(out, **options).path
+
+
+def make_report(out: str | os.PathLike, *, scenes: list[Scene] | None = None, runner: Runner | None = None,
+                show_progress: bool = False, bench: str | os.PathLike | None = None,
+                convergence_scene: Scene | None = None, check: bool = False) -> Report:
+    """Make the report in ``out`` from the runner's results, keeping each file already there that
+    did not move beyond tolerance (``validation.reporting.baseline``).
 
     Parameters
     ----------
@@ -526,6 +501,8 @@ def write_report(out: str | os.PathLike, *, scenes: list[Scene] | None = None,
         bench.json of ``python -m validation bench`` to show; None: the report says there is none.
     convergence_scene : Scene, optional
         Scene of the convergence section; default the study's own (``studies.convergence``).
+    check : bool
+        Write nothing: only compare the regenerated report with the one in ``out``.
     """
     start = time.perf_counter()
     out = Path(out)
@@ -549,15 +526,34 @@ def write_report(out: str | os.PathLike, *, scenes: list[Scene] | None = None,
     bench_sections, bench_pngs = _bench_sections(bench_data, Path(link_folder).as_posix())
     sections += bench_sections
     pngs |= bench_pngs
-    prov = provenance()
-    for name, data in (pngs | csvs).items():
+    files, moves = _settled(folder, results, sections, pngs, csvs)
+    if check:
+        stale = set(folder.owned) - set(files) - {TIMINGS_FILE}
+        return Report(out, tuple(moves + [Move(name, "no longer written") for name in sorted(stale)]))
+    for name, data in files.items():
         folder.write(name, data)
-    folder.write("README.md", markdown(sections, prov))
-    folder.write("index.html", html_page(sections, pngs, prov))
     timings = timings_frame(results, time.perf_counter() - start, convergence, scene_name)
     folder.write(TIMINGS_FILE, timings.to_csv(index=False))
     folder.finish(remove_stale=True)
-    return out
+    return Report(out, tuple(moves))
+
+
+def _settled(folder: OutputFolder, results: list[SceneResults], sections: list[Section], pngs: dict[str, bytes],
+             csvs: dict[str, str]) -> tuple[dict[str, bytes | str], list[Move]]:
+    """Every file of the report as it is to be written, the folder's own where it did not move, and
+    the moves: data and figures first, then the pages drawn with the figures kept."""
+    tol = Tolerances.of(summary_rows(results), {item.scene.name: item.scene.run.verify_bound for item in results})
+    scenes, sources = {}, {"fig5_critical_rate.png": ("fig5_critical_rate.csv",)}
+    for item in results:
+        files = _scene_files(item.scene.name)
+        scenes |= {files["timeseries"]: item.scene.name, files["differences"]: item.scene.name}
+        sources |= {files["response"]: (files["timeseries"],), files["differences_figure"]: (files["differences"],)}
+    data, moves = settle(folder.path, folder.owned, pngs | csvs, tol, scenes=scenes, sources=sources)
+    kept = {name: data[name] for name in pngs}
+    prov = provenance()
+    pages, page_moves = settle(folder.path, folder.owned, {"README.md": markdown(sections, prov),
+                                                            "index.html": html_page(sections, kept, prov)}, tol)
+    return data | pages, moves + page_moves
 
 
 #: Files every report writes, besides those of its scenes (``_scene_files``) and its bench.
