@@ -82,7 +82,8 @@ def test_report_data_are_the_runs(report):
 def test_report_opens_with_what_it_compares_and_how_to_read_trust(report):
     page = (report / "index.html").read_text()
     headings = re.findall(r"<h2>(.*?)</h2>", page)
-    assert headings[:2] == ["1. What is compared and how to read trust", "2. Summary of all runs"]
+    assert headings[:3] == ["1. What is compared and how to read trust", "2. Trust, counted per model",
+                            "3. Summary of all runs"]
     opening = page[page.index(headings[0]):page.index(headings[1])]
     for words in ("<b>Estimated error</b>", "<b>Verified</b>", "<b>Model-form difference</b>",
                   "<code>run.verify_bound</code>", "observed order", "asymptotic range", "safety factor F_s = 1.25"):
@@ -92,7 +93,7 @@ def test_report_opens_with_what_it_compares_and_how_to_read_trust(report):
 
 
 def _summary_headers(page: str) -> list[str]:
-    table = page[page.index("2. Summary of all runs"):]
+    table = page[page.index("3. Summary of all runs"):]
     return re.findall(r"<th>(.*?)</th>", table[:table.index("</thead>")])
 
 
@@ -147,3 +148,52 @@ def test_two_builds_of_the_same_results_differ_only_in_their_timings(tmp_path):
     sources = {build: set(pd.read_csv(tmp_path / build / TIMINGS_FILE)["source"].dropna()) for build in builds}
     assert sources == {"computed": {"computed"}, "served": {"store"}, "forced": {"computed"}}
     assert f'"{TIMINGS_FILE}": "{VOLATILE}"' in computed[MANIFEST].decode()
+
+
+def test_check_keeps_what_did_not_move_and_names_what_did(tmp_path, monkeypatch, capsys):
+    """A fresh clone's `make report` leaves git status clean: a regenerated file within tolerance
+    of the folder's keeps its bytes, and `report --check` names a number that moved."""
+    from validation.cli import main
+    from validation.reporting import report as report_module
+    from validation.reporting.baseline import ERROR_FRACTION
+
+    wf4 = load_scene("fig4-wf4")
+    scene = replace(wf4, run=replace(wf4.run, models=("rsm",)))
+    window = load_scene("fig4-wf2")
+    window = replace(window, name="fig4-wf2-window", run=replace(window.run, end_time=0.2))
+    out, runner = tmp_path / "report", Runner.open(tmp_path / "store")
+    options = {"scenes": [scene], "runner": runner, "convergence_scene": window}
+    assert report_module.make_report(out, **options).moves == ()
+    assert report_module.make_report(out, check=True, **options).moves == ()
+    series = out / "fig4-wf4_timeseries.csv"
+    frame = pd.read_csv(series)
+    error = pd.read_csv(out / "summary.csv")["estimated_error"].iloc[0]
+    peak = frame["tip_transverse"].abs().max()
+    # as another processor's BLAS kernel leaves it: the last digits differ, the results do not
+    frame.loc[10, "tip_transverse"] += 1e-3 * ERROR_FRACTION * error * peak
+    frame.to_csv(series, index=False)
+    kept = series.read_bytes()
+    assert report_module.make_report(out, **options).moves == () and series.read_bytes() == kept
+    frame.loc[10, "tip_transverse"] += 3 * ERROR_FRACTION * error * peak  # a real move
+    frame.to_csv(series, index=False)
+    moves = report_module.make_report(out, check=True, **options).moves
+    assert [m.file for m in moves] == ["fig4-wf4_timeseries.csv"]  # the figure is what the results draw
+    assert moves[0].what.startswith(f"rsm at t = {frame['time'][10]:g} s tip_transverse:")
+    assert series.read_bytes() != kept  # --check writes nothing
+    assert report_module.make_report(out, **options).moves == moves  # rewritten from the results
+    assert report_module.make_report(out, check=True, **options).moves == ()
+    # the command: the moves printed, exit 1
+    monkeypatch.setattr(report_module, "make_report", lambda *a, **k: report_module.Report(out, moves))
+    assert main(["report", "--check", "--out", str(out), "--store", str(tmp_path / "store"), "fig4-wf4"]) == 1
+    assert "moved: fig4-wf4_timeseries.csv: rsm at t =" in capsys.readouterr().out
+
+
+def test_trust_counts_per_model(report):
+    text = (report / "README.md").read_text()
+    section = text[text.index("Trust, counted per model"):text.index("Summary of all runs")]
+    counts = pd.read_csv(report / "summary.csv")
+    assert "| model | runs | verified | not verified: estimate above the bound | not verified: no estimate |" in section
+    verified = int((counts["verified"] == "yes").sum())
+    assert f"| rsm | {len(counts)} | {verified} |" in section
+    headers = _summary_headers((report / "index.html").read_text())
+    assert headers[headers.index("diverged at [s]") + 1] == "its estimated error [s]"

@@ -89,6 +89,7 @@ def _frame(data: bytes | str) -> pd.DataFrame:
 
 
 def _moved(label: str, old, new, tolerance: float) -> str:
+    old, new = (value.item() if isinstance(value, np.generic) else value for value in (old, new))
     return f"{label}: {old!r} -> {new!r} (tolerance {tolerance:.2g})"
 
 

@@ -535,7 +535,7 @@ def make_report(out: str | os.PathLike, *, scenes: list[Scene] | None = None, ru
     timings = timings_frame(results, time.perf_counter() - start, convergence, scene_name)
     folder.write(TIMINGS_FILE, timings.to_csv(index=False))
     folder.finish(remove_stale=True)
-    return Report(out, tuple(moves))
+    return Report(out, tuple(moves) if folder.owned else ())  # a first report has nothing to move from
 
 
 def _settled(folder: OutputFolder, results: list[SceneResults], sections: list[Section], pngs: dict[str, bytes],

@@ -87,7 +87,7 @@ def _why(item: SceneResults, name: str, ratio: float | None) -> str:
 
 def trust_sections(results: list[SceneResults]) -> list[Section]:
     """Per model: runs verified, not verified with an estimate above the bound, without an estimate,
-    not checked; then each run of the second kind with what dominates its estimate and why."""
+    not checked; then each run not verified with what dominates its estimate and why."""
     counts, above = {}, []
     for item in results:
         for name, run in item.runs.items():
@@ -98,12 +98,14 @@ def trust_sections(results: list[SceneResults]) -> list[Section]:
                                                            "not checked"), 0))
             row["runs"] += 1
             row[kind] += 1
-            if kind == "above the bound":
+            if kind in ("above the bound", "no estimate"):
                 ratio = _peak_rate_ratio(item, name)
-                above.append({"scene": item.scene.name, "model": name, "estimated error": estimate,
+                reason = (run.verification or {}).get("reason", "").removeprefix("not verified: ")
+                above.append({"scene": item.scene.name, "model": name, "not verified": kind,
+                              "estimated error": estimate if kind == "above the bound" else None,
                               "bound": item.scene.run.verify_bound, "max θ̇ / θ̇_cr": ratio,
-                              "what dominates, what would meet the bound": run.advice or "-",
-                              "why": _why(item, name, ratio) or "-"})
+                              "what dominates, what would meet the bound": run.advice or reason or "-",
+                              "physics": _why(item, name, ratio) or "-"})
     table = pd.DataFrame([{"model": name} | row for name, row in counts.items()]).rename(columns={
         "above the bound": "not verified: estimate above the bound",
         "no estimate": "not verified: no estimate"})
@@ -115,7 +117,7 @@ def trust_sections(results: list[SceneResults]) -> list[Section]:
             + (" (there should be none)." if no_estimate else "."))
     sections = [Section("Trust, counted per model", text, table)]
     if above:
-        sections.append(Section("", "The runs not verified with an estimate above the bound, what dominates their "
-                                "estimate and, where the run shows it, the physics behind it.",
+        sections.append(Section("", "The runs not verified: the estimate above the bound, or none; what dominates "
+                                "(or why there is none) and, where the run shows it, the physics behind it.",
                                 significant(pd.DataFrame(above))))
     return sections
