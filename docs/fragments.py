@@ -362,7 +362,9 @@ COMMANDS = {
              "returned for {TIMEOUT_FLOOR_S} s plus {TIMEOUT_FACTOR} times the largest run's estimate; writes "
              "`DIR/<name>/sweep.csv` (columns: `validation/studies/sweep.py`), `sweep.json` and maps; default "
              "`DIR` is `results/sweeps/`",
-    "report": "the validation report (default `reports/`)",
+    "report": "the validation report (default `reports/`); a file already there whose numbers it reproduces within "
+              "tolerance (1% of each run's estimated error, design.md §8) is kept; `--check`: write nothing, name "
+              "each file that moved and its largest move, exit 1 on one",
     "bench": "work-precision benchmark: `bench.json`, `bench.csv`, `scaling.csv`, `calibration.json` (the cost "
              "estimate's seconds per step; `make bench` ships it); the full form judges the speed targets (exit 1 "
              "on a miss)",

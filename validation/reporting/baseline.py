@@ -3,7 +3,7 @@
 Two builds on one machine are byte-identical (figures, pages, series; with 1 worker or 2, from an
 empty store or a full one), but the linear models and the continuum's root take their last digits
 from the BLAS kernel the processor selects (OpenBLAS's OPENBLAS_CORETYPE: up to 1.5e-10 of the peak
-measured here, docs/design.md section 9), so on another machine the CSV files differ in their last
+measured here, docs/design.md "Reproducible reports"), so on another machine the CSV files differ in their last
 digits. As a regression baseline is compared (OpenFAST's r-test), a number is the same result when it
 lies within a tolerance derived from its run's estimated error: ``ERROR_FRACTION`` of it, never below
 ``ROUND_OFF`` of the peak. A file within tolerance everywhere keeps the folder's bytes (``settle``), so

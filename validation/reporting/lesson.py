@@ -31,7 +31,7 @@ from validation.pipeline.summary import SceneResults, timeseries_frame
 from validation.reporting import figures, palette
 from validation.reporting.campbell import points_frame
 from validation.reporting.render import Section, file_link, html_page, markdown, significant
-from validation.reporting.report import gather_with_progress, provenance
+from validation.reporting.report import gather_with_progress, provenance, settled
 from validation.reporting.timings import TIMINGS_FILE, timings_frame
 from validation.studies import campbell
 from validation.support.faults import EnvironmentFault
@@ -584,10 +584,12 @@ def write_lesson(out: str | Path, *, study: Study = FULL, runner: Runner | None 
         pngs |= made[1]
         files |= made[1] | made[2]
     sections.append(_exercises_section(scenes))
-    prov = provenance()
+    prov = provenance()  # a figure is kept while none of the lesson's data moved (baseline.settle)
+    files, _ = settled(folder, gathered, files, lambda kept: {
+        "README.md": markdown(sections, prov, TITLE, COMMAND), "index.html": html_page(sections, kept, prov, TITLE, COMMAND)},
+        scenes={"spin_up_timeseries.csv": scenes[SPIN_UP].name}, sources=dict.fromkeys(pngs, tuple(
+            name for name in files if name.endswith(".csv"))))
     files[TIMINGS_FILE] = timings_frame(gathered, time.perf_counter() - start).to_csv(index=False)
-    files["README.md"] = markdown(sections, prov, TITLE, COMMAND)
-    files["index.html"] = html_page(sections, pngs, prov, TITLE, COMMAND)
     if set(files) != set(LESSON_FILES):
         raise RuntimeError(f"lesson: LESSON_FILES does not list what the lesson makes: {sorted(set(files) ^ set(LESSON_FILES))}")
     for name, data in files.items():

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import os
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -540,20 +541,29 @@ def make_report(out: str | os.PathLike, *, scenes: list[Scene] | None = None, ru
 
 def _settled(folder: OutputFolder, results: list[SceneResults], sections: list[Section], pngs: dict[str, bytes],
              csvs: dict[str, str]) -> tuple[dict[str, bytes | str], list[Move]]:
-    """Every file of the report as it is to be written, the folder's own where it did not move, and
-    the moves: data and figures first, then the pages drawn with the figures kept."""
-    tol = Tolerances.of(summary_rows(results), {item.scene.name: item.scene.run.verify_bound for item in results})
+    """Every file of the report as it is to be written (``settled``) and the moves."""
     scenes, sources = {}, {"fig5_critical_rate.png": ("fig5_critical_rate.csv",)}
     for item in results:
         files = _scene_files(item.scene.name)
         scenes |= {files["timeseries"]: item.scene.name, files["differences"]: item.scene.name}
         sources |= {files["response"]: (files["timeseries"],), files["differences_figure"]: (files["differences"],)}
-    data, moves = settle(folder.path, folder.owned, pngs | csvs, tol, scenes=scenes, sources=sources)
-    kept = {name: data[name] for name in pngs}
     prov = provenance()
-    pages, page_moves = settle(folder.path, folder.owned, {"README.md": markdown(sections, prov),
-                                                            "index.html": html_page(sections, kept, prov)}, tol)
-    return data | pages, moves + page_moves
+    return settled(folder, results, pngs | csvs, lambda kept: {
+        "README.md": markdown(sections, prov), "index.html": html_page(sections, kept, prov)},
+        scenes=scenes, sources=sources)
+
+
+def settled(folder: OutputFolder, results: list[SceneResults], files: dict[str, bytes | str],
+            pages: Callable[[dict[str, bytes]], dict[str, str]], *, scenes: dict[str, str],
+            sources: dict[str, tuple[str, ...]]) -> tuple[dict[str, bytes | str], list[Move]]:
+    """A page's files as they are to be written, the folder's own where they did not move
+    (``baseline.settle``, tolerances from ``results``' runs), and the moves: the data and figures
+    first, then the pages (``pages(figures kept)``: name -> text) drawn with the figures kept."""
+    tol = Tolerances.of(summary_rows(results), {item.scene.name: item.scene.run.verify_bound for item in results})
+    data, moves = settle(folder.path, folder.owned, files, tol, scenes=scenes, sources=sources)
+    kept = {name: data[name] for name in files if Path(name).suffix in (".png", ".gif")}
+    texts, page_moves = settle(folder.path, folder.owned, pages(kept), tol)
+    return data | texts, moves + page_moves
 
 
 #: Files every report writes, besides those of its scenes (``_scene_files``) and its bench.
