@@ -882,6 +882,47 @@ def cmd_free_hub(args) -> None:
           "rigid rate: theta' at 30 s of the rigid beam, int tau dt / (J_hub + J_beam); divergence bound L = 8 m.")
 
 
+# --------------------------------------------------------------------------- blas-kernels
+
+#: OpenBLAS kernels measured against the first (``OPENBLAS_CORETYPE``; a processor selects one).
+KERNELS = ("Haswell", "SkylakeX", "Sandybridge")
+_KERNEL_RUN = """
+import sys, numpy as np
+from models import BeamParameters, SpinUp, simulate
+b, hub = BeamParameters(), SpinUp(float(sys.argv[2]), {ramp})
+r = simulate(sys.argv[1], b, hub, {end}, {step}, segments={n}, method="exact", rtol=1e-7, divergence_threshold=b.length)
+np.save(sys.argv[3], np.stack([r.tip_transverse, r.tip_axial]))
+"""
+
+
+def _kernel_series(model: str, final_rate: float, kernel: str, threads: int, folder: str) -> np.ndarray:
+    """The linear model's tip series on Fig. 4's spin-up, computed in a process with that kernel."""
+    import subprocess
+
+    path = os.path.join(folder, f"{model}-{final_rate}-{kernel}-{threads}.npy")
+    code = _KERNEL_RUN.format(ramp=FIG4_RAMP, end=FIG4_END, step=OUTPUT_STEP, n=SEGMENTS)
+    env = os.environ | {"OPENBLAS_CORETYPE": kernel, "OPENBLAS_NUM_THREADS": str(threads), "PYTHONPATH": str(ROOT)}
+    subprocess.run([sys.executable, "-c", code, model, str(final_rate), path], env=env, check=True)
+    return np.load(path)
+
+
+def cmd_blas_kernels(args) -> None:
+    """How far the linear models' series move with the BLAS kernel and thread count (docs/design.md
+    section 8: why a regenerated report is compared within tolerance, not byte for byte)."""
+    heading(f"Largest |y - y_{KERNELS[0]}| / max |y_{KERNELS[0]}| on SpinUp(w_f, 15 s), 30 s, n = 20, exact method")
+    rows = []
+    with tempfile.TemporaryDirectory() as folder:
+        for model in ("rsm", "rsm-stiffened"):
+            for final_rate in (1.0, 2.0):
+                base = _kernel_series(model, final_rate, KERNELS[0], 1, folder)
+                for kernel, threads in [(k, 1) for k in KERNELS[1:]] + [(KERNELS[0], 2)]:
+                    other = _kernel_series(model, final_rate, kernel, threads, folder)
+                    rows.append([model, f"{final_rate:g}", f"{kernel}, {threads} thread(s)"] + [
+                        f"{float(np.max(np.abs(other[k] - base[k])) / np.max(np.abs(base[k]))):.1e}" for k in (0, 1)])
+    table(["model", "w_f [rad/s]", "against", "eta_B", "xi_B"], rows,
+          f"against {KERNELS[0]} with 1 thread; 0.0e+00: bit for bit the same.")
+
+
 COMMANDS = {
     "exudyn-settings": cmd_exudyn_settings,
     "references": cmd_references,
@@ -897,6 +938,7 @@ COMMANDS = {
     "formulations": cmd_formulations,
     "stocky": cmd_stocky,
     "free-hub": cmd_free_hub,
+    "blas-kernels": cmd_blas_kernels,
 }
 
 
@@ -961,6 +1003,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("free-hub", parents=[common],
                    help="the zero-order model past theta'_cr on a torque-driven hub, against rsm-stiffened and the "
                    "chain (about 10 minutes)")
+    sub.add_parser("blas-kernels", parents=[common],
+                   help="how far the linear models' series move with OpenBLAS's kernel and thread count (a minute)")
     p = sub.add_parser("all", parents=[common], help="every subcommand above, in order")
     p.set_defaults(cases=12, store=None, section=None, full_window=3.0, window=(1.0, 3.0), long_run=True,
                    abrupt_window=1.5)

@@ -26,8 +26,8 @@ import pandas as pd
 #: the same result: far below what the estimate resolves, yet a change of a few hundredths of the
 #: error bar is reported.
 ERROR_FRACTION = 0.01
-#: Nor is a difference below this fraction of the peak a move, whatever the estimate: 70 times the
-#: largest spread measured between BLAS kernels (1.5e-10 of the peak, rsm-stiffened on fig4-wf2).
+#: Nor is a difference below this fraction of the peak a move, whatever the estimate: 27 times the
+#: largest spread measured between BLAS kernels (3.7e-10 of the peak, docs/data/blas-kernels.json).
 ROUND_OFF = 1e-8
 #: Summary columns that count (exact), and those that are errors (within ERROR_FRACTION of themselves).
 _COUNTS = ("steps", "newton_failures", "step_reductions")
