@@ -194,6 +194,14 @@ def test_trust_counts_per_model(report):
     counts = pd.read_csv(report / "summary.csv")
     assert "| model | runs | verified | not verified: estimate above the bound | not verified: no estimate |" in section
     verified = int((counts["verified"] == "yes").sum())
-    assert f"| rsm | {len(counts)} | {verified} |" in section
+    above = int(((counts["verified"] == "NO") & counts["estimated_error"].notna()).sum())
+    none = int(((counts["verified"] == "NO") & counts["estimated_error"].isna()).sum())
+    unchecked = int((counts["verified"] == "not checked").sum())
+    assert f"| rsm | {len(counts)} | {verified} | {above} | {none} | {unchecked} |" in section
+    assert f"Runs without an estimate: {none}" in section
+    for row in counts[counts["verified"] == "NO"].itertuples():  # each run not verified is listed, with why
+        assert f"| {row.scene} | {row.model} | {'above the bound' if row.estimated_error == row.estimated_error else 'no estimate'} |" in section
+        if row.divergence == "physical":
+            assert "diverges physically past θ̇_cr" in section
     headers = _summary_headers((report / "index.html").read_text())
     assert headers[headers.index("diverged at [s]") + 1] == "its estimated error [s]"

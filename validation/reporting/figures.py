@@ -26,9 +26,11 @@ from validation.reporting.palette import CONTINUUM_STYLE  # noqa: E402
 
 
 def png(fig: Figure, dpi: int = 110) -> bytes:
-    """The PNG file of ``fig``; the figure is closed."""
+    """The PNG file of ``fig``, without the Matplotlib version in its metadata (so the bytes follow
+    the drawing, not the installed version: baseline.settle compares a figure without data by its
+    bytes); the figure is closed."""
     buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=dpi)
+    fig.savefig(buffer, format="png", dpi=dpi, metadata={"Software": None})
     plt.close(fig)
     return buffer.getvalue()
 
