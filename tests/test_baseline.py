@@ -58,6 +58,9 @@ def test_summary_text_counts_and_errors(tol):
 
     assert changed(estimated_error=ERROR * (1 + 1e-9), max_abs_tip_transverse_m=PEAK * (1 + 1e-12)) is None
     assert "estimated_error" in changed(estimated_error=ERROR * 1.05)
+    tiny = pd.DataFrame([row | {"estimated_error": 2e-9}]).to_csv(index=False).encode()  # an estimate at round-off
+    assert compare("summary.csv", tiny, pd.DataFrame([row | {"estimated_error": 2.2e-9}]).to_csv(index=False),
+                   tol=tol) is None
     assert "steps: 30 -> 31" in changed(steps=31)
     assert "verified: 'yes' -> 'NO'" in changed(verified="NO")
 
@@ -69,6 +72,7 @@ def test_page_numbers_within_their_last_printed_digit():
                                                        tol=None)
     assert "'20' -> '21'" in compare("README.md", old, "| chain | 0.000734877 | n = 21 | 7.5e-06 |", tol=None)
     assert compare("README.md", old, "| ancf | 0.000734877 | n = 20 | 7.5e-06 |", tol=None)
+    assert compare("README.md", old, "| chain | 0.00073488 | n = 20 | 7.5e-06 |", tol=None)  # printed otherwise
 
 
 def test_settle_keeps_the_folder_s_bytes_and_its_figures_until_their_data_move(tmp_path, tol):
@@ -88,3 +92,18 @@ def test_settle_keeps_the_folder_s_bytes_and_its_figures_until_their_data_move(t
     # a file the folder does not own (or lacks) is new: written, and named
     files, moves = settle(tmp_path, set(), {"s_timeseries.csv": _series()}, tol, scenes=scenes)
     assert [str(m) for m in moves] == ["s_timeseries.csv: not in the folder's report"]
+
+
+def test_numbers_printed_to_the_decade_of_their_error():
+    from validation.reporting.runs_table import MOST_DIGITS, digits, printed
+
+    assert digits(0.160262, 0.160262 * 3.7e-4) == 5  # 0.16026: its last digit at the error's decade
+    assert digits(0.160262, None) == MOST_DIGITS and digits(5e-5, 1.0) == 2
+    row = {"scene": "s", "model": "rsm", "estimated_error": 3.7e-4, "max_abs_tip_transverse_m": 0.1602623,
+           "max_abs_tip_axial_m": 7.5018e-06, "largest_difference_m": 0.0125004, "diverged_at_s": None,
+           "diverged_at_error_s": None, "steps": 30.0}
+    shown = printed(pd.DataFrame([row, row | {"model": "chain", "estimated_error": 2.5e-4}])).iloc[0]
+    assert (shown["max_abs_tip_transverse_m"], shown["estimated_error"], shown["steps"]) == ("0.16026", "0.00037", "30")
+    # the run reproduced far within its error (1e-9 of the peak): the same digits
+    again = printed(pd.DataFrame([row | {"max_abs_tip_transverse_m": 0.1602623 * (1 + 1e-9)}])).iloc[0]
+    assert again["max_abs_tip_transverse_m"] == "0.16026"

@@ -29,9 +29,10 @@ ERROR_FRACTION = 0.01
 #: Nor is a difference below this fraction of the peak a move, whatever the estimate: 27 times the
 #: largest spread measured between BLAS kernels (3.7e-10 of the peak, docs/data/blas-kernels.json).
 ROUND_OFF = 1e-8
-#: Summary columns that count (exact), and those that are errors (within ERROR_FRACTION of themselves).
+#: Summary columns that count (exact), and the errors (within ERROR_FRACTION of themselves, and not
+#: below ROUND_OFF of the peak, or of the divergence time: an estimate near round-off is round-off).
 _COUNTS = ("steps", "newton_failures", "step_reductions")
-_ERRORS = ("estimated_error", "diverged_at_error_s")
+_ERRORS = {"estimated_error": None, "diverged_at_error_s": "diverged_at_s"}
 _NUMBER = re.compile(r"([-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?)")
 
 
@@ -56,7 +57,7 @@ class Tolerances:
 
     @classmethod
     def of(cls, rows: pd.DataFrame, bounds: dict[str, float]) -> Tolerances:
-        """From ``report.summary_rows`` and each scene's ``run.verify_bound``: ``ERROR_FRACTION`` of the
+        """From ``runs_table.summary_rows`` and each scene's ``run.verify_bound``: ``ERROR_FRACTION`` of the
         run's estimated error, or of the bound where it has none, at least ``ROUND_OFF``."""
         relative, peaks = {}, {}
         for row in rows.itertuples(index=False):
@@ -150,7 +151,8 @@ def _summary(old: pd.DataFrame, new: pd.DataFrame, tol: Tolerances) -> str | Non
         if column in _COUNTS:
             return 0.0
         if column in _ERRORS:
-            return ERROR_FRACTION * np.abs(values.to_numpy(dtype=float))
+            scale = 1.0 if _ERRORS[column] is None else np.abs(old[_ERRORS[column]].to_numpy(dtype=float))
+            return np.maximum(ERROR_FRACTION * np.abs(values.to_numpy(dtype=float)), ROUND_OFF * scale)
         if column == "largest_difference_m":
             largest = {s: max(tol.absolute(s2, m) for s2, m in keys if s2 == s) for s, _ in keys}
             return np.array([tol.absolute(s, m) + largest[s] for s, m in keys])
@@ -168,12 +170,13 @@ def _table(old: pd.DataFrame, new: pd.DataFrame) -> str | None:
 
 
 def _text(old: str, new: str) -> str | None:
-    """A page: the same words, each number within one unit of its last printed digit (integers equal)."""
+    """A page: the same words, each number printed alike within one unit of its last digit (integers equal)."""
     a, b = _NUMBER.split(old), _NUMBER.split(new)
     for k, (x, y) in enumerate(zip(a, b)):
         if x == y:
             continue
-        if k % 2 == 0 or not ("." in x or "e" in x.lower()) or abs(float(x) - float(y)) > _unit(x) * (1 + 1e-9):
+        if (k % 2 == 0 or not ("." in x or "e" in x.lower()) or _unit(x) != _unit(y)
+                or abs(float(x) - float(y)) > _unit(x) * (1 + 1e-9)):
             context = "".join(a[max(0, k - 8):k])[-50:].replace("\n", " ")
             return f"its text changed after {context!r}: {x[:40]!r} -> {y[:40]!r}"
     return None if len(a) == len(b) else "its text changed at its end"

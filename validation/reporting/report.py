@@ -25,7 +25,7 @@ import pandas as pd
 
 from validation.pipeline.runner import ModelRun, Runner
 from validation.pipeline.scene import Scene, bundled_names, check_unique_names, load_scene
-from validation.pipeline.summary import NO_ESTIMATE, SceneResults, largest_estimate, timeseries_frame
+from validation.pipeline.summary import NO_ESTIMATE, SceneResults, timeseries_frame
 from validation.reporting import figures
 from validation.reporting.baseline import Move, Tolerances, settle
 from validation.reporting.parting import PARTING_FILE, parting_section
@@ -34,6 +34,7 @@ from validation.reporting.bench import (
 )
 from validation.reporting.render import Section, file_link, html_page, markdown, significant
 from validation.reporting.timings import TIMINGS_FILE, timings_frame
+from validation.reporting.runs_table import differences_frame, printed, summary_rows
 from validation.reporting.trust import reading_sections, trust_sections
 from validation.studies.bench.records import BenchRecord, Throughput
 from validation.studies.convergence import SCENE as CONVERGENCE_SCENE, convergence_tables
@@ -42,9 +43,6 @@ from validation.studies.table1 import critical_table
 from validation.support.outputs import OutputFolder
 from validation.support import provenance as _provenance
 from validation.support.progress import Progress
-
-_PAIRS = (("rsm", "chain"), ("rsm-stiffened", "chain"), ("chain", "ancf"), ("beam2d", "ancf"), ("ffrf", "rsm"),
-          ("ffrf-stiffened", "rsm-stiffened"))
 
 EXPLANATION = """\
 **Why the linear model diverges and the nonlinear ones do not.** In the frame that turns with
@@ -88,69 +86,6 @@ def gather_with_progress(runner: Runner, scenes: list[Scene], show_progress: boo
         return runner.gather(scenes, progress)
     finally:
         progress.close()
-
-
-def differences_frame(runs: dict[str, ModelRun]) -> pd.DataFrame:
-    """eta_B differences (m) of the model pairs ``_PAIRS`` (each linear model against its nonlinear
-    or its other-code twin, the continuum beams against each other) over their common output
-    times (s); a diverged model ends its column early (NaN after)."""
-    times = max((run.result.time for run in runs.values()), key=len)
-    frame = pd.DataFrame({"time": times})
-    for a, b in _PAIRS:
-        if a in runs and b in runs:
-            ra, rb = runs[a].result, runs[b].result
-            k = min(ra.time.size, rb.time.size)
-            column = np.full(times.size, np.nan)
-            column[:k] = ra.tip_transverse[:k] - rb.tip_transverse[:k]
-            frame[f"{a} - {b}"] = column
-    return frame
-
-
-def summary_rows(results: list[SceneResults]) -> pd.DataFrame:
-    """One row per scene and model: status, peak eta_B (m), largest difference to the
-    other models (m), the configuration run and its estimated error (the wall times are
-    ``timings.timings_frame``'s)."""
-    rows = []
-    for item in results:
-        diffs = differences_frame(item.runs)
-        for name, run in item.runs.items():
-            model = item.summary["models"][name]
-            pair_max = {
-                column: float(np.nanmax(np.abs(diffs[column])))
-                for column in diffs.columns.drop("time")
-                if name in column.split(" - ")
-            }
-            rows.append(
-                {
-                    "scene": item.scene.name,
-                    "model": name,
-                    "status": model["status"],
-                    "diverged_at_s": model["diverged_at"],
-                    # added to summary.json by the divergence verification; None before it
-                    "diverged_at_error_s": model.get("diverged_at_error"),
-                    "max_abs_tip_transverse_m": model.get("max_abs_tip_transverse"),
-                    "max_abs_tip_axial_m": model.get("max_abs_tip_axial"),
-                    "largest_difference_m": max(pair_max.values()) if pair_max else None,
-                    "steps": model["steps"],
-                    "newton_failures": model["newton_failures"],
-                    "step_reductions": model["step_reductions"],
-                    "configuration": run.configuration.label(),
-                    "refined_to": model["refined_to"],
-                    "estimated_error": _finite_or_none(largest_estimate(run)),
-                    "verified": verified_text(run),
-                    "divergence": run.divergence,
-                }
-            )
-    return pd.DataFrame(rows)
-
-
-def _finite_or_none(value: float | None) -> float | None:
-    return None if value is None or not np.isfinite(value) else value
-
-
-def verified_text(run: ModelRun) -> str:
-    """'yes', 'NO' or 'not checked' for tables people read."""
-    return {True: "yes", False: "NO", None: "not checked"}[run.verified]
 
 
 def not_verified(runs: dict[str, ModelRun]) -> str:
@@ -306,7 +241,7 @@ def _summary_section(results: list[SceneResults]) -> tuple[list[Section], dict[s
         "|ξ_B − ξ_B(0)|, the configuration run and the knobs it was refined in from the plan's (`n 20->40`), steps, and the Exudyn models' Newton failures and step "
         f"reductions. Data: {file_link('summary.csv')}. The solve wall times are in {file_link(TIMINGS_FILE)}, "
         "written beside this page by each build: they change from build to build while the results do not.",
-        _words(_no_estimate(significant(rows[list(SUMMARY_COLUMNS)], 6))),
+        _words(_no_estimate(printed(rows)[list(SUMMARY_COLUMNS)])),
     )
     return [section], {}, {"summary.csv": rows.to_csv(index=False)}
 
