@@ -65,8 +65,7 @@ def simulate(name: str, beam: BeamParameters, hub: HubProfile, end_time: float, 
         ``TableProfile``), or a hub of inertia J_hub driven by a torque (``TorqueHub``: theta an
         unknown; not in the floating frame; the linear models by Radau, docs/free-hub.md).
     end_time, output_step : float
-        Simulated time and output interval, s (0 < output_step <= end_time); output_step
-        None: from the physics of the run (``models.scales``).
+        Simulated time and output interval, s (0 < output_step <= end_time); None: from the physics.
     **options
         Flat keywords, as ``scipy.integrate.solve_ivp`` takes them; an unknown one is a
         ValueError, one the chosen method does not use is warned about.
@@ -127,7 +126,17 @@ def simulate(name: str, beam: BeamParameters, hub: HubProfile, end_time: float, 
         and rate, status (``ok``, ``diverged``, ``failed``), cost and solver statistics (a
         torque-driven run's angular-momentum and energy balances, ``hub_torque.balances``).
     """
+    options = _legacy_options(name, beam) | options
     return _model_module(name, options).simulate(beam, hub, end_time, output_step, **options)
+
+
+def _legacy_options(name: str, beam: BeamParameters) -> dict:
+    """The deprecated ``BeamParameters(segments=..., elements=...)`` that model ``name`` takes
+    (kept for one release: a beam built with them is simulated as before)."""
+    if not beam.legacy_options:
+        return {}
+    allowed = model_options(name)
+    return {option: value for option, value in beam.legacy_options.items() if option in allowed}
 
 
 def _model_module(name: str, options: dict) -> ModuleType:
