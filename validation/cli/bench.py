@@ -18,7 +18,7 @@ DEFAULT_OUT = Path("results") / "bench"
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quick", action="store_true",
-                        help="small sweep on 3 s windows (CI); measures the targets but does not judge them")
+                                        help="small sweep on 3 s windows (CI); measures the targets but does not judge them")
     parser.add_argument("--json", action="store_true", help="print bench.json to stdout and nothing else")
     add_out_argument(parser, DEFAULT_OUT, "writes DIR/bench.json, bench.csv, scaling.csv, calibration.json")
     add_store_argument(parser)
@@ -86,6 +86,12 @@ def _speed_lines(bench: BenchRecord) -> list[str]:
         lines.append(f"  {name:20s} {row.wall_time_s:9.2f} {row.points_per_s:9.2f}")
     lines.append(f"  scaling efficiency (2 processes against 1) {throughput.scaling_efficiency:.2f}; "
                  f"Dask overhead against 2 local processes {throughput.dask_overhead_per_point_s * 1e3:.0f} ms per point")
+    lines.append(f"  sweep scaling 2 processes {throughput.speedup:.2f} x one (target >= {throughput.speedup_target:g}"
+                 + (", not judged in quick mode)" if bench.quick else f": {'met' if throughput.met else 'NOT MET'})"))
+    large = bench.large_sweep
+    lines.append(f"  {large.points}-point rsm sweep, verified, the whole command on {large.workers} processes: "
+                 f"{large.wall_time_s:.1f} s (target <= {large.target_s:g} s"
+                 + (", not judged in quick mode)" if bench.quick else f": {'met' if large.met else 'NOT MET'})"))
     fixed, per_unknown = fit(bench.calibration.points)
     lines += ["", "calibration of the cost estimate: seconds per step = fixed + per unknown x unknowns",
               f"  {'model':14s} {'fixed [s]':>10} {'per unknown [s]':>16}"]
@@ -110,5 +116,6 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(summary_text(bench))
         print(f"wrote {args.out}/{', '.join(BENCH_FILES)}")
-    missed = [t.name for t in bench.targets if not t.met] + ([] if bench.campbell.met else ["campbell"])
+    missed = [t.name for t in bench.targets if not t.met] + ([] if bench.campbell.met else ["campbell"]) + (
+        [] if bench.throughput.met else ["sweep scaling"]) + ([] if bench.large_sweep.met else ["large sweep"])
     return 0 if args.quick or not missed else 1

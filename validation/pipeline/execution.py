@@ -23,7 +23,9 @@ with its nanny, or one without a nanny) leaves its tasks waiting for a worker th
 comes: with ``Execution.timeout`` the client waits at most that long for the next result,
 then returns every task not yet finished as ``Lost`` (``timeout_for`` derives it from the
 tasks' estimated cost). Any other error of a task is raised on the client at once. Results
-come back to the client, which ``on_done`` hands them to in the order they finish; whatever
+come back to the client, which ``on_done`` hands them to in the order they finish, in batches:
+a value from a worker waits up to ``HOLD_S`` for others (so that the client stores a batch at
+once, not every run by itself), one computed in this process is handed on at once; whatever
 ends ``run_tasks`` early (Ctrl-C, an error) ends the runs in flight: local workers are
 killed, Dask futures cancelled.
 """
@@ -69,6 +71,9 @@ TIMEOUT_FACTOR = 50.0
 TIMEOUT_FLOOR_S = 30.0
 #: How often the client looks for finished Dask tasks, s.
 POLL_S = 0.05
+#: Longest a value from a worker waits on the client for others to be handed on with it, s: a
+#: store commit costs as much as writing 50 results, and a sweep's runs finish every few ms.
+HOLD_S = 0.5
 _PR_SET_PDEATHSIG = 1
 #: Why no local worker can start, almost always: a spawned worker imports the main module, and a
 #: script that runs models at its top level runs them again there.
@@ -150,7 +155,7 @@ def run_tasks(
     tasks: Sequence[T],
     execution: Execution | None = None,
     *,
-    on_done: Callable[[int, R], None] | None = None,
+    on_done: Callable[[list[tuple[int, R]]], None] | None = None,
     progress: Progress | None = None,
     labels: Sequence[str] | None = None,
 ) -> list[R | Lost]:
@@ -165,8 +170,11 @@ def run_tasks(
     execution : Execution, optional
         Default: local processes, one per core.
     on_done : callable, optional
-        ``on_done(index, value)``, called on the client as each task finishes (not for a
-        ``Lost`` one), before the next result is taken.
+        ``on_done([(index, value), ...])``, called on the client with the tasks finished since
+        its last call (not ``Lost`` ones), in the order they finished: a task run in this
+        process at once, before the next starts; from workers, those that finished within
+        ``HOLD_S`` of the first of them, after the workers got their next tasks; what is held
+        when ``run_tasks`` is interrupted (KeyboardInterrupt, SystemExit) is handed on first.
     progress : Progress, optional
         Started with a label, advanced once per task.
     labels : sequence of str, optional
@@ -188,14 +196,16 @@ def run_tasks(
     processes = execution.local_processes(len(tasks)) if local else 0
     header = f"{len(tasks)} runs on {processes} process{'es' if processes > 1 else ''}"
 
-    def finish(index: int, value: Any) -> None:
-        values[index] = value
-        if on_done is not None and not isinstance(value, Lost):
-            on_done(index, value)
-        if progress is not None:
-            progress.advance()
-            if labels is not None and processes > 1:
-                progress.start(f"{header}; finished {labels[index]}")
+    def finish(batch: list[tuple[int, Any]]) -> None:
+        for index, value in batch:
+            values[index] = value
+            if progress is not None:
+                progress.advance()
+                if labels is not None and processes > 1:
+                    progress.start(f"{header}; finished {labels[index]}")
+        done = [(index, value) for index, value in batch if not isinstance(value, Lost)]
+        if on_done is not None and done:
+            on_done(done)
 
     if not local:
         _on_dask(function, tasks, execution, finish, progress)
@@ -206,7 +216,7 @@ def run_tasks(
         for index, task in enumerate(tasks):
             if progress is not None and labels is not None:
                 progress.start(labels[index])
-            finish(index, function(task))
+            finish([(index, function(task))])
     else:
         _on_processes(function, tasks, processes, finish)
     return values
@@ -313,7 +323,8 @@ def close_workers() -> None:
 atexit.register(close_workers)
 
 
-def _on_processes(function: Callable, tasks: list, processes: int, finish: Callable[[int, Any], None]) -> None:
+def _on_processes(function: Callable, tasks: list, processes: int,
+                  finish: Callable[[list[tuple[int, Any]]], None]) -> None:
     context = multiprocessing.get_context("spawn")
     queue = deque(range(len(tasks)))
     losses = [0] * len(tasks)
@@ -324,22 +335,21 @@ def _on_processes(function: Callable, tasks: list, processes: int, finish: Calla
             worker.pool.shutdown(wait=False, cancel_futures=True)
     del _WARM[:processes]
     running: dict[concurrent.futures.Future, tuple[int, _Worker]] = {}
-    finished: list[tuple[int, Any]] = []
+    held = _Held(finish)
     try:
-        while queue or running or finished:
+        while queue or running or held.values:
             while queue and len(running) < processes:
                 # started when needed (not blocking), so a lost process is replaced only if work is left
                 worker = idle.pop() if idle else _Worker.start(context)
                 index = queue.popleft()
                 running[worker.pool.submit(function, tasks[index])] = (index, worker)
-            # the values the last wait brought are handed on (the client stores them) only once
+            # the values the waits brought are handed on (the client stores them) only once
             # their workers have their next tasks: a worker does not wait for the client
-            for index, value in finished:
-                finish(index, value)
-            finished.clear()
+            held.hand_on(everything=not running)
             if not running:
                 continue
-            done, _ = concurrent.futures.wait(running, return_when=concurrent.futures.FIRST_COMPLETED)
+            done, _ = concurrent.futures.wait(running, timeout=held.left(),
+                                              return_when=concurrent.futures.FIRST_COMPLETED)
             for future in done:
                 index, worker = running.pop(future)
                 try:
@@ -353,23 +363,53 @@ def _on_processes(function: Callable, tasks: list, processes: int, finish: Calla
                     if losses[index] <= RETRIES:
                         queue.appendleft(index)
                     else:
-                        finish(index, Lost(f"its worker process (last pid {worker.process_id()}) died while "
-                                           f"running it, {losses[index]} times (retried {RETRIES})"))
+                        held.add(index, Lost(f"its worker process (last pid {worker.process_id()}) died while "
+                                             f"running it, {losses[index]} times (retried {RETRIES})"))
                     continue
                 idle.append(worker)
-                finished.append((index, value))
-    except BaseException:
+                held.add(index, value)
+    except BaseException as error:
         for worker in idle + [worker for _, worker in running.values()] + _WARM:
             worker.kill()
         _WARM.clear()
+        held.interrupted(error)
         raise
     _WARM.extend(idle)
 
 
+class _Held:
+    """Values back from workers, held for ``HOLD_S`` from the first of them, then handed on
+    together (``finish``)."""
+
+    def __init__(self, finish: Callable[[list[tuple[int, Any]]], None]) -> None:
+        self.values: list[tuple[int, Any]] = []
+        self._finish, self._since = finish, 0.0
+
+    def add(self, index: int, value: Any) -> None:
+        if not self.values:
+            self._since = time.monotonic()
+        self.values.append((index, value))
+
+    def left(self) -> float | None:
+        """Seconds until the held values are due (None: nothing is held)."""
+        return max(0.0, self._since + HOLD_S - time.monotonic()) if self.values else None
+
+    def hand_on(self, everything: bool = False) -> None:
+        """Hand the held values on if they are due (or ``everything``)."""
+        if self.values and (everything or self.left() == 0.0):
+            batch, self.values = self.values, []
+            self._finish(batch)
+
+    def interrupted(self, error: BaseException) -> None:
+        """Hand on what is held when ``error`` is an interrupt (not a task's or the client's error)."""
+        if not isinstance(error, Exception):
+            self.hand_on(everything=True)
+
+
 # --- Dask distributed ------------------------------------------------------------------------
 
-def _on_dask(function: Callable, tasks: list, execution: Execution, finish: Callable[[int, Any], None],
-             progress: Progress | None) -> None:
+def _on_dask(function: Callable, tasks: list, execution: Execution,
+             finish: Callable[[list[tuple[int, Any]]], None], progress: Progress | None) -> None:
     from distributed import Client, KilledWorker, as_completed  # only a cluster run needs Dask
 
     address, timeout = execution.scheduler, execution.timeout
@@ -378,6 +418,7 @@ def _on_dask(function: Callable, tasks: list, execution: Execution, finish: Call
     except (OSError, TimeoutError) as error:
         raise ValueError(f"scheduler = {address!r}: no Dask scheduler answers there ({error})") from None
     futures: dict = {}
+    held = _Held(finish)
     try:
         if progress is not None:
             workers = len(client.scheduler_info().get("workers", {}))
@@ -386,13 +427,15 @@ def _on_dask(function: Callable, tasks: list, execution: Execution, finish: Call
         completed = as_completed(futures)
         last = time.monotonic()  # of the last result (or the submission)
         while futures:
+            held.hand_on()
             batch = completed.next_batch(block=False)
             if not batch:
                 if timeout is not None and time.monotonic() - last > timeout:
                     reason = (f"no result from the Dask cluster at {address} for {timeout:.3g} s (the timeout of "
                               "these runs): its workers died or hang")
                     for index in futures.values():
-                        finish(index, Lost(reason))
+                        held.add(index, Lost(reason))
+                    held.hand_on(everything=True)
                     return  # the futures are cancelled below
                 time.sleep(POLL_S)
                 continue
@@ -403,9 +446,13 @@ def _on_dask(function: Callable, tasks: list, execution: Execution, finish: Call
                 except (KilledWorker, concurrent.futures.CancelledError) as error:
                     # given up on after its retries, or cancelled by the cluster (its scheduler gone)
                     value = Lost(" ".join(str(error).split()))
-                finish(index, value)
+                held.add(index, value)
                 future.release()
             last = time.monotonic()
+        held.hand_on(everything=True)
+    except BaseException as error:
+        held.interrupted(error)
+        raise
     finally:
         if futures:
             client.cancel(list(futures), force=True)

@@ -204,7 +204,8 @@ class Runner:
         first made on the client against the store, read-only: if everything it asks for is
         stored it is answered there. Otherwise it runs on a worker (``execution.run_tasks``;
         ``labels`` name the calls on the progress line). ``on_value(index, value)`` is called
-        on the client as each value comes, after its results are stored; for a task lost with
+        on the client as each value comes (in the batches ``run_tasks`` hands on), after its
+        results are stored; for a task lost with
         its worker (a ``Lost`` value), once every task has ended.
 
         Returns
@@ -244,12 +245,13 @@ class Runner:
                 start_workers(self.execution, len(calls) - index)
             sent.append((index, _StoredCall(call, found, self.force)))
 
-        def keep(position: int, outcome: tuple[Any, list, dict[str, str]]) -> None:
-            value, added, versions = outcome
-            _check_versions(versions)
-            for key, result, content in added:
-                self.store.put(key, result, content)
-            arrived(sent[position][0], value)
+        def keep(batch: list[tuple[int, tuple[Any, list, dict[str, str]]]]) -> None:
+            # one write for what the batch added (a store commit costs as much as 50 results)
+            for _, (_, _, versions) in batch:
+                _check_versions(versions)
+            self.store.put_many([item for _, (_, added, _) in batch for item in added])
+            for position, (value, _, _) in batch:
+                arrived(sent[position][0], value)
 
         outcomes = run_tasks(_on_worker, [task for _, task in sent], self.execution, on_done=keep,
                              progress=progress, labels=None if labels is None else [labels[i] for i, _ in sent])
@@ -351,6 +353,9 @@ class _Probe:
 
     def put(self, key: str, result: SimulationResult, content: dict[str, Any]) -> None:
         raise _Missing(key)
+
+    def put_many(self, items: Sequence[tuple[str, SimulationResult, dict[str, Any]]]) -> None:
+        raise _Missing(items[0][0])
 
 
 @dataclass(frozen=True)

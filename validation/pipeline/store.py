@@ -46,7 +46,7 @@ import zipfile
 from dataclasses import dataclass, field, fields as dataclass_fields
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Any, Iterator, Mapping, Protocol, get_args
+from typing import Any, Iterator, Mapping, Protocol, Sequence, get_args
 
 import numpy as np
 
@@ -114,6 +114,8 @@ class Store(Protocol):
     def get(self, key: str) -> SimulationResult | None: ...
 
     def put(self, key: str, result: SimulationResult, content: dict[str, Any]) -> None: ...
+
+    def put_many(self, items: Sequence[tuple[str, SimulationResult, dict[str, Any]]]) -> None: ...
 
 
 @dataclass(frozen=True)
@@ -246,7 +248,33 @@ class ResultStore:
         ValueError
             If ``result`` fails ``check_result`` (the message names the field).
         """
-        _refuse_unchecked(key, result, content)
+        self.put_many([(key, result, content)])
+
+    def put_many(self, items: Sequence[tuple[str, SimulationResult, dict[str, Any]]]) -> None:
+        """``put`` every ``(key, result, content)``: their array files first, then their rows in
+        one transaction (a commit costs as much as writing 50 rows). Every result is checked
+        before anything is written, so a refused one stores none of the others.
+
+        Raises
+        ------
+        ValueError
+            If a result fails ``check_result`` (the message names the field).
+        """
+        if not items:
+            return
+        for key, result, content in items:
+            _refuse_unchecked(key, result, content)
+        rows = [self._write_file(item) for item in items]
+        with self._connect() as connection, connection:  # inner: one transaction
+            _add_digest_column(connection)
+            connection.executemany(f"INSERT OR REPLACE INTO results ({', '.join(rows[0])}) "
+                                   f"VALUES ({', '.join('?' * len(rows[0]))})", [tuple(row.values()) for row in rows])
+
+    def _write_file(self, item: tuple[str, SimulationResult, dict[str, Any]]) -> dict[str, Any]:
+        """Write the array file of ``item`` (atomically; not fsynced: the commit after it makes the
+        file system's journal durable, and a file a power loss cuts fails its sha256 when read);
+        its catalogue row, sealed."""
+        key, result, content = item
         buffer = io.BytesIO()
         arrays = {name: getattr(result, name) for name in (*_ARRAYS, *_OPTIONAL_ARRAYS)}
         np.savez(buffer, **{name: np.asarray(a, dtype=float) for name, a in arrays.items() if a is not None})
@@ -254,7 +282,7 @@ class ResultStore:
         relative = _file_name(key)
         # File first, row second: a row never points at a file that is not complete.
         try:
-            atomic_write(self.folder / relative, data)
+            atomic_write(self.folder / relative, data, sync=False)
         except OSError as error:
             raise environment_fault(self.folder, error, "results store") from None
         row = {
@@ -273,10 +301,7 @@ class ResultStore:
             "created_at": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         }
         row["digest"] = _row_digest(row)
-        with self._connect() as connection, connection:  # inner: one transaction
-            _add_digest_column(connection)
-            connection.execute(f"INSERT OR REPLACE INTO results ({', '.join(row)}) "
-                               f"VALUES ({', '.join('?' * len(row))})", tuple(row.values()))
+        return row
 
     def entries(self) -> list[dict[str, Any]]:
         """All catalogue rows (without the arrays), oldest first."""
@@ -311,6 +336,11 @@ class MemoryStore:
         _refuse_unchecked(key, result, content)
         self.known[key] = result
         self.added.append((key, result, content))
+
+    def put_many(self, items: Sequence[tuple[str, SimulationResult, dict[str, Any]]]) -> None:
+        """``put`` every ``(key, result, content)``, in order."""
+        for item in items:
+            self.put(*item)
 
 
 def check_result(key: str, fields: Mapping[str, Any], content: Any) -> None:

@@ -7,12 +7,13 @@ import secrets
 from pathlib import Path
 
 
-def atomic_write(path: str | os.PathLike, data: bytes | str) -> Path:
+def atomic_write(path: str | os.PathLike, data: bytes | str, *, sync: bool = True) -> Path:
     """Write ``data`` to ``path`` through a temporary file in the same folder.
 
-    The temporary file is flushed and fsynced before ``os.replace`` renames it over
+    The temporary file is flushed and (``sync``) fsynced before ``os.replace`` renames it over
     ``path`` (atomic on POSIX within one file system), then the folder is fsynced so the
-    rename survives a crash. A process killed before the rename leaves ``path`` untouched
+    rename survives a crash. Without ``sync`` neither is fsynced (7 ms each on a loaded disk):
+    for a caller that checks what it reads back (the results store's sha256). A process killed before the rename leaves ``path`` untouched
     and at most a stray ``.<name>.*.tmp`` file. Returns ``path`` as a ``Path``.
     """
     path = Path(path)
@@ -24,12 +25,14 @@ def atomic_write(path: str | os.PathLike, data: bytes | str) -> Path:
         with open(temporary, "xb") as handle:
             handle.write(payload)
             handle.flush()
-            os.fsync(handle.fileno())
+            if sync:
+                os.fsync(handle.fileno())
         os.replace(temporary, path)
     except BaseException:
         temporary.unlink(missing_ok=True)
         raise
-    _fsync_folder(path.parent)
+    if sync:
+        _fsync_folder(path.parent)
     return path
 
 

@@ -26,14 +26,16 @@ Sub-studies, one module each, each returning a typed record (``records``):
 * ``speed``: on ``fig4-wf2`` (the window in quick form) the solve time of each model's
   default run and of its verification companions; the wall time of the Campbell diagram of
   every model at ``campbell_rates`` rates and 3 modes from an empty store (target
-  ``CAMPBELL_TARGET_S``); the throughput of a hub rate x tip mass sweep of rsm and chain (40
+  ``CAMPBELL_TARGET_S``); the throughput of a hub rate x tip mass sweep of rsm and chain (32
   points; quick: 8) from an empty store on 1 and 2 local processes and on a 2-worker local
   Dask cluster (local times include starting the worker processes, as each ``sweep`` command
-  does; the Dask cluster is started and warmed up before); the wall time of each model's run
+  does; the Dask cluster is started and warmed up before), 2 processes' speedup over one
+  against ``SWEEP_SPEEDUP_TARGET``; the wall time of each model's run
   verified (its levels side by side on 2 processes) against unverified (full form); the
   first-order model's default run on the short-ramp scene against the paper's RK4 (target
-  ``SHORT_RAMP_TARGET_S``); a 1000-point sweep of rsm over hub rate x tip mass on ``fig4-wf2``
-  on 2 processes (quick: 4 points; target ``LARGE_SWEEP_TARGET_S``).
+  ``SHORT_RAMP_TARGET_S``); a 1000-point sweep of rsm over hub rate x tip mass on ``fig4-wf2``,
+  verified, as the whole ``sweep`` command on 2 processes from an empty store (quick: 4 points;
+  target ``LARGE_SWEEP_TARGET_S``).
 * ``scaling``: solve time of each model's default integrator (and the linear model's 4-mode
   reduced basis) against n from 10 to 1280 on a short window of ``fig4-wf2``, with log-log
   slopes; a series whose next point would exceed ``SCALING_BUDGET_S`` stops there.

@@ -350,7 +350,9 @@ class ShortRamp(_Record):
 @dataclass(frozen=True, kw_only=True)
 class LargeSweep(_Record):
     """The wall time (s) of a sweep of the linear model over hub rate x tip mass (``points``
-    points, from an empty store, ``workers`` local processes) against ``target_s``."""
+    points, from an empty store, ``workers`` local processes) against ``target_s``; ``verified``:
+    every run with its error estimate (the default; an older bench.json timed it without), and
+    ``command``: timed as the whole ``sweep`` command (None: the sweep inside the bench)."""
 
     scene: str
     model: str
@@ -361,6 +363,8 @@ class LargeSweep(_Record):
     points_per_s: float
     target_s: float
     met: bool
+    verified: bool | None = _field(optional=True)
+    command: str | None = _field(optional=True)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -419,7 +423,9 @@ class ThroughputRun(_Record):
 
 @dataclass(frozen=True, kw_only=True)
 class Throughput(_Record):
-    """A sweep's throughput per execution, the scaling efficiency and Dask's overhead per point (s)."""
+    """A sweep's throughput per execution, the scaling efficiency and Dask's overhead per point (s);
+    ``speedup``: 1 local process's wall time over 2 processes', against ``speedup_target`` (``met``;
+    absent from an older bench.json)."""
 
     points: int
     runs_per_point: int
@@ -429,6 +435,9 @@ class Throughput(_Record):
     configurations: dict[str, ThroughputRun] = _field(ThroughputRun, "dict")
     scaling_efficiency: float
     dask_overhead_per_point_s: float
+    speedup: float | None = _field(optional=True)
+    speedup_target: float | None = _field(optional=True)
+    met: bool | None = _field(optional=True)
 
 
 @dataclass(frozen=True, kw_only=True)

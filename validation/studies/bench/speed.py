@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+import json
+import os
 import statistics
+import subprocess
+import sys
 import tempfile
 import time
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 
@@ -26,9 +31,12 @@ from validation.studies.sweep import run_sweep
 #: kept on those four.
 CAMPBELL_TARGET_S = 30.0
 CAMPBELL_MODELS = ("rsm", "rsm-stiffened", "chain", "ancf")
-#: Issue 19: the short ramp's linear run, s of solve time; a 1000-point linear sweep, s of wall time.
+#: Issue 19: the short ramp's linear run, s of solve time. Issue 37: a 1000-point linear sweep,
+#: verified, s of wall time of the whole ``sweep`` command; the speedup of a sweep on 2 local
+#: processes over 1 (its points are independent).
 SHORT_RAMP_TARGET_S = 0.1
-LARGE_SWEEP_TARGET_S = 10.0
+LARGE_SWEEP_TARGET_S = 15.0
+SWEEP_SPEEDUP_TARGET = 1.9
 SHORT_RAMP_MODEL = "rsm-stiffened"
 SHORT_RAMP_TIME, SHORT_RAMP_END_TIME = 0.65, 20.0
 
@@ -98,19 +106,45 @@ def short_ramp(study: Study, log) -> ShortRamp:
 
 
 def large_sweep(study: Study, log) -> LargeSweep:
-    """Wall time of the sweep of rsm over ``study.large_sweep_rates`` hub rates (0.05 to 2 rad/s)
-    x ``study.large_sweep_tip_masses`` tip masses (0 to 0.24 kg) on fig4-wf2, unverified, on 2
-    local processes from an empty store (one sweep: it is long)."""
+    """Wall time of the whole ``sweep`` command (a process of its own: start, spec, runs, store,
+    sweep.csv and maps) of rsm over ``study.large_sweep_rates`` hub rates (0.05 to 2 rad/s) x
+    ``study.large_sweep_tip_masses`` tip masses (0 to 0.24 kg) on fig4-wf2, verified (the
+    default), on 2 local processes from an empty store (one sweep: it is long)."""
     data = load_scene("fig4-wf2").to_dict() | {"name": "large-sweep"}
-    data["run"] = data["run"] | {"models": ["rsm"], "verify": False}
+    data["run"] = data["run"] | {"models": ["rsm"]}
     data["sweep"] = {"hub.final_rate": [float(x) for x in np.linspace(0.05, 2.0, study.large_sweep_rates)],
                      "beam.tip_mass": [float(x) for x in np.linspace(0.0, 0.24, study.large_sweep_tip_masses)]}
-    spec = parse_sweep(data, "bench large sweep")
-    timing = _sweep_times(spec, "large sweep", Execution(workers=2), replace(study, repeats=1), log)
-    points = len(spec.points)
+    points = len(parse_sweep(data, "bench large sweep").points)  # checked here: a bad spec is no slow command
+    with tempfile.TemporaryDirectory() as folder:
+        spec = Path(folder) / "large-sweep.toml"
+        spec.write_text(_toml(data), encoding="utf-8")
+        command = [sys.executable, "-m", "validation", "sweep", str(spec), "--workers", "2",
+                   "--store", str(Path(folder) / "store"), "--out", str(Path(folder) / "out")]
+        root = str(Path(__file__).resolve().parents[3])  # the project, also when it is not installed
+        env = os.environ | {"PYTHONPATH": os.pathsep.join(filter(None, (root, os.environ.get("PYTHONPATH"))))}
+        start = time.perf_counter()
+        done = subprocess.run(command, capture_output=True, text=True, env=env)
+        wall = time.perf_counter() - start
+    if done.returncode != 0:
+        raise RuntimeError(f"bench large sweep: the sweep command exited {done.returncode}: "
+                           f"{done.stderr.strip().splitlines()[-1:] or done.stdout}")
+    log(f"large sweep {points} points of rsm, verified, the whole command: {wall:.1f} s "
+        f"(target {LARGE_SWEEP_TARGET_S:g} s)")
     return LargeSweep(scene="fig4-wf2", model="rsm", points=points, end_time=float(data["run"]["end_time"]), workers=2,
-                      wall_time_s=timing.wall_time_s, points_per_s=timing.points_per_s,
-                      target_s=LARGE_SWEEP_TARGET_S, met=timing.wall_time_s < LARGE_SWEEP_TARGET_S)
+                      wall_time_s=wall, points_per_s=points / wall, target_s=LARGE_SWEEP_TARGET_S,
+                      met=wall <= LARGE_SWEEP_TARGET_S, verified=True, command="python -m validation sweep --workers 2")
+
+
+def _toml(data: dict) -> str:
+    """A scene or sweep spec of ``Scene.to_dict``'s shape (top-level values, then tables of
+    numbers, text, booleans and their lists; None left out) as TOML: JSON spells those alike."""
+    lines = [f"{json.dumps(key)} = {json.dumps(value)}" for key, value in data.items()
+             if value is not None and not isinstance(value, dict)]
+    for table, values in data.items():
+        if isinstance(values, dict):
+            lines += [f"[{table}]"] + [f"{json.dumps(key)} = {json.dumps(value)}" for key, value in values.items()
+                                       if value is not None]
+    return "\n".join(lines) + "\n"
 
 
 def campbell_speed(study: Study, log, execution: Execution | None = None) -> CampbellSpeed:
@@ -178,7 +212,9 @@ def throughput(study: Study, log) -> Throughput:
             run_sweep(spec, Runner.open(folder, execution=dask))  # warm-up: the workers import the project
         out[name] = _sweep_times(spec, name, dask, study, log)
     one, two, remote = (out[n].wall_time_s for n in ("local, 1 process", "local, 2 processes", name))
+    log(f"throughput: 2 local processes {one / two:.2f} times one (target {SWEEP_SPEEDUP_TARGET:g})")
     return Throughput(points=points, runs_per_point=2, end_time=study.throughput_end_time,
                       sweep={k: tuple(v) for k, v in spec.to_dict()["sweep"].items()}, repeats=study.repeats,
                       configurations=out,
-                      scaling_efficiency=(one / two) / 2, dask_overhead_per_point_s=(remote - two) / points)
+                      scaling_efficiency=(one / two) / 2, dask_overhead_per_point_s=(remote - two) / points,
+                      speedup=one / two, speedup_target=SWEEP_SPEEDUP_TARGET, met=one / two >= SWEEP_SPEEDUP_TARGET)
