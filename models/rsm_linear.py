@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import time as _time
 import warnings
+from dataclasses import dataclass
 from functools import lru_cache
 from typing import Callable
 
@@ -187,18 +188,49 @@ def _rhs(eq: Equations, hub: HubProfile) -> Callable[[float, np.ndarray], np.nda
     return rhs
 
 
-def _first_order(eq: Equations) -> Callable[[float, float], sp.csc_array]:
-    """A(rate, accel), the sparse first-order matrix of eq. (28) (1/s) at hub rate theta' (rad/s)
-    and acceleration theta'' (rad/s^2)."""
+@dataclass(frozen=True, eq=False)
+class Operators:
+    """The rate-independent pieces of eq. (28) divided by the mass, M^-1 K, M^-1 M_c and M^-1 G
+    (1/s^2, -, -), and the blocks and loads of the exact method's remainder (``_ExactPhases``)."""
+
+    stiffness: sp.csr_array
+    centrifugal: sp.csr_array
+    gyroscopic: sp.csr_array
+    remainder_matrices: tuple[sp.csr_array, ...]
+    remainder_loads: tuple[np.ndarray, np.ndarray]
+
+
+@lru_cache(maxsize=16)
+def operators(eq: Equations) -> Operators:
+    """``Operators`` of ``eq`` (cached: a sweep's points on one beam and a verification's
+    companions share them; each costs as much as a ramp's steps)."""
     rsm = eq.rsm
     N = rsm.size
     Minv = sp.diags_array(1.0 / rsm.mass)
-    eye = sp.eye_array(N)
-    MinvK, MinvMc, MinvG = Minv @ rsm.stiffness, Minv @ eq.centrifugal, Minv @ rsm.gyroscopic
+    centrifugal, gyroscopic = sp.csr_array(Minv @ eq.centrifugal), sp.csr_array(Minv @ rsm.gyroscopic)
+
+    def block(lower: sp.csr_array, right: bool) -> sp.csr_array:
+        """``lower`` as the lower-left (positions) or lower-right (velocities) block of 2n x 2n."""
+        return sp.csr_array(sp.block_array([[sp.csr_array((N, N)), None], [None if right else lower,
+                                             lower if right else sp.csr_array((N, N))]]))
+
+    loads = (rsm.centrifugal_load / rsm.mass, eq.hub_acceleration * rsm.inertial_load / rsm.mass)
+    return Operators(
+        stiffness=sp.csr_array(Minv @ rsm.stiffness), centrifugal=centrifugal, gyroscopic=gyroscopic,
+        remainder_matrices=(block(centrifugal, False), block(-2.0 * eq.coriolis * gyroscopic, True),
+                            block(-eq.hub_acceleration * gyroscopic, False)),
+        remainder_loads=(np.r_[np.zeros(N), loads[0]], np.r_[np.zeros(N), loads[1]]))
+
+
+def _first_order(eq: Equations) -> Callable[[float, float], sp.csc_array]:
+    """A(rate, accel), the sparse first-order matrix of eq. (28) (1/s) at hub rate theta' (rad/s)
+    and acceleration theta'' (rad/s^2)."""
+    ops = operators(eq)
+    eye = sp.eye_array(eq.rsm.size)
 
     def matrix(rate: float, accel: float) -> sp.csc_array:
-        lower_left = rate**2 * MinvMc - MinvK - eq.hub_acceleration * accel * MinvG
-        return sp.csc_array(sp.block_array([[None, eye], [lower_left, -2.0 * eq.coriolis * rate * MinvG]]))
+        lower_left = rate**2 * ops.centrifugal - ops.stiffness - eq.hub_acceleration * accel * ops.gyroscopic
+        return sp.csc_array(sp.block_array([[None, eye], [lower_left, -2.0 * eq.coriolis * rate * ops.gyroscopic]]))
 
     return matrix
 
@@ -339,10 +371,6 @@ class _ExactPhases:
     def __init__(self, beam: BeamParameters, segments: int, terms: frozenset[str], hub: HubProfile, rhs, step: float,
                  info: dict) -> None:
         eq = equations(beam, segments, terms)
-        rsm = eq.rsm
-        Minv = sp.diags_array(1.0 / rsm.mass)
-        self._centrifugal, self._gyroscopic = sp.csr_array(Minv @ eq.centrifugal), sp.csr_array(Minv @ rsm.gyroscopic)
-        self._loads = (rsm.centrifugal_load / rsm.mass, eq.hub_acceleration * rsm.inertial_load / rsm.mass)
         self._beam, self._segments, self._terms = beam, segments, terms
         self._eq, self._hub, self._rhs, self._step, self._info = eq, hub, rhs, step, info
 
@@ -368,25 +396,14 @@ class _ExactPhases:
     def _remainder(self, t_ref: float) -> LinearRemainder:
         """r = (A(t) - A(t_ref)) y + b(t) of eq. (28): the rate-dependent blocks and loads with
         coefficients relative to the rate and acceleration at t_ref (s)."""
-        hub, eq = self._hub, self._eq
+        hub, ops = self._hub, operators(self._eq)
         rate, accel = float(hub.angular_velocity(t_ref)), float(hub.angular_acceleration(t_ref))
-        N = eq.rsm.size
-
-        def block(lower: sp.csr_array, right: bool) -> sp.csr_array:
-            """``lower`` as the lower-left (positions) or lower-right (velocities) block of 2n x 2n."""
-            return sp.csr_array(sp.block_array([[sp.csr_array((N, N)), None], [None if right else lower,
-                                                 lower if right else sp.csr_array((N, N))]]))
-
-        steady, euler = self._loads
-        matrices = (block(self._centrifugal, False), block(-2.0 * eq.coriolis * self._gyroscopic, True),
-                    block(-eq.hub_acceleration * self._gyroscopic, False))
-        loads = (np.r_[np.zeros(N), steady], np.r_[np.zeros(N), euler])
 
         def coefficients(t: np.ndarray) -> np.ndarray:
             w, a = hub.angular_velocity(t), hub.angular_acceleration(t)
             return np.stack([w**2 - rate**2, w - rate, a - accel, w**2, a])
 
-        return LinearRemainder(matrices, loads, coefficients)
+        return LinearRemainder(ops.remainder_matrices, ops.remainder_loads, coefficients)
 
 
 def simulate(beam: BeamParameters, hub: HubProfile, end_time: float, output_step: float | None = None,

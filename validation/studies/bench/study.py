@@ -141,6 +141,7 @@ def clear_model_caches() -> None:
     rsm_matrices.assemble.cache_clear()
     rsm_linear.highest_frequency.cache_clear()
     rsm_linear.decomposition.cache_clear()
+    rsm_linear.operators.cache_clear()
     rsm_reduced.reduce.cache_clear()
     segments.segment_data.cache_clear()
 
