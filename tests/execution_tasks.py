@@ -25,3 +25,20 @@ def call(job: tuple) -> object:
 
 def process_id(_: object) -> int:
     return os.getpid()
+
+
+def after(seconds: float, marker: str | None = None) -> float:
+    """``seconds``, returned after sleeping that long (a task that finishes at a known time),
+    writing the file ``marker`` (if given) just before."""
+    import time
+
+    time.sleep(seconds)
+    if marker is not None:
+        with open(marker, "w"):
+            pass
+    return seconds
+
+
+def after_marking(job: tuple[float, str]) -> float:
+    """``after(seconds, marker)`` of a (seconds, marker) pair."""
+    return after(*job)

@@ -160,3 +160,53 @@ def test_local_workers_stay_warm_across_calls_and_one_that_died_idle_costs_no_ta
     assert not any(isinstance(value, Lost) for value in third) and len(set(third) - started) == 1
     close_workers()
     assert not _WARM
+
+
+def test_worker_results_are_handed_on_in_batches_held_at_most_hold_s(tmp_path):
+    """Results from workers reach ``on_done`` in batches (the client stores each at once), in
+    the order they finished, none held for a task still running past ``HOLD_S``; in this
+    process each is handed on at once, before the next task starts."""
+    from validation.pipeline import execution
+
+    slow_done = tmp_path / "slow-done"
+    handed: list[tuple[bool, list[int]]] = []
+
+    def on_done(batch):
+        handed.append((slow_done.exists(), [index for index, _ in batch]))
+
+    # a task that outlasts the hold many times over, then four quick ones on the other worker
+    jobs = [(6 * execution.HOLD_S, str(slow_done))] + [(0.02, str(tmp_path / f"quick-{k}")) for k in range(4)]
+    values = run_tasks(tasks.after_marking, jobs, Execution(workers=2), on_done=on_done)
+    assert values == [seconds for seconds, _ in jobs]
+    assert sorted(i for _, batch in handed for i in batch) == list(range(5))
+    assert len(handed) < 5  # batched, not one by one
+    # the quick ones first, before the slow one ended: not held for it; the slow one last
+    assert all(not slow for slow, batch in handed[:-1]) and handed[-1][1][-1] == 0 and 0 not in handed[0][1]
+    handed.clear()
+    run_tasks(tasks.after_marking, jobs[1:], Execution(workers=1), on_done=on_done)
+    assert [batch for _, batch in handed] == [[0], [1], [2], [3]]
+
+
+def test_an_interrupt_hands_on_what_is_held_before_it_raises(tmp_path, monkeypatch):
+    """Values back from workers but not yet handed on are handed on when the run is interrupted
+    (the client stores them), not dropped with the runs in flight."""
+    from validation.pipeline import execution
+
+    monkeypatch.setattr(execution, "HOLD_S", 600.0)  # held until the interrupt
+    marker = tmp_path / "quick-done"
+    handed: list[int] = []
+
+    def interrupt_once_back() -> None:
+        deadline = time.monotonic() + 120
+        while not marker.exists() and time.monotonic() < deadline:
+            time.sleep(0.05)
+        time.sleep(1.0)  # the value travels back to the client
+        signal.raise_signal(signal.SIGINT)
+
+    interrupter = threading.Thread(target=interrupt_once_back, daemon=True)
+    interrupter.start()
+    with pytest.raises(KeyboardInterrupt):
+        run_tasks(tasks.after_marking, [(0.0, str(marker)), (600.0, str(tmp_path / "never"))], Execution(workers=2),
+                  on_done=lambda batch: handed.extend(index for index, _ in batch))
+    interrupter.join(timeout=10)
+    assert handed == [0]

@@ -78,6 +78,34 @@ def test_round_trip_keeps_everything_the_summary_needs(tmp_path, small, result):
     assert len(row["digest"]) == 64
 
 
+def test_put_many_stores_a_batch_in_one_commit_and_a_refused_result_stores_none(tmp_path, small, result, monkeypatch):
+    """A batch of results is stored with one transaction (its files first), each served back
+    checked; one result that fails its check refuses the whole batch before anything is written."""
+    contents = [result_content(dataclasses.replace(small, beam=dataclasses.replace(small.beam, tip_mass=m)), "rsm")
+                for m in (0.0, 0.1, 0.2)]
+    keys = [content_key(c) for c in contents]
+    store = ResultStore(tmp_path / "store")
+    bad = dataclasses.replace(result, steps=-1)
+    with pytest.raises(ValueError, match="steps = -1"):
+        store.put_many([(keys[0], result, contents[0]), (keys[1], bad, contents[1])])
+    assert store.entries() == [] and not (tmp_path / "store" / "arrays").exists()
+    connections = []
+    real = ResultStore._connect
+
+    def counted(self):
+        connections.append(self)
+        return real(self)
+
+    monkeypatch.setattr(ResultStore, "_connect", counted)
+    store.put_many([(key, result, content) for key, content in zip(keys, contents)])
+    assert len(connections) == 1  # one connection, one transaction, for the three rows
+    monkeypatch.undo()
+    assert [row["key"] for row in store.entries()] == keys
+    for key in keys:
+        assert_same(store.get(key), result)
+    assert not [p for p in (tmp_path / "store" / "arrays").iterdir() if p.suffix != ".npz"]  # no temporary files
+
+
 def _flip_middle_byte(data: bytes) -> bytes:
     middle = len(data) // 2
     return data[:middle] + bytes([data[middle] ^ 0xFF]) + data[middle + 1 :]
