@@ -129,7 +129,7 @@ class Scales:
         return float(np.min(2 * np.pi / (counts * self.resolved)))
 
 
-@lru_cache(maxsize=256)
+@lru_cache(maxsize=16384)  # a sweep's points (at most 10 000) each ask for theirs several times
 def scales(beam: BeamParameters, hub: HubProfile | TorqueHub) -> Scales:
     """The physical scales of ``beam`` driven by ``hub``."""
     hub = motion(beam, hub)

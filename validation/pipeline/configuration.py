@@ -11,7 +11,7 @@ them spell that mapping differently.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass, fields
 from typing import Any
 
 import models
@@ -86,7 +86,9 @@ class Configuration:
 
     def knobs(self) -> dict[str, Any]:
         """The knobs set (not None), by name."""
-        return {k: v for k, v in asdict(self).items() if k != "model" and v is not None}
+        # not dataclasses.asdict (a deep copy): every Configuration made runs this, a sweep's plans thousands
+        return {f.name: getattr(self, f.name) for f in fields(self)
+                if f.name != "model" and getattr(self, f.name) is not None}
 
     def label(self) -> str:
         """Short text such as ``chain n=20 h=0.01`` for tables and legends."""

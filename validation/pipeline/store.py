@@ -14,10 +14,12 @@ the environment variable ``ROTBEAM_STORE``; every command takes ``--store DIR``)
 
 A key is the sha256 of the canonical JSON of everything a result depends on (see
 ``validation.pipeline.runner.result_content``). Writes are atomic and ordered: the array file
-is written to a temporary file, fsynced and renamed into place, and only then is the
-catalogue row inserted in a transaction. A process killed at any moment therefore
-leaves either no row (the result is simply missing and is recomputed) or a row whose
-file is complete. A reader treats an entry as absent, with a one-line ``StoreWarning``,
+is written to a temporary file and renamed into place, and only then is the catalogue row
+inserted in a transaction (``put_many``: every row of a batch in one, a commit costing as much
+as 50 rows). A process killed at any moment therefore leaves either no row (the result is
+simply missing and is recomputed) or a row whose file is complete. The array files are not
+fsynced one by one (7 ms each on a loaded disk, more than a linear run): a file a power loss
+leaves incomplete fails its sha256 and is recomputed. A reader treats an entry as absent, with a one-line ``StoreWarning``,
 when its row does not match its digest (an edited row, or one written before rows had a
 digest), its file is missing, unreadable or does not match the recorded sha256, or the
 result fails ``check_result`` (a field of the wrong type or range, content that does not
