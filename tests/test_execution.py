@@ -201,7 +201,7 @@ def test_an_interrupt_hands_on_what_is_held_before_it_raises(tmp_path, monkeypat
         while not marker.exists() and time.monotonic() < deadline:
             time.sleep(0.05)
         time.sleep(1.0)  # the value travels back to the client
-        signal.raise_signal(signal.SIGINT)
+        signal.pthread_kill(threading.main_thread().ident, signal.SIGINT)  # wakes its wait
 
     interrupter = threading.Thread(target=interrupt_once_back, daemon=True)
     interrupter.start()
