@@ -18,7 +18,7 @@ DEFAULT_OUT = Path("results") / "bench"
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quick", action="store_true",
-                                        help="small sweep on 3 s windows (CI); measures the targets but does not judge them")
+                        help="small sweep on 3 s windows (CI); measures the targets but does not judge them")
     parser.add_argument("--json", action="store_true", help="print bench.json to stdout and nothing else")
     add_out_argument(parser, DEFAULT_OUT, "writes DIR/bench.json, bench.csv, scaling.csv, calibration.json")
     add_store_argument(parser)

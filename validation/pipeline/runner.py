@@ -205,8 +205,8 @@ class Runner:
         stored it is answered there. Otherwise it runs on a worker (``execution.run_tasks``;
         ``labels`` name the calls on the progress line). ``on_value(index, value)`` is called
         on the client as each value comes (in the batches ``run_tasks`` hands on), after its
-        results are stored; for a task lost with
-        its worker (a ``Lost`` value), once every task has ended.
+        results are stored; for a task lost with its worker (a ``Lost`` value), once every
+        task has ended.
 
         Returns
         -------
