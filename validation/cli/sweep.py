@@ -123,7 +123,7 @@ def _value(value: Any) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from validation.pipeline.execution import Execution, timeout_for
+    from validation.pipeline.execution import Execution, start_workers, timeout_for
     from validation.pipeline.runner import stored_keys
     from validation.pipeline.sweep import load_sweep, run_costs
     from validation.reporting.sweep import sweep_files, write_sweep
@@ -138,6 +138,8 @@ def run(args: argparse.Namespace) -> int:
         execution = Execution(workers=args.workers, scheduler=args.scheduler)
     except ValueError as error:  # Execution's fields are the options
         raise ValueError(f"--{error}") from None
+    # the workers' start (imports, about a second) overlaps the checks below; refused, they end with this process
+    start_workers(execution, sum(len(point.scene.run.models) for point in spec.points))
     # read only (a missing store stays missing until it is prepared below)
     stored = frozenset() if args.force else stored_keys(args.store)
     costs = [seconds for point in run_costs(spec, stored) for seconds in point.values()]
