@@ -105,7 +105,7 @@ FULL = Study(
     scaling_counts=(10, 20, 40, 80, 160, 320, 640, 1280),
     scaling_end_time=5.0,
     throughput_rates=(0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0, 2.25),
-    throughput_tip_masses=(0.0, 0.05, 0.1, 0.15, 0.2),
+    throughput_tip_masses=(0.0, 0.05, 0.1, 0.15),
     throughput_end_time=10.0,
     campbell_rates=25,
     short_ramp_end_time=None,
@@ -141,6 +141,7 @@ def clear_model_caches() -> None:
     rsm_matrices.assemble.cache_clear()
     rsm_linear.highest_frequency.cache_clear()
     rsm_linear.decomposition.cache_clear()
+    rsm_linear.operators.cache_clear()
     rsm_reduced.reduce.cache_clear()
     segments.segment_data.cache_clear()
 
