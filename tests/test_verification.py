@@ -65,16 +65,15 @@ def test_study_recovers_the_error_of_an_exact_power_law_with_the_safety_factor()
     true = 0.01 * float(np.abs(SHAPE).max()) / peak
     assert order == pytest.approx(2.0) and reason == ""
     assert error == pytest.approx(verification.SAFETY_FACTOR * true)
-    # the coarsest level's error: 16 times the finest's
+    # the coarsest level's error: the finest's plus the change from it (15 times the finest's error)
     error, _, _ = verification.study(knob, levels, 2, peak, "tip_transverse")
-    assert error == pytest.approx(verification.SAFETY_FACTOR * 16 * true)
+    assert error == pytest.approx((verification.SAFETY_FACTOR + 15) * true) and error >= 16 * true
 
 
 @pytest.mark.parametrize("errors, why", [
-    ([0.01, 0.02, 0.04], "outside the asymptotic range"),  # first order where the formal one is 2
-    ([0.01, -0.04, 0.16], "alternating sign"),
     ([0.04, 0.02, 0.03], "does not converge"),
     ([0.01, 0.16, 2.56], "outside the asymptotic range"),  # order 4: the finest difference is luck
+    ([0.01, 0.012, 0.0144], "too slowly"),  # order 0.26
 ])
 def test_study_gives_no_number_outside_the_asymptotic_range(errors, why):
     knob = verification.Knob("step", 2.0, 2.0)
@@ -82,6 +81,40 @@ def test_study_gives_no_number_outside_the_asymptotic_range(errors, why):
     error, _, reason = verification.study(knob, levels, 0, float(np.abs(levels[0].tip_transverse).max()),
                                           "tip_transverse")
     assert error == math.inf and why in reason
+
+
+@pytest.mark.parametrize("errors, expected", [
+    # first order where the formal one is 2: the observed order, with the larger factor
+    ([0.01, 0.02, 0.04], verification.SAFETY_FACTOR_NO_ORDER * 0.01 / (2 - 1)),
+    # alternating: half the range of the three (0.2) with the larger factor
+    ([0.01, -0.04, 0.16], verification.SAFETY_FACTOR_NO_ORDER * 0.5 * 0.2),
+])
+def test_study_below_the_band_and_oscillating_is_estimated_conservatively(errors, expected):
+    knob = verification.Knob("step", 2.0, 2.0)
+    levels = _levels(errors)
+    peak = float(np.abs(levels[0].tip_transverse).max())
+    error, _, reason = verification.study(knob, levels, 0, peak, "tip_transverse")
+    scale = float(np.abs(SHAPE).max()) / peak
+    assert reason == "" and error == pytest.approx(expected * scale)
+    assert error > abs(errors[0]) * scale  # above the true error of the finest
+
+
+def test_changes_below_the_floor_are_converged_and_bounded_by_themselves():
+    knob = verification.Knob("step", 2.0, 2.0)
+    levels = _levels([1e-6, 3e-6, 2e-6])  # the finer change is not below the coarser: noise
+    peak = float(np.abs(levels[0].tip_transverse).max())
+    scale = float(np.abs(SHAPE).max()) / peak
+    bound = 1e-2
+    none, _, reason = verification.study(knob, levels, 0, peak, "tip_transverse")
+    assert none == math.inf and "does not converge" in reason  # without a floor
+    error, _, reason = verification.study(knob, levels, 0, peak, "tip_transverse",
+                                          verification.FLOOR_FRACTION * bound)
+    assert reason == "" and error == pytest.approx(verification.floor_error(2.0, 2e-6 * scale, 1e-6 * scale))
+    assert 1e-6 * scale < error < bound
+    # the same pattern a hundred times larger is above the floor: no estimate
+    levels = _levels([1e-3, 3e-3, 2e-3])
+    error, _, _ = verification.study(knob, levels, 0, peak, "tip_transverse", verification.FLOOR_FRACTION * bound)
+    assert error == math.inf
 
 
 def _synthetic_chain(a: float, b: float):
@@ -112,7 +145,10 @@ def test_verify_sums_the_knobs_of_exact_power_laws():
 def test_one_segment_is_estimated_from_finer_companions():
     check, scale = _verified_chain(a=0.0, b=0.5, segments=1)
     assert check.knobs["segments"].refined and check.knobs["segments"].position == 2
-    assert check.by_knob["segments"]["tip_transverse"] == pytest.approx(1.25 * 0.5 * scale)
+    # levels n = 4, 2, 1 (errors b / n^2): the finest's estimate plus the change from it to n = 1
+    finest = 1.25 * 0.5 * (1 / 2**2 - 1 / 4**2) / 3
+    assert check.by_knob["segments"]["tip_transverse"] == pytest.approx((finest + 0.5 - 0.5 / 16) * scale)
+    assert check.by_knob["segments"]["tip_transverse"] >= 0.5 * scale  # the true error of n = 1
     assert not check.verified and "exceeds the bound" in check.reason
 
 
@@ -126,8 +162,9 @@ def test_a_failed_coarse_companion_moves_the_study_finer():
     check = verification.verify(config, run(config), run, ("tip_transverse",), 1e-2)
     study = check.knobs["step"]
     assert study.refined and study.levels == ("chain n=20 h=0.005", "chain n=20 h=0.01", "chain n=20 h=0.02")
-    assert study.error["tip_transverse"] == pytest.approx(1.25 * 4 * 10.0 * 0.005**2 * float(np.abs(SHAPE).max())
-                                                           / float(np.abs(run(config).tip_transverse).max()))
+    scale = float(np.abs(SHAPE).max()) / float(np.abs(run(config).tip_transverse).max())
+    change = 10.0 * (0.01**2 - 0.005**2)  # the run sits in the middle: the finest's estimate plus this change
+    assert study.error["tip_transverse"] == pytest.approx((1.25 * change / 3 + change) * scale)
     # the spatial study then runs at the coarsest step that ran, 2 h
     assert check.knobs["segments"].levels[0] == "chain n=20 h=0.02"
 
