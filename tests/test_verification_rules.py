@@ -10,10 +10,16 @@ error is.
 
 from __future__ import annotations
 
+import math
+from dataclasses import replace
+
 import numpy as np
+import pytest
 from hypothesis import given, settings, strategies as st
 
+from models import SimulationResult
 from validation.pipeline import verification
+from validation.pipeline.configuration import Configuration
 
 SHAPE = np.sin(np.linspace(0.0, 6.0, 40))
 BOUND = 1e-2
@@ -41,3 +47,43 @@ def test_verified_means_the_true_error_is_within_the_bound(c1, c2, formal, leadi
     true = float(np.abs(errors[position]).max()) / peak
     if estimate <= BOUND:
         assert true <= BOUND, (estimate, true)
+
+
+def _diverging_chain(moves: float):
+    """A synthetic chain run that diverges at t = 10 s + ``moves`` (h / 0.01 s - 1) s, its
+    series exact (the same at every level) up to there."""
+    def run(config: Configuration) -> SimulationResult:
+        at = 10.0 + moves * (config.step / 0.01 - 1.0)
+        time = np.arange(0.0, at, 0.05)
+        values = np.sin(time)
+        return SimulationResult(model="chain", time=time, tip_transverse=values, tip_axial=values, status="diverged",
+                                diverged_at=float(at), wall_time_s=1.0, steps=time.size)
+    return run
+
+
+def test_a_divergence_time_that_moves_across_the_levels_is_not_verified():
+    config = Configuration("chain", segments=20, step=0.01)
+    # 0.3 s between h and 4 h: 3 % of 10 s, over the bound of 1 %, though the series agree
+    run = _diverging_chain(0.1)
+    check = verification.verify(config, run(config), run, ("tip_transverse",), BOUND)
+    assert check.diverged_at == 10.0 and check.diverged_at_error == pytest.approx(0.3)
+    assert max(check.estimated_error.values()) <= BOUND
+    assert not check.verified and "divergence time" in check.reason
+    # 0.03 s: verified, with that error
+    run = _diverging_chain(0.01)
+    check = verification.verify(config, run(config), run, ("tip_transverse",), BOUND)
+    assert check.verified and check.diverged_at_error == pytest.approx(0.03)
+    assert check.summary()["diverged_at_error"] == pytest.approx(0.03)
+
+
+def test_a_level_that_does_not_diverge_leaves_the_divergence_time_without_an_estimate():
+    config = Configuration("chain", segments=20, step=0.01)
+    diverging = _diverging_chain(0.0)
+
+    def run(c: Configuration) -> SimulationResult:
+        result = diverging(c)
+        return replace(result, status="ok", diverged_at=None) if c.step > 0.03 else result
+
+    check = verification.verify(config, run(config), run, ("tip_transverse",), BOUND)
+    assert check.diverged_at_error == math.inf and not check.verified
+    assert check.summary()["diverged_at_error"] is None

@@ -45,6 +45,9 @@ class ModelRun:
     advice : str
         For a run that is not verified: the knob that dominates its estimate and the scene
         key's value that would meet the bound (``validation.pipeline.advice.advise``); else "".
+    diverged_at_error : float or None
+        For a run that diverged and was verified: the estimated error of its divergence time, s
+        (``Verification.diverged_at_error``; inf where a level did not diverge); else None.
     lost : bool
         The run was lost with its worker after its retry (``Runner.planned``): ``result`` is a
         ``failed`` stand-in with the reason as its message, and nothing was stored.
@@ -64,3 +67,4 @@ class ModelRun:
     planned: Configuration | None = None
     advice: str = ""
     lost: bool = False
+    diverged_at_error: float | None = None

@@ -115,6 +115,7 @@ def _model_run(plan: Plan, store: Store, force: bool) -> ModelRun:
             estimated_error=choice.estimated_error, verified=checked is not None and checked.verified,
             divergence=plan.divergence(choice.result), verification=checked.summary() if checked else None,
             planned=plan.configuration, advice=advise(choice.configuration, checked, scene.run.verify_bound),
+            diverged_at_error=checked.diverged_at_error if checked else None,
         )
     outcome = verification.refine_until(
         plan.configuration, run, scene.tip_outputs, scene.run.verify_bound, refinements=plan.refinements,
@@ -128,6 +129,7 @@ def _model_run(plan: Plan, store: Store, force: bool) -> ModelRun:
         verification=checked.summary() if checked else None, refinements=outcome.given_up,
         planned=plan.configuration,
         advice=advise(outcome.configuration, checked, scene.run.verify_bound, outcome.stopped),
+        diverged_at_error=checked.diverged_at_error if checked else None,
     )
 
 
@@ -293,9 +295,27 @@ class Runner:
                 if on_scene is not None:
                     on_scene(group, out[group])
 
+        self._prefetch([plan for _, plan in flat], progress)
         self.map([functools.partial(_model_call, plan) for _, plan in flat], progress,
                  [f"{plan.scene.name} / {plan.model}" for _, plan in flat], arrived)
         return out
+
+    def _prefetch(self, plans: Sequence[Plan], progress: Progress | None) -> None:
+        """Where local cores outnumber the plans (each plan's task runs its run and companions
+        one by one), compute the plans' runs and their planned companions first as tasks of
+        their own, longest first, so the plans' tasks find them stored; not with ``force``
+        (they would be recomputed) nor on a Dask cluster (its workers are no free cores here)."""
+        execution = self.execution or Execution()
+        verified = [p for p in plans if p.scene.run.verify and p.scene.run.tolerance is None]
+        pairs = [(p.scene, c, p.seconds(c)) for p in verified
+                 for c in (p.configuration, *(c for c in p.companions if p.affordable(c)))]
+        if self.force or execution.scheduler is not None or execution.local_processes(len(pairs)) <= len(plans):
+            return
+        pairs.sort(key=lambda pair: -pair[2])
+        if progress is not None:
+            progress.grow(len(pairs))
+        self.configurations([(scene, config) for scene, config, _ in pairs], progress,
+                            [f"{scene.name} / {config.label()}" for scene, config, _ in pairs])
 
     def scenes(self, scenes: Sequence[Scene], models_to_run: Sequence[str] | None = None,
                progress: Progress | None = None) -> list[dict[str, ModelRun]]:

@@ -10,7 +10,9 @@ theta'_cr of the linear model at the scene's n, tip mass and ``run.terms`` (rad/
 also under its former name ``critical_speed``),
 ``crosses_critical_at`` (first time the hub rate exceeds it, s, or null; on a torque-driven
 hub that of its rigid-body motion, each model's own rate being in its ``hub_rate``), and per model
-``status``, ``diverged_at`` (s or null), ``divergence`` (``physical``: the linear model past
+``status``, ``diverged_at`` (s or null), ``diverged_at_error`` (s: the estimated error of
+``diverged_at``, how far it moves across the verification's levels; null where the run did
+not diverge, was not verified, or a level did not diverge), ``divergence`` (``physical``: the linear model past
 its theta'_cr; ``numerical``; or null), ``max_abs_tip_transverse`` and
 ``max_abs_tip_axial`` (m; only the scene's ``outputs``; for a diverged run the peaks before
 the bound was passed), ``estimated_error`` (per output, relative to the peak; null where it
@@ -47,7 +49,7 @@ from models import scales
 from models.hub import HubProfile, survey_times
 from models.run_options import shape_coordinates
 from validation.support.outputs import OutputFolder
-from validation.support.jsonio import finite_values, to_json
+from validation.support.jsonio import finite_or_none, finite_values, to_json
 from validation.pipeline.advice import symbol
 from validation.pipeline.critical_rate import critical_rate
 from validation.pipeline.model_run import ModelRun
@@ -95,6 +97,7 @@ def model_summary(run: ModelRun, outputs: tuple[str, ...] = OUTPUTS) -> dict[str
     return {
         "status": result.status,
         "diverged_at": result.diverged_at,
+        "diverged_at_error": finite_or_none(run.diverged_at_error),
         "divergence": run.divergence,
         **peaks,
         "estimated_error": None if run.estimated_error is None else finite_values(run.estimated_error),

@@ -39,7 +39,10 @@ tolerance, with ``method="exact"`` the ramps' collocation step (no single formal
 most ``collocation.SAMPLE_ORDER`` used; the constant-rate phases are exact), else Radau's tolerance
 (no formal order), and the reduced modal basis (no formal order) at the run's n. A run with the paper's RK4 has no step knob here and is not verified.
 A run's estimate is the sum over knobs; it is ``verified`` when every output's estimate is
-within the bound. The same estimate serves the default runs, the refinement loop
+within the bound. A run that diverged physically is verified on its series up to the
+earliest divergence among the levels and on its divergence time: ``diverged_at_error``,
+the sum over knobs of how far the divergence time moves across the study's levels (max -
+min; inf where a level did not diverge), must be within the bound times the divergence time. The same estimate serves the default runs, the refinement loop
 (``refine_until``) and the accuracy search (``validation.pipeline.accuracy``).
 
 Numerical trouble is told apart from physics: a run that ``diverged`` is ``physical`` when
@@ -60,7 +63,7 @@ import numpy as np
 from models import FFRF_MODELS, LINEAR_MODELS, SimulationResult, collocation
 from validation.pipeline.configuration import Configuration
 # ``finite`` (infinity as null) is the name the records here and accuracy.py write JSON through.
-from validation.support.jsonio import finite_values as finite
+from validation.support.jsonio import finite_or_none, finite_values as finite
 
 #: Roache's safety factor for three-level studies with an observed order near the formal one,
 #: and the factor for knobs without a formal order (their order is only observed).
@@ -186,6 +189,8 @@ class KnobEstimate:
         Per output: "" where the estimate holds, else why there is none.
     refined : bool
         The study went finer than the configuration (a coarser level was impossible or failed).
+    diverged_at : tuple of float or None
+        Divergence time of each level, s (None: it did not diverge).
     """
 
     knob: str
@@ -196,12 +201,22 @@ class KnobEstimate:
     error: dict[str, float]
     reason: dict[str, str]
     refined: bool
+    diverged_at: tuple[float | None, ...] = ()
+
+    @property
+    def divergence_spread(self) -> float:
+        """How far the divergence time moves across the levels, s: max - min (inf where a
+        level did not diverge or none ran)."""
+        times = self.diverged_at
+        if not times or any(t is None for t in times):
+            return math.inf
+        return max(times) - min(times)
 
     def summary(self) -> dict[str, Any]:
         return {
             "levels": list(self.levels), "position": self.position, "formal_order": self.formal_order,
             "observed_order": self.observed_order, "error": finite(self.error), "reason": self.reason,
-            "refined": self.refined,
+            "refined": self.refined, "diverged_at": list(self.diverged_at),
         }
 
 
@@ -323,6 +338,11 @@ class Verification:
     companion_status : tuple of str
     companion_wall_time_s : float
         Solve time of the companions together, s (of the runs that computed them).
+    diverged_at : float or None
+        The run's divergence time, s (None: it did not diverge).
+    diverged_at_error : float or None
+        Its estimated error, s: the sum over knobs of how far it moves across each study's
+        levels (inf where a level did not diverge); None for a run that did not diverge.
     """
 
     estimated_error: dict[str, float]
@@ -334,20 +354,29 @@ class Verification:
     companions: tuple[str, ...]
     companion_status: tuple[str, ...]
     companion_wall_time_s: float
+    diverged_at: float | None = None
+    diverged_at_error: float | None = None
 
     def against(self, bound: float) -> Verification:
         """This estimate judged against ``bound``: ``verified`` and ``reason`` for it."""
         if not self.knobs:  # ``unverifiable``: no estimate, whatever the bound
             return replace(self, bound=bound)
-        verified = all(e <= bound for e in self.estimated_error.values())
+        series = all(e <= bound for e in self.estimated_error.values())
+        timing = self.diverged_at is None or self.diverged_at_error <= bound * self.diverged_at
+        verified = series and timing
         missing = [f"{out}: {r}" for s in self.knobs.values() for out, r in s.reason.items() if r]
         if verified:
             reason = ""
         elif missing:
             reason = "not verified: " + "; ".join(missing)
-        else:
+        elif not series:
             reason = (f"not verified: the estimated error {max(self.estimated_error.values()):.2g} of the peak "
                       f"exceeds the bound {bound:g}")
+        else:
+            moved = {name: s.divergence_spread for name, s in self.knobs.items()}
+            worst = max(moved, key=lambda name: moved[name])
+            reason = (f"not verified: the divergence time {self.diverged_at:.4g} s moves by {self.diverged_at_error:.3g} s "
+                      f"across the levels (most with {worst}: {moved[worst]:.3g} s), more than the bound {bound:g} of it")
         return replace(self, verified=verified, bound=bound, reason=reason)
 
     @property
@@ -367,6 +396,8 @@ class Verification:
             "companions": list(self.companions),
             "companion_status": list(self.companion_status),
             "companion_wall_time_s": self.companion_wall_time_s,
+            "diverged_at": self.diverged_at,
+            "diverged_at_error": finite_or_none(self.diverged_at_error),
         }
 
 
@@ -409,7 +440,7 @@ def _knob_study(
             knob=knob.name, levels=tuple(c.label() for c in configs), position=position, formal_order=knob.order,
             observed_order={out: e[1] for out, e in estimates.items()},
             error={out: e[0] for out, e in estimates.items()}, reason={out: e[2] for out, e in estimates.items()},
-            refined=triple[0] < 0,
+            refined=triple[0] < 0, diverged_at=tuple(r.diverged_at for r in results),
         ), triple[-1]
     return KnobEstimate(knob=knob.name, levels=(), position=0, formal_order=knob.order,
                         observed_order={out: None for out in outputs}, error={out: math.inf for out in outputs},
@@ -459,10 +490,13 @@ def verify(
     by_knob = {name: dict(s.error) for name, s in studies.items()}
     errors = {out: sum(knob[out] for knob in by_knob.values()) for out in outputs}
     companions = list(runs.done.items())
+    diverged = result.status == "diverged"
     return Verification(
         estimated_error=errors, by_knob=by_knob, knobs=studies, verified=False, bound=bound, reason="",
         companions=tuple(c.label() for c, _ in companions), companion_status=tuple(r.status for _, r in companions),
         companion_wall_time_s=float(sum(r.wall_time_s for _, r in companions)),
+        diverged_at=result.diverged_at if diverged else None,
+        diverged_at_error=sum(s.divergence_spread for s in studies.values() if s.knob != "rk4 step") if diverged else None,
     ).against(bound)
 
 
