@@ -120,7 +120,8 @@ def _model_run(plan: Plan, store: Store, force: bool) -> ModelRun:
     outcome = verification.refine_until(
         plan.configuration, run, scene.tip_outputs, scene.run.verify_bound, refinements=plan.refinements,
         trouble=plan.trouble, affordable=plan.affordable, refiner=plan.refiner, estimate=scene.run.verify,
-        budget=plan.budget, cost=plan.seconds)
+        budget=plan.budget, cost=plan.seconds,
+        least_peak=verification.least_peaks(scene.beam.hub_radius + scene.beam.length, scene.tip_outputs))
     checked = outcome.verification
     return ModelRun(
         model=name, result=outcome.result, cached=cached[outcome.configuration], key=key(outcome.configuration),

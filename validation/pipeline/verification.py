@@ -54,7 +54,7 @@ bound of L, and the stiffened models have no theta'_cr: their critical rate is N
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -78,6 +78,10 @@ ROUNDOFF = 1e-10
 #: Changes below this fraction of the bound that do not converge are the solver's floor, not
 #: the knob's (``floor_error``; docs/design.md §7): the knob is converged there.
 FLOOR_FRACTION = 1e-2
+#: A displacement below this fraction of the beam's reach R + L is round-off of positions of that
+#: size (eps = 2.2e-16 times the conditioning of the solves): the peak a displacement's
+#: changes are relative to is at least this (``least_peaks``), so a beam at rest stays converged.
+ROUNDOFF_REACH = 1e-12
 #: Loosest and tightest Radau tolerance a companion may have.
 RTOL_RANGE = (1e-12, 1e-2)
 
@@ -452,6 +456,7 @@ def verify(
     outputs: Sequence[str], bound: float,
     trouble: Callable[[SimulationResult], bool] = lambda result: result.status == "failed",
     affordable: Callable[[Configuration], bool] = lambda config: True,
+    least_peak: Mapping[str, float] | None = None,
 ) -> Verification:
     """The ``Verification`` of ``result``, the run of ``config`` (resolved).
 
@@ -469,10 +474,14 @@ def verify(
         True for a companion that failed or diverged numerically: the study moves finer.
     affordable : callable
         False for a companion over the cost budget: it is not run.
+    least_peak : mapping, optional
+        The smallest peak an output's changes are relative to (``least_peaks``; default 0).
     """
     runs = _Runs(run)
     own = (config, result)
-    peaks = {out: float(np.abs(getattr(result, out)).max(initial=0.0)) for out in outputs}
+    least_peak = least_peak or {}
+    peaks = {out: max(float(np.abs(getattr(result, out)).max(initial=0.0)), least_peak.get(out, 0.0))
+             for out in outputs}
     studies: dict[str, KnobEstimate] = {}
     base = config
     if config.model in LINEAR_MODELS and config.method == "rk4":
@@ -498,6 +507,11 @@ def verify(
         diverged_at=result.diverged_at if diverged else None,
         diverged_at_error=sum(s.divergence_spread for s in studies.values() if s.knob != "rk4 step") if diverged else None,
     ).against(bound)
+
+
+def least_peaks(reach: float, outputs: Sequence[str]) -> dict[str, float]:
+    """``ROUNDOFF_REACH`` times ``reach`` R + L (m) for the displacement outputs among ``outputs``."""
+    return {out: ROUNDOFF_REACH * reach for out in outputs if out in ("tip_transverse", "tip_axial")}
 
 
 def unverifiable(outputs: Sequence[str], bound: float, why: str) -> Verification:
@@ -540,6 +554,7 @@ def refine_until(
     refiner: Callable[[Configuration, str], Configuration] = refine,
     within: Callable[[Configuration], bool] = lambda config: True, estimate: bool = True,
     budget: float = math.inf, cost: Callable[[Configuration], float] = lambda config: 0.0,
+    least_peak: Mapping[str, float] | None = None,
 ) -> Refined:
     """Run ``config`` and ``verify`` it within ``bound``; while it is in numerical trouble (its
     step, or a linear model's tolerance, refined; a collocation left for Radau: Radau
@@ -566,7 +581,7 @@ def refine_until(
                 checked = unverifiable(outputs, bound, f"the run {trouble_of(result)}")
         else:
             if estimate:
-                checked = verify(config, result, run, outputs, bound, trouble, affordable)
+                checked = verify(config, result, run, outputs, bound, trouble, affordable, least_peak)
                 spent += sum(cost(c) for c in planned_companions(config))
             if checked is None or checked.verified or result.status == "diverged":
                 stopped = ("diverged: refining does not remove a physical divergence" if result.status == "diverged"
