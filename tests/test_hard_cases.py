@@ -57,7 +57,9 @@ def test_one_segment_is_never_verified_on_a_dropped_knob(runner):
 
 def test_a_ramp_inside_a_step_is_not_verified(runner):
     """The issue's probe: a rate jump inside one Exudyn step makes the step knob first order,
-    which the old estimate took for second order and called verified; now the step study is
-    outside the asymptotic range and says so."""
+    which the old estimate took for second order and called verified; now its observed order,
+    below the band, is used with the larger safety factor (Fs = 3): an estimate above both the
+    bound and the actual error."""
     outcome = hard_cases.evaluate(SCENES["h01-ramp-in-step"], "ancf", runner)
-    assert not outcome.verified and "step " in outcome.reason, outcome
+    assert not outcome.verified and "exceeds the bound" in outcome.reason, outcome
+    assert outcome.estimated >= outcome.actual, outcome
