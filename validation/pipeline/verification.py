@@ -23,13 +23,18 @@ index (GCI) and ASME V&V 20:
   tolerance is not asked for a sign: its step sequence, and with it the sign of the change,
   moves with the tolerance while the size of the change follows it, which is all the
   estimate uses;
-* then the error of the level the run sits at (k levels above the finest) is
-  Fs e21 r^(k p') / (r^p' - 1), with p' = min(p, p_f) and Fs = ``SAFETY_FACTOR`` = 1.25
-  (Roache's three-level value) for a knob with a formal order, p' = p and Fs =
-  ``SAFETY_FACTOR_NO_ORDER`` = 3 for a knob without one (Radau's tolerance, a modal basis:
-  their order is only observed, and must be at least ``MIN_ORDER_NO_FORMAL``);
-* outside the asymptotic range, or where no three levels could be run, the knob has no
-  estimate (infinite, with the reason) and the run is "not verified".
+* then the error of the finest level is Fs e21 / (r^p' - 1), with p' = min(p, p_f) and
+  Fs = ``SAFETY_FACTOR`` = 1.25 (Roache's three-level value) for a knob with a formal order,
+  p' = p and Fs = ``SAFETY_FACTOR_NO_ORDER`` = 3 for a knob without one (Radau's tolerance, a
+  modal basis: their order is only observed, and must be at least ``MIN_ORDER_NO_FORMAL``);
+  the error of a coarser level the run sits at is the finest's plus the change to it;
+* outside the asymptotic range: an order below the band (down to ``MIN_ORDER_NO_FORMAL``) is
+  used as observed with Fs = 3 (a larger estimate than the formal order's); a sequence that
+  converges with alternating sign gets 3 times half the range of the three solutions
+  (``oscillation_error``, Celik et al. 2008); changes that do not converge but lie below
+  ``FLOOR_FRACTION`` of the bound are the solver's floor (``floor_error``); otherwise, or where
+  no three levels could be run, the knob has no estimate (infinite, with the reason) and the
+  run is "not verified" (docs/design.md section 7 gives the reasons and measurements).
 
 Knobs and formal orders: the Exudyn models' generalized-alpha step (p_f = 2), the chain's
 segments n (p_f = 2) and the ANCF elements (cubic Hermite, p_f = 4), studied at the coarsest
