@@ -9,9 +9,10 @@ where its ``Execution`` says, the client alone writing the store.
 from __future__ import annotations
 
 import functools
+import math
 import os
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -284,7 +285,7 @@ class Runner:
         left = [len(plans_of) for plans_of in scene_plans]
         out: list[dict[str, ModelRun]] = [{} for _ in scene_plans]
 
-        def arrived(index: int, value: ModelRun | Lost) -> None:
+        def found(index: int, value: ModelRun | Lost) -> None:
             group, plan = flat[index]
             runs[index] = value if not isinstance(value, Lost) else ModelRun(
                 model=plan.model, result=failed_result(plan.model, value.reason), cached=False,
@@ -296,27 +297,41 @@ class Runner:
                 if on_scene is not None:
                     on_scene(group, out[group])
 
-        self._prefetch([plan for _, plan in flat], progress)
+        computed = self._prefetch([plan for _, plan in flat], progress)
+
+        def arrived(index: int, value: ModelRun | Lost) -> None:
+            # a run its own prefetch computed was computed by this call, though its task read it stored
+            found(index, replace(value, cached=False) if isinstance(value, ModelRun) and value.key in computed
+                  else value)
+
         self.map([functools.partial(_model_call, plan) for _, plan in flat], progress,
                  [f"{plan.scene.name} / {plan.model}" for _, plan in flat], arrived)
         return out
 
-    def _prefetch(self, plans: Sequence[Plan], progress: Progress | None) -> None:
-        """Where local cores outnumber the plans (each plan's task runs its run and companions
-        one by one), compute the plans' runs and their planned companions first as tasks of
-        their own, longest first, so the plans' tasks find them stored; not with ``force``
-        (they would be recomputed) nor on a Dask cluster (its workers are no free cores here)."""
+    def _prefetch(self, plans: Sequence[Plan], progress: Progress | None) -> frozenset[str]:
+        """Where free local cores outnumber the plans (each plan's task runs its run and
+        companions one by one), compute the plans' runs and planned companions the store lacks
+        first, as tasks of their own, longest first, so the plans' tasks find them stored; the
+        keys computed. A core is free when the load average leaves it (this process's own
+        counts as free): on a loaded machine the spawned workers would only add their start.
+        Not with ``force`` (they would be recomputed) nor on a Dask cluster (its workers are no
+        free cores here)."""
         execution = self.execution or Execution()
+        if self.force or execution.scheduler is not None:
+            return frozenset()
         verified = [p for p in plans if p.scene.run.verify and p.scene.run.tolerance is None]
-        pairs = [(p.scene, c, p.seconds(c)) for p in verified
+        pairs = [(p.scene, c, p.seconds(c), content_key(result_content(p.scene, c))) for p in verified
                  for c in (p.configuration, *(c for c in p.companions if p.affordable(c)))]
-        if self.force or execution.scheduler is not None or execution.local_processes(len(pairs)) <= len(plans):
-            return
+        pairs = [pair for pair in pairs if self.store.get(pair[3]) is None]
+        free = 1 + max(0, (os.cpu_count() or 1) - math.ceil(os.getloadavg()[0]))
+        if min(execution.local_processes(len(pairs)), free) <= len(plans):
+            return frozenset()
         pairs.sort(key=lambda pair: -pair[2])
         if progress is not None:
             progress.grow(len(pairs))
-        self.configurations([(scene, config) for scene, config, _ in pairs], progress,
-                            [f"{scene.name} / {config.label()}" for scene, config, _ in pairs])
+        self.configurations([(scene, config) for scene, config, _, _ in pairs], progress,
+                            [f"{scene.name} / {config.label()}" for scene, config, _, _ in pairs])
+        return frozenset(key for _, _, _, key in pairs)
 
     def scenes(self, scenes: Sequence[Scene], models_to_run: Sequence[str] | None = None,
                progress: Progress | None = None) -> list[dict[str, ModelRun]]:
