@@ -882,7 +882,51 @@ def cmd_free_hub(args) -> None:
           "rigid rate: theta' at 30 s of the rigid beam, int tau dt / (J_hub + J_beam); divergence bound L = 8 m.")
 
 
+#: The chain-step table: (n, rho_inf, Newton tolerance over the default) per row, steps h, 2 h, 4 h (s).
+CHAIN_STEP_VARIANTS = ((160, 0.7, 1.0), (160, 0.7, 0.1), (160, 0.5, 1.0), (160, 0.9, 1.0), (80, 0.7, 1.0), (20, 0.7, 1.0))
+CHAIN_STEPS = (0.01, 0.02, 0.04)
+
+
+def _plateau_frequency(r, after: float) -> float:
+    """The first mode's frequency in eta_B after ``after`` (s): a + b t + A sin(w t + phi) fitted."""
+    from scipy.optimize import curve_fit
+    keep = r.time > after
+    t, y = r.time[keep] - after, r.tip_transverse[keep]
+    (_, _, _, w, _), _ = curve_fit(lambda t, a, b, A, w, p: a + b * t + A * np.sin(w * t + p), t, y,
+                                   p0=[y.mean(), 0.0, np.abs(y - y.mean()).max(), 3.1, 0.0])
+    return float(w)
+
+
+def cmd_chain_step(args) -> None:
+    """The chain's step study on fig4-wf2 (design.md section 7): eta_B and xi_B changes between
+    h, 2 h and 4 h and the first mode's frequency in the plateau, for n, rho_inf and the Newton
+    tolerance varied one at a time."""
+    beam, hub = BeamParameters(), SpinUp(final_rate=2.0, ramp_time=15.0)
+    heading("The chain's step study on fig4-wf2 (30 s; h = 0.01, 0.02, 0.04 s)")
+    rows = []
+    for segments, radius, tighter in CHAIN_STEP_VARIANTS:
+        runs = []
+        for h in CHAIN_STEPS:
+            options = dict(segments=segments, step=h, spectral_radius=radius)
+            if tighter != 1.0:
+                default = simulate("chain", beam, hub, 30.0, 0.01, segments=segments, step=h).solver_stats
+                options["newton_tolerance"] = tighter * default["newton_tolerance"]
+            runs.append(simulate("chain", beam, hub, 30.0, 0.01, **options))
+        changes = []
+        for output in ("tip_transverse", "tip_axial"):
+            f = [getattr(r, output) for r in runs]
+            peak = float(np.abs(f[0]).max())
+            changes += [f"{np.abs(f[1] - f[0]).max() / peak:.2g}", f"{np.abs(f[2] - f[1]).max() / peak:.2g}"]
+        late = runs[0].time[np.argmax(np.abs(runs[1].tip_transverse - runs[0].tip_transverse))]
+        rows.append([str(segments), f"{radius:g}", f"{tighter:g}", *changes, f"{late:.1f}",
+                     *(f"{_plateau_frequency(r, 16.0):.4f}" for r in runs)])
+    table(["n", "rho_inf", "Newton tol. / default", "eta_B h-2h", "eta_B 2h-4h", "xi_B h-2h", "xi_B 2h-4h",
+           "t of eta_B h-2h [s]", "w1 plateau h [rad/s]", "w1 2h", "w1 4h"], rows,
+          "changes relative to the run's peak; w1: the first mode's frequency in eta_B over 16-30 s (fitted).")
+
+
 COMMANDS = {
+    "chain-step": cmd_chain_step,
     "exudyn-settings": cmd_exudyn_settings,
     "references": cmd_references,
     "reduced-basis": cmd_reduced_basis,
@@ -958,6 +1002,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("stocky", parents=[common],
                    help="the stocky beam: the extensible continuum against Chung and Yoo's table, the identification's "
                    "step, where the formulations part (about a minute)")
+    sub.add_parser("chain-step", parents=[common],
+                   help="the chain's step study on fig4-wf2 against n, rho_inf and the Newton tolerance")
     sub.add_parser("free-hub", parents=[common],
                    help="the zero-order model past theta'_cr on a torque-driven hub, against rsm-stiffened and the "
                    "chain (about 10 minutes)")
