@@ -23,13 +23,18 @@ index (GCI) and ASME V&V 20:
   tolerance is not asked for a sign: its step sequence, and with it the sign of the change,
   moves with the tolerance while the size of the change follows it, which is all the
   estimate uses;
-* then the error of the level the run sits at (k levels above the finest) is
-  Fs e21 r^(k p') / (r^p' - 1), with p' = min(p, p_f) and Fs = ``SAFETY_FACTOR`` = 1.25
-  (Roache's three-level value) for a knob with a formal order, p' = p and Fs =
-  ``SAFETY_FACTOR_NO_ORDER`` = 3 for a knob without one (Radau's tolerance, a modal basis:
-  their order is only observed, and must be at least ``MIN_ORDER_NO_FORMAL``);
-* outside the asymptotic range, or where no three levels could be run, the knob has no
-  estimate (infinite, with the reason) and the run is "not verified".
+* then the error of the finest level is Fs e21 / (r^p' - 1), with p' = min(p, p_f) and
+  Fs = ``SAFETY_FACTOR`` = 1.25 (Roache's three-level value) for a knob with a formal order,
+  p' = p and Fs = ``SAFETY_FACTOR_NO_ORDER`` = 3 for a knob without one (Radau's tolerance, a
+  modal basis: their order is only observed, and must be at least ``MIN_ORDER_NO_FORMAL``);
+  the error of a coarser level the run sits at is the finest's plus the change to it;
+* outside the asymptotic range: an order below the band (down to ``MIN_ORDER_NO_FORMAL``) is
+  used as observed with Fs = 3 (a larger estimate than the formal order's); a sequence that
+  converges with alternating sign gets 3 times half the range of the three solutions
+  (``oscillation_error``, Celik et al. 2008); changes that do not converge but lie below
+  ``FLOOR_FRACTION`` of the bound are the solver's floor (``floor_error``); otherwise, or where
+  no three levels could be run, the knob has no estimate (infinite, with the reason) and the
+  run is "not verified" (docs/design.md section 7 gives the reasons and measurements).
 
 Knobs and formal orders: the Exudyn models' generalized-alpha step (p_f = 2), the chain's
 segments n (p_f = 2) and the ANCF elements (cubic Hermite, p_f = 4), studied at the coarsest
@@ -39,7 +44,10 @@ tolerance, with ``method="exact"`` the ramps' collocation step (no single formal
 most ``collocation.SAMPLE_ORDER`` used; the constant-rate phases are exact), else Radau's tolerance
 (no formal order), and the reduced modal basis (no formal order) at the run's n. A run with the paper's RK4 has no step knob here and is not verified.
 A run's estimate is the sum over knobs; it is ``verified`` when every output's estimate is
-within the bound. The same estimate serves the default runs, the refinement loop
+within the bound. A run that diverged physically is verified on its series up to the
+earliest divergence among the levels and on its divergence time: ``diverged_at_error``,
+the sum over knobs of how far the divergence time moves across the study's levels (max -
+min; inf where a level did not diverge), must be within the bound times the divergence time. The same estimate serves the default runs, the refinement loop
 (``refine_until``) and the accuracy search (``validation.pipeline.accuracy``).
 
 Numerical trouble is told apart from physics: a run that ``diverged`` is ``physical`` when
@@ -51,7 +59,7 @@ bound of L, and the stiffened models have no theta'_cr: their critical rate is N
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -59,36 +67,19 @@ import numpy as np
 
 from models import FFRF_MODELS, LINEAR_MODELS, SimulationResult, collocation
 from validation.pipeline.configuration import Configuration
+from validation.pipeline.estimate import (  # the rules of one knob's study, used here and by their callers
+    FLOOR_FRACTION, MIN_ORDER_NO_FORMAL, ORDER_BAND, ROUNDOFF, SAFETY_FACTOR, SAFETY_FACTOR_NO_ORDER, Knob,
+    floor_error, grid_convergence, oscillation_error, study,
+)
 # ``finite`` (infinity as null) is the name the records here and accuracy.py write JSON through.
-from validation.support.jsonio import finite_values as finite
+from validation.support.jsonio import finite_or_none, finite_values as finite
 
-#: Roache's safety factor for three-level studies with an observed order near the formal one,
-#: and the factor for knobs without a formal order (their order is only observed).
-SAFETY_FACTOR = 1.25
-SAFETY_FACTOR_NO_ORDER = 3.0
-#: Range of the observed order, in units of the formal one, taken as the asymptotic range.
-ORDER_BAND = (0.75, 1.5)
-#: Smallest observed order accepted for a knob without a formal order (it must converge).
-MIN_ORDER_NO_FORMAL = 0.5
-#: Differences below this fraction of the peak are round-off: the knob is converged there.
-ROUNDOFF = 1e-10
+#: A displacement below this fraction of the beam's reach R + L is round-off of positions of that
+#: size (eps = 2.2e-16 times the conditioning of the solves): the peak a displacement's
+#: changes are relative to is at least this (``least_peaks``), so a beam at rest stays converged.
+ROUNDOFF_REACH = 1e-12
 #: Loosest and tightest Radau tolerance a companion may have.
 RTOL_RANGE = (1e-12, 1e-2)
-
-
-@dataclass(frozen=True)
-class Knob:
-    """A discretisation knob: the ``Configuration`` field, the ratio between levels and the
-    formal order of convergence (None: none is known). For a knob without one:
-    ``highest_order``, an order the method cannot exceed (an observed order above
-    ``ORDER_BAND``[1] times it is no asymptotic range), and ``estimate_order``, the most
-    order its estimate uses."""
-
-    name: str
-    ratio: float
-    order: float | None
-    highest_order: float | None = None
-    estimate_order: float | None = None
 
 
 STEP = Knob("step", 2.0, 2.0)
@@ -183,6 +174,8 @@ class KnobEstimate:
         Per output: "" where the estimate holds, else why there is none.
     refined : bool
         The study went finer than the configuration (a coarser level was impossible or failed).
+    diverged_at : tuple of float or None
+        Divergence time of each level, s (None: it did not diverge).
     """
 
     knob: str
@@ -193,69 +186,23 @@ class KnobEstimate:
     error: dict[str, float]
     reason: dict[str, str]
     refined: bool
+    diverged_at: tuple[float | None, ...] = ()
+
+    @property
+    def divergence_spread(self) -> float:
+        """How far the divergence time moves across the levels, s: max - min (inf where a
+        level did not diverge or none ran)."""
+        times = self.diverged_at
+        if not times or any(t is None for t in times):
+            return math.inf
+        return max(times) - min(times)
 
     def summary(self) -> dict[str, Any]:
         return {
             "levels": list(self.levels), "position": self.position, "formal_order": self.formal_order,
             "observed_order": self.observed_order, "error": finite(self.error), "reason": self.reason,
-            "refined": self.refined,
+            "refined": self.refined, "diverged_at": list(self.diverged_at),
         }
-
-
-def _series(result: SimulationResult, output: str, count: int) -> np.ndarray:
-    return np.asarray(getattr(result, output)[:count], dtype=float)
-
-
-def study(
-    knob: Knob, results: Sequence[SimulationResult], position: int, peak: float, output: str
-) -> tuple[float, float | None, str]:
-    """(error, observed order, reason) of the level at ``position`` from three ``results``
-    (finest first) of ``knob`` for ``output`` (see the module docstring); ``peak`` is the
-    run's max |output|. The error is inf, with the reason, outside the asymptotic range."""
-    if any(r.status == "failed" for r in results):
-        return math.inf, None, "a level failed"
-    count = min(r.time.size for r in results)
-    if count < 2:
-        return math.inf, None, "a level has no samples"
-    f1, f2, f3 = (_series(r, output, count) for r in results)
-    if peak == 0.0:
-        return (0.0, None, "") if not (np.any(f1) or np.any(f2) or np.any(f3)) else (math.inf, None, "zero peak")
-    return grid_convergence(knob, f2 - f1, f3 - f2, peak, position)
-
-
-def grid_convergence(knob: Knob, d21: np.ndarray, d32: np.ndarray, peak: float, position: int = 0,
-                     roundoff: float = ROUNDOFF) -> tuple[float, float | None, str]:
-    """(error, observed order, reason) of the level at ``position`` (0: the finest) of a
-    three-level study of ``knob`` from the changes d21 = f2 - f1 and d32 = f3 - f2 (arrays,
-    finest first) relative to ``peak`` > 0 (the module docstring's rules; changes below
-    ``roundoff`` of the peak are noise); the error is inf, with the reason, outside the
-    asymptotic range."""
-    d21, d32 = np.atleast_1d(np.asarray(d21, dtype=float)), np.atleast_1d(np.asarray(d32, dtype=float))
-    e21, e32 = float(np.abs(d21).max()) / peak, float(np.abs(d32).max()) / peak
-    r = knob.ratio
-    if e32 <= roundoff:
-        return e21 + e32, None, ""  # converged to round-off at the coarsest level already
-    if e21 >= e32:
-        return math.inf, None, (f"{knob.name} does not converge (the finer change {e21:.2g} is not below the "
-                                f"coarser {e32:.2g})")
-    order = math.log(e32 / e21) / math.log(r)
-    if knob.order is not None and e21 > roundoff and float(np.dot(d21, d32)) < 0.0:
-        return math.inf, order, f"{knob.name} converges with alternating sign (observed order {order:.2f})"
-    if knob.order is not None:
-        low, high = ORDER_BAND
-        if not low * knob.order <= order <= high * knob.order:
-            return math.inf, order, (f"{knob.name} is outside the asymptotic range (observed order {order:.2f}, "
-                                     f"formal {knob.order:g})")
-        used, safety = min(order, knob.order), SAFETY_FACTOR
-    else:
-        if order < MIN_ORDER_NO_FORMAL:
-            return math.inf, order, f"{knob.name} converges too slowly to estimate (observed order {order:.2f})"
-        if knob.highest_order is not None and order > ORDER_BAND[1] * knob.highest_order:
-            return math.inf, order, (f"{knob.name} is outside the asymptotic range (observed order {order:.2f}, "
-                                     f"above the method's {knob.highest_order:g})")
-        used, safety = min(order, knob.estimate_order or order), SAFETY_FACTOR_NO_ORDER
-    growth = r**used
-    return safety * e21 * growth**position / (growth - 1.0), order, ""
 
 
 @dataclass(frozen=True)
@@ -280,6 +227,11 @@ class Verification:
     companion_status : tuple of str
     companion_wall_time_s : float
         Solve time of the companions together, s (of the runs that computed them).
+    diverged_at : float or None
+        The run's divergence time, s (None: it did not diverge).
+    diverged_at_error : float or None
+        Its estimated error, s: the sum over knobs of how far it moves across each study's
+        levels (inf where a level did not diverge); None for a run that did not diverge.
     """
 
     estimated_error: dict[str, float]
@@ -291,20 +243,29 @@ class Verification:
     companions: tuple[str, ...]
     companion_status: tuple[str, ...]
     companion_wall_time_s: float
+    diverged_at: float | None = None
+    diverged_at_error: float | None = None
 
     def against(self, bound: float) -> Verification:
         """This estimate judged against ``bound``: ``verified`` and ``reason`` for it."""
         if not self.knobs:  # ``unverifiable``: no estimate, whatever the bound
             return replace(self, bound=bound)
-        verified = all(e <= bound for e in self.estimated_error.values())
+        series = all(e <= bound for e in self.estimated_error.values())
+        timing = self.diverged_at is None or self.diverged_at_error <= bound * self.diverged_at
+        verified = series and timing
         missing = [f"{out}: {r}" for s in self.knobs.values() for out, r in s.reason.items() if r]
         if verified:
             reason = ""
         elif missing:
             reason = "not verified: " + "; ".join(missing)
-        else:
+        elif not series:
             reason = (f"not verified: the estimated error {max(self.estimated_error.values()):.2g} of the peak "
                       f"exceeds the bound {bound:g}")
+        else:
+            moved = {name: s.divergence_spread for name, s in self.knobs.items()}
+            worst = max(moved, key=lambda name: moved[name])
+            reason = (f"not verified: the divergence time {self.diverged_at:.4g} s moves by {self.diverged_at_error:.3g} s "
+                      f"across the levels (most with {worst}: {moved[worst]:.3g} s), more than the bound {bound:g} of it")
         return replace(self, verified=verified, bound=bound, reason=reason)
 
     @property
@@ -324,6 +285,8 @@ class Verification:
             "companions": list(self.companions),
             "companion_status": list(self.companion_status),
             "companion_wall_time_s": self.companion_wall_time_s,
+            "diverged_at": self.diverged_at,
+            "diverged_at_error": finite_or_none(self.diverged_at_error),
         }
 
 
@@ -343,7 +306,7 @@ class _Runs:
 def _knob_study(
     center: Configuration, knob: Knob, runs: _Runs, own: tuple[Configuration, SimulationResult],
     outputs: Sequence[str], peaks: dict[str, float], trouble: Callable[[SimulationResult], bool],
-    affordable: Callable[[Configuration], bool],
+    affordable: Callable[[Configuration], bool], floor: float,
 ) -> tuple[KnobEstimate, int]:
     """The study of ``knob`` around ``center`` and the offset of its coarsest level."""
     why = "no three levels of it exist"
@@ -361,12 +324,12 @@ def _knob_study(
             why = "; ".join(troubled)
             continue
         position = triple.index(0)
-        estimates = {out: study(knob, results, position, peaks[out], out) for out in outputs}
+        estimates = {out: study(knob, results, position, peaks[out], out, floor) for out in outputs}
         return KnobEstimate(
             knob=knob.name, levels=tuple(c.label() for c in configs), position=position, formal_order=knob.order,
             observed_order={out: e[1] for out, e in estimates.items()},
             error={out: e[0] for out, e in estimates.items()}, reason={out: e[2] for out, e in estimates.items()},
-            refined=triple[0] < 0,
+            refined=triple[0] < 0, diverged_at=tuple(r.diverged_at for r in results),
         ), triple[-1]
     return KnobEstimate(knob=knob.name, levels=(), position=0, formal_order=knob.order,
                         observed_order={out: None for out in outputs}, error={out: math.inf for out in outputs},
@@ -378,6 +341,7 @@ def verify(
     outputs: Sequence[str], bound: float,
     trouble: Callable[[SimulationResult], bool] = lambda result: result.status == "failed",
     affordable: Callable[[Configuration], bool] = lambda config: True,
+    least_peak: Mapping[str, float] | None = None,
 ) -> Verification:
     """The ``Verification`` of ``result``, the run of ``config`` (resolved).
 
@@ -395,10 +359,14 @@ def verify(
         True for a companion that failed or diverged numerically: the study moves finer.
     affordable : callable
         False for a companion over the cost budget: it is not run.
+    least_peak : mapping, optional
+        The smallest peak an output's changes are relative to (``least_peaks``; default 0).
     """
     runs = _Runs(run)
     own = (config, result)
-    peaks = {out: float(np.abs(getattr(result, out)).max(initial=0.0)) for out in outputs}
+    least_peak = least_peak or {}
+    peaks = {out: max(float(np.abs(getattr(result, out)).max(initial=0.0)), least_peak.get(out, 0.0))
+             for out in outputs}
     studies: dict[str, KnobEstimate] = {}
     base = config
     if config.model in LINEAR_MODELS and config.method == "rk4":
@@ -408,18 +376,27 @@ def verify(
             reason={out: "the RK4 step is set by stability, not a knob: its error is not estimated" for out in outputs})
     for knob in knobs(config):
         center = base if knob is not STEP and config.model not in LINEAR_MODELS else config
-        estimate, coarsest = _knob_study(center, knob, runs, own, outputs, peaks, trouble, affordable)
+        estimate, coarsest = _knob_study(center, knob, runs, own, outputs, peaks, trouble, affordable,
+                                         FLOOR_FRACTION * bound)
         studies[knob.name] = estimate
         if knob is STEP:  # the spatial knob is studied at the coarsest step that ran
             base = level(config, STEP, max(coarsest, 0)) or config
     by_knob = {name: dict(s.error) for name, s in studies.items()}
     errors = {out: sum(knob[out] for knob in by_knob.values()) for out in outputs}
     companions = list(runs.done.items())
+    diverged = result.status == "diverged"
     return Verification(
         estimated_error=errors, by_knob=by_knob, knobs=studies, verified=False, bound=bound, reason="",
         companions=tuple(c.label() for c, _ in companions), companion_status=tuple(r.status for _, r in companions),
         companion_wall_time_s=float(sum(r.wall_time_s for _, r in companions)),
+        diverged_at=result.diverged_at if diverged else None,
+        diverged_at_error=sum(s.divergence_spread for s in studies.values() if s.knob != "rk4 step") if diverged else None,
     ).against(bound)
+
+
+def least_peaks(reach: float, outputs: Sequence[str]) -> dict[str, float]:
+    """``ROUNDOFF_REACH`` times ``reach`` R + L (m) for the displacement outputs among ``outputs``."""
+    return {out: ROUNDOFF_REACH * reach for out in outputs if out in ("tip_transverse", "tip_axial")}
 
 
 def unverifiable(outputs: Sequence[str], bound: float, why: str) -> Verification:
@@ -462,6 +439,7 @@ def refine_until(
     refiner: Callable[[Configuration, str], Configuration] = refine,
     within: Callable[[Configuration], bool] = lambda config: True, estimate: bool = True,
     budget: float = math.inf, cost: Callable[[Configuration], float] = lambda config: 0.0,
+    least_peak: Mapping[str, float] | None = None,
 ) -> Refined:
     """Run ``config`` and ``verify`` it within ``bound``; while it is in numerical trouble (its
     step, or a linear model's tolerance, refined; a collocation left for Radau: Radau
@@ -488,7 +466,7 @@ def refine_until(
                 checked = unverifiable(outputs, bound, f"the run {trouble_of(result)}")
         else:
             if estimate:
-                checked = verify(config, result, run, outputs, bound, trouble, affordable)
+                checked = verify(config, result, run, outputs, bound, trouble, affordable, least_peak)
                 spent += sum(cost(c) for c in planned_companions(config))
             if checked is None or checked.verified or result.status == "diverged":
                 stopped = ("diverged: refining does not remove a physical divergence" if result.status == "diverged"
