@@ -34,16 +34,27 @@ BLOCK = 2048
 class Decomposition:
     """A = V diag(lambda) V^-1 of a real first-order matrix A (1/s), shared by the phases that use it.
 
+    With ``scale`` (s_k > 0, the units of y_k), A is decomposed in the coordinates y_k / s_k and
+    ``condition`` is that of their eigenvectors, which bounds the round-off relative to the
+    scaled state.
+
     A real state y has conjugate coordinates on conjugate eigenvalues, so only the half with
     Im lambda >= 0 is carried (``lam``): y = Re(``basis`` z) with the columns of a conjugate
     pair doubled; every product costs half.
     """
 
-    def __init__(self, matrix: np.ndarray) -> None:
-        lam, V = sl.eig(np.array(matrix, dtype=float), overwrite_a=True, check_finite=False)
+    def __init__(self, matrix: np.ndarray, scale: np.ndarray | None = None) -> None:
+        # in the coordinates y / scale: A of a mechanical system in energy-like coordinates is
+        # near normal, so its eigenvectors are far better conditioned than in SI units
+        matrix = np.array(matrix, dtype=float)
+        if scale is not None:
+            matrix *= scale[None, :] / scale[:, None]
+        lam, V = sl.eig(matrix, overwrite_a=True, check_finite=False)
         inverse = np.linalg.inv(V)
         # the 1-norm condition number: the inverse is at hand, an SVD would cost as much again
         self.condition = float(np.abs(V).sum(axis=0).max() * np.abs(inverse).sum(axis=0).max())
+        if scale is not None:
+            V, inverse = scale[:, None] * V, inverse / scale[None, :]
         # LAPACK returns a real matrix's complex eigenvalues in exactly conjugate pairs
         half = np.flatnonzero(lam.imag >= 0)
         self.lam = lam[half]

@@ -214,8 +214,13 @@ def decomposition(beam: BeamParameters, segments: int, terms: frozenset[str], ra
                   accel: float) -> Decomposition:
     """The eigen-decomposition of A(rate, accel) (``_first_order``) of the model with ``terms``;
     kept for the runs of one beam that share it (a verification's collocation-step companions
-    differ in the step only)."""
-    return Decomposition(_first_order(equations(beam, segments, terms))(rate, accel).toarray())
+    differ in the step only), in the energy-like coordinates sqrt(K_kk) v_k, sqrt(M_kk) v'_k: in SI
+    units the eigenvectors of the stiff axial springs and the soft bending modes differ by many
+    orders, and cond(V) passes ``exact.COND_LIMIT`` from n = 80 on (8e7 on the paper's beam at
+    2 rad/s; 5e4 scaled)."""
+    eq = equations(beam, segments, terms)
+    scale = np.r_[1.0 / np.sqrt(eq.rsm.stiffness.diagonal()), 1.0 / np.sqrt(eq.rsm.mass)]
+    return Decomposition(_first_order(eq)(rate, accel).toarray(), scale)
 
 
 def ode_problem(
