@@ -315,6 +315,7 @@ class Phases:
     phases: tuple[Phase, ...]
     initial_rate: float = 0.0
     _ramps: tuple = field(init=False, repr=False, compare=False)
+    _starts: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if not isinstance(self.phases, (tuple, list)) or not self.phases or not all(
@@ -332,6 +333,7 @@ class Phases:
             angle += float(ramp.angle(span))
             t, rate = t + span, phase.rate
         object.__setattr__(self, "_ramps", tuple(ramps))
+        object.__setattr__(self, "_starts", np.array([start for start, _, _ in ramps]))
 
     @property
     def pieces(self) -> tuple[Piece, ...]:
@@ -350,12 +352,16 @@ class Phases:
     starts_with_step = False
 
     def _combine(self, t: ArrayLike, part: Callable) -> np.ndarray:
+        # each time evaluated by the phase it lies in only (searched): the cost of an evaluation
+        # does not grow with the number of phases
         scalar = isinstance(t, float)
         t = np.asarray(t, dtype=float)
+        index = np.searchsorted(self._starts, t, side="right") - 1
         out = np.zeros_like(t)
-        for start, ramp, angle in self._ramps:
-            here = t >= start
-            out = np.where(here, part(ramp, np.maximum(t - start, 0.0), angle), out)
+        for k in np.unique(index[index >= 0]):
+            start, ramp, angle = self._ramps[k]
+            here = index == k
+            out[here] = part(ramp, np.maximum(t[here] - start, 0.0), angle)
         return float(out) if scalar else out
 
     def angle(self, t: ArrayLike) -> np.ndarray:

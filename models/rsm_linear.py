@@ -40,7 +40,7 @@ from models.beam import BeamParameters
 from models.hub import HubProfile, piece_after
 from models.hub_torque import TorqueHub
 from models.collocation import ExponentialCollocation, LinearRemainder
-from models.exact import Decomposition, ExactLTI
+from models.exact import COND_LIMIT, Decomposition, ExactLTI
 from models.integrators import RK4, LinearOutputs, OdeProblem, integrate, phases
 from models.result import SimulationResult
 from models.rsm_matrices import Equations, absolute_tolerance, assemble, check_terms, equations, shape_rows
@@ -336,6 +336,20 @@ def _constant_rate(hub: HubProfile, t0: float) -> bool:
     return piece_after(hub, t0).constant
 
 
+def _reference(hub: HubProfile, t_bound: float) -> tuple[float, float]:
+    """(rate rad/s, acceleration rad/s^2) whose A a phase ending at t_bound (s) is decomposed at:
+    a phase that ends where the rate turns constant takes the constant rate's (the ramp's formula
+    at its end differs in the last bits), so that one decomposition serves both phases."""
+    t_ref = np.nextafter(t_bound, np.inf) if _constant_rate(hub, t_bound) else t_bound
+    return float(hub.angular_velocity(t_ref)), float(hub.angular_acceleration(t_ref))
+
+
+def exact_references(hub: HubProfile, end_time: float) -> tuple[tuple[float, float], ...]:
+    """The distinct (rate, acceleration) of the decompositions a ``method="exact"`` run to
+    ``end_time`` (s) makes, one per phase whose end differs (``_reference``); for its price."""
+    return tuple(dict.fromkeys(_reference(hub, end) for end, _ in phases(hub, end_time, scales.RAMP_STEPS)))
+
+
 class _ExactPhases:
     """The solvers of ``method="exact"``: each phase in the eigen-coordinates of A at the rate it
     ends at (one decomposition per rate, shared by a ramp and the constant phase after it), or
@@ -351,30 +365,25 @@ class _ExactPhases:
         self._beam, self._segments, self._terms = beam, segments, terms
         self._eq, self._hub, self._rhs, self._step, self._info = eq, hub, rhs, step, info
 
-    def _decomposition(self, t: float) -> Decomposition:
-        found = decomposition(self._beam, self._segments, self._terms, float(self._hub.angular_velocity(t)),
-                              float(self._hub.angular_acceleration(t)))
-        self._info["exact_condition"] = found.condition
-        return found
-
     def solver(self, t0: float, y0: np.ndarray, t_bound: float):
-        # a phase that ends where the rate turns constant takes the constant rate's matrix (the
-        # ramp's formula at its end differs in the last bits): one decomposition for both phases
-        t_ref = np.nextafter(t_bound, np.inf) if _constant_rate(self._hub, t_bound) else t_bound
-        decomposition = self._decomposition(t_ref)
-        if not decomposition.usable:
+        reference = _reference(self._hub, t_bound)
+        found = decomposition(self._beam, self._segments, self._terms, *reference)
+        self._info["exact_condition"] = found.condition
+        if not found.usable:  # Radau then, said as a fallback is: its step is no level of the method's
+            self._info.setdefault("radau_after_collocation", []).append(
+                f"from t = {t0:g} s: the eigenvectors at {reference[0]:g} rad/s are too ill-conditioned to "
+                f"propagate (cond {found.condition:.2g} > {COND_LIMIT:g})")
             return None
         if _constant_rate(self._hub, t0):
-            return ExactLTI(self._rhs, t0, y0, t_bound, decomposition, load=self._rhs(t0, 0.0 * y0))
+            return ExactLTI(self._rhs, t0, y0, t_bound, found, load=self._rhs(t0, 0.0 * y0))
         self._info["collocation_step"] = self._step
-        return ExponentialCollocation(self._rhs, t0, y0, t_bound, decomposition, self._remainder(t_ref),
+        return ExponentialCollocation(self._rhs, t0, y0, t_bound, found, self._remainder(*reference),
                                       step=self._step)
 
-    def _remainder(self, t_ref: float) -> LinearRemainder:
-        """r = (A(t) - A(t_ref)) y + b(t) of eq. (28): the rate-dependent blocks and loads with
-        coefficients relative to the rate and acceleration at t_ref (s)."""
+    def _remainder(self, rate: float, accel: float) -> LinearRemainder:
+        """r = (A(t) - A_ref) y + b(t) of eq. (28): the rate-dependent blocks and loads with
+        coefficients relative to the rate (rad/s) and acceleration (rad/s^2) of A_ref."""
         hub, eq = self._hub, self._eq
-        rate, accel = float(hub.angular_velocity(t_ref)), float(hub.angular_acceleration(t_ref))
         N = eq.rsm.size
 
         def block(lower: sp.csr_array, right: bool) -> sp.csr_array:
@@ -460,8 +469,9 @@ def simulate_linear(
         stats |= {k: run.evaluations[k] for k in ("jacobian_evaluations", "lu_decompositions")}
     if run.max_steps_reached:
         stats["max_steps_reached"] = True
-    if run.fallbacks:
-        stats["radau_after_collocation"] = list(run.fallbacks)
+    fallbacks = [*stats.get("radau_after_collocation", ()), *run.fallbacks]
+    if fallbacks:
+        stats["radau_after_collocation"] = fallbacks
     tip, hub_angle, hub_rate = _hub_series(beam, segments, kept, hub, run.time, run.outputs, stats)
     shape = None if points is None else undeformed_shape(beam, points) + tip[:, 2:].reshape(-1, points.size, 2)
     return SimulationResult(

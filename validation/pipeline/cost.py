@@ -30,7 +30,7 @@ from scipy.optimize import brentq
 from models import (
     FFRF_MODELS, LINEAR_MODELS, BeamParameters, SimulationResult, default_terms, rotating_continuum, rsm_linear, rsm_reduced, scales,
 )
-from models.hub import survey_times, varying_time
+from models.hub import spans, survey_times, varying_time
 from models.rsm_matrices import axial_scale, tip_stretch
 from models.run_options import BEAM2D_DEFAULT_ELEMENTS, BEAM2D_DEFAULT_ORDER
 from validation.pipeline.configuration import KNOBS, Configuration, resolved, scene_configuration
@@ -181,11 +181,7 @@ def estimate(scene, config: Configuration) -> Cost:
     if config.model in LINEAR_MODELS and config.method == "rk4":
         steps = end / rsm_linear.rk4_step(scene.beam, config.segments)
     elif config.model in LINEAR_MODELS and config.method == "exact":
-        ramp_time = varying_time(scales.motion(scene.beam, hub), end)[0]
-        count = unknowns(config)
-        steps = math.ceil(ramp_time / config.step) if ramp_time else 0
-        samples = end / scene.run.output_step
-        return Cost(steps=steps + 1, unknowns=count, seconds=exact_seconds(count, samples, steps))
+        return _exact_cost(scene, config)
     elif config.model in LINEAR_MODELS:
         bending = float(scales.scales(scene.beam, hub).resolved.max())
         ramp_time, pieces = varying_time(scales.motion(scene.beam, hub), end)
@@ -205,13 +201,35 @@ def estimate(scene, config: Configuration) -> Cost:
     return Cost(steps=steps, unknowns=count, seconds=steps * seconds_per_step(config))
 
 
-def exact_seconds(unknowns: int, samples: float, steps: int = 0) -> float:
+def _exact_cost(scene, config: Configuration) -> Cost:
+    """The estimated cost of a linear model's ``method="exact"`` run (``config`` resolved): one
+    decomposition per rate its phases end at (``rsm_linear.exact_references``), the samples and
+    the collocation steps of the varying pieces; where a decomposition is too ill-conditioned
+    the run goes on with Radau, priced here as Radau throughout. The decompositions are looked
+    at (``rsm_linear.decomposition``, kept for the run) only for a run within ``run.max_cost``:
+    one over it is refused, whatever they are."""
+    hub, end = scene.hub.motion(), scene.run.end_time
+    count = unknowns(config)
+    steps = sum(math.ceil((b - a) / config.step) for a, b, piece in spans(hub, end) if not piece.constant)
+    references = rsm_linear.exact_references(hub, end)
+    seconds = exact_seconds(count, end / scene.run.output_step, steps, len(references))
+    found = Cost(steps=steps + len(references), unknowns=count, seconds=seconds)
+    if seconds > scene.run.max_cost:
+        return found
+    terms = frozenset(scene.run.terms) if scene.run.terms is not None else default_terms(config.model)
+    if all(rsm_linear.decomposition(scene.beam, config.segments, terms, *r).usable for r in references):
+        return found
+    radau = estimate(scene, replace(config, method="radau", step=None))
+    return Cost(steps=found.steps + radau.steps, unknowns=count, seconds=seconds + radau.seconds)
+
+
+def exact_seconds(unknowns: int, samples: float, steps: int = 0, decompositions: int = 1) -> float:
     """Estimated seconds of a linear model's ``method="exact"`` run with ``unknowns`` coordinates
-    (2 x as many states), ``samples`` output samples and ``steps`` collocation steps in its ramp,
-    on this machine: one eigen-decomposition, the samples, the steps."""
+    (2 x as many states), ``samples`` output samples, ``steps`` collocation steps in its varying
+    pieces and ``decompositions`` eigen-decompositions, on this machine."""
     states = 2 * unknowns
-    return (EXACT_SECONDS_PER_STATE_CUBED * states**3 + EXACT_SECONDS_PER_SAMPLE_STATE * states * samples
-            + COLLOCATION_SECONDS_PER_STEP_STATE_SQUARED * states**2 * steps)
+    return (EXACT_SECONDS_PER_STATE_CUBED * states**3 * decompositions + EXACT_SECONDS_PER_SAMPLE_STATE * states
+            * samples + COLLOCATION_SECONDS_PER_STEP_STATE_SQUARED * states**2 * steps)
 
 
 def seconds_per_step(config: Configuration) -> float:
