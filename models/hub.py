@@ -316,6 +316,7 @@ class Phases:
     initial_rate: float = 0.0
     _ramps: tuple = field(init=False, repr=False, compare=False)
     _starts: np.ndarray = field(init=False, repr=False, compare=False)
+    _pieces: tuple = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if not isinstance(self.phases, (tuple, list)) or not self.phases or not all(
@@ -334,9 +335,13 @@ class Phases:
             t, rate = t + span, phase.rate
         object.__setattr__(self, "_ramps", tuple(ramps))
         object.__setattr__(self, "_starts", np.array([start for start, _, _ in ramps]))
+        object.__setattr__(self, "_pieces", self._cut())
 
     @property
     def pieces(self) -> tuple[Piece, ...]:
+        return self._pieces
+
+    def _cut(self) -> tuple[Piece, ...]:
         out, t = [], 0.0
         for phase in self.phases:
             t += phase.ramp

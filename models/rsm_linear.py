@@ -220,7 +220,8 @@ def decomposition(beam: BeamParameters, segments: int, terms: frozenset[str], ra
     2 rad/s; 5e4 scaled)."""
     eq = equations(beam, segments, terms)
     scale = np.r_[1.0 / np.sqrt(eq.rsm.stiffness.diagonal()), 1.0 / np.sqrt(eq.rsm.mass)]
-    return Decomposition(_first_order(eq)(rate, accel).toarray(), scale)
+    with single_blas_thread():  # the cost guard asks for it too, outside a run (measured: 3.3 s against 24 s, n = 160)
+        return Decomposition(_first_order(eq)(rate, accel).toarray(), scale)
 
 
 def ode_problem(
