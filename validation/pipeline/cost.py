@@ -33,6 +33,7 @@ from models import (
 from models.hub import spans, survey_times, varying_time
 from models.rsm_matrices import axial_scale, tip_stretch
 from models.run_options import BEAM2D_DEFAULT_ELEMENTS, BEAM2D_DEFAULT_ORDER
+from validation.pipeline import verification
 from validation.pipeline.configuration import KNOBS, Configuration, resolved, scene_configuration
 from validation.support.faults import EnvironmentFault, environment_fault
 
@@ -205,9 +206,9 @@ def _exact_cost(scene, config: Configuration) -> Cost:
     """The estimated cost of a linear model's ``method="exact"`` run (``config`` resolved): one
     decomposition per rate its phases end at (``rsm_linear.exact_references``), the samples and
     the collocation steps of the varying pieces; where a decomposition is too ill-conditioned
-    the run goes on with Radau, priced here as Radau throughout. The decompositions are looked
-    at (``rsm_linear.decomposition``, kept for the run) only for a run within ``run.max_cost``:
-    one over it is refused, whatever they are."""
+    the run goes on with Radau, priced here as Radau throughout. The decomposition nearest
+    theta'_cr is looked at (``rsm_linear.decomposition``, kept for the run) only for a run
+    within ``run.max_cost``: one over it is refused, whatever it is."""
     hub, end = scene.hub.motion(), scene.run.end_time
     count = unknowns(config)
     steps = sum(math.ceil((b - a) / config.step) for a, b, piece in spans(hub, end) if not piece.constant)
@@ -217,7 +218,12 @@ def _exact_cost(scene, config: Configuration) -> Cost:
     if seconds > scene.run.max_cost:
         return found
     terms = frozenset(scene.run.terms) if scene.run.terms is not None else default_terms(config.model)
-    if all(rsm_linear.decomposition(scene.beam, config.segments, terms, *r).usable for r in references):
+    # cond(V) grows where two eigenvalues meet, at theta'_cr (where K - theta'^2 M_m is singular),
+    # and moves a few times only elsewhere (n = 20, 80: 2e3 to 1.4e4, 2e4 to 8e4 from rest to 20
+    # rad/s and up to 0.9 theta'_cr): the phase nearest theta'_cr, or the fastest, says it
+    critical = rsm_linear.critical_rate(scene.beam, config.segments, terms) or math.inf
+    nearest = min(references, key=lambda r: abs(abs(r[0]) - critical) if math.isfinite(critical) else -abs(r[0]))
+    if rsm_linear.decomposition(scene.beam, config.segments, terms, *nearest).usable:
         return found
     radau = estimate(scene, replace(config, method="radau", step=None))
     return Cost(steps=found.steps + radau.steps, unknowns=count, seconds=seconds + radau.seconds)
@@ -281,6 +287,8 @@ def _benign(scene, key: str):
         return replace(scene, hub=replace(scene.hub, ramp_time=max(scene.hub.ramp_time, 10 * period)))
     if key == "discretisation.step" and grid.step is not None:
         return replace(scene, discretisation=replace(grid, step=None))
+    if key == "hub.phases" and scene.hub.phases is not None:  # the first phase alone
+        return replace(scene, hub=replace(scene.hub, phases=scene.hub.phases[:1]))
     if key == "run.initial_state":  # no sudden load of a turning hub on a beam at rest
         return replace(scene, run=replace(scene.run, initial_state="steady"))
     if key.startswith("beam."):  # a physical parameter: the paper's value
@@ -290,16 +298,27 @@ def _benign(scene, key: str):
 
 
 _KEYS = ("run.end_time", "discretisation.segments", "discretisation.elements", "discretisation.beam2d_elements",
-         "hub.final_rate", "hub.ramp_time",
+         "hub.final_rate", "hub.ramp_time", "hub.phases",
          "discretisation.step", "run.initial_state", *(f"beam.{f.name}" for f in fields(BeamParameters)))
 
 
+def verified_seconds(scene, config: Configuration) -> tuple[float, int]:
+    """(estimated seconds, companions): of ``config`` on ``scene`` with the coarser companions
+    its verification runs (``verification.planned_companions``) when the scene verifies its
+    runs without an accuracy search (which prices each of its runs itself)."""
+    config = resolved(config, scene)
+    companions = (verification.planned_companions(config)
+                  if scene.run.verify and scene.run.tolerance is None else ())
+    return sum(estimate(scene, c).seconds for c in (config, *companions)), len(companions)
+
+
 def check(scene, config: Configuration) -> Cost:
-    """``estimate``, or ValueError naming the key that makes the run cost more than the
-    scene's ``run.max_cost``."""
+    """``estimate``, or ValueError naming the key that makes the run, with its verification's
+    companions (``verified_seconds``), cost more than the scene's ``run.max_cost``."""
     cost = estimate(scene, config)
     budget = scene.run.max_cost
-    if cost.seconds <= budget:
+    total, companions = (cost.seconds, 0) if cost.seconds > budget else verified_seconds(scene, config)
+    if total <= budget:
         return cost
     default = config == scene_configuration(config.model, scene)
 
@@ -312,13 +331,16 @@ def check(scene, config: Configuration) -> Cost:
     key = max(saving, key=saving.get)
     value = _value(scene, key)
     where = f"{scene.source}: " if scene.source else ""
+    verified = f" with its {companions} verification companions" if companions else ""
     raise ValueError(
-        f"{where}{key} = {value!r}: the {config.model} run would take about {cost.seconds:.3g} s on this machine "
+        f"{where}{key} = {value}: the {config.model} run would take about {total:.3g} s on this machine{verified} "
         f"({cost.steps:.3g} steps x {cost.unknowns} unknowns), more than run.max_cost = {budget:g} s; "
         "change the key or raise run.max_cost"
     )
 
 
-def _value(scene, key: str):
+def _value(scene, key: str) -> str:
+    from validation.pipeline.scene import shown  # scene.py imports this module
+
     table, name = key.split(".")
-    return getattr(getattr(scene, table), name)
+    return shown(getattr(getattr(scene, table), name))

@@ -471,10 +471,20 @@ def refine_until(
     With ``estimate`` False no companion is run and only trouble is refined.
     """
     given_up: list[str] = []
-    spent = 0.0
+    # every configuration priced once, before it runs, companions and refinements alike; a
+    # companion the budget left cannot buy is not run (its study moves on or has no estimate)
+    priced: dict[Configuration, float] = {}
+
+    def run_priced(c: Configuration) -> SimulationResult:
+        priced.setdefault(c, cost(c))
+        return run(c)
+
+    def within_budget(c: Configuration) -> bool:
+        return c in priced or (affordable(c) and sum(priced.values()) + cost(c) <= budget)
+
     while True:
-        result = run(config)
-        spent += cost(config)
+        result = run_priced(config)
+        spent = sum(priced.values())
         checked = None
         if result.solver_stats.get("max_steps_reached"):
             why = "the run was stopped by its step budget (run.max_cost)"
@@ -488,8 +498,8 @@ def refine_until(
                 checked = unverifiable(outputs, bound, f"the run {trouble_of(result)}")
         else:
             if estimate:
-                checked = verify(config, result, run, outputs, bound, trouble, affordable)
-                spent += sum(cost(c) for c in planned_companions(config))
+                checked = verify(config, result, run_priced, outputs, bound, trouble, within_budget)
+                spent = sum(priced.values())
             if checked is None or checked.verified or result.status == "diverged":
                 stopped = ("diverged: refining does not remove a physical divergence" if result.status == "diverged"
                            else "verified" if checked else "not estimated")
@@ -506,7 +516,8 @@ def refine_until(
             return Refined(config, result, checked, tuple(given_up), f"{why}; {finer.label()} is beyond the ladder")
         if not affordable(finer):
             return Refined(config, result, checked, tuple(given_up), f"{why}; {finer.label()} is over run.max_cost")
-        if spent + 2.0 * cost(finer) > budget:
+        ahead = (finer, *planned_companions(finer)) if estimate else (finer,)
+        if spent + sum(cost(c) for c in ahead if c not in priced) > budget:
             return Refined(config, result, checked, tuple(given_up),
                            f"{why}; {finer.label()} with its companions would pass the budget of {budget:.3g} s")
         given_up.append(config.label())
