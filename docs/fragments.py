@@ -257,7 +257,8 @@ SCENE_KEYS: list[tuple[tuple[str, ...], str]] = [
     (("name",), "scene name and output folder (letters, digits, `.`, `_`, `-`)"),
     (("description",), "one line for people"),
     (("outputs", "run.outputs"), "outputs to write and judge: `tip_transverse` (η_B), `tip_axial` "
-     "(ξ_B − ξ_B(0)); written too: `hub_rate`, `hub_angle` (rad/s, rad), `shape` ({SHAPE_POINTS} points)"),
+     "(ξ_B − ξ_B(0), from B's place r + L on the undeformed beam: from `initial_state = \"steady\"` it starts at "
+     "the steady stretch); written too: `hub_rate`, `hub_angle` (rad/s, rad), `shape` ({SHAPE_POINTS} points)"),
     (("beam.length",), "beam length L"),
     (("beam.density", "beam.area", "beam.youngs_modulus", "beam.second_moment"),
      "ρ, cross-section A, E, I_z"),
@@ -290,9 +291,10 @@ SCENE_KEYS: list[tuple[tuple[str, ...], str]] = [
      "(formerly `beam.segments`, `beam.elements`: still read, with a warning); quadratic elements of `beam2d`; "
      "clamped modes of `ffrf` and `ffrf-stiffened`"),
     (("discretisation.step",), "time step of the Exudyn models (formerly `run.step`)"),
-    (("run.max_cost",), "budget of one model run (estimated seconds on a 2-core machine); a run past "
-     "{BUDGET_FACTOR} times the steps it buys ends `failed` and is not stored; an accuracy search or "
-     "refinement stops within {SEARCH_BUDGET} times it"),
+    (("run.max_cost",), "budget of one model run with its verification's companions (estimated seconds on a "
+     "2-core machine, priced before anything runs: over it the scene is refused naming the expensive key); a "
+     "run past {BUDGET_FACTOR} times the steps it buys ends `failed` and is not stored; an accuracy search or "
+     "refinement prices each run and companion before it starts and stops within {SEARCH_BUDGET} times it"),
 ]
 #: Defaults the table states in words: required, or computed from the scene's physics.
 DEFAULT_TEXT = {"name": "required", "run.output_step": "from the physics", "discretisation.step": "from the physics",

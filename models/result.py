@@ -23,7 +23,9 @@ class SimulationResult:
     tip_transverse : ndarray
         eta_B, transverse deflection of B, m.
     tip_axial : ndarray
-        xi_B - xi_B(0), axial displacement of B, m.
+        xi_B - xi_B(0), axial displacement of B from its place xi_B(0) = r + L on the undeformed
+        beam (the paper's notation, not the value at t = 0: a run from a steady state starts
+        at the steady stretch), m.
     status : {"ok", "diverged", "failed"}
         ``diverged``: |eta_B| or |xi_B - xi_B(0)| exceeded the divergence threshold;
         ``failed``: the solver could not continue (see ``message``).
