@@ -471,8 +471,9 @@ def refine_until(
     With ``estimate`` False no companion is run and only trouble is refined.
     """
     given_up: list[str] = []
-    # every configuration priced once, before it runs, companions and refinements alike; a
-    # companion the budget left cannot buy is not run (its study moves on or has no estimate)
+    # every configuration priced once, before it runs, companions and refinements alike: a
+    # companion is reserved when its study asks for it, and one the budget left cannot buy is
+    # not run (its study moves on or has no estimate)
     priced: dict[Configuration, float] = {}
 
     def run_priced(c: Configuration) -> SimulationResult:
@@ -480,7 +481,11 @@ def refine_until(
         return run(c)
 
     def within_budget(c: Configuration) -> bool:
-        return c in priced or (affordable(c) and sum(priced.values()) + cost(c) <= budget)
+        if c not in priced:
+            if not affordable(c) or sum(priced.values()) + cost(c) > budget:
+                return False
+            priced[c] = cost(c)
+        return True
 
     while True:
         result = run_priced(config)
