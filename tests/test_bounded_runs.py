@@ -18,6 +18,8 @@ from models import BeamParameters, SpinUp, exact, rsm_linear
 from models.rsm_matrices import tip_stretch
 from scene_files import write_scene
 from validation import load_scene
+from cli_errors import one_line_error
+from validation.cli import EXIT_USAGE, main
 from validation.pipeline import cost
 from validation.pipeline.configuration import Configuration, resolved, scene_configuration, simulate_configuration
 from validation.pipeline.verification import refine_until
@@ -169,3 +171,15 @@ def test_tip_axial_starts_at_the_steady_stretch(tmp_path, model):
     assert result.tip_axial[0] == pytest.approx(tip_stretch(scene.beam, 1.5), rel=2e-3)
     assert np.abs(result.tip_transverse[0]) < 1e-9
     assert "from `initial_state = \"steady\"` it starts at the steady stretch" in (ROOT / "README.md").read_text()
+
+
+def test_a_spatial_campbell_of_10000_beam2d_elements_is_refused_before_it_runs(tmp_path, capsys):
+    """Its free vibrations at 10 000, 20 000 and 40 000 elements were admitted one by one; priced
+    together (the first three step levels of each) they pass run.max_cost: one line, nothing run."""
+    path = write_scene(tmp_path, "fine", models_list=("beam2d",), discretisation={"beam2d_elements": 10_000})
+    store = tmp_path / "store"
+    assert main(["campbell", str(path), "--models", "beam2d", "--spatial", "--rates", "0", "--store",
+                 str(store)]) == EXIT_USAGE
+    error = one_line_error(capsys)
+    assert f"{path}: discretisation.beam2d_elements = 10000: the beam2d free vibrations at 0 rad/s, 9 runs" in error
+    assert "more than run.max_cost = 600 s" in error and not store.exists()
