@@ -156,9 +156,9 @@ def _cell(frequency: float, error: float, scale: float) -> str:
     return f"{frequency / scale:12.5f} {spread:>9}"
 
 
-def _check_price(scene, rates, models, count: int, spatial: bool) -> None:
+def _check_price(scene, rates, models, count: int) -> None:
     """ValueError before anything runs where an identified model's free vibrations at one rate,
-    their first three step levels at every spatial level (``--spatial``: the count doubled and
+    their first three step levels at every level of ``--spatial`` (the count doubled and
     doubled again), cost more than the scene's ``run.max_cost``; it names the model's
     discretisation key (``campbell.SPATIAL``)."""
     from models import LINEAR_MODELS
@@ -167,7 +167,7 @@ def _check_price(scene, rates, models, count: int, spatial: bool) -> None:
     from validation.studies import campbell
 
     for name in (name for name in models if name not in LINEAR_MODELS):
-        levels = campbell.spatial_levels(scene, name) if spatial else [scene]
+        levels = campbell.spatial_levels(scene, name)
         for rate in rates:
             taps = [campbell.tap_scene(level, rate, count, halvings) for level in levels for halvings in range(3)]
             seconds = sum(cost.estimate(tap, scene_configuration(name, tap)).seconds for tap in taps)
@@ -176,9 +176,9 @@ def _check_price(scene, rates, models, count: int, spatial: bool) -> None:
                 value = getattr(campbell.spatial_levels(scene, name)[0].discretisation, campbell.SPATIAL[name][0])
                 raise ValueError(
                     f"{scene.source or scene.name}: {field} = {value!r}: the {name} free vibrations at {rate:g} rad/s, "
-                    f"{len(taps)} runs of the step{' and spatial' if spatial else ''} study, would take about "
+                    f"{len(taps)} runs of the step and spatial study, would take about "
                     f"{seconds:.3g} s on this machine, more than run.max_cost = {scene.run.max_cost:g} s; use a "
-                    f"coarser discretisation{', drop --spatial' if spatial else ''} or raise run.max_cost")
+                    "coarser discretisation, drop --spatial or raise run.max_cost")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -201,7 +201,8 @@ def run(args: argparse.Namespace) -> int:
                 given = "" if args.rates is None else f" = {args.rates!r}"
                 raise ValueError(f"--rates{given}: at {rate:g} rad/s the free vibration that identifies "
                                  f"{args.modes} modes is no valid scene ({error})") from None
-    _check_price(scene, rates, models, args.modes, args.spatial)
+    if args.spatial:  # without, the study refuses a first step level over the budget itself
+        _check_price(scene, rates, models, args.modes)
     out = None
     if args.out is not None:
         out = OutputFolder(args.out)
