@@ -1,8 +1,10 @@
 """Cost guard: a run's work estimated before it starts, from the same scales as its defaults, and its step budget.
 
 Work = steps x unknowns. The Exudyn models take ceil(T / h) steps of a size known before the
-run; a linear model under ``method="exact"`` costs one eigen-decomposition of its 2 x 3n
-states, a product per output sample and its ramp's collocation steps (``exact_seconds``); its Radau adapts, and takes about ``RADAU_STEPS_PER_PERIOD`` steps per
+run; a linear model under ``method="exact"`` costs an eigen-decomposition of its 2 x 3n
+states per rate its phases end at, a product per output sample and its ramps' collocation
+steps (``exact_seconds``), and Radau's price where a decomposition is too ill-conditioned
+(``_exact_cost``); its Radau adapts, and takes about ``RADAU_STEPS_PER_PERIOD`` steps per
 period of the fastest mode it follows, plus ``scales.RAMP_STEPS`` in a ramp. It follows
 the fastest resolved bending mode (``models.scales``) and, after a sudden load, the
 undamped ringing of the stiff axial modes (``ringing_frequency``). Seconds per step and
@@ -10,7 +12,8 @@ unknown come from the bench's calibration on this 2-core machine (``calibration.
 beside this module); the estimate is a guide, not a promise: within a factor 3 of the
 steps on the probes of tests/test_cost_guard.py.
 
-A run over the scene's budget ``run.max_cost`` (s) is refused before anything runs, with
+A run that, with its verification's companions (``verified_seconds``), passes the scene's
+budget ``run.max_cost`` (s) is refused before anything runs, with
 the key that makes it expensive: the key whose benign value (``_benign``: ten first periods,
 n = 20, 8 elements, a rate at theta'_cr, the steady initial state, the paper's value of a
 beam parameter ...) cuts the estimate the most. A run that starts is bounded while it runs:
