@@ -42,7 +42,7 @@ from models.beam import BeamParameters
 from models.hub import HubProfile, piece_after
 from models.hub_torque import TorqueHub
 from models.collocation import ExponentialCollocation, LinearRemainder
-from models.exact import Decomposition, ExactLTI
+from models.exact import COND_LIMIT, Decomposition, ExactLTI
 from models.integrators import RK4, LinearOutputs, OdeProblem, integrate, phases
 from models.result import SimulationResult
 from models.rsm_matrices import Equations, absolute_tolerance, assemble, check_terms, equations, shape_rows
@@ -247,8 +247,14 @@ def decomposition(beam: BeamParameters, segments: int, terms: frozenset[str], ra
                   accel: float) -> Decomposition:
     """The eigen-decomposition of A(rate, accel) (``_first_order``) of the model with ``terms``;
     kept for the runs of one beam that share it (a verification's collocation-step companions
-    differ in the step only)."""
-    return Decomposition(_first_order(equations(beam, segments, terms))(rate, accel).toarray())
+    differ in the step only), in the energy-like coordinates sqrt(K_kk) v_k, sqrt(M_kk) v'_k: in SI
+    units the eigenvectors of the stiff axial springs and the soft bending modes differ by many
+    orders, and cond(V) passes ``exact.COND_LIMIT`` from n = 80 on (8e7 on the paper's beam at
+    2 rad/s; 5e4 scaled)."""
+    eq = equations(beam, segments, terms)
+    scale = np.r_[1.0 / np.sqrt(eq.rsm.stiffness.diagonal()), 1.0 / np.sqrt(eq.rsm.mass)]
+    with single_blas_thread():  # the cost guard asks for it too, outside a run (measured: 3.3 s against 24 s, n = 160)
+        return Decomposition(_first_order(eq)(rate, accel).toarray(), scale)
 
 
 def ode_problem(
@@ -364,6 +370,20 @@ def _constant_rate(hub: HubProfile, t0: float) -> bool:
     return piece_after(hub, t0).constant
 
 
+def _reference(hub: HubProfile, t_bound: float) -> tuple[float, float]:
+    """(rate rad/s, acceleration rad/s^2) whose A a phase ending at t_bound (s) is decomposed at:
+    a phase that ends where the rate turns constant takes the constant rate's (the ramp's formula
+    at its end differs in the last bits), so that one decomposition serves both phases."""
+    t_ref = np.nextafter(t_bound, np.inf) if _constant_rate(hub, t_bound) else t_bound
+    return float(hub.angular_velocity(t_ref)), float(hub.angular_acceleration(t_ref))
+
+
+def exact_references(hub: HubProfile, end_time: float) -> tuple[tuple[float, float], ...]:
+    """The distinct (rate, acceleration) of the decompositions a ``method="exact"`` run to
+    ``end_time`` (s) makes, one per phase whose end differs (``_reference``); for its price."""
+    return tuple(dict.fromkeys(_reference(hub, end) for end, _ in phases(hub, end_time, scales.RAMP_STEPS)))
+
+
 class _ExactPhases:
     """The solvers of ``method="exact"``: each phase in the eigen-coordinates of A at the rate it
     ends at (one decomposition per rate, shared by a ramp and the constant phase after it), or
@@ -375,30 +395,25 @@ class _ExactPhases:
         self._beam, self._segments, self._terms = beam, segments, terms
         self._eq, self._hub, self._rhs, self._step, self._info = eq, hub, rhs, step, info
 
-    def _decomposition(self, t: float) -> Decomposition:
-        found = decomposition(self._beam, self._segments, self._terms, float(self._hub.angular_velocity(t)),
-                              float(self._hub.angular_acceleration(t)))
-        self._info["exact_condition"] = found.condition
-        return found
-
     def solver(self, t0: float, y0: np.ndarray, t_bound: float):
-        # a phase that ends where the rate turns constant takes the constant rate's matrix (the
-        # ramp's formula at its end differs in the last bits): one decomposition for both phases
-        t_ref = np.nextafter(t_bound, np.inf) if _constant_rate(self._hub, t_bound) else t_bound
-        decomposition = self._decomposition(t_ref)
-        if not decomposition.usable:
+        reference = _reference(self._hub, t_bound)
+        found = decomposition(self._beam, self._segments, self._terms, *reference)
+        self._info["exact_condition"] = found.condition
+        if not found.usable:  # Radau then, said as a fallback is: its step is no level of the method's
+            self._info.setdefault("radau_after_collocation", []).append(
+                f"from t = {t0:g} s: the eigenvectors at {reference[0]:g} rad/s are too ill-conditioned to "
+                f"propagate (cond {found.condition:.2g} > {COND_LIMIT:g})")
             return None
         if _constant_rate(self._hub, t0):
-            return ExactLTI(self._rhs, t0, y0, t_bound, decomposition, load=self._rhs(t0, 0.0 * y0))
+            return ExactLTI(self._rhs, t0, y0, t_bound, found, load=self._rhs(t0, 0.0 * y0))
         self._info["collocation_step"] = self._step
-        return ExponentialCollocation(self._rhs, t0, y0, t_bound, decomposition, self._remainder(t_ref),
+        return ExponentialCollocation(self._rhs, t0, y0, t_bound, found, self._remainder(*reference),
                                       step=self._step)
 
-    def _remainder(self, t_ref: float) -> LinearRemainder:
-        """r = (A(t) - A(t_ref)) y + b(t) of eq. (28): the rate-dependent blocks and loads with
-        coefficients relative to the rate and acceleration at t_ref (s)."""
+    def _remainder(self, rate: float, accel: float) -> LinearRemainder:
+        """r = (A(t) - A_ref) y + b(t) of eq. (28): the rate-dependent blocks and loads with
+        coefficients relative to the rate (rad/s) and acceleration (rad/s^2) of A_ref."""
         hub, ops = self._hub, operators(self._eq)
-        rate, accel = float(hub.angular_velocity(t_ref)), float(hub.angular_acceleration(t_ref))
 
         def coefficients(t: np.ndarray) -> np.ndarray:
             w, a = hub.angular_velocity(t), hub.angular_acceleration(t)
@@ -473,8 +488,9 @@ def simulate_linear(
         stats |= {k: run.evaluations[k] for k in ("jacobian_evaluations", "lu_decompositions")}
     if run.max_steps_reached:
         stats["max_steps_reached"] = True
-    if run.fallbacks:
-        stats["radau_after_collocation"] = list(run.fallbacks)
+    fallbacks = [*stats.get("radau_after_collocation", ()), *run.fallbacks]
+    if fallbacks:
+        stats["radau_after_collocation"] = fallbacks
     tip, hub_angle, hub_rate = _hub_series(beam, segments, kept, hub, run.time, run.outputs, stats)
     shape = None if points is None else undeformed_shape(beam, points) + tip[:, 2:].reshape(-1, points.size, 2)
     return SimulationResult(
