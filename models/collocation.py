@@ -131,6 +131,18 @@ class ExponentialCollocation(OdeSolver):
                  step: float, vectorized=False, **extraneous):
         super().__init__(fun, t0, y0, t_bound, vectorized, support_complex=False)
         self._decomposition, self.h = decomposition, float(step)
+        self._prepare(remainder)
+        self._z = decomposition.coordinates(self.y)
+        self._stages: np.ndarray | None = None  # g_j of the last step, (size, s)
+        self._last_h: float | None = None
+        self._cache: dict[tuple[float, bytes], tuple[np.ndarray, np.ndarray]] = {}
+        self._previous: tuple[float, float, np.ndarray, np.ndarray] | None = None
+        self.nsweeps = 0
+        self._tolerance = max(SWEEP_TOLERANCE, 10 * np.finfo(float).eps * decomposition.condition)
+
+    def _prepare(self, remainder: LinearRemainder) -> None:
+        """Set up ``_coefficients`` and ``_g`` for ``remainder`` (a subclass with another kind of
+        remainder overrides both)."""
         # only the rows the remainder fills are mapped back to eigen-coordinates
         filled = np.zeros(self.y.size, dtype=bool)
         for D in remainder.matrices:
@@ -142,15 +154,8 @@ class ExponentialCollocation(OdeSolver):
         self._count = len(remainder.matrices)
         self._stacked = sp.csr_array(sp.vstack([sp.csr_array(D)[self._filled] for D in remainder.matrices]))
         self._loads = np.stack([f[self._filled] for f in remainder.loads], axis=1)
-        self._inverse = decomposition.inverse[:, self._filled]
+        self._inverse = self._decomposition.inverse[:, self._filled]
         self._coefficients = remainder.coefficients
-        self._z = decomposition.coordinates(self.y)
-        self._stages: np.ndarray | None = None  # g_j of the last step, (size, s)
-        self._last_h: float | None = None
-        self._cache: dict[tuple[float, bytes], tuple[np.ndarray, np.ndarray]] = {}
-        self._previous: tuple[float, float, np.ndarray, np.ndarray] | None = None
-        self.nsweeps = 0
-        self._tolerance = max(SWEEP_TOLERANCE, 10 * np.finfo(float).eps * decomposition.condition)
 
     def _weights(self, h: float, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         # rounded: the step starts are sums of steps, so the same fractions differ in the last bits

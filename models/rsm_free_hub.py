@@ -16,11 +16,15 @@ nonlinear in theta') with the exact, dense Jacobian.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 from scipy.integrate import Radau
 
 from models import scales
 from models.beam import BeamParameters
+from models.collocation import ExponentialCollocation
+from models.exact import Decomposition
 from models.hub_torque import TorqueHub, balances as hub_balances
 from models.integrators import OdeProblem, phases
 from models.rsm_matrices import Equations, absolute_tolerance, equations
@@ -50,15 +54,16 @@ class FreeHub:
         self.eq, self.hub, self.size = eq, hub, rsm.size
         self.rigid_inertia = (hub.inertia + hub_segment_inertia(beam, seg.n)
                               + float(np.sum(seg.mass * seg.com_position**2 + seg.inertia)))
+        # the reduced form's blocks of states at once: dense products, as dense as its decomposition
+        self._dense = tuple(np.asarray(M.toarray()) for M in (eq.centrifugal, rsm.stiffness, rsm.gyroscopic))
 
     def split(self, y: np.ndarray):
         N = self.size
         return y[:N], y[N:2 * N], y[2 * N], y[2 * N + 1]
 
     def inertia(self, v: np.ndarray) -> float:
-        """J(v), kg m^2."""
-        rsm = self.eq.rsm
-        return self.rigid_inertia + 2 * rsm.centrifugal_load @ v + v @ (self.eq.centrifugal @ v)
+        """J(v), kg m^2 (of a (3n, k) block: (k,))."""
+        return self.rigid_inertia + 2 * self.eq.rsm.centrifugal_load @ v + np.sum(v * (self._dense[0] @ v), axis=0)
 
     def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
         eq, rsm = self.eq, self.eq.rsm
@@ -72,6 +77,9 @@ class FreeHub:
 
     def jacobian(self, t: float, y: np.ndarray) -> np.ndarray:
         """d rhs / dy, dense: the hub couples every coordinate (a rank-one block through b)."""
+        return self._jacobian(float(self.hub.torque_at(t)), y)
+
+    def _jacobian(self, torque: float, y: np.ndarray, elastic: bool = True) -> np.ndarray:
         eq, rsm = self.eq, self.eq.rsm
         N, m = self.size, rsm.mass
         v, w, _, rate = self.split(y)
@@ -80,7 +88,7 @@ class FreeHub:
         force = rate**2 * pull - K @ v - 2.0 * rate * (G @ w)
         b = rsm.inertial_load - G @ v
         bm, fm = b / m, force / m
-        hub = float(self.hub.torque_at(t)) - 2.0 * rate * (pull @ w)
+        hub = torque - 2.0 * rate * (pull @ w)
         D = self.inertia(v) - b @ bm
         accel = (hub + b @ fm) / D
         # gradients of the numerator N = R + b.F/m and of D = J(v) - b.b/m
@@ -91,26 +99,85 @@ class FreeHub:
         da_dv, da_dw, da_dr = (dN_dv - accel * dD_dv) / D, dN_dw / D, dN_dr / D
         jac = np.zeros((2 * N + 2, 2 * N + 2))
         jac[:N, N:2 * N] = np.eye(N)
-        jac[N:2 * N, :N] = ((rate**2 * Mc - K - accel * G) / m[:, None]).toarray() + np.outer(bm, da_dv)
+        direct = rate**2 * Mc - K - accel * G if elastic else rate**2 * Mc - accel * G
+        jac[N:2 * N, :N] = (direct / m[:, None]).toarray() + np.outer(bm, da_dv)
         jac[N:2 * N, N:2 * N] = (-2.0 * rate * G / m[:, None]).toarray() + np.outer(bm, da_dw)
         jac[N:2 * N, 2 * N + 1] = (2.0 * rate * pull - 2.0 * (G @ w)) / m + bm * da_dr
         jac[2 * N, 2 * N + 1] = 1.0
         jac[2 * N + 1, :N], jac[2 * N + 1, N:2 * N], jac[2 * N + 1, 2 * N + 1] = da_dv, da_dw, da_dr
         return jac
 
+    def rate(self, x: np.ndarray) -> np.ndarray:
+        """theta' = (H - h(v, v')) / J(v) of reduced states x = [v, v', theta, H] (or a (size, k)
+        block of them), rad/s."""
+        rsm, N = self.eq.rsm, self.size
+        Mc, _, G = self._dense
+        v, w, momentum = x[:N], x[N:2 * N], x[2 * N + 1]
+        relative = np.sum(w * (G @ v), axis=0) - rsm.inertial_load @ w
+        inertia = self.rigid_inertia + 2 * rsm.centrifugal_load @ v + np.sum(v * (Mc @ v), axis=0)
+        return (momentum - relative) / inertia
+
+    def states(self, x: np.ndarray) -> np.ndarray:
+        """The states y = [v, v', theta, theta'] of reduced states x (or of a block)."""
+        return np.concatenate([x[:2 * self.size + 1], self.rate(x)[None]])
+
+    def reduced(self, y: np.ndarray) -> np.ndarray:
+        """The reduced state x = [v, v', theta, H] of a state y."""
+        return np.r_[y[:2 * self.size + 1], self.momentum(y)]
+
+    def reduced_rhs(self, t, x: np.ndarray, elastic: bool = True) -> np.ndarray:
+        """x' = [v', v'', theta', tau] of reduced states x at the times t (a (size, k) block at k
+        times, or one state): eq. (28) and the hub's equation with theta' from H; without
+        ``elastic``, v'' less its term -M^-1 K v (formed without it, so that nothing cancels)."""
+        rsm, N = self.eq.rsm, self.size
+        Mc, K, G = self._dense
+        v, w, momentum = x[:N], x[N:2 * N], x[2 * N + 1]
+        m = rsm.mass.reshape((-1,) + (1,) * (x.ndim - 1))
+        Mcv, Gv = Mc @ v, G @ v
+        inertia = self.rigid_inertia + 2 * rsm.centrifugal_load @ v + np.sum(v * Mcv, axis=0)
+        rate = (momentum - np.sum(w * Gv, axis=0) + rsm.inertial_load @ w) / inertia
+        pull = rsm.centrifugal_load.reshape(m.shape) + Mcv
+        inertial = rate**2 * pull - 2.0 * rate * (G @ w)
+        force = inertial - K @ v
+        b = rsm.inertial_load.reshape(m.shape) - Gv
+        torque = self.hub.torque_at(t)
+        hub = torque - 2.0 * rate * np.sum(pull * w, axis=0)
+        accel = (hub + np.sum(b * force / m, axis=0)) / (inertia - np.sum(b * b / m, axis=0))
+        return np.concatenate([w, ((force if elastic else inertial) + b * accel) / m, rate[None],
+                               np.broadcast_to(torque, rate.shape)[None]])
+
+    def reduced_jacobian(self, t: float, x: np.ndarray, elastic: bool = True) -> np.ndarray:
+        """d reduced_rhs / dx, dense: ``jacobian`` with theta' = (H - h) / J by the chain rule
+        (d theta'/dv = (G v' - 2 theta' (f_c + M_c v)) / J, d theta'/dv' = b / J, d theta'/dH = 1 / J)."""
+        rsm, N = self.eq.rsm, self.size
+        y = self.states(x)
+        v, w, _, rate = self.split(y)
+        full = self._jacobian(float(self.hub.torque_at(t)), y, elastic)
+        inertia = self.inertia(v)
+        d_rate = np.zeros(2 * N + 2)
+        d_rate[:N] = (rsm.gyroscopic @ w - 2.0 * rate * (rsm.centrifugal_load + self.eq.centrifugal @ v)) / inertia
+        d_rate[N:2 * N] = (rsm.inertial_load - rsm.gyroscopic @ v) / inertia
+        d_rate[2 * N + 1] = 1.0 / inertia
+        jac = np.zeros((2 * N + 2, 2 * N + 2))
+        jac[:2 * N + 1] = full[:2 * N + 1] + np.outer(full[:2 * N + 1, 2 * N + 1], d_rate)
+        jac[:2 * N + 1, 2 * N + 1] = full[:2 * N + 1, 2 * N + 1] / inertia
+        return jac
+
     def momentum(self, y: np.ndarray) -> float:
-        """H about the hub axis, kg m^2/s."""
+        """H about the hub axis, kg m^2/s (of a (size, k) block of states: (k,))."""
         rsm = self.eq.rsm
         v, w, _, rate = self.split(y)
-        return self.inertia(v) * rate + w @ (rsm.gyroscopic @ v) - rsm.inertial_load @ w
+        return self.inertia(v) * rate + np.sum(w * (self._dense[2] @ v), axis=0) - rsm.inertial_load @ w
 
     def energy(self, y: np.ndarray) -> float:
-        """E = T + Pi (the hub's kinetic energy included), J."""
+        """E = T + Pi (the hub's kinetic energy included), J (of a block: (k,))."""
         rsm = self.eq.rsm
+        _, K, G = self._dense
         v, w, _, rate = self.split(y)
-        relative = w @ (rsm.gyroscopic @ v) - rsm.inertial_load @ w
-        return (0.5 * w @ (rsm.mass * w) + rate * relative + 0.5 * rate**2 * self.inertia(v)
-                + 0.5 * v @ (rsm.stiffness @ v))
+        m = rsm.mass.reshape((-1,) + (1,) * (y.ndim - 1))
+        relative = np.sum(w * (G @ v), axis=0) - rsm.inertial_load @ w
+        return (0.5 * np.sum(m * w * w, axis=0) + rate * relative + 0.5 * rate**2 * self.inertia(v)
+                + 0.5 * np.sum(v * (K @ v), axis=0))
 
 
 def ode_problem(beam: BeamParameters, segments: int, hub: TorqueHub, end_time: float, *, rtol: float,
@@ -139,11 +206,77 @@ def ode_problem(beam: BeamParameters, segments: int, hub: TorqueHub, end_time: f
         state=lambda y: (y[:N], y[N:2 * N]), info={"hub_inertia_total": free.rigid_inertia})
     return problem, free
 
+@lru_cache(maxsize=16)
+def linearisation(beam: BeamParameters, segments: int, terms: frozenset[str], hub: TorqueHub,
+                  t_ref: float) -> tuple[np.ndarray, Decomposition]:
+    """A_ref less its elastic block -M^-1 K, and A_ref's eigen-decomposition: the Jacobian of the
+    reduced equations in (v, v') at v = v' = 0 with the rigid body's rate and the torque at t_ref
+    (s), the rows and columns of theta and H zero (their motion is the remainder's); kept for
+    the runs that share it."""
+    free = FreeHub(beam, equations(beam, segments, terms), hub)
+    N = free.size
+    x = np.zeros(2 * N + 2)
+    x[2 * N + 1] = free.rigid_inertia * float(hub.rigid_motion(beam).angular_velocity(t_ref))
+    A, rest = free.reduced_jacobian(t_ref, x), free.reduced_jacobian(t_ref, x, elastic=False)
+    for matrix in (A, rest):
+        matrix[2 * N:], matrix[:, 2 * N:] = 0.0, 0.0
+    return rest, Decomposition(A)
 
+
+class _ReducedCollocation(ExponentialCollocation):
+    """``collocation.ExponentialCollocation`` of x' = A_ref x + g(t, x) with the nonlinear
+    remainder g = ``remainder``(t, x) of the reduced equations (blocks of k states at k times)."""
+
+    def _prepare(self, remainder) -> None:
+        self._remainder, self._inverse = remainder, self._decomposition.inverse
+        self._coefficients = lambda t: np.asarray(t, dtype=float)[None, :]
+
+    def _g(self, coefficients: np.ndarray, Z: np.ndarray) -> np.ndarray:
+        return self._inverse @ self._remainder(coefficients[0], (self._decomposition.basis @ Z).real)
+
+
+def exact_problem(beam: BeamParameters, segments: int, hub: TorqueHub, end_time: float, *, rtol: float,
+                  step: float, terms: frozenset[str], initial_state: str, rows: np.ndarray) -> OdeProblem:
+    """The reduced equations from t = 0 by exponential collocation in steps of ``step`` (s): each
+    phase in the eigen-coordinates of A_ref (``linearisation`` at its middle), the stiff axial
+    modes through exp(h Lambda); Radau at ``rtol`` on the same state where A_ref's eigenvectors
+    are too ill-conditioned, or for the rest of a phase whose sweeps did not settle. Outputs as
+    ``ode_problem``'s (the states y = [v, v', theta, theta'] after ``rows``)."""
+    check_terms(terms)
+    eq = equations(beam, segments, terms)
+    free = FreeHub(beam, eq, hub)
+    N = eq.rsm.size
+    start = np.zeros(2 * N + 2)
+    start[2 * N + 1] = hub.initial_rate
+    if initial_state == "steady":
+        start[:N] = eq.steady_state(hub.initial_rate)
+    start = free.reduced(start)
+    velocity = scales.linear_velocity_scale(beam, hub)
+    atol = np.r_[absolute_tolerance(beam, eq.rsm, rtol, velocity), rtol, rtol * velocity * free.rigid_inertia]
+    maps = np.hstack([rows, np.zeros((rows.shape[0], N + 2))])
+    info = {"hub_inertia_total": free.rigid_inertia, "collocation_step": step}
+
+    def radau(t0, x0, t_bound, max_step):
+        return Radau(free.reduced_rhs, t0, x0, t_bound, max_step=max_step, rtol=rtol, atol=atol,
+                     jac=free.reduced_jacobian)
+
+    def new_solver(t0, x0, t_bound, max_step):
+        rest, decomposition = linearisation(beam, segments, terms, hub, 0.5 * (t0 + t_bound))
+        info["exact_condition"] = max(info.get("exact_condition", 0.0), decomposition.condition)
+        if not decomposition.usable:
+            return radau(t0, x0, t_bound, max_step)
+        return _ReducedCollocation(free.reduced_rhs, t0, x0, t_bound, decomposition,
+                                   lambda t, x: free.reduced_rhs(t, x, elastic=False) - rest @ x, step=step)
+
+    def outputs(x):
+        y = free.states(x)
+        return np.concatenate([maps @ y, y])
+
+    return OdeProblem(start=start, new_solver=new_solver, phases=phases(hub, end_time, scales.RAMP_STEPS),
+                      outputs=outputs, state=lambda x: (x[:N], x[N:2 * N]), info=info, fallback=radau)
 
 
 def balances(free: FreeHub, time: np.ndarray, states: np.ndarray) -> dict[str, float]:
     """``hub_torque.balances`` of the run's output ``time`` (s) and ``states``."""
-    H = np.array([free.momentum(y) for y in states])
-    E = np.array([free.energy(y) for y in states])
+    H, E = free.momentum(states.T), free.energy(states.T)
     return hub_balances(free.hub, time, states[:, -1], H, E)

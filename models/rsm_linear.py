@@ -254,7 +254,7 @@ def ode_problem(
         rows = np.vstack([rows, shape_rows(rsm, points)])
     if isinstance(hub, TorqueHub) or modes is not None:
         return _coupled_or_reduced(beam, segments, hub, end_time, method, rtol, rk4_safety, modes, terms,
-                                   initial_state, rows)
+                                   initial_state, rows, step)
     eq = equations(beam, segments, terms)
     rhs = _rhs(eq, hub)
     info = {}
@@ -297,13 +297,17 @@ def ode_problem(
 
 def _coupled_or_reduced(beam: BeamParameters, segments: int, hub: HubProfile | TorqueHub, end_time: float,
                         method: str, rtol: float, rk4_safety: float, modes: int | None, terms: frozenset[str],
-                        initial_state: str, rows: np.ndarray) -> OdeProblem:
-    """``ode_problem`` on a torque-driven hub (``rsm_free_hub``, Radau, the full model) or of the
-    reduced basis (``rsm_reduced``, Radau or RK4)."""
+                        initial_state: str, rows: np.ndarray, step: float | None) -> OdeProblem:
+    """``ode_problem`` on a torque-driven hub (``rsm_free_hub``, the full model: ``exact``, its
+    collocation, or Radau) or of the reduced basis (``rsm_reduced``, Radau or RK4)."""
     if isinstance(hub, TorqueHub):
-        if method != "radau" or modes is not None:
-            raise ValueError(f"simulate.method = {method!r}: a torque-driven hub is integrated by method 'radau' "
-                             "on the full model (no modes)")
+        if method == "rk4" or modes is not None:
+            raise ValueError(f"simulate.method = {method!r}: a torque-driven hub is integrated by method 'exact' "
+                             "or 'radau' on the full model (no modes)")
+        if method == "exact":
+            return rsm_free_hub.exact_problem(
+                beam, segments, hub, end_time, rtol=rtol, terms=terms, initial_state=initial_state, rows=rows,
+                step=scales.collocation_step(beam, hub) if step is None else step)
         return rsm_free_hub.ode_problem(beam, segments, hub, end_time, rtol=rtol, terms=terms,
                                         initial_state=initial_state, rows=rows)[0]
     modes = rsm_reduced.check_modes(modes, assemble(beam, segments).size)
@@ -478,9 +482,10 @@ def simulate_linear(
 
 
 def default_method(modes: int | None, hub: HubProfile | TorqueHub | None = None) -> str:
-    """The integrator of a run that names none: ``exact``, or ``radau`` for a reduced basis of
-    ``modes`` or a torque-driven ``hub`` (its equations are nonlinear in theta')."""
-    return "exact" if modes is None and not isinstance(hub, TorqueHub) else "radau"
+    """The integrator of a run that names none: ``exact`` (on a torque-driven ``hub`` its
+    collocation of the reduced equations, ``rsm_free_hub``), or ``radau`` for a reduced basis of
+    ``modes``."""
+    return "exact" if modes is None else "radau"
 
 
 def _check_method_and_tolerances(method: str, rtol: float, rk4_safety: float) -> None:
