@@ -23,7 +23,7 @@ from scipy.integrate import Radau
 
 from models import scales
 from models.beam import BeamParameters
-from models.collocation import ExponentialCollocation
+from models.collocation import _LAGRANGE, NODES, ExponentialCollocation
 from models.exact import Decomposition
 from models.hub_torque import TorqueHub, balances as hub_balances
 from models.integrators import OdeProblem, phases
@@ -125,10 +125,11 @@ class FreeHub:
         """The reduced state x = [v, v', theta, H] of a state y."""
         return np.r_[y[:2 * self.size + 1], self.momentum(y)]
 
-    def reduced_rhs(self, t, x: np.ndarray, elastic: bool = True) -> np.ndarray:
-        """x' = [v', v'', theta', tau] of reduced states x at the times t (a (size, k) block at k
-        times, or one state): eq. (28) and the hub's equation with theta' from H; without
-        ``elastic``, v'' less its term -M^-1 K v (formed without it, so that nothing cancels)."""
+    def reduced_rhs(self, torque, x: np.ndarray, elastic: bool = True) -> np.ndarray:
+        """x' = [v', v'', theta', tau] of reduced states x under the torques ``torque`` (N m; a
+        (size, k) block under k torques, or one state): eq. (28) and the hub's equation with theta'
+        from H; without ``elastic``, v'' less its term -M^-1 K v (formed without it, so that
+        nothing cancels)."""
         rsm, N = self.eq.rsm, self.size
         Mc, K, G = self._dense
         v, w, momentum = x[:N], x[N:2 * N], x[2 * N + 1]
@@ -140,19 +141,18 @@ class FreeHub:
         inertial = rate**2 * pull - 2.0 * rate * (G @ w)
         force = inertial - K @ v
         b = rsm.inertial_load.reshape(m.shape) - Gv
-        torque = self.hub.torque_at(t)
         hub = torque - 2.0 * rate * np.sum(pull * w, axis=0)
         accel = (hub + np.sum(b * force / m, axis=0)) / (inertia - np.sum(b * b / m, axis=0))
         return np.concatenate([w, ((force if elastic else inertial) + b * accel) / m, rate[None],
                                np.broadcast_to(torque, rate.shape)[None]])
 
-    def reduced_jacobian(self, t: float, x: np.ndarray, elastic: bool = True) -> np.ndarray:
+    def reduced_jacobian(self, torque: float, x: np.ndarray, elastic: bool = True) -> np.ndarray:
         """d reduced_rhs / dx, dense: ``jacobian`` with theta' = (H - h) / J by the chain rule
         (d theta'/dv = (G v' - 2 theta' (f_c + M_c v)) / J, d theta'/dv' = b / J, d theta'/dH = 1 / J)."""
         rsm, N = self.eq.rsm, self.size
         y = self.states(x)
         v, w, _, rate = self.split(y)
-        full = self._jacobian(float(self.hub.torque_at(t)), y, elastic)
+        full = self._jacobian(torque, y, elastic)
         inertia = self.inertia(v)
         d_rate = np.zeros(2 * N + 2)
         d_rate[:N] = (rsm.gyroscopic @ w - 2.0 * rate * (rsm.centrifugal_load + self.eq.centrifugal @ v)) / inertia
@@ -180,6 +180,22 @@ class FreeHub:
                 + 0.5 * np.sum(v * (K @ v), axis=0))
 
 
+def _piece_end(t_bound: float) -> float:
+    """The last time (s) before a phase's end ``t_bound`` at which the torque is the phase's own:
+    a step of the torque at a row (switched off at its end, say) belongs to the next phase, and a
+    stage at the phase's end takes the torque from the left."""
+    return float(np.nextafter(t_bound, -np.inf))
+
+
+def _phase_torque(hub: TorqueHub, t0: float, t_bound: float):
+    """tau(t) (N m) of the phase [t0, t_bound] (s), one linear piece of the table: its value at
+    t_bound from the left (``_piece_end``), a formula that costs nothing to evaluate."""
+    end = _piece_end(t_bound)
+    start, stop = float(hub.torque_at(t0)), float(hub.torque_at(end))
+    slope = (stop - start) / (end - t0) if end > t0 else 0.0
+    return lambda t: start + slope * (np.asarray(t, dtype=float) - t0)
+
+
 def ode_problem(beam: BeamParameters, segments: int, hub: TorqueHub, end_time: float, *, rtol: float,
                 terms: frozenset[str], initial_state: str, rows: np.ndarray) -> tuple[OdeProblem, FreeHub]:
     """The integration of the coupled equations from t = 0 (``rows``: the output maps of v, as
@@ -197,7 +213,9 @@ def ode_problem(beam: BeamParameters, segments: int, hub: TorqueHub, end_time: f
     maps = np.hstack([rows, np.zeros((rows.shape[0], N + 2))])
 
     def new_solver(t0, y0, t_bound, max_step):
-        return Radau(free.rhs, t0, y0, t_bound, max_step=max_step, rtol=rtol, atol=atol, jac=free.jacobian)
+        end = _piece_end(t_bound)
+        return Radau(lambda t, y: free.rhs(min(t, end), y), t0, y0, t_bound, max_step=max_step, rtol=rtol,
+                     atol=atol, jac=lambda t, y: free.jacobian(min(t, end), y))
 
     problem = OdeProblem(
         start=start, new_solver=new_solver,
@@ -205,6 +223,12 @@ def ode_problem(beam: BeamParameters, segments: int, hub: TorqueHub, end_time: f
         outputs=lambda y: np.concatenate([maps @ y, y]),
         state=lambda y: (y[:N], y[N:2 * N]), info={"hub_inertia_total": free.rigid_inertia})
     return problem, free
+
+#: |lambda| h past which a mode of A_ref is taken quasi-static in a collocation step of h: more
+#: than two of its periods in a step, eight times the fastest mode the default step resolves
+#: (a quarter period per step, ``scales.collocation_step``).
+QUASI_STATIC_PHASE = 4 * np.pi
+
 
 @lru_cache(maxsize=16)
 def linearisation(beam: BeamParameters, segments: int, terms: frozenset[str], hub: TorqueHub,
@@ -217,7 +241,8 @@ def linearisation(beam: BeamParameters, segments: int, terms: frozenset[str], hu
     N = free.size
     x = np.zeros(2 * N + 2)
     x[2 * N + 1] = free.rigid_inertia * float(hub.rigid_motion(beam).angular_velocity(t_ref))
-    A, rest = free.reduced_jacobian(t_ref, x), free.reduced_jacobian(t_ref, x, elastic=False)
+    torque = float(hub.torque_at(t_ref))
+    A, rest = free.reduced_jacobian(torque, x), free.reduced_jacobian(torque, x, elastic=False)
     for matrix in (A, rest):
         matrix[2 * N:], matrix[:, 2 * N:] = 0.0, 0.0
     return rest, Decomposition(A)
@@ -227,9 +252,28 @@ class _ReducedCollocation(ExponentialCollocation):
     """``collocation.ExponentialCollocation`` of x' = A_ref x + g(t, x) with the nonlinear
     remainder g = ``remainder``(t, x) of the reduced equations (blocks of k states at k times)."""
 
+    def __init__(self, fun, t0, y0, t_bound, decomposition: Decomposition, remainder, step: float,
+                 cutoff: float, **extraneous):
+        self._quasi_static = np.flatnonzero(np.abs(decomposition.lam) > cutoff)
+        self._own_weights: dict = {}
+        super().__init__(fun, t0, y0, t_bound, decomposition, remainder, step, **extraneous)
+
     def _prepare(self, remainder) -> None:
         self._remainder, self._inverse = remainder, self._decomposition.inverse
         self._coefficients = lambda t: np.asarray(t, dtype=float)[None, :]
+
+    def _weights(self, h: float, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        # the modes past the cutoff quasi-static: z = -g / lambda at every fraction theta of the
+        # step, g interpolated through the stages (no exp(theta h lambda): no free ringing)
+        key = (h, np.round(theta, 10).tobytes())
+        if key not in self._own_weights:
+            E, W = super()._weights(h, theta)
+            E, W, S = E.copy(), W.copy(), self._quasi_static
+            basis = np.asarray(theta, dtype=float)[:, None] ** np.arange(NODES)[None, :] @ _LAGRANGE.T  # (k, s)
+            E[:, S] = 0.0
+            W[:, :, S] = -basis[:, :, None] / self._decomposition.lam[S][None, None, :]
+            self._own_weights[key] = E, W
+        return self._own_weights[key]
 
     def _g(self, coefficients: np.ndarray, Z: np.ndarray) -> np.ndarray:
         return self._inverse @ self._remainder(coefficients[0], (self._decomposition.basis @ Z).real)
@@ -257,16 +301,19 @@ def exact_problem(beam: BeamParameters, segments: int, hub: TorqueHub, end_time:
     info = {"hub_inertia_total": free.rigid_inertia, "collocation_step": step}
 
     def radau(t0, x0, t_bound, max_step):
-        return Radau(free.reduced_rhs, t0, x0, t_bound, max_step=max_step, rtol=rtol, atol=atol,
-                     jac=free.reduced_jacobian)
+        torque = _phase_torque(hub, t0, t_bound)
+        return Radau(lambda t, x: free.reduced_rhs(torque(t), x), t0, x0, t_bound, max_step=max_step, rtol=rtol,
+                     atol=atol, jac=lambda t, x: free.reduced_jacobian(float(torque(t)), x))
 
     def new_solver(t0, x0, t_bound, max_step):
         rest, decomposition = linearisation(beam, segments, terms, hub, 0.5 * (t0 + t_bound))
         info["exact_condition"] = max(info.get("exact_condition", 0.0), decomposition.condition)
         if not decomposition.usable:
             return radau(t0, x0, t_bound, max_step)
+        torque = _phase_torque(hub, t0, t_bound)
         return _ReducedCollocation(free.reduced_rhs, t0, x0, t_bound, decomposition,
-                                   lambda t, x: free.reduced_rhs(t, x, elastic=False) - rest @ x, step=step)
+                                   lambda t, x: free.reduced_rhs(torque(t), x, elastic=False) - rest @ x,
+                                   step=step, cutoff=QUASI_STATIC_PHASE / step)
 
     def outputs(x):
         y = free.states(x)
