@@ -56,6 +56,8 @@ class FreeHub:
                               + float(np.sum(seg.mass * seg.com_position**2 + seg.inertia)))
         # the reduced form's blocks of states at once: dense products, as dense as its decomposition
         self._dense = tuple(np.asarray(M.toarray()) for M in (eq.centrifugal, rsm.stiffness, rsm.gyroscopic))
+        self._stacked = np.vstack([self._dense[0], self._dense[2], self._dense[1]])  # M_c, G, K
+        self._inverse_mass, self._fc, self._fa = 1.0 / rsm.mass, rsm.centrifugal_load, rsm.inertial_load
 
     def split(self, y: np.ndarray):
         N = self.size
@@ -130,20 +132,21 @@ class FreeHub:
         (size, k) block under k torques, or one state): eq. (28) and the hub's equation with theta'
         from H; without ``elastic``, v'' less its term -M^-1 K v (formed without it, so that
         nothing cancels)."""
-        rsm, N = self.eq.rsm, self.size
-        Mc, K, G = self._dense
+        N = self.size
         v, w, momentum = x[:N], x[N:2 * N], x[2 * N + 1]
-        m = rsm.mass.reshape((-1,) + (1,) * (x.ndim - 1))
-        Mcv, Gv = Mc @ v, G @ v
-        inertia = self.rigid_inertia + 2 * rsm.centrifugal_load @ v + np.sum(v * Mcv, axis=0)
-        rate = (momentum - np.sum(w * Gv, axis=0) + rsm.inertial_load @ w) / inertia
-        pull = rsm.centrifugal_load.reshape(m.shape) + Mcv
-        inertial = rate**2 * pull - 2.0 * rate * (G @ w)
-        force = inertial - K @ v
-        b = rsm.inertial_load.reshape(m.shape) - Gv
-        hub = torque - 2.0 * rate * np.sum(pull * w, axis=0)
-        accel = (hub + np.sum(b * force / m, axis=0)) / (inertia - np.sum(b * b / m, axis=0))
-        return np.concatenate([w, ((force if elastic else inertial) + b * accel) / m, rate[None],
+        column = (slice(None),) + (None,) * (x.ndim - 1)
+        inverse_mass, fc, fa = self._inverse_mass[column], self._fc[column], self._fa[column]
+        Mcv, Gv, Kv = np.split(self._stacked @ v, 3)
+        Gw = self._dense[2] @ w
+        inertia = self.rigid_inertia + 2.0 * (fc * v).sum(axis=0) + (v * Mcv).sum(axis=0)
+        rate = (momentum - (w * Gv).sum(axis=0) + (fa * w).sum(axis=0)) / inertia
+        pull = fc + Mcv
+        inertial = rate**2 * pull - 2.0 * rate * Gw
+        force = inertial - Kv
+        bm = (fa - Gv) * inverse_mass
+        hub = torque - 2.0 * rate * (pull * w).sum(axis=0)
+        accel = (hub + (bm * force).sum(axis=0)) / (inertia - (bm * (fa - Gv)).sum(axis=0))
+        return np.concatenate([w, (force if elastic else inertial) * inverse_mass + bm * accel, rate[None],
                                np.broadcast_to(torque, rate.shape)[None]])
 
     def reduced_jacobian(self, torque: float, x: np.ndarray, elastic: bool = True) -> np.ndarray:
