@@ -24,7 +24,7 @@ from scipy.integrate import Radau
 from models import scales
 from models.beam import BeamParameters
 from models.collocation import _LAGRANGE, NODES, ExponentialCollocation
-from models.exact import Decomposition
+from models.exact import Decomposition, ModalDense
 from models.hub_torque import TorqueHub, balances as hub_balances
 from models.integrators import OdeProblem, phases
 from models.rsm_matrices import Equations, absolute_tolerance, equations
@@ -260,6 +260,12 @@ class _ReducedCollocation(ExponentialCollocation):
         self._quasi_static = np.flatnonzero(np.abs(decomposition.lam) > cutoff)
         self._own_weights: dict = {}
         super().__init__(fun, t0, y0, t_bound, decomposition, remainder, step, **extraneous)
+        # the fast modes' free vibration about their quasi-static value, carried exactly and
+        # apart: z = -g / lambda + c exp(lambda (t - t0)), the remainder fed the first part only
+        S, lam = self._quasi_static, decomposition.lam[self._quasi_static]
+        slow = -self._g(np.array([[t0]]), self._z[:, None])[S, 0] / lam
+        self._free, self._free_old = self._z[S] - slow, None
+        self._z[S] = slow
 
     def _prepare(self, remainder) -> None:
         self._remainder, self._inverse = remainder, self._decomposition.inverse
@@ -280,6 +286,33 @@ class _ReducedCollocation(ExponentialCollocation):
 
     def _g(self, coefficients: np.ndarray, Z: np.ndarray) -> np.ndarray:
         return self._inverse @ self._remainder(coefficients[0], (self._decomposition.basis @ Z).real)
+
+    def _with_free(self, z: np.ndarray, free: np.ndarray) -> np.ndarray:
+        """Carried coordinates z (half, k) plus the fast modes' free vibration ``free`` (fast, k)."""
+        out = z.copy()
+        out[self._quasi_static] += free
+        return out
+
+    def _step_impl(self):
+        h = min(self.h, self.t_bound - self.t)
+        ok, message = super()._step_impl()
+        if ok:
+            lam = self._decomposition.lam[self._quasi_static]
+            self._free_old, self._free = self._free, self._free * np.exp(h * lam)
+            self.y = (self._decomposition.basis @ self._with_free(self._z[:, None], self._free[:, None])[:, 0]).real
+        return ok, message
+
+    def _dense_output_impl(self):
+        t_old, h, z, stages = self._previous
+        lam, free = self._decomposition.lam[self._quasi_static], self._free_old
+
+        def coordinates(t: np.ndarray) -> np.ndarray:
+            tau = np.asarray(t, dtype=float) - t_old
+            E, W = self._weights(h, tau / h)
+            slow = E.T * z[:, None] + np.einsum("kjn,nj->nk", W, stages)
+            return self._with_free(slow, free[:, None] * np.exp(lam[:, None] * tau[None, :]))
+
+        return ModalDense(t_old, self.t, self._decomposition, coordinates)
 
 
 def exact_problem(beam: BeamParameters, segments: int, hub: TorqueHub, end_time: float, *, rtol: float,
