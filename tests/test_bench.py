@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import statistics
 from dataclasses import replace
 
 import pandas as pd
@@ -122,6 +123,28 @@ def test_formulations_against_their_own_references_and_the_ratio_targets(measure
 
 
 @SLOW
+def test_the_free_hub_target_is_a_ratio_of_medians_side_by_side_with_its_estimate(measured):
+    """Issue 37: rsm on the torque-driven hub against the same beam's prescribed spin-up, both
+    run in this bench (as many times each), the ratio of their median solve times; met only
+    with the torque-driven run's own step estimate within the bound; the summary prints it."""
+    from validation.cli.bench import summary_text
+    from validation.reporting.bench import verdict
+
+    _, data = measured
+    target = next(t for t in data.targets if t.name == "rsm_torque_within_5x_prescribed")
+    assert target.hub == "TorqueHub.constant(20, 8.2, 15)" and target.end_time == TINY.end_time
+    assert target.prescribed == "SpinUp(2.006, 15)"  # the rigid body's rate at the torque's end
+    assert len(target.solve_times_s) == len(target.prescribed_solve_times_s) == TINY.repeats
+    assert target.ratio == pytest.approx(statistics.median(target.solve_times_s)
+                                         / statistics.median(target.prescribed_solve_times_s))
+    assert target.steps > target.prescribed_steps > 0
+    assert target.step_error is not None and 0 < target.step_error < 1e-2
+    assert target.met == (target.ratio <= 5.0)
+    assert verdict(target) == ("yes" if target.met else f"NO: measured {target.ratio:.3g}x, target <= 5x")
+    assert "rsm_torque_within_5x_prescribed" in summary_text(data)
+
+
+@SLOW
 def test_pareto_front_is_not_dominated(measured):
     _, data = measured
     rows = [r for r in data.rows if r.model == "chain"]
@@ -146,7 +169,8 @@ def test_files_are_written_and_hold_no_nan(measured):
         assert math.isfinite(slopes.all), model
     assert [t.name for t in data.targets] == ["rsm_speedup_over_rk4", "chain_solve_time_at_1e-3",
                                               "ancf_solve_time_at_1e-3", "beam2d_against_chain_at_1e-3",
-                                              "ffrf_against_ancf_at_1e-3", "ffrf-stiffened_against_ancf_at_1e-3"]
+                                              "ffrf_against_ancf_at_1e-3", "ffrf-stiffened_against_ancf_at_1e-3",
+                                              "rsm_torque_within_5x_prescribed"]
     calibration = json.loads((out / "calibration.json").read_text())
     assert CalibrationRecord.from_json(calibration) == data.calibration
     assert set(calibration["seconds_per_step"]) == {"rsm", "rsm-stiffened", "chain", "ancf", "beam2d", "ffrf",
@@ -186,6 +210,7 @@ def test_report_draws_the_bench(measured, tmp_path):
                           convergence_scene=window)
     text = (report / "README.md").read_text()
     assert "Pareto front per model on `fig4-wf2`" in text and "rsm_speedup_over_rk4" in text
+    assert "rsm_torque_within_5x_prescribed" in text
     assert "The paper's RK4 against the adaptive Radau integrator" in text and "rsm method=rk4" in text
     assert "Throughput of a sweep" in text and "Dask, 2 workers" in text
     # the thresholds the bench recorded (the quick form's), not the full form's

@@ -26,7 +26,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def summary_text(bench: BenchRecord) -> str:
     """The references, targets and scaling slopes of a bench record as short tables."""
-    from validation.studies.bench.records import RatioTarget, SpeedupTarget
+    from validation.studies.bench.records import FreeHubTarget, RatioTarget, SpeedupTarget
 
     lines = ["references (estimated error of eta_B / xi_B where known)"]
     for name, refs in bench.references.items():
@@ -44,6 +44,11 @@ def summary_text(bench: BenchRecord) -> str:
     for target in bench.targets:
         met = "-" if bench.quick else ("yes" if target.met else "NO")
         detail = number(target.solve_time_s)
+        if isinstance(target, FreeHubTarget):
+            lines.append(f"  {target.name:28s} {target.hub + ' ' + str(target.end_time) + ' s':32s} {detail:>9} {met:>5}"
+                         f"  ({target.prescribed} {number(target.prescribed_solve_time_s)}, {target.ratio:.1f}; "
+                         f"estimated error {number(target.estimated_error)})")
+            continue
         if isinstance(target, SpeedupTarget):
             detail += f" ({target.ratio:.0f}x RK4)"
         elif isinstance(target, RatioTarget) and target.ratio is not None:

@@ -10,7 +10,7 @@ import pandas as pd
 
 from validation.reporting import figures
 from validation.studies.bench.records import (
-    BenchRecord, CalibrationRecord, LargeSweep, RatioTarget, ShortRamp, SolveTimeTarget, SpeedupTarget,
+    BenchRecord, CalibrationRecord, FreeHubTarget, LargeSweep, RatioTarget, ShortRamp, SolveTimeTarget, SpeedupTarget,
 )
 from validation.support.jsonio import to_json
 from validation.support.outputs import OutputFolder
@@ -105,11 +105,15 @@ def _shown(value: float, target: float) -> str:
     return repr(value)
 
 
-def verdict(record: SpeedupTarget | SolveTimeTarget | RatioTarget | ShortRamp | LargeSweep) -> str:
+def verdict(record: SpeedupTarget | SolveTimeTarget | RatioTarget | FreeHubTarget | ShortRamp | LargeSweep) -> str:
     """'yes', or 'NO' with why, from the bench's record: the value measured against the target
     (``"NO: measured 3.30x, target >= 5x"``), or that no configuration met the error bound."""
     if record.met:
         return "yes"
+    if isinstance(record, FreeHubTarget):
+        if record.ratio > record.target:
+            return f"NO: measured {_shown(record.ratio, record.target)}x, target <= {record.target:g}x"
+        return "NO: the torque-driven run's step has no estimate within its bound"
     if isinstance(record, (SpeedupTarget, RatioTarget)):
         if record.ratio is None:
             return f"NO: no configuration within the error bound {record.error_bound:g}"

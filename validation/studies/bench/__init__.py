@@ -34,6 +34,9 @@ Sub-studies, one module each, each returning a typed record (``records``):
   first-order model's default run on the short-ramp scene against the paper's RK4 (target
   ``SHORT_RAMP_TARGET_S``); a 1000-point sweep of rsm over hub rate x tip mass on ``fig4-wf2``
   on 2 processes (quick: 4 points; target ``LARGE_SWEEP_TARGET_S``).
+* ``free_hub``: issue 37's target, rsm's default run on a torque-driven hub (30 s; quick: the
+  window) within ``FREE_HUB_TARGET`` times its run on the same beam's prescribed spin-up,
+  alternately in this process (ratio of medians), and verified (its own estimate).
 * ``scaling``: solve time of each model's default integrator (and the linear model's 4-mode
   reduced basis) against n from 10 to 1280 on a short window of ``fig4-wf2``, with log-log
   slopes; a series whose next point would exceed ``SCALING_BUDGET_S`` stops there.
@@ -50,6 +53,7 @@ import functools
 from validation.pipeline.execution import Lost
 from validation.pipeline.runner import Runner
 from validation.studies.bench.calibration import calibrate
+from validation.studies.bench.free_hub import free_hub
 from validation.studies.bench.precision import measure_scene, pareto, references, targets
 from validation.studies.bench.records import BenchRecord, SceneInfo
 from validation.studies.bench.scaling import scaling
@@ -86,7 +90,7 @@ def run_bench(study: Study, runner: Runner, log=lambda text: None) -> BenchRecor
         references=records,
         rows=tuple(rows),
         pareto_transverse=fronts,
-        targets=targets(rows),
+        targets=targets(rows) + (free_hub(study, log),),
         verification=verification_cost(study_scene("fig4-wf2", study), study, log),
         campbell=campbell_speed(study, log, runner.execution),
         scaling=scaling(study, log),

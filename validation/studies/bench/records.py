@@ -233,7 +233,39 @@ class RatioTarget(_Record):
         return f"{self.model}_against_{self.other}_at_{_exponent(self.error_bound)}"
 
 
-Target = SpeedupTarget | SolveTimeTarget | RatioTarget
+@dataclass(frozen=True, kw_only=True)
+class FreeHubTarget(_Record):
+    """Issue 37: ``model``'s default run of ``end_time`` s on the torque-driven hub ``hub`` against
+    its default run on the same beam's prescribed spin-up ``prescribed`` (the rigid body's final
+    rate, reached in the torque's time), solve times side by side in one process (medians, s);
+    ``ratio`` = the torque-driven run's over the prescribed one's, at most ``target``, with the
+    torque-driven run's own estimate within its bound: ``step_error``, its integrator's (the
+    collocation step's knob), and ``estimated_error``, every knob's (n too, the scene's); worst
+    output, relative to its peak, None where there is none; ``verified``: the whole estimate."""
+
+    model: str
+    hub: str
+    prescribed: str
+    end_time: float
+    solve_time_s: float
+    prescribed_solve_time_s: float
+    solve_times_s: tuple[float, ...]
+    prescribed_solve_times_s: tuple[float, ...]
+    steps: int
+    prescribed_steps: int
+    step_error: float | None
+    estimated_error: float | None
+    verified: bool
+    ratio: float
+    target: float
+    met: bool
+
+    @property
+    def name(self) -> str:
+        return f"{self.model}_torque_within_{self.target:g}x_prescribed"
+
+
+Target = SpeedupTarget | SolveTimeTarget | RatioTarget | FreeHubTarget
 
 
 def targets_to_json(targets: tuple[Target, ...]) -> dict[str, Any]:
@@ -247,6 +279,8 @@ def targets_from_json(data: dict[str, Any]) -> tuple[Target, ...]:
     for name, value in data.items():
         if name == "rsm_speedup_over_rk4":
             target = SpeedupTarget.from_json(value)
+        elif "_torque_within_" in name:
+            target = FreeHubTarget.from_json(value)
         elif "_against_" in name:
             target = RatioTarget.from_json(value)
         else:

@@ -7,7 +7,7 @@ import statistics
 from dataclasses import dataclass, replace
 from typing import Any
 
-from models import rsm_linear, rsm_matrices, rsm_reduced, segments
+from models import rsm_free_hub, rsm_linear, rsm_matrices, rsm_reduced, segments
 from models.result import SimulationResult
 from validation.pipeline.configuration import Configuration, simulate_configuration
 from validation.pipeline.scene import Scene, load_scene
@@ -141,6 +141,7 @@ def clear_model_caches() -> None:
     rsm_matrices.assemble.cache_clear()
     rsm_linear.highest_frequency.cache_clear()
     rsm_linear.decomposition.cache_clear()
+    rsm_free_hub.linearisation.cache_clear()
     rsm_reduced.reduce.cache_clear()
     segments.segment_data.cache_clear()
 
