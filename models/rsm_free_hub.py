@@ -278,9 +278,15 @@ class _ReducedCollocation(ExponentialCollocation):
         if key not in self._own_weights:
             E, W = super()._weights(h, theta)
             E, W, S = E.copy(), W.copy(), self._quasi_static
-            basis = np.asarray(theta, dtype=float)[:, None] ** np.arange(NODES)[None, :] @ _LAGRANGE.T  # (k, s)
+            lam = self._decomposition.lam[S][None, None, :]
+            powers = np.arange(NODES)
+            theta = np.asarray(theta, dtype=float)[:, None]
+            basis = theta ** powers @ _LAGRANGE.T  # l_j(theta), (k, s)
+            # l_j'(theta) / h, 1/s; none over a sliver of a step (the rounding of t at a phase's end)
+            slope = (powers * theta ** np.maximum(powers - 1, 0)) @ _LAGRANGE.T / h if h > 1e-6 * self.h else 0 * basis
             E[:, S] = 0.0
-            W[:, :, S] = -basis[:, :, None] / self._decomposition.lam[S][None, None, :]
+            # z = -g / lambda - g' / lambda^2: the slow manifold to first order in (rate of g) / lambda
+            W[:, :, S] = -basis[:, :, None] / lam - slope[:, :, None] / lam**2
             self._own_weights[key] = E, W
         return self._own_weights[key]
 
@@ -294,10 +300,14 @@ class _ReducedCollocation(ExponentialCollocation):
         return out
 
     def _step_impl(self):
-        h = min(self.h, self.t_bound - self.t)
+        h, first = min(self.h, self.t_bound - self.t), self._stages is None
+        start = self._with_free(self._z[:, None], self._free[:, None])[self._quasi_static, 0] if first else None
         ok, message = super()._step_impl()
         if ok:
             lam = self._decomposition.lam[self._quasi_static]
+            if first:  # the free vibration about the slow manifold the first step's stages give at t0
+                E, W = self._weights(h, np.zeros(1))
+                self._free = start - np.einsum("kjn,nj->nk", W, self._stages)[self._quasi_static, 0]
             self._free_old, self._free = self._free, self._free * np.exp(h * lam)
             self.y = (self._decomposition.basis @ self._with_free(self._z[:, None], self._free[:, None])[:, 0]).real
         return ok, message
