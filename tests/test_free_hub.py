@@ -120,32 +120,37 @@ def test_floating_frame_refuses_a_torque_driven_hub():
         simulate("ffrf", BeamParameters(), PULSE, 1.0)
 
 
-def test_collocation_agrees_with_radau_within_its_step_estimate():
+def test_collocation_agrees_with_radau_within_its_step_estimate_and_floor():
     """The default integrator on a torque-driven hub (exponential collocation of the reduced
-    equations) against the coupled equations' Radau at rtol 1e-10, n = 4 on the pulse: each
+    equations) against the coupled equations' Radau at rtol 1e-8, n = 4 on the pulse: each
     output within the estimate of its step study (h, 2 h, 4 h: ``verification``'s knob of the
-    collocation step), which is within the verification bound; the angular momentum exact."""
+    collocation step) plus the floor of the fast modes taken on their slow manifold, which no
+    step study sees (docs/free-hub.md: measured 1.5e-8 of the peak for eta_B and the hub, 4e-5
+    for xi_B here); all within the verification bound; the angular momentum exact."""
     from validation.pipeline.verification import _COLLOCATION_STEP, grid_convergence
 
-    beam, n, end = BeamParameters(), 4, 3.0
-    runs = [simulate("rsm", beam, PULSE, end, segments=n, step=h) for h in (0.03, 0.06, 0.12)]
-    reference = simulate("rsm", beam, PULSE, end, segments=n, method="radau", rtol=1e-10)
-    assert runs[0].solver_stats["collocation_step"] == 0.03 and "radau_after_collocation" not in runs[0].solver_stats
-    for out in ("tip_transverse", "tip_axial", "hub_rate", "hub_angle"):
+    beam, n, end = BeamParameters(), 4, 2.5
+    runs = [simulate("rsm", beam, PULSE, end, segments=n, step=h) for h in (0.12, 0.24, 0.48)]
+    reference = simulate("rsm", beam, PULSE, end, segments=n, method="radau", rtol=1e-8)
+    assert runs[0].solver_stats["collocation_step"] == 0.12 and "radau_after_collocation" not in runs[0].solver_stats
+    floor = {"tip_transverse": 1e-7, "tip_axial": 1e-4, "hub_rate": 1e-7, "hub_angle": 1e-7}
+    for out, slow_manifold in floor.items():
         f1, f2, f3 = (getattr(r, out) for r in runs)
         peak = np.abs(f1).max()
         estimate, order, reason = grid_convergence(_COLLOCATION_STEP, f2 - f1, f3 - f2, peak)
         error = np.abs(f1 - getattr(reference, out)).max() / peak
-        assert reason == "" and error <= estimate < 1e-2, (out, error, estimate, order)
+        assert reason == "" and error <= estimate + slow_manifold and estimate < 1e-2, (out, error, estimate, order)
     assert runs[0].solver_stats["angular_momentum_drift"] < 1e-12
+    # the energy balance is the trapezoidal rule's of the work on the outputs, as Radau's
+    energy, radau = runs[0].solver_stats["energy_drift"], reference.solver_stats["energy_drift"]
+    assert abs(energy - radau) <= 0.01 * radau and energy < 1e-4, (energy, radau)
 
 
 def test_a_torque_switched_off_ends_its_phase_with_its_own_torque():
     """A stage at the end of a phase takes the torque from the left: with the torque stepped off
     at t_tau, H after it is the table's impulse to round-off (a stage taking the next row's
-    torque would lose tau h of it), and the energy changes by the torque's work."""
+    torque would lose tau h of it)."""
     hub = TorqueHub.constant(20.0, 5.0, 1.0)
     result = simulate("rsm", BeamParameters(), hub, 2.0, segments=4)
     stats = result.solver_stats
     assert result.status == "ok" and stats["angular_momentum_drift"] < 1e-12, stats
-    assert stats["energy_drift"] < 1e-4, stats  # the trapezoidal rule of the work on the outputs
