@@ -10,8 +10,11 @@ and Pi (21) (with the geometric potential for rsm-stiffened) gives (docs/free-hu
 a symmetric mass matrix, solved by its Schur complement J - b^T M^-1 b (> 0: the hub's and
 segment 0's inertia). Conserved: H = J(v) theta' + v'^T G v - f_a^T v' changes by the
 torque's impulse, E = 1/2 v'^T M v' + theta' (v'^T G v - f_a^T v') + 1/2 theta'^2 J(v)
-+ 1/2 v^T K v by its work int tau theta' dt. Integrated by Radau (the equations are
-nonlinear in theta') with the exact, dense Jacobian.
++ 1/2 v^T K v by its work int tau theta' dt. ``exact_problem`` (method "exact", the default)
+integrates them in Routh's form, H a state and theta' = (H - h) / J, by exponential
+collocation in each phase's eigen-coordinates, the modes past two periods a step on their
+slow manifold plus their free vibration; ``ode_problem`` (method "radau") by Radau with the
+exact, dense Jacobian (docs/free-hub.md, "How it is integrated").
 """
 
 from __future__ import annotations
