@@ -263,8 +263,9 @@ class _ReducedCollocation(ExponentialCollocation):
         self._quasi_static = np.flatnonzero(np.abs(decomposition.lam) > cutoff)
         self._own_weights: dict = {}
         super().__init__(fun, t0, y0, t_bound, decomposition, remainder, step, **extraneous)
-        # the fast modes' free vibration about their quasi-static value, carried exactly and
-        # apart: z = -g / lambda + c exp(lambda (t - t0)), the remainder fed the first part only
+        # the fast modes' free vibration about their slow manifold, carried exactly and apart:
+        # z = -g / lambda - g' / lambda^2 + c exp(lambda (t - t0)), the remainder fed the slow
+        # part only (here to zeroth order; the first step's stages set c to first order)
         S, lam = self._quasi_static, decomposition.lam[self._quasi_static]
         slow = -self._g(np.array([[t0]]), self._z[:, None])[S, 0] / lam
         self._free, self._free_old = self._z[S] - slow, None
@@ -275,8 +276,8 @@ class _ReducedCollocation(ExponentialCollocation):
         self._coefficients = lambda t: np.asarray(t, dtype=float)[None, :]
 
     def _weights(self, h: float, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        # the modes past the cutoff quasi-static: z = -g / lambda at every fraction theta of the
-        # step, g interpolated through the stages (no exp(theta h lambda): no free ringing)
+        # the modes past the cutoff on their slow manifold at every fraction theta of the step,
+        # g interpolated through the stages (no exp(theta h lambda): their free vibration is apart)
         key = (h, np.round(theta, 10).tobytes())
         if key not in self._own_weights:
             E, W = super()._weights(h, theta)
@@ -286,7 +287,8 @@ class _ReducedCollocation(ExponentialCollocation):
             theta = np.asarray(theta, dtype=float)[:, None]
             basis = theta ** powers @ _LAGRANGE.T  # l_j(theta), (k, s)
             # l_j'(theta) / h, 1/s; none over a sliver of a step (the rounding of t at a phase's end)
-            slope = (powers * theta ** np.maximum(powers - 1, 0)) @ _LAGRANGE.T / h if h > 1e-6 * self.h else 0 * basis
+            sliver = h <= 1e-6 * self.h
+            slope = 0 * basis if sliver else (powers * theta ** np.maximum(powers - 1, 0)) @ _LAGRANGE.T / h
             E[:, S] = 0.0
             # z = -g / lambda - g' / lambda^2: the slow manifold to first order in (rate of g) / lambda
             W[:, :, S] = -basis[:, :, None] / lam - slope[:, :, None] / lam**2
@@ -304,12 +306,12 @@ class _ReducedCollocation(ExponentialCollocation):
 
     def _step_impl(self):
         h, first = min(self.h, self.t_bound - self.t), self._stages is None
-        start = self._with_free(self._z[:, None], self._free[:, None])[self._quasi_static, 0] if first else None
+        start = self._z[self._quasi_static] + self._free if first else None
         ok, message = super()._step_impl()
         if ok:
             lam = self._decomposition.lam[self._quasi_static]
             if first:  # the free vibration about the slow manifold the first step's stages give at t0
-                E, W = self._weights(h, np.zeros(1))
+                _, W = self._weights(h, np.zeros(1))
                 self._free = start - np.einsum("kjn,nj->nk", W, self._stages)[self._quasi_static, 0]
             self._free_old, self._free = self._free, self._free * np.exp(h * lam)
             self.y = (self._decomposition.basis @ self._with_free(self._z[:, None], self._free[:, None])[:, 0]).real

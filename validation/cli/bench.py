@@ -45,9 +45,10 @@ def summary_text(bench: BenchRecord) -> str:
         met = "-" if bench.quick else ("yes" if target.met else "NO")
         detail = number(target.solve_time_s)
         if isinstance(target, FreeHubTarget):
-            lines.append(f"  {target.name:28s} {target.hub + ' ' + str(target.end_time) + ' s':32s} {detail:>9} {met:>5}"
-                         f"  ({target.prescribed} {number(target.prescribed_solve_time_s)}, {target.ratio:.1f}; "
-                         f"estimated error {number(target.estimated_error)})")
+            case = f"{target.hub} {target.end_time:g} s"
+            lines.append(f"  {target.name:28s} {case:32s} {detail:>9} {met:>5}  ({target.prescribed} "
+                         f"{number(target.prescribed_solve_time_s)}, {target.ratio:.1f}; step's estimated error "
+                         f"{number(target.step_error)})")
             continue
         if isinstance(target, SpeedupTarget):
             detail += f" ({target.ratio:.0f}x RK4)"
