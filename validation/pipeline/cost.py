@@ -181,7 +181,8 @@ def estimate(scene, config: Configuration) -> Cost:
     if config.model in LINEAR_MODELS and config.method == "rk4":
         steps = end / rsm_linear.rk4_step(scene.beam, config.segments)
     elif config.model in LINEAR_MODELS and config.method == "exact":
-        ramp_time = varying_time(scales.motion(scene.beam, hub), end)[0]
+        # a torque-driven hub has no constant-rate phase: every phase is collocated
+        ramp_time = end if scene.hub.torque_driven else varying_time(scales.motion(scene.beam, hub), end)[0]
         count = unknowns(config)
         steps = math.ceil(ramp_time / config.step) if ramp_time else 0
         samples = end / scene.run.output_step
