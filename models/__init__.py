@@ -98,7 +98,9 @@ def simulate(name: str, beam: BeamParameters, hub: HubProfile, end_time: float, 
 
         * ``method``: ``"exact"`` (default without ``modes``: every phase at a constant hub
           rate propagated exactly, models/exact.py, the others by Radau), ``"radau"`` (adaptive Radau IIA,
-          exact sparse Jacobian, every phase) or ``"rk4"`` (the paper's fixed-step RK4);
+          exact sparse Jacobian, every phase) or ``"rk4"`` (the paper's fixed-step RK4); on a
+          ``TorqueHub``, ``"exact"`` collocates every phase of the coupled equations
+          (models/rsm_free_hub.py) and ``"radau"`` integrates them by Radau, no ``"rk4"``;
         * ``rtol``: Radau's relative tolerance, 1e-13 < rtol < 1, default 1e-7;
         * ``step``: the exponential collocation's step in a ramp (``exact``), s > 0; default
           ``scales.collocation_step`` (a whole multiple of the output step);
