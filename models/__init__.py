@@ -63,7 +63,7 @@ def simulate(name: str, beam: BeamParameters, hub: HubProfile, end_time: float, 
     hub : HubProfile or TorqueHub
         Prescribed theta(t) (``SpinUp``, eq. 45, up or down; ``ConstantRate``, ``Slew``, ``Phases``,
         ``TableProfile``), or a hub of inertia J_hub driven by a torque (``TorqueHub``: theta an
-        unknown; not in the floating frame; the linear models by Radau, docs/free-hub.md).
+        unknown; not in the floating frame; the linear models as docs/free-hub.md says).
     end_time, output_step : float
         Simulated time and output interval, s (0 < output_step <= end_time); output_step
         None: from the physics of the run (``models.scales``).
