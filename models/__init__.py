@@ -63,7 +63,7 @@ def simulate(name: str, beam: BeamParameters, hub: HubProfile, end_time: float, 
     hub : HubProfile or TorqueHub
         Prescribed theta(t) (``SpinUp``, eq. 45, up or down; ``ConstantRate``, ``Slew``, ``Phases``,
         ``TableProfile``), or a hub of inertia J_hub driven by a torque (``TorqueHub``: theta an
-        unknown; not in the floating frame; the linear models by Radau, docs/free-hub.md).
+        unknown; not in the floating frame; the linear models as docs/free-hub.md says).
     end_time, output_step : float
         Simulated time and output interval, s (0 < output_step <= end_time); None: from the physics.
     **options
@@ -97,7 +97,9 @@ def simulate(name: str, beam: BeamParameters, hub: HubProfile, end_time: float, 
 
         * ``method``: ``"exact"`` (default without ``modes``: every phase at a constant hub
           rate propagated exactly, models/exact.py, the others by Radau), ``"radau"`` (adaptive Radau IIA,
-          exact sparse Jacobian, every phase) or ``"rk4"`` (the paper's fixed-step RK4);
+          exact sparse Jacobian, every phase) or ``"rk4"`` (the paper's fixed-step RK4); on a
+          ``TorqueHub``, ``"exact"`` collocates every phase of the coupled equations
+          (models/rsm_free_hub.py) and ``"radau"`` integrates them by Radau, no ``"rk4"``;
         * ``rtol``: Radau's relative tolerance, 1e-13 < rtol < 1, default 1e-7;
         * ``step``: the exponential collocation's step in a ramp (``exact``), s > 0; default
           ``scales.collocation_step`` (a whole multiple of the output step);

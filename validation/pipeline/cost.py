@@ -214,6 +214,10 @@ def _exact_cost(scene, config: Configuration) -> Cost:
     within ``run.max_cost``: one over it is refused, whatever it is."""
     hub, end = scene.hub.motion(), scene.run.end_time
     count = unknowns(config)
+    if scene.hub.torque_driven:  # no constant-rate phase: every phase is collocated (rsm_free_hub)
+        steps = math.ceil(end / config.step)
+        return Cost(steps=steps + 1, unknowns=count,
+                    seconds=exact_seconds(count, end / scene.run.output_step, steps))
     steps = sum(math.ceil((b - a) / config.step) for a, b, piece in spans(hub, end) if not piece.constant)
     references = rsm_linear.exact_references(hub, end)
     seconds = exact_seconds(count, end / scene.run.output_step, steps, len(references))
