@@ -50,7 +50,7 @@ def _two_scenes(tmp_path: Path, model: str) -> list[Path]:
     """A quick scene, then a long one (seconds: its run, companions and refinements) of ``model``."""
     # the chain refines (to n = 80, h = 5 ms: seconds over 10 s of the ramp); the linear model's
     # ramp (Radau) and exact phase cost seconds at n = 160
-    end, segments = (10.0, 20) if model == "chain" else (120.0, 160)
+    end, segments = (10.0, 20) if model == "chain" else (40.0, 160)
     return [write_scene(tmp_path, "first", models_list=(model,), hub={"ramp_time": 5.0}, run={"end_time": 1.0}),
             write_scene(tmp_path, "second", models_list=(model,), run={"end_time": end, "verify": True},
                         discretisation={"segments": segments})]
