@@ -31,6 +31,7 @@ def test_the_bundled_scenes_include_the_seven_of_the_paper():
     assert len(paper) == 7 and DIVERGED & set(paper) == {"fig4-wf4", "fig6-wf2.7", "fig7-wf2"}
 
 
+@pytest.mark.slow  # full end times, cold stores (module docstring)
 @pytest.mark.parametrize("name", SCENES)
 def test_linear_model_diverges_exactly_above_critical(name, tmp_path):
     scene = load_scene(name)
@@ -53,6 +54,7 @@ def test_linear_model_diverges_exactly_above_critical(name, tmp_path):
         assert np.abs(result.tip_transverse).max() < 0.1 * scene.beam.length
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("model", ["chain", "ancf"])
 @pytest.mark.parametrize("name", SCENES)
 def test_nonlinear_models_stay_bounded(name, model, tmp_path):

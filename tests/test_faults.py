@@ -56,6 +56,7 @@ def _two_scenes(tmp_path: Path, model: str) -> list[Path]:
                         discretisation={"segments": segments})]
 
 
+@pytest.mark.slow  # four commands, two of them computing the long scene in full
 @pytest.mark.parametrize("model", ["rsm", "chain"])
 def test_interrupted_run_stores_nothing_it_cut_and_the_rerun_equals_an_uninterrupted_one(tmp_path, model):
     """SIGINT at a few moments of a run: exit 130, one line, no traceback; the store holds only

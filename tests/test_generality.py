@@ -52,6 +52,7 @@ def test_linear_critical_rate_is_the_continuum_one(name, beam):
     assert rsm_linear.critical_rate(beam, 20) == pytest.approx(continuum.critical_rate(beam), rel=5e-3)
 
 
+@pytest.mark.slow  # 24 scenes x 3 models, verified and refined
 @pytest.mark.parametrize("scene", SCENES, ids=[s.name for s in SCENES])
 def test_nonlinear_models_are_verified_and_right_at_default_settings(scene, store):
     runs = run_models(scene, store=store)

@@ -31,6 +31,7 @@ def page(tmp_path_factory, store):
     return out
 
 
+@pytest.mark.slow
 def test_every_section_and_file(page):
     text = (page / "README.md").read_text()
     for title in ("Seven models of one beam", "The Campbell diagram", "A spin-up past the critical rate",
@@ -46,6 +47,7 @@ def test_every_section_and_file(page):
     assert (page / "spin_up.gif").read_bytes()[:6] == b"GIF89a"
 
 
+@pytest.mark.slow
 def test_html_is_self_contained_with_the_animation_inline(page):
     html = (page / "index.html").read_text()
     sources = re.findall(r'src="([^"]*)"', html)
@@ -54,6 +56,7 @@ def test_html_is_self_contained_with_the_animation_inline(page):
     assert "Lesson: geometric stiffening" in html and "python -m validation lesson" in html
 
 
+@pytest.mark.slow
 def test_exercises_are_bundled_scenes_run_by_name(page):
     text = (page / "README.md").read_text()
     for name in lesson.EXERCISES:
@@ -70,6 +73,7 @@ def _outside_code(html: str) -> str:
     return re.sub(r"<(code|pre)>.*?</\1>", "", html, flags=re.S)
 
 
+@pytest.mark.slow
 def test_html_has_no_literal_markdown(page):
     html = (page / "index.html").read_text()
     rest = _outside_code(html)
@@ -82,6 +86,7 @@ def test_html_has_no_literal_markdown(page):
     assert "<td><code>python -m validation run lesson-past-critical</code></td>" in html
 
 
+@pytest.mark.slow
 def test_the_lesson_links_the_report_in_both_forms(page):
     html, text = (page / "index.html").read_text(), (page / "README.md").read_text()
     for link in lesson.REPORT_LINKS:
@@ -90,6 +95,7 @@ def test_the_lesson_links_the_report_in_both_forms(page):
         assert (ROOT / "reports" / "lesson" / link).resolve().is_file(), link
 
 
+@pytest.mark.slow
 def test_every_figure_has_an_alt_text_that_describes_it(page):
     html, text = (page / "index.html").read_text(), (page / "README.md").read_text()
     images = {name: alt.replace("\\[", "[").replace("\\]", "]")
@@ -104,6 +110,7 @@ def test_every_figure_has_an_alt_text_that_describes_it(page):
         assert word in images[name], (name, images[name])
 
 
+@pytest.mark.slow
 def test_the_animation_is_drawn_to_the_width_of_the_page(page):
     from PIL import Image
 
@@ -120,6 +127,7 @@ def test_foreshortening_of_a_parabola():
     assert lesson.foreshortening(x, shape)[0] == pytest.approx(-2 * 0.01 * 8 / 3, rel=1e-4)
 
 
+@pytest.mark.slow
 def test_a_run_lost_with_its_worker_is_refused_in_one_line_and_nothing_is_written(page, store, tmp_path, monkeypatch):
     from validation.pipeline.runner import failed_result
     from validation.support.faults import EnvironmentFault
