@@ -27,7 +27,7 @@ report: $(STAMP)
 test: $(STAMP)
 	$(PYTEST)
 
-# The tests without the long runs (marker `slow`): a minute or so.
+# The tests without the long runs (marker `slow`): a third of `make test`'s time (README).
 test-fast: $(STAMP)
 	$(PYTEST) -m "not slow"
 
