@@ -72,8 +72,8 @@ def simulate(name: str, beam: BeamParameters, hub: HubProfile, end_time: float, 
 
         Discretisation:
 
-        * ``segments`` (``rsm``, ``rsm-stiffened``, ``chain``): n of eq. (2), an integer >= 1,
-          default 20: n + 1 rigid segments, segment 0 on the hub (``segments.segment_data``);
+        * ``segments`` (``rsm``, ``rsm-stiffened``, ``chain``): n of eq. (2), an integer >= 1, default
+          20: n + 1 rigid segments, segment 0 on the hub (``segments.segment_data``);
         * ``elements``: ``ancf``'s, default 8; ``beam2d``'s (``run_options``), of ``element_order``
           1 or 2 (default 2); the floating frame's mesh (``ffrf_basis.DEFAULT_ELEMENTS``);
         * ``modes`` (floating frame): clamped bending modes, default ``scales.ffrf_modes``;
@@ -81,8 +81,8 @@ def simulate(name: str, beam: BeamParameters, hub: HubProfile, end_time: float, 
 
         Every model:
 
-        * ``divergence_threshold`` (m, default L): bound on |eta_B| and |xi_B - xi_B(0)|;
-          beyond it the run stops with status ``diverged``;
+        * ``divergence_threshold`` (m, default L): bound on |eta_B| and |xi_B - xi_B(0)|; beyond
+          it the run stops with status ``diverged``;
         * ``initial_state``: ``"rest"`` (default; the undeformed beam at rest in the rotating
           frame) or ``"steady"`` (the relative equilibrium at theta'(0): the straight beam
           stretched by its centrifugal load, at rest in the rotating frame; with a ``SpinUp``
@@ -95,11 +95,10 @@ def simulate(name: str, beam: BeamParameters, hub: HubProfile, end_time: float, 
 
         ``rsm`` and ``rsm-stiffened``:
 
-        * ``method``: ``"exact"`` (default without ``modes``: every phase at a constant hub
-          rate propagated exactly, models/exact.py, the others by Radau), ``"radau"`` (adaptive Radau IIA,
-          exact sparse Jacobian, every phase) or ``"rk4"`` (the paper's fixed-step RK4); on a
-          ``TorqueHub``, ``"exact"`` collocates every phase of the coupled equations
-          (models/rsm_free_hub.py) and ``"radau"`` integrates them by Radau, no ``"rk4"``;
+        * ``method``: ``"exact"`` (default without ``modes``: constant-rate phases exact,
+          models/exact.py, ramps collocated; on a ``TorqueHub`` every phase of the coupled
+          equations collocated, models/rsm_free_hub.py), ``"radau"`` (adaptive Radau IIA, exact
+          sparse Jacobian) or ``"rk4"`` (the paper's fixed-step RK4; not on a ``TorqueHub``);
         * ``rtol``: Radau's relative tolerance, 1e-13 < rtol < 1, default 1e-7;
         * ``step``: the exponential collocation's step in a ramp (``exact``), s > 0; default
           ``scales.collocation_step`` (a whole multiple of the output step);
@@ -114,12 +113,11 @@ def simulate(name: str, beam: BeamParameters, hub: HubProfile, end_time: float, 
 
         The Exudyn models (generalized-alpha, see exudyn_common.py):
 
-        * ``spectral_radius``: rho_inf in [0, 1), default 0.7;
-        * ``newton_tolerance``: absolute Newton residual tolerance, N (default: scaled
-          from the centrifugal load and the round-off of the stiffest spring);
+        * ``spectral_radius``: rho_inf in [0, 1), default 0.7; ``newton_tolerance``: absolute Newton
+          residual tolerance, N (default: from the centrifugal load and the stiffest spring's round-off);
         * ``adaptive_step``: halve the step after a failed Newton solve (default True);
-        * ``damping``, ``energy_recorder`` (chain, ancf, beam2d): stiffness-proportional damping
-          time beta, s (default 0); an ``exudyn_energy.EnergyRecorder`` to fill (diagnostics).
+        * ``damping``, ``energy_recorder`` (chain, ancf, beam2d): stiffness-proportional damping time
+          beta, s (default 0); an ``exudyn_energy.EnergyRecorder`` to fill (diagnostics).
 
     Returns
     -------

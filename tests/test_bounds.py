@@ -34,7 +34,8 @@ def scenes_built(monkeypatch) -> list:
     """The names of the scenes parse_sweep validates, in order."""
     built = []
     real = sweep.parse_scene
-    monkeypatch.setattr(sweep, "parse_scene", lambda data, source: built.append(data["name"]) or real(data, source))
+    monkeypatch.setattr(sweep, "parse_scene",
+                        lambda data, *where: built.append(data["name"]) or real(data, *where))
     return built
 
 

@@ -72,8 +72,14 @@ def test_a_dask_cluster_gives_the_rows_of_local_processes(tmp_path, cluster, loc
     assert len(ResultStore(tmp_path / "store").entries()) == len(local)  # stored by the client, one per run
 
 
-def test_a_worker_killed_mid_sweep_loses_no_point(tmp_path, cluster, local_rows):
-    spec, local = local_rows
+def test_a_worker_killed_mid_sweep_loses_no_point(tmp_path, cluster):
+    # long enough that the kill lands after a batch was stored (results are stored in batches
+    # held up to execution.HOLD_S) and before the last point returns
+    spec = write_sweep_spec(tmp_path, "small", {"hub.final_rate": [0.5, 1.0, 1.5, 2.0, 2.5, 3.0]},
+                            discretisation={"segments": 40}, run={"end_time": 10.0, "models": ["rsm", "chain"]})
+    assert main(["sweep", str(spec), "--workers", "2", "--store", str(tmp_path / "local-store"),
+                 "--out", str(tmp_path / "local")]) == 0
+    local = pd.read_csv(tmp_path / "local" / "small" / "sweep.csv")
     store = ResultStore(tmp_path / "store")
     with Client(cluster.scheduler_address) as client:
         pids = client.run(os.getpid)  # {worker address: pid}

@@ -48,9 +48,9 @@ def _run(scenes: list[Path], store: Path, out: Path, signal_after: float | None 
 
 def _two_scenes(tmp_path: Path, model: str) -> list[Path]:
     """A quick scene, then a long one (seconds: its run, companions and refinements) of ``model``."""
-    # the chain refines (to n = 80, h = 5 ms: seconds over 10 s of the ramp); the linear model's
-    # ramp (Radau) and exact phase cost seconds at n = 160
-    end, segments = (10.0, 20) if model == "chain" else (40.0, 160)
+    # seconds of computing without relying on a refinement (the chain at n = 80 is verified as it
+    # is): the chain's steps at n = 80, the linear model's eigen-decompositions at n = 240
+    end, segments = (10.0, 80) if model == "chain" else (40.0, 240)
     return [write_scene(tmp_path, "first", models_list=(model,), hub={"ramp_time": 5.0}, run={"end_time": 1.0}),
             write_scene(tmp_path, "second", models_list=(model,), run={"end_time": end, "verify": True},
                         discretisation={"segments": segments})]
@@ -80,8 +80,8 @@ def test_sigterm_ends_the_command_with_143(tmp_path):
     scenes = _two_scenes(tmp_path, "chain")
     cut = _run(scenes, tmp_path / "store", tmp_path / "out", signal_after=0.3, signum=signal.SIGTERM)
     assert cut.returncode == EXIT_TERMINATED and cut.stderr.startswith("terminated") and cut.stderr.count("\n") == 1
-    # the second scene (n = 20) was cut: nothing of it is stored
-    assert all('"segments":20' not in row["content"] for row in ResultStore(tmp_path / "store").entries())
+    # the second scene (the only one of 10 s) was cut: nothing of it is stored
+    assert all('"end_time":10.0' not in row["content"] for row in ResultStore(tmp_path / "store").entries())
 
 
 def _fault(tmp_path, capsys, store: Path, out: Path | None = None) -> str:

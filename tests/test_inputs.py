@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -40,8 +41,11 @@ def test_beam_parameter_errors(field, value, allowed):
 
 
 def test_the_discretisation_is_no_beam_parameter():
-    with pytest.raises(TypeError, match="segments"):
-        BeamParameters(segments=20)
+    # still accepted for a release (tests/test_deprecated.py), but no field: not in equality or a store key
+    with pytest.warns(FutureWarning, match="segments"):
+        beam = BeamParameters(segments=20)
+    assert "segments" not in {f.name for f in dataclasses.fields(BeamParameters)}
+    assert beam == BeamParameters()
 
 
 @pytest.mark.parametrize("model", ["rsm", "rsm-stiffened", "chain"])
