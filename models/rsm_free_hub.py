@@ -202,18 +202,26 @@ def _phase_torque(hub: TorqueHub, t0: float, t_bound: float):
     return lambda t: start + slope * (np.asarray(t, dtype=float) - t0)
 
 
-def ode_problem(beam: BeamParameters, segments: int, hub: TorqueHub, end_time: float, *, rtol: float,
-                terms: frozenset[str], initial_state: str, rows: np.ndarray) -> tuple[OdeProblem, FreeHub]:
-    """The integration of the coupled equations from t = 0 (``rows``: the output maps of v, as
-    ``rsm_linear.ode_problem`` makes them); its outputs are those rows, then the whole state."""
+def _initial(beam: BeamParameters, segments: int, hub: TorqueHub, terms: frozenset[str], initial_state: str
+             ) -> tuple[Equations, FreeHub, np.ndarray]:
+    """(equations, ``FreeHub``, y(0) = [v, v', theta, theta'] at rest or at the relative
+    equilibrium of the hub's initial rate) of a torque-driven run."""
     check_terms(terms)
     eq = equations(beam, segments, terms)
-    free = FreeHub(beam, eq, hub)
     N = eq.rsm.size
     start = np.zeros(2 * N + 2)
     start[2 * N + 1] = hub.initial_rate
     if initial_state == "steady":
         start[:N] = eq.steady_state(hub.initial_rate)
+    return eq, FreeHub(beam, eq, hub), start
+
+
+def ode_problem(beam: BeamParameters, segments: int, hub: TorqueHub, end_time: float, *, rtol: float,
+                terms: frozenset[str], initial_state: str, rows: np.ndarray) -> tuple[OdeProblem, FreeHub]:
+    """The integration of the coupled equations from t = 0 (``rows``: the output maps of v, as
+    ``rsm_linear.ode_problem`` makes them); its outputs are those rows, then the whole state."""
+    eq, free, start = _initial(beam, segments, hub, terms, initial_state)
+    N = eq.rsm.size
     velocity = scales.linear_velocity_scale(beam, hub)
     atol = np.r_[absolute_tolerance(beam, eq.rsm, rtol, velocity), rtol, rtol * velocity]
     maps = np.hstack([rows, np.zeros((rows.shape[0], N + 2))])
@@ -337,14 +345,8 @@ def exact_problem(beam: BeamParameters, segments: int, hub: TorqueHub, end_time:
     modes through exp(h Lambda); Radau at ``rtol`` on the same state where A_ref's eigenvectors
     are too ill-conditioned, or for the rest of a phase whose sweeps did not settle. Outputs as
     ``ode_problem``'s (the states y = [v, v', theta, theta'] after ``rows``)."""
-    check_terms(terms)
-    eq = equations(beam, segments, terms)
-    free = FreeHub(beam, eq, hub)
+    eq, free, start = _initial(beam, segments, hub, terms, initial_state)
     N = eq.rsm.size
-    start = np.zeros(2 * N + 2)
-    start[2 * N + 1] = hub.initial_rate
-    if initial_state == "steady":
-        start[:N] = eq.steady_state(hub.initial_rate)
     start = free.reduced(start)
     velocity = scales.linear_velocity_scale(beam, hub)
     atol = np.r_[absolute_tolerance(beam, eq.rsm, rtol, velocity), rtol, rtol * velocity * free.rigid_inertia]
