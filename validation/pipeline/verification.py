@@ -443,10 +443,11 @@ def refine_until(
 ) -> Refined:
     """Run ``config`` and ``verify`` it within ``bound``; while it is in numerical trouble (its
     step, or a linear model's tolerance, refined; a collocation left for Radau: Radau
-    throughout) or not verified (its worst knob refined), refine it: at most ``refinements`` times, each configuration ``within`` the ladder and
-    ``affordable``, and the estimated seconds (``cost``) of every run and companion so far
-    within ``budget``. A physical divergence stops it: refining does not remove it.
-    With ``estimate`` False no companion is run and only trouble is refined.
+    throughout) or not verified (its worst knob refined, a physical divergence too: refining
+    moves it, never removes it), refine it: at most ``refinements`` times, each configuration
+    ``within`` the ladder and ``affordable``, and the estimated seconds (``cost``) of every run
+    and companion so far within ``budget``. With ``estimate`` False no companion is run and
+    only trouble is refined.
     """
     given_up: list[str] = []
     # every configuration priced once, before it runs, companions and refinements alike: a
@@ -483,10 +484,10 @@ def refine_until(
             if estimate:
                 checked = verify(config, result, run_priced, outputs, bound, trouble, within_budget, least_peak)
                 spent = sum(priced.values())
-            if checked is None or checked.verified or result.status == "diverged":
-                stopped = ("diverged: refining does not remove a physical divergence" if result.status == "diverged"
-                           else "verified" if checked else "not estimated")
-                return Refined(config, result, checked, tuple(given_up), stopped)
+            # a physical divergence is verified as any run (its series up to the divergence and its
+            # time), so one not verified is refined too: refining moves the divergence, never removes it
+            if checked is None or checked.verified:
+                return Refined(config, result, checked, tuple(given_up), "verified" if checked else "not estimated")
             knob, why = checked.worst_knob, "not verified"
         if len(given_up) >= refinements:
             return Refined(config, result, checked, tuple(given_up),
