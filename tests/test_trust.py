@@ -57,9 +57,10 @@ def test_the_linear_models_are_refined_when_the_scene_leaves_n_open_and_the_tabl
     assert "NOT VERIFIED" not in table
 
 
-def test_a_run_without_an_estimate_says_none_and_why_in_the_table(tmp_path):
-    """The 1.5 m blade given in millimetres: warned about, theta'_cr printed with its digits,
-    and a run whose estimate could not be made spelt as the JSON's null is, with its cause."""
+def test_the_millimetre_beams_divergence_is_verified_after_refinement(tmp_path):
+    """The 1.5 m blade given in millimetres: warned about, theta'_cr printed with its digits; its
+    linear model diverges physically at once, and that divergence is refined (the collocation is
+    left, so Radau throughout; n open) until its series and divergence time are verified."""
     data = {"name": "mm", "beam": {"length": 1500.0, "density": 2700.0, "area": 1.6e-4, "youngs_modulus": 7.0e10,
                                    "second_moment": 2.1333e-10, "hub_radius": 0.1},
             "hub": {"final_rate": 60.0, "ramp_time": 2.0}, "run": {"end_time": 2.0, "models": ["rsm"]}}
@@ -71,13 +72,11 @@ def test_a_run_without_an_estimate_says_none_and_why_in_the_table(tmp_path):
     assert re.search(r"theta'_cr = 9\.19\d*e-06 rad/s", table), table
     record = summary["models"]["rsm"]
     row = next(line for line in table.splitlines() if line.strip().startswith("rsm "))
-    # the collocation is left, so the run went on with Radau throughout; its n study is out of range
+    assert record["status"] == "diverged" and record["divergence"] == "physical"
     assert record["refined_to"].endswith("method exact->radau"), record["refined_to"]
-    assert None in record["estimated_error"].values()
-    assert f" {NO_ESTIMATE} " in row and " NO " in row
-    line = next(line for line in table.splitlines() if line.startswith("  NOT VERIFIED: rsm: "))
-    assert re.search(r": no error estimate: segments .*; try discretisation\.segments = 40; refinement stopped: ", line)
-    assert line.endswith("do not trust these results")
+    assert record["verified"] and " yes " in row and NO_ESTIMATE not in row.split()
+    assert max(record["estimated_error"].values()) <= scene.run.verify_bound
+    assert 0.0 <= record["diverged_at_error"] <= scene.run.verify_bound * record["diverged_at"]
 
 
 def _blade(**changes) -> dict:
