@@ -169,7 +169,8 @@ def choose(
 
     outcome = verification.refine_until(
         start(config), logged, outputs, tolerance, refinements=math.inf, trouble=trouble, affordable=affordable,
-        refiner=functools.partial(verification.refine, max_modes=MAX_MODES), within=lambda candidate: within(candidate, config.step), budget=budget, cost=cost)
+        refiner=functools.partial(verification.refine, max_modes=MAX_MODES),
+        within=lambda candidate: within(candidate, config.step), budget=budget, cost=cost, refine_divergence=False)
     check = outcome.verification
     met = outcome.result.status == "ok" and check is not None and check.verified
     return Choice(configuration=outcome.configuration, result=outcome.result, verification=check,

@@ -439,7 +439,7 @@ def refine_until(
     refiner: Callable[[Configuration, str], Configuration] = refine,
     within: Callable[[Configuration], bool] = lambda config: True, estimate: bool = True,
     budget: float = math.inf, cost: Callable[[Configuration], float] = lambda config: 0.0,
-    least_peak: Mapping[str, float] | None = None,
+    least_peak: Mapping[str, float] | None = None, refine_divergence: bool = True,
 ) -> Refined:
     """Run ``config`` and ``verify`` it within ``bound``; while it is in numerical trouble (its
     step, or a linear model's tolerance, refined; a collocation left for Radau: Radau
@@ -447,7 +447,7 @@ def refine_until(
     moves it, never removes it), refine it: at most ``refinements`` times, each configuration
     ``within`` the ladder and ``affordable``, and the estimated seconds (``cost``) of every run
     and companion so far within ``budget``. With ``estimate`` False no companion is run and
-    only trouble is refined.
+    only trouble is refined; with ``refine_divergence`` False a physical divergence stops it.
     """
     given_up: list[str] = []
     # every configuration priced once, before it runs, companions and refinements alike: a
@@ -486,6 +486,9 @@ def refine_until(
                 spent = sum(priced.values())
             # a physical divergence is verified as any run (its series up to the divergence and its
             # time), so one not verified is refined too: refining moves the divergence, never removes it
+            if not refine_divergence and result.status == "diverged":
+                return Refined(config, result, checked, tuple(given_up),
+                               "diverged: refining does not remove a physical divergence")
             if checked is None or checked.verified:
                 return Refined(config, result, checked, tuple(given_up), "verified" if checked else "not estimated")
             knob, why = checked.worst_knob, "not verified"
