@@ -21,7 +21,7 @@ from models import BeamParameters, rotating_continuum, scales
 from cli_errors import one_line_error
 from scene_files import chain_cost, write_sweep_spec
 from validation.cli import EXIT_USAGE, main
-from validation.pipeline import cost, sweep, verification
+from validation.pipeline import cost, execution, sweep, verification
 from validation.pipeline.configuration import resolved, scene_configuration
 from validation.pipeline.execution import TIMEOUT_FLOOR_S, Execution, Lost, local_cluster, run_tasks, timeout_for
 from validation.pipeline.store import ResultStore
@@ -154,11 +154,14 @@ def test_a_result_within_the_timeout_keeps_the_cluster_waiting(scheduler):
         worker.wait()
 
 
-def test_a_dask_worker_killed_as_a_whole_mid_run_is_lost_after_the_timeout(tmp_path, scheduler):
+def test_a_dask_worker_killed_as_a_whole_mid_run_is_lost_after_the_timeout(tmp_path, scheduler, monkeypatch):
+    # the client's floor lowered from its default (TIMEOUT_FLOOR_S) so that the wait takes seconds;
+    # the rule judged is the same: short runs wait the floor, then are lost with the reason
+    monkeypatch.setattr(execution, "TIMEOUT_FLOOR_S", TIMEOUT_FLOOR_S / 6)
     path = write_sweep_spec(tmp_path, "orphan", {"hub.final_rate": [1.0, 2.0]})
     spec = load_sweep(path)
     timeout = timeout_for(max(s for point in run_costs(spec) for s in point.values()))
-    assert TIMEOUT_FLOOR_S < timeout < TIMEOUT_FLOOR_S + 10  # short runs: the floor
+    assert execution.TIMEOUT_FLOOR_S < timeout < execution.TIMEOUT_FLOOR_S + 10  # short runs: the floor
     worker = _worker(scheduler)
     try:
         done = {}
