@@ -39,6 +39,7 @@ from models.run_options import BEAM2D_DEFAULT_ELEMENTS, BEAM2D_DEFAULT_ORDER
 from validation.pipeline import verification
 from validation.pipeline.configuration import KNOBS, Configuration, resolved, scene_configuration
 from validation.support.faults import EnvironmentFault, environment_fault
+from validation.support.messages import shown
 
 #: The bench's calibration (``validation.studies.bench.calibration``; ``make bench`` refreshes it).
 CALIBRATION = Path(__file__).with_name("calibration.json")
@@ -347,7 +348,6 @@ def check(scene, config: Configuration) -> Cost:
 
 
 def _value(scene, key: str) -> str:
-    from validation.pipeline.scene import shown  # scene.py imports this module
 
     table, name = key.split(".")
     return shown(getattr(getattr(scene, table), name))

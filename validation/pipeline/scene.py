@@ -21,7 +21,6 @@ scene loaded from TOML) a run at least one time step of the models long.
 
 from __future__ import annotations
 
-import math
 import os
 import re
 import tomllib
@@ -46,6 +45,7 @@ from validation.pipeline import plausibility
 from validation.pipeline.cost import cheapest_step
 from validation.pipeline.scene_scales import DEFAULT_FINAL_RATE, DEFAULT_RAMP_TIME, derived_scales
 from validation.pipeline.verification import ROUNDOFF
+from validation.support.messages import shown
 
 #: Tip series a scene can ask for: eta_B and xi_B - xi_B(0) of ``SimulationResult``, m.
 OUTPUTS = ("tip_transverse", "tip_axial")
@@ -80,22 +80,6 @@ MAX_FILE_SIZE = 1_000_000
 #: unknowns, far past any budget the cost guard allows; the bound keeps its arithmetic in
 #: floating point.
 MAX_COUNT = 1_000_000
-#: Longest value a message repeats, characters of its repr; a longer one is cut (``shown``).
-SHOWN_CHARACTERS = 80
-
-
-def shown(value: Any) -> str:
-    """``repr(value)`` for a one-line message: cut to about ``SHOWN_CHARACTERS`` with its length
-    said, and an integer too long to read given by its number of digits."""
-    if isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > 3 * SHOWN_CHARACTERS:
-        # from the bits: Python refuses to print an integer of more than 4300 digits
-        return f"<an integer of {math.floor(value.bit_length() * math.log10(2)) + 1} digits>"
-    text = repr(value)
-    if len(text) <= SHOWN_CHARACTERS:
-        return text
-    return f"{text[: SHOWN_CHARACTERS - 20]}... <{len(text)} characters>"
-
-
 def reason(error: ValueError) -> str:
     """The 'must be ...' part of a models._checks message ('Owner.field = v: must be ...'), for
     a message naming the key or option the value came from."""
