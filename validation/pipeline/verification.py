@@ -69,7 +69,7 @@ from models import FFRF_MODELS, LINEAR_MODELS, SimulationResult, collocation
 from validation.pipeline.configuration import Configuration
 from validation.pipeline.estimate import (  # the rules of one knob's study, used here and by their callers
     FLOOR_FRACTION, MIN_ORDER_NO_FORMAL, ORDER_BAND, ROUNDOFF, SAFETY_FACTOR, SAFETY_FACTOR_NO_ORDER, Knob,
-    floor_error, grid_convergence, oscillation_error, study,
+    floor_error, grid_convergence, study,
 )
 # ``finite`` (infinity as null) is the name the records here and accuracy.py write JSON through.
 from validation.support.jsonio import finite_or_none, finite_values as finite
